@@ -1,0 +1,9 @@
+// Shared declarations of the binding units.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace gaitopt_bindings {
+void bindRobotModel(pybind11::module_& m);
+void bindDynamics(pybind11::module_& m);
+}  // namespace gaitopt_bindings

@@ -1,0 +1,9 @@
+// gaitopt._core: compiled core of gaitopt (see docs/architecture.md).
+#include "bindings.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "gaitopt compiled core: robot model, dynamics and HZD optimization (C++)";
+  m.attr("__version__") = GAITOPT_VERSION;
+  gaitopt_bindings::bindRobotModel(m);
+  gaitopt_bindings::bindDynamics(m);
+}

@@ -1,0 +1,4 @@
+// Explicit instantiation of the dynamics algorithms for double.
+#include "hzd/dynamics.hxx"
+
+HZD_INSTANTIATE_DYNAMICS(double)
