@@ -6,4 +6,5 @@
 namespace gaitopt_bindings {
 void bindRobotModel(pybind11::module_& m);
 void bindDynamics(pybind11::module_& m);
+void bindGait(pybind11::module_& m);
 }  // namespace gaitopt_bindings

@@ -2,7 +2,12 @@
 add_library(hzd SHARED
   src/robot_model.cpp
   src/dynamics.cpp
-  src/symbolic.cpp)
+  src/symbolic.cpp
+  src/bezier.cpp
+  src/mirror.cpp
+  src/impact.cpp
+  src/nlp_builder.cpp
+  src/gait_problem.cpp)
 add_library(gaitopt::hzd ALIAS hzd)
 target_include_directories(hzd PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

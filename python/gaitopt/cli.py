@@ -12,8 +12,11 @@ options) prints one line ``gaitopt: error: ...`` and exits with code 2.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import sys
-from collections.abc import Callable, Sequence
+import tempfile
+from collections.abc import Callable, Iterator, Sequence
 
 EXIT_USAGE = 2
 
@@ -36,6 +39,40 @@ def _load_core():
     return _core
 
 
+@contextlib.contextmanager
+def _native_stderr_to(sink: list[str]) -> Iterator[None]:
+    """Redirect file descriptor 2 while C++ runs; append what was written to ``sink``.
+
+    urdfdom (via console_bridge) prints URDF parse errors straight to fd 2, several lines,
+    before the C++ core raises its one-line ``ModelError``; this keeps bad input to one line.
+    """
+    try:
+        saved = os.dup(2)
+    except OSError:  # fd 2 closed: nothing to redirect
+        yield
+        return
+    with tempfile.TemporaryFile() as tmp:
+        with contextlib.suppress(OSError, ValueError):
+            sys.stderr.flush()
+        os.dup2(tmp.fileno(), 2)
+        try:
+            yield
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            sink.append(tmp.read().decode("utf-8", errors="replace"))
+
+
+def _with_native_detail(message: str, native: str, limit: int = 200) -> str:
+    """``message`` plus the first line the C++ libraries printed (e.g. the XML line)."""
+    first = next((ln for ln in native.splitlines() if ln.strip()), "")
+    detail = " ".join(first.split()).removeprefix("Error:").strip()
+    if len(detail) > limit:
+        detail = detail[:limit - 3] + "..."
+    return f"{message}: {detail}" if detail else message
+
+
 def load_core_model(robot_dir: str | None):
     """Load a robot directory (params.yaml + URDF) into the C++ core.
 
@@ -49,11 +86,15 @@ def load_core_model(robot_dir: str | None):
         spec = load_robot(robot_dir)
     except RobotError as e:
         raise CliError(str(e)) from e
+    native: list[str] = []
     try:
-        model = core.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names),
-                                          spec.armature)
+        with _native_stderr_to(native):
+            model = core.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names),
+                                              spec.armature)
     except core.ModelError as e:
-        raise CliError(str(e)) from e
+        raise CliError(_with_native_detail(str(e), "".join(native))) from e
+    if native and native[0]:  # success: pass on any warnings unchanged
+        sys.stderr.write(native[0])
     return spec, model
 
 

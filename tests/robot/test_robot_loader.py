@@ -22,7 +22,8 @@ CANONICAL = (
 
 def _paper_tables():
     root = Path(__file__).resolve().parents[2]
-    for cand in (root / "shared/paper/tables.yaml", root.parent / "shared/paper/tables.yaml"):
+    for cand in (root / "docs/paper/tables.yaml", root / "shared/paper/tables.yaml",
+                 root.parent / "shared/paper/tables.yaml"):
         if cand.is_file():
             return yaml.safe_load(cand.read_text())
     return None

@@ -52,6 +52,21 @@ casadi::Function symbolicFramePlacement(const RobotModel& robot, const std::stri
   return casadi::Function("pose_" + frame, {q.sx}, {toSX(p), toSX(R)}, {"q"}, {"p", "R"});
 }
 
+casadi::Function symbolicFrameKinematics(const RobotModel& robot, const std::string& frame) {
+  const auto id = robot.frameId(frame);
+  const ModelSX model = robot.model.cast<SX>();
+  DataSX data(model);
+  SymVec q("q", model.nq), v("v", model.nv), a("a", model.nv);
+  Vector3<SX> p;
+  Matrix3<SX> R;
+  Matrix6X<SX> J(6, model.nv);
+  Vector6<SX> vel, acc;
+  frameKinematics(model, data, q.eig, v.eig, a.eig, id, p, R, J, vel, acc);
+  return casadi::Function("kin_" + frame, {q.sx, v.sx, a.sx},
+                          {toSX(p), toSX(R), toSX(J), toSX(vel), toSX(acc)}, {"q", "v", "a"},
+                          {"p", "R", "J", "vel", "acc"});
+}
+
 casadi::Function symbolicCenterOfMass(const RobotModel& robot) {
   const ModelSX model = robot.model.cast<SX>();
   DataSX data(model);

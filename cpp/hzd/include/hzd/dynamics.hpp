@@ -32,6 +32,23 @@ void framePlacement(const pinocchio::ModelTpl<Scalar>& model, pinocchio::DataTpl
                     const VectorX<Scalar>& q, pinocchio::FrameIndex frame,
                     Vector3<Scalar>& position, Matrix3<Scalar>& rotation);
 
+template <typename Scalar>
+using Matrix6X = Eigen::Matrix<Scalar, 6, Eigen::Dynamic>;
+template <typename Scalar>
+using Vector6 = Eigen::Matrix<Scalar, 6, 1>;
+
+/// Kinematics of one frame at (q, v, a), all in the frame's LOCAL axes:
+///   position (3) and rotation (3x3) in the world;
+///   J (6 x nv): LOCAL frame Jacobian, spatial velocity = J v (linear; angular);
+///   velocity (6) = J v;  acceleration (6) = J a + Jdot v (spatial acceleration).
+/// q: dim nq; v, a: dim nv.
+template <typename Scalar>
+void frameKinematics(const pinocchio::ModelTpl<Scalar>& model, pinocchio::DataTpl<Scalar>& data,
+                     const VectorX<Scalar>& q, const VectorX<Scalar>& v,
+                     const VectorX<Scalar>& a, pinocchio::FrameIndex frame,
+                     Vector3<Scalar>& position, Matrix3<Scalar>& rotation, Matrix6X<Scalar>& J,
+                     Vector6<Scalar>& velocity, Vector6<Scalar>& acceleration);
+
 /// Centre of mass in the world at q (dim nq), dim 3.
 template <typename Scalar>
 Vector3<Scalar> centerOfMass(const pinocchio::ModelTpl<Scalar>& model,

@@ -5,6 +5,7 @@
 
 #include <pinocchio/algorithm/center-of-mass.hpp>
 #include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/multibody/data.hpp>
@@ -32,6 +33,23 @@ void framePlacement(const pinocchio::ModelTpl<Scalar>& model, pinocchio::DataTpl
 }
 
 template <typename Scalar>
+void frameKinematics(const pinocchio::ModelTpl<Scalar>& model, pinocchio::DataTpl<Scalar>& data,
+                     const VectorX<Scalar>& q, const VectorX<Scalar>& v,
+                     const VectorX<Scalar>& a, pinocchio::FrameIndex frame,
+                     Vector3<Scalar>& position, Matrix3<Scalar>& rotation, Matrix6X<Scalar>& J,
+                     Vector6<Scalar>& velocity, Vector6<Scalar>& acceleration) {
+  pinocchio::forwardKinematics(model, data, q, v, a);
+  const auto& oMf = pinocchio::updateFramePlacement(model, data, frame);
+  position = oMf.translation();
+  rotation = oMf.rotation();
+  velocity = pinocchio::getFrameVelocity(model, data, frame, pinocchio::LOCAL).toVector();
+  acceleration = pinocchio::getFrameAcceleration(model, data, frame, pinocchio::LOCAL).toVector();
+  J.setZero(6, model.nv);
+  pinocchio::computeJointJacobians(model, data, q);
+  pinocchio::getFrameJacobian(model, data, frame, pinocchio::LOCAL, J);
+}
+
+template <typename Scalar>
 Vector3<Scalar> centerOfMass(const pinocchio::ModelTpl<Scalar>& model,
                              pinocchio::DataTpl<Scalar>& data, const VectorX<Scalar>& q) {
   return pinocchio::centerOfMass(model, data, q, false);
@@ -48,5 +66,10 @@ Vector3<Scalar> centerOfMass(const pinocchio::ModelTpl<Scalar>& model,
                                        pinocchio::DataTpl<S>&, const hzd::VectorX<S>&,     \
                                        pinocchio::FrameIndex, hzd::Vector3<S>&,            \
                                        hzd::Matrix3<S>&);                                  \
+  template void hzd::frameKinematics<S>(                                                    \
+      const pinocchio::ModelTpl<S>&, pinocchio::DataTpl<S>&, const hzd::VectorX<S>&,       \
+      const hzd::VectorX<S>&, const hzd::VectorX<S>&, pinocchio::FrameIndex,               \
+      hzd::Vector3<S>&, hzd::Matrix3<S>&, hzd::Matrix6X<S>&, hzd::Vector6<S>&,             \
+      hzd::Vector6<S>&);                                                                   \
   template hzd::Vector3<S> hzd::centerOfMass<S>(const pinocchio::ModelTpl<S>&,             \
                                                 pinocchio::DataTpl<S>&, const hzd::VectorX<S>&);

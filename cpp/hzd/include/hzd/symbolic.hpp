@@ -17,6 +17,10 @@ casadi::Function symbolicInverseDynamics(const RobotModel& robot);
 /// Frame placement: Function "pose_<frame>" (q[nq]) -> (p[3], R[3x3]).
 casadi::Function symbolicFramePlacement(const RobotModel& robot, const std::string& frame);
 
+/// Frame kinematics: Function "kin_<frame>" (q[nq], v[nv], a[nv]) ->
+///   (p[3], R[3x3], J[6 x nv], vel[6], acc[6]), LOCAL axes (see frameKinematics).
+casadi::Function symbolicFrameKinematics(const RobotModel& robot, const std::string& frame);
+
 /// Centre of mass: Function "com" (q[nq]) -> (c[3]).
 casadi::Function symbolicCenterOfMass(const RobotModel& robot);
 

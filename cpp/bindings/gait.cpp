@@ -1,0 +1,141 @@
+// Binding of the gait optimization problem: options in, a result out.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "bindings.hpp"
+#include "hzd/bezier.hpp"
+#include "hzd/gait_problem.hpp"
+#include "hzd/impact.hpp"
+#include "hzd/mirror.hpp"
+
+namespace py = pybind11;
+
+namespace gaitopt_bindings {
+
+void bindGait(py::module_& m) {
+  py::class_<hzd::GaitOptions> o(m, "GaitOptions", "Options of the HZD gait problem (see docs/hzd.md).");
+  o.def(py::init<>())
+      .def_readwrite("nodes", &hzd::GaitOptions::nodes)
+      .def_readwrite("degree", &hzd::GaitOptions::degree)
+      .def_property(
+          "collocation", [](const hzd::GaitOptions& s) { return hzd::toString(s.collocation); },
+          [](hzd::GaitOptions& s, const std::string& v) { s.collocation = hzd::collocationFromString(v); })
+      .def_property(
+          "phase", [](const hzd::GaitOptions& s) { return hzd::toString(s.phase); },
+          [](hzd::GaitOptions& s, const std::string& v) { s.phase = hzd::phaseFromString(v); })
+      .def_readwrite("state_phase_min_speed", &hzd::GaitOptions::state_phase_min_speed)
+      .def_readwrite("mu", &hzd::GaitOptions::mu)
+      .def_readwrite("min_normal_force", &hzd::GaitOptions::min_normal_force)
+      .def_readwrite("yaw_friction", &hzd::GaitOptions::yaw_friction)
+      .def_readwrite("clearance", &hzd::GaitOptions::clearance)
+      .def_readwrite("foot_separation", &hzd::GaitOptions::foot_separation)
+      .def_readwrite("min_step_time", &hzd::GaitOptions::min_step_time)
+      .def_readwrite("max_step_time", &hzd::GaitOptions::max_step_time)
+      .def_readwrite("output_gain", &hzd::GaitOptions::output_gain)
+      .def_readwrite("reg_acceleration", &hzd::GaitOptions::reg_acceleration)
+      .def_readwrite("normalize_by_distance", &hzd::GaitOptions::normalize_by_distance)
+      .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)
+      .def_readwrite("tol", &hzd::GaitOptions::tol)
+      .def_readwrite("print_level", &hzd::GaitOptions::print_level)
+      .def_readwrite("left_sole", &hzd::GaitOptions::left_sole)
+      .def_readwrite("right_sole", &hzd::GaitOptions::right_sole)
+      .def_readwrite("sole_half_length", &hzd::GaitOptions::sole_half_length)
+      .def_readwrite("sole_half_width", &hzd::GaitOptions::sole_half_width)
+      .def("validate", &hzd::GaitOptions::validate, "Raise ModelError on an out-of-range option.");
+
+  py::class_<hzd::DomainGuess>(m, "DomainGuess")
+      .def(py::init([](Eigen::VectorXd t, Eigen::MatrixXd q, Eigen::MatrixXd v, Eigen::MatrixXd a) {
+             return hzd::DomainGuess{std::move(t), std::move(q), std::move(v), std::move(a)};
+           }),
+           py::arg("t"), py::arg("q"), py::arg("v"), py::arg("a"),
+           "t: (K,), q, v, a: (K, nq) node arrays of one domain.");
+
+  py::class_<hzd::DomainTrajectory>(m, "DomainTrajectory")
+      .def_readonly("stance", &hzd::DomainTrajectory::stance)
+      .def_readonly("t", &hzd::DomainTrajectory::t)
+      .def_readonly("q", &hzd::DomainTrajectory::q)
+      .def_readonly("v", &hzd::DomainTrajectory::v)
+      .def_readonly("a", &hzd::DomainTrajectory::a)
+      .def_readonly("u", &hzd::DomainTrajectory::u)
+      .def_readonly("wrench", &hzd::DomainTrajectory::wrench)
+      .def_readonly("t_mid", &hzd::DomainTrajectory::t_mid)
+      .def_readonly("q_mid", &hzd::DomainTrajectory::q_mid)
+      .def_readonly("v_mid", &hzd::DomainTrajectory::v_mid)
+      .def_readonly("a_mid", &hzd::DomainTrajectory::a_mid)
+      .def_readonly("u_mid", &hzd::DomainTrajectory::u_mid)
+      .def_readonly("wrench_mid", &hzd::DomainTrajectory::wrench_mid)
+      .def_readonly("bezier", &hzd::DomainTrajectory::bezier)
+      .def_readonly("output_joints", &hzd::DomainTrajectory::output_joints)
+      .def_readonly("phase_type", &hzd::DomainTrajectory::phase_type)
+      .def_readonly("phase_min", &hzd::DomainTrajectory::phase_min)
+      .def_readonly("phase_max", &hzd::DomainTrajectory::phase_max)
+      .def_readonly("v_minus", &hzd::DomainTrajectory::v_minus)
+      .def_readonly("v_plus", &hzd::DomainTrajectory::v_plus)
+      .def_readonly("impulse", &hzd::DomainTrajectory::impulse);
+
+  py::class_<hzd::GaitResult>(m, "GaitResult")
+      .def(py::init<>())
+      .def_readonly("success", &hzd::GaitResult::success)
+      .def_readonly("status", &hzd::GaitResult::status)
+      .def_readonly("iterations", &hzd::GaitResult::iterations)
+      .def_readonly("solve_time", &hzd::GaitResult::solve_time)
+      .def_readonly("eval_time", &hzd::GaitResult::eval_time)
+      .def_readonly("objective", &hzd::GaitResult::objective)
+      .def_readonly("max_violation", &hzd::GaitResult::max_violation)
+      .def_readonly("worst_constraint", &hzd::GaitResult::worst_constraint)
+      .def_property_readonly("vx", [](const hzd::GaitResult& r) { return r.command.vx; })
+      .def_property_readonly("vy", [](const hzd::GaitResult& r) { return r.command.vy; })
+      .def_readonly("two_domain", &hzd::GaitResult::two_domain)
+      .def_readonly("period", &hzd::GaitResult::period)
+      .def_readonly("domains", &hzd::GaitResult::domains)
+      .def_readwrite("variant", &hzd::GaitResult::variant)
+      .def_readwrite("x", &hzd::GaitResult::x)
+      .def_readwrite("lam_g", &hzd::GaitResult::lam_g)
+      .def_readwrite("lam_x", &hzd::GaitResult::lam_x);
+
+  py::class_<hzd::GaitProblem>(m, "GaitProblem",
+                               "HZD gait NLP of a robot; each variant is built once and reused.")
+      .def(py::init<hzd::RobotModel, hzd::GaitOptions>(), py::arg("robot"), py::arg("options"))
+      .def(
+          "solve",
+          [](hzd::GaitProblem& p, double vx, double vy, const std::vector<hzd::DomainGuess>& guess,
+             const hzd::GaitResult* warm, const Eigen::VectorXd& standing) {
+            py::gil_scoped_release release;
+            return p.solve(hzd::GaitCommand{vx, vy}, guess, warm, standing);
+          },
+          py::arg("vx"), py::arg("vy"), py::arg("guess") = std::vector<hzd::DomainGuess>{},
+          py::arg("warm") = nullptr, py::arg("standing_q") = Eigen::VectorXd())
+      .def("variant_for", [](const hzd::GaitProblem& p, double vx, double vy) {
+        return p.variantFor(hzd::GaitCommand{vx, vy});
+      }, py::arg("vx"), py::arg("vy"))
+      .def("size", [](hzd::GaitProblem& p, double vx, double vy) {
+        return p.size(hzd::GaitCommand{vx, vy});
+      }, py::arg("vx"), py::arg("vy"), "(number of variables, number of constraints)")
+      .def_property_readonly("options", &hzd::GaitProblem::options);
+
+  py::class_<hzd::MirrorMap>(m, "MirrorMap")
+      .def_static("from_joint_names", &hzd::MirrorMap::fromJointNames, py::arg("names"))
+      .def_readonly("perm", &hzd::MirrorMap::perm)
+      .def_readonly("sign", &hzd::MirrorMap::sign)
+      .def("state", &hzd::MirrorMap::state, py::arg("x"))
+      .def("joints", &hzd::MirrorMap::joints, py::arg("u"))
+      .def_static("wrench", &hzd::MirrorMap::wrench, py::arg("w"));
+
+  py::class_<hzd::ImpactResult>(m, "ImpactResult")
+      .def_readonly("v_plus", &hzd::ImpactResult::v_plus)
+      .def_readonly("impulse", &hzd::ImpactResult::impulse);
+  m.def("impact_map", &hzd::impactMap, py::arg("robot"), py::arg("q"), py::arg("v_minus"),
+        py::arg("contact_frame"), py::arg("contact_dim") = 6,
+        "Rigid plastic impact of a frame: (v_plus (nv), impulse (contact_dim, LOCAL)).");
+  m.def("mass_matrix", &hzd::massMatrix, py::arg("robot"), py::arg("q"));
+  m.def("frame_jacobian", &hzd::frameJacobian, py::arg("robot"), py::arg("q"), py::arg("frame"));
+  m.def(
+      "bezier",
+      [](const std::vector<double>& alpha, double tau) {
+        const auto b = hzd::bezier<double>(alpha, static_cast<int>(alpha.size()) - 1, tau);
+        return std::make_tuple(b[0], b[1], b[2]);
+      },
+      py::arg("alpha"), py::arg("tau"), "(b, db/dtau, d2b/dtau2) of a Bezier polynomial.");
+}
+
+}  // namespace gaitopt_bindings

@@ -1,0 +1,132 @@
+// gaitopt HZD core: the periodic-walking-gait optimization problem.
+//
+// A gait is a cycle of single-support domains (right stance, then left stance), each
+// ending with the swing sole touching down flat (guard) and a rigid plastic impact.
+// Direct collocation (trapezoidal or Hermite-Simpson) of the full-order model, dynamics
+// as equality constraints in inverse form RNEA(q, v, a) = B u + J_st^T lambda, virtual
+// constraints y = q_out - b(tau) driven to zero by y'' + 2 eps y' + eps^2 y = 0, solved
+// by Ipopt (MUMPS) with exact CasADi derivatives. See docs/hzd.md for the equations.
+//
+// The problem (model) is separate from its workspace: GaitProblem builds each NLP
+// variant once, with the command (vx, vy) as an NLP parameter, and reuses it for every
+// command; a GaitResult carries the primal/dual point for warm starts.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "hzd/mirror.hpp"
+#include "hzd/robot_model.hpp"
+
+namespace hzd {
+
+enum class Collocation { Trapezoidal, HermiteSimpson };
+enum class PhaseType { Auto, State, Time };
+
+std::string toString(Collocation c);
+std::string toString(PhaseType p);
+Collocation collocationFromString(const std::string& s);
+PhaseType phaseFromString(const std::string& s);
+
+/// Options of the problem. validate() refuses out-of-range values (ModelError, one line).
+struct GaitOptions {
+  int nodes = 16;          ///< collocation nodes per domain (>= 4)
+  int degree = 5;          ///< Bezier degree of the virtual constraints (5..7)
+  Collocation collocation = Collocation::Trapezoidal;
+  PhaseType phase = PhaseType::Auto;  ///< Auto: State if |vx| >= state_phase_min_speed
+  double state_phase_min_speed = 0.2;  ///< m/s
+  double mu = 0.6;                     ///< friction coefficient of the pyramid
+  double min_normal_force = 20.0;      ///< N, stance normal force lower bound
+  double yaw_friction = 0.02;          ///< m: |m_z| <= yaw_friction * f_z
+  double clearance = 0.05;             ///< m, swing sole height at mid-step (>=)
+  double foot_separation = 0.14;       ///< m, lateral sole distance (no crossing, >=)
+  double min_step_time = 0.3, max_step_time = 0.8;  ///< s, bounds of each step duration
+  double output_gain = 10.0;           ///< eps of the output dynamics, 1/s
+  double reg_acceleration = 1e-3;      ///< weight of int ||a / 10||^2 dt against the torque cost
+  bool normalize_by_distance = false;  ///< divide the cost by the cycle distance
+  int max_iter = 1000;
+  double tol = 1e-6;
+  int print_level = 0;                 ///< Ipopt print level (0..12)
+  std::string left_sole = "left_sole", right_sole = "right_sole";
+  double sole_half_length = 0.11, sole_half_width = 0.05;  ///< m, CoP bounds
+  void validate() const;
+};
+
+/// Commanded average base velocity over the cycle, m/s (world frame, heading = +x).
+struct GaitCommand {
+  double vx = 0.0, vy = 0.0;
+};
+
+/// Trajectory of one domain. Matrices hold one node per row.
+struct DomainTrajectory {
+  std::string stance;            ///< "right" or "left"
+  Eigen::VectorXd t;             ///< node times from the domain start, dim N
+  Eigen::MatrixXd q, v, a;       ///< N x nq
+  Eigen::MatrixXd u;             ///< N x nu joint torques
+  Eigen::MatrixXd wrench;        ///< N x 6 stance-sole wrench, LOCAL sole axes (f; m)
+  Eigen::VectorXd t_mid;         ///< Hermite-Simpson mid-points (empty for trapezoidal)
+  Eigen::MatrixXd q_mid, v_mid, a_mid, u_mid, wrench_mid;  ///< (N-1) x ...
+  Eigen::MatrixXd bezier;        ///< n_out x (degree + 1)
+  std::vector<int> output_joints;  ///< dim n_out, indices into the nu joints
+  std::string phase_type;        ///< "state" or "time"
+  double phase_min = 0.0, phase_max = 1.0;  ///< theta at the domain start / end
+  Eigen::VectorXd v_minus, v_plus;  ///< dim nv, around the impact ending the domain
+  Eigen::VectorXd impulse;          ///< dim 6, at the new stance sole, LOCAL axes
+};
+
+/// Initial guess: one or two domains (more are ignored), any node count (resampled).
+struct DomainGuess {
+  Eigen::VectorXd t;        ///< dim K
+  Eigen::MatrixXd q, v, a;  ///< K x nq
+};
+
+/// Outcome of one solve.
+struct GaitResult {
+  bool success = false;
+  std::string status;            ///< Ipopt return status
+  int iterations = 0;
+  double solve_time = 0.0;       ///< s, wall, whole nlpsol call
+  double eval_time = 0.0;        ///< s, wall, spent evaluating NLP functions
+  double objective = 0.0;
+  double max_violation = 0.0;    ///< worst scaled constraint or bound violation
+  std::string worst_constraint;  ///< name[index] of that constraint
+  GaitCommand command;
+  bool two_domain = false;       ///< false: one step solved, the second mirrored
+  double period = 0.0;           ///< s, full cycle (two steps)
+  std::vector<DomainTrajectory> domains;  ///< always 2: right stance, left stance
+  // Warm start data (only valid for the same variant key).
+  std::string variant;
+  std::vector<double> x, lam_g, lam_x;
+};
+
+class GaitProblem {
+ public:
+  GaitProblem(RobotModel robot, GaitOptions options);
+  ~GaitProblem();
+  GaitProblem(GaitProblem&&) noexcept;
+
+  /// Solve for `command`. Initial point, in order of preference: `warm` (a result of
+  /// the same variant: primal and dual), then `guess` trajectories, then a built-in
+  /// standing-pose guess (`standing_q`, dim nu; empty = zero).
+  GaitResult solve(const GaitCommand& command, const std::vector<DomainGuess>& guess = {},
+                   const GaitResult* warm = nullptr,
+                   const Eigen::VectorXd& standing_q = Eigen::VectorXd());
+
+  /// The NLP variant a command uses ("1d-time", "2d-state+", ...).
+  std::string variantFor(const GaitCommand& command) const;
+  /// Number of decision variables and constraints of a command's variant (builds it).
+  std::pair<int, int> size(const GaitCommand& command);
+
+  const RobotModel& robot() const;
+  const GaitOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hzd

@@ -1,0 +1,757 @@
+#include "hzd/gait_problem.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <casadi/casadi.hpp>
+#include <pinocchio/multibody/data.hpp>
+
+#include "hzd/bezier.hpp"
+#include "hzd/dynamics.hpp"
+#include "hzd/impact.hpp"
+#include "hzd/nlp_builder.hpp"
+#include "hzd/symbolic.hpp"
+
+namespace hzd {
+
+using casadi::DM;
+using casadi::Function;
+using casadi::MX;
+using casadi::Slice;
+using casadi::SX;
+
+// ---------------------------------------------------------------------------------------
+// Options
+// ---------------------------------------------------------------------------------------
+
+std::string toString(Collocation c) {
+  return c == Collocation::Trapezoidal ? "trapezoidal" : "hermite-simpson";
+}
+std::string toString(PhaseType p) {
+  return p == PhaseType::Auto ? "auto" : p == PhaseType::State ? "state" : "time";
+}
+Collocation collocationFromString(const std::string& s) {
+  if (s == "trapezoidal") return Collocation::Trapezoidal;
+  if (s == "hermite-simpson") return Collocation::HermiteSimpson;
+  throw ModelError("invalid option: collocation must be 'trapezoidal' or 'hermite-simpson', got '" + s + "'");
+}
+PhaseType phaseFromString(const std::string& s) {
+  if (s == "auto") return PhaseType::Auto;
+  if (s == "state") return PhaseType::State;
+  if (s == "time") return PhaseType::Time;
+  throw ModelError("invalid option: phase must be 'auto', 'state' or 'time', got '" + s + "'");
+}
+
+void GaitOptions::validate() const {
+  auto check = [](bool ok, const std::string& what) {
+    if (!ok) throw ModelError("invalid option: " + what);
+  };
+  auto num = [](double x) {
+    std::ostringstream os;
+    os << x;
+    return os.str();
+  };
+  check(nodes >= 4 && nodes <= 200, "nodes must be in [4, 200], got " + std::to_string(nodes));
+  check(degree >= 5 && degree <= 7, "degree must be in [5, 7], got " + std::to_string(degree));
+  check(mu > 0.0 && mu <= 2.0, "mu must be in (0, 2], got " + num(mu));
+  check(min_normal_force >= 0.0, "min_normal_force must be >= 0, got " + num(min_normal_force));
+  check(yaw_friction >= 0.0, "yaw_friction must be >= 0, got " + num(yaw_friction));
+  check(clearance >= 0.0 && clearance <= 0.3, "clearance must be in [0, 0.3] m, got " + num(clearance));
+  check(foot_separation >= 0.0 && foot_separation <= 0.6,
+        "foot_separation must be in [0, 0.6] m, got " + num(foot_separation));
+  check(min_step_time > 0.05 && min_step_time < max_step_time && max_step_time <= 3.0,
+        "step time bounds must satisfy 0.05 < min < max <= 3 s, got [" + num(min_step_time) +
+            ", " + num(max_step_time) + "]");
+  check(output_gain > 0.0, "output_gain must be > 0, got " + num(output_gain));
+  check(reg_acceleration >= 0.0, "reg_acceleration must be >= 0");
+  check(max_iter >= 1, "max_iter must be >= 1");
+  check(tol > 0.0 && tol < 1.0, "tol must be in (0, 1)");
+  check(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12]");
+  check(sole_half_length > 0.0 && sole_half_width > 0.0, "sole half extents must be > 0");
+  check(state_phase_min_speed >= 0.0, "state_phase_min_speed must be >= 0");
+}
+
+// ---------------------------------------------------------------------------------------
+// Implementation
+// ---------------------------------------------------------------------------------------
+
+namespace {
+
+constexpr double kGravity = 9.81;
+
+SX column(const SX& m, int c) { return m(Slice(), c); }
+
+/// Row vector (1 x n) of doubles.
+DM row(const std::vector<double>& v) { return DM(v).T(); }
+
+Eigen::VectorXd toEigen(const DM& d) {
+  const std::vector<double> v = d.get_elements();
+  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+/// Resample rows of `m` (K x n, at normalised times s in [0, 1]) at N uniform points.
+Eigen::MatrixXd resample(const Eigen::VectorXd& t, const Eigen::MatrixXd& m, int N) {
+  const int K = static_cast<int>(t.size());
+  Eigen::MatrixXd out(N, m.cols());
+  const double t0 = t[0], t1 = t[K - 1];
+  for (int k = 0; k < N; ++k) {
+    const double s = t0 + (t1 - t0) * k / (N - 1.0);
+    int j = 0;
+    while (j < K - 2 && t[j + 1] < s) ++j;
+    const double w = (t[j + 1] > t[j]) ? std::clamp((s - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0) : 0.0;
+    out.row(k) = (1.0 - w) * m.row(j) + w * m.row(j + 1);
+  }
+  return out;
+}
+
+}  // namespace
+
+struct DomainSpec {
+  int stance_side = 0;  // 0 right, 1 left
+  std::string stance, swing, stance_sole, swing_sole;
+  std::vector<int> out_idx;
+  Function node, first, phase, guard, impact, anchor;
+};
+
+struct Variant {
+  std::string key;
+  bool two_domain = false;
+  std::string phase;  // "time", "state+", "state-"
+  std::vector<DomainSpec> domains;
+  NlpBuilder nlp;
+  casadi::MXDict problem;
+  Function solver, solver_warm, g_fun, cost_fun;
+};
+
+struct GaitProblem::Impl {
+  RobotModel robot;
+  GaitOptions opt;
+  MirrorMap mirror;
+  Function rnea, kin_left, kin_right;
+  std::map<std::string, std::unique_ptr<Variant>> variants;
+
+  Impl(RobotModel r, GaitOptions o) : robot(std::move(r)), opt(std::move(o)) {
+    opt.validate();
+    robot.frameId(opt.left_sole);
+    robot.frameId(opt.right_sole);
+    mirror = MirrorMap::fromJointNames(robot.joint_names);
+    rnea = symbolicInverseDynamics(robot);
+    kin_left = symbolicFrameKinematics(robot, opt.left_sole);
+    kin_right = symbolicFrameKinematics(robot, opt.right_sole);
+  }
+
+  double mg() const { return robot.totalMass() * kGravity; }
+
+  std::string phaseFor(const GaitCommand& c) const {
+    PhaseType p = opt.phase;
+    if (p == PhaseType::Auto)
+      p = std::abs(c.vx) >= opt.state_phase_min_speed ? PhaseType::State : PhaseType::Time;
+    if (p == PhaseType::Time) return "time";
+    return c.vx >= 0.0 ? "state+" : "state-";
+  }
+  std::string keyFor(const GaitCommand& c) const {
+    return std::string(c.vy != 0.0 ? "2d-" : "1d-") + phaseFor(c);
+  }
+
+  // ---- symbolic pieces of one domain -------------------------------------------------
+
+  /// Outputs y, dy, ddy (dim n_out each) of domain d at (q, v, a).
+  std::array<SX, 3> outputs(const DomainSpec& d, const std::string& phase, const SX& q,
+                            const SX& v, const SX& a, const SX& alpha, const SX& pth,
+                            const SX& tau_t, const SX& T) const {
+    const int M = opt.degree;
+    SX tau, dtau, ddtau;
+    if (phase == "time") {
+      tau = tau_t;
+      dtau = 1.0 / T;
+      ddtau = 0.0;
+    } else {
+      const Function& kin = d.stance_side == 0 ? kin_right : kin_left;
+      const SX zero = SX::zeros(robot.nv());
+      const SX ps = kin(std::vector<SX>{q, zero, zero})[0];
+      const SX theta = q(0) - ps(0);
+      const SX dtheta = SX::jtimes(theta, q, v);
+      const SX ddtheta = SX::jtimes(dtheta, q, v) + SX::jtimes(dtheta, v, a);
+      const SX range = pth(1) - pth(0);
+      tau = (theta - pth(0)) / range;
+      dtau = dtheta / range;
+      ddtau = ddtheta / range;
+    }
+    const int n_out = static_cast<int>(d.out_idx.size());
+    SX y = SX::zeros(n_out), dy = SX::zeros(n_out), ddy = SX::zeros(n_out);
+    for (int i = 0; i < n_out; ++i) {
+      std::vector<SX> coeffs;
+      for (int j = 0; j <= M; ++j) coeffs.push_back(alpha(i * (M + 1) + j));
+      const auto b = bezier<SX>(coeffs, M, tau);
+      const int qi = kBaseDofs + d.out_idx[i];
+      y(i) = q(qi) - b[0];
+      dy(i) = v(qi) - b[1] * dtau;
+      ddy(i) = a(qi) - b[2] * dtau * dtau - b[1] * ddtau;
+    }
+    return {y, dy, ddy};
+  }
+
+  void buildDomainFunctions(DomainSpec& d, const std::string& phase) const {
+    const int nq = robot.nq(), nv = robot.nv(), nu = robot.nu();
+    const int n_out = static_cast<int>(d.out_idx.size());
+    const int na = n_out * (opt.degree + 1);
+    const Function& kin_s = d.stance_side == 0 ? kin_right : kin_left;
+    const Function& kin_w = d.stance_side == 0 ? kin_left : kin_right;
+    const double side = d.stance_side == 0 ? 1.0 : -1.0;  // swing is left of stance: +1
+    SX q = SX::sym("q", nq), v = SX::sym("v", nv), a = SX::sym("a", nv);
+    SX u = SX::sym("u", nu), lam = SX::sym("lam", 6), alpha = SX::sym("alpha", na);
+    SX pth = SX::sym("pth", 2), tau_t = SX::sym("tau", 1), T = SX::sym("T", 1);
+    const SX zero = SX::zeros(nv);
+
+    const auto ks = kin_s(std::vector<SX>{q, v, a});
+    const auto kw = kin_w(std::vector<SX>{q, v, a});
+    const SX tau_id = rnea(std::vector<SX>{q, v, a})[0];
+    const SX dyn = tau_id - SX::vertcat({SX::zeros(kBaseDofs), u}) - SX::mtimes(ks[2].T(), lam);
+    const auto y = outputs(d, phase, q, v, a, alpha, pth, tau_t, T);
+    const double eps = opt.output_gain;
+    const SX ydyn = y[2] + 2.0 * eps * y[1] + eps * eps * y[0];
+    const SX zw = kw[0](2);
+    const SX sep = side * SX::dot(kw[0] - ks[0], column(ks[1], 1));
+    d.node = Function("node", {q, v, a, u, lam, alpha, pth, tau_t, T},
+                      {dyn, ks[4], ydyn, zw, sep},
+                      {"q", "v", "a", "u", "lam", "alpha", "pth", "tau", "T"},
+                      {"dyn", "contact_acc", "output_dyn", "swing_z", "separation"});
+    const auto y0 = outputs(d, phase, q, v, zero, alpha, pth, tau_t, T);
+    d.first = Function("first", {q, v, alpha, pth, tau_t, T}, {SX::vertcat({y0[0], y0[1]})});
+    const SX ps = kin_s(std::vector<SX>{q, zero, zero})[0];
+    d.phase = Function("phase", {q}, {q(0) - ps(0)});
+    // Guard: swing sole on the ground, flat, moving down (world z velocity <= 0).
+    const auto kwv = kin_w(std::vector<SX>{q, v, zero});
+    const SX Rw = kwv[1];
+    const SX vz_w = SX::dot(Rw(2, Slice()).T(), kwv[3](Slice(0, 3)));
+    d.guard = Function("guard", {q, v}, {SX::vertcat({kwv[0](2), Rw(2, 0), Rw(2, 1)}), vz_w});
+    // Impact at the swing sole: M (v+ - v-) = J_w^T Lambda, J_w v+ = 0; old stance lifts off.
+    SX vm = SX::sym("vm", nv), vp = SX::sym("vp", nv), Lam = SX::sym("Lam", 6);
+    const SX Mdv = rnea(std::vector<SX>{q, zero, vp - vm})[0] - rnea(std::vector<SX>{q, zero, zero})[0];
+    const auto kw_p = kin_w(std::vector<SX>{q, vp, zero});
+    const auto ks_p = kin_s(std::vector<SX>{q, vp, zero});
+    const SX vz_s = SX::dot(ks_p[1](2, Slice()).T(), ks_p[3](Slice(0, 3)));
+    d.impact = Function("impact", {q, vm, vp, Lam},
+                        {Mdv - SX::mtimes(kw_p[2].T(), Lam), kw_p[3], vz_s});
+    const auto ks0 = kin_s(std::vector<SX>{q, zero, zero});
+    d.anchor = Function("anchor", {q}, {SX::vertcat({ks0[0](0), ks0[0](1), ks0[1](1, 0)})});
+  }
+
+  // ---- the NLP --------------------------------------------------------------------------
+
+  std::unique_ptr<Variant> buildVariant(const std::string& key) const {
+    auto var = std::make_unique<Variant>();
+    var->key = key;
+    var->two_domain = key.rfind("2d-", 0) == 0;
+    var->phase = key.substr(3);
+    const bool hs = opt.collocation == Collocation::HermiteSimpson;
+    const int N = opt.nodes, M = opt.degree;
+    const int nq = robot.nq(), nv = robot.nv(), nu = robot.nu();
+    const int D = var->two_domain ? 2 : 1;
+    const double mg = this->mg();
+    NlpBuilder& nlp = var->nlp;
+    MX p = MX::sym("command", 2);  // (vx, vy)
+
+    // Bounds shared by all domains.
+    Eigen::VectorXd qlb(nq), qub(nq), vlb(nv), vub(nv);
+    qlb << -5, -5, 0.3, -1.0, -0.6, -0.6, robot.positionLower();
+    qub << 5, 5, 1.5, 1.0, 0.6, 0.6, robot.positionUpper();
+    vub << 5, 5, 5, 6, 6, 6, robot.velocityLimit();
+    vlb = -vub;
+    const Eigen::VectorXd ones_q = Eigen::VectorXd::Ones(nq);
+    const Eigen::VectorXd alb = Eigen::VectorXd::Constant(nv, -800), aub = -alb;
+    const Eigen::VectorXd ascale = Eigen::VectorXd::Constant(nv, 10.0);
+    const Eigen::VectorXd ulim = robot.effortLimit();
+    Eigen::VectorXd llb(6), lub(6), lsc(6);
+    llb << -3 * mg, -3 * mg, opt.min_normal_force, -600, -600, -600;
+    lub << 3 * mg, 3 * mg, 5 * mg, 600, 600, 600;
+    lsc << mg, mg, mg, 100, 100, 100;
+    Eigen::VectorXd Llb(6), Lub(6), Lsc = Eigen::VectorXd::Constant(6, 10.0);
+    Llb << -100, -100, 0, -40, -40, -40;
+    Lub << 100, 100, 200, 40, 40, 40;
+
+    MX cost = 0, reg = 0;
+    std::vector<MX> Q(D), V(D), VP(D), T(D);
+    const double cost_scale = nu * std::pow(0.1 * mg, 2);
+    for (int di = 0; di < D; ++di) {
+      DomainSpec d;
+      d.stance_side = di;  // domain 0: right stance
+      d.stance = di == 0 ? "right" : "left";
+      d.swing = di == 0 ? "left" : "right";
+      d.stance_sole = di == 0 ? opt.right_sole : opt.left_sole;
+      d.swing_sole = di == 0 ? opt.left_sole : opt.right_sole;
+      int skip = -1;
+      if (var->phase != "time") skip = robot.jointIndex(d.stance + "_ankle_pitch");
+      for (int j = 0; j < nu; ++j)
+        if (j != skip) d.out_idx.push_back(j);
+      buildDomainFunctions(d, var->phase);
+      const int n_out = static_cast<int>(d.out_idx.size());
+      const std::string s = std::to_string(di);
+
+      T[di] = nlp.variable("T" + s, 1, 1, Eigen::VectorXd::Constant(1, opt.min_step_time),
+                           Eigen::VectorXd::Constant(1, opt.max_step_time), Eigen::VectorXd::Ones(1));
+      Q[di] = nlp.variable("q" + s, nq, N, qlb, qub, ones_q);
+      V[di] = nlp.variable("v" + s, nv, N, vlb, vub, ones_q);
+      MX A = nlp.variable("a" + s, nv, N, alb, aub, ascale);
+      MX U = nlp.variable("u" + s, nu, N, -ulim, ulim, ulim);
+      MX L = nlp.variable("lam" + s, 6, N, llb, lub, lsc);
+      Eigen::VectorXd bl(n_out * (M + 1)), bu(n_out * (M + 1));
+      for (int i = 0; i < n_out; ++i) {
+        bl.segment(i * (M + 1), M + 1).setConstant(robot.positionLower()[d.out_idx[i]]);
+        bu.segment(i * (M + 1), M + 1).setConstant(robot.positionUpper()[d.out_idx[i]]);
+      }
+      MX alpha = nlp.variable("alpha" + s, n_out * (M + 1), 1, bl, bu,
+                              Eigen::VectorXd::Ones(n_out * (M + 1)));
+      MX pth = MX::zeros(2);
+      if (var->phase != "time")
+        pth = nlp.variable("phase" + s, 2, 1, Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, 1),
+                           Eigen::Vector2d::Ones());
+      VP[di] = nlp.variable("vplus" + s, nv, 1, 1.5 * vlb, 1.5 * vub, ones_q);
+      MX Lam = nlp.variable("impulse" + s, 6, 1, Llb, Lub, Lsc);
+      MX h = T[di] / (N - 1);
+
+      std::vector<double> tau_nodes(N), tau_mid(N - 1);
+      for (int k = 0; k < N; ++k) tau_nodes[k] = k / (N - 1.0);
+      for (int k = 0; k < N - 1; ++k) tau_mid[k] = (k + 0.5) / (N - 1.0);
+
+      auto nodeConstraints = [&](const std::string& tag, const MX& Qx, const MX& Vx,
+                                 const MX& Ax, const MX& Ux, const MX& Lx,
+                                 const std::vector<double>& taus, bool last_is_touchdown) {
+        const int K = static_cast<int>(taus.size());
+        const Function F = d.node.map(K, "serial");
+        const auto out = F(std::vector<MX>{Qx, Vx, Ax, Ux, Lx, MX::repmat(alpha, 1, K),
+                                           MX::repmat(pth, 1, K), MX(row(taus)),
+                                           MX::repmat(T[di], 1, K)});
+        nlp.equality("dynamics" + tag, out[0], 100.0);
+        nlp.equality("contact_acceleration" + tag, out[1], 10.0);
+        nlp.equality("output_dynamics" + tag, out[2], eps2());
+        const int Kz = last_is_touchdown ? K - 1 : K;
+        nlp.constraint("swing_height" + tag, out[3](Slice(), Slice(0, Kz)), 0.0, casadi::inf);
+        nlp.constraint("foot_separation" + tag, out[4], opt.foot_separation, casadi::inf, 0.1);
+        // Friction pyramid, centre of pressure in the sole, yaw friction torque: <= 0.
+        const MX fx = Lx(0, Slice()), fy = Lx(1, Slice()), fz = Lx(2, Slice());
+        const MX mx = Lx(3, Slice()), my = Lx(4, Slice()), mz = Lx(5, Slice());
+        nlp.constraint("friction" + tag,
+                       MX::vertcat({fx - opt.mu * fz, -fx - opt.mu * fz, fy - opt.mu * fz,
+                                    -fy - opt.mu * fz}),
+                       -casadi::inf, 0.0, mg);
+        nlp.constraint("center_of_pressure" + tag,
+                       MX::vertcat({mx - opt.sole_half_width * fz, -mx - opt.sole_half_width * fz,
+                                    my - opt.sole_half_length * fz, -my - opt.sole_half_length * fz}),
+                       -casadi::inf, 0.0, 0.1 * mg);
+        nlp.constraint("yaw_friction" + tag,
+                       MX::vertcat({mz - opt.yaw_friction * fz, -mz - opt.yaw_friction * fz}),
+                       -casadi::inf, 0.0, 0.1 * mg);
+        return out;
+      };
+
+      const auto out = nodeConstraints(s, Q[di], V[di], A, U, L, tau_nodes, true);
+      // Mid-step clearance of the swing sole.
+      nlp.constraint("clearance" + s, out[3](0, (N - 1) / 2), opt.clearance, casadi::inf, 0.1);
+
+      const Slice a0(0, N - 1), a1(1, N);
+      const MX Qk = Q[di](Slice(), a0), Qk1 = Q[di](Slice(), a1);
+      const MX Vk = V[di](Slice(), a0), Vk1 = V[di](Slice(), a1);
+      const MX Ak = A(Slice(), a0), Ak1 = A(Slice(), a1);
+      const MX Uk = U(Slice(), a0), Uk1 = U(Slice(), a1);
+      std::vector<double> w(N, 1.0);
+      w[0] = w[N - 1] = 0.5;
+      if (!hs) {
+        nlp.equality("defect_q" + s, Qk1 - Qk - h / 2 * (Vk + Vk1), 0.01);
+        nlp.equality("defect_v" + s, Vk1 - Vk - h / 2 * (Ak + Ak1), 0.1);
+        const MX wrow = MX(row(w));
+        cost += h * MX::sum2(wrow * MX::sum1(U * U));
+        reg += h * MX::sum2(wrow * MX::sum1(A * A)) / 100.0;
+      } else {
+        MX Am = nlp.variable("a_mid" + s, nv, N - 1, alb, aub, ascale);
+        MX Um = nlp.variable("u_mid" + s, nu, N - 1, -ulim, ulim, ulim);
+        MX Lm = nlp.variable("lam_mid" + s, 6, N - 1, llb, lub, lsc);
+        const MX Qm = (Qk + Qk1) / 2 + h / 8 * (Vk - Vk1);
+        const MX Vm = (Vk + Vk1) / 2 + h / 8 * (Ak - Ak1);
+        nlp.equality("defect_q" + s, Qk1 - Qk - h / 6 * (Vk + 4 * Vm + Vk1), 0.01);
+        nlp.equality("defect_v" + s, Vk1 - Vk - h / 6 * (Ak + 4 * Am + Ak1), 0.1);
+        nodeConstraints("_mid" + s, Qm, Vm, Am, Um, Lm, tau_mid, false);
+        cost += h / 6 * MX::sum2(MX::sum1(Uk * Uk) + 4 * MX::sum1(Um * Um) + MX::sum1(Uk1 * Uk1));
+        reg += h / 6 *
+               MX::sum2(MX::sum1(Ak * Ak) + 4 * MX::sum1(Am * Am) + MX::sum1(Ak1 * Ak1)) / 100.0;
+      }
+      // Virtual constraints hold at the domain start (output dynamics keep them).
+      nlp.equality("outputs_start" + s,
+                   d.first(std::vector<MX>{Q[di](Slice(), 0), V[di](Slice(), 0), alpha, pth,
+                                           MX(0.0), T[di]})[0]);
+      if (var->phase != "time") {
+        const MX th0 = d.phase(std::vector<MX>{Q[di](Slice(), 0)})[0];
+        const MX th1 = d.phase(std::vector<MX>{Q[di](Slice(), N - 1)})[0];
+        nlp.equality("phase_start" + s, th0 - pth(0));
+        nlp.equality("phase_end" + s, th1 - pth(1));
+        const double dir = var->phase == "state+" ? 1.0 : -1.0;
+        nlp.constraint("phase_progress" + s, dir * (pth(1) - pth(0)), 0.02, casadi::inf);
+      }
+      const auto gd = d.guard(std::vector<MX>{Q[di](Slice(), N - 1), V[di](Slice(), N - 1)});
+      nlp.equality("touchdown" + s, gd[0]);
+      nlp.constraint("touchdown_velocity" + s, gd[1], -casadi::inf, 0.0);
+      const auto im = d.impact(std::vector<MX>{Q[di](Slice(), N - 1), V[di](Slice(), N - 1),
+                                               VP[di], Lam});
+      nlp.equality("impact" + s, im[0], 10.0);
+      nlp.equality("impact_contact" + s, im[1]);
+      nlp.constraint("liftoff" + s, im[2], 0.0, casadi::inf);
+      nlp.constraint("impulse_friction" + s,
+                     MX::vertcat({Lam(0) - opt.mu * Lam(2), -Lam(0) - opt.mu * Lam(2),
+                                  Lam(1) - opt.mu * Lam(2), -Lam(1) - opt.mu * Lam(2)}),
+                     -casadi::inf, 0.0, 10.0);
+      var->domains.push_back(std::move(d));
+    }
+
+    // Cycle: continuity, periodicity with the commanded displacement, anchor.
+    const MX Tc = D == 2 ? T[0] + T[1] : 2 * T[0];
+    if (D == 2) {
+      nlp.equality("continuity_q", Q[1](Slice(), 0) - Q[0](Slice(), N - 1));
+      nlp.equality("continuity_v", V[1](Slice(), 0) - VP[0]);
+      const MX shift = MX::vertcat({p(0) * Tc, p(1) * Tc, MX::zeros(nq - 2)});
+      nlp.equality("periodic_q", Q[0](Slice(), 0) - (Q[1](Slice(), N - 1) - shift));
+      nlp.equality("periodic_v", V[0](Slice(), 0) - VP[1]);
+      nlp.equality("anchor", var->domains[0].anchor(std::vector<MX>{Q[0](Slice(), 0)})[0]);
+    } else {
+      const Eigen::MatrixXd Se = mirror.stateMatrix();
+      const DM S = DM(std::vector<double>(Se.data(), Se.data() + nq * nq));
+      const MX Sm = MX::reshape(MX(S), nq, nq);
+      const MX shift = MX::vertcat({p(0) * T[0], MX::zeros(nq - 1)});
+      nlp.equality("periodic_q", Q[0](Slice(), 0) - (MX::mtimes(Sm, Q[0](Slice(), N - 1)) - shift));
+      nlp.equality("periodic_v", V[0](Slice(), 0) - MX::mtimes(Sm, VP[0]));
+      const MX an = var->domains[0].anchor(std::vector<MX>{Q[0](Slice(), 0)})[0];
+      nlp.equality("anchor", MX::vertcat({an(0), an(2)}));
+    }
+
+    MX J = cost / cost_scale;
+    if (var->two_domain == false) J = 2 * J;  // the mirrored step costs the same
+    if (opt.normalize_by_distance) {
+      const MX dist = MX::sqrt(p(0) * p(0) + p(1) * p(1)) * Tc;
+      J = J / MX::fmax(dist, 0.05);
+    }
+    const MX f = J + opt.reg_acceleration * reg / nv;
+    var->problem = {{"x", nlp.x()}, {"p", p}, {"f", f}, {"g", nlp.g()}};
+    var->g_fun = Function("g", {nlp.x(), p}, {nlp.g()});
+    var->cost_fun = Function("cost", {nlp.x(), p}, {J});
+    var->solver = casadi::nlpsol(fname("gait", key), "ipopt", var->problem, ipoptOptions(false));
+    return var;
+  }
+
+  /// A CasADi-valid function name for a variant key ("2d-state+" -> "gait_2d_state_fwd").
+  static std::string fname(const std::string& prefix, std::string key) {
+    if (!key.empty() && key.back() == '+') key.replace(key.size() - 1, 1, "-fwd");
+    else if (key.size() > 1 && key.back() == '-' && key[key.size() - 2] != '-') key += "bwd";
+    std::replace(key.begin(), key.end(), '-', '_');
+    return prefix + "_" + key;
+  }
+
+  double eps2() const { return opt.output_gain * opt.output_gain; }
+
+  casadi::Dict ipoptOptions(bool warm) const {
+    casadi::Dict o;
+    o["ipopt.linear_solver"] = "mumps";
+    o["ipopt.tol"] = opt.tol;
+    o["ipopt.constr_viol_tol"] = opt.tol;
+    o["ipopt.max_iter"] = opt.max_iter;
+    o["ipopt.print_level"] = opt.print_level;
+    o["ipopt.sb"] = "yes";
+    o["ipopt.mu_strategy"] = "adaptive";
+    o["print_time"] = false;
+    if (warm) {
+      o["ipopt.warm_start_init_point"] = "yes";
+      o["ipopt.warm_start_bound_push"] = 1e-6;
+      o["ipopt.warm_start_mult_bound_push"] = 1e-6;
+      o["ipopt.mu_init"] = 1e-4;
+    }
+    return o;
+  }
+
+  Variant& variant(const std::string& key) {
+    auto it = variants.find(key);
+    if (it == variants.end()) it = variants.emplace(key, buildVariant(key)).first;
+    return *it->second;
+  }
+
+  // ---- initial point ------------------------------------------------------------------
+
+  std::vector<double> initialPoint(Variant& var, const GaitCommand& c,
+                                   const std::vector<DomainGuess>& guess,
+                                   const Eigen::VectorXd& standing) const {
+    const int N = opt.nodes, M = opt.degree;
+    const int nq = robot.nq(), nv = robot.nv(), nu = robot.nu();
+    const bool hs = opt.collocation == Collocation::HermiteSimpson;
+    std::vector<double> x(var.nlp.nx(), 0.0);
+    pinocchio::Data data(robot.model);
+    const Eigen::MatrixXd B = robot.actuationMatrix();
+    const int D = var.two_domain ? 2 : 1;
+    for (int di = 0; di < D; ++di) {
+      const DomainSpec& d = var.domains[di];
+      const std::string s = std::to_string(di);
+      Eigen::MatrixXd q(N, nq), v(N, nv), a(N, nv);
+      double T = 0.5 * (opt.min_step_time + opt.max_step_time);
+      if (static_cast<int>(guess.size()) > di && guess[di].t.size() >= 2) {
+        const auto& g = guess[di];
+        T = std::clamp(g.t[g.t.size() - 1] - g.t[0], opt.min_step_time, opt.max_step_time);
+        q = resample(g.t, g.q, N);
+        v = resample(g.t, g.v, N);
+        a = resample(g.t, g.a, N);
+      } else {  // standing pose, base gliding at the commanded velocity
+        Eigen::VectorXd joints = standing.size() == nu ? standing : Eigen::VectorXd::Zero(nu);
+        Eigen::VectorXd q0 = robot.configuration(joints);
+        Vector3<double> p;
+        Matrix3<double> R;
+        framePlacement(robot.model, data, q0, robot.frameId(d.stance_sole), p, R);
+        for (int k = 0; k < N; ++k) {
+          const double t = T * k / (N - 1.0);
+          q.row(k) = q0.transpose();
+          q(k, 0) = c.vx * t - p.x() + di * c.vx * T;
+          q(k, 1) = c.vy * t - p.y() * 0.0;
+          q(k, 2) = -p.z();
+          v.row(k).setZero();
+          v(k, 0) = c.vx, v(k, 1) = c.vy;
+          a.row(k).setZero();
+        }
+      }
+      var.nlp.set(x, "T" + s, Eigen::MatrixXd::Constant(1, 1, T));
+      var.nlp.set(x, "q" + s, q.transpose());
+      var.nlp.set(x, "v" + s, v.transpose());
+      var.nlp.set(x, "a" + s, a.transpose());
+      // Torques and contact wrench that balance the guessed motion: [B J^T] [u; lam] = tau.
+      auto balance = [&](const Eigen::VectorXd& qk, const Eigen::VectorXd& vk,
+                         const Eigen::VectorXd& ak, Eigen::VectorXd& uk, Eigen::VectorXd& lk) {
+        const Eigen::VectorXd tau = inverseDynamics(robot.model, data, qk, vk, ak);
+        const Eigen::MatrixXd Js = frameJacobian(robot, qk, d.stance_sole);
+        Eigen::MatrixXd K(nv, nu + 6);
+        K << B, Js.transpose();
+        const Eigen::VectorXd sol = K.colPivHouseholderQr().solve(tau);
+        uk = sol.head(nu);
+        lk = sol.tail(6);
+      };
+      Eigen::MatrixXd U(nu, N), L(6, N);
+      for (int k = 0; k < N; ++k) {
+        Eigen::VectorXd uk, lk;
+        balance(q.row(k).transpose(), v.row(k).transpose(), a.row(k).transpose(), uk, lk);
+        U.col(k) = uk;
+        L.col(k) = lk;
+      }
+      var.nlp.set(x, "u" + s, U);
+      var.nlp.set(x, "lam" + s, L);
+      if (hs) {
+        Eigen::MatrixXd Am(nv, N - 1), Um(nu, N - 1), Lm(6, N - 1);
+        for (int k = 0; k < N - 1; ++k) {
+          Am.col(k) = 0.5 * (a.row(k) + a.row(k + 1)).transpose();
+          Um.col(k) = 0.5 * (U.col(k) + U.col(k + 1));
+          Lm.col(k) = 0.5 * (L.col(k) + L.col(k + 1));
+        }
+        var.nlp.set(x, "a_mid" + s, Am);
+        var.nlp.set(x, "u_mid" + s, Um);
+        var.nlp.set(x, "lam_mid" + s, Lm);
+      }
+      // Bezier coefficients fitted to the guessed outputs over normalised time.
+      std::vector<double> tau(N);
+      for (int k = 0; k < N; ++k) tau[k] = k / (N - 1.0);
+      const int n_out = static_cast<int>(d.out_idx.size());
+      Eigen::MatrixXd alpha(n_out * (M + 1), 1);
+      for (int i = 0; i < n_out; ++i) {
+        std::vector<double> vals(N);
+        for (int k = 0; k < N; ++k) vals[k] = q(k, kBaseDofs + d.out_idx[i]);
+        const auto coef = fitBezier(tau, vals, M);
+        for (int j = 0; j <= M; ++j) alpha(i * (M + 1) + j, 0) = coef[j];
+      }
+      var.nlp.set(x, "alpha" + s, alpha);
+      if (var.phase != "time") {
+        Eigen::MatrixXd pth(2, 1);
+        pth(0, 0) = toEigen(d.phase(std::vector<DM>{DM(std::vector<double>(q.row(0).data(), q.row(0).data() + nq))})[0])[0];
+        Eigen::VectorXd qN = q.row(N - 1).transpose();
+        pth(1, 0) = toEigen(d.phase(std::vector<DM>{DM(std::vector<double>(qN.data(), qN.data() + nq))})[0])[0];
+        if (std::abs(pth(1, 0) - pth(0, 0)) < 0.02) pth(1, 0) = pth(0, 0) + (var.phase == "state+" ? 0.05 : -0.05);
+        var.nlp.set(x, "phase" + s, pth);
+      }
+      const auto imp = impactMap(robot, q.row(N - 1).transpose(), v.row(N - 1).transpose(), d.swing_sole);
+      var.nlp.set(x, "vplus" + s, imp.v_plus);
+      var.nlp.set(x, "impulse" + s, imp.impulse);
+    }
+    var.nlp.clip(x);
+    return x;
+  }
+
+  // ---- results ------------------------------------------------------------------------
+
+  DomainTrajectory extract(const Variant& var, int di, const std::vector<double>& x) const {
+    const int N = opt.nodes, M = opt.degree;
+    const DomainSpec& d = var.domains[di];
+    const NlpBuilder& nlp = var.nlp;
+    const std::string s = std::to_string(di);
+    DomainTrajectory out;
+    out.stance = d.stance;
+    const double T = nlp.get(x, "T" + s)(0, 0);
+    out.t = Eigen::VectorXd::LinSpaced(N, 0.0, T);
+    out.q = nlp.get(x, "q" + s).transpose();
+    out.v = nlp.get(x, "v" + s).transpose();
+    out.a = nlp.get(x, "a" + s).transpose();
+    out.u = nlp.get(x, "u" + s).transpose();
+    out.wrench = nlp.get(x, "lam" + s).transpose();
+    if (nlp.hasVariable("a_mid" + s)) {
+      const double h = T / (N - 1);
+      out.t_mid = Eigen::VectorXd::LinSpaced(N - 1, 0.5 * h, T - 0.5 * h);
+      out.a_mid = nlp.get(x, "a_mid" + s).transpose();
+      out.u_mid = nlp.get(x, "u_mid" + s).transpose();
+      out.wrench_mid = nlp.get(x, "lam_mid" + s).transpose();
+      out.q_mid.resize(N - 1, robot.nq());
+      out.v_mid.resize(N - 1, robot.nv());
+      for (int k = 0; k < N - 1; ++k) {
+        out.q_mid.row(k) = (out.q.row(k) + out.q.row(k + 1)) / 2 + h / 8 * (out.v.row(k) - out.v.row(k + 1));
+        out.v_mid.row(k) = (out.v.row(k) + out.v.row(k + 1)) / 2 + h / 8 * (out.a.row(k) - out.a.row(k + 1));
+      }
+    }
+    const Eigen::MatrixXd alpha = nlp.get(x, "alpha" + s);
+    const int n_out = static_cast<int>(d.out_idx.size());
+    out.bezier.resize(n_out, M + 1);
+    for (int i = 0; i < n_out; ++i)
+      for (int j = 0; j <= M; ++j) out.bezier(i, j) = alpha(i * (M + 1) + j, 0);
+    out.output_joints = d.out_idx;
+    if (var.phase == "time") {
+      out.phase_type = "time";
+      out.phase_min = 0.0;
+      out.phase_max = T;
+    } else {
+      out.phase_type = "state";
+      const Eigen::MatrixXd pth = nlp.get(x, "phase" + s);
+      out.phase_min = pth(0, 0);
+      out.phase_max = pth(1, 0);
+    }
+    out.v_minus = out.v.row(N - 1).transpose();
+    out.v_plus = nlp.get(x, "vplus" + s);
+    out.impulse = nlp.get(x, "impulse" + s);
+    return out;
+  }
+
+  DomainTrajectory mirrored(const DomainTrajectory& d, double dx) const {
+    DomainTrajectory m = d;
+    m.stance = d.stance == "right" ? "left" : "right";
+    auto mapStates = [&](const Eigen::MatrixXd& X, bool shift) {
+      Eigen::MatrixXd Y(X.rows(), X.cols());
+      for (int k = 0; k < X.rows(); ++k) {
+        Y.row(k) = mirror.state(X.row(k).transpose()).transpose();
+        if (shift) Y(k, 0) += dx;
+      }
+      return Y;
+    };
+    auto mapJoints = [&](const Eigen::MatrixXd& X) {
+      Eigen::MatrixXd Y(X.rows(), X.cols());
+      for (int k = 0; k < X.rows(); ++k) Y.row(k) = mirror.joints(X.row(k).transpose()).transpose();
+      return Y;
+    };
+    auto mapWrench = [&](const Eigen::MatrixXd& X) {
+      Eigen::MatrixXd Y(X.rows(), 6);
+      for (int k = 0; k < X.rows(); ++k)
+        Y.row(k) = MirrorMap::wrench(X.row(k).transpose()).transpose();
+      return Y;
+    };
+    m.q = mapStates(d.q, true);
+    m.v = mapStates(d.v, false);
+    m.a = mapStates(d.a, false);
+    m.u = mapJoints(d.u);
+    m.wrench = mapWrench(d.wrench);
+    if (d.q_mid.size()) {
+      m.q_mid = mapStates(d.q_mid, true);
+      m.v_mid = mapStates(d.v_mid, false);
+      m.a_mid = mapStates(d.a_mid, false);
+      m.u_mid = mapJoints(d.u_mid);
+      m.wrench_mid = mapWrench(d.wrench_mid);
+    }
+    for (std::size_t i = 0; i < d.output_joints.size(); ++i) {
+      const int j = mirror.perm[d.output_joints[i]];
+      m.output_joints[i] = j;
+      m.bezier.row(i) = mirror.sign[j] * d.bezier.row(i);
+    }
+    m.v_minus = mirror.state(d.v_minus);
+    m.v_plus = mirror.state(d.v_plus);
+    m.impulse = MirrorMap::wrench(d.impulse);
+    return m;
+  }
+};
+
+GaitProblem::GaitProblem(RobotModel robot, GaitOptions options)
+    : impl_(std::make_unique<Impl>(std::move(robot), std::move(options))) {}
+GaitProblem::~GaitProblem() = default;
+GaitProblem::GaitProblem(GaitProblem&&) noexcept = default;
+
+const RobotModel& GaitProblem::robot() const { return impl_->robot; }
+const GaitOptions& GaitProblem::options() const { return impl_->opt; }
+std::string GaitProblem::variantFor(const GaitCommand& c) const { return impl_->keyFor(c); }
+
+std::pair<int, int> GaitProblem::size(const GaitCommand& c) {
+  Variant& v = impl_->variant(impl_->keyFor(c));
+  return {v.nlp.nx(), v.nlp.ng()};
+}
+
+GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<DomainGuess>& guess,
+                              const GaitResult* warm, const Eigen::VectorXd& standing_q) {
+  if (!std::isfinite(command.vx) || !std::isfinite(command.vy))
+    throw ModelError("command velocities must be finite numbers");
+  Impl& I = *impl_;
+  const std::string key = I.keyFor(command);
+  Variant& var = I.variant(key);
+  const int nx = var.nlp.nx(), ng = var.nlp.ng();
+
+  casadi::DMDict args;
+  const bool use_warm = warm && warm->variant == key && static_cast<int>(warm->x.size()) == nx &&
+                        static_cast<int>(warm->lam_g.size()) == ng;
+  if (use_warm) {
+    std::vector<double> x0 = warm->x;
+    var.nlp.clip(x0);
+    args["x0"] = x0;
+    args["lam_g0"] = warm->lam_g;
+    args["lam_x0"] = warm->lam_x;
+  } else {
+    args["x0"] = I.initialPoint(var, command, guess, standing_q);
+  }
+  args["lbx"] = var.nlp.lbx();
+  args["ubx"] = var.nlp.ubx();
+  args["lbg"] = var.nlp.lbg();
+  args["ubg"] = var.nlp.ubg();
+  args["p"] = std::vector<double>{command.vx, command.vy};
+
+  if (use_warm && var.solver_warm.is_null())
+    var.solver_warm = casadi::nlpsol(Impl::fname("gait_warm", key), "ipopt", var.problem, I.ipoptOptions(true));
+  Function& solver = use_warm ? var.solver_warm : var.solver;
+  const auto t0 = std::chrono::steady_clock::now();
+  const casadi::DMDict res = solver(args);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const casadi::Dict stats = solver.stats();
+
+  GaitResult r;
+  r.command = command;
+  r.variant = key;
+  r.two_domain = var.two_domain;
+  r.status = stats.count("return_status") ? stats.at("return_status").to_string() : "unknown";
+  r.success = stats.count("success") && stats.at("success").to_bool();
+  r.iterations = stats.count("iter_count") ? static_cast<int>(stats.at("iter_count").to_int()) : 0;
+  r.solve_time = wall;
+  for (const auto& [k, v] : stats)
+    if (k.rfind("t_wall_nlp_", 0) == 0 && v.is_double()) r.eval_time += v.to_double();
+  r.x = res.at("x").get_elements();
+  r.lam_g = res.at("lam_g").get_elements();
+  r.lam_x = res.at("lam_x").get_elements();
+  const std::vector<double> g = res.at("g").get_elements();
+  const auto [viol, name] = var.nlp.worstViolation(r.x, g);
+  r.max_violation = viol;
+  r.worst_constraint = name;
+  r.objective = var.cost_fun(std::vector<DM>{DM(r.x), DM(std::vector<double>{command.vx, command.vy})})[0].scalar();
+  r.success = r.success && viol <= 10 * I.opt.tol;
+
+  r.domains.push_back(I.extract(var, 0, r.x));
+  if (var.two_domain) {
+    r.domains.push_back(I.extract(var, 1, r.x));
+  } else {
+    const double T0 = r.domains[0].t[r.domains[0].t.size() - 1];
+    r.domains.push_back(I.mirrored(r.domains[0], command.vx * T0));
+  }
+  r.period = r.domains[0].t[r.domains[0].t.size() - 1] + r.domains[1].t[r.domains[1].t.size() - 1];
+  return r;
+}
+
+}  // namespace hzd
