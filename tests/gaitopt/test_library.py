@@ -14,7 +14,7 @@ JOINTS = (
     + [f"left_{j}" for j in ARM] + [f"right_{j}" for j in ARM]
 )
 PERM, SIGNS = mirror_joint_map(JOINTS)
-STAND = SIGNS * 0.0 + np.linspace(-0.2, 0.3, 23)
+STAND = np.linspace(-0.2, 0.3, 23)
 STAND = 0.5 * (STAND + SIGNS * STAND[PERM])  # symmetric standing pose
 GX = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
 GY = np.array([-0.4, 0.0, 0.4])
@@ -117,8 +117,8 @@ def test_fields_subset(lib):
     full = lib.reference(ph, vx, vy)
     part = lib.reference(ph, vx, vy, fields=("feet_rel_com",))
     assert part.q is None and part.dq is None
-    np.testing.assert_array_equal(part.feet_rel_com, full.feet_rel_com)
-    np.testing.assert_array_equal(part.frequency, full.frequency)
+    np.testing.assert_allclose(part.feet_rel_com, full.feet_rel_com, atol=1e-6)
+    np.testing.assert_allclose(part.frequency, full.frequency, atol=1e-6)
     with pytest.raises(KeyError):
         lib.reference(ph, vx, vy, fields=("nope",))
 

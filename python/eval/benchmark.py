@@ -1,0 +1,199 @@
+"""The benchmark command line: every experiment for every controller, then the report.
+
+    python -m eval.benchmark --policy runs/gait1 runs/gait2 runs/gait3 --out report/
+    python -m eval.benchmark --controller stand --quick --out report/
+
+Writes ``OUT/results.json`` (configuration, seeds, the paper's numbers, the
+summaries and every trial's result), ``OUT/index.html`` (self-contained),
+the figures, GIFs and ``OUT/rating.html``.  Bad input: a one-line error on
+stderr and exit status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+
+from eval import EvalError
+
+EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
+
+
+def parse_args(argv):
+    ap = argparse.ArgumentParser(prog="python -m eval.benchmark", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--policy", nargs="*", default=[], help="exported policy directories")
+    ap.add_argument("--controller", nargs="*", default=[], choices=["stand", "qp"], help="built-in controllers")
+    ap.add_argument("--out", required=True, help="report directory")
+    ap.add_argument("--quick", action="store_true", help="reduced trial counts")
+    ap.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 2) - 0), help="worker processes")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--library", default=None, help="gait library (QP reference, naturalness; default: the policies')")
+    ap.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
+    ap.add_argument("--backend", default="weights", choices=["weights", "torchscript", "onnx"])
+    ap.add_argument("--push-trials", type=int, default=None, help="trials per push test (default 300; quick 10)")
+    ap.add_argument("--experiments", default=",".join(EXPS), help=f"comma list from {','.join(EXPS)}")
+    ap.add_argument("--ratings", nargs="*", default=[], help="rating CSVs from rating.html")
+    ap.add_argument("--no-progress", action="store_true")
+    return ap.parse_args(argv)
+
+
+def _validate(a):
+    from gaitopt.robot import RobotError, load_robot
+
+    from eval.controllers import controller_label, make_controller
+
+    try:
+        robot = load_robot(a.robot)
+    except RobotError as exc:
+        raise EvalError(f"robot: {exc}") from None
+    specs = list(a.controller) + [f"policy:{p}" for p in a.policy]
+    if not specs:
+        raise EvalError("nothing to run: give --policy DIR... and/or --controller stand|qp")
+    exps = [e.strip() for e in a.experiments.split(",") if e.strip()]
+    bad = [e for e in exps if e not in EXPS]
+    if bad:
+        raise EvalError(f"unknown experiment(s) {bad}; choose from {','.join(EXPS)}")
+    if a.jobs < 1:
+        raise EvalError("--jobs must be >= 1")
+    for p in a.policy:
+        if not os.path.isdir(p):
+            raise EvalError(f"--policy {p!r}: not a directory")
+    for r in a.ratings:
+        if not os.path.isfile(r):
+            raise EvalError(f"--ratings {r!r}: no such file")
+    library = a.library
+    if library is not None and not os.path.isfile(library):
+        raise EvalError(f"--library {library!r}: no such file")
+    if library is None:  # the policies' library, if they name one that exists
+        from eval.controllers.policy import read_metadata
+
+        for p in a.policy:
+            lp = (read_metadata(p).get("library") or {}).get("path")
+            if lp and os.path.isfile(lp):
+                library = lp
+                break
+    synthetic = False
+    if library is None and "qp" in a.controller:
+        from gaitopt.synthetic import write_synthetic_library
+
+        os.makedirs(a.out, exist_ok=True)
+        library = os.path.join(a.out, "synthetic_library.h5")
+        write_synthetic_library(library, robot.joint_names, robot.standing_q, robot_name=robot.name,
+                                robot_hash=robot.model_hash, base_height=float(robot.standing_base_height),
+                                grid_vx=tuple(x / 10 for x in range(-10, 11, 5)), grid_vy=(-0.4, 0.0, 0.4))
+        print(f"note: no gait library given; the qp controller tracks a SYNTHETIC library ({library})",
+              file=sys.stderr)
+    if library is not None:
+        from gaitopt.library import GaitLibrary, LibraryError
+
+        try:
+            synthetic = bool(GaitLibrary.open(library).synthetic)
+        except (LibraryError, OSError) as exc:
+            raise EvalError(f"gait library {library!r}: {exc}") from None
+    for s in specs:  # build each once here so that a bad input fails before any trial
+        make_controller(s, robot, library=library, backend=a.backend)
+    labels = {s: controller_label(s) for s in specs}
+    if len(set(labels.values())) != len(labels):
+        labels = {s: s.replace("policy:", "") for s in specs}
+    return robot, specs, exps, library, synthetic, labels
+
+
+def run(a) -> dict:
+    """Run the benchmark for parsed args; returns the results dict (also written to OUT)."""
+    import numpy as np
+
+    from eval.energy import implementation
+    from eval.experiments import push
+    from eval.experiments.common import _jsonable, run_trials
+    from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
+    from eval.paper import paper_results
+    from eval.rating import medians, read_ratings, write_rating_page
+    from eval.report import build_html
+
+    t0 = time.time()
+    robot, specs, exps, library, synthetic, labels = _validate(a)
+    os.makedirs(a.out, exist_ok=True)
+    cfg = {"quick": a.quick, "seed": a.seed, "robot_dir": a.robot, "library": library, "backend": a.backend,
+           "push_trials": a.push_trials if a.push_trials is not None else (10 if a.quick else 300)}
+    trials: list[dict] = []
+    ref = None
+    makers = {"velocity_step": VelocityStep.make_trials, "tracking": Tracking.make_trials,
+              "yaw": YawRate.make_trials, "walk": Walk.make_trials}
+    for e in exps:
+        if e == "push":
+            ref = push.reference_inertia(robot)
+            trials += push.make_trials(specs, cfg, ref, start_id=len(trials))
+        elif e == "video":
+            for c in specs:
+                trials.append({"id": len(trials), "experiment": "video", "controller": c, "seed": a.seed,
+                               "params": {"vx": 0.5, "duration": 3.0 if a.quick else 6.0, "fps": 12,
+                                          "path": os.path.abspath(os.path.join(a.out, f"video_{labels[c]}.gif"))},
+                               "robot_dir": a.robot, "library": library, "backend": a.backend})
+        else:
+            trials += makers[e](specs, cfg, start_id=len(trials))
+    results = run_trials(trials, jobs=a.jobs, progress=not a.no_progress, desc="benchmark")
+    errors = [r for r in results if "error" in r]
+    for r in errors[:5]:
+        print(f"warning: trial {r['id']} ({r['experiment']}, {r['controller']}) failed: {r['error']}", file=sys.stderr)
+    summary: dict = {}
+    figures: dict = {}
+    if "velocity_step" in exps:
+        summary["velocity_step"] = VelocityStep.analyze(results)
+        figures["velocity_step"] = VelocityStep.plot(results, labels, os.path.join(a.out, "velocity_step.png"))
+    if "tracking" in exps:
+        summary["tracking"] = Tracking.analyze(results)
+    if "yaw" in exps:
+        summary["yaw"] = YawRate.analyze(results)
+    if "push" in exps:
+        summary["push"] = push.analyze(results)
+        summary["push_reference"] = ref
+        figures["push"] = push.plot(results, summary["push"], labels, os.path.join(a.out, "push.png"))
+    if "walk" in exps:
+        summary["walk"] = Walk.analyze(results)
+        figures["walk"] = Walk.plot(summary["walk"], labels, os.path.join(a.out, "cot_speed.png"))
+    vids = {r["controller"]: r["result"]["path"] for r in results
+            if r["experiment"] == "video" and "result" in r and r["result"]["frames"]}
+    figures["videos"] = vids
+    if vids:
+        write_rating_page(os.path.join(a.out, "rating.html"), {labels[c]: p for c, p in vids.items()})
+    paper, src = paper_results()
+    res = {
+        "meta": {"controllers": specs, "labels": labels, "quick": a.quick, "seed": a.seed, "jobs": a.jobs,
+                 "experiments": exps, "config": cfg, "n_trials": len(trials), "errors": len(errors),
+                 "wall_s": time.time() - t0, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
+                 "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
+                 "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__},
+        "paper": paper,
+        "summary": summary,
+        "ratings": medians(read_ratings(a.ratings)) if a.ratings else None,
+        "trials": results,
+    }
+    res["meta"]["wall_s"] = time.time() - t0
+    res = _jsonable(res)  # NaN -> null, numpy -> python
+    with open(os.path.join(a.out, "results.json"), "w", encoding="utf-8") as f:
+        json.dump(res, f, indent=1, allow_nan=False, default=lambda o: None)
+    build_html(res, figures, os.path.join(a.out, "index.html"))
+    return res
+
+
+def main(argv=None) -> int:
+    try:
+        a = parse_args(argv)
+    except SystemExit as exc:  # argparse already printed its one-line usage error
+        return 2 if exc.code else 0
+    try:
+        res = run(a)
+    except EvalError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    m = res["meta"]
+    print(f"wrote {os.path.join(a.out, 'index.html')} and results.json: {m['n_trials']} trials "
+          f"({m['errors']} failed) in {m['wall_s']:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

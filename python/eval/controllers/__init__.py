@@ -1,0 +1,52 @@
+"""Controllers of the benchmark and the factory :func:`make_controller`.
+
+Specs (strings, so that they travel to worker processes):
+
+* ``"stand"`` -- PD to the standing pose (:class:`StandController`);
+* ``"qp"`` -- the gait library tracked by a whole-body QP (:mod:`eval.controllers.qp`);
+* ``"policy:DIR"`` (or a directory) -- an exported RL policy (:mod:`eval.controllers.policy`).
+"""
+
+from __future__ import annotations
+
+import os
+
+from eval import EvalError
+from eval.controllers.base import Controller, StandController
+
+__all__ = ["Controller", "StandController", "make_controller", "controller_label"]
+
+
+def controller_label(spec: str) -> str:
+    """Short name for a controller spec ('stand', 'qp', or the policy directory's name)."""
+    if spec in ("stand", "qp"):
+        return spec
+    path = spec[len("policy:"):] if spec.startswith("policy:") else spec
+    return os.path.basename(os.path.normpath(path))
+
+
+def make_controller(spec: str, robot, library: str | None = None, backend: str = "weights") -> Controller:
+    """Build the controller named by ``spec`` (see the module docstring).
+
+    Args:
+        spec: 'stand', 'qp' or 'policy:DIR'.
+        robot: :class:`gaitopt.robot.RobotSpec`.
+        library: gait library file (the QP's reference; the policy's gait frequency).
+        backend: policy inference backend: 'weights' (rl.policy.load_policy), 'torchscript' or 'onnx'.
+    Raises:
+        EvalError: unknown spec, bad policy directory, metadata/robot mismatch.
+    """
+    if spec == "stand":
+        return StandController(robot)
+    if spec == "qp":
+        from eval.controllers.qp import QPController
+
+        if library is None:
+            raise EvalError("the qp controller needs a gait library (--library FILE)")
+        return QPController(robot, library)
+    path = spec[len("policy:"):] if spec.startswith("policy:") else spec
+    if not os.path.isdir(path):
+        raise EvalError(f"unknown controller {spec!r}: not 'stand', 'qp' or a policy directory")
+    from eval.controllers.policy import PolicyController
+
+    return PolicyController(path, robot, library=library, backend=backend)

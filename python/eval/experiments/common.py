@@ -1,0 +1,207 @@
+"""Trials: one episode of one controller, run in worker processes.
+
+A trial is a JSON-able dict::
+
+    {"id": int, "experiment": str, "controller": spec, "seed": int,
+     "params": {...}, "robot_dir": str, "library": str | None, "backend": str}
+
+:func:`run_trial` runs it (in any process: the simulator and controllers are
+cached per process) and returns a JSON-able result dict; :func:`run_trials`
+runs a list of trials over ``jobs`` processes with a progress bar.  Results
+carry the trial's seed so that every trial can be re-run alone.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+import traceback
+from typing import Callable
+
+import numpy as np
+
+from eval.sim import PyBulletSim, RobotState, yaw_of
+
+_CACHE: dict = {}
+
+
+def _robot(robot_dir: str | None):
+    from gaitopt.robot import load_robot
+
+    key = ("robot", robot_dir)
+    if key not in _CACHE:
+        _CACHE[key] = load_robot(robot_dir)
+    return _CACHE[key]
+
+
+def get_sim(robot_dir: str | None, record: bool = False) -> PyBulletSim:
+    """The process's simulator for a robot (created once)."""
+    key = ("sim", robot_dir)
+    if key not in _CACHE:
+        _CACHE[key] = PyBulletSim(_robot(robot_dir))
+    sim = _CACHE[key]
+    sim.record = record
+    return sim
+
+
+def get_controller(spec: str, robot_dir: str | None, library: str | None, backend: str = "weights"):
+    """The process's controller for a spec (created once)."""
+    from eval.controllers import make_controller
+
+    key = ("ctrl", spec, robot_dir, library, backend)
+    if key not in _CACHE:
+        _CACHE[key] = make_controller(spec, _robot(robot_dir), library=library, backend=backend)
+    return _CACHE[key]
+
+
+def heading_velocity(quat_wxyz, v_world) -> np.ndarray:
+    """(2,) horizontal velocity in the heading (yaw) frame: (forward, left)."""
+    yaw = yaw_of(quat_wxyz)
+    c, s = np.cos(yaw), np.sin(yaw)
+    return np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
+
+
+def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray], duration: float,
+                on_control: Callable[[float, RobotState], None] | None = None,
+                stop_on_fall: bool = True, q0: np.ndarray | None = None) -> dict:
+    """Run one episode from the standing pose.
+
+    Args:
+        sim: the simulator (reset here).
+        ctrl: a Controller; its rate sets the harness's control rate.
+        command_fn: t -> (3,) command (vx, vy, yaw rate).
+        duration: episode length [s].
+        on_control: called before every control step with (t, state) (to schedule pushes).
+        stop_on_fall: end the episode at the first fall.
+        q0: (n,) initial joint angles (default: the standing pose).
+    Returns:
+        a log of (K,)-sample arrays at the control rate: t, com (K, 3), com_vel
+        (K, 3), v_heading (K, 2) (CoM velocity in the heading frame), yaw_rate
+        (K,) (world z), base_pos (K, 3), base_quat (K, 4), q, dq (K, n),
+        contact (K, 2), foot_force (K, 2), phase (K,), command (K, 3); and
+        "fall_time" (s, NaN if none), "fall_reason", "energy": (E_m, E_m+) if
+        sim.record, "distance" (horizontal CoM displacement), "wall_s".
+    """
+    wall0 = time.perf_counter()
+    sim.set_control_rate(ctrl.rate_hz)
+    state = sim.reset(q=q0)
+    ctrl.reset(state, command_fn(0.0))
+    K = int(round(duration * ctrl.rate_hz))
+    n = sim.n
+    log = {k: np.full((K,) + s, np.nan) for k, s in {
+        "t": (), "com": (3,), "com_vel": (3,), "v_heading": (2,), "yaw_rate": (), "base_pos": (3,),
+        "base_quat": (4,), "q": (n,), "dq": (n,), "contact": (2,), "foot_force": (2,), "phase": (),
+        "command": (3,), "tau": (n,)}.items()}
+    fall_time, reason = float("nan"), ""
+    k_end = K
+    for k in range(K):
+        t = sim.t
+        state = sim.state(with_com=True)
+        cmd = np.asarray(command_fn(t), float)
+        log["t"][k] = t
+        log["com"][k] = state.com
+        log["com_vel"][k] = state.com_vel
+        log["v_heading"][k] = heading_velocity(state.base_quat, state.com_vel)
+        log["yaw_rate"][k] = (state.rotation @ state.base_ang_vel)[2]
+        log["base_pos"][k] = state.base_pos
+        log["base_quat"][k] = state.base_quat
+        log["q"][k] = state.q
+        log["dq"][k] = state.dq
+        log["contact"][k] = state.contact
+        log["foot_force"][k] = state.foot_force
+        log["command"][k] = cmd
+        why = sim.fallen(state)
+        if why:
+            fall_time, reason = t, why
+            if stop_on_fall:
+                k_end = k + 1
+                break
+        if on_control is not None:
+            on_control(t, state)
+        log["phase"][k] = ctrl.phase  # the phase this control step acts at
+        action = ctrl.act(state, cmd, t)
+        sim.step(action)
+        log["tau"][k] = sim.last_tau
+    log = {k: v[:k_end] for k, v in log.items()}
+    log["fall_time"] = fall_time
+    log["fall_reason"] = reason
+    log["wall_s"] = time.perf_counter() - wall0
+    log["sim_steps"] = sim.step_count
+    return log
+
+
+def get_library(path: str | None):
+    """The process's GaitLibrary for a path (None -> None)."""
+    if path is None:
+        return None
+    key = ("lib", path)
+    if key not in _CACHE:
+        from gaitopt.library import GaitLibrary
+
+        _CACHE[key] = GaitLibrary.open(path)
+    return _CACHE[key]
+
+
+def initial_joints(robot, seed: int, noise: float = 0.01) -> np.ndarray:
+    """Standing pose plus U(-noise, noise) rad per joint (seeded): the trial's initial state."""
+    rng = np.random.default_rng(seed)
+    return np.asarray(robot.standing_q) + rng.uniform(-noise, noise, len(robot.standing_q))
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {k: _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        return None if not np.isfinite(x) else float(x)
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def run_trial(trial: dict) -> dict:
+    """Run one trial (any process); returns {"id", "experiment", "controller", "seed",
+    "params", "result" | "error"}.  Never raises."""
+    from eval.experiments import EXPERIMENTS
+
+    out = {k: trial[k] for k in ("id", "experiment", "controller", "seed", "params")}
+    try:
+        exp = EXPERIMENTS[trial["experiment"]]
+        out["result"] = _jsonable(exp.run(trial))
+    except Exception as exc:  # noqa: BLE001 - a failed trial is reported, not fatal
+        out["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
+        out["traceback"] = traceback.format_exc(limit=6)
+    return out
+
+
+def _init_worker():
+    os.environ.setdefault("OMP_NUM_THREADS", "1")  # torch (policies) sets its threads to 1 when imported
+
+
+def run_trials(trials: list[dict], jobs: int = 1, progress: bool = True, desc: str = "trials") -> list[dict]:
+    """Run trials over ``jobs`` processes (1: in this process); results in trial order."""
+    from tqdm import tqdm
+
+    results: list[dict | None] = [None] * len(trials)
+    bar = tqdm(total=len(trials), desc=desc, disable=not progress, unit="trial", dynamic_ncols=True)
+    if jobs <= 1 or len(trials) <= 1:
+        for i, tr in enumerate(trials):
+            results[i] = run_trial(tr)
+            bar.update(1)
+    else:
+        import multiprocessing as mp
+        from concurrent.futures import ProcessPoolExecutor, as_completed
+
+        ctx = mp.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker) as ex:
+            futs = {ex.submit(run_trial, tr): i for i, tr in enumerate(trials)}
+            for f in as_completed(futs):
+                results[futs[f]] = f.result()
+                bar.update(1)
+    bar.close()
+    return results  # type: ignore[return-value]

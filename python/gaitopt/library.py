@@ -1,0 +1,552 @@
+"""Gait library, format v1: reader, validation and the vectorised reference query.
+
+A gait library is one HDF5 file holding gaits solved on a grid of commanded
+CoM velocities (vx, vy), plus a dense, uniformly phase-sampled copy of every
+solved gait under ``/reference`` for fast lookup during RL training.  The full
+format is specified in ``docs/gait-format.md``; a single gait from
+``gaitopt solve`` is a library with a 1x1 grid.
+
+Query conventions (``GaitLibrary.reference``):
+
+* ``phase`` is the *normalised* cycle phase in [0, 1) (any real value is
+  wrapped); one cycle is two steps: right stance (domain0) then left stance
+  (domain1).  Because the phase is normalised, two neighbouring cells with
+  different periods are interpolated at the same point of their cycles.
+* interpolation is bilinear in (vx, vy) and linear in phase, with wrap-around
+  from the last phase sample back to the first.
+* commands outside the grid are clamped to it, and ``clamped`` is set for
+  those environments.
+* everything is vectorised over the N environments: no Python loop over envs.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import os
+import warnings
+from dataclasses import dataclass
+from typing import Any, Sequence
+
+import h5py
+import numpy as np
+
+FORMAT_NAME = "gaitopt-gait-library"
+FORMAT_VERSION = 1
+
+#: Fields of ``/reference`` with their trailing shapes (after n_vx, n_vy, n_s).
+#: ``None`` stands for the number of joints.
+REFERENCE_FIELDS: dict[str, tuple] = {
+    "q": (None,),
+    "dq": (None,),
+    "feet_rel_com": (2, 3),
+    "base_height": (),
+    "base_quat": (4,),
+}
+
+
+class LibraryError(ValueError):
+    """A gait library file is missing, malformed, of another version or for another robot."""
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Result of a vectorised reference query for N environments.
+
+    Arrays are numpy (float32 / bool) or torch tensors on the caller's device,
+    matching what was passed to :meth:`GaitLibrary.reference`.
+
+    Attributes:
+        q: (N, n_joints) reference joint positions [rad], library joint order.
+        dq: (N, n_joints) reference joint velocities [rad/s].
+        feet_rel_com: (N, 2, 3) left (index 0) and right (index 1) sole
+            positions relative to the CoM, world-aligned axes [m].
+        base_height: (N,) base (pelvis) height above the ground [m].
+        base_quat: (N, 4) base orientation, wxyz, normalised after interpolation.
+        frequency: (N,) gait-cycle frequency [Hz] = 1 / period, bilinear in command.
+        clamped: (N,) bool, True where the command was outside the grid.
+        valid: (N,) bool, False where an interpolation corner with non-zero
+            weight is a failed/unsolved cell (its data was filled from the
+            nearest valid cell).
+    """
+
+    q: Any
+    dq: Any
+    feet_rel_com: Any
+    base_height: Any
+    base_quat: Any
+    frequency: Any
+    clamped: Any
+    valid: Any
+
+
+def file_sha256(path: str | os.PathLike) -> str:
+    """SHA-256 hex digest of a file's bytes (the "library hash" in policy metadata)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            h.update(chunk)
+    return h.hexdigest()
+
+
+def _attr_str(value: Any) -> str:
+    if isinstance(value, bytes):
+        return value.decode()
+    if isinstance(value, np.ndarray) and value.shape == ():
+        return _attr_str(value.item())
+    return str(value)
+
+
+def mirror_joint_map(joint_names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Index permutation and signs that mirror a joint vector about the sagittal plane.
+
+    ``mirrored = signs * q[..., perm]``: ``left_*`` and ``right_*`` joints swap,
+    and roll and yaw joints change sign (pitch joints keep it).
+
+    Args:
+        joint_names: the n joint names.
+
+    Returns:
+        perm: (n,) int index array; signs: (n,) float32 array of +-1.
+
+    Raises:
+        LibraryError: a ``left_`` joint has no ``right_`` counterpart or vice versa.
+    """
+    names = list(joint_names)
+    index = {n: i for i, n in enumerate(names)}
+    perm = np.arange(len(names))
+    signs = np.ones(len(names), dtype=np.float32)
+    for i, n in enumerate(names):
+        other = n
+        if n.startswith("left_"):
+            other = "right_" + n[len("left_"):]
+        elif n.startswith("right_"):
+            other = "left_" + n[len("right_"):]
+        if other not in index:
+            raise LibraryError(f"joint {n!r} has no mirror joint {other!r}")
+        perm[i] = index[other]
+        if "roll" in n or "yaw" in n:
+            signs[i] = -1.0
+    return perm, signs
+
+
+class GaitLibrary:
+    """A validated, in-memory gait library (format v1) with a vectorised query.
+
+    Use :meth:`open`; the constructor takes already-validated arrays.
+    """
+
+    def __init__(
+        self,
+        *,
+        path: str,
+        attrs: dict[str, str],
+        joint_names: tuple[str, ...],
+        grid_vx: np.ndarray,
+        grid_vy: np.ndarray,
+        phase: np.ndarray,
+        fields: dict[str, np.ndarray],
+        frequency: np.ndarray,
+        valid: np.ndarray,
+        sha256: str,
+    ) -> None:
+        self.path = path
+        self.attrs = attrs
+        self.joint_names = joint_names
+        self.grid_vx = grid_vx
+        self.grid_vy = grid_vy
+        self.phase = phase
+        self.frequency_grid = frequency
+        self.valid_grid = valid
+        self.sha256 = sha256
+        self.num_joints = len(joint_names)
+        self.num_samples = int(phase.shape[0])
+        n_vx, n_vy, n_s = len(grid_vx), len(grid_vy), self.num_samples
+        # Fill failed cells from the nearest valid cell (grid-index distance),
+        # so that interpolation never reads garbage; `valid` reports it.
+        fields = {k: v.copy() for k, v in fields.items()}
+        frequency = frequency.astype(np.float64).copy()
+        if not valid.all():
+            ok = np.argwhere(valid)
+            for ix, iy in np.argwhere(~valid):
+                d = (ok[:, 0] - ix) ** 2 + (ok[:, 1] - iy) ** 2
+                jx, jy = ok[int(np.argmin(d))]
+                for v in fields.values():
+                    v[ix, iy] = v[jx, jy]
+                frequency[ix, iy] = frequency[jx, jy]
+        self._fields = fields
+        # Per field, a (n_vx * n_vy * n_s, width) float32 table with rows ordered
+        # (ix, iy, k); plus a table of (frequency, "invalid cell" indicator).  A
+        # query builds one sparse (N x rows) weight matrix with 8 entries per env
+        # (4 command corners x 2 phase samples) and multiplies it with the
+        # tables of the requested fields, in C, without a gathered copy.
+        rows_total = n_vx * n_vy * n_s
+        self._tables: dict[str, tuple[np.ndarray, tuple]] = {}
+        for name in REFERENCE_FIELDS:
+            arr = fields[name]
+            shape = arr.shape[3:]
+            width = int(np.prod(shape)) if shape else 1
+            self._tables[name] = (np.ascontiguousarray(arr.reshape(rows_total, width), dtype=np.float32), shape)
+        self._cell_table = np.ascontiguousarray(np.stack(
+            [np.repeat(frequency.reshape(-1), n_s), np.repeat((~valid).reshape(-1).astype(np.float64), n_s)],
+            axis=1), dtype=np.float32)
+        self._freq_flat = frequency.reshape(-1)
+        self._packs: dict[frozenset, tuple[np.ndarray, dict]] = {}
+        self._step_vx, self._step_vy = self._uniform_step(grid_vx), self._uniform_step(grid_vy)
+
+    # ------------------------------------------------------------------ I/O
+    @classmethod
+    def open(cls, path: str | os.PathLike, robot_hash: str | None = None) -> "GaitLibrary":
+        """Read and validate a library file.
+
+        Args:
+            path: the HDF5 file.
+            robot_hash: the ``RobotSpec.model_hash`` of the robot that will use
+                the library; if given, a library made for another model is refused.
+
+        Raises:
+            LibraryError: missing file, not a gait library, unsupported version,
+                inconsistent shapes, non-ascending grid, non-uniform phase, no
+                valid cell, or a robot-hash mismatch.
+        """
+        path = os.fspath(path)
+        if not os.path.isfile(path):
+            raise LibraryError(f"gait library {path!r} does not exist")
+        try:
+            f = h5py.File(path, "r")
+        except OSError as exc:
+            raise LibraryError(f"{path!r} is not an HDF5 file: {exc}") from None
+        with f:
+            attrs = {k: _attr_str(v) for k, v in f.attrs.items()}
+            fmt = attrs.get("format")
+            if fmt != FORMAT_NAME:
+                raise LibraryError(f"{path!r} is not a gait library (format={fmt!r}, expected {FORMAT_NAME!r})")
+            try:
+                version = int(f.attrs["version"])
+            except (KeyError, TypeError, ValueError):
+                raise LibraryError(f"{path!r} has no integer 'version' attribute") from None
+            if version != FORMAT_VERSION:
+                raise LibraryError(
+                    f"{path!r} is gait-library format version {version}; this reader supports version {FORMAT_VERSION}"
+                )
+            lib_hash = attrs.get("robot_hash", "")
+            if robot_hash is not None and lib_hash != robot_hash:
+                raise LibraryError(
+                    f"{path!r} was made for robot model hash {lib_hash[:16] or '<none>'}..., "
+                    f"but the robot in use has hash {robot_hash[:16]}...; re-solve the library for this robot"
+                )
+            for key in ("joint_names", "grid/vx", "grid/vy", "reference/phase", "reference/frequency", "reference/valid"):
+                if key not in f:
+                    raise LibraryError(f"{path!r} lacks dataset /{key}")
+            joint_names = tuple(_attr_str(n) for n in f["joint_names"][()])
+            grid_vx = np.asarray(f["grid/vx"][()], dtype=np.float64).reshape(-1)
+            grid_vy = np.asarray(f["grid/vy"][()], dtype=np.float64).reshape(-1)
+            phase = np.asarray(f["reference/phase"][()], dtype=np.float64).reshape(-1)
+            frequency = np.asarray(f["reference/frequency"][()], dtype=np.float64)
+            valid = np.asarray(f["reference/valid"][()]).astype(bool)
+            fields = {}
+            for name in REFERENCE_FIELDS:
+                if f"reference/{name}" not in f:
+                    raise LibraryError(f"{path!r} lacks dataset /reference/{name}")
+                fields[name] = np.asarray(f[f"reference/{name}"][()], dtype=np.float32)
+        n_j = len(joint_names)
+        n_vx, n_vy, n_s = len(grid_vx), len(grid_vy), len(phase)
+        if n_j == 0 or n_vx == 0 or n_vy == 0 or n_s < 2:
+            raise LibraryError(f"{path!r}: empty joint list, grid or phase samples")
+        for gname, g in (("vx", grid_vx), ("vy", grid_vy)):
+            if np.any(np.diff(g) <= 0):
+                raise LibraryError(f"{path!r}: /grid/{gname} is not strictly ascending")
+        if not np.allclose(phase, np.arange(n_s) / n_s, atol=1e-6):
+            raise LibraryError(f"{path!r}: /reference/phase must be uniform k/n_s in [0, 1)")
+        for name, trailing in REFERENCE_FIELDS.items():
+            expect = (n_vx, n_vy, n_s) + tuple(n_j if t is None else t for t in trailing)
+            if fields[name].shape != expect:
+                raise LibraryError(f"{path!r}: /reference/{name} has shape {fields[name].shape}, expected {expect}")
+        for name, arr in (("frequency", frequency), ("valid", valid)):
+            if arr.shape != (n_vx, n_vy):
+                raise LibraryError(f"{path!r}: /reference/{name} has shape {arr.shape}, expected {(n_vx, n_vy)}")
+        if not valid.any():
+            raise LibraryError(f"{path!r}: no valid (solved) cell")
+        if np.any(~np.isfinite(frequency[valid])) or np.any(frequency[valid] <= 0):
+            raise LibraryError(f"{path!r}: /reference/frequency must be positive on valid cells")
+        for name, arr in fields.items():
+            if not np.all(np.isfinite(arr[valid])):
+                raise LibraryError(f"{path!r}: /reference/{name} has non-finite values on valid cells")
+        return cls(
+            path=path,
+            attrs=attrs,
+            joint_names=joint_names,
+            grid_vx=grid_vx,
+            grid_vy=grid_vy,
+            phase=phase,
+            fields=fields,
+            frequency=frequency,
+            valid=valid,
+            sha256=file_sha256(path),
+        )
+
+    @property
+    def robot_hash(self) -> str:
+        return self.attrs.get("robot_hash", "")
+
+    @property
+    def synthetic(self) -> bool:
+        """True for libraries written by :mod:`gaitopt.synthetic` (not optimised gaits)."""
+        return self.attrs.get("synthetic", "false").lower() in ("1", "true", "yes")
+
+    # ---------------------------------------------------------------- query
+    @staticmethod
+    def _uniform_step(grid: np.ndarray) -> float | None:
+        """Spacing of a uniform grid with >= 2 points, else None."""
+        if len(grid) < 2:
+            return None
+        step = (grid[-1] - grid[0]) / (len(grid) - 1)
+        return float(step) if np.allclose(np.diff(grid), step, rtol=1e-9, atol=1e-12) else None
+
+    @staticmethod
+    def _axis(grid: np.ndarray, step: float | None, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Lower index (N,), upper weight (N,) and clamped flag (N,) along one grid axis (vectorised)."""
+        n = len(grid)
+        lo, hi = grid[0], grid[-1]
+        if n == 1:
+            return np.zeros(x.shape, np.int64), np.zeros(x.shape), (x < lo - 1e-9) | (x > hi + 1e-9)
+        if step is not None:  # uniform grid: arithmetic index
+            u = (x - lo) * (1.0 / step)
+            clamped = (u < -1e-9) | (u > n - 1 + 1e-9)
+            np.clip(u, 0.0, n - 1, out=u)
+            i = np.minimum(u.astype(np.int64), n - 2)
+            return i, u - i, clamped
+        clamped = (x < lo - 1e-9) | (x > hi + 1e-9)
+        xc = np.clip(x, lo, hi)
+        i = np.searchsorted(grid, xc, side="right") - 1
+        np.clip(i, 0, n - 2, out=i)
+        return i, (xc - grid[i]) / (grid[i + 1] - grid[i]), clamped
+
+    def _command_corners(self, vx: np.ndarray, vy: np.ndarray):
+        """Lower-corner cell (N,), corner offsets (4,), bilinear weights (N, 4), clamped flags (N,)."""
+        ix, wx, cx = self._axis(self.grid_vx, self._step_vx, vx)
+        iy, wy, cy = self._axis(self.grid_vy, self._step_vy, vy)
+        n_vy = len(self.grid_vy)
+        dx = n_vy if len(self.grid_vx) > 1 else 0
+        dy = 1 if n_vy > 1 else 0
+        offsets = np.array([0, dy, dx, dx + dy], dtype=np.int64)
+        weights = np.empty((vx.shape[0], 4))
+        ax = 1.0 - wx
+        weights[:, 0] = ax * (1.0 - wy)
+        weights[:, 1] = ax * wy
+        weights[:, 2] = wx * (1.0 - wy)
+        weights[:, 3] = wx * wy
+        return ix * n_vy + iy, offsets, weights, cx | cy
+
+    def frequency(self, vx: Any, vy: Any) -> Any:
+        """Gait-cycle frequency [Hz] for commands (N,), bilinear in (vx, vy), clamped to the grid."""
+        conv, (vx_np, vy_np) = _to_numpy(vx, vy)
+        vx_np, vy_np = np.broadcast_arrays(vx_np.reshape(-1), vy_np.reshape(-1))
+        c00, offsets, weights, _ = self._command_corners(vx_np, vy_np)
+        out = (self._freq_flat[c00[:, None] + offsets[None, :]] * weights).sum(axis=1)
+        return conv(out.astype(np.float32))
+
+    def reference(self, phase: Any, vx: Any, vy: Any, fields: Sequence[str] | None = None) -> Reference:
+        """Reference state for N environments.
+
+        Args:
+            phase: (N,) normalised cycle phase (wrapped into [0, 1)).
+            vx: (N,) commanded forward CoM velocity [m/s].
+            vy: (N,) commanded lateral CoM velocity [m/s].
+            (numpy arrays, or torch tensors; scalars broadcast.)
+            fields: names of ``REFERENCE_FIELDS`` to compute (default all);
+                the others are None in the result.  ``frequency``, ``clamped``
+                and ``valid`` are always computed.
+
+        Returns:
+            :class:`Reference`; torch tensors on the input's device if any input
+            was a torch tensor, else numpy arrays.
+        """
+        conv, (ph, vx_np, vy_np) = _to_numpy(phase, vx, vy)
+        ph, vx_np, vy_np = np.broadcast_arrays(ph.reshape(-1), vx_np.reshape(-1), vy_np.reshape(-1))
+        n = ph.shape[0]
+        n_s = self.num_samples
+        c00, offsets, wc, clamped = self._command_corners(vx_np, vy_np)
+        s = np.mod(ph, 1.0) * n_s
+        k0 = s.astype(np.int64)  # floor, s >= 0
+        a = s - k0
+        k0 %= n_s  # s may round up to n_s
+        dk = np.where(k0 == n_s - 1, 1 - n_s, 1)  # k1 - k0 with wrap-around
+        rows = np.empty((n, 8), np.int32)
+        rows[:, :4] = (c00 * n_s + k0)[:, None] + offsets[None, :] * n_s
+        rows[:, 4:] = rows[:, :4] + dk[:, None]
+        w = np.empty((n, 8), np.float32)
+        w[:, :4] = wc * (1.0 - a)[:, None]
+        w[:, 4:] = wc * a[:, None]
+        weights = _SparseWeights(w, rows, self._cell_table.shape[0])
+        wanted = tuple(REFERENCE_FIELDS) if fields is None else tuple(fields)
+        table, slices = self._pack(wanted)
+        packed = weights.apply(table)
+        out: dict[str, Any] = {name: None for name in REFERENCE_FIELDS}
+        for name, (sl, shape) in slices.items():
+            value = packed[:, sl].reshape((n,) + shape)
+            if name == "base_quat":
+                value = value / np.maximum(np.sqrt(np.einsum("ij,ij->i", value, value))[:, None], 1e-9)
+            out[name] = conv(value)
+        cell = packed[:, -2:]
+        return Reference(
+            q=out["q"],
+            dq=out["dq"],
+            feet_rel_com=out["feet_rel_com"],
+            base_height=out["base_height"],
+            base_quat=out["base_quat"],
+            frequency=conv(np.ascontiguousarray(cell[:, 0])),
+            clamped=conv(clamped),
+            valid=conv(cell[:, 1] < 1e-6),
+        )
+
+    def _pack(self, wanted: tuple[str, ...]):
+        """(rows, F) float32 table of the wanted fields + (frequency, invalid), cached per field set."""
+        key = frozenset(wanted)
+        if key not in self._packs:
+            cols, slices, start = [], {}, 0
+            for name in REFERENCE_FIELDS:  # fixed column order
+                if name not in key:
+                    continue
+                table, shape = self._tables[name]
+                slices[name] = (slice(start, start + table.shape[1]), shape)
+                cols.append(table)
+                start += table.shape[1]
+            unknown = key - set(REFERENCE_FIELDS)
+            if unknown:
+                raise KeyError(f"unknown reference field(s) {sorted(unknown)}; known: {list(REFERENCE_FIELDS)}")
+            self._packs[key] = (np.ascontiguousarray(np.concatenate(cols + [self._cell_table], axis=1)), slices)
+        return self._packs[key]
+
+    def cell(self, ix: int, iy: int) -> dict[str, np.ndarray]:
+        """Dense reference arrays of one grid cell (after failed-cell filling), for tests and plots."""
+        return {k: v[ix, iy] for k, v in self._fields.items()}
+
+
+class _SparseWeights:
+    """An (N x rows) sparse matrix with 8 weights per row, applied to dense (rows, F) float32 tables.
+
+    Uses torch's CSR matmul (multi-threaded) when torch is importable, else
+    scipy's; both run in C and read only the 8 table rows each env needs.
+    """
+
+    def __init__(self, w: np.ndarray, rows: np.ndarray, num_rows: int) -> None:
+        n = w.shape[0]
+        self._torch = _torch()
+        indptr = np.arange(0, 8 * n + 1, 8, dtype=np.int64 if self._torch else np.int32)
+        if self._torch is not None:
+            t = self._torch
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=".*Sparse CSR tensor support is in beta.*")
+                self._m = t.sparse_csr_tensor(t.from_numpy(indptr), t.from_numpy(rows.reshape(-1).astype(np.int64)),
+                                              t.from_numpy(w.reshape(-1)), size=(n, num_rows),
+                                              check_invariants=False)
+        else:
+            from scipy.sparse import csr_matrix
+
+            self._m = csr_matrix((w.reshape(-1), rows.reshape(-1), indptr), shape=(n, num_rows))
+
+    def apply(self, table: np.ndarray) -> np.ndarray:
+        if self._torch is not None:
+            return (self._m @ self._torch.from_numpy(table)).numpy()
+        return np.asarray(self._m @ table)
+
+
+@functools.lru_cache(maxsize=1)
+def _torch():
+    try:
+        import torch
+    except ImportError:  # pragma: no cover - torch is a project dependency
+        return None
+    return torch
+
+
+def _to_numpy(*xs: Any):
+    """Convert inputs to float64 numpy; return a converter back to the input kind."""
+    torch_dev = None
+    out = []
+    for x in xs:
+        if type(x).__module__.startswith("torch"):
+            torch_dev = x.device
+            out.append(x.detach().cpu().double().numpy())
+        else:
+            out.append(np.asarray(x, dtype=np.float64))
+    if torch_dev is None:
+        return (lambda a: a), out
+    import torch
+
+    def conv(a: np.ndarray):
+        return torch.from_numpy(np.ascontiguousarray(a)).to(torch_dev)  # numpy results may be views
+
+    return conv, out
+
+
+# ------------------------------------------------------------------ writing
+CELL_ATTRS = ("vx", "vy", "status", "reason", "period", "iterations", "solve_time", "objective", "max_violation")
+DOMAIN_DATASETS = ("t", "q", "v", "u", "wrench", "bezier")
+
+
+def write_library(
+    path: str | os.PathLike,
+    *,
+    robot_name: str,
+    robot_hash: str,
+    created_by: str,
+    joint_names: Sequence[str],
+    grid_vx: Sequence[float],
+    grid_vy: Sequence[float],
+    reference: dict[str, np.ndarray],
+    cells: dict[tuple[int, int], dict[str, Any]] | None = None,
+    extra_attrs: dict[str, Any] | None = None,
+) -> None:
+    """Write a format-v1 library atomically (temporary file, then ``os.replace``).
+
+    Args:
+        path: destination file.
+        robot_name, robot_hash, created_by: root attributes.
+        joint_names: the n joint names, in the order of the ``q``/``dq`` columns.
+        grid_vx, grid_vy: ascending grid values (n_vx,), (n_vy,).
+        reference: dense arrays ``phase`` (n_s,), ``q``, ``dq`` (n_vx, n_vy, n_s, n),
+            ``feet_rel_com`` (n_vx, n_vy, n_s, 2, 3), ``base_height`` (n_vx, n_vy, n_s),
+            ``base_quat`` (n_vx, n_vy, n_s, 4), ``frequency`` (n_vx, n_vy), ``valid`` (n_vx, n_vy).
+        cells: per solved cell (ix, iy): the attributes of ``CELL_ATTRS`` and
+            ``domains``: a list of two dicts with ``DOMAIN_DATASETS`` arrays and
+            ``phase_min``/``phase_max``.
+        extra_attrs: further root attributes (e.g. ``synthetic=True``).
+    """
+    path = os.fspath(path)
+    tmp = f"{path}.tmp.{os.getpid()}"
+    try:
+        with h5py.File(tmp, "w") as f:
+            f.attrs["format"] = FORMAT_NAME
+            f.attrs["version"] = FORMAT_VERSION
+            f.attrs["robot_name"] = robot_name
+            f.attrs["robot_hash"] = robot_hash
+            f.attrs["created_by"] = created_by
+            for k, v in (extra_attrs or {}).items():
+                f.attrs[k] = v
+            f.create_dataset("joint_names", data=np.array(list(joint_names), dtype=h5py.string_dtype()))
+            f.create_dataset("grid/vx", data=np.asarray(grid_vx, dtype=np.float64))
+            f.create_dataset("grid/vy", data=np.asarray(grid_vy, dtype=np.float64))
+            for (ix, iy), cell in (cells or {}).items():
+                g = f.create_group(f"cells/{ix}_{iy}")
+                for a in CELL_ATTRS:
+                    if a in cell:
+                        g.attrs[a] = cell[a]
+                for d, dom in enumerate(cell.get("domains", [])):
+                    dg = g.create_group(f"domain{d}")
+                    for name in DOMAIN_DATASETS:
+                        if name in dom:
+                            dg.create_dataset(name, data=np.asarray(dom[name], dtype=np.float64))
+                    dg.attrs["phase_min"] = float(dom.get("phase_min", 0.5 * d))
+                    dg.attrs["phase_max"] = float(dom.get("phase_max", 0.5 * (d + 1)))
+            r = f.create_group("reference")
+            r.create_dataset("phase", data=np.asarray(reference["phase"], dtype=np.float32))
+            for name in REFERENCE_FIELDS:
+                r.create_dataset(name, data=np.asarray(reference[name], dtype=np.float32))
+            r.create_dataset("frequency", data=np.asarray(reference["frequency"], dtype=np.float32))
+            r.create_dataset("valid", data=np.asarray(reference["valid"], dtype=bool))
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)

@@ -1,0 +1,235 @@
+"""Configuration of the RL environment and of PPO training: frozen dataclasses.
+
+* :func:`default_config` returns a fresh :class:`TrainConfig` (frozen: it can
+  not be mutated; derive variants with :func:`dataclasses.replace` or the
+  helpers below).
+* :func:`apply_preset` returns a copy with a reward preset's weights
+  (``presets.yaml``); :func:`with_overrides` returns a copy with a few common
+  fields changed.  Nothing is ever changed in place.
+* No dimension is stored here: observation and action sizes are derived by the
+  environment from the robot model (``rl.observation.observation_layout``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+from rl.observation import ObservationScales
+from rl.presets import preset_weights
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """Policy and PD rates; actions are offsets from the standing pose."""
+
+    policy_hz: float = 50.0
+    #: physics = PD rate [Hz]; the MJCF's position actuators are the PD
+    #: controllers (their forcerange = the torque limits).  1000 or 500.
+    pd_hz: float = 1000.0
+    #: target_q = standing_q + action_scale * action [rad per unit action]
+    action_scale: float = 0.25
+    #: raw actions are clipped to +-action_clip before scaling
+    action_clip: float = 10.0
+
+    @property
+    def decimation(self) -> int:
+        """Physics substeps per policy step."""
+        ratio = self.pd_hz / self.policy_hz
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"pd_hz ({self.pd_hz}) must be an integer multiple of policy_hz ({self.policy_hz})")
+        return int(round(ratio))
+
+    @property
+    def policy_dt(self) -> float:
+        return 1.0 / self.policy_hz
+
+    @property
+    def sim_dt(self) -> float:
+        return 1.0 / self.pd_hz
+
+
+@dataclass(frozen=True)
+class CommandConfig:
+    """Commanded base velocity, sampled uniformly and resampled during episodes."""
+
+    vx: tuple[float, float] = (-1.0, 1.0)  # m/s
+    vy: tuple[float, float] = (-0.4, 0.4)  # m/s
+    yaw_rate: tuple[float, float] = (-3.0, 3.0)  # rad/s
+    #: interval between resamples, uniform in this range [s]
+    resample_interval_s: tuple[float, float] = (4.0, 8.0)
+    #: probability that a sample is the zero command (standing still)
+    zero_probability: float = 0.1
+    #: clock frequency [Hz] when no gait library is used (gait3 without --library)
+    default_gait_frequency: float = 1.0
+
+
+@dataclass(frozen=True)
+class RandomizationConfig:
+    """Domain randomisation during training (on by default)."""
+
+    enabled: bool = True
+    #: sliding friction coefficient of all contacts, per env, uniform
+    friction: tuple[float, float] = (0.5, 1.25)
+    #: mass added to the pelvis [kg], per env, uniform
+    added_base_mass: tuple[float, float] = (-3.0, 3.0)
+    #: scale of every link mass, per env, uniform
+    link_mass_scale: tuple[float, float] = (0.95, 1.05)
+    #: mean interval between pushes [s] (each env is pushed at random times, Poisson)
+    push_interval_s: float = 8.0
+    #: push = instantaneous base velocity change, uniform in +-this [m/s] in x and y
+    push_lin_vel: float = 0.5
+    #: and in +-this [rad/s] about each axis
+    push_ang_vel: float = 0.4
+    #: uniform noise on the initial joint positions [rad]
+    init_joint_noise: float = 0.05
+
+
+@dataclass(frozen=True)
+class TerminationConfig:
+    """Episode end: falls (terminations) and the time-out."""
+
+    episode_length_s: float = 20.0
+    #: fall if the base (pelvis) height drops below this fraction of the standing height
+    min_base_height_fraction: float = 0.6
+    #: fall if the base tilt (angle between body z and world z) exceeds this [rad]
+    max_tilt: float = 1.0
+    #: fall if any of these bodies touches the floor (the base)
+    contact_bodies: tuple[str, ...] = ("pelvis",)
+    #: fall if any body of these subtrees touches the floor (torso with head and arms)
+    contact_subtrees: tuple[str, ...] = ("chest",)
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    """Reward weights (from a preset) and the constants of the terms."""
+
+    preset: str = "gait2"
+    weights: tuple[tuple[str, float], ...] = field(default_factory=lambda: preset_weights("gait2"))
+    joint_imitation_sigma: float = 0.2  # Eq. 1
+    feet_imitation_sigma: float = 0.1  # Eq. 2
+    tracking_sigma: float = 0.25
+    contact_force_threshold: float = 0.1  # N, Table II "F_i > 0.1"
+    feet_air_time_target: float = 0.5  # s
+    soft_joint_pos_limit: float = 0.9
+    soft_joint_vel_limit: float = 0.9
+    #: clip the per-step sum (without termination) at 0, as legged_gym
+    only_positive: bool = True
+
+    def weight_dict(self) -> dict[str, float]:
+        return dict(self.weights)
+
+
+@dataclass(frozen=True)
+class BalanceConfig:
+    """Automatic balancing of imitation vs. velocity tracking (paper Sec. gait 2).
+
+    Every ``interval`` iterations the positive weights of the imitation terms
+    and of the tracking terms are scaled in opposite directions so that the
+    per-episode means of the two groups' weighted rewards approach each other:
+    ratio = mean_imitation / mean_tracking; imitation weights *= ratio^(-rate/2),
+    tracking weights *= ratio^(rate/2); each weight stays within
+    [min_scale, max_scale] x its preset value.
+    """
+
+    enabled: bool = False
+    interval: int = 5
+    rate: float = 0.5
+    min_scale: float = 0.2
+    max_scale: float = 5.0
+    #: exponential smoothing of the group means between updates
+    smoothing: float = 0.5
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    num_envs: int = 512
+    robot_dir: str = "robots/humanoid23"
+    library: str | None = None
+    #: probability that an episode starts at a random phase of the reference
+    #: (reference state initialisation, RSI); needs a library
+    reference_state_init: float = 0.0
+    #: threads of the MuJoCo batch (0: all CPUs)
+    sim_threads: int = 0
+    control: ControlConfig = field(default_factory=ControlConfig)
+    commands: CommandConfig = field(default_factory=CommandConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    termination: TerminationConfig = field(default_factory=TerminationConfig)
+    rewards: RewardConfig = field(default_factory=RewardConfig)
+    balance: BalanceConfig = field(default_factory=BalanceConfig)
+    observation: ObservationScales = field(default_factory=ObservationScales)
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    """PPO hyperparameters; paper Table III where given, rsl-rl defaults otherwise."""
+
+    num_steps_per_env: int = 24
+    entropy_coef: float = 0.007
+    value_loss_coef: float = 1.0
+    clip_param: float = 0.2
+    gamma: float = 0.99
+    lam: float = 0.95
+    desired_kl: float = 0.01
+    learning_rate: float = 1.0e-3
+    num_learning_epochs: int = 5
+    num_mini_batches: int = 4
+    max_grad_norm: float = 1.0
+    schedule: str = "adaptive"
+    actor_hidden_dims: tuple[int, ...] = (512, 256, 128)
+    critic_hidden_dims: tuple[int, ...] = (512, 256, 128)
+    activation: str = "elu"
+    init_noise_std: float = 1.0
+    obs_normalization: bool = True
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    env: EnvConfig = field(default_factory=EnvConfig)
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    iterations: int = 1500
+    seed: int = 1
+    save_interval: int = 50
+    out: str = "runs/default"
+    torch_threads: int = 1
+
+
+def default_config() -> TrainConfig:
+    """A fresh default configuration (preset gait2, 512 envs)."""
+    return TrainConfig()
+
+
+def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
+    """Copy of ``cfg`` with the reward weights of preset ``name`` (raises PresetError if unknown)."""
+    rewards = replace(cfg.env.rewards, preset=name, weights=preset_weights(name))
+    return replace(cfg, env=replace(cfg.env, rewards=rewards))
+
+
+def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
+    """Copy of ``cfg`` with common fields replaced.
+
+    Accepted keys: num_envs, library, robot_dir, reference_state_init,
+    sim_threads (EnvConfig); iterations, seed, out, save_interval (TrainConfig);
+    pd_hz (ControlConfig); randomization (bool: enabled); auto_balance (bool).
+    ``None`` values are ignored.
+    """
+    kw = {k: v for k, v in kw.items() if v is not None}
+    env_keys = {"num_envs", "library", "robot_dir", "reference_state_init", "sim_threads"}
+    top_keys = {"iterations", "seed", "out", "save_interval"}
+    unknown = set(kw) - env_keys - top_keys - {"pd_hz", "randomization", "auto_balance"}
+    if unknown:
+        raise TypeError(f"unknown override(s): {sorted(unknown)}")
+    env = replace(cfg.env, **{k: kw[k] for k in env_keys & set(kw)})
+    if "pd_hz" in kw:
+        env = replace(env, control=replace(env.control, pd_hz=float(kw["pd_hz"])))
+    if "randomization" in kw:
+        env = replace(env, randomization=replace(env.randomization, enabled=bool(kw["randomization"])))
+    if "auto_balance" in kw:
+        env = replace(env, balance=replace(env.balance, enabled=bool(kw["auto_balance"])))
+    return replace(cfg, env=env, **{k: kw[k] for k in top_keys & set(kw)})
+
+
+def to_dict(cfg: Any) -> dict:
+    """Plain-dict (JSON-able) view of a config dataclass."""
+    return dataclasses.asdict(cfg)

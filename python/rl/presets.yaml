@@ -1,0 +1,39 @@
+# Reward presets: the weights of paper Table II (gait 1, 2, 3) as data.
+# "Imitation" (Eq. 1 + Eq. 2, weight 5.0) is split into its two terms:
+#   imitation_joints = Eq. 1 (joint positions), imitation_feet = Eq. 2 (feet relative to CoM).
+# Gait 2 uses only the joint term (paper, Sec. "Search for the suboptimal balance of rewards").
+# Term names are those of rl.rewards.TERMS; a missing term has weight 0.
+gait1:
+  description: imitation only (joints + feet), no command tracking
+  weights:
+    imitation_joints: 5.0
+    imitation_feet: 5.0
+gait2:
+  description: balanced imitation (joints only) + command tracking + regularisation
+  weights:
+    imitation_joints: 5.0
+    tracking_lin_vel: 1.5
+    tracking_ang_vel: 1.5
+    no_fly: 0.1
+    feet_air_time: 3.0
+    action_rate: -3.0e-3
+    motor_velocity_limit: -0.01
+    termination: -30.0
+    motor_position_limit: -0.95
+    orientation: -1.0
+    lin_vel_z: -1.5
+    torques: -8.0e-6
+gait3:
+  description: no imitation (no reference trajectories)
+  weights:
+    tracking_lin_vel: 0.4
+    tracking_ang_vel: 0.3
+    no_fly: 0.4
+    feet_air_time: 3.0
+    action_rate: -5.0e-4
+    motor_velocity_limit: -0.01
+    termination: -30.0
+    motor_position_limit: -0.95
+    orientation: -1.0
+    lin_vel_z: -1.5
+    torques: -8.0e-6

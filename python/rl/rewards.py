@@ -1,0 +1,155 @@
+"""Reward terms of the paper (Table II, Eq. 1-2), one small named function each.
+
+Every term returns the *unweighted* value, an (N,) float64 array over the N
+environments; the environment multiplies it by the preset's weight (and by the
+policy period dt, legged_gym style, see :func:`combine`).  Sign conventions:
+penalties are returned positive and get negative weights.
+
+``TERMS`` maps the preset weight names to the functions; the set of names is
+what ``presets.yaml`` must use.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Mapping
+
+import numpy as np
+
+
+def imitation_joints(q: np.ndarray, q_ref: np.ndarray, sigma: float = 0.2) -> np.ndarray:
+    """Eq. 1: exp(-sum_i (q_i - q*_i)^2 / sigma); q, q_ref (N, n) [rad]."""
+    return np.exp(-np.sum(np.square(q - q_ref), axis=1) / sigma)
+
+
+def imitation_feet(feet_rel_com: np.ndarray, feet_ref: np.ndarray, sigma: float = 0.1) -> np.ndarray:
+    """Eq. 2: exp(-sum_{i=0..1} |x_i - x*_i| / sigma); feet (N, 2, 3) sole positions relative to the CoM [m].
+
+    |.| is the Euclidean distance of each foot's 3-vector.
+    """
+    return np.exp(-np.sum(np.linalg.norm(feet_rel_com - feet_ref, axis=2), axis=1) / sigma)
+
+
+def tracking_lin_vel(command_xy: np.ndarray, vel_xy: np.ndarray, sigma: float = 0.25) -> np.ndarray:
+    """exp(-||V*_xy - V_xy|| / sigma); command and base velocity (N, 2) in the base frame [m/s]."""
+    return np.exp(-np.linalg.norm(command_xy - vel_xy, axis=1) / sigma)
+
+
+def tracking_ang_vel(command_yaw: np.ndarray, yaw_rate: np.ndarray, sigma: float = 0.25) -> np.ndarray:
+    """exp(-|w*_z - w_z| / sigma); (N,) commanded and measured base yaw rate [rad/s]."""
+    return np.exp(-np.abs(command_yaw - yaw_rate) / sigma)
+
+
+def no_fly(foot_force: np.ndarray, threshold: float = 0.1) -> np.ndarray:
+    """[sum_i [F_i > threshold] == 1]: 1 when exactly one foot is loaded; foot_force (N, 2) [N]."""
+    return (np.sum(foot_force > threshold, axis=1) == 1).astype(np.float64)
+
+
+def feet_air_time(
+    air_time: np.ndarray, first_contact: np.ndarray, command_xy: np.ndarray, target: float = 0.5
+) -> np.ndarray:
+    """sum_i (t_air,i - target) * [foot i touches down now], zero for |command_xy| < 0.1.
+
+    The paper's "sum_i t_i [F_i < 0]" is read as legged_gym's ``feet_air_time``
+    (the formulation the paper cites): reward long steps, paid at touchdown.
+
+    Args:
+        air_time: (N, 2) time each foot has been in the air until this step [s].
+        first_contact: (N, 2) bool, the foot touched down this step.
+        command_xy: (N, 2) commanded planar velocity [m/s].
+        target: air time that earns zero [s].
+    """
+    rew = np.sum((air_time - target) * first_contact, axis=1)
+    return rew * (np.linalg.norm(command_xy, axis=1) > 0.1)
+
+
+def action_rate(action: np.ndarray, prev_action: np.ndarray) -> np.ndarray:
+    """||a_t - a_{t-1}||^2; (N, n) raw policy actions."""
+    return np.sum(np.square(action - prev_action), axis=1)
+
+
+def motor_velocity_limit(dq: np.ndarray, v_max: np.ndarray, soft: float = 0.9) -> np.ndarray:
+    """sum_i max(|dq_i| - soft * dq_max,i, 0); dq (N, n), v_max (n,) [rad/s]."""
+    return np.sum(np.maximum(np.abs(dq) - soft * v_max, 0.0), axis=1)
+
+
+def termination(terminated: np.ndarray) -> np.ndarray:
+    """[t < t_max]: 1 where the episode ended by a fall (not by the time-out); (N,) bool."""
+    return terminated.astype(np.float64)
+
+
+def motor_position_limit(q: np.ndarray, q_min: np.ndarray, q_max: np.ndarray, soft: float = 0.9) -> np.ndarray:
+    """sum_i distance of q_i outside the soft range (the central ``soft`` fraction of [q_min, q_max]) [rad]."""
+    mid, half = 0.5 * (q_min + q_max), 0.5 * (q_max - q_min) * soft
+    return np.sum(np.maximum(q - (mid + half), 0.0) + np.maximum((mid - half) - q, 0.0), axis=1)
+
+
+def orientation(projected_gravity: np.ndarray) -> np.ndarray:
+    """||g_xy||^2 of the body-frame gravity direction (N, 3): zero when upright."""
+    return np.sum(np.square(projected_gravity[:, :2]), axis=1)
+
+
+def lin_vel_z(vel_z: np.ndarray) -> np.ndarray:
+    """V_z^2; (N,) base vertical velocity in the base frame [m/s]."""
+    return np.square(vel_z)
+
+
+def torques(tau: np.ndarray) -> np.ndarray:
+    """||tau||^2; (N, n) actuator torques [N m]."""
+    return np.sum(np.square(tau), axis=1)
+
+
+#: Weight names (as in presets.yaml) -> term function.
+TERMS: dict[str, Callable[..., np.ndarray]] = {
+    "imitation_joints": imitation_joints,
+    "imitation_feet": imitation_feet,
+    "tracking_lin_vel": tracking_lin_vel,
+    "tracking_ang_vel": tracking_ang_vel,
+    "no_fly": no_fly,
+    "feet_air_time": feet_air_time,
+    "action_rate": action_rate,
+    "motor_velocity_limit": motor_velocity_limit,
+    "termination": termination,
+    "motor_position_limit": motor_position_limit,
+    "orientation": orientation,
+    "lin_vel_z": lin_vel_z,
+    "torques": torques,
+}
+
+#: Terms that read the gait library's reference.
+IMITATION_TERMS = ("imitation_joints", "imitation_feet")
+#: Terms of command-velocity tracking.
+TRACKING_TERMS = ("tracking_lin_vel", "tracking_ang_vel")
+
+
+def combine(
+    terms: Mapping[str, np.ndarray],
+    weights: Mapping[str, float],
+    dt: float,
+    only_positive: bool = True,
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """Weighted sum of the terms, legged_gym style.
+
+    r = sum_{k != termination} w_k * dt * term_k, clipped at 0 if
+    ``only_positive``; then + w_termination * dt * termination (the
+    termination penalty is never clipped away).
+
+    Args:
+        terms: name -> (N,) unweighted values (only those to be summed).
+        weights: name -> weight (missing = 0).
+        dt: policy period [s].
+        only_positive: clip the sum of the non-termination terms at zero.
+
+    Returns:
+        (total (N,), weighted: name -> (N,) w_k * dt * term_k).
+    """
+    weighted = {k: weights.get(k, 0.0) * dt * v for k, v in terms.items()}
+    n = next(iter(terms.values())).shape[0] if terms else 0
+    total = np.zeros(n)
+    for k, v in weighted.items():
+        if k != "termination":
+            total += v
+    if only_positive:
+        np.maximum(total, 0.0, out=total)
+    if "termination" in weighted:
+        total += weighted["termination"]
+    return total, weighted

@@ -1,0 +1,304 @@
+"""PPO training of a walking policy (rsl-rl-lib) on the batched MuJoCo env.
+
+    python -m rl.train --preset gait2 --library gaits.h5 [--envs N] [--iterations K]
+                       [--out runs/NAME] [--resume] [--seed S] [--pd-hz 1000|500]
+                       [--rsi P] [--auto-balance] [--no-randomization]
+
+Writes under ``--out``: ``config.json``, ``checkpoints/last.pt`` (atomic, every
+``--save-interval`` iterations and at the end; plain tensors/numbers, loadable
+with ``weights_only=True``), TensorBoard logs in ``tb/``, and the exported
+policy in ``policy/`` (see ``rl.policy``).  ``--resume`` continues from
+``checkpoints/last.pt`` after a kill (the environments restart from fresh
+episodes; networks, optimiser, iteration, balancer and RNG streams are restored).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import io
+import json
+import os
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from rl.config import TrainConfig, apply_preset, default_config, to_dict, with_overrides
+from rl.presets import PresetError, preset_names
+
+CHECKPOINT = os.path.join("checkpoints", "last.pt")
+
+
+class TrainError(RuntimeError):
+    """A training run cannot start or resume (one-line message for the CLI)."""
+
+
+def rsl_rl_config(cfg: TrainConfig) -> dict:
+    """The rsl-rl 5 train_cfg dict for ``PPO.construct_algorithm``."""
+    p = cfg.ppo
+    return {
+        "algorithm": {
+            "class_name": "PPO",
+            "num_learning_epochs": p.num_learning_epochs,
+            "num_mini_batches": p.num_mini_batches,
+            "clip_param": p.clip_param,
+            "gamma": p.gamma,
+            "lam": p.lam,
+            "value_loss_coef": p.value_loss_coef,
+            "entropy_coef": p.entropy_coef,
+            "learning_rate": p.learning_rate,
+            "max_grad_norm": p.max_grad_norm,
+            "schedule": p.schedule,
+            "desired_kl": p.desired_kl,
+        },
+        "actor": {
+            "class_name": "MLPModel",
+            "hidden_dims": list(p.actor_hidden_dims),
+            "activation": p.activation,
+            "obs_normalization": p.obs_normalization,
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": p.init_noise_std},
+        },
+        "critic": {
+            "class_name": "MLPModel",
+            "hidden_dims": list(p.critic_hidden_dims),
+            "activation": p.activation,
+            "obs_normalization": p.obs_normalization,
+        },
+        "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
+        "num_steps_per_env": p.num_steps_per_env,
+        "multi_gpu": None,
+    }
+
+
+def policy_metadata(env, cfg: TrainConfig, weights: dict, iteration: int, balancer_state: dict | None) -> dict:
+    """Everything a deployment needs to run the policy (written to policy.json)."""
+    rb, c = env.robot, cfg.env.control
+    lib = env.library
+    return {
+        "preset": cfg.env.rewards.preset,
+        "iterations": iteration,
+        "num_obs": env.num_obs,
+        "num_actions": env.num_actions,
+        "observation_layout": [[n, s] for n, s in env.observation_layout],
+        "observation_scales": cfg.env.observation.as_dict(),
+        "observation_conventions": "rl.observation.build_observation (quat wxyz; lin vel world->body; "
+                                   "ang vel body; joint pos relative to standing_q)",
+        "joint_names": list(rb.joint_names),
+        "standing_q": [float(x) for x in rb.standing_q],
+        "standing_base_height": float(rb.standing_base_height),
+        "pd_gains": {"kp": [float(x) for x in rb.kp], "kd": [float(x) for x in rb.kd]},
+        "torque_limit": [float(x) for x in rb.torque_limit],
+        "control": {
+            "policy_hz": c.policy_hz, "pd_hz": c.pd_hz, "decimation": c.decimation,
+            "action_scale": c.action_scale, "action_clip": c.action_clip,
+            "target": "standing_q + action_scale * clip(action, -action_clip, action_clip)",
+        },
+        "commands": to_dict(cfg.env.commands),
+        "gait_frequency": "library" if lib is not None else cfg.env.commands.default_gait_frequency,
+        "reward_weights": dict(weights),
+        "preset_weights": dict(cfg.env.rewards.weights),
+        "balancer": balancer_state,
+        "library": None if lib is None else {"path": lib.path, "sha256": lib.sha256, "synthetic": lib.synthetic},
+        "robot": {"name": rb.name, "model_hash": rb.model_hash},
+        "network": {"hidden_dims": list(cfg.ppo.actor_hidden_dims), "activation": cfg.ppo.activation},
+    }
+
+
+def _rng_state(env) -> str:
+    return json.dumps(env.rng.bit_generator.state)
+
+
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict:
+    """Run PPO; returns a summary dict (iterations, mean reward, out dir, policy dir)."""
+    import torch
+    from rsl_rl.algorithms import PPO
+    from torch.utils.tensorboard import SummaryWriter
+    from tqdm import tqdm
+
+    from rl.balance import RewardBalancer
+    from rl.env import HumanoidEnv
+    from rl.policy import atomic_torch_save, atomic_write_json, export_policy
+    from rl.vecenv import RslRlVecEnv
+
+    out = cfg.out
+    ckpt_path = os.path.join(out, CHECKPOINT)
+    if resume and not os.path.isfile(ckpt_path):
+        raise TrainError(f"--resume: no checkpoint at {ckpt_path}")
+    if not resume and os.path.isfile(ckpt_path):
+        raise TrainError(f"{out} already holds a run (checkpoint {ckpt_path}); use --resume or another --out")
+    os.makedirs(os.path.join(out, "checkpoints"), exist_ok=True)
+    cfg_path = os.path.join(out, "config.json")
+    if resume and os.path.isfile(cfg_path):
+        with open(cfg_path, encoding="utf-8") as f:
+            saved = json.load(f)
+        for key, now in (("preset", cfg.env.rewards.preset), ("num_envs", cfg.env.num_envs),
+                         ("pd_hz", cfg.env.control.pd_hz)):
+            was = saved["env"]["rewards"]["preset"] if key == "preset" else (
+                saved["env"]["num_envs"] if key == "num_envs" else saved["env"]["control"]["pd_hz"])
+            if was != now:
+                raise TrainError(f"--resume: the run in {out} used {key}={was}, not {now}")
+    atomic_write_json(to_dict(cfg), cfg_path)
+
+    torch.manual_seed(cfg.seed)
+    torch.set_num_threads(max(1, cfg.torch_threads))
+    env = HumanoidEnv(cfg.env, seed=cfg.seed)
+    venv = RslRlVecEnv(env)
+    with contextlib.redirect_stdout(io.StringIO()):  # construct_algorithm prints the networks
+        alg = PPO.construct_algorithm(venv.get_observations(), venv, rsl_rl_config(cfg), "cpu")
+    balancer = RewardBalancer(cfg.env.balance, dict(cfg.env.rewards.weights))
+    start = 0
+    if resume:
+        ck = torch.load(ckpt_path, map_location="cpu", weights_only=True)
+        alg.load(ck["alg"], None, strict=True)
+        start = int(ck["iteration"]) + 1
+        balancer.load_state_dict(ck["balancer"])
+        env.rng.bit_generator.state = json.loads(ck["env_rng"])
+        torch.set_rng_state(ck["torch_rng"])
+        env.weights.update(balancer.weights())
+        venv.reset()
+
+    def save(it: int) -> None:
+        atomic_torch_save({
+            "alg": alg.save(), "iteration": it, "balancer": balancer.state_dict(),
+            "weights": dict(env.weights), "env_rng": _rng_state(env), "torch_rng": torch.get_rng_state(),
+        }, ckpt_path)
+
+    writer = SummaryWriter(os.path.join(out, "tb"), purge_step=start if resume else None)
+    obs = venv.get_observations()
+    alg.train_mode()
+    total = cfg.iterations
+    bar = tqdm(range(start, total), initial=start, total=total, desc=f"train {cfg.env.rewards.preset}",
+               disable=not progress, dynamic_ncols=True, unit="it")
+    mean_reward = float("nan")
+    it = start - 1
+    for it in bar:
+        t0 = time.perf_counter()
+        ep_logs: list[dict] = []
+        rew_sum = 0.0
+        with torch.inference_mode():
+            for _ in range(cfg.ppo.num_steps_per_env):
+                actions = alg.act(obs)
+                obs, rewards, dones, extras = venv.step(actions)
+                alg.process_env_step(obs, rewards, dones, extras)
+                rew_sum += float(rewards.mean())
+                if extras["log"]:
+                    ep_logs.append(extras["log"])
+                    balancer.observe(extras["log"])
+            t_collect = time.perf_counter() - t0
+            alg.compute_returns(obs)
+        losses = alg.update()
+        t_learn = time.perf_counter() - t0 - t_collect
+        mean_reward = rew_sum / cfg.ppo.num_steps_per_env
+        if balancer.update(it):
+            env.weights.update(balancer.weights())
+        # ---- logging
+        steps = cfg.env.num_envs * cfg.ppo.num_steps_per_env
+        writer.add_scalar("train/mean_step_reward", mean_reward, it)
+        writer.add_scalar("perf/collect_steps_per_s", steps / max(t_collect, 1e-9), it)
+        writer.add_scalar("perf/learn_time_s", t_learn, it)
+        writer.add_scalar("train/learning_rate", alg.learning_rate, it)
+        writer.add_scalar("train/action_std", float(alg.get_policy().output_std.detach().mean()), it)
+        for k, v in losses.items():
+            if v is not None:
+                writer.add_scalar(f"loss/{k}", float(v), it)
+        ep_len = float("nan")
+        if ep_logs:
+            keys = {k for d in ep_logs for k in d if k != "episode/num_done"}
+            for k in sorted(keys):
+                vals = [(d[k], d["episode/num_done"]) for d in ep_logs if k in d]
+                mean = sum(v * n for v, n in vals) / max(sum(n for _, n in vals), 1)
+                writer.add_scalar(k, mean, it)
+                if k == "episode/length_s":
+                    ep_len = mean
+        for k, w in env.weights.items():
+            if w != 0.0:
+                writer.add_scalar(f"weights/{k}", w, it)
+        bar.set_postfix(rew=f"{mean_reward:.4f}", ep_s=f"{ep_len:.2f}",
+                        sps=f"{steps / max(t_collect, 1e-9):.0f}")
+        if (it + 1) % cfg.save_interval == 0:
+            save(it)
+    bar.close()
+    writer.close()
+    if it >= start:
+        save(it)
+    meta = policy_metadata(env, cfg, dict(env.weights), it + 1,
+                           balancer.state_dict() if balancer.active else None)
+    policy_dir = os.path.join(out, "policy")
+    export_policy(alg.get_policy(), policy_dir, meta)
+    return {"iterations": it + 1, "mean_step_reward": mean_reward, "out": out, "policy": policy_dir}
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, exit 2 (argparse prints usage + error)
+        print(f"{self.prog}: error: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = _Parser(prog="python -m rl.train", description="PPO training of a humanoid walking policy.")
+    p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (presets.yaml)")
+    p.add_argument("--envs", type=int, default=None, help="number of parallel envs (default 512)")
+    p.add_argument("--iterations", type=int, default=None, help="PPO iterations (default 1500)")
+    p.add_argument("--out", default=None, help="run directory (default runs/<preset>)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--library", default=None, help="gait library (HDF5); needed by gait1/gait2")
+    p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
+    p.add_argument("--pd-hz", type=float, default=None, choices=[1000.0, 500.0], help="PD/physics rate")
+    p.add_argument("--rsi", type=float, default=None, help="probability of reference state initialisation")
+    p.add_argument("--auto-balance", action="store_true", default=None, help="adapt imitation/tracking weights")
+    p.add_argument("--no-randomization", action="store_true", help="disable pushes and friction/mass randomisation")
+    p.add_argument("--save-interval", type=int, default=None)
+    p.add_argument("--threads", type=int, default=None, help="MuJoCo threads (default: all CPUs)")
+    p.add_argument("--no-progress", action="store_true")
+    a = p.parse_args(argv)
+    for name in ("envs", "iterations", "save_interval"):
+        v = getattr(a, name)
+        if v is not None and v < 1:
+            p.error(f"--{name.replace('_', '-')} must be >= 1, got {v}")
+    if a.threads is not None and a.threads < 0:
+        p.error("--threads must be >= 0")
+    if a.rsi is not None and not 0.0 <= a.rsi <= 1.0:
+        p.error(f"--rsi must be in [0, 1], got {a.rsi}")
+    if a.library is not None and not os.path.isfile(a.library):
+        p.error(f"--library {a.library!r}: no such file")
+    return a
+
+
+def config_from_args(a: argparse.Namespace) -> TrainConfig:
+    cfg = apply_preset(default_config(), a.preset)
+    cfg = with_overrides(
+        cfg, num_envs=a.envs, iterations=a.iterations, out=a.out or os.path.join("runs", a.preset), seed=a.seed,
+        library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,
+        auto_balance=a.auto_balance, randomization=False if a.no_randomization else None,
+        save_interval=a.save_interval, sim_threads=a.threads,
+    )
+    return cfg
+
+
+def main(argv=None) -> int:
+    from gaitopt.library import LibraryError
+    from gaitopt.robot import RobotError
+
+    from rl.env import EnvConfigError
+
+    a = parse_args(argv)
+    try:
+        cfg = config_from_args(a)
+        summary = train(cfg, resume=a.resume, progress=not a.no_progress)
+    except KeyboardInterrupt:
+        print("interrupted; resume with --resume", file=sys.stderr)
+        return 130
+    except (TrainError, PresetError, LibraryError, EnvConfigError, RobotError, OSError) as exc:
+        msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        print(f"python -m rl.train: error: {msg}", file=sys.stderr)
+        return 2
+    print(f"done: {summary['iterations']} iterations, mean step reward {summary['mean_step_reward']:.4f}; "
+          f"policy in {summary['policy']}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

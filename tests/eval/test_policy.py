@@ -1,0 +1,112 @@
+"""The policy controller: the observation is engine independent, bad metadata is refused."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from eval import EvalError
+from eval.controllers.policy import PolicyController, observation_from_state
+from eval.sim import RobotState
+
+
+def test_observation_pybullet_equals_mujoco(sim, robot):
+    """Same physical state set in PyBullet and MuJoCo -> the same rl.observation vector (1e-6)."""
+    import mujoco
+
+    from rl.observation import ObservationScales, build_observation
+
+    m = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    d = mujoco.MjData(m)
+    jadr = [m.joint(n).qposadr[0] for n in robot.joint_names]
+    vadr = [m.joint(n).dofadr[0] for n in robot.joint_names]
+    free = next(i for i in range(m.njnt) if m.jnt_type[i] == mujoco.mjtJoint.mjJNT_FREE)
+    qa, va = m.jnt_qposadr[free], m.jnt_dofadr[free]
+    rng = np.random.default_rng(7)
+    scales = ObservationScales()
+    for _ in range(3):
+        quat = rng.normal(size=4)
+        quat /= np.linalg.norm(quat)
+        pos, v, w = rng.normal(size=3) + [0, 0, 1.5], rng.normal(size=3), rng.normal(size=3)
+        q = rng.uniform(robot.q_min, robot.q_max)
+        dq = rng.normal(size=robot.nu)
+        cmd, phase, prev = rng.normal(size=3), rng.uniform(), rng.normal(size=robot.nu)
+        # PyBullet: set, read back through the harness's state extraction
+        sim.set_state(pos, quat, q, dq, v, w)
+        obs_pb = observation_from_state(sim.state(with_com=False), cmd, phase, prev, robot.standing_q, scales)
+        # MuJoCo: freejoint qpos [pos, quat wxyz], qvel [lin vel world, ang vel body]
+        d.qpos[qa:qa + 7] = np.concatenate([pos, quat])
+        d.qvel[va:va + 6] = np.concatenate([v, w])
+        d.qpos[jadr], d.qvel[vadr] = q, dq
+        mujoco.mj_forward(m, d)
+        obs_mj = build_observation(d.qpos[None, qa + 3:qa + 7], d.qvel[None, va:va + 3], d.qvel[None, va + 3:va + 6],
+                                   d.qpos[jadr][None], d.qvel[vadr][None], cmd[None], np.array([phase]), prev[None],
+                                   robot.standing_q, scales)[0]
+        np.testing.assert_allclose(obs_pb, obs_mj, atol=1e-6, rtol=0)
+
+
+def _mutated(src, tmp_path, name, fn):
+    dst = tmp_path / name
+    shutil.copytree(src, dst)
+    meta = json.loads((dst / "policy.json").read_text())
+    fn(meta)
+    (dst / "policy.json").write_text(json.dumps(meta))
+    return str(dst)
+
+
+@pytest.mark.parametrize("name,fn,msg", [
+    ("hash", lambda m: m["robot"].update(model_hash="0" * 64), "robot hash mismatch"),
+    ("order", lambda m: m["joint_names"].reverse(), "joint order mismatch"),
+    ("obs", lambda m: (m.update(num_obs=m["num_obs"] + 1), m["observation_layout"].append(["extra", 1])),
+     "observation size/layout mismatch"),
+    ("pd", lambda m: m["control"].update(pd_hz=500), "PD rate mismatch"),
+    ("rate", lambda m: m["control"].update(policy_hz=33), "does not divide"),
+])
+def test_metadata_mismatch_refused(zero_policy, robot, tmp_path, name, fn, msg):
+    bad = _mutated(zero_policy, tmp_path, name, fn)
+    with pytest.raises(EvalError) as ei:
+        PolicyController(bad, robot)
+    assert msg in str(ei.value) and "\n" not in str(ei.value)
+
+
+def test_zero_policy_holds_stance(zero_policy, robot, sim):
+    """A policy with zero actions behaves like the PD stand controller (TorchScript and weights agree)."""
+    from eval.experiments.common import run_episode
+
+    for backend in ("weights", "torchscript"):
+        ctrl = PolicyController(zero_policy, robot, backend=backend)
+        log = run_episode(sim, ctrl, lambda t: np.zeros(3), 1.0)
+        assert not np.isfinite(log["fall_time"])
+        assert np.allclose(log["phase"][:3], [0.0, 0.02, 0.04])  # 1 Hz clock at 50 Hz
+    st = RobotState(0.0, np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3), robot.standing_q, np.zeros(robot.nu))
+    assert ctrl.observe(st, np.zeros(3)).shape == (ctrl.meta["num_obs"],)
+
+
+def _cli(*args):
+    env = dict(os.environ, PYTHONPATH=os.path.join(os.path.dirname(__file__), "..", "..", "python"))
+    return subprocess.run([sys.executable, "-m", "eval.benchmark", *args], capture_output=True, text=True, env=env,
+                          timeout=120)
+
+
+def test_cli_bad_input_exit_2(tmp_path, zero_policy):
+    r = _cli("--policy", str(tmp_path / "missing"), "--out", str(tmp_path / "rep"))
+    assert r.returncode == 2 and r.stderr.strip().count("\n") == 0 and "error:" in r.stderr
+    r = _cli("--out", str(tmp_path / "rep"))
+    assert r.returncode == 2 and "nothing to run" in r.stderr
+    bad = _mutated(zero_policy, tmp_path, "badhash", lambda m: m["robot"].update(model_hash="f" * 64))
+    r = _cli("--policy", bad, "--out", str(tmp_path / "rep"))
+    assert r.returncode == 2 and "robot hash mismatch" in r.stderr and r.stderr.strip().count("\n") == 0
+
+
+def test_cli_tiny_run(tmp_path):
+    out = tmp_path / "rep"
+    r = _cli("--controller", "stand", "--quick", "--experiments", "push,walk", "--push-trials", "1", "--jobs", "1",
+             "--no-progress", "--out", str(out))
+    assert r.returncode == 0, r.stderr
+    res = json.loads((out / "results.json").read_text())
+    assert res["summary"]["push"]["stand"]["linear"]["n"] == 1
+    assert (out / "index.html").stat().st_size > 1000

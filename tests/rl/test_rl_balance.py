@@ -1,0 +1,40 @@
+"""Automatic reward balancing."""
+
+import numpy as np
+
+from rl.balance import RewardBalancer
+from rl.config import BalanceConfig
+from rl.presets import preset_weights
+
+
+def test_balancer_equalises_imitation_and_tracking():
+    base = dict(preset_weights("gait2"))
+    bal = RewardBalancer(BalanceConfig(enabled=True, interval=1, rate=0.5), base)
+    assert bal.active and bal.imitation == ["imitation_joints"]
+    m_imit, m_lin, m_ang = 0.8, 0.1, 0.05  # unweighted per-step means the "env" produces
+    ratios = []
+    for it in range(40):
+        w = bal.weights()
+        log = {"episode/num_done": 10, "episode/imitation_joints": w["imitation_joints"] * 0.02 * m_imit,
+               "episode/tracking_lin_vel": w["tracking_lin_vel"] * 0.02 * m_lin,
+               "episode/tracking_ang_vel": w["tracking_ang_vel"] * 0.02 * m_ang}
+        ratios.append(log["episode/imitation_joints"] / (log["episode/tracking_lin_vel"]
+                                                         + log["episode/tracking_ang_vel"]))
+        bal.observe(log)
+        assert bal.update(it)
+    assert ratios[0] > 5 and abs(ratios[-1] - 1.0) < 0.1
+    w = bal.weights()
+    assert w["imitation_joints"] < base["imitation_joints"] and w["tracking_lin_vel"] > base["tracking_lin_vel"]
+    # penalties untouched, tracking weights keep their ratio
+    assert w["torques"] == base["torques"]
+    assert np.isclose(w["tracking_lin_vel"] / w["tracking_ang_vel"], 1.0)
+    # state round trip
+    other = RewardBalancer(BalanceConfig(enabled=True), base)
+    other.load_state_dict(bal.state_dict())
+    assert other.weights() == w
+
+
+def test_balancer_inactive_without_both_groups():
+    assert not RewardBalancer(BalanceConfig(enabled=True), dict(preset_weights("gait3"))).active
+    assert not RewardBalancer(BalanceConfig(enabled=True), dict(preset_weights("gait1"))).active
+    assert not RewardBalancer(BalanceConfig(enabled=False), dict(preset_weights("gait2"))).active

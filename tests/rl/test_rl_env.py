@@ -1,0 +1,164 @@
+"""The batched MuJoCo environment: limits, terminations, determinism, presets."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rl.env import EnvConfigError, HumanoidEnv
+from rl.presets import preset_names
+
+
+def test_dimensions_derived_from_robot(make_env_cfg, robot):
+    env = HumanoidEnv(make_env_cfg("gait3", library=False), seed=0)
+    assert env.num_actions == robot.nu == 23
+    assert env.num_obs == sum(s for _, s in env.observation_layout) == 15 + 3 * robot.nu
+    assert env.observe().shape == (8, env.num_obs)
+    assert env.decimation == 20 and env.model.opt.timestep == pytest.approx(0.001)
+
+
+@pytest.mark.parametrize("preset", preset_names())
+def test_every_preset_steps_100_times_without_nan(preset, make_env_cfg):
+    env = HumanoidEnv(make_env_cfg(preset, reference_state_init=0.5), seed=1)
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        res = env.step(rng.normal(scale=0.5, size=(env.num_envs, env.num_actions)))
+        assert np.all(np.isfinite(res.obs)) and np.all(np.isfinite(res.reward))
+    assert np.all(np.isfinite(env._qpos))
+
+
+def test_torques_never_exceed_limits(make_env_cfg, robot):
+    env = HumanoidEnv(make_env_cfg("gait3", library=False, num_envs=4), seed=2)
+    limit = np.asarray(robot.torque_limit)
+    np.testing.assert_allclose(env.model.actuator_forcerange[env.index.ctrl_joint, 1], limit)
+    rng = np.random.default_rng(3)
+    peak = np.zeros(env.num_actions)
+    for _ in range(40):
+        # saturating bang-bang targets far outside the joint ranges
+        env.step(np.sign(rng.normal(size=(4, env.num_actions))) * 10.0)
+        # record every physics substep of the next policy period
+        rec = env.batch.rollout(env.decimation, record=("actuator_force",))["actuator_force"]
+        tau = np.abs(rec[:, :, env.index.ctrl_joint])
+        assert np.all(tau <= limit + 1e-9)
+        peak = np.maximum(peak, tau.max(axis=(0, 1)))
+    # the limits are actually reached (the test would be vacuous otherwise)
+    assert np.mean(peak >= 0.99 * limit) > 0.5
+
+
+def test_fall_terminates_and_is_penalised(make_env_cfg):
+    env = HumanoidEnv(make_env_cfg("gait3", library=False, num_envs=4), seed=4)
+    v = env.index.base_qpos
+    env._qpos[1, v + 2] = 0.3  # dropped on its back (pitch -90 deg) and left to settle on the floor
+    env._qpos[1, v + 3:v + 7] = [np.cos(-np.pi / 4), 0, np.sin(-np.pi / 4), 0]
+    env.batch.step(ids=[1], nstep=600)
+    env._qpos[2, v + 3:v + 7] = [np.cos(0.75), np.sin(0.75), 0, 0]  # 1.5 rad roll in the air: tilt limit
+    res = env.step(np.zeros((4, env.num_actions)))
+    assert res.done.tolist() == [False, True, True, False]
+    assert not res.time_out.any()
+    assert res.log["episode/num_done"] == 2 and res.log["episode/fall_fraction"] == 1.0
+    # termination penalty -30 * dt dominates the reward of the fallen envs
+    assert res.reward[1] < -0.5 and res.reward[2] < -0.5 and res.reward[0] > -0.1
+    # fallen envs were reset upright at the standing height, episode length 0
+    assert env.episode_length[1] == 0 and env._qpos[1, v + 2] > 0.8
+    assert env.episode_length[0] == 1
+    # env 1 was detected by the torso-subtree floor-contact sensor, env 2 (in the air) by the tilt only
+    contact = env._sensordata[:, env.index.fall_contact_adr]
+    assert contact[1].max() > 0 and contact[2].max() == 0
+
+
+def test_height_limit_terminates(make_env_cfg):
+    cfg = make_env_cfg("gait3", library=False, num_envs=3)
+    env = HumanoidEnv(replace(cfg, termination=replace(cfg.termination, min_base_height_fraction=1.5)), seed=0)
+    assert env.step(np.zeros((3, env.num_actions))).done.all()
+
+
+def test_time_out(make_env_cfg):
+    cfg = make_env_cfg("gait3", library=False, num_envs=2)
+    cfg = replace(cfg, termination=replace(cfg.termination, episode_length_s=0.1),
+                  randomization=replace(cfg.randomization, enabled=False))
+    env = HumanoidEnv(cfg, seed=0)
+    dones = [env.step(np.zeros((2, env.num_actions))) for _ in range(5)]
+    assert [bool(r.time_out.all()) for r in dones] == [False, False, False, False, True]
+    assert dones[-1].done.all() and env.episode_length.tolist() == [0, 0]
+
+
+def test_same_seed_same_rollout(make_env_cfg):
+    def run(seed):
+        env = HumanoidEnv(make_env_cfg("gait2", num_envs=6, reference_state_init=0.5), seed=seed)
+        rng = np.random.default_rng(7)
+        out = []
+        for _ in range(30):
+            r = env.step(rng.normal(scale=0.3, size=(6, env.num_actions)))
+            out.append(np.concatenate([r.obs.ravel(), r.reward, r.done]))
+        return np.concatenate(out)
+
+    a, b, c = run(11), run(11), run(12)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_commands_in_ranges_and_resampled(make_env_cfg):
+    cfg = make_env_cfg("gait3", library=False, num_envs=64)
+    cfg = replace(cfg, commands=replace(cfg.commands, resample_interval_s=(0.1, 0.2)))
+    env = HumanoidEnv(cfg, seed=5)
+    c0 = env.commands.copy()
+    for _ in range(12):
+        env.step(np.zeros((64, env.num_actions)))
+    c = env.commands
+    assert np.mean(np.any(c != c0, axis=1)) > 0.5
+    assert np.all(np.abs(c[:, 0]) <= 1.0) and np.all(np.abs(c[:, 1]) <= 0.4) and np.all(np.abs(c[:, 2]) <= 3.0)
+    assert c[:, 2].max() > 1.0 and c[:, 2].min() < -1.0
+
+
+def test_clock_runs_at_library_frequency(make_env_cfg):
+    from gaitopt.synthetic import synthetic_frequency
+
+    env = HumanoidEnv(make_env_cfg("gait2", num_envs=16), seed=6)
+    expect = synthetic_frequency(env.commands[:, 0], env.commands[:, 1])
+    np.testing.assert_allclose(env.gait_frequency, expect, rtol=0.05)  # bilinear on a coarse grid
+    p0 = env.phase.copy()
+    env.step(np.zeros((16, env.num_actions)))
+    same = env.episode_length == 1
+    np.testing.assert_allclose(env.phase[same], np.mod(p0 + env.gait_frequency * env.dt, 1.0)[same])
+
+
+def test_reference_state_init_starts_on_the_reference(make_env_cfg):
+    env = HumanoidEnv(make_env_cfg("gait2", num_envs=32, reference_state_init=1.0), seed=8)
+    ref = env.library.reference(env.phase, env.commands[:, 0], env.commands[:, 1])
+    np.testing.assert_allclose(env.joint_q(), ref.q, atol=1e-6)
+    assert np.std(env.phase) > 0.1
+
+
+def test_imitation_preset_without_library_is_refused(make_env_cfg):
+    with pytest.raises(EnvConfigError, match="needs a gait library"):
+        HumanoidEnv(make_env_cfg("gait2", library=False), seed=0)
+
+
+def test_library_for_another_robot_is_refused(make_env_cfg, robot, tmp_path):
+    from gaitopt.library import LibraryError
+    from gaitopt.synthetic import write_synthetic_library
+
+    p = tmp_path / "other.h5"
+    write_synthetic_library(str(p), robot.joint_names, robot.standing_q, robot_hash="another-robot",
+                            grid_vx=[0.0], grid_vy=[0.0], num_samples=8)
+    with pytest.raises(LibraryError, match="robot model hash"):
+        HumanoidEnv(replace(make_env_cfg("gait2"), library=str(p)), seed=0)
+
+
+def test_randomization_varies_friction_and_mass(make_env_cfg):
+    env = HumanoidEnv(make_env_cfg("gait3", library=False, num_envs=16), seed=9)
+    fr = env.batch.expanded("geom_friction")[:, env.index.floor_geom, 0]
+    assert fr.min() >= 0.5 and fr.max() <= 1.25 and fr.std() > 0.05
+    mass = env.batch.expanded("body_mass")[:, env.index.root_body]
+    assert mass.std() > 0.3
+    off = HumanoidEnv(replace(make_env_cfg("gait3", library=False), randomization=replace(
+        make_env_cfg("gait3").randomization, enabled=False)), seed=9)
+    assert off.batch.expanded("body_mass") is None
+
+
+def test_500hz_option(make_env_cfg):
+    cfg = make_env_cfg("gait3", library=False, num_envs=4)
+    env = HumanoidEnv(replace(cfg, control=replace(cfg.control, pd_hz=500.0)), seed=0)
+    assert env.decimation == 10 and env.model.opt.timestep == pytest.approx(0.002)
+    for _ in range(20):
+        assert np.all(np.isfinite(env.step(np.zeros((4, env.num_actions))).obs))

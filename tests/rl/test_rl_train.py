@@ -1,0 +1,75 @@
+"""Training: a tiny PPO run end to end, resume, determinism, CLI errors."""
+
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import torch
+
+from rl.config import with_overrides
+from rl.policy import load_policy
+from rl.train import TrainError, main, train
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def test_tiny_run_end_to_end(tiny_run):
+    out, summary = tiny_run
+    assert summary["iterations"] == 2 and np.isfinite(summary["mean_step_reward"])
+    assert (out / "checkpoints" / "last.pt").is_file() and any((out / "tb").iterdir())
+    assert json.loads((out / "config.json").read_text())["env"]["rewards"]["preset"] == "gait2"
+    # checkpoints hold plain data only
+    ck = torch.load(out / "checkpoints" / "last.pt", weights_only=True)
+    assert ck["iteration"] == 1 and "alg" in ck and ck["weights"]["imitation_joints"] > 0
+    assert load_policy(summary["policy"]).metadata["iterations"] == 2
+
+
+def test_resume_continues(tiny_run, library_path, tiny_cfg, tmp_path):
+    import shutil
+
+    out = tmp_path / "run"
+    shutil.copytree(tiny_run[0], out)
+    tiny = tiny_cfg
+    with pytest.raises(TrainError, match="already holds a run"):
+        train(tiny("gait2", out, library_path, auto_balance=True), progress=False)
+    summary = train(tiny("gait2", out, library_path, iterations=3, auto_balance=True), resume=True, progress=False)
+    assert summary["iterations"] == 3
+    assert torch.load(out / "checkpoints" / "last.pt", weights_only=True)["iteration"] == 2
+    with pytest.raises(TrainError, match="num_envs"):
+        cfg = with_overrides(tiny("gait2", out, library_path, iterations=4), num_envs=16)
+        train(cfg, resume=True, progress=False)
+
+
+def test_same_seed_same_training(tmp_path, tiny_cfg):
+    tiny = tiny_cfg
+    w = []
+    for i, seed in enumerate((5, 5, 6)):
+        s = train(tiny("gait3", tmp_path / f"r{i}", None, iterations=1, seed=seed), progress=False)
+        w.append(torch.load(os.path.join(s["policy"], "actor.pt"), weights_only=True)["mlp.0.weight"])
+    assert torch.equal(w[0], w[1]) and not torch.equal(w[0], w[2])
+
+
+@pytest.mark.parametrize("args, msg", [
+    (["--preset", "gait9"], "invalid choice"),
+    (["--preset", "gait3", "--envs", "0"], "--envs must be >= 1"),
+    (["--preset", "gait2", "--library", "/nonexistent.h5"], "no such file"),
+    (["--preset", "gait3", "--iterations", "x"], "invalid int value"),
+])
+def test_cli_bad_input_one_line_exit_2(args, msg, capsys):
+    with pytest.raises(SystemExit) as e:
+        main(args)
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert msg in err and len(err.splitlines()) == 1 and "Traceback" not in err
+
+
+def test_cli_missing_library_for_imitation_preset(tmp_path):
+    env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
+    r = subprocess.run([sys.executable, "-m", "rl.train", "--preset", "gait1", "--envs", "2", "--iterations", "1",
+                        "--out", str(tmp_path / "x"), "--no-progress"], capture_output=True, text=True, env=env,
+                       cwd=REPO, timeout=120)
+    assert r.returncode == 2
+    assert "needs a gait library" in r.stderr and len(r.stderr.strip().splitlines()) == 1
