@@ -4,6 +4,9 @@ Sub-commands (``gaitopt <cmd> --help`` for each):
 
 - ``model [ROBOT]``: joints, limits, masses, total mass, height and CoM height of a robot,
   computed in C++ (Pinocchio) from its URDF.
+- ``solve --vx VX --vy VY [-o gait.h5] ...``: one periodic HZD walking gait (C++, Ipopt),
+  summarised, verified and written to HDF5 (docs/gait-format.md). Exit 1 if no gait.
+- ``verify GAIT.h5``: re-check a gait with numeric Pinocchio (exit 1 on a violation).
 
 Bad input (missing path, malformed URDF, a robot without the expected joints, unknown
 options) prints one line ``gaitopt: error: ...`` and exits with code 2.
@@ -129,6 +132,66 @@ def cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_solve(args: argparse.Namespace) -> int:
+    """Solve one gait; print the summary; verify; write the file only if it converged."""
+    import os
+
+    from gaitopt import solve as S
+    from gaitopt.gaitfile import GaitFileError, read_gait, write_gait
+    from gaitopt.verify import VerifyError, verify_gait
+
+    core = _load_core()
+    spec, model = load_core_model(args.robot)
+    if not (abs(args.vx) <= 3.0 and abs(args.vy) <= 1.5):
+        raise CliError(f"command out of range: need |vx| <= 3 and |vy| <= 1.5 m/s, "
+                       f"got vx={args.vx}, vy={args.vy}")
+    values = {k: getattr(args, k) for k in S.OPTION_FLAGS}
+    try:
+        opts = S.make_options(core, spec, values)
+    except core.ModelError as e:
+        raise CliError(str(e)) from e
+    out_dir = os.path.dirname(os.path.abspath(args.output))
+    if not os.path.isdir(out_dir):
+        raise CliError(f"output directory {out_dir} does not exist")
+    warm = None
+    if args.warm_start:
+        try:
+            prev = read_gait(args.warm_start)
+        except GaitFileError as e:
+            raise CliError(str(e)) from e
+        if prev.get("attrs", {}).get("robot_hash") not in (None, spec.model_hash):
+            raise CliError(f"{args.warm_start} was made for another robot model")
+        warm, guess = S.warm_from_gait(core, prev)
+    else:
+        guess = S.guess_for(core, spec, args.vx, args.vy, opts.nodes, args.step_time)
+    problem = core.GaitProblem(model, opts)
+    if warm is not None and warm.variant != problem.variant_for(args.vx, args.vy):
+        warm = None  # another NLP variant: its trajectories still make the initial guess
+    res = problem.solve(args.vx, args.vy, guess=guess, warm=warm, standing_q=spec.standing_q)
+    gait = S.result_to_gait(res, spec)
+    metrics = S.gait_metrics(gait, spec, opts.mu) if res.success else None
+    print("\n".join(S.summary_lines(res, metrics)))
+    if not res.success:
+        print(f"gaitopt: no gait: Ipopt ended with {res.status}; worst constraint "
+              f"{res.worst_constraint} violated by {res.max_violation:.3g}; nothing written",
+              file=sys.stderr)
+        return 1
+    gait["options"] = S.options_dict(opts)
+    try:
+        report = verify_gait(gait, spec)
+    except VerifyError as e:
+        raise CliError(str(e)) from e
+    failed = report.failed()
+    print(f"verify       {'all checks pass' if not failed else 'FAILED: ' + ', '.join(failed)}")
+    if failed:
+        print(f"gaitopt: the solution fails independent verification ({', '.join(failed)}); "
+              "nothing written", file=sys.stderr)
+        return 1
+    write_gait(args.output, gait, spec, gait.pop("options"), created_by="gaitopt solve")
+    print(f"written      {args.output}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="gaitopt", description="Full-order HZD gait optimization toolkit.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -137,10 +200,33 @@ def build_parser() -> argparse.ArgumentParser:
                    help="robot directory with params.yaml and the URDF "
                         "(default: the bundled robots/humanoid23)")
     m.set_defaults(func=cmd_model)
+
+    from gaitopt.solve import OPTION_FLAGS
+
+    s = sub.add_parser("solve", help="compute one periodic walking gait for (vx, vy)")
+    s.add_argument("--vx", type=float, default=0.0, help="forward velocity, m/s")
+    s.add_argument("--vy", type=float, default=0.0, help="lateral velocity, m/s")
+    s.add_argument("-o", "--output", default="gait.h5", help="gait file to write (HDF5)")
+    s.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
+    s.add_argument("--warm-start", default=None, metavar="FILE",
+                   help="start from this gait file (primal-dual if the NLP variant matches)")
+    s.add_argument("--step-time", type=float, default=0.45,
+                   help="step duration of the cold-start guess, s")
+    for name, (typ, hlp) in OPTION_FLAGS.items():
+        s.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None, help=hlp)
+    s.set_defaults(func=cmd_solve)
+    v = sub.add_parser("verify", help="re-check a gait file with numeric Pinocchio",
+                       add_help=False)
+    v.add_argument("rest", nargs=argparse.REMAINDER)
     return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if argv[:1] == ["verify"]:
+        from gaitopt.verify import main_verify
+
+        return main_verify(argv[1:])
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -25,6 +25,9 @@ The in-memory gait dict (argument of :func:`write_gait`, result of
   ``phase_type`` ("state"/"time"), ``phase_min``, ``phase_max``, and
   ``impact``: ``{"v_minus" (nv,), "v_plus" (nv,), "impulse" (6,)}`` -- the
   impact that ENDS this domain, impulse at the NEW stance sole, LOCAL frame;
+* optional ``solver``: the optimizer's primal/dual point for warm starts
+  (``variant`` str, ``x``, ``lam_g``, ``lam_x`` 1-D arrays), under
+  ``/cells/0_0/solver``;
 * ``options``: solver options (``mu``, ``min_normal_force``, ``clearance``,
   ``collocation``, ``nodes``, ``degree``, ...); on write they are passed
   separately.
@@ -268,7 +271,7 @@ def write_gait(path: str | os.PathLike, gait: Mapping, spec: RobotSpec, options:
     try:
         with h5py.File(tmp, "w") as f:
             _write_root(f, spec, created_by, cell_attrs)
-            _write_cell(f, cell_attrs, doms, opts)
+            _write_cell(f, cell_attrs, doms, opts, gait.get("solver"))
             _write_reference(f, ref, valid)
         os.replace(tmp, path)
     finally:
@@ -288,7 +291,8 @@ def _write_root(f: h5py.File, spec: RobotSpec, created_by: str, cell_attrs: Mapp
     f.create_dataset("grid/vy", data=np.array([cell_attrs["vy"]], dtype=np.float64))
 
 
-def _write_cell(f: h5py.File, cell_attrs: Mapping, doms: list[dict], opts: Mapping) -> None:
+def _write_cell(f: h5py.File, cell_attrs: Mapping, doms: list[dict], opts: Mapping,
+                solver: Mapping | None = None) -> None:
     g = f.create_group(CELL)
     for k, v in cell_attrs.items():
         g.attrs[k] = v
@@ -307,6 +311,13 @@ def _write_cell(f: h5py.File, cell_attrs: Mapping, doms: list[dict], opts: Mappi
     og = g.create_group("options")
     for k, v in opts.items():
         og.attrs[k] = v
+    if solver:
+        sg = g.create_group("solver")
+        for k, v in solver.items():
+            if isinstance(v, str):
+                sg.attrs[k] = v
+            else:
+                sg.create_dataset(k, data=np.asarray(v, dtype=np.float64), compression="gzip")
 
 
 def _write_reference(f: h5py.File, ref: Mapping, valid: bool) -> None:
@@ -375,6 +386,10 @@ def read_gait(path: str | os.PathLike, cell: str = "0_0") -> dict:
                 dom["impact"] = {k: dg["impact"][k][()] for k in dg["impact"]}
                 out[name] = dom
             out["options"] = {k: _py(v) for k, v in g["options"].attrs.items()} if "options" in g else {}
+            if "solver" in g:
+                sg = g["solver"]
+                out["solver"] = {k: _py(v) for k, v in sg.attrs.items()}
+                out["solver"].update({k: sg[k][()] for k in sg})
             ref: dict[str, Any] = {}
             if "reference" in f:
                 ix, iy = (int(x) for x in cell.split("_"))

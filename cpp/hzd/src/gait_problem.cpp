@@ -113,7 +113,7 @@ struct DomainSpec {
   int stance_side = 0;  // 0 right, 1 left
   std::string stance, swing, stance_sole, swing_sole;
   std::vector<int> out_idx;
-  Function node, first, phase, guard, impact, anchor;
+  Function node, first, phase, guard, impact, anchor, stance_hold;
 };
 
 struct Variant {
@@ -132,6 +132,7 @@ struct GaitProblem::Impl {
   MirrorMap mirror;
   Function rnea, kin_left, kin_right;
   std::map<std::string, std::unique_ptr<Variant>> variants;
+  std::unique_ptr<GaitProblem> time_problem;  ///< cold starts of state-phase variants
 
   Impl(RobotModel r, GaitOptions o) : robot(std::move(r)), opt(std::move(o)) {
     opt.validate();
@@ -236,6 +237,16 @@ struct GaitProblem::Impl {
     const SX vz_s = SX::dot(ks_p[1](2, Slice()).T(), ks_p[3](Slice(0, 3)));
     d.impact = Function("impact", {q, vm, vp, Lam},
                         {Mdv - SX::mtimes(kw_p[2].T(), Lam), kw_p[3], vz_s});
+    // Stance sole held: pose at q equals pose at q0 (position; rotation error vector of
+    // R(q0)^T R(q)), and its LOCAL spatial velocity J v is zero.
+    SX qref = SX::sym("q0", nq);
+    const auto ks_ref = kin_s(std::vector<SX>{qref, zero, zero});
+    const auto ks_v = kin_s(std::vector<SX>{q, v, zero});
+    const SX Rrel = SX::mtimes(ks_ref[1].T(), ks_v[1]);
+    const SX rot_err = 0.5 * SX::vertcat({Rrel(2, 1) - Rrel(1, 2), Rrel(0, 2) - Rrel(2, 0),
+                                          Rrel(1, 0) - Rrel(0, 1)});
+    d.stance_hold = Function("stance_hold", {q, v, qref},
+                             {SX::vertcat({ks_v[0] - ks_ref[0], rot_err}), ks_v[3]});
     const auto ks0 = kin_s(std::vector<SX>{q, zero, zero});
     d.anchor = Function("anchor", {q}, {SX::vertcat({ks0[0](0), ks0[0](1), ks0[1](1, 0)})});
   }
@@ -359,9 +370,21 @@ struct GaitProblem::Impl {
       const MX Uk = U(Slice(), a0), Uk1 = U(Slice(), a1);
       std::vector<double> w(N, 1.0);
       w[0] = w[N - 1] = 0.5;
+      // The base (first 6 coordinates) follows from the joints and the stance sole held
+      // fixed: pose and velocity at every node (exact, no drift), acceleration through
+      // the contact_acceleration rows; the collocation defects act on the joints only.
+      const Slice J(kBaseDofs, nq);
+      if (N > 1) {
+        const Slice rest(1, N);
+        const Function H = d.stance_hold.map(N - 1, "serial");
+        const auto hold = H(std::vector<MX>{Q[di](Slice(), rest), V[di](Slice(), rest),
+                                            MX::repmat(Q[di](Slice(), 0), 1, N - 1)});
+        nlp.equality("stance_pose" + s, hold[0], 0.001);
+        nlp.equality("stance_velocity" + s, hold[1], 0.01);
+      }
       if (!hs) {
-        nlp.equality("defect_q" + s, Qk1 - Qk - h / 2 * (Vk + Vk1), 0.01);
-        nlp.equality("defect_v" + s, Vk1 - Vk - h / 2 * (Ak + Ak1), 0.1);
+        nlp.equality("defect_q" + s, Qk1(J, Slice()) - Qk(J, Slice()) - h / 2 * (Vk(J, Slice()) + Vk1(J, Slice())), 0.01);
+        nlp.equality("defect_v" + s, Vk1(J, Slice()) - Vk(J, Slice()) - h / 2 * (Ak(J, Slice()) + Ak1(J, Slice())), 0.1);
         const MX wrow = MX(row(w));
         cost += h * MX::sum2(wrow * MX::sum1(U * U));
         reg += h * MX::sum2(wrow * MX::sum1(A * A)) / 100.0;
@@ -371,8 +394,10 @@ struct GaitProblem::Impl {
         MX Lm = nlp.variable("lam_mid" + s, 6, N - 1, llb, lub, lsc);
         const MX Qm = (Qk + Qk1) / 2 + h / 8 * (Vk - Vk1);
         const MX Vm = (Vk + Vk1) / 2 + h / 8 * (Ak - Ak1);
-        nlp.equality("defect_q" + s, Qk1 - Qk - h / 6 * (Vk + 4 * Vm + Vk1), 0.01);
-        nlp.equality("defect_v" + s, Vk1 - Vk - h / 6 * (Ak + 4 * Am + Ak1), 0.1);
+        const MX dq = Qk1 - Qk - h / 6 * (Vk + 4 * Vm + Vk1);
+        const MX dv = Vk1 - Vk - h / 6 * (Ak + 4 * Am + Ak1);
+        nlp.equality("defect_q" + s, dq(J, Slice()), 0.01);
+        nlp.equality("defect_v" + s, dv(J, Slice()), 0.1);
         nodeConstraints("_mid" + s, Qm, Vm, Am, Um, Lm, tau_mid, false);
         cost += h / 6 * MX::sum2(MX::sum1(Uk * Uk) + 4 * MX::sum1(Um * Um) + MX::sum1(Uk1 * Uk1));
         reg += h / 6 *
@@ -458,7 +483,32 @@ struct GaitProblem::Impl {
     o["ipopt.print_level"] = opt.print_level;
     o["ipopt.sb"] = "yes";
     o["ipopt.mu_strategy"] = "adaptive";
+    // METIS ordering: MUMPS' automatic choice gave ~5x slower factorizations here
+    // (benchmarks/solve.py measures it).
+    o["ipopt.mumps_pivot_order"] = 5;
+    if (std::getenv("GAITOPT_DEBUG_STATS")) o["ipopt.print_timing_statistics"] = "yes";
+    // Developer knob: GAITOPT_IPOPT="name=value,name=value" adds Ipopt options.
+    if (const char* extra = std::getenv("GAITOPT_IPOPT")) {
+      std::stringstream ss(extra);
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        const auto eq = item.find('=');
+        if (eq == std::string::npos) continue;
+        const std::string name = "ipopt." + item.substr(0, eq), val = item.substr(eq + 1);
+        char* end = nullptr;
+        const double num = std::strtod(val.c_str(), &end);
+        if (end && *end == '\0' && !val.empty()) {
+          if (val.find_first_of(".eE") == std::string::npos) o[name] = static_cast<casadi_int>(num);
+          else o[name] = num;
+        } else {
+          o[name] = val;
+        }
+      }
+    }
     o["print_time"] = false;
+    // Expand the MX graph (mapped SX node functions) into one SX graph: exact sparsity
+    // and a much faster Hessian than MX's nested derivative calls.
+    o["expand"] = true;
     if (warm) {
       o["ipopt.warm_start_init_point"] = "yes";
       o["ipopt.warm_start_bound_push"] = 1e-6;
@@ -683,6 +733,19 @@ const RobotModel& GaitProblem::robot() const { return impl_->robot; }
 const GaitOptions& GaitProblem::options() const { return impl_->opt; }
 std::string GaitProblem::variantFor(const GaitCommand& c) const { return impl_->keyFor(c); }
 
+std::map<std::string, casadi::Function> GaitProblem::constraintFunctions(const GaitCommand& c,
+                                                                       int domain) {
+  Variant& v = impl_->variant(impl_->keyFor(c));
+  const int D = static_cast<int>(v.domains.size());
+  if (domain < 0 || domain >= D)
+    throw ModelError("constraintFunctions: variant " + v.key + " has " + std::to_string(D) +
+                     " domain(s)");
+  const DomainSpec& d = v.domains[domain];
+  return {{"node", d.node},     {"first", d.first},   {"phase", d.phase},
+          {"guard", d.guard},   {"impact", d.impact}, {"anchor", d.anchor},
+          {"stance_hold", d.stance_hold}};
+}
+
 std::pair<int, int> GaitProblem::size(const GaitCommand& c) {
   Variant& v = impl_->variant(impl_->keyFor(c));
   return {v.nlp.nx(), v.nlp.ng()};
@@ -694,6 +757,29 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     throw ModelError("command velocities must be finite numbers");
   Impl& I = *impl_;
   const std::string key = I.keyFor(command);
+  const bool use_warm0 = warm && warm->variant == key;
+  if (!use_warm0 && key.find("state") != std::string::npos) {
+    // Cold start of a state-phase gait: solve the time-phase variant first (more robust
+    // from a heuristic guess) and start from its trajectories. Both solves are counted.
+    GaitOptions topt = I.opt;
+    topt.phase = PhaseType::Time;
+    if (!I.time_problem) I.time_problem = std::make_unique<GaitProblem>(I.robot, topt);
+    const GaitResult pre = I.time_problem->solve(command, guess, nullptr, standing_q);
+    std::vector<DomainGuess> g2;
+    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
+    GaitResult r = solveVariant(command, key, g2, nullptr, standing_q);
+    r.iterations += pre.iterations;
+    r.solve_time += pre.solve_time;
+    r.eval_time += pre.eval_time;
+    return r;
+  }
+  return solveVariant(command, key, guess, warm, standing_q);
+}
+
+GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::string& key,
+                                     const std::vector<DomainGuess>& guess,
+                                     const GaitResult* warm, const Eigen::VectorXd& standing_q) {
+  Impl& I = *impl_;
   Variant& var = I.variant(key);
   const int nx = var.nlp.nx(), ng = var.nlp.ng();
 
@@ -731,8 +817,11 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
   r.success = stats.count("success") && stats.at("success").to_bool();
   r.iterations = stats.count("iter_count") ? static_cast<int>(stats.at("iter_count").to_int()) : 0;
   r.solve_time = wall;
-  for (const auto& [k, v] : stats)
+  for (const auto& [k, v] : stats) {
+    if (std::getenv("GAITOPT_DEBUG_STATS") && v.is_double())
+      std::fprintf(stderr, "stat %s = %g\n", k.c_str(), v.to_double());
     if (k.rfind("t_wall_nlp_", 0) == 0 && v.is_double()) r.eval_time += v.to_double();
+  }
   r.x = res.at("x").get_elements();
   r.lam_g = res.at("lam_g").get_elements();
   r.lam_x = res.at("lam_x").get_elements();

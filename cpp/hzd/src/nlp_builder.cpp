@@ -32,8 +32,8 @@ void NlpBuilder::constraint(const std::string& name, const casadi::MX& g, double
   const int n = static_cast<int>(g.numel());
   if (n == 0) return;
   gs_.push_back(casadi::MX::vec(g) / scale);
-  lbg_.insert(lbg_.end(), n, lb);
-  ubg_.insert(ubg_.end(), n, ub);
+  lbg_.insert(lbg_.end(), n, lb / scale);
+  ubg_.insert(ubg_.end(), n, ub / scale);
   cons_.push_back(Block{name, ng_, static_cast<int>(g.size1()), static_cast<int>(g.size2())});
   ng_ += n;
 }

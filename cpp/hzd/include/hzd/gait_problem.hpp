@@ -18,6 +18,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <casadi/casadi.hpp>
 
 #include "hzd/mirror.hpp"
 #include "hzd/robot_model.hpp"
@@ -111,7 +112,8 @@ class GaitProblem {
 
   /// Solve for `command`. Initial point, in order of preference: `warm` (a result of
   /// the same variant: primal and dual), then `guess` trajectories, then a built-in
-  /// standing-pose guess (`standing_q`, dim nu; empty = zero).
+  /// standing-pose guess (`standing_q`, dim nu; empty = zero). A state-phase variant
+  /// without a warm start is first solved with the time phase, and refined from that.
   GaitResult solve(const GaitCommand& command, const std::vector<DomainGuess>& guess = {},
                    const GaitResult* warm = nullptr,
                    const Eigen::VectorXd& standing_q = Eigen::VectorXd());
@@ -121,10 +123,23 @@ class GaitProblem {
   /// Number of decision variables and constraints of a command's variant (builds it).
   std::pair<int, int> size(const GaitCommand& command);
 
+  /// The symbolic (casadi::SX) constraint functions of domain `domain` (0: right stance,
+  /// 1: left stance) of a command's variant, by name: "node" (q, v, a, u, lam, alpha, pth,
+  /// tau, T) -> (dyn, contact_acc, output_dyn, swing_z, separation); "first" (q, v, alpha,
+  /// pth, tau, T) -> [y; dy]; "phase" (q) -> theta; "guard" (q, v) -> ([z, R20, R21], vz);
+  /// "impact" (q, v-, v+, Lambda) -> (M dv - J^T Lambda, J v+, vz_old_stance); "anchor"
+  /// (q) -> (x, y, R10) of the stance sole; "stance_hold" (q, v, q0) -> (pose error of the
+  /// stance sole against q0 [p; rot], its LOCAL velocity J v). For unit tests.
+  std::map<std::string, casadi::Function> constraintFunctions(const GaitCommand& command,
+                                                              int domain = 0);
+
   const RobotModel& robot() const;
   const GaitOptions& options() const;
 
  private:
+  GaitResult solveVariant(const GaitCommand& command, const std::string& key,
+                          const std::vector<DomainGuess>& guess, const GaitResult* warm,
+                          const Eigen::VectorXd& standing_q);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

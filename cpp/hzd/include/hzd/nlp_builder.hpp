@@ -24,7 +24,8 @@ class NlpBuilder {
   /// columns. The NLP variable is x_s = x / scale; returns x (unscaled, rows x cols).
   casadi::MX variable(const std::string& name, int rows, int cols, const Eigen::VectorXd& lb,
                       const Eigen::VectorXd& ub, const Eigen::VectorXd& scale);
-  /// Add constraint lb <= g / scale <= ub (g any shape, flattened column-major).
+  /// Add constraint lb <= g <= ub, given to the solver as lb/scale <= g/scale <= ub/scale
+  /// (g any shape, flattened column-major).
   void constraint(const std::string& name, const casadi::MX& g, double lb, double ub,
                   double scale = 1.0);
   void equality(const std::string& name, const casadi::MX& g, double scale = 1.0) {

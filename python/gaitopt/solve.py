@@ -1,0 +1,173 @@
+"""``gaitopt solve``: one periodic walking gait for a commanded (vx, vy).
+
+The C++ core (:class:`gaitopt._core.GaitProblem`) builds and solves the HZD collocation
+NLP; this module turns command-line options into :class:`GaitOptions`, makes the
+cold-start guess (:func:`gaitopt.guess.walking_guess`) or reads a warm start, prints the
+summary (paper Eq. 3-5 cost of transport included), verifies the gait independently
+(:mod:`gaitopt.verify`) and writes it (:mod:`gaitopt.gaitfile`) only if it converged.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+import numpy as np
+
+from gaitopt.metrics import cost_of_transport
+from gaitopt.robot import RobotSpec
+
+#: Joint groups of the peak torque report, by name prefix.
+GROUPS = (("legs", ("left_hip", "left_knee", "left_ankle", "right_hip", "right_knee",
+                    "right_ankle")),
+          ("torso", ("torso",)),
+          ("arms", ("left_shoulder", "left_elbow", "right_shoulder", "right_elbow")))
+
+#: Option name -> (GaitOptions attribute, type, help) exposed on the command line.
+OPTION_FLAGS = {
+    "nodes": (int, "collocation nodes per domain"),
+    "degree": (int, "Bezier degree of the virtual constraints (5..7)"),
+    "collocation": (str, "trapezoidal | hermite-simpson"),
+    "phase": (str, "auto | state | time (auto: state-based when |vx| >= 0.2 m/s)"),
+    "mu": (float, "friction coefficient"),
+    "min_normal_force": (float, "N, stance normal force lower bound"),
+    "clearance": (float, "m, swing sole height at mid-step"),
+    "foot_separation": (float, "m, minimum lateral distance of the soles"),
+    "min_step_time": (float, "s, lower bound of each step duration"),
+    "max_step_time": (float, "s, upper bound of each step duration"),
+    "max_iter": (int, "Ipopt iteration limit"),
+    "tol": (float, "Ipopt tolerance"),
+}
+
+
+def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
+    """GaitOptions for `spec` with the given overrides; validated (ModelError if bad)."""
+    o = core.GaitOptions()
+    o.left_sole, o.right_sole = spec.sole_frames
+    o.sole_half_length = float(spec.sole_half_extents[0])
+    o.sole_half_width = float(spec.sole_half_extents[1])
+    for k, v in values.items():
+        if v is not None:
+            setattr(o, k, v)
+    o.validate()
+    return o
+
+
+def options_dict(o) -> dict:
+    """Plain dict of a GaitOptions (written to the gait file, read by verify)."""
+    keys = ["nodes", "degree", "collocation", "phase", "mu", "min_normal_force",
+            "yaw_friction", "clearance", "foot_separation", "min_step_time", "max_step_time",
+            "output_gain", "reg_acceleration", "normalize_by_distance", "max_iter", "tol",
+            "sole_half_length", "sole_half_width", "left_sole", "right_sole"]
+    return {k: getattr(o, k) for k in keys}
+
+
+def guess_for(core, spec: RobotSpec, vx: float, vy: float, nodes: int, step_time: float):
+    """Cold-start guess: the heuristic walking pattern through QP inverse kinematics."""
+    from gaitopt.guess import walking_guess
+
+    g = walking_guess(spec, vx, vy, step_time, max(nodes, 8))
+    return [core.DomainGuess(g[d]["t"], g[d]["q"], g[d]["v"], g[d]["a"])
+            for d in ("domain0", "domain1")]
+
+
+def warm_from_gait(core, gait: Mapping):
+    """(warm GaitResult or None, trajectory guess) from a gait dict read from a file."""
+    guess = [core.DomainGuess(np.asarray(gait[d]["t"]), np.asarray(gait[d]["q"]),
+                              np.asarray(gait[d]["v"]), np.asarray(gait[d]["a"]))
+             for d in ("domain0", "domain1")]
+    warm = None
+    s = gait.get("solver")
+    if s and all(k in s for k in ("variant", "x", "lam_g", "lam_x")):
+        warm = core.GaitResult()
+        warm.variant = str(s["variant"])
+        warm.x = list(np.asarray(s["x"], dtype=float))
+        warm.lam_g = list(np.asarray(s["lam_g"], dtype=float))
+        warm.lam_x = list(np.asarray(s["lam_x"], dtype=float))
+    return warm, guess
+
+
+def result_to_gait(res, spec: RobotSpec) -> dict:
+    """The gait dict of :mod:`gaitopt.gaitfile` from a core GaitResult."""
+    doms = {}
+    for name, d in zip(("domain0", "domain1"), res.domains):
+        dom = {"t": np.asarray(d.t), "q": np.asarray(d.q), "v": np.asarray(d.v),
+               "a": np.asarray(d.a), "u": np.asarray(d.u), "wrench": np.asarray(d.wrench),
+               "bezier": np.asarray(d.bezier), "output_joints": np.asarray(d.output_joints),
+               "stance": d.stance, "phase_type": d.phase_type, "phase_min": d.phase_min,
+               "phase_max": d.phase_max,
+               "impact": {"v_minus": np.asarray(d.v_minus), "v_plus": np.asarray(d.v_plus),
+                          "impulse": np.asarray(d.impulse)}}
+        if len(d.t_mid):
+            dom.update({"t_mid": np.asarray(d.t_mid), "q_mid": np.asarray(d.q_mid),
+                        "v_mid": np.asarray(d.v_mid), "a_mid": np.asarray(d.a_mid),
+                        "u_mid": np.asarray(d.u_mid), "wrench_mid": np.asarray(d.wrench_mid)})
+        doms[name] = dom
+    return {"vx": res.vx, "vy": res.vy, "status": res.status, "valid": bool(res.success),
+            "reason": "" if res.success else f"{res.status}; worst constraint {res.worst_constraint}",
+            "period": res.period, "iterations": res.iterations, "solve_time": res.solve_time,
+            "eval_time": res.eval_time, "objective": res.objective,
+            "max_violation": res.max_violation, "worst_constraint": res.worst_constraint,
+            "two_domain": bool(res.two_domain), "variant": res.variant,
+            "solver": {"variant": res.variant, "x": np.asarray(res.x),
+                       "lam_g": np.asarray(res.lam_g), "lam_x": np.asarray(res.lam_x)},
+            **doms}
+
+
+def gait_metrics(gait: Mapping, spec: RobotSpec, mu: float) -> dict:
+    """Step length / width / period, C_et and C_mt (paper Eq. 3-5), peak torque ratios per
+    joint group, peak friction use, from a gait dict."""
+    d0, d1 = gait["domain0"], gait["domain1"]
+    nb = 6
+    t = np.concatenate([d0["t"] - d0["t"][0], d1["t"] - d1["t"][0] + (d0["t"][-1] - d0["t"][0])])
+    u = np.vstack([d0["u"], d1["u"]])
+    w = np.vstack([d0["v"][:, nb:], d1["v"][:, nb:]])
+    q0, q_end = d0["q"][0], d1["q"][-1]
+    disp = q_end[:2] - q0[:2]
+    distance = float(np.hypot(*disp))
+    if distance > 1e-3:
+        c_et, c_mt = cost_of_transport(u, w, t, distance, spec.total_mass)
+    else:
+        c_et = c_mt = math.nan
+    # Footprints: stance soles of the two domains, from Pinocchio forward kinematics.
+    import pinocchio
+
+    from gaitopt.pinmodel import build_model, frame_id
+
+    model, data = build_model(spec)
+    feet = []
+    for dom, sole in ((d0, spec.sole_frames[1]), (d1, spec.sole_frames[0])):
+        pinocchio.framesForwardKinematics(model, data, dom["q"][0])
+        feet.append(data.oMf[frame_id(model, sole)].translation.copy())
+    step = feet[1] - feet[0]
+    limit = np.asarray(spec.torque_limit)
+    ratio = np.max(np.abs(u), axis=0) / limit
+    groups = {g: float(max(ratio[i] for i, n in enumerate(spec.joint_names)
+                           if n.startswith(prefixes)))
+              for g, prefixes in GROUPS}
+    wr = np.vstack([d0["wrench"], d1["wrench"]])
+    friction = float(np.max(np.maximum(np.abs(wr[:, 0]), np.abs(wr[:, 1])) / (mu * wr[:, 2])))
+    return {"step_length": float(step[0]), "step_width": float(abs(step[1])),
+            "period": float(t[-1]), "distance": distance, "C_et": c_et, "C_mt": c_mt,
+            "peak_torque_ratio": groups, "peak_friction_use": friction,
+            "speed": distance / float(t[-1])}
+
+
+def summary_lines(res, metrics: Mapping | None) -> list[str]:
+    """Human-readable summary of a solve."""
+    ev = res.eval_time / res.solve_time if res.solve_time > 0 else math.nan
+    lines = [f"command      vx = {res.vx:+.3f} m/s, vy = {res.vy:+.3f} m/s  (variant {res.variant})",
+             f"status       {res.status}{'' if res.success else '  (FAILED)'}",
+             f"iterations   {res.iterations}",
+             f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%)",
+             f"objective    {res.objective:.6g}",
+             f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})"]
+    if metrics:
+        m = metrics
+        lines += [f"step         length {m['step_length']:.3f} m, width {m['step_width']:.3f} m,"
+                  f" period {m['period']:.3f} s (cycle of two steps)",
+                  f"CoT          C_et = {m['C_et']:.3f}, C_mt = {m['C_mt']:.3f}"
+                  "  (paper Eq. 3-5; human 0.2 / 0.05)",
+                  "peak |tau|/limit  " + ", ".join(f"{g} {v:.2f}" for g, v in m["peak_torque_ratio"].items()),
+                  f"friction use {m['peak_friction_use']:.2f} of mu (peak over the stance nodes)"]
+    return lines
