@@ -142,8 +142,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
     core = _load_core()
     spec, model = load_core_model(args.robot)
-    if not (abs(args.vx) <= 3.0 and abs(args.vy) <= 1.5):
-        raise CliError(f"command out of range: need |vx| <= 3 and |vy| <= 1.5 m/s, "
+    if not (abs(args.vx) <= 6.0 and abs(args.vy) <= 2.0):
+        raise CliError(f"command out of range: need |vx| <= 6 and |vy| <= 2 m/s, "
                        f"got vx={args.vx}, vy={args.vy}")
     values = {k: getattr(args, k) for k in S.OPTION_FLAGS}
     try:

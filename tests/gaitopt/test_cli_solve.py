@@ -1,0 +1,87 @@
+"""`gaitopt solve` end to end: a small gait is solved, verified, written and re-used."""
+
+from __future__ import annotations
+
+import h5py
+import numpy as np
+import pytest
+
+from gaitopt.cli import main
+from gaitopt.gaitfile import read_gait
+from gaitopt.robot import load_robot
+from gaitopt.verify import main_verify
+
+SMALL = ["--nodes", "12", "--phase", "time"]
+
+
+@pytest.fixture(scope="module")
+def solved(tmp_path_factory):
+    out = tmp_path_factory.mktemp("solve") / "gait.h5"
+    rc = main(["solve", "--vx", "0.25", "-o", str(out), *SMALL])
+    return rc, out
+
+
+def test_solve_writes_a_verified_gait(solved, capsys):
+    rc, out = solved
+    assert rc == 0
+    assert out.exists()
+    assert main_verify([str(out)]) == 0
+    gait = read_gait(out)
+    spec = load_robot()
+    assert gait["attrs"]["robot_hash"] == spec.model_hash
+    assert gait["status"] == "ok"
+    # The commanded average velocity: base displacement over the cycle / period.
+    d0, d1 = gait["domain0"], gait["domain1"]
+    disp = d1["q"][-1, 0] - d0["q"][0, 0]
+    assert disp / gait["period"] == pytest.approx(0.25, abs=1e-6)
+    # The second step is the mirror image of the first (vy = 0): left/right swapped.
+    assert np.allclose(spec.mirror(d0["q"][:, 6:]), d1["q"][:, 6:], atol=1e-9)
+    # Torques within Table I, friction within the pyramid.
+    u = np.vstack([d0["u"], d1["u"]])
+    assert np.all(np.abs(u) <= spec.torque_limit + 1e-6)
+    w = np.vstack([d0["wrench"], d1["wrench"]])
+    assert np.all(np.abs(w[:, :2]) <= 0.6 * w[:, 2:3] + 1e-6)
+    with h5py.File(out) as f:  # warm-start data stored with the gait
+        assert f["cells/0_0/solver/x"].shape[0] > 1000
+
+
+def test_warm_start_from_file_converges_faster(solved, tmp_path, capsys):
+    rc, out = solved
+    capsys.readouterr()
+    out2 = tmp_path / "warm.h5"
+    assert main(["solve", "--vx", "0.3", "-o", str(out2), "--warm-start", str(out), *SMALL]) == 0
+    text = capsys.readouterr().out
+    warm_iters = int(next(line.split()[1] for line in text.splitlines() if line.startswith("iterations")))
+    cold_iters = read_gait(out)["iterations"]
+    assert out2.exists()
+    assert warm_iters < cold_iters
+
+
+def test_failed_solve_writes_nothing(tmp_path, capfd):
+    out = tmp_path / "none.h5"
+    rc = main(["solve", "--vx", "0.4", "-o", str(out), "--max-iter", "3", *SMALL])
+    err = capfd.readouterr().err
+    assert rc == 1
+    assert not out.exists()
+    assert "Maximum_Iterations_Exceeded" in err and "worst constraint" in err
+    assert list(tmp_path.iterdir()) == []  # no temp file left behind either
+
+
+@pytest.mark.parametrize("args,needle", [
+    (["--nodes", "2"], "nodes must be in"),
+    (["--degree", "9"], "degree must be in [5, 7]"),
+    (["--collocation", "euler"], "collocation must be"),
+    (["--phase", "clock"], "phase must be"),
+    (["--vx", "nan"], "out of range"),
+    (["--vx", "9"], "out of range"),
+    (["--mu", "-1"], "mu must be"),
+    (["--min-step-time", "0.9", "--max-step-time", "0.5"], "step time bounds"),
+    (["--bogus"], "unrecognized arguments"),
+    (["--warm-start", "/no/such.h5"], "does not exist"),
+])
+def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capfd):
+    rc = main(["solve", "-o", str(tmp_path / "g.h5"), *args])
+    err = capfd.readouterr().err.strip().splitlines()
+    assert rc == 2
+    assert len(err) == 1 and err[0].startswith("gaitopt: error:") and needle in err[0]
+    assert not (tmp_path / "g.h5").exists()
