@@ -462,8 +462,8 @@ class RobotSpec:
     timestep: float  # s
     base_link: str
     sole_frames: tuple[str, str]  # (left, right)
-    hand_frames: tuple[str, str]  # (left, right)
-    head_frame: str
+    hand_frames: tuple[str, ...]  # (left, right); () for a robot without arms
+    head_frame: str | None  # None for a robot without a head frame
     head_top_frame: str
     frame_names: tuple[str, ...]  # all named frames
     link_names: tuple[str, ...]  # all bodies, depth-first
@@ -598,7 +598,10 @@ def load_robot(path: str | os.PathLike | None = None) -> RobotSpec:
     perm, sign = mirror_map(desc, sides)
     frames = {f.name for f in desc.frames}
     hands = tuple(f"{s}_hand" for s in sides)
-    for fn in hands + ("head", "head_top"):
+    if not any(h in frames for h in hands):
+        hands = ()  # a robot without arms (e.g. robots/rabbit)
+    head = "head" if "head" in frames else None  # None: a robot without a head
+    for fn in hands + ((head,) if head else ()) + ("head_top",):
         if fn not in frames:
             raise RobotError(f"params.frames: required frame '{fn}' missing")
     J = desc.joints
@@ -629,7 +632,7 @@ def load_robot(path: str | os.PathLike | None = None) -> RobotSpec:
         base_link=desc.base,
         sole_frames=tuple(desc.sole_frame),
         hand_frames=hands,
-        head_frame="head",
+        head_frame=head,
         head_top_frame="head_top",
         frame_names=tuple(f.name for f in desc.frames),
         link_names=tuple(b.name for b in desc.bodies),

@@ -66,7 +66,9 @@ def guess_for(core, spec: RobotSpec, vx: float, vy: float, nodes: int, step_time
     """Cold-start guess: the heuristic walking pattern through QP inverse kinematics."""
     from gaitopt.guess import walking_guess
 
-    g = walking_guess(spec, vx, vy, step_time, max(nodes, 8))
+    # A robot without roll joints (the planar test biped) cannot sway its pelvis sideways.
+    sway = 0.02 if any("roll" in n for n in spec.joint_names) else 0.0
+    g = walking_guess(spec, vx, vy, step_time, max(nodes, 8), sway=sway)
     return [core.DomainGuess(g[d]["t"], g[d]["q"], g[d]["v"], g[d]["a"])
             for d in ("domain0", "domain1")]
 
@@ -142,9 +144,11 @@ def gait_metrics(gait: Mapping, spec: RobotSpec, mu: float) -> dict:
     step = feet[1] - feet[0]
     limit = np.asarray(spec.torque_limit)
     ratio = np.max(np.abs(u), axis=0) / limit
-    groups = {g: float(max(ratio[i] for i, n in enumerate(spec.joint_names)
-                           if n.startswith(prefixes)))
-              for g, prefixes in GROUPS}
+    groups = {}
+    for g, prefixes in GROUPS:
+        members = [ratio[i] for i, n in enumerate(spec.joint_names) if n.startswith(prefixes)]
+        if members:  # a robot may lack a group (the planar test biped has legs only)
+            groups[g] = float(max(members))
     wr = np.vstack([d0["wrench"], d1["wrench"]])
     friction = float(np.max(np.maximum(np.abs(wr[:, 0]), np.abs(wr[:, 1])) / (mu * wr[:, 2])))
     return {"step_length": float(step[0]), "step_width": float(abs(step[1])),

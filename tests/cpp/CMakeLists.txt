@@ -23,3 +23,7 @@ endfunction()
 
 gaitopt_add_test(test_robot_model)
 gaitopt_add_test(test_symbolic)
+gaitopt_add_test(test_bezier)
+gaitopt_add_test(test_mirror)
+gaitopt_add_test(test_impact)
+gaitopt_add_test(test_constraints)
