@@ -7,6 +7,11 @@ Sub-commands (``gaitopt <cmd> --help`` for each):
 - ``solve --vx VX --vy VY [-o gait.h5] ...``: one periodic HZD walking gait (C++, Ipopt),
   summarised, verified and written to HDF5 (docs/gait-format.md). Exit 1 if no gait.
 - ``verify GAIT.h5``: re-check a gait with numeric Pinocchio (exit 1 on a violation).
+- ``library [-o library.h5] [--vx A:B:S] [--vy A:B:S] [--jobs N] ...``: solve a grid of commands
+  into a gait library (continuation, parallel, resumable; :mod:`gaitopt.libbuild`). Exit 1 if
+  some cells failed (the library is still written, with those cells marked failed).
+- ``inspect LIBRARY.h5 [--plot DIR] [--video FILE] [--html DIR]``: table, plots, animation
+  of a library (:mod:`gaitopt.inspect_lib`).
 
 Bad input (missing path, malformed URDF, a robot without the expected joints, unknown
 options) prints one line ``gaitopt: error: ...`` and exits with code 2.
@@ -192,6 +197,58 @@ def cmd_solve(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_library(args: argparse.Namespace) -> int:
+    """Build (or resume) a gait library over a grid of commands."""
+    import os
+
+    from gaitopt import libbuild as L
+    from gaitopt import solve as S
+
+    core = _load_core()
+    spec, _ = load_core_model(args.robot)
+    try:
+        gx = L.parse_grid(args.vx, "--vx", 6.0)
+        gy = L.parse_grid(args.vy, "--vy", 2.0)
+    except L.GridError as e:
+        raise CliError(str(e)) from e
+    values = {k: getattr(args, k) for k in S.OPTION_FLAGS}
+    try:
+        S.make_options(core, spec, values)
+    except core.ModelError as e:
+        raise CliError(str(e)) from e
+    jobs = args.jobs if args.jobs is not None else len(os.sched_getaffinity(0))
+    if jobs < 1:
+        raise CliError(f"--jobs must be >= 1, got {jobs}")
+    engine = args.engine
+    if engine in ("dask", "ray") and engine not in L.available_engines():
+        raise CliError(f"engine {engine} is not installed (pip install "
+                       f"{'dask distributed' if engine == 'dask' else 'ray'})")
+    if engine == "local" and jobs != 1:
+        raise CliError("engine local runs one cell at a time: use --jobs 1 or another engine")
+    cfg = L.BuildConfig(output=args.output, grid_vx=gx, grid_vy=gy, options=values,
+                        robot=args.robot, jobs=jobs, engine=engine, scheduler=args.scheduler,
+                        mirror=not args.no_mirror, retry_failed=args.retry_failed,
+                        step_time=args.step_time, progress=args.progress)
+    try:
+        res = L.build_library(cfg)
+    except L.BuildError as e:
+        raise CliError(str(e)) from e
+    print(L.coverage_table(gx, gy, res.status))
+    print(f"solved {len(res.solved)} cells, mirrored {len(res.mirrored)}, failed {len(res.failed)} "
+          f"in this run; {res.skipped} from the store; wall {res.wall:.1f} s")
+    print(f"written      {res.output}  (cell store {res.store})")
+    return 1 if any(s == "failed" for s in res.status.values()) else 0
+
+
+def cmd_inspect(args: argparse.Namespace) -> int:
+    from gaitopt import inspect_lib
+
+    try:
+        return inspect_lib.run(args)
+    except inspect_lib.InspectError as e:
+        raise CliError(str(e)) from e
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="gaitopt", description="Full-order HZD gait optimization toolkit.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -215,14 +272,62 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (typ, hlp) in OPTION_FLAGS.items():
         s.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None, help=hlp)
     s.set_defaults(func=cmd_solve)
+    from gaitopt.libbuild import DEFAULT_VX, DEFAULT_VY
+
+    lb = sub.add_parser("library", help="solve a grid of commands into a gait library (resumable)")
+    lb.add_argument("-o", "--output", default="library.h5", help="library file to write (HDF5); "
+                    "finished cells are kept in OUTPUT.cells/ for resuming")
+    lb.add_argument("--vx", default=DEFAULT_VX, help=f"vx grid START:STOP:STEP, V or V1,V2,... "
+                    f"(default {DEFAULT_VX})")
+    lb.add_argument("--vy", default=DEFAULT_VY, help=f"vy grid (default {DEFAULT_VY}); vy < 0 "
+                    "cells are mirrored from +vy")
+    lb.add_argument("--jobs", "-j", type=int, default=None, help="parallel workers (default: all cores)")
+    lb.add_argument("--engine", default="auto", choices=["auto", "local", "process", "dask", "ray"],
+                    help="auto: local for --jobs 1, else process")
+    lb.add_argument("--scheduler", default=None, help="dask/ray scheduler address (default: a local cluster)")
+    lb.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
+    lb.add_argument("--no-mirror", action="store_true", help="solve the vy < 0 half too")
+    lb.add_argument("--retry-failed", action="store_true", help="re-solve cells stored as failed")
+    lb.add_argument("--step-time", type=float, default=0.45, help="step duration of cold guesses, s")
+    lb.add_argument("--progress", dest="progress", action="store_true", default=None,
+                    help="progress bar even when stderr is not a terminal")
+    lb.add_argument("--no-progress", dest="progress", action="store_false",
+                    help="one line per finished cell instead of the bar")
+    for name, (typ, hlp) in OPTION_FLAGS.items():
+        lb.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None, help=hlp)
+    lb.set_defaults(func=cmd_library)
+
+    from gaitopt.inspect_lib import add_arguments as _inspect_args
+
+    ins = sub.add_parser("inspect", help="table, plots, video and HTML report of a gait library")
+    _inspect_args(ins)
+    ins.set_defaults(func=cmd_inspect)
+
     v = sub.add_parser("verify", help="re-check a gait file with numeric Pinocchio",
                        add_help=False)
     v.add_argument("rest", nargs=argparse.REMAINDER)
     return p
 
 
+def _join_negative_values(argv: list[str]) -> list[str]:
+    """``--vy -0.4:0.4:0.1`` -> ``--vy=-0.4:0.4:0.1`` (argparse would take it for an option)."""
+    import re
+
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        a = argv[i]
+        if a in ("--vx", "--vy") and i + 1 < len(argv) and re.match(r"^-\.?\d", argv[i + 1]):
+            out.append(f"{a}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    argv = list(sys.argv[1:] if argv is None else argv)
+    argv = _join_negative_values(list(sys.argv[1:] if argv is None else argv))
     if argv[:1] == ["verify"]:
         from gaitopt.verify import main_verify
 

@@ -28,7 +28,7 @@ OPTION_FLAGS = {
     "nodes": (int, "collocation nodes per domain"),
     "degree": (int, "Bezier degree of the virtual constraints (5..7)"),
     "collocation": (str, "trapezoidal | hermite-simpson"),
-    "phase": (str, "auto | state | time (auto: state-based when |vx| >= 0.2 m/s)"),
+    "phase": (str, "time (default) | state (HZD, hip progression) | auto (state if |vx| >= 0.2)"),
     "mu": (float, "friction coefficient"),
     "min_normal_force": (float, "N, stance normal force lower bound"),
     "clearance": (float, "m, swing sole height at mid-step"),

@@ -1,5 +1,7 @@
 #include "hzd/bezier.hpp"
 
+#include <cmath>
+
 #include <Eigen/Dense>
 
 namespace hzd {

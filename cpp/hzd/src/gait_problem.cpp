@@ -460,8 +460,7 @@ struct GaitProblem::Impl {
     var->problem = {{"x", nlp.x()}, {"p", p}, {"f", f}, {"g", nlp.g()}};
     var->g_fun = Function("g", {nlp.x(), p}, {nlp.g()});
     var->cost_fun = Function("cost", {nlp.x(), p}, {J});
-    var->solver = casadi::nlpsol(fname("gait", key), "ipopt", var->problem, ipoptOptions(false));
-    return var;
+    return var;  // the Ipopt instances are created at the first solve (see solverFor)
   }
 
   /// A CasADi-valid function name for a variant key ("2d-state+" -> "gait_2d_state_fwd").
@@ -773,6 +772,18 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     r.eval_time += pre.eval_time;
     return r;
   }
+  if (!use_warm0 && command.vy != 0.0) {
+    // Cold start of a two-domain gait: solve the straight (vy = 0, one-step, mirrored)
+    // gait first and start from its two steps (measured: ~15x fewer iterations).
+    const GaitResult pre = solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q);
+    std::vector<DomainGuess> g2;
+    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
+    GaitResult r = solveVariant(command, key, g2, nullptr, standing_q);
+    r.iterations += pre.iterations;
+    r.solve_time += pre.solve_time;
+    r.eval_time += pre.eval_time;
+    return r;
+  }
   return solveVariant(command, key, guess, warm, standing_q);
 }
 
@@ -801,9 +812,11 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
   args["ubg"] = var.nlp.ubg();
   args["p"] = std::vector<double>{command.vx, command.vy};
 
-  if (use_warm && var.solver_warm.is_null())
-    var.solver_warm = casadi::nlpsol(Impl::fname("gait_warm", key), "ipopt", var.problem, I.ipoptOptions(true));
+  // Built once per variant and kind (cold / warm: Ipopt's warm-start options differ).
   Function& solver = use_warm ? var.solver_warm : var.solver;
+  if (solver.is_null())
+    solver = casadi::nlpsol(Impl::fname(use_warm ? "gait_warm" : "gait", key), "ipopt",
+                            var.problem, I.ipoptOptions(use_warm));
   const auto t0 = std::chrono::steady_clock::now();
   const casadi::DMDict res = solver(args);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

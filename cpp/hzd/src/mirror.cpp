@@ -37,12 +37,18 @@ MirrorMap MirrorMap::fromJointNames(const std::vector<std::string>& names) {
 }
 
 Eigen::VectorXd MirrorMap::joints(const Eigen::VectorXd& u) const {
+  if (u.size() != static_cast<Eigen::Index>(perm.size()))
+    throw ModelError("mirror map: expected " + std::to_string(perm.size()) + " joint values, got " +
+                     std::to_string(u.size()));
   Eigen::VectorXd out(u.size());
   for (std::size_t i = 0; i < perm.size(); ++i) out[i] = sign[i] * u[perm[i]];
   return out;
 }
 
 Eigen::VectorXd MirrorMap::state(const Eigen::VectorXd& x) const {
+  if (x.size() != kBaseDofs + static_cast<Eigen::Index>(perm.size()))
+    throw ModelError("mirror map: expected a state of size " + std::to_string(kBaseDofs + perm.size()) +
+                     ", got " + std::to_string(x.size()));
   Eigen::VectorXd out(x.size());
   // base: x, y, z, yaw, pitch, roll -> x, -y, z, -yaw, pitch, -roll
   out << x[0], -x[1], x[2], -x[3], x[4], -x[5], joints(x.tail(x.size() - kBaseDofs));

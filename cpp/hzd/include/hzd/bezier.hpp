@@ -20,7 +20,7 @@ inline double binomial(int n, int k) {
 
 /// Value and first two derivatives with respect to tau of one Bezier polynomial.
 /// alpha: coefficients, dim M + 1 (M = degree >= 1); tau: phase.
-/// Returns {b, db/dtau, d2b/dtau2}.
+/// Returns {b, db/dtau, d2b/dtau2}. Throws std::invalid_argument if degree < 1.
 template <typename Scalar, typename Coeffs>
 std::array<Scalar, 3> bezier(const Coeffs& alpha, int degree, const Scalar& tau) {
   const int M = degree;
@@ -47,7 +47,7 @@ std::array<Scalar, 3> bezier(const Coeffs& alpha, int degree, const Scalar& tau)
 }
 
 /// Least-squares Bezier coefficients (dim degree + 1) that fit samples values(tau).
-/// tau, values: dim n >= degree + 1.
+/// tau, values: dim n >= degree + 1 (else std::invalid_argument).
 std::vector<double> fitBezier(const std::vector<double>& tau, const std::vector<double>& values,
                               int degree);
 

@@ -38,7 +38,10 @@ struct GaitOptions {
   int nodes = 16;          ///< collocation nodes per domain (>= 4)
   int degree = 5;          ///< Bezier degree of the virtual constraints (5..7)
   Collocation collocation = Collocation::Trapezoidal;
-  PhaseType phase = PhaseType::Auto;  ///< Auto: State if |vx| >= state_phase_min_speed
+  /// Time by default: measured more robust and faster to converge than State (HZD,
+  /// monotonic hip progression), which is an option; Auto picks State if
+  /// |vx| >= state_phase_min_speed.
+  PhaseType phase = PhaseType::Time;
   double state_phase_min_speed = 0.2;  ///< m/s
   double mu = 0.6;                     ///< friction coefficient of the pyramid
   double min_normal_force = 20.0;      ///< N, stance normal force lower bound
@@ -112,8 +115,9 @@ class GaitProblem {
 
   /// Solve for `command`. Initial point, in order of preference: `warm` (a result of
   /// the same variant: primal and dual), then `guess` trajectories, then a built-in
-  /// standing-pose guess (`standing_q`, dim nu; empty = zero). A state-phase variant
-  /// without a warm start is first solved with the time phase, and refined from that.
+  /// standing-pose guess (`standing_q`, dim nu; empty = zero). Without a warm start, a
+  /// state-phase variant starts from the time-phase solution, and a two-domain (vy != 0)
+  /// gait from the solved straight gait (vx, 0); iterations and times add up.
   GaitResult solve(const GaitCommand& command, const std::vector<DomainGuess>& guess = {},
                    const GaitResult* warm = nullptr,
                    const Eigen::VectorXd& standing_q = Eigen::VectorXd());
