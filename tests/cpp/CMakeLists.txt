@@ -19,6 +19,9 @@ function(gaitopt_add_test name)
   set_target_properties(${name} PROPERTIES TEST_LAUNCHER
     "${CMAKE_CURRENT_SOURCE_DIR}/run_with_wheel_libs.sh")
   add_test(NAME ${name} COMMAND ${name})
+  # The Python of the build (the venv's interpreter, also for pip's isolated builds): a
+  # `python3` on PATH may be another one (e.g. a pyenv shim running ctest).
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT "GAITOPT_PYTHON=${Python_EXECUTABLE}")
 endfunction()
 
 gaitopt_add_test(test_robot_model)

@@ -1,6 +1,6 @@
 #!/bin/sh
-# ctest launcher: run a C++ test with the pin and casadi wheel libraries of the Python
-# on PATH (python3, or $GAITOPT_PYTHON) on the library path.
+# ctest launcher: run a C++ test with the pin and casadi wheel libraries of a Python on
+# the library path: $GAITOPT_PYTHON (set by CMake to the build's interpreter), else python3.
 py="${GAITOPT_PYTHON:-python3}"
 libs=$("$py" -c "import importlib.util as u, os
 c = os.path.dirname(os.path.dirname(u.find_spec('cmeel').origin))
