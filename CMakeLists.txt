@@ -33,6 +33,8 @@ add_subdirectory(cpp/hzd)
 
 if(GAITOPT_BUILD_PYTHON)
   add_subdirectory(cpp/bindings)
+  # Ship the bundled robots inside the package for non-editable installs (pip install .).
+  install(DIRECTORY robots/ DESTINATION gaitopt/robots)
 endif()
 
 if(GAITOPT_BUILD_TESTS)

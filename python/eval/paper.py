@@ -32,6 +32,7 @@ def _candidates():
     if env:
         yield Path(env)
     root = Path(__file__).resolve().parents[2]
+    yield root / "docs" / "paper" / "tables.yaml"  # the repo's verbatim copy
     yield root / "shared" / "paper" / "tables.yaml"
     yield Path("/work/shared/paper/tables.yaml")
 

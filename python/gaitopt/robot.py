@@ -495,10 +495,14 @@ def default_robot_dir(name: str = DEFAULT_ROBOT) -> Path:
 
     ``$GAITOPT_ROBOTS/<name>`` if the environment variable ``GAITOPT_ROBOTS``
     is set (a directory holding robot folders), else ``<repo>/robots/<name>``
-    with the repo root located relative to this package.
+    with the repo root located relative to this package, else the copy installed
+    inside the package (``gaitopt/robots``, non-editable installs).
     """
     env = os.environ.get(ENV_ROBOTS)
     root = Path(env) if env else _repo_root() / "robots"
+    if not env and not (root / name).is_dir():
+        # a non-editable install: the robots are shipped inside the package
+        root = Path(__file__).resolve().parent / "robots"
     return (root / name).resolve()
 
 
@@ -506,8 +510,11 @@ def _resolve_dir(path: str | os.PathLike | None) -> Path:
     if path is None:
         return default_robot_dir()
     p = Path(path)
-    if not p.is_absolute() and not p.exists() and (_repo_root() / p).exists():
-        p = _repo_root() / p
+    if not p.is_absolute() and not p.exists():
+        for base in (_repo_root(), Path(__file__).resolve().parent):  # repo, installed copy
+            if (base / p).exists():
+                p = base / p
+                break
     return p.resolve()
 
 

@@ -43,11 +43,14 @@ std::unique_ptr<hzd::GaitProblem> g_problem;
 struct ProblemFixture {
   ProblemFixture() {
     // Default options but the node count: the constraint functions do not depend on it,
-    // and constraintFunctions() builds the whole variant (NLP and Ipopt solver), which
-    // takes ~30 s per variant at the default 16 nodes and ~5 s at 4.
+    // and constraintFunctions() builds the variant's NLP (the Ipopt instance is only made
+    // at the first solve).
     // GAITOPT_TEST_NODES=16 checks the defaults.
     hzd::GaitOptions o;
     o.nodes = 4;
+    // Auto phase: state-based (HZD) variants for |vx| >= 0.2, time-based below, so that
+    // both kinds of domain functions are checked.
+    o.phase = hzd::PhaseType::Auto;
     if (const char* n = std::getenv("GAITOPT_TEST_NODES")) o.nodes = std::atoi(n);
     g_problem = std::make_unique<hzd::GaitProblem>(humanoid(), o);
   }
