@@ -3,7 +3,7 @@ its generated model files are current, it loads, `gaitopt model` summarises it, 
 same HZD optimizer as for humanoid23 finds a periodic gait on it that passes the
 independent verification.
 
-One solve (10 nodes, time-based phase, vx = 0.3 m/s, cold start from the CLI's guess),
+One solve (12 nodes, time-based phase, vx = 0.3 m/s, cold start from the CLI's guess),
 shared by the gait tests; the whole module takes ~15-25 s on 2 cores (most of it the
 guess's inverse kinematics, see docs/robot.md).
 """
@@ -25,7 +25,7 @@ from gaitopt.verify import verify_gait
 
 RABBIT = Path(__file__).resolve().parents[2] / "robots" / "rabbit"
 VX, VY = 0.3, 0.0
-NODES = 10
+NODES = 12
 # The soles' centres are 0.04 m apart laterally (fixed: the robot has pitch joints only),
 # so the no-crossing margin must be below that (the default 0.14 m is for humanoid23).
 OPTIONS = {"nodes": NODES, "phase": "time", "foot_separation": 0.02}
