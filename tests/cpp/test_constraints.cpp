@@ -19,6 +19,7 @@
 #include "hzd/gait_problem.hpp"
 #include "hzd/impact.hpp"
 #include "hzd/robot_model.hpp"
+#include "test_utils.hpp"
 #include "hzd/symbolic.hpp"
 
 using casadi::DM;
@@ -26,13 +27,7 @@ using hzd::RobotModel;
 
 namespace {
 
-const RobotModel& humanoid() {
-  static const RobotModel r = [] {
-    BOOST_TEST_REQUIRE(std::ifstream(GAITOPT_TEST_ROBOT).good());
-    return RobotModel::fromUrdf(GAITOPT_TEST_ROBOT, {}, Eigen::VectorXd::Constant(23, 0.05));
-  }();
-  return r;
-}
+using namespace test_utils;
 
 /// One problem, shared by the test cases (each variant builds once). Owned by a global
 /// fixture, not a function-local static: a GaitProblem that outlives main() aborts at exit
@@ -90,7 +85,7 @@ Eigen::VectorXd uniform(std::mt19937& gen, int n, double lo, double hi) {
 }
 
 /// Random configuration, joints in the inner 80% of their range.
-Eigen::VectorXd randomQ(const RobotModel& r, std::mt19937& gen) {
+Eigen::VectorXd randomInnerQ(const RobotModel& r, std::mt19937& gen) {
   Eigen::VectorXd q(r.nq());
   q.head(3) = uniform(gen, 3, -0.5, 0.5);
   q[2] += 0.8;
@@ -101,22 +96,6 @@ Eigen::VectorXd randomQ(const RobotModel& r, std::mt19937& gen) {
   return q;
 }
 
-/// Set the base of q so that `sole` is flat on the ground at (x, y, 0) with heading yaw.
-void placeSoleFlat(const RobotModel& r, Eigen::VectorXd& q, const std::string& sole, double x,
-                   double y, double yaw) {
-  pinocchio::Data data(r.model);
-  Eigen::VectorXd q0 = q;
-  q0.head(6).setZero();
-  Eigen::Vector3d p_rel;
-  Eigen::Matrix3d R_rel;
-  hzd::framePlacement(r.model, data, q0, r.frameId(sole), p_rel, R_rel);
-  const Eigen::Matrix3d Rs = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Matrix3d Rb = Rs * R_rel.transpose();
-  q[3] = std::atan2(Rb(1, 0), Rb(0, 0));
-  q[4] = std::asin(-Rb(2, 0));
-  q[5] = std::atan2(Rb(2, 1), Rb(2, 2));
-  q.head(3) = Eigen::Vector3d(x, y, 0.0) - Rb * p_rel;
-}
 
 struct Pose {
   Eigen::Vector3d p;
@@ -180,7 +159,7 @@ struct Point {
 
 Point randomPoint(const RobotModel& r, std::mt19937& gen, int n_alpha) {
   Point p;
-  p.q = randomQ(r, gen);
+  p.q = randomInnerQ(r, gen);
   p.v = uniform(gen, r.nv(), -1.0, 1.0);
   p.a = uniform(gen, r.nv(), -5.0, 5.0);
   p.u = uniform(gen, r.nu(), -40.0, 40.0);
@@ -315,7 +294,7 @@ BOOST_AUTO_TEST_CASE(sole_jacobian_matches_pose_finite_differences) {
   for (const std::string sole : {"left_sole", "right_sole"}) {
     const casadi::Function kin = hzd::symbolicFrameKinematics(r, sole);
     for (int trial = 0; trial < 3; ++trial) {
-      const Eigen::VectorXd q = randomQ(r, gen), v = uniform(gen, r.nv(), -1, 1);
+      const Eigen::VectorXd q = randomInnerQ(r, gen), v = uniform(gen, r.nv(), -1, 1);
       const Eigen::VectorXd zero = Eigen::VectorXd::Zero(r.nv());
       const auto k = call(kin, {q, v, zero});
       const Eigen::MatrixXd J = Eigen::Map<const Eigen::MatrixXd>(k[2].data(), 6, r.nv());
@@ -347,7 +326,7 @@ BOOST_AUTO_TEST_CASE(sole_acceleration_is_time_derivative_of_velocity) {
   for (const std::string sole : {"left_sole", "right_sole"}) {
     const casadi::Function kin = hzd::symbolicFrameKinematics(r, sole);
     for (int trial = 0; trial < 3; ++trial) {
-      const Eigen::VectorXd q = randomQ(r, gen), v = uniform(gen, r.nv(), -1, 1),
+      const Eigen::VectorXd q = randomInnerQ(r, gen), v = uniform(gen, r.nv(), -1, 1),
                             a = uniform(gen, r.nv(), -5, 5);
       const Eigen::VectorXd acc = call(kin, {q, v, a})[4];
       auto vel = [&](double t) {

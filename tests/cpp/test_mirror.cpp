@@ -12,53 +12,18 @@
 #include "hzd/impact.hpp"
 #include "hzd/mirror.hpp"
 #include "hzd/robot_model.hpp"
+#include "test_utils.hpp"
 
 using hzd::MirrorMap;
 using hzd::RobotModel;
 
 namespace {
 
-const RobotModel& humanoid() {
-  static const RobotModel r = [] {
-    BOOST_TEST_REQUIRE(std::ifstream(GAITOPT_TEST_ROBOT).good());
-    return RobotModel::fromUrdf(GAITOPT_TEST_ROBOT, {}, Eigen::VectorXd::Constant(23, 0.05));
-  }();
-  return r;
-}
+using namespace test_utils;
 
-/// Random configuration inside the joint limits, base near the origin.
-Eigen::VectorXd randomQ(const RobotModel& r, std::mt19937& gen) {
-  std::uniform_real_distribution<double> u(-1.0, 1.0), s(0.0, 1.0);
-  Eigen::VectorXd q(r.nq());
-  for (int i = 0; i < 6; ++i) q[i] = (i < 3 ? 0.5 : 0.4) * u(gen);
-  const auto lo = r.positionLower(), hi = r.positionUpper();
-  for (int j = 0; j < r.nu(); ++j) q[6 + j] = lo[j] + s(gen) * (hi[j] - lo[j]);
-  return q;
-}
 
-Eigen::VectorXd randomV(int n, std::mt19937& gen, double scale = 1.0) {
-  std::uniform_real_distribution<double> u(-scale, scale);
-  Eigen::VectorXd v(n);
-  for (int i = 0; i < n; ++i) v[i] = u(gen);
-  return v;
-}
 
-/// Set the base of q so that `sole` is flat on the ground at (x, y, 0) with heading yaw.
-void placeSoleFlat(const RobotModel& r, Eigen::VectorXd& q, const std::string& sole, double x,
-                   double y, double yaw) {
-  pinocchio::Data data(r.model);
-  Eigen::VectorXd q0 = q;
-  q0.head(6).setZero();
-  Eigen::Vector3d p_rel;
-  Eigen::Matrix3d R_rel;
-  hzd::framePlacement(r.model, data, q0, r.frameId(sole), p_rel, R_rel);  // base at identity
-  const Eigen::Matrix3d Rs = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  const Eigen::Matrix3d Rb = Rs * R_rel.transpose();
-  q[3] = std::atan2(Rb(1, 0), Rb(0, 0));
-  q[4] = std::asin(-Rb(2, 0));
-  q[5] = std::atan2(Rb(2, 1), Rb(2, 2));
-  q.head(3) = Eigen::Vector3d(x, y, 0.0) - Rb * p_rel;
-}
+
 
 Eigen::Matrix3d P() { return Eigen::Vector3d(1, -1, 1).asDiagonal(); }
 

@@ -757,32 +757,28 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
   Impl& I = *impl_;
   const std::string key = I.keyFor(command);
   const bool use_warm0 = warm && warm->variant == key;
+  // Solve this variant starting from the trajectories of a pre-solve; both are counted.
+  auto solveFrom = [&](const GaitResult& pre) {
+    std::vector<DomainGuess> g2;
+    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
+    GaitResult r = solveVariant(command, key, g2, nullptr, standing_q);
+    r.iterations += pre.iterations;
+    r.solve_time += pre.solve_time;
+    r.eval_time += pre.eval_time;
+    return r;
+  };
   if (!use_warm0 && key.find("state") != std::string::npos) {
     // Cold start of a state-phase gait: solve the time-phase variant first (more robust
     // from a heuristic guess) and start from its trajectories. Both solves are counted.
     GaitOptions topt = I.opt;
     topt.phase = PhaseType::Time;
     if (!I.time_problem) I.time_problem = std::make_unique<GaitProblem>(I.robot, topt);
-    const GaitResult pre = I.time_problem->solve(command, guess, nullptr, standing_q);
-    std::vector<DomainGuess> g2;
-    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
-    GaitResult r = solveVariant(command, key, g2, nullptr, standing_q);
-    r.iterations += pre.iterations;
-    r.solve_time += pre.solve_time;
-    r.eval_time += pre.eval_time;
-    return r;
+    return solveFrom(I.time_problem->solve(command, guess, nullptr, standing_q));
   }
   if (!use_warm0 && command.vy != 0.0) {
     // Cold start of a two-domain gait: solve the straight (vy = 0, one-step, mirrored)
     // gait first and start from its two steps (measured: ~15x fewer iterations).
-    const GaitResult pre = solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q);
-    std::vector<DomainGuess> g2;
-    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
-    GaitResult r = solveVariant(command, key, g2, nullptr, standing_q);
-    r.iterations += pre.iterations;
-    r.solve_time += pre.solve_time;
-    r.eval_time += pre.eval_time;
-    return r;
+    return solveFrom(solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q));
   }
   return solveVariant(command, key, guess, warm, standing_q);
 }
