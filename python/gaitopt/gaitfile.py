@@ -40,13 +40,13 @@ period must equal their sum.
 from __future__ import annotations
 
 import os
-import tempfile
 from typing import Any, Mapping
 
 import h5py
 import numpy as np
 import pinocchio
 
+from gaitopt.atomic import atomic_path
 from gaitopt.library import FORMAT_NAME, FORMAT_VERSION, REFERENCE_FIELDS, LibraryError
 from gaitopt.pinmodel import NB, build_model, euler_zyx_to_quat_wxyz, frame_id
 from gaitopt.robot import RobotSpec
@@ -264,19 +264,11 @@ def write_gait(path: str | os.PathLike, gait: Mapping, spec: RobotSpec, options:
     opts = {str(k): _attr_value(v, f"options.{k}") for k, v in (options or {}).items() if v is not None}
     ref = gait_reference({d: dom for d, dom in zip(DOMAINS, doms)}, spec, num_samples)
 
-    path = os.fspath(path)
-    directory = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(path) + ".", suffix=".tmp", dir=directory)
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             _write_root(f, spec, created_by, cell_attrs)
             _write_cell(f, cell_attrs, doms, opts, gait.get("solver"))
             _write_reference(f, ref, valid)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
 
 
 def _write_root(f: h5py.File, spec: RobotSpec, created_by: str, cell_attrs: Mapping) -> None:

@@ -37,13 +37,14 @@ import json
 import math
 import os
 import sys
-import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
+
+from gaitopt.atomic import atomic_path
 
 __all__ = ["parse_grid", "GridError", "cell_name", "mirror_gait", "plan_tree", "BuildConfig",
            "build_library", "assemble_library", "solve_cell_task", "mirror_cell_task",
@@ -293,14 +294,8 @@ def _metrics_attrs(gait: Mapping, spec, mu: float) -> dict:
 
 
 def _write_json_atomic(path: Path, obj: Any) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(obj, f, indent=1, sort_keys=True)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    with atomic_path(path) as tmp, open(tmp, "w") as f:
+        json.dump(obj, f, indent=1, sort_keys=True)
 
 
 def solve_cell_task(task: Mapping[str, Any]) -> dict:
@@ -858,10 +853,7 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
     phase = None
     counts = {"ok": 0, "mirror": 0, "failed": 0}
     output = os.fspath(output)
-    directory = os.path.dirname(os.path.abspath(output))
-    fd, tmp = tempfile.mkstemp(prefix=os.path.basename(output) + ".", suffix=".tmp", dir=directory)
-    os.close(fd)
-    try:
+    with atomic_path(output) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT_NAME
             f.attrs["version"] = FORMAT_VERSION
@@ -928,10 +920,6 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
             r.create_dataset("frequency", data=freq.astype(np.float32))
             r.create_dataset("valid", data=valid)
             f.attrs["coverage"] = f"{int(valid.sum())}/{nx * ny}"
-        os.replace(tmp, output)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
     return counts
 
 

@@ -31,6 +31,8 @@ from typing import Any, Sequence
 import h5py
 import numpy as np
 
+from gaitopt.atomic import atomic_path
+
 FORMAT_NAME = "gaitopt-gait-library"
 FORMAT_VERSION = 1
 
@@ -515,8 +517,7 @@ def write_library(
         extra_attrs: further root attributes (e.g. ``synthetic=True``).
     """
     path = os.fspath(path)
-    tmp = f"{path}.tmp.{os.getpid()}"
-    try:
+    with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
             f.attrs["format"] = FORMAT_NAME
             f.attrs["version"] = FORMAT_VERSION
@@ -546,7 +547,3 @@ def write_library(
                 r.create_dataset(name, data=np.asarray(reference[name], dtype=np.float32))
             r.create_dataset("frequency", data=np.asarray(reference["frequency"], dtype=np.float32))
             r.create_dataset("valid", data=np.asarray(reference["valid"], dtype=bool))
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
