@@ -65,14 +65,14 @@ def test_test_line_is_verbatim_in_ci_run():
     assert test_line in ci_lines, f".ci/run does not run the README's test line:\n{test_line}"
 
 
-def test_main_line_ends_with_gaitopt_model_of_bundled_robot():
+def test_main_line_ends_with_gaitopt_solve_on_bundled_robot():
+    """The main job is `gaitopt solve` on the bundled robot (no --robot elsewhere)."""
     main_line = _command_lines(_blocks()[0])[0]
     last = shlex.split(main_line.split("&&")[-1])
-    assert last[:2] == ["gaitopt", "model"], main_line
-    assert len(last) in (2, 3), last  # optional ROBOT_DIR, nothing else
-    robot = ROOT / (last[2] if len(last) == 3 else f"robots/{DEFAULT_ROBOT}")
-    assert robot.resolve() == (ROOT / "robots" / DEFAULT_ROBOT).resolve()
-    assert (robot / PARAMS_FILE).is_file()
+    assert last[:2] == ["gaitopt", "solve"], main_line
+    args = build_parser().parse_args(last[1:])
+    assert args.robot is None  # the bundled robot
+    assert (ROOT / "robots" / DEFAULT_ROBOT / PARAMS_FILE).is_file()
 
 
 def test_readme_mentions_real_subcommands():
