@@ -76,18 +76,22 @@ class GaitFileError(LibraryError):
 
 
 # --------------------------------------------------------------------- checks
-def _arr(dom: Mapping, key: str, shape: tuple, where: str) -> np.ndarray:
+def check_array(dom: Mapping, key: str, shape: tuple, where: str, *,
+                error: type[Exception] = GaitFileError, finite: bool = True) -> np.ndarray:
+    """``dom[key]`` as a float array of exactly ``shape``; raises ``error`` (one line) if it
+    is missing, not numeric, of another shape, or (with ``finite``) has NaN / inf."""
     if key not in dom:
-        raise GaitFileError(f"{where}: missing '{key}'")
+        raise error(f"{where}: missing '{key}'")
     try:
         a = np.asarray(dom[key], dtype=float)
     except (TypeError, ValueError):
-        raise GaitFileError(f"{where}.{key}: not a numeric array") from None
+        raise error(f"{where}.{key}: not a numeric array") from None
     if a.shape != shape:
-        raise GaitFileError(f"{where}.{key}: shape {a.shape}, expected {shape}")
-    if not np.all(np.isfinite(a)):
-        raise GaitFileError(f"{where}.{key}: non-finite values")
+        raise error(f"{where}.{key}: shape {a.shape}, expected {shape}")
+    if finite and not np.all(np.isfinite(a)):
+        raise error(f"{where}.{key}: non-finite values")
     return a
+
 
 
 def _check_domain(dom: Any, name: str, nq: int, n: int) -> dict:
@@ -103,14 +107,14 @@ def _check_domain(dom: Any, name: str, nq: int, n: int) -> dict:
     out: dict[str, Any] = {"t": t}
     widths = {"q": nq, "v": nq, "a": nq, "u": n, "wrench": 6}
     for k in NODE_FIELDS:
-        out[k] = _arr(dom, k, (N, widths[k]), f"gait.{name}")
+        out[k] = check_array(dom, k, (N, widths[k]), f"gait.{name}")
     mids = [k for k in MID_FIELDS if k in dom and dom[k] is not None]
     if mids:
         if len(mids) != len(MID_FIELDS):
             raise GaitFileError(f"gait.{name}: mid-point data needs all of {list(MID_FIELDS)}")
-        out["t_mid"] = _arr(dom, "t_mid", (N - 1,), f"gait.{name}")
+        out["t_mid"] = check_array(dom, "t_mid", (N - 1,), f"gait.{name}")
         for k in MID_FIELDS[1:]:
-            out[k] = _arr(dom, k, (N - 1, widths[k[:-4]]), f"gait.{name}")
+            out[k] = check_array(dom, k, (N - 1, widths[k[:-4]]), f"gait.{name}")
         if np.any(out["t_mid"] <= t[:-1]) or np.any(out["t_mid"] >= t[1:]):
             raise GaitFileError(f"gait.{name}.t_mid: must lie strictly inside the node intervals")
     if dom.get("bezier") is not None:
@@ -134,9 +138,9 @@ def _check_domain(dom: Any, name: str, nq: int, n: int) -> dict:
     imp = dom.get("impact")
     if not isinstance(imp, Mapping):
         raise GaitFileError(f"gait.{name}: missing 'impact' dict (v_minus, v_plus, impulse)")
-    out["impact"] = {"v_minus": _arr(imp, "v_minus", (nq,), f"gait.{name}.impact"),
-                     "v_plus": _arr(imp, "v_plus", (nq,), f"gait.{name}.impact"),
-                     "impulse": _arr(imp, "impulse", (6,), f"gait.{name}.impact")}
+    out["impact"] = {"v_minus": check_array(imp, "v_minus", (nq,), f"gait.{name}.impact"),
+                     "v_plus": check_array(imp, "v_plus", (nq,), f"gait.{name}.impact"),
+                     "impulse": check_array(imp, "impulse", (6,), f"gait.{name}.impact")}
     return out
 
 

@@ -58,7 +58,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import pinocchio
 
-from gaitopt.gaitfile import DOMAINS, GaitFileError, read_gait
+from gaitopt.gaitfile import DOMAINS, GaitFileError, check_array, read_gait
 from gaitopt.pinmodel import NB, actuation_matrix, build_model, frame_id
 from gaitopt.robot import RobotError, RobotSpec, load_robot
 
@@ -214,15 +214,8 @@ def _merge(parts: Sequence[tuple[float, str]]) -> tuple[float, str]:
 
 
 def _as_array(dom: Mapping, key: str, shape: tuple, where: str) -> np.ndarray:
-    if key not in dom:
-        raise VerifyError(f"{where}: missing '{key}'")
-    try:
-        a = np.asarray(dom[key], dtype=float)
-    except (TypeError, ValueError):
-        raise VerifyError(f"{where}.{key}: not numeric") from None
-    if a.shape != shape:
-        raise VerifyError(f"{where}.{key}: shape {a.shape}, expected {shape}")
-    return a
+    # Non-finite values are not bad input here: the checks report them as failures.
+    return check_array(dom, key, shape, where, error=VerifyError, finite=False)
 
 
 def _load_domains(gait: Mapping, nq: int, n: int) -> list[dict]:
