@@ -37,6 +37,7 @@ void bindGait(py::module_& m) {
       .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)
       .def_readwrite("tol", &hzd::GaitOptions::tol)
       .def_readwrite("print_level", &hzd::GaitOptions::print_level)
+      .def_readwrite("linear_solver_threads", &hzd::GaitOptions::linear_solver_threads)
       .def_readwrite("left_sole", &hzd::GaitOptions::left_sole)
       .def_readwrite("right_sole", &hzd::GaitOptions::right_sole)
       .def_readwrite("sole_half_length", &hzd::GaitOptions::sole_half_length)

@@ -13,7 +13,7 @@ target_include_directories(hzd PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(hzd
   PUBLIC pinocchio::pinocchio_default pinocchio::pinocchio_parsers casadi::casadi
-  PRIVATE gaitopt_warnings)
+  PRIVATE gaitopt_warnings ${CMAKE_DL_LIBS})
 # The SX unit is the slow one (Pinocchio's templates on casadi::SX): -O1 keeps it to
 # about a minute, and generated code, not this unit, is what runs in the solver loop.
 set_source_files_properties(src/symbolic.cpp PROPERTIES COMPILE_OPTIONS "-O1")

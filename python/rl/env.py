@@ -49,7 +49,8 @@ class StepResult:
     done: (N,) bool, episode ended (terminated or timed out) and was reset.
     time_out: (N,) bool, ended by the time limit (for value bootstrapping).
     log: scalar diagnostics, incl. per-term per-episode means of the episodes
-        that ended in this step (keys ``episode/<term>``).
+        that ended in this step (keys ``episode/<term>``, ``episode/rmse_lin_vel_xy`` [m/s] and
+        ``episode/rmse_yaw_rate`` [rad/s]: per-episode RMS tracking errors in the body frame).
     """
 
     obs: np.ndarray
@@ -156,6 +157,8 @@ class HumanoidEnv:
         self.last_contact = np.zeros((N, 2), dtype=bool)
         self.active_terms = [k for k, w in self.weights.items() if w != 0.0]
         self.episode_sums = {k: np.zeros(N) for k in self.active_terms}
+        #: per-episode sums of squared tracking errors (logged as RMS, not rewards)
+        self.episode_sq_err = {"lin_vel_xy": np.zeros(N), "yaw_rate": np.zeros(N)}
         self.last_torques = np.zeros((N, n))
 
         self._randomize_model()
@@ -253,6 +256,8 @@ class HumanoidEnv:
         self.last_contact[ids] = False
         for v in self.episode_sums.values():
             v[ids] = 0.0
+        for v in self.episode_sq_err.values():
+            v[ids] = 0.0
 
     # ------------------------------------------------------------ state access
     def base_quat(self) -> np.ndarray:
@@ -335,6 +340,8 @@ class HumanoidEnv:
         reward, weighted = R.combine(terms, self.weights, self.dt, self.cfg.rewards.only_positive)
         for k, val in weighted.items():
             self.episode_sums[k] += val
+        self.episode_sq_err["lin_vel_xy"] += np.sum((lin_body[:, :2] - self.commands[:, :2]) ** 2, axis=1)
+        self.episode_sq_err["yaw_rate"] += (ang_body[:, 2] - self.commands[:, 2]) ** 2
 
         # ---- episode bookkeeping and resets
         log: dict = {}
@@ -343,6 +350,8 @@ class HumanoidEnv:
             steps = np.maximum(self.episode_length[done_ids], 1)
             for k, s in self.episode_sums.items():
                 log[f"episode/{k}"] = float(np.mean(s[done_ids] / steps))
+            for k, s in self.episode_sq_err.items():
+                log[f"episode/rmse_{k}"] = float(np.mean(np.sqrt(s[done_ids] / steps)))
             log["episode/length_s"] = float(np.mean(steps) * self.dt)
             log["episode/num_done"] = int(done_ids.size)
             log["episode/fall_fraction"] = float(np.mean(terminated[done_ids]))

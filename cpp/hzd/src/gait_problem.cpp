@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include <dlfcn.h>
+
 #include <Eigen/Dense>
 #include <casadi/casadi.hpp>
 #include <pinocchio/multibody/data.hpp>
@@ -70,6 +72,8 @@ void GaitOptions::validate() const {
   check(max_iter >= 1, "max_iter must be >= 1");
   check(tol > 0.0 && tol < 1.0, "tol must be in (0, 1)");
   check(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12]");
+  check(linear_solver_threads >= 0 && linear_solver_threads <= 256,
+        "linear_solver_threads must be in [0, 256], got " + std::to_string(linear_solver_threads));
   check(sole_half_length > 0.0 && sole_half_width > 0.0, "sole half extents must be > 0");
   check(state_phase_min_speed >= 0.0, "state_phase_min_speed must be >= 0");
 }
@@ -83,6 +87,23 @@ namespace {
 constexpr double kGravity = 9.81;
 
 SX column(const SX& m, int c) { return m(Slice(), c); }
+
+/// Set the thread count of the OpenBLAS that the casadi wheel's MUMPS links (loaded with
+/// the Ipopt plugin). Returns false if no such library is loaded in the process.
+bool setBlasThreads(int n) {
+  bool found = false;
+  for (const char* lib : {"libcasadi-tp-openblas.so.0", "libcasadi-tp-openblas.so", "libopenblas.so.0"}) {
+    void* h = dlopen(lib, RTLD_NOW | RTLD_NOLOAD);
+    if (!h) continue;
+    using SetThreads = void (*)(int);
+    if (auto f = reinterpret_cast<SetThreads>(dlsym(h, "openblas_set_num_threads"))) {
+      f(n);
+      found = true;
+    }
+    dlclose(h);
+  }
+  return found;
+}
 
 /// Row vector (1 x n) of doubles.
 DM row(const std::vector<double>& v) { return DM(v).T(); }
@@ -813,6 +834,7 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
   if (solver.is_null())
     solver = casadi::nlpsol(Impl::fname(use_warm ? "gait_warm" : "gait", key), "ipopt",
                             var.problem, I.ipoptOptions(use_warm));
+  if (I.opt.linear_solver_threads > 0) setBlasThreads(I.opt.linear_solver_threads);
   const auto t0 = std::chrono::steady_clock::now();
   const casadi::DMDict res = solver(args);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -55,6 +55,10 @@ struct GaitOptions {
   int max_iter = 1000;
   double tol = 1e-6;
   int print_level = 0;                 ///< Ipopt print level (0..12)
+  /// Threads of the BLAS under MUMPS (the casadi wheel's OpenBLAS); 0 keeps its default
+  /// (all cores). 1 is measured ~2x faster for these small sparse factorizations on a
+  /// 2-core machine, and is what parallel library builds want (benchmarks/solve.py).
+  int linear_solver_threads = 1;
   std::string left_sole = "left_sole", right_sole = "right_sole";
   double sole_half_length = 0.11, sole_half_width = 0.05;  ///< m, CoP bounds
   void validate() const;
