@@ -1,14 +1,23 @@
-"""Benchmark of `gaitopt solve`: cold and warm solve times over a set of commands.
+"""Benchmark of `gaitopt solve`: cold and warm solve times, accuracy against node count.
 
-Prints, for each node count, the median and max wall time of cold starts (heuristic
-walking guess) and of warm starts (primal-dual point of the neighbouring command, as the
-library build does), iterations, the share of time spent evaluating NLP functions
-(the rest is Ipopt + MUMPS), and, measured in the same run, the ratio against a baseline:
-the same NLP with MUMPS' automatic pivot ordering instead of METIS (our default).
-Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait with
-HSL MA57; FROST 323 s per 23-DoF DURUS gait.
+For each node count N it solves a set of one-step (vy = 0) and two-domain (vy != 0)
+commands cold (QP-IK walking guess; two-domain and state-phase cold starts include their
+pre-solve) and warm (primal-dual point of the neighbouring command vx - 0.1, as the
+library build does), verifies every converged gait independently (`gaitopt verify`:
+numeric Pinocchio, mid-point dynamics included) and prints median / max wall time,
+iterations, the share of time in NLP function evaluation (the rest is Ipopt + MUMPS),
+the verify pass rate and the worst mid-point dynamics residual (discretisation error)
+as a fraction of m g: the data that the default N is chosen from.
 
-    python benchmarks/solve.py [--nodes 10 16] [--quick]
+Measured in the same run, for the first N, against a baseline:
+  --baseline threads   (default) the same NLP with the BLAS under MUMPS on all cores
+                       (the casadi wheel's default) instead of one thread (ours);
+  --baseline ordering  MUMPS' automatic pivot ordering instead of METIS (slow: minutes);
+  --baseline none.
+Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
+with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
+
+    python benchmarks/solve.py [--nodes 12 16 20] [--quick] [--baseline threads]
 """
 
 from __future__ import annotations
@@ -17,78 +26,120 @@ import argparse
 import os
 import statistics
 import sys
-import time
 
-COMMANDS = [(0.0, 0.0), (0.2, 0.0), (0.4, 0.0), (0.6, 0.0), (0.3, 0.1), (0.5, 0.2)]
+#: (vx, vy) of the cold starts; each is also reached warm from (vx - 0.1, vy).
+COMMANDS = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (1.0, 0.0), (-0.6, 0.0),
+            (0.3, 0.1), (0.0, 0.3), (0.6, 0.2)]
+QUICK = [(0.3, 0.0), (1.0, 0.0), (0.3, 0.1)]
 
 
-def run(nodes: int, commands, baseline: bool):
-    if baseline:
+def run(nodes: int, commands, baseline: str | None, log=print):
+    """Cold and warm results (with verify outcomes) for one N and solver setting."""
+    if baseline == "ordering":
         os.environ["GAITOPT_IPOPT"] = "mumps_pivot_order=7"
     else:
         os.environ.pop("GAITOPT_IPOPT", None)
     from gaitopt import _core as C
     from gaitopt import solve as S
     from gaitopt.robot import load_robot
+    from gaitopt.verify import verify_gait
 
     spec = load_robot()
     model = C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
-    opts = S.make_options(C, spec, {"nodes": nodes})
+    values = {"nodes": nodes}
+    opts = S.make_options(C, spec, values)
+    if baseline == "threads":
+        opts.linear_solver_threads = os.cpu_count() or 1
     problem = C.GaitProblem(model, opts)
     for vx, vy in commands:  # build every variant first: construction is not solve time
         problem.size(vx, vy)
+    tag = "ours" if baseline is None else f"base-{baseline}"
+    mg = spec.total_mass * 9.81
+
+    def checked(res):
+        if not res.success:
+            return res, False, float("nan")
+        gait = S.result_to_gait(res, spec)
+        gait["options"] = S.options_dict(opts)
+        rep = verify_gait(gait, spec)
+        mid = next((c.value for c in rep.checks if c.name == "dynamics (mid-points)"), float("nan"))
+        return res, bool(rep.ok), mid / mg
+
     cold, warm = [], []
     for vx, vy in commands:
-        guess = S.guess_for(C, spec, vx, vy, nodes, 0.45)
-        r = problem.solve(vx, vy, guess=guess, standing_q=spec.standing_q)
-        cold.append(r)
-        print(f"  N={nodes:>2} {'base' if baseline else 'ours'} cold ({vx:+.1f},{vy:+.1f}) "
-              f"{r.status:<28} it {r.iterations:>4} {r.solve_time:7.2f} s", flush=True)
-        if r.success:
-            problem.solve(vx + 0.1, vy, warm=r)  # the first warm call builds its solver
-            w = problem.solve(vx + 0.1, vy, warm=r)  # a neighbouring grid cell, timed
+        guess = S.guess_for(C, spec, vx - 0.1, vy, nodes, 0.45)
+        src = problem.solve(vx - 0.1, vy, guess=guess, standing_q=spec.standing_q)
+        c = checked(problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45),
+                                  standing_q=spec.standing_q))
+        cold.append(c)
+        log(f"  N={nodes:>2} {tag:<14} cold ({vx:+.1f},{vy:+.1f}) {c[0].status:<26} it {c[0].iterations:>4} "
+            f"{c[0].solve_time:7.2f} s  verify {'ok ' if c[1] else 'FAIL'} mid {c[2]:.4f} mg")
+        if src.success:
+            w = checked(problem.solve(vx, vy, warm=src))
             warm.append(w)
-            print(f"  N={nodes:>2} {'base' if baseline else 'ours'} warm ({vx + 0.1:+.1f},{vy:+.1f}) "
-                  f"{w.status:<28} it {w.iterations:>4} {w.solve_time:7.2f} s", flush=True)
+            log(f"  N={nodes:>2} {tag:<14} warm ({vx:+.1f},{vy:+.1f}) {w[0].status:<26} it {w[0].iterations:>4} "
+                f"{w[0].solve_time:7.2f} s  verify {'ok ' if w[1] else 'FAIL'} mid {w[2]:.4f} mg")
     return cold, warm
 
 
 def stats(results):
-    ok = [r for r in results if r.success]
+    ok = [r for r, _, _ in results if r.success]
     if not ok:
         return None
     t = [r.solve_time for r in ok]
-    ev = [r.eval_time / r.solve_time for r in ok]
     return {"n": len(ok), "of": len(results), "median": statistics.median(t), "max": max(t),
-            "iters": statistics.median(r.iterations for r in ok), "eval": statistics.median(ev)}
+            "iters": statistics.median(r.iterations for r in ok),
+            "eval": statistics.median(r.eval_time / r.solve_time for r in ok),
+            "verified": sum(v for _, v, _ in results),
+            "mid": max((m for r, _, m in results if r.success), default=float("nan"))}
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--nodes", type=int, nargs="+", default=[10, 16])
-    p.add_argument("--quick", action="store_true", help="three commands only")
+    p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20])
+    p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
+    p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
+    p.add_argument("--baseline", choices=["threads", "ordering", "none"], default="threads")
     args = p.parse_args(argv)
-    commands = COMMANDS[:3] if args.quick else COMMANDS
+    commands = QUICK if args.quick else COMMANDS
+    if args.commands:
+        commands = [tuple(float(x) for x in c.split(",")) for c in args.commands.split(";")]
+    print(f"commands (cold; warm from vx - 0.1): {commands}", flush=True)
     rows = []
-    for n in args.nodes:
-        for baseline in (False, True):
-            cold, warm = run(n, commands, baseline)
-            rows.append((n, "MUMPS auto ordering" if baseline else "ours (METIS)", stats(cold), stats(warm)))
-    print("\n| nodes | solver | cold ok | cold median s | cold max s | cold iters | warm ok | "
-          "warm median s | warm max s | warm iters | eval share (cold) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for n, name, c, w in rows:
-        cs = f"{c['n']}/{c['of']} | {c['median']:.2f} | {c['max']:.2f} | {c['iters']:.0f}" if c else "0 | - | - | -"
-        ws = f"{w['n']}/{w['of']} | {w['median']:.2f} | {w['max']:.2f} | {w['iters']:.0f}" if w else "0 | - | - | -"
-        print(f"| {n} | {name} | {cs} | {ws} | {c['eval'] * 100:.0f}% |" if c else f"| {n} | {name} | {cs} | {ws} | - |")
-    by = {(n, name): (c, w) for n, name, c, w in rows}
-    for n in args.nodes:
-        o, b = by[(n, "ours (METIS)")], by[(n, "MUMPS auto ordering")]
-        if o[0] and b[0]:
-            print(f"N={n}: cold median speed-up over the baseline {b[0]['median'] / o[0]['median']:.2f}x", end="")
-        if o[1] and b[1]:
-            print(f", warm {b[1]['median'] / o[1]['median']:.2f}x", end="")
-        print()
+    for i, n in enumerate(args.nodes):
+        settings = [None] + ([args.baseline] if i == 0 and args.baseline != "none" else [])
+        for b in settings:
+            for kind, sel in (("1d", lambda c: c[1] == 0.0), ("2d", lambda c: c[1] != 0.0)):
+                cmds = [c for c in commands if sel(c)]
+                if not cmds:
+                    continue
+                cold, warm = run(n, cmds, b, log=lambda s: print(s, flush=True))
+                rows.append((n, kind, "ours" if b is None else f"baseline: {b}", stats(cold), stats(warm)))
+
+    def cell(s):
+        if not s:
+            return "0 | - | - | - | - | -"
+        return (f"{s['n']}/{s['of']} | {s['median']:.2f} | {s['max']:.2f} | {s['iters']:.0f} | "
+                f"{s['verified']}/{s['of']} | {s['mid'] * 100:.2f}%")
+
+    print("\n| N | gaits | solver | cold ok | cold median s | cold max s | cold iters | cold verified | "
+          "cold worst mid-point residual / mg | warm ok | warm median s | warm max s | warm iters | "
+          "warm verified | warm worst mid / mg | eval share (cold) |")
+    print("|" + "---|" * 16)
+    for n, kind, name, c, w in rows:
+        ev = f"{c['eval'] * 100:.0f}%" if c else "-"
+        print(f"| {n} | {kind} | {name} | {cell(c)} | {cell(w)} | {ev} |")
+    by = {(n, k, name): (c, w) for n, k, name, c, w in rows}
+    for n, k, name, c, w in rows:
+        if name == "ours" and (n, k, f"baseline: {args.baseline}") in by:
+            bc, bw = by[(n, k, f"baseline: {args.baseline}")]
+            parts = []
+            if c and bc:
+                parts.append(f"cold median {bc['median'] / c['median']:.2f}x")
+            if w and bw:
+                parts.append(f"warm median {bw['median'] / w['median']:.2f}x")
+            print(f"N={n} {k}: speed-up over the {args.baseline} baseline (measured in this run): "
+                  + ", ".join(parts))
     return 0
 
 
