@@ -295,8 +295,9 @@ def main(argv=None) -> int:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"python -m rl.train: error: {msg}", file=sys.stderr)
         return 2
-    print(f"done: {summary['iterations']} iterations, mean step reward {summary['mean_step_reward']:.4f}; "
-          f"policy in {summary['policy']}")
+    r = summary["mean_step_reward"]
+    last = f"mean step reward {r:.4f}" if r == r else "no new iterations (exported the checkpoint)"
+    print(f"done: {summary['iterations']} iterations, {last}; policy in {summary['policy']}")
     return 0
 
 
