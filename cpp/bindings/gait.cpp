@@ -100,12 +100,15 @@ void bindGait(py::module_& m) {
       .def(
           "solve",
           [](hzd::GaitProblem& p, double vx, double vy, const std::vector<hzd::DomainGuess>& guess,
-             const hzd::GaitResult* warm, const Eigen::VectorXd& standing) {
+             const hzd::GaitResult* warm, const Eigen::VectorXd& standing, bool direct) {
             py::gil_scoped_release release;
-            return p.solve(hzd::GaitCommand{vx, vy}, guess, warm, standing);
+            return p.solve(hzd::GaitCommand{vx, vy}, guess, warm, standing, direct);
           },
           py::arg("vx"), py::arg("vy"), py::arg("guess") = std::vector<hzd::DomainGuess>{},
-          py::arg("warm") = nullptr, py::arg("standing_q") = Eigen::VectorXd())
+          py::arg("warm") = nullptr, py::arg("standing_q") = Eigen::VectorXd(),
+          py::arg("direct") = false,
+          "Solve for (vx, vy); see GaitProblem::solve (direct: start the command's own variant "
+          "from `guess`, no pre-solve)")
       .def("variant_for", [](const hzd::GaitProblem& p, double vx, double vy) {
         return p.variantFor(hzd::GaitCommand{vx, vy});
       }, py::arg("vx"), py::arg("vy"))

@@ -161,7 +161,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     warm = None
     if args.warm_start:
         try:
-            prev = read_gait(args.warm_start)
+            prev = read_gait(args.warm_start, spec=spec)
         except GaitFileError as e:
             raise CliError(str(e)) from e
         if prev.get("attrs", {}).get("robot_hash") not in (None, spec.model_hash):
@@ -228,7 +228,8 @@ def cmd_library(args: argparse.Namespace) -> int:
     cfg = L.BuildConfig(output=args.output, grid_vx=gx, grid_vy=gy, options=values,
                         robot=args.robot, jobs=jobs, engine=engine, scheduler=args.scheduler,
                         mirror=not args.no_mirror, retry_failed=args.retry_failed,
-                        step_time=args.step_time, progress=args.progress)
+                        step_time=args.step_time, progress=args.progress,
+                        solver_points=not args.slim)
     try:
         res = L.build_library(cfg)
     except L.BuildError as e:
@@ -289,6 +290,9 @@ def build_parser() -> argparse.ArgumentParser:
     lb.add_argument("--no-mirror", action="store_true", help="solve the vy < 0 half too")
     lb.add_argument("--retry-failed", action="store_true", help="re-solve cells stored as failed")
     lb.add_argument("--step-time", type=float, default=0.45, help="step duration of cold guesses, s")
+    lb.add_argument("--slim", action="store_true",
+                    help="omit the solver's primal-dual points from the library file (the cell store "
+                         "keeps them); for a small file to commit")
     lb.add_argument("--progress", dest="progress", action="store_true", default=None,
                     help="progress bar even when stderr is not a terminal")
     lb.add_argument("--no-progress", dest="progress", action="store_false",

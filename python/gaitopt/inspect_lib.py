@@ -116,7 +116,7 @@ def _fill_metrics(row: CellRow, path: str, key: str, spec) -> None:
     from gaitopt.solve import gait_metrics
 
     try:
-        g = read_gait(path, cell=key)
+        g = read_gait(path, cell=key, spec=spec)
         if np.asarray(g["domain0"]["q"]).shape[1] != 6 + spec.nu:
             return
         m = gait_metrics(g, spec, float(g.get("options", {}).get("mu", spec.friction)))
@@ -239,16 +239,37 @@ def choose_cell(lib, vx: float | None, vy: float | None) -> tuple[int, int]:
     return int(ix), int(iy)
 
 
-def _cell_domains(path: str, ix: int, iy: int) -> dict | None:
+def _cell_domains(path: str, ix: int, iy: int, spec) -> dict | None:
+    """The cell's ``t``, ``q``, ``wrench`` per domain (None: no trajectories, e.g. a failed cell).
+
+    Through :func:`gaitopt.gaitfile.read_gait` with ``spec``, so that a mirrored cell stored by
+    reference (format v2) is rebuilt from its source; cells without the full gait data
+    (synthetic libraries: no accelerations or impacts) are read as they are.
+    """
     import h5py
 
+    from gaitopt.gaitfile import GaitFileError, read_gait
+
+    key = f"cells/{ix}_{iy}"
     with h5py.File(path, "r") as f:
-        key = f"cells/{ix}_{iy}"
-        if key not in f or "domain0" not in f[key]:
+        if key not in f:
             return None
         g = f[key]
-        return {d: {k: g[d][k][()] for k in g[d] if k in ("t", "q", "wrench")} for d in ("domain0", "domain1")
-                if d in g}
+        if "domain0" not in g:
+            if "mirror_of_cell" not in g.attrs:
+                return None
+            partial = None
+        else:
+            partial = {d: {k: g[d][k][()] for k in g[d] if k in ("t", "q", "wrench")}
+                       for d in ("domain0", "domain1") if d in g}
+    try:
+        gait = read_gait(path, cell=f"{ix}_{iy}", spec=spec)
+    except GaitFileError as e:
+        if partial is None:  # a mirror by reference that cannot be rebuilt
+            raise InspectError(str(e)) from e
+        return partial
+    return {d: {k: np.asarray(gait[d][k]) for k in ("t", "q", "wrench") if k in gait[d]}
+            for d in ("domain0", "domain1")}
 
 
 def plot_cell(lib, path: str, ix: int, iy: int, spec, out: Path) -> list[Path]:
@@ -283,7 +304,7 @@ def plot_cell(lib, path: str, ix: int, iy: int, spec, out: Path) -> list[Path]:
     fig.savefig(f1, dpi=100)
     plt.close(fig)
     files = [f1]
-    doms = _cell_domains(path, ix, iy)
+    doms = _cell_domains(path, ix, iy, spec)
     if doms and all("wrench" in d for d in doms.values()):
         fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
         t0 = 0.0
@@ -350,7 +371,7 @@ def render_video(path: str, ix: int, iy: int, spec, out_file: str, *, cycles: in
     import pybullet as pb
     from PIL import Image
 
-    doms = _cell_domains(path, ix, iy)
+    doms = _cell_domains(path, ix, iy, spec)
     if not doms:
         raise InspectError(f"cell {ix}_{iy} has no trajectories to animate")
     t_all, q_all = [], []

@@ -24,7 +24,8 @@ Design (docs/gait-format.md, section "Library build"):
   ``<name>.failed.json``.  The store's ``manifest.json`` pins the robot hash and the solver
   options; a restart skips every stored cell, removes stray temp files, and a lock file
   keeps two builds off one store.  The library file is assembled from the store at the end,
-  atomically (:func:`assemble_library`).
+  atomically (:func:`assemble_library`): mirrored cells by reference to their source cell,
+  the solver's primal-dual points optional (``--slim`` leaves them out; the store keeps them).
 * **Verified.** A cell is stored as ``ok`` only if :func:`gaitopt.verify.verify_gait`
   passes; otherwise it is recorded as failed with the reason.
 """
@@ -175,7 +176,9 @@ def mirror_gait(gait: Mapping, spec) -> dict:
     velocities and accelerations: base y, yaw, roll negated, joints by ``spec.mirror``;
     torques by ``spec.mirror``; sole-LOCAL wrenches and impulses ``(fx, -fy, fz, -mx, my,
     -mz)``; times start at 0 in each domain.  The solver's primal-dual point is not mirrored
-    (it is not needed: mirrored cells are never warm-start sources).
+    (it is not needed: mirrored cells are never warm-start sources).  Deterministic: the
+    library stores a mirrored cell by reference and :func:`gaitopt.gaitfile.read_gait`
+    rebuilds it with this function.
     """
     import pinocchio
 
@@ -275,8 +278,30 @@ def _context(robot: str | None, option_values: Mapping[str, Any]):
         opts = S.make_options(core, spec, option_values)
         ctx = (core, spec, opts, core.GaitProblem(model, opts))
         _CTX.clear()
+        _REFINED.clear()
         _CTX[key] = ctx
     return ctx
+
+
+#: Refinement of a cell whose converged gait fails verification only by discretisation
+#: error (mid-point dynamics): solved again with REFINE_FACTOR x the nodes (at most
+#: REFINE_MAX_NODES), from its own trajectories.
+REFINE_FACTOR = 1.5
+REFINE_MAX_NODES = 40
+_REFINED: dict = {}
+
+
+def _refined_problem(robot: str | None, option_values: Mapping[str, Any], nodes: int):
+    """(opts, problem) with `nodes` collocation nodes, kept per worker process."""
+    key = json.dumps([robot, sorted(option_values.items()), nodes], default=str)
+    if key not in _REFINED:
+        core, spec, _, _ = _context(robot, option_values)
+        from gaitopt import solve as S
+
+        model = core.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
+        opts = S.make_options(core, spec, {**dict(option_values), "nodes": nodes})
+        _REFINED[key] = (opts, core.GaitProblem(model, opts))
+    return _REFINED[key]
 
 
 def _metrics_attrs(gait: Mapping, spec, mu: float) -> dict:
@@ -322,30 +347,46 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
         except Exception:  # noqa: BLE001 - a vanished / bad neighbour: fall back
             continue
         warm, guess = S.warm_from_gait(core, prev)
-        if warm is not None and warm.variant != target_variant:
-            warm = None
+        prev_nodes = (prev.get("options") or {}).get("nodes", opts.nodes)
+        if warm is not None and (warm.variant != target_variant or int(prev_nodes) != opts.nodes):
+            warm = None  # another NLP (variant or a refined neighbour): its trajectories guess
         starts.append((("warm:" if warm is not None else "guess:") + stem, warm, guess))
     starts.append(("cold", None, None))
     attempts, reason, res, gait, label = [], "", None, None, "cold"
+    refine_nodes = min(REFINE_MAX_NODES, int(np.ceil(REFINE_FACTOR * opts.nodes)))
+
+    def attempt(label, prob, o, guess, warm, direct=False):
+        """One solve + verification: (result, verified gait or None, failed check names)."""
+        nonlocal reason
+        r = prob.solve(vx, vy, guess=guess, warm=warm, standing_q=spec.standing_q, direct=direct)
+        attempts.append({"start": label, "status": r.status, "iterations": int(r.iterations),
+                         "solve_time": float(r.solve_time)})
+        if not r.success:
+            reason = f"{r.status}; worst constraint {r.worst_constraint} violated by {r.max_violation:.3g}"
+            return r, None, None
+        g = S.result_to_gait(r, spec)
+        g["options"] = S.options_dict(o)
+        failed = verify_gait(g, spec).failed()
+        if failed:
+            reason = "verify failed: " + ", ".join(failed)
+            attempts[-1]["verify"] = reason
+            return r, None, failed
+        return r, g, []
+
     for label, warm, guess in starts:
         if guess is None:
             guess = S.guess_for(core, spec, vx, vy, opts.nodes, float(task.get("step_time", 0.45)))
-        res = problem.solve(vx, vy, guess=guess, warm=warm, standing_q=spec.standing_q)
-        attempts.append({"start": label, "status": res.status, "iterations": int(res.iterations),
-                         "solve_time": float(res.solve_time)})
-        if not res.success:
-            reason = (f"{res.status}; worst constraint {res.worst_constraint} "
-                      f"violated by {res.max_violation:.3g}")
-            continue
-        gait = S.result_to_gait(res, spec)
-        gait["options"] = S.options_dict(opts)
-        report = verify_gait(gait, spec)
-        if report.failed():
-            reason = "verify failed: " + ", ".join(report.failed())
-            attempts[-1]["verify"] = reason
-            gait = None
-            continue
-        break
+        res, gait, failed = attempt(label, problem, opts, guess, warm)
+        if gait is not None:
+            break
+        if failed == ["dynamics (mid-points)"] and refine_nodes > opts.nodes:
+            # converged, but the discretisation is too coarse for this gait: refine it
+            ropts, rproblem = _refined_problem(task["robot"], task["options"], refine_nodes)
+            rguess = [core.DomainGuess(d.t, d.q, d.v, d.a) for d in res.domains]
+            label = f"refine{refine_nodes}:{label}"
+            res, gait, _ = attempt(label, rproblem, ropts, rguess, None, direct=True)
+            if gait is not None:
+                break
     summary = {"name": task["name"], "vx": vx, "vy": vy, "variant": target_variant,
                "attempts": attempts, "wall": time.perf_counter() - t_start, "pid": os.getpid()}
     if gait is None:
@@ -544,6 +585,7 @@ class BuildConfig:
     num_samples: int = 100
     progress: bool | None = None  # None: a progress bar on a terminal, one line per cell otherwise
     keep_cells: bool = True
+    solver_points: bool = True  # False (``--slim``): the library file omits the primal-dual points
 
 
 @dataclass
@@ -758,7 +800,8 @@ def build_library(cfg: BuildConfig, log=print) -> BuildResult:
                 status[c] = "failed"
         assemble_library(cfg.output, store, gx, gy, spec,
                          extra_attrs={"build_options": json.dumps(opts_dict, sort_keys=True, default=str),
-                                      "build_engine": engine_name, "build_jobs": jobs})
+                                      "build_engine": engine_name, "build_jobs": jobs},
+                         solver_points=cfg.solver_points)
     return BuildResult(output=str(cfg.output), store=str(store), status=status, solved=solved,
                        mirrored=mirrored, failed=failed, skipped=skipped,
                        wall=time.perf_counter() - t_start, summaries=summaries)
@@ -813,34 +856,119 @@ def _progress(total: int, mode: bool | None) -> _Progress:
 
 
 # ----------------------------------------------------------------- assembly
-def _copy_compressed(src, dst) -> None:
-    """Recursively copy an h5py group (attributes too), gzip-compressing larger datasets."""
+#: Datasets of a cell's ``solver`` group (the primal-dual point) that ``--slim`` leaves out.
+SOLVER_POINTS = ("x", "lam_g", "lam_x")
+#: Datasets larger than this (bytes) are gzip-compressed (chunked); smaller ones contiguous.
+COMPRESS_MIN_BYTES = 4096
+
+
+def _libver():
+    """HDF5 format bounds (h5py ``libver``) of the library file: the newest object formats up to
+    HDF5 1.14 (v2 object headers, compact groups: much less per-dataset overhead than the
+    default "earliest").  Not HDF5 2.0's "latest": its datatype messages (e.g. of bool
+    attributes) cannot be read by HDF5 1.x, i.e. by h5py wheels older than 3.16."""
     import h5py
 
+    return ("v110", "v114") if h5py.version.hdf5_version_tuple[:2] >= (1, 14) else "latest"
+
+
+def _copy_compressed(src, dst, exclude: Iterable[str] = (), _prefix: str = "") -> None:
+    """Recursively copy an h5py group (attributes too), gzip-compressing datasets larger than
+    :data:`COMPRESS_MIN_BYTES`; the others are contiguous and uncompressed (a chunked, filtered
+    dataset costs several KB of B-tree and header: most cell datasets are tiny).  ``exclude``:
+    dataset paths relative to ``src`` (e.g. ``"solver/x"``) not to copy."""
+    import h5py
+
+    exclude = set(exclude)
     for k, v in src.attrs.items():
         dst.attrs[k] = v
     for key, item in src.items():
+        rel = _prefix + key
         if isinstance(item, h5py.Group):
-            _copy_compressed(item, dst.create_group(key))
-        else:
+            _copy_compressed(item, dst.create_group(key), exclude, rel + "/")
+        elif rel not in exclude:
             data = item[()]
             kw = {}
-            if getattr(data, "size", 1) >= 64 and data.dtype.kind in "fiub":
+            if getattr(data, "nbytes", 0) > COMPRESS_MIN_BYTES and data.dtype.kind in "fiub":
                 kw = {"compression": "gzip", "compression_opts": 4, "shuffle": True}
             ds = dst.create_dataset(key, data=data, **kw)
             for a, av in item.attrs.items():
                 ds.attrs[a] = av
 
 
+def _same_arrays(a: Mapping, b: Mapping, keys: Iterable[str]) -> bool:
+    for k in keys:
+        x, y = a.get(k), b.get(k)
+        if (x is None) != (y is None):
+            return False
+        if x is None:
+            continue
+        x, y = np.asarray(x), np.asarray(y)
+        if x.shape != y.shape or not np.allclose(x, y, rtol=1e-12, atol=1e-12):
+            return False
+    return True
+
+
+def _is_mirror_of(mirrored: Mapping, source: Mapping, spec) -> bool:
+    """True if ``mirrored`` (a stored cell) is :func:`mirror_gait` of ``source`` with ``spec``
+    (so that the library may store it by reference; a stale mirror is copied in full)."""
+    from gaitopt.gaitfile import DOMAINS, MID_FIELDS, NODE_FIELDS
+
+    try:
+        expect = mirror_gait(source, spec)
+    except Exception:  # noqa: BLE001 - not mirrorable: keep the full copy
+        return False
+    if dict(expect.get("options") or {}) != dict(mirrored.get("options") or {}):
+        return False
+    for d in DOMAINS:
+        e, m = expect[d], mirrored[d]
+        if set(k for k in e if k != "impact") != set(k for k in m if k != "impact"):
+            return False
+        if any(str(e[k]) != str(m[k]) for k in ("stance", "phase_type")):
+            return False
+        if not _same_arrays(e, m, ("t",) + NODE_FIELDS + MID_FIELDS
+                            + ("bezier", "output_joints", "phase_min", "phase_max")):
+            return False
+        if set(e["impact"]) != set(m["impact"]) or not _same_arrays(e["impact"], m["impact"], e["impact"]):
+            return False
+    return True
+
+
+def _mirror_source_cell(store: Path, stem: str, cell_of: Mapping[str, str], spec) -> str | None:
+    """Library group name of the source of the mirrored store cell ``stem``, if the library can
+    store it by reference (source in the grid and stored, trajectories exactly its mirror)."""
+    from gaitopt.gaitfile import GaitFileError, read_gait
+
+    try:
+        mirrored = read_gait(store / f"{stem}.h5")
+        src_stem = str(mirrored.get("mirror_of", ""))
+        if (mirrored.get("source") != "mirror" or src_stem not in cell_of
+                or mirrored["attrs"].get("robot_hash") != spec.model_hash):
+            return None
+        source = read_gait(store / f"{src_stem}.h5")
+    except GaitFileError:
+        return None
+    if source.get("source") == "mirror" or source["attrs"].get("robot_hash") != spec.model_hash:
+        return None
+    return cell_of[src_stem] if _is_mirror_of(mirrored, source, spec) else None
+
+
 def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Sequence[float],
-                     gy: Sequence[float], spec, *, extra_attrs: Mapping[str, Any] | None = None) -> dict:
+                     gy: Sequence[float], spec, *, extra_attrs: Mapping[str, Any] | None = None,
+                     solver_points: bool = True) -> dict:
     """Write the library file from the cell store, atomically (temp + ``os.replace``).
 
     Per grid cell: an ok cell's whole group (attributes, both domains with impacts, options,
-    solver record) from its store file, its dense reference row; a failed cell: a group with
-    ``status = "failed"``, ``valid = False``, the ``reason`` and the solver statistics; a
-    cell absent from the store is recorded as failed (``reason = "not solved"``).  Dense
-    references are float32, gzip-compressed, chunked per cell.  Returns coverage counts.
+    solver record) from its store file, its dense reference row; a mirrored cell whose
+    trajectories are exactly :func:`mirror_gait` of its source cell is stored by reference:
+    its attributes plus ``mirror_of_cell = "<ix>_<iy>"`` (the source's group), no domain /
+    options / solver groups (:func:`gaitopt.gaitfile.read_gait` rebuilds it); a failed cell:
+    a group with ``status = "failed"``, ``valid = False``, the ``reason`` and the solver
+    statistics; a cell absent from the store is recorded as failed (``reason = "not
+    solved"``).  ``solver_points=False`` (``--slim``): the ``solver`` groups keep their
+    attributes but not the primal-dual point (:data:`SOLVER_POINTS`; the store keeps it).
+    Dense references are float32, gzip-compressed, chunked per cell; other datasets are
+    compressed only above :data:`COMPRESS_MIN_BYTES`.  Returns coverage counts.
     """
     import h5py
 
@@ -852,9 +980,11 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
     ref: dict[str, np.ndarray] | None = None
     phase = None
     counts = {"ok": 0, "mirror": 0, "failed": 0}
+    cell_of = {cell_name(gx[ix], gy[iy]): f"{ix}_{iy}" for ix in range(nx) for iy in range(ny)}
+    exclude = () if solver_points else tuple(f"solver/{k}" for k in SOLVER_POINTS)
     output = os.fspath(output)
     with atomic_path(output) as tmp:
-        with h5py.File(tmp, "w") as f:
+        with h5py.File(tmp, "w", libver=_libver()) as f:
             f.attrs["format"] = FORMAT_NAME
             f.attrs["version"] = FORMAT_VERSION
             f.attrs["robot_name"] = spec.name
@@ -862,6 +992,7 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
             f.attrs["created_by"] = "gaitopt library"
             f.attrs["configuration"] = ("q = [x, y, z, yaw, pitch, roll, joints]; "
                                         "v = dq/dt (base linear in world)")
+            f.attrs["solver_points"] = bool(solver_points)
             for k, v in (extra_attrs or {}).items():
                 f.attrs[k] = v
             f.create_dataset("joint_names", data=np.array(list(spec.joint_names), dtype=h5py.string_dtype()))
@@ -878,7 +1009,15 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
                     if cf.exists():
                         with h5py.File(cf, "r") as src:
                             g = cells_g.create_group(gname)
-                            _copy_compressed(src["cells/0_0"], g)
+                            cell = src["cells/0_0"]
+                            source_cell = (_mirror_source_cell(store, stem, cell_of, spec)
+                                           if _attr(cell, "source") == "mirror" else None)
+                            if source_cell is not None:
+                                for k, v in cell.attrs.items():
+                                    g.attrs[k] = v
+                                g.attrs["mirror_of_cell"] = source_cell
+                            else:
+                                _copy_compressed(cell, g, exclude)
                             r = src["reference"]
                             if ref is None:
                                 phase = r["phase"][()]

@@ -1,4 +1,4 @@
-"""Gait library, format v1: reader, validation and the vectorised reference query.
+"""Gait library, format v2 (reads v1 too): reader, validation and the vectorised reference query.
 
 A gait library is one HDF5 file holding gaits solved on a grid of commanded
 CoM velocities (vx, vy), plus a dense, uniformly phase-sampled copy of every
@@ -34,7 +34,10 @@ import numpy as np
 from gaitopt.atomic import atomic_path
 
 FORMAT_NAME = "gaitopt-gait-library"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: Versions :meth:`GaitLibrary.open` accepts (v2 adds mirrored cells stored by reference to
+#: their source cell, ``mirror_of_cell``, and optional solver points; ``/reference`` is unchanged).
+SUPPORTED_VERSIONS = (1, 2)
 
 #: Fields of ``/reference`` with their trailing shapes (after n_vx, n_vy, n_s).
 #: ``None`` stands for the number of joints.
@@ -133,7 +136,7 @@ def mirror_joint_map(joint_names: Sequence[str]) -> tuple[np.ndarray, np.ndarray
 
 
 class GaitLibrary:
-    """A validated, in-memory gait library (format v1) with a vectorised query.
+    """A validated, in-memory gait library (format v1 or v2) with a vectorised query.
 
     Use :meth:`open`; the constructor takes already-validated arrays.
     """
@@ -227,9 +230,10 @@ class GaitLibrary:
                 version = int(f.attrs["version"])
             except (KeyError, TypeError, ValueError):
                 raise LibraryError(f"{path!r} has no integer 'version' attribute") from None
-            if version != FORMAT_VERSION:
+            if version not in SUPPORTED_VERSIONS:
                 raise LibraryError(
-                    f"{path!r} is gait-library format version {version}; this reader supports version {FORMAT_VERSION}"
+                    f"{path!r} is gait-library format version {version}; this reader supports versions "
+                    f"{', '.join(str(v) for v in SUPPORTED_VERSIONS)}"
                 )
             lib_hash = attrs.get("robot_hash", "")
             if robot_hash is not None and lib_hash != robot_hash:
@@ -501,7 +505,7 @@ def write_library(
     cells: dict[tuple[int, int], dict[str, Any]] | None = None,
     extra_attrs: dict[str, Any] | None = None,
 ) -> None:
-    """Write a format-v1 library atomically (temporary file, then ``os.replace``).
+    """Write a format-v2 library atomically (temporary file, then ``os.replace``).
 
     Args:
         path: destination file.

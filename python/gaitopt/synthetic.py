@@ -1,4 +1,4 @@
-"""Synthetic gait libraries, in the real format v1, for tests and benchmarks.
+"""Synthetic gait libraries, in the real library format, for tests and benchmarks.
 
 The trajectories are simple analytic, walking-like functions of the cycle phase
 and the command (leg swing growing with vx, lateral sway with vy, counter-swing
@@ -194,7 +194,7 @@ def write_synthetic_library(
     bezier_degree: int = 5,
     failed_cells: Sequence[tuple[int, int]] = (),
 ) -> dict[str, np.ndarray]:
-    """Write a synthetic library in format v1 and return its dense reference arrays.
+    """Write a synthetic library in the library format and return its dense reference arrays.
 
     Args:
         path: output HDF5 file (written atomically).

@@ -276,16 +276,16 @@ def verify_gait(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None
     """
     tol = replace(tol or Tolerances(), **overrides)
     source = ""
-    if not isinstance(gait, Mapping):
-        source = os.fspath(gait)
-        try:
-            gait = read_gait(source)
-        except GaitFileError as exc:
-            raise VerifyError(str(exc)) from None
     if spec is None:
         try:
             spec = load_robot()
         except RobotError as exc:
+            raise VerifyError(str(exc)) from None
+    if not isinstance(gait, Mapping):
+        source = os.fspath(gait)
+        try:
+            gait = read_gait(source, spec=spec)
+        except GaitFileError as exc:
             raise VerifyError(str(exc)) from None
     file_hash = (gait.get("attrs") or {}).get("robot_hash")
     if file_hash and file_hash != spec.model_hash:

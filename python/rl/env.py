@@ -17,6 +17,7 @@ See ``docs/rl.md`` for the observation layout, rewards and randomisation.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import mujoco
 import mujoco.batch
@@ -34,6 +35,10 @@ from rl.observation import (
     quat_rotate_inverse,
 )
 from rl.presets import needs_library
+
+#: file name of a robot's bundled gait library (``robots/<name>/library.h5``), the default
+#: of the presets that need one
+BUNDLED_LIBRARY = "library.h5"
 
 
 class EnvConfigError(ValueError):
@@ -101,9 +106,13 @@ class HumanoidEnv:
         self.weights = dict(cfg.rewards.weights)
         self.rng = np.random.default_rng(seed)
 
-        # ---- gait library
+        # ---- gait library: --library FILE, else (presets that need one) the robot's bundled
+        # library.h5 if it ships one
         if library is None and cfg.library:
             library = GaitLibrary.open(cfg.library, robot_hash=rb.model_hash)
+        bundled = Path(rb.robot_dir) / BUNDLED_LIBRARY
+        if library is None and (needs_library(self.weights) or cfg.reference_state_init > 0) and bundled.is_file():
+            library = GaitLibrary.open(bundled, robot_hash=rb.model_hash)
         self.library = library
         if library is not None:
             if set(library.joint_names) != set(rb.joint_names):
@@ -113,7 +122,8 @@ class HumanoidEnv:
                 self._lib_cols = slice(None)
         if needs_library(self.weights) and library is None:
             raise EnvConfigError(
-                f"preset {cfg.rewards.preset!r} has imitation rewards and needs a gait library (--library FILE)"
+                f"preset {cfg.rewards.preset!r} has imitation rewards and needs a gait library (--library FILE; "
+                f"{bundled} does not exist)"
             )
         if cfg.reference_state_init > 0 and library is None:
             raise EnvConfigError("reference state initialisation needs a gait library (--library FILE)")

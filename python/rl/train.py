@@ -244,7 +244,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--out", default=None, help="run directory (default runs/<preset>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     p.add_argument("--seed", type=int, default=None)
-    p.add_argument("--library", default=None, help="gait library (HDF5); needed by gait1/gait2")
+    p.add_argument("--library", default=None,
+                   help="gait library (HDF5) for gait1/gait2 (default: the robot's bundled library.h5)")
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
     p.add_argument("--pd-hz", type=float, default=None, choices=[1000.0, 500.0], help="PD/physics rate")
     p.add_argument("--rsi", type=float, default=None, help="probability of reference state initialisation")

@@ -45,16 +45,23 @@ def test_solve_writes_a_verified_gait(solved, capsys):
         assert f["cells/0_0/solver/x"].shape[0] > 1000
 
 
-def test_warm_start_from_file_converges_faster(solved, tmp_path, capsys):
+def _iterations(text: str) -> int:
+    return int(next(line.split()[1] for line in text.splitlines() if line.startswith("iterations")))
+
+
+def test_warm_start_from_file_uses_the_primal_dual_point(solved, tmp_path, capsys):
     rc, out = solved
     capsys.readouterr()
+    # same command: the stored point is already optimal, Ipopt only confirms it
+    same = tmp_path / "same.h5"
+    assert main(["solve", "--vx", "0.25", "-o", str(same), "--warm-start", str(out), *SMALL]) == 0
+    assert _iterations(capsys.readouterr().out) <= 3
+    assert read_gait(same)["objective"] == pytest.approx(read_gait(out)["objective"], rel=1e-5)
+    # a neighbouring command converges from it (the library's continuation step)
     out2 = tmp_path / "warm.h5"
     assert main(["solve", "--vx", "0.3", "-o", str(out2), "--warm-start", str(out), *SMALL]) == 0
-    text = capsys.readouterr().out
-    warm_iters = int(next(line.split()[1] for line in text.splitlines() if line.startswith("iterations")))
-    cold_iters = read_gait(out)["iterations"]
-    assert out2.exists()
-    assert warm_iters < cold_iters
+    assert _iterations(capsys.readouterr().out) < 200
+    assert out2.exists() and main_verify([str(out2)]) == 0
 
 
 def test_failed_solve_writes_nothing(tmp_path, capfd):

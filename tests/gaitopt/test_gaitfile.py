@@ -166,3 +166,15 @@ def test_read_errors_are_one_line(tmp_path):
         f.attrs["format"] = "something-else"
     with pytest.raises(GaitFileError, match="not a gait file"):
         read_gait(other)
+
+
+def test_atomic_path_gives_the_usual_permissions(tmp_path):
+    from gaitopt.atomic import atomic_path
+
+    dst = tmp_path / "x.bin"
+    with atomic_path(dst) as tmp:
+        with open(tmp, "wb") as f:
+            f.write(b"1")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert (dst.stat().st_mode & 0o777) == (0o666 & ~umask)

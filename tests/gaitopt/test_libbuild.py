@@ -3,6 +3,7 @@ verified, and read back through GaitLibrary; bad input is refused (exit 2, one l
 
 from __future__ import annotations
 
+import dataclasses
 import fcntl
 import importlib.util
 import os
@@ -14,10 +15,10 @@ import pytest
 
 from gaitopt import libbuild as L
 from gaitopt.cli import main
-from gaitopt.gaitfile import read_gait
+from gaitopt.gaitfile import GaitFileError, read_gait
 from gaitopt.library import GaitLibrary
 from gaitopt.robot import load_robot
-from gaitopt.verify import verify_gait
+from gaitopt.verify import VerifyError, verify_gait
 
 GRID = ["--vx", "0:0.1:0.1", "--vy", "-0.1:0.1:0.1"]
 SMALL = ["--nodes", "8", "--phase", "time"]
@@ -51,16 +52,23 @@ def test_build_is_complete_and_verified(built, spec, capsys):
     assert lib.valid_grid.all()
     store = L.store_dir(out)
     with h5py.File(out) as f:
+        assert int(f.attrs["version"]) == 2 and f.attrs["solver_points"]
         assert f["reference/q"].compression == "gzip" and f["reference/q"].dtype == np.float32
         for ix, vx in enumerate(GX):
             for iy, vy in enumerate(GY):
                 g = f[f"cells/{ix}_{iy}"]
                 assert g.attrs["status"] == "ok" and g.attrs["valid"]
                 assert g.attrs["vx"] == pytest.approx(vx) and g.attrs["vy"] == pytest.approx(vy)
-                assert {"domain0", "domain1", "options"} <= set(g)
-                # solved cells carry the solver record (warm starts), mirrored ones are marked
-                assert ("solver" in g) == (vy >= 0)
                 assert g.attrs["source"] == ("mirror" if vy < 0 else "solved")
+                if vy >= 0:  # solved cells: trajectories and the solver record (warm starts)
+                    assert {"domain0", "domain1", "options", "solver"} <= set(g)
+                    assert "mirror_of_cell" not in g.attrs
+                    assert {"x", "lam_g", "lam_x"} <= set(g["solver"])
+                else:  # mirrored cells: by reference to their source cell, attributes only
+                    assert len(g) == 0
+                    assert g.attrs["mirror_of_cell"] == _cell(GX, GY, vx, -vy)
+                    assert g.attrs["mirror_of"] == L.cell_name(vx, -vy)
+                    assert g.attrs["period"] == f[f"cells/{_cell(GX, GY, vx, -vy)}"].attrs["period"]
     # every stored cell passes the independent verification
     for ix in range(2):
         for iy in range(3):
@@ -74,16 +82,38 @@ def test_build_is_complete_and_verified(built, spec, capsys):
     assert "guess:vx+0.00_vy+0.00" in starts  # the 2d cell from the 1d trajectories
 
 
+def _assert_same_gait(a, b, atol=1e-12):
+    for d in ("domain0", "domain1"):
+        assert set(a[d]) == set(b[d]), d
+        for k in ("t", "q", "v", "a", "u", "wrench", "bezier", "output_joints"):
+            assert np.allclose(a[d][k], b[d][k], rtol=0, atol=atol), (d, k)
+        for k in ("v_minus", "v_plus", "impulse"):
+            assert np.allclose(a[d]["impact"][k], b[d]["impact"][k], rtol=0, atol=atol), (d, k)
+        for k in ("stance", "phase_type", "phase_min", "phase_max"):
+            assert a[d][k] == b[d][k], (d, k)
+
+
 def test_mirror_half_is_the_mirrored_cell(built, spec):
     rc, out = built
+    store = L.store_dir(out)
     for vx in GX:
         src = read_gait(out, cell=_cell(GX, GY, vx, 0.1))
-        mir = read_gait(out, cell=_cell(GX, GY, vx, -0.1))
+        mir = read_gait(out, cell=_cell(GX, GY, vx, -0.1))  # rebuilt from its source cell
         assert mir["mirror_of"] == L.cell_name(vx, 0.1)
-        expect = L.mirror_gait(src, spec)
-        for d in ("domain0", "domain1"):
-            for k in ("t", "q", "v", "a", "u", "wrench"):
-                assert np.allclose(mir[d][k], expect[d][k], atol=1e-12), (d, k)
+        assert mir["mirror_of_cell"] == _cell(GX, GY, vx, 0.1)
+        assert mir["source"] == "mirror" and mir["start"] == "mirror:" + L.cell_name(vx, 0.1)
+        assert mir["vy"] == pytest.approx(-0.1) and mir["status"] == "ok" and mir["valid"] is True
+        assert mir["options"] == src["options"] and "solver" not in mir
+        assert mir["joint_names"] == spec.joint_names and mir["attrs"]["robot_hash"] == spec.model_hash
+        _assert_same_gait(mir, L.mirror_gait(src, spec))
+        # ... equal to the mirrored cell as stored (in full) in the cell store
+        stored = read_gait(store / f"{L.cell_name(vx, -0.1)}.h5")
+        _assert_same_gait(mir, stored)
+        for k in ("period", "objective", "step_length", "step_width", "C_et", "peak_torque_ratio"):
+            assert mir[k] == stored[k], k
+        # its reference row is its own (the mirrored cell's), not the source's
+        assert np.array_equal(mir["reference"]["q"], stored["reference"]["q"])
+        assert not np.allclose(mir["reference"]["q"], src["reference"]["q"])
         # the mirrored domain0 (right stance) is the mirror of the original domain1
         assert np.allclose(mir["domain0"]["q"][:, 6:], spec.mirror(src["domain1"]["q"][:, 6:]))
         assert np.allclose(mir["domain0"]["wrench"][:, 1], -src["domain1"]["wrench"][:, 1])
@@ -109,6 +139,107 @@ def test_library_reference_reproduces_the_cells(built, spec):
                 assert np.allclose(ref.feet_rel_com, r["feet_rel_com"][0, 0], atol=1e-5)
                 assert np.allclose(ref.base_height, r["base_height"][0, 0], atol=1e-5)
                 assert np.allclose(ref.frequency, r["frequency"][0, 0], rtol=1e-6)
+
+
+def _store_copy(built, tmp_path):
+    rc, src = built
+    out = tmp_path / "lib.h5"
+    store = L.store_dir(out)
+    shutil.copytree(L.store_dir(src), store)
+    (store / L.LOCK).unlink(missing_ok=True)
+    return out, store
+
+
+def test_slim_library_drops_only_the_solver_points(built, spec, tmp_path, capfd):
+    """--slim: no primal-dual points in the library (the store keeps them), the same reference,
+    mirrored cells still readable and verified; a slim cell warm-starts from its trajectories."""
+    from gaitopt import _core as core
+    from gaitopt.solve import warm_from_gait
+
+    rc, src = built
+    out, store = _store_copy(built, tmp_path)
+    # a complete store: the CLI only re-assembles it (no solves)
+    assert main(["library", "-o", str(out), *GRID, *SMALL, "--jobs", "1", "--no-progress", "--slim"]) == 0
+    assert "solved 0 cells, mirrored 0" in capfd.readouterr().out
+    full = tmp_path / "full.h5"
+    L.assemble_library(full, store, GX, GY, spec)
+    with h5py.File(out) as fs, h5py.File(full) as ff, h5py.File(src) as fb:
+        assert not fs.attrs["solver_points"] and ff.attrs["solver_points"]
+        for k in fb["reference"]:
+            assert np.array_equal(fs["reference"][k][()], ff["reference"][k][()], equal_nan=True), k
+            assert np.array_equal(fs["reference"][k][()], fb["reference"][k][()], equal_nan=True), k
+        for ix, vx in enumerate(GX):
+            for iy, vy in enumerate(GY):
+                gs, gf = fs[f"cells/{ix}_{iy}"], ff[f"cells/{ix}_{iy}"]
+                assert set(gs) == set(gf) and set(gs.attrs) == set(gf.attrs)
+                for a, v in gf.attrs.items():
+                    assert np.array_equal(gs.attrs[a], v, equal_nan=np.asarray(v).dtype.kind == "f"), a
+                if vy >= 0:
+                    assert len(gs["solver"]) == 0
+                    assert gs["solver"].attrs["variant"] == gf["solver"].attrs["variant"]
+                    assert {"x", "lam_g", "lam_x"} <= set(gf["solver"])
+                    for d in ("domain0", "domain1"):
+                        assert np.array_equal(gs[d]["q"][()], gf[d]["q"][()])
+        # small datasets contiguous and uncompressed, large ones gzip
+        ds = ff[f"cells/{_cell(GX, GY, 0.0, 0.0)}/domain0/q"]
+        assert (ds.compression == "gzip") == (ds.nbytes > L.COMPRESS_MIN_BYTES)
+        imp = ff[f"cells/{_cell(GX, GY, 0.0, 0.0)}/domain0/impact/impulse"]
+        assert imp.compression is None and imp.chunks is None
+    assert os.path.getsize(out) < os.path.getsize(full)
+    with h5py.File(store / f"{L.cell_name(0.0, 0.0)}.h5") as f:  # the store keeps the points
+        assert {"x", "lam_g", "lam_x"} <= set(f["cells/0_0/solver"])
+    lib = GaitLibrary.open(out, robot_hash=spec.model_hash)
+    assert lib.valid_grid.all()
+    mir = read_gait(out, cell=_cell(GX, GY, 0.1, -0.1))
+    assert verify_gait(mir, spec).ok
+    _assert_same_gait(mir, read_gait(src, cell=_cell(GX, GY, 0.1, -0.1)))
+    # warm start from a slim cell: no primal-dual point, its trajectories are the guess
+    cell = read_gait(out, cell=_cell(GX, GY, 0.1, 0.1))
+    assert set(cell["solver"]) == {"variant"}
+    warm, guess = warm_from_gait(core, cell)
+    assert warm is None and len(guess) == 2
+    warm, _ = warm_from_gait(core, read_gait(full, cell=_cell(GX, GY, 0.1, 0.1)))
+    assert warm is not None and warm.variant == cell["solver"]["variant"]
+
+
+def test_mirror_by_reference_needs_its_robot(built, spec):
+    rc, out = built
+    other = dataclasses.replace(spec, model_hash="0" * 64)
+    cell = _cell(GX, GY, 0.1, -0.1)
+    with pytest.raises(GaitFileError) as e:
+        read_gait(out, cell=cell, spec=other)
+    msg = str(e.value)
+    assert "\n" not in msg
+    assert f"cell {cell} is stored as the mirror of cell {_cell(GX, GY, 0.1, 0.1)}" in msg
+    assert "needs the robot it was made for" in msg and "--robot" in msg
+    # a cell with its own trajectories does not need the robot
+    assert read_gait(out, cell=_cell(GX, GY, 0.1, 0.1), spec=other)["vy"] == pytest.approx(0.1)
+    # gaitopt verify / solve --warm-start read cell 0_0: here (vx, vy) = (0, -0.1), a mirror
+    assert _cell(GX, GY, 0.0, -0.1) == "0_0"
+    with pytest.raises(VerifyError, match="stored as the mirror of cell 0_2"):
+        verify_gait(out, other)
+    assert verify_gait(out, spec).ok
+
+
+def test_stale_mirror_is_stored_in_full(built, spec, tmp_path):
+    """A store mirror that is not exactly mirror_gait(source) (e.g. the source was re-solved
+    after it) keeps its own trajectories in the library instead of a wrong reference."""
+    from gaitopt.gaitfile import write_gait
+
+    out, store = _store_copy(built, tmp_path)
+    name = L.cell_name(0.0, -0.1)
+    stale = read_gait(store / f"{name}.h5")
+    stale["domain0"]["q"] = stale["domain0"]["q"] + 1e-6
+    extra = {k: stale[k] for k in ("source", "mirror_of", "start", "step_length")}
+    write_gait(store / f"{name}.h5", {**stale, "extra": extra}, spec, stale["options"])
+    L.assemble_library(out, store, GX, GY, spec)
+    ix, iy = _cell(GX, GY, 0.0, -0.1).split("_")
+    with h5py.File(out) as f:
+        g = f[f"cells/{ix}_{iy}"]
+        assert "mirror_of_cell" not in g.attrs and {"domain0", "domain1", "options"} <= set(g)
+        assert "mirror_of_cell" in f[f"cells/{_cell(GX, GY, 0.1, -0.1)}"].attrs
+    got = read_gait(out, cell=f"{ix}_{iy}")
+    assert np.allclose(got["domain0"]["q"], stale["domain0"]["q"], rtol=0, atol=1e-15)
 
 
 def test_resume_after_interruption(built, spec, tmp_path):
@@ -263,3 +394,18 @@ def test_store_with_other_options_or_in_use_is_refused(built, tmp_path, capfd):
         assert main(["library", "-o", str(tmp_path / "r.h5"), "--vx", "0", "--vy", "0", "--engine", "ray"]) == 2
         assert "not installed" in capfd.readouterr().err
     assert os.path.exists(src)
+
+
+def test_discretisation_failure_is_refined(tmp_path, spec):
+    """At 8 nodes the 0.4 m/s gait converges but fails the mid-point dynamics check (too coarse);
+    the build re-solves it at 12 nodes from its own trajectories and stores that gait."""
+    out = tmp_path / "lib.h5"
+    rc = main(["library", "-o", str(out), "--vx", "0.4", "--vy", "0", *SMALL, "--jobs", "1", "--no-progress"])
+    assert rc == 0
+    gait = read_gait(out, cell="0_0", spec=spec)
+    assert gait["start"] == "refine12:cold"
+    assert gait["options"]["nodes"] == 12 and np.asarray(gait["domain0"]["t"]).shape == (12,)
+    rep = verify_gait(gait, spec)
+    assert rep.ok, rep.failed()
+    # the coarse solution really failed that check (recorded in the cell's attempts)
+    assert gait["attempts"] == 2

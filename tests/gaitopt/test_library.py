@@ -36,7 +36,7 @@ def test_file_is_labelled_synthetic(lib, lib_path):
     assert lib.synthetic
     with h5py.File(lib_path) as f:
         assert f.attrs["format"] == "gaitopt-gait-library"
-        assert int(f.attrs["version"]) == 1
+        assert int(f.attrs["version"]) == 2
         assert f["cells/0_0/domain1/bezier"].shape == (23, 6)
         assert f["reference/q"].dtype == np.float32
 
@@ -167,14 +167,16 @@ def test_refuses_wrong_robot_hash(lib_path):
 def test_refuses_wrong_version_and_format(tmp_path, lib_path):
     import shutil
 
-    p = tmp_path / "v2.h5"
+    p = tmp_path / "v3.h5"
     shutil.copy(lib_path, p)
     with h5py.File(p, "a") as f:
-        f.attrs["version"] = 2
-    with pytest.raises(LibraryError, match="version 2"):
+        f.attrs["version"] = 3
+    with pytest.raises(LibraryError, match="version 3; this reader supports versions 1, 2"):
         GaitLibrary.open(p)
-    with h5py.File(p, "a") as f:
+    with h5py.File(p, "a") as f:  # version 1 files (same /reference layout) are still read
         f.attrs["version"] = 1
+    assert np.array_equal(GaitLibrary.open(p).cell(1, 1)["q"], GaitLibrary.open(lib_path).cell(1, 1)["q"])
+    with h5py.File(p, "a") as f:
         f.attrs["format"] = "something-else"
     with pytest.raises(LibraryError, match="not a gait library"):
         GaitLibrary.open(p)

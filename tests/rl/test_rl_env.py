@@ -1,5 +1,6 @@
 """The batched MuJoCo environment: limits, terminations, determinism, presets."""
 
+import os
 from dataclasses import replace
 
 import numpy as np
@@ -129,9 +130,30 @@ def test_reference_state_init_starts_on_the_reference(make_env_cfg):
     assert np.std(env.phase) > 0.1
 
 
-def test_imitation_preset_without_library_is_refused(make_env_cfg):
+def _robot_copy(robot, dst):
+    """A copy of the robot directory without its bundled library."""
+    import shutil
+
+    shutil.copytree(robot.robot_dir, dst, ignore=shutil.ignore_patterns("library.h5", "*.cells"))
+    return str(dst)
+
+
+def test_imitation_preset_without_library_is_refused(make_env_cfg, robot, tmp_path):
+    rdir = _robot_copy(robot, tmp_path / "robot")
     with pytest.raises(EnvConfigError, match="needs a gait library"):
-        HumanoidEnv(make_env_cfg("gait2", library=False), seed=0)
+        HumanoidEnv(make_env_cfg("gait2", library=False, robot_dir=rdir), seed=0)
+
+
+def test_imitation_preset_defaults_to_the_bundled_library(make_env_cfg, robot, library_path, tmp_path):
+    import shutil
+
+    rdir = _robot_copy(robot, tmp_path / "robot")
+    shutil.copy(library_path, os.path.join(rdir, "library.h5"))
+    env = HumanoidEnv(make_env_cfg("gait2", library=False, robot_dir=rdir, num_envs=4), seed=0)
+    assert os.path.samefile(env.library.path, os.path.join(rdir, "library.h5"))
+    # gait3 needs none and loads none
+    env3 = HumanoidEnv(make_env_cfg("gait3", library=False, robot_dir=rdir, num_envs=4), seed=0)
+    assert env3.library is None
 
 
 def test_library_for_another_robot_is_refused(make_env_cfg, robot, tmp_path):

@@ -68,8 +68,15 @@ def test_cli_bad_input_one_line_exit_2(args, msg, capsys):
 
 def test_cli_missing_library_for_imitation_preset(tmp_path):
     env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
+    import shutil
+
+    from gaitopt.robot import default_robot_dir
+
+    rdir = tmp_path / "robot"  # the robot without its bundled library.h5
+    shutil.copytree(default_robot_dir(), rdir, ignore=shutil.ignore_patterns("library.h5", "*.cells"))
     r = subprocess.run([sys.executable, "-m", "rl.train", "--preset", "gait1", "--envs", "2", "--iterations", "1",
-                        "--out", str(tmp_path / "x"), "--no-progress"], capture_output=True, text=True, env=env,
+                        "--robot", str(rdir), "--out", str(tmp_path / "x"), "--no-progress"],
+                       capture_output=True, text=True, env=env,
                        cwd=REPO, timeout=120)
     assert r.returncode == 2
     assert "needs a gait library" in r.stderr and len(r.stderr.strip().splitlines()) == 1

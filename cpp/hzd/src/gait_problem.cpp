@@ -619,9 +619,23 @@ struct GaitProblem::Impl {
         var.nlp.set(x, "u_mid" + s, Um);
         var.nlp.set(x, "lam_mid" + s, Lm);
       }
-      // Bezier coefficients fitted to the guessed outputs over normalised time.
+      // Bezier coefficients fitted to the guessed outputs over the phase: normalised time,
+      // or for a state phase the normalised hip progression of the guess where it is
+      // monotonic (a time-phase fit would start the state variant off its own outputs).
       std::vector<double> tau(N);
       for (int k = 0; k < N; ++k) tau[k] = k / (N - 1.0);
+      if (var.phase != "time") {
+        std::vector<double> th(N);
+        for (int k = 0; k < N; ++k) {
+          Eigen::VectorXd qk = q.row(k).transpose();
+          th[k] = toEigen(d.phase(std::vector<DM>{DM(std::vector<double>(qk.data(), qk.data() + nq))})[0])[0];
+        }
+        const double dir = var.phase == "state+" ? 1.0 : -1.0;
+        bool monotonic = dir * (th[N - 1] - th[0]) >= 0.02;
+        for (int k = 1; k < N && monotonic; ++k) monotonic = dir * (th[k] - th[k - 1]) > 0.0;
+        if (monotonic)
+          for (int k = 0; k < N; ++k) tau[k] = (th[k] - th[0]) / (th[N - 1] - th[0]);
+      }
       const int n_out = static_cast<int>(d.out_idx.size());
       Eigen::MatrixXd alpha(n_out * (M + 1), 1);
       for (int i = 0; i < n_out; ++i) {
@@ -772,7 +786,8 @@ std::pair<int, int> GaitProblem::size(const GaitCommand& c) {
 }
 
 GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<DomainGuess>& guess,
-                              const GaitResult* warm, const Eigen::VectorXd& standing_q) {
+                              const GaitResult* warm, const Eigen::VectorXd& standing_q,
+                              bool direct) {
   if (!std::isfinite(command.vx) || !std::isfinite(command.vy))
     throw ModelError("command velocities must be finite numbers");
   Impl& I = *impl_;
@@ -788,6 +803,7 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     r.eval_time += pre.eval_time;
     return r;
   };
+  if (direct && !use_warm0) return solveVariant(command, key, guess, nullptr, standing_q);
   if (!use_warm0 && key.find("state") != std::string::npos) {
     // Cold start of a state-phase gait: solve the time-phase variant first (more robust
     // from a heuristic guess) and start from its trajectories. Both solves are counted.

@@ -121,10 +121,12 @@ class GaitProblem {
   /// the same variant: primal and dual), then `guess` trajectories, then a built-in
   /// standing-pose guess (`standing_q`, dim nu; empty = zero). Without a warm start, a
   /// state-phase variant starts from the time-phase solution, and a two-domain (vy != 0)
-  /// gait from the solved straight gait (vx, 0); iterations and times add up.
+  /// gait from the solved straight gait (vx, 0); iterations and times add up. With
+  /// `direct`, the guess is used as the initial point of the command's own variant (no
+  /// pre-solve): for guesses that already are gaits of that kind (e.g. a coarser solution).
   GaitResult solve(const GaitCommand& command, const std::vector<DomainGuess>& guess = {},
                    const GaitResult* warm = nullptr,
-                   const Eigen::VectorXd& standing_q = Eigen::VectorXd());
+                   const Eigen::VectorXd& standing_q = Eigen::VectorXd(), bool direct = false);
 
   /// The NLP variant a command uses ("1d-time", "2d-state+", ...).
   std::string variantFor(const GaitCommand& command) const;
