@@ -1,0 +1,112 @@
+"""Does compiling CasADi's generated C pay for the gait NLP?  Measured, not assumed.
+
+The solver evaluates, at every Ipopt iteration, the constraint Jacobian and the
+Lagrangian Hessian of the NLP; their cost is dominated by the per-node inverse
+dynamics (Pinocchio RNEA on casadi::SX, from ``gaitopt._core``).  This script takes that
+kernel for the bundled robot -- RNEA(q, v, a), its Jacobian in (q, v, a) and the Hessian
+of lambda' RNEA -- and times, in one run:
+
+* CasADi's virtual machine (what ``gaitopt`` uses: the NLP is expanded to one SX graph);
+* the same functions generated as C (``casadi.CodeGenerator``), compiled with the system
+  C compiler at -O1 and loaded with ``casadi.external``;
+
+and prints the compile time, the per-call medians and the ratio.  Combined with the
+share of solve time spent in function evaluation (``benchmarks/solve.py``) it gives the
+expected saving per solve, against the compile cost per NLP variant.
+
+    python benchmarks/codegen.py [--repeats 300] [--cc gcc] [--opt -O1]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+
+import casadi as ca
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+
+
+def kernels():
+    from gaitopt import _core as C
+    from gaitopt.robot import load_robot
+
+    spec = load_robot()
+    model = C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
+    rnea = ca.Function.deserialize(C.symbolic_inverse_dynamics(model).decode("latin-1"))
+    nv = rnea.size1_in(0)
+    q, v, a, lam = (ca.SX.sym(n, nv) for n in ("q", "v", "a", "lam"))
+    tau = rnea(q, v, a)
+    z = ca.vertcat(q, v, a)
+    f = ca.Function("rnea", [q, v, a], [tau])
+    jac = ca.Function("rnea_jac", [q, v, a], [ca.jacobian(tau, z)])
+    hess = ca.Function("rnea_hess", [q, v, a, lam], [ca.hessian(ca.dot(lam, tau), z)[0]])
+    return spec, nv, [f, jac, hess]
+
+
+def time_calls(fun, args, repeats: int) -> float:
+    for _ in range(5):
+        fun(*args)
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fun(*args)
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=300)
+    p.add_argument("--cc", default=os.environ.get("CC", "gcc"))
+    p.add_argument("--opt", default="-O1")
+    a = p.parse_args(argv)
+    if shutil.which(a.cc) is None:
+        print(f"error: no C compiler {a.cc!r}", file=sys.stderr)
+        return 2
+    spec, nv, funs = kernels()
+    rng = np.random.default_rng(0)
+    x = [rng.normal(size=nv) * 0.3 for _ in range(4)]
+    with tempfile.TemporaryDirectory() as tmp:
+        cg = ca.CodeGenerator("kernels.c", {"with_header": False})
+        for f in funs:
+            cg.add(f)
+        t0 = time.perf_counter()
+        cg.generate(tmp + os.sep)
+        t_gen = time.perf_counter() - t0
+        src = os.path.join(tmp, "kernels.c")
+        so = os.path.join(tmp, "kernels.so")
+        t0 = time.perf_counter()
+        subprocess.run([a.cc, a.opt, "-shared", "-fPIC", src, "-o", so, "-lm"], check=True)
+        t_cc = time.perf_counter() - t0
+        size_mb = os.path.getsize(src) / 1e6
+        print(f"robot {spec.name}: nv = {nv}; generated C {size_mb:.1f} MB in {t_gen * 1e3:.0f} ms, "
+              f"compiled ({a.cc} {a.opt}) in {t_cc:.1f} s")
+        print("| kernel | SX nodes | CasADi VM (us) | compiled C (us) | VM / C |")
+        print("|---|---|---|---|---|")
+        ratios = []
+        for f in funs:
+            ext = ca.external(f.name(), so)
+            args = x[: f.n_in()]
+            out_vm, out_c = np.asarray(f(*args)), np.asarray(ext(*args))
+            err = float(np.max(np.abs(out_vm - out_c)) / max(1.0, float(np.max(np.abs(out_vm)))))
+            if err > 1e-9:
+                print(f"error: {f.name()} compiled output differs from the VM by {err:.2e}", file=sys.stderr)
+                return 1
+            t_vm, t_c = time_calls(f, args, a.repeats), time_calls(ext, args, a.repeats)
+            ratios.append(t_vm / t_c)
+            print(f"| {f.name()} | {f.n_nodes()} | {t_vm * 1e6:.1f} | {t_c * 1e6:.1f} | {t_vm / t_c:.2f}x |")
+    print(f"median speed-up of compiled code on these kernels: {statistics.median(ratios):.2f}x "
+          f"(Python call overhead included on both sides)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
