@@ -110,3 +110,32 @@ def test_cli_tiny_run(tmp_path):
     res = json.loads((out / "results.json").read_text())
     assert res["summary"]["push"]["stand"]["linear"]["n"] == 1
     assert (out / "index.html").stat().st_size > 1000
+
+
+def test_backends_agree_on_a_random_network(robot, tmp_path):
+    """weights, TorchScript and ONNX (when onnxruntime is installed) give the same actions."""
+    import torch
+
+    from conftest import policy_metadata
+    from rl.policy import PolicyNet, export_policy
+
+    meta = policy_metadata(robot)
+    torch.manual_seed(3)
+    net = PolicyNet(meta["num_obs"], robot.nu, meta["network"]["hidden_dims"])
+    with torch.no_grad():  # normalisation is part of every backend
+        net.obs_mean.normal_()
+        net.obs_std.uniform_(0.5, 2.0)
+    d = tmp_path / "rand"
+    export_policy(net, str(d), meta)
+    backends = ["weights", "torchscript"]
+    try:
+        import onnxruntime  # noqa: F401
+
+        backends.append("onnx")
+    except ImportError:
+        pass
+    obs = np.random.default_rng(0).normal(size=(5, meta["num_obs"])).astype(np.float32)
+    outs = {b: np.stack([PolicyController(str(d), robot, backend=b)._infer(o) for o in obs]) for b in backends}
+    assert np.std(outs["weights"]) > 1e-3  # a network that does something
+    for b in backends[1:]:
+        np.testing.assert_allclose(outs[b], outs["weights"], atol=1e-5, rtol=1e-5)
