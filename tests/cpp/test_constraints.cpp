@@ -233,8 +233,9 @@ void checkValues(const hzd::GaitCommand& c, int domain, unsigned seed) {
     BOOST_TEST(std::abs(node[3][0] - pw.p.z()) <= 1e-12);
     BOOST_TEST(std::abs(node[4][0] - side * (pw.p - ps.p).dot(ps.R.col(1))) <= 1e-12);
 
-    // phase: theta = base x - stance sole x.
-    BOOST_TEST(std::abs(call(fs.at("phase"), {p.q})[0][0] - (p.q[0] - ps.p.x())) <= 1e-12);
+    // phase: theta = pelvis (base) x; the stance sole is fixed in a domain, so this is the
+    // hip progression relative to it up to a constant.
+    BOOST_TEST(std::abs(call(fs.at("phase"), {p.q})[0][0] - p.q[0]) <= 1e-12);
 
     // anchor: (x, y, R10) of the stance sole.
     const Eigen::VectorXd an = call(fs.at("anchor"), {p.q})[0];

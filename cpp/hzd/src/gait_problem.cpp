@@ -191,12 +191,12 @@ struct GaitProblem::Impl {
       dtau = 1.0 / T;
       ddtau = 0.0;
     } else {
-      const Function& kin = d.stance_side == 0 ? kin_right : kin_left;
-      const SX zero = SX::zeros(robot.nv());
-      const SX ps = kin(std::vector<SX>{q, zero, zero})[0];
-      const SX theta = q(0) - ps(0);
-      const SX dtheta = SX::jtimes(theta, q, v);
-      const SX ddtheta = SX::jtimes(dtheta, q, v) + SX::jtimes(dtheta, v, a);
+      // Hip progression: the pelvis x. The stance sole is held fixed in a domain, so this
+      // is the pelvis position relative to the stance sole up to a constant (absorbed by
+      // the phase range pth), with derivatives v_x and a_x instead of the whole leg chain.
+      const SX theta = q(0);
+      const SX dtheta = v(0);
+      const SX ddtheta = a(0);
       const SX range = pth(1) - pth(0);
       tau = (theta - pth(0)) / range;
       dtau = dtheta / range;
@@ -243,8 +243,7 @@ struct GaitProblem::Impl {
                       {"dyn", "contact_acc", "output_dyn", "swing_z", "separation"});
     const auto y0 = outputs(d, phase, q, v, zero, alpha, pth, tau_t, T);
     d.first = Function("first", {q, v, alpha, pth, tau_t, T}, {SX::vertcat({y0[0], y0[1]})});
-    const SX ps = kin_s(std::vector<SX>{q, zero, zero})[0];
-    d.phase = Function("phase", {q}, {q(0) - ps(0)});
+    d.phase = Function("phase", {q}, {q(0)});  // see outputs(): pelvis x
     // Guard: swing sole on the ground, flat, moving down (world z velocity <= 0).
     const auto kwv = kin_w(std::vector<SX>{q, v, zero});
     const SX Rw = kwv[1];
