@@ -8,7 +8,8 @@ Writes under ``--out``: ``config.json``, ``checkpoints/last.pt`` (atomic, every
 ``--save-interval`` iterations and at the end; plain tensors/numbers, loadable
 with ``weights_only=True``), TensorBoard logs in ``tb/``, and the exported
 policy in ``policy/`` (see ``rl.policy``).  ``--resume`` continues from
-``checkpoints/last.pt`` after a kill (the environments restart from fresh
+``checkpoints/last.pt`` after a kill; SIGTERM makes it finish the iteration, save, export
+and exit 143 (the environments restart from fresh
 episodes; networks, optimiser, iteration, balancer and RNG streams are restored).
 """
 
@@ -19,7 +20,9 @@ import contextlib
 import io
 import json
 import os
+import signal
 import sys
+import threading
 import time
 from dataclasses import replace
 
@@ -173,6 +176,15 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
                disable=not progress, dynamic_ncols=True, unit="it")
     mean_reward = float("nan")
     it = start - 1
+    # SIGTERM (a batch system's kill, `timeout`): finish the iteration, checkpoint, export, stop.
+    stop = {"signal": None}
+
+    def _on_term(signum, frame):  # noqa: ARG001
+        stop["signal"] = signum
+
+    old_handler = None
+    if threading.current_thread() is threading.main_thread():
+        old_handler = signal.signal(signal.SIGTERM, _on_term)
     for it in bar:
         t0 = time.perf_counter()
         ep_logs: list[dict] = []
@@ -219,7 +231,11 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
                         sps=f"{steps / max(t_collect, 1e-9):.0f}")
         if (it + 1) % cfg.save_interval == 0:
             save(it)
+        if stop["signal"] is not None:
+            break
     bar.close()
+    if old_handler is not None:
+        signal.signal(signal.SIGTERM, old_handler)
     writer.close()
     if it >= start:
         save(it)
@@ -227,7 +243,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
                            balancer.state_dict() if balancer.active else None)
     policy_dir = os.path.join(out, "policy")
     export_policy(alg.get_policy(), policy_dir, meta)
-    return {"iterations": it + 1, "mean_step_reward": mean_reward, "out": out, "policy": policy_dir}
+    return {"iterations": it + 1, "mean_step_reward": mean_reward, "out": out, "policy": policy_dir,
+            "stopped": stop["signal"] is not None}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -296,6 +313,10 @@ def main(argv=None) -> int:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"python -m rl.train: error: {msg}", file=sys.stderr)
         return 2
+    if summary.get("stopped"):
+        print(f"python -m rl.train: stopped by SIGTERM after {summary['iterations']} iterations (checkpoint "
+              f"saved, policy exported to {summary['policy']}); continue with --resume", file=sys.stderr)
+        return 143
     r = summary["mean_step_reward"]
     last = f"mean step reward {r:.4f}" if r == r else "no new iterations (exported the checkpoint)"
     print(f"done: {summary['iterations']} iterations, {last}; policy in {summary['policy']}")

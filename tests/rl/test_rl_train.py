@@ -80,3 +80,32 @@ def test_cli_missing_library_for_imitation_preset(tmp_path):
                        cwd=REPO, timeout=120)
     assert r.returncode == 2
     assert "needs a gait library" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_sigterm_checkpoints_exports_and_resumes(tmp_path):
+    """A SIGTERM'd run finishes its iteration, saves, exports, exits 143; --resume goes on from there."""
+    import signal
+    import time
+
+    env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
+    out = tmp_path / "g3"
+    cmd = [sys.executable, "-m", "rl.train", "--preset", "gait3", "--envs", "4", "--iterations", "100000",
+           "--threads", "1", "--save-interval", "1000", "--out", str(out), "--no-progress"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=REPO)
+    ck = out / "checkpoints" / "last.pt"
+    deadline = time.monotonic() + 90
+    while not ((out / "tb").exists() and any((out / "tb").glob("events.*"))):  # training has started
+        assert time.monotonic() < deadline and p.poll() is None
+        time.sleep(0.2)
+    time.sleep(2.0)  # a few iterations
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 143, err
+    assert "stopped by SIGTERM" in err and len(err.strip().splitlines()) == 1
+    done = torch.load(ck, weights_only=True)["iteration"] + 1
+    assert done >= 1 and load_policy(str(out / "policy")).metadata["iterations"] == done
+    again = [str(done + 1) if a == "100000" else a for a in cmd] + ["--resume"]
+    r = subprocess.run(again, capture_output=True, text=True,
+                       env=env, cwd=REPO, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert torch.load(ck, weights_only=True)["iteration"] == done
