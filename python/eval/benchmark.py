@@ -49,6 +49,9 @@ def _validate(a):
         robot = load_robot(a.robot)
     except RobotError as exc:
         raise EvalError(f"robot: {exc}") from None
+    # a training run directory (rl.train --out) holds its exported policy in policy/
+    a.policy = [os.path.join(p, "policy") if not os.path.isfile(os.path.join(p, "policy.json"))
+                and os.path.isfile(os.path.join(p, "policy", "policy.json")) else p for p in a.policy]
     specs = list(a.controller) + [f"policy:{p}" for p in a.policy]
     if not specs:
         raise EvalError("nothing to run: give --policy DIR... and/or --controller stand|qp")
