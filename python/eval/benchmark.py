@@ -133,7 +133,8 @@ def run(a) -> dict:
             for c in specs:
                 trials.append({"id": len(trials), "experiment": "video", "controller": c, "seed": a.seed,
                                "params": {"vx": 0.5, "duration": 3.0 if a.quick else 6.0, "fps": 12,
-                                          "path": os.path.abspath(os.path.join(a.out, f"video_{labels[c]}.gif"))},
+                                          "path": os.path.abspath(os.path.join(
+                                              a.out, "video_" + _file_part(labels[c]) + ".gif"))},
                                "robot_dir": a.robot, "library": library, "backend": a.backend})
         else:
             trials += makers[e](specs, cfg, start_id=len(trials))
@@ -180,6 +181,11 @@ def run(a) -> dict:
         json.dump(res, f, indent=1, allow_nan=False, default=lambda o: None)
     build_html(res, figures, os.path.join(a.out, "index.html"))
     return res
+
+
+def _file_part(label: str) -> str:
+    """A label as one file-name component (path separators and odd characters -> '_')."""
+    return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in label).strip("._") or "controller"
 
 
 def main(argv=None) -> int:

@@ -139,3 +139,16 @@ def test_backends_agree_on_a_random_network(robot, tmp_path):
     assert np.std(outs["weights"]) > 1e-3  # a network that does something
     for b in backends[1:]:
         np.testing.assert_allclose(outs[b], outs["weights"], atol=1e-5, rtol=1e-5)
+
+
+def test_labels_and_video_file_names(tmp_path):
+    """A run directory's policy/ is labelled by the run; labels become safe file names."""
+    from eval.benchmark import _file_part
+    from eval.controllers import controller_label
+
+    assert controller_label("policy:runs/gait2/policy") == "gait2"
+    assert controller_label("policy:runs/gait2/policy/") == "gait2"
+    assert controller_label("policy:/x/exported_gait1") == "exported_gait1"
+    assert controller_label("stand") == "stand"
+    assert _file_part("runs/gait1/policy") == "runs_gait1_policy"
+    assert "/" not in _file_part("../a b/c") and _file_part("") == "controller"

@@ -21,8 +21,11 @@ def controller_label(spec: str) -> str:
     """Short name for a controller spec ('stand', 'qp', or the policy directory's name)."""
     if spec in ("stand", "qp"):
         return spec
-    path = spec[len("policy:"):] if spec.startswith("policy:") else spec
-    return os.path.basename(os.path.normpath(path))
+    path = os.path.normpath(spec[len("policy:"):] if spec.startswith("policy:") else spec)
+    name = os.path.basename(path)
+    if name == "policy" and os.path.basename(os.path.dirname(path)):  # runs/<name>/policy (rl.train --out)
+        name = os.path.basename(os.path.dirname(path))
+    return name
 
 
 def make_controller(spec: str, robot, library: str | None = None, backend: str = "weights") -> Controller:
