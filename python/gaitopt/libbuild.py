@@ -340,7 +340,7 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
     vx, vy = float(task["vx"]), float(task["vy"])
     store = Path(task["store"])
     target_variant = problem.variant_for(vx, vy)
-    starts: list[tuple[str, Any, Any]] = []  # (label, warm, guess)
+    starts: list[tuple[str, Any, Any, bool]] = []  # (label, warm, guess, direct)
     for stem, kind in task.get("sources", [])[:1]:
         try:
             prev = read_gait(store / f"{stem}.h5")
@@ -350,8 +350,11 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
         prev_nodes = (prev.get("options") or {}).get("nodes", opts.nodes)
         if warm is not None and (warm.variant != target_variant or int(prev_nodes) != opts.nodes):
             warm = None  # another NLP (variant or a refined neighbour): its trajectories guess
-        starts.append((("warm:" if warm is not None else "guess:") + stem, warm, guess))
-    starts.append(("cold", None, None))
+        # a neighbour's trajectories of the same kind (one-step / two-domain) start this variant
+        # directly; across kinds the solver's own pre-solve path is used
+        same_kind = str(prev.get("variant", ""))[:2] == target_variant[:2]
+        starts.append((("warm:" if warm is not None else "guess:") + stem, warm, guess, same_kind))
+    starts.append(("cold", None, None, False))
     attempts, reason, res, gait, label = [], "", None, None, "cold"
     refine_nodes = min(REFINE_MAX_NODES, int(np.ceil(REFINE_FACTOR * opts.nodes)))
 
@@ -373,10 +376,10 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
             return r, None, failed
         return r, g, []
 
-    for label, warm, guess in starts:
+    for label, warm, guess, direct in starts:
         if guess is None:
             guess = S.guess_for(core, spec, vx, vy, opts.nodes, float(task.get("step_time", 0.45)))
-        res, gait, failed = attempt(label, problem, opts, guess, warm)
+        res, gait, failed = attempt(label, problem, opts, guess, warm, direct=direct and warm is None)
         if gait is not None:
             break
         if failed == ["dynamics (mid-points)"] and refine_nodes > opts.nodes:
