@@ -57,3 +57,9 @@ def zero_policy(robot, tmp_path_factory):
     d = tmp_path_factory.mktemp("policy") / "gait2"
     export_policy(net, str(d), meta)
     return str(d)
+
+
+@pytest.fixture()
+def metadata_for():
+    """policy_metadata(robot, hidden=(16,)) as a fixture (test modules cannot import a conftest)."""
+    return policy_metadata

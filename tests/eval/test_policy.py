@@ -112,14 +112,13 @@ def test_cli_tiny_run(tmp_path):
     assert (out / "index.html").stat().st_size > 1000
 
 
-def test_backends_agree_on_a_random_network(robot, tmp_path):
+def test_backends_agree_on_a_random_network(robot, tmp_path, metadata_for):
     """weights, TorchScript and ONNX (when onnxruntime is installed) give the same actions."""
     import torch
 
-    from conftest import policy_metadata
     from rl.policy import PolicyNet, export_policy
 
-    meta = policy_metadata(robot)
+    meta = metadata_for(robot)
     torch.manual_seed(3)
     net = PolicyNet(meta["num_obs"], robot.nu, meta["network"]["hidden_dims"])
     with torch.no_grad():  # normalisation is part of every backend
