@@ -13,6 +13,8 @@ Measured in the same run, for the first N, against a baseline:
   --baseline threads   (default) the same NLP with the BLAS under MUMPS on all cores
                        (the casadi wheel's default) instead of one thread (ours);
   --baseline ordering  MUMPS' automatic pivot ordering instead of METIS (slow: minutes);
+  --baseline uniform   uniform node spacing (mesh_grading = 0) instead of the graded
+                       default: same phase, same N (accuracy and time);
   --baseline none.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
@@ -50,6 +52,8 @@ def run(nodes: int, commands, baseline: str | None, log=print):
     opts = S.make_options(C, spec, values)
     if baseline == "threads":
         opts.linear_solver_threads = os.cpu_count() or 1
+    if baseline == "uniform":
+        opts.mesh_grading = 0.0
     problem = C.GaitProblem(model, opts)
     for vx, vy in commands:  # build every variant first: construction is not solve time
         problem.size(vx, vy)
@@ -72,12 +76,12 @@ def run(nodes: int, commands, baseline: str | None, log=print):
         c = checked(problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45),
                                   standing_q=spec.standing_q))
         cold.append(c)
-        log(f"  N={nodes:>2} {tag:<14} cold ({vx:+.1f},{vy:+.1f}) {c[0].status:<26} it {c[0].iterations:>4} "
+        log(f"  N={nodes:>2} {tag:<14} cold ({vx:+.1f},{vy:+.1f}) {c[0].variant:<9} {c[0].status:<26} it {c[0].iterations:>4} "
             f"{c[0].solve_time:7.2f} s  verify {'ok ' if c[1] else 'FAIL'} mid {c[2]:.4f} mg")
         if src.success:
             w = checked(problem.solve(vx, vy, warm=src))
             warm.append(w)
-            log(f"  N={nodes:>2} {tag:<14} warm ({vx:+.1f},{vy:+.1f}) {w[0].status:<26} it {w[0].iterations:>4} "
+            log(f"  N={nodes:>2} {tag:<14} warm ({vx:+.1f},{vy:+.1f}) {w[0].variant:<9} {w[0].status:<26} it {w[0].iterations:>4} "
                 f"{w[0].solve_time:7.2f} s  verify {'ok ' if w[1] else 'FAIL'} mid {w[2]:.4f} mg")
     return cold, warm
 
@@ -99,7 +103,7 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20])
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
-    p.add_argument("--baseline", choices=["threads", "ordering", "none"], default="threads")
+    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "none"], default="threads")
     args = p.parse_args(argv)
     commands = QUICK if args.quick else COMMANDS
     if args.commands:
@@ -124,11 +128,12 @@ def main(argv=None) -> int:
 
     print("\n| N | gaits | solver | cold ok | cold median s | cold max s | cold iters | cold verified | "
           "cold worst mid-point residual / mg | warm ok | warm median s | warm max s | warm iters | "
-          "warm verified | warm worst mid / mg | eval share (cold) |")
-    print("|" + "---|" * 16)
+          "warm verified | warm worst mid / mg | eval share (cold) | eval share (warm) |")
+    print("|" + "---|" * 17)
     for n, kind, name, c, w in rows:
         ev = f"{c['eval'] * 100:.0f}%" if c else "-"
-        print(f"| {n} | {kind} | {name} | {cell(c)} | {cell(w)} | {ev} |")
+        evw = f"{w['eval'] * 100:.0f}%" if w else "-"
+        print(f"| {n} | {kind} | {name} | {cell(c)} | {cell(w)} | {ev} | {evw} |")
     by = {(n, k, name): (c, w) for n, k, name, c, w in rows}
     for n, k, name, c, w in rows:
         if name == "ours" and (n, k, f"baseline: {args.baseline}") in by:

@@ -33,6 +33,8 @@ void bindGait(py::module_& m) {
       .def_readwrite("max_step_time", &hzd::GaitOptions::max_step_time)
       .def_readwrite("output_gain", &hzd::GaitOptions::output_gain)
       .def_readwrite("reg_acceleration", &hzd::GaitOptions::reg_acceleration)
+      .def_readwrite("mesh_grading", &hzd::GaitOptions::mesh_grading)
+      .def("mesh_fractions", &hzd::GaitOptions::meshFractions)
       .def_readwrite("normalize_by_distance", &hzd::GaitOptions::normalize_by_distance)
       .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)
       .def_readwrite("tol", &hzd::GaitOptions::tol)

@@ -26,9 +26,10 @@ GROUPS = (("legs", ("left_hip", "left_knee", "left_ankle", "right_hip", "right_k
 #: Option name -> (GaitOptions attribute, type, help) exposed on the command line.
 OPTION_FLAGS = {
     "nodes": (int, "collocation nodes per domain"),
+    "mesh_grading": (float, "node spacing: 0 uniform .. 1 Chebyshev (shorter intervals at lift-off/touchdown)"),
     "degree": (int, "Bezier degree of the virtual constraints (5..7)"),
     "collocation": (str, "trapezoidal | hermite-simpson"),
-    "phase": (str, "time (default) | state (HZD, hip progression) | auto (state if |vx| >= 0.2)"),
+    "phase": (str, "auto (default: state if |vx| >= 0.2 m/s, else time) | state (HZD, hip progression) | time"),
     "mu": (float, "friction coefficient"),
     "min_normal_force": (float, "N, stance normal force lower bound"),
     "clearance": (float, "m, swing sole height at mid-step"),
@@ -55,7 +56,7 @@ def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
 
 def options_dict(o) -> dict:
     """Plain dict of a GaitOptions (written to the gait file, read by verify)."""
-    keys = ["nodes", "degree", "collocation", "phase", "mu", "min_normal_force",
+    keys = ["nodes", "mesh_grading", "degree", "collocation", "phase", "mu", "min_normal_force",
             "yaw_friction", "clearance", "foot_separation", "min_step_time", "max_step_time",
             "output_gain", "reg_acceleration", "normalize_by_distance", "max_iter", "tol",
             "sole_half_length", "sole_half_width", "left_sole", "right_sole"]

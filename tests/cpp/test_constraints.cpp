@@ -430,3 +430,27 @@ BOOST_AUTO_TEST_CASE(static_standing_balance) {
     BOOST_TEST(std::abs(lam[5]) <= 1e-8 * mg);
   }
 }
+
+BOOST_AUTO_TEST_CASE(mesh_fractions_graded) {
+  hzd::GaitOptions o;
+  o.nodes = 5;
+  o.mesh_grading = 0.0;  // uniform
+  const auto u = o.meshFractions();
+  for (int k = 0; k < 5; ++k) BOOST_TEST(u[k] == k / 4.0, boost::test_tools::tolerance(1e-15));
+  o.mesh_grading = 1.0;  // Chebyshev-Lobatto: (1 - cos(pi k / 4)) / 2
+  const auto c = o.meshFractions();
+  const double expected[5] = {0.0, 0.5 - std::sqrt(0.5) / 2, 0.5, 0.5 + std::sqrt(0.5) / 2, 1.0};
+  for (int k = 0; k < 5; ++k) BOOST_TEST(c[k] == expected[k], boost::test_tools::tolerance(1e-12));
+  o.nodes = 16;
+  o.mesh_grading = 0.5;  // the default: end intervals shorter than mid-step ones, symmetric
+  const auto g = o.meshFractions();
+  BOOST_TEST(g.front() == 0.0);
+  BOOST_TEST(g.back() == 1.0);
+  for (int k = 0; k + 1 < 16; ++k) {
+    BOOST_TEST(g[k + 1] > g[k]);
+    BOOST_TEST(g[k + 1] - g[k] == g[15 - k] - g[14 - k], boost::test_tools::tolerance(1e-12));
+  }
+  BOOST_TEST(g[1] - g[0] < 0.6 * (g[8] - g[7]));
+  o.mesh_grading = 1.5;
+  BOOST_CHECK_THROW(o.validate(), hzd::ModelError);
+}

@@ -69,6 +69,8 @@ void GaitOptions::validate() const {
             ", " + num(max_step_time) + "]");
   check(output_gain > 0.0, "output_gain must be > 0, got " + num(output_gain));
   check(reg_acceleration >= 0.0, "reg_acceleration must be >= 0");
+  check(mesh_grading >= 0.0 && mesh_grading <= 1.0,
+        "mesh_grading must be in [0, 1], got " + num(mesh_grading));
   check(max_iter >= 1, "max_iter must be >= 1");
   check(tol > 0.0 && tol < 1.0, "tol must be in (0, 1)");
   check(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12]");
@@ -76,6 +78,17 @@ void GaitOptions::validate() const {
         "linear_solver_threads must be in [0, 256], got " + std::to_string(linear_solver_threads));
   check(sole_half_length > 0.0 && sole_half_width > 0.0, "sole half extents must be > 0");
   check(state_phase_min_speed >= 0.0, "state_phase_min_speed must be >= 0");
+}
+
+std::vector<double> GaitOptions::meshFractions() const {
+  std::vector<double> s(nodes);
+  for (int k = 0; k < nodes; ++k) {
+    const double u = k / (nodes - 1.0);
+    s[k] = (1.0 - mesh_grading) * u + mesh_grading * 0.5 * (1.0 - std::cos(M_PI * u));
+  }
+  s.front() = 0.0;
+  s.back() = 1.0;
+  return s;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -113,13 +126,14 @@ Eigen::VectorXd toEigen(const DM& d) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
-/// Resample rows of `m` (K x n, at normalised times s in [0, 1]) at N uniform points.
-Eigen::MatrixXd resample(const Eigen::VectorXd& t, const Eigen::MatrixXd& m, int N) {
-  const int K = static_cast<int>(t.size());
+/// Resample rows of `m` (K x n, at times t, ascending) at the N points t0 + (t1 - t0) f_k.
+Eigen::MatrixXd resample(const Eigen::VectorXd& t, const Eigen::MatrixXd& m,
+                         const std::vector<double>& f) {
+  const int K = static_cast<int>(t.size()), N = static_cast<int>(f.size());
   Eigen::MatrixXd out(N, m.cols());
   const double t0 = t[0], t1 = t[K - 1];
   for (int k = 0; k < N; ++k) {
-    const double s = t0 + (t1 - t0) * k / (N - 1.0);
+    const double s = t0 + (t1 - t0) * f[k];
     int j = 0;
     while (j < K - 2 && t[j + 1] < s) ++j;
     const double w = (t[j + 1] > t[j]) ? std::clamp((s - t[j]) / (t[j + 1] - t[j]), 0.0, 1.0) : 0.0;
@@ -342,11 +356,15 @@ struct GaitProblem::Impl {
                            Eigen::Vector2d::Ones());
       VP[di] = nlp.variable("vplus" + s, nv, 1, 1.5 * vlb, 1.5 * vub, ones_q);
       MX Lam = nlp.variable("impulse" + s, 6, 1, Llb, Lub, Lsc);
-      MX h = T[di] / (N - 1);
-
-      std::vector<double> tau_nodes(N), tau_mid(N - 1);
-      for (int k = 0; k < N; ++k) tau_nodes[k] = k / (N - 1.0);
-      for (int k = 0; k < N - 1; ++k) tau_mid[k] = (k + 0.5) / (N - 1.0);
+      // Interval lengths h_k = T (s_{k+1} - s_k) as a 1 x (N-1) row.
+      const std::vector<double> tau_nodes = opt.meshFractions();
+      std::vector<double> ds(N - 1), tau_mid(N - 1);
+      for (int k = 0; k < N - 1; ++k) {
+        ds[k] = tau_nodes[k + 1] - tau_nodes[k];
+        tau_mid[k] = 0.5 * (tau_nodes[k] + tau_nodes[k + 1]);
+      }
+      const MX h = T[di] * MX(row(ds));
+      auto H = [&](int rows) { return MX::repmat(h, rows, 1); };
 
       auto nodeConstraints = [&](const std::string& tag, const MX& Qx, const MX& Vx,
                                  const MX& Ax, const MX& Ux, const MX& Lx,
@@ -388,40 +406,38 @@ struct GaitProblem::Impl {
       const MX Vk = V[di](Slice(), a0), Vk1 = V[di](Slice(), a1);
       const MX Ak = A(Slice(), a0), Ak1 = A(Slice(), a1);
       const MX Uk = U(Slice(), a0), Uk1 = U(Slice(), a1);
-      std::vector<double> w(N, 1.0);
-      w[0] = w[N - 1] = 0.5;
+
       // The base (first 6 coordinates) follows from the joints and the stance sole held
       // fixed: pose and velocity at every node (exact, no drift), acceleration through
       // the contact_acceleration rows; the collocation defects act on the joints only.
       const Slice J(kBaseDofs, nq);
       if (N > 1) {
         const Slice rest(1, N);
-        const Function H = d.stance_hold.map(N - 1, "serial");
-        const auto hold = H(std::vector<MX>{Q[di](Slice(), rest), V[di](Slice(), rest),
+        const Function Hold = d.stance_hold.map(N - 1, "serial");
+        const auto hold = Hold(std::vector<MX>{Q[di](Slice(), rest), V[di](Slice(), rest),
                                             MX::repmat(Q[di](Slice(), 0), 1, N - 1)});
         nlp.equality("stance_pose" + s, hold[0], 0.001);
         nlp.equality("stance_velocity" + s, hold[1], 0.01);
       }
       if (!hs) {
-        nlp.equality("defect_q" + s, Qk1(J, Slice()) - Qk(J, Slice()) - h / 2 * (Vk(J, Slice()) + Vk1(J, Slice())), 0.01);
-        nlp.equality("defect_v" + s, Vk1(J, Slice()) - Vk(J, Slice()) - h / 2 * (Ak(J, Slice()) + Ak1(J, Slice())), 0.1);
-        const MX wrow = MX(row(w));
-        cost += h * MX::sum2(wrow * MX::sum1(U * U));
-        reg += h * MX::sum2(wrow * MX::sum1(A * A)) / 100.0;
+        const int nj = nq - kBaseDofs;
+        nlp.equality("defect_q" + s, Qk1(J, Slice()) - Qk(J, Slice()) - H(nj) / 2 * (Vk(J, Slice()) + Vk1(J, Slice())), 0.01);
+        nlp.equality("defect_v" + s, Vk1(J, Slice()) - Vk(J, Slice()) - H(nj) / 2 * (Ak(J, Slice()) + Ak1(J, Slice())), 0.1);
+        cost += MX::sum2(h * (MX::sum1(Uk * Uk) + MX::sum1(Uk1 * Uk1))) / 2;
+        reg += MX::sum2(h * (MX::sum1(Ak * Ak) + MX::sum1(Ak1 * Ak1))) / 200.0;
       } else {
         MX Am = nlp.variable("a_mid" + s, nv, N - 1, alb, aub, ascale);
         MX Um = nlp.variable("u_mid" + s, nu, N - 1, -ulim, ulim, ulim);
         MX Lm = nlp.variable("lam_mid" + s, 6, N - 1, llb, lub, lsc);
-        const MX Qm = (Qk + Qk1) / 2 + h / 8 * (Vk - Vk1);
-        const MX Vm = (Vk + Vk1) / 2 + h / 8 * (Ak - Ak1);
-        const MX dq = Qk1 - Qk - h / 6 * (Vk + 4 * Vm + Vk1);
-        const MX dv = Vk1 - Vk - h / 6 * (Ak + 4 * Am + Ak1);
+        const MX Qm = (Qk + Qk1) / 2 + H(nq) / 8 * (Vk - Vk1);
+        const MX Vm = (Vk + Vk1) / 2 + H(nv) / 8 * (Ak - Ak1);
+        const MX dq = Qk1 - Qk - H(nq) / 6 * (Vk + 4 * Vm + Vk1);
+        const MX dv = Vk1 - Vk - H(nv) / 6 * (Ak + 4 * Am + Ak1);
         nlp.equality("defect_q" + s, dq(J, Slice()), 0.01);
         nlp.equality("defect_v" + s, dv(J, Slice()), 0.1);
         nodeConstraints("_mid" + s, Qm, Vm, Am, Um, Lm, tau_mid, false);
-        cost += h / 6 * MX::sum2(MX::sum1(Uk * Uk) + 4 * MX::sum1(Um * Um) + MX::sum1(Uk1 * Uk1));
-        reg += h / 6 *
-               MX::sum2(MX::sum1(Ak * Ak) + 4 * MX::sum1(Am * Am) + MX::sum1(Ak1 * Ak1)) / 100.0;
+        cost += MX::sum2(h * (MX::sum1(Uk * Uk) + 4 * MX::sum1(Um * Um) + MX::sum1(Uk1 * Uk1))) / 6;
+        reg += MX::sum2(h * (MX::sum1(Ak * Ak) + 4 * MX::sum1(Am * Am) + MX::sum1(Ak1 * Ak1))) / 600.0;
       }
       // Virtual constraints hold at the domain start (output dynamics keep them).
       nlp.equality("outputs_start" + s,
@@ -506,7 +522,17 @@ struct GaitProblem::Impl {
     // (benchmarks/solve.py measures it).
     o["ipopt.mumps_pivot_order"] = 5;
     if (std::getenv("GAITOPT_DEBUG_STATS")) o["ipopt.print_timing_statistics"] = "yes";
-    // Developer knob: GAITOPT_IPOPT="name=value,name=value" adds Ipopt options.
+    o["print_time"] = false;
+    // Expand the MX graph (mapped SX node functions) into one SX graph: exact sparsity
+    // and a much faster Hessian than MX's nested derivative calls.
+    o["expand"] = true;
+    if (warm) {
+      o["ipopt.warm_start_init_point"] = "yes";
+      o["ipopt.warm_start_bound_push"] = 1e-6;
+      o["ipopt.warm_start_mult_bound_push"] = 1e-6;
+      o["ipopt.mu_init"] = 1e-4;
+    }
+    // Developer knob: GAITOPT_IPOPT="name=value,name=value" adds (overrides) Ipopt options.
     if (const char* extra = std::getenv("GAITOPT_IPOPT")) {
       std::stringstream ss(extra);
       std::string item;
@@ -523,16 +549,6 @@ struct GaitProblem::Impl {
           o[name] = val;
         }
       }
-    }
-    o["print_time"] = false;
-    // Expand the MX graph (mapped SX node functions) into one SX graph: exact sparsity
-    // and a much faster Hessian than MX's nested derivative calls.
-    o["expand"] = true;
-    if (warm) {
-      o["ipopt.warm_start_init_point"] = "yes";
-      o["ipopt.warm_start_bound_push"] = 1e-6;
-      o["ipopt.warm_start_mult_bound_push"] = 1e-6;
-      o["ipopt.mu_init"] = 1e-4;
     }
     return o;
   }
@@ -552,6 +568,7 @@ struct GaitProblem::Impl {
     const int nq = robot.nq(), nv = robot.nv(), nu = robot.nu();
     const bool hs = opt.collocation == Collocation::HermiteSimpson;
     std::vector<double> x(var.nlp.nx(), 0.0);
+    const std::vector<double> frac = opt.meshFractions();
     pinocchio::Data data(robot.model);
     const Eigen::MatrixXd B = robot.actuationMatrix();
     const int D = var.two_domain ? 2 : 1;
@@ -563,9 +580,9 @@ struct GaitProblem::Impl {
       if (static_cast<int>(guess.size()) > di && guess[di].t.size() >= 2) {
         const auto& g = guess[di];
         T = std::clamp(g.t[g.t.size() - 1] - g.t[0], opt.min_step_time, opt.max_step_time);
-        q = resample(g.t, g.q, N);
-        v = resample(g.t, g.v, N);
-        a = resample(g.t, g.a, N);
+        q = resample(g.t, g.q, frac);
+        v = resample(g.t, g.v, frac);
+        a = resample(g.t, g.a, frac);
       } else {  // standing pose, base gliding at the commanded velocity
         Eigen::VectorXd joints = standing.size() == nu ? standing : Eigen::VectorXd::Zero(nu);
         Eigen::VectorXd q0 = robot.configuration(joints);
@@ -573,7 +590,7 @@ struct GaitProblem::Impl {
         Matrix3<double> R;
         framePlacement(robot.model, data, q0, robot.frameId(d.stance_sole), p, R);
         for (int k = 0; k < N; ++k) {
-          const double t = T * k / (N - 1.0);
+          const double t = T * frac[k];
           q.row(k) = q0.transpose();
           q(k, 0) = c.vx * t - p.x() + di * c.vx * T;
           q(k, 1) = c.vy * t - p.y() * 0.0;
@@ -622,7 +639,7 @@ struct GaitProblem::Impl {
       // or for a state phase the normalised hip progression of the guess where it is
       // monotonic (a time-phase fit would start the state variant off its own outputs).
       std::vector<double> tau(N);
-      for (int k = 0; k < N; ++k) tau[k] = k / (N - 1.0);
+      for (int k = 0; k < N; ++k) tau[k] = frac[k];
       if (var.phase != "time") {
         std::vector<double> th(N);
         for (int k = 0; k < N; ++k) {
@@ -670,21 +687,24 @@ struct GaitProblem::Impl {
     DomainTrajectory out;
     out.stance = d.stance;
     const double T = nlp.get(x, "T" + s)(0, 0);
-    out.t = Eigen::VectorXd::LinSpaced(N, 0.0, T);
+    const std::vector<double> frac = opt.meshFractions();
+    out.t.resize(N);
+    for (int k = 0; k < N; ++k) out.t[k] = T * frac[k];
     out.q = nlp.get(x, "q" + s).transpose();
     out.v = nlp.get(x, "v" + s).transpose();
     out.a = nlp.get(x, "a" + s).transpose();
     out.u = nlp.get(x, "u" + s).transpose();
     out.wrench = nlp.get(x, "lam" + s).transpose();
     if (nlp.hasVariable("a_mid" + s)) {
-      const double h = T / (N - 1);
-      out.t_mid = Eigen::VectorXd::LinSpaced(N - 1, 0.5 * h, T - 0.5 * h);
+      out.t_mid.resize(N - 1);
+      for (int k = 0; k < N - 1; ++k) out.t_mid[k] = 0.5 * (out.t[k] + out.t[k + 1]);
       out.a_mid = nlp.get(x, "a_mid" + s).transpose();
       out.u_mid = nlp.get(x, "u_mid" + s).transpose();
       out.wrench_mid = nlp.get(x, "lam_mid" + s).transpose();
       out.q_mid.resize(N - 1, robot.nq());
       out.v_mid.resize(N - 1, robot.nv());
       for (int k = 0; k < N - 1; ++k) {
+        const double h = out.t[k + 1] - out.t[k];
         out.q_mid.row(k) = (out.q.row(k) + out.q.row(k + 1)) / 2 + h / 8 * (out.v.row(k) - out.v.row(k + 1));
         out.v_mid.row(k) = (out.v.row(k) + out.v.row(k + 1)) / 2 + h / 8 * (out.a.row(k) - out.a.row(k + 1));
       }
@@ -803,6 +823,12 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     return r;
   };
   if (direct && !use_warm0) return solveVariant(command, key, guess, nullptr, standing_q);
+  if (!use_warm0 && command.vy != 0.0) {
+    // Cold start of a two-domain gait: solve the straight (vy = 0, one-step, mirrored)
+    // gait of the same phase first and start from its two steps (measured: ~15x fewer
+    // iterations than from the heuristic guess).
+    return solveFrom(solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q));
+  }
   if (!use_warm0 && key.find("state") != std::string::npos) {
     // Cold start of a state-phase gait: solve the time-phase variant first (more robust
     // from a heuristic guess) and start from its trajectories. Both solves are counted.
@@ -810,11 +836,6 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     topt.phase = PhaseType::Time;
     if (!I.time_problem) I.time_problem = std::make_unique<GaitProblem>(I.robot, topt);
     return solveFrom(I.time_problem->solve(command, guess, nullptr, standing_q));
-  }
-  if (!use_warm0 && command.vy != 0.0) {
-    // Cold start of a two-domain gait: solve the straight (vy = 0, one-step, mirrored)
-    // gait first and start from its two steps (measured: ~15x fewer iterations).
-    return solveFrom(solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q));
   }
   return solveVariant(command, key, guess, warm, standing_q);
 }

@@ -36,12 +36,17 @@ PhaseType phaseFromString(const std::string& s);
 /// Options of the problem. validate() refuses out-of-range values (ModelError, one line).
 struct GaitOptions {
   int nodes = 16;          ///< collocation nodes per domain (>= 4)
+  /// Node spacing in a domain: node k at t_k = T s_k, s_k = (1 - g) k/(N-1) + g (1 -
+  /// cos(pi k/(N-1)))/2; g = 0 is uniform, g = 1 Chebyshev-Lobatto. Grading puts shorter
+  /// intervals at lift-off and touchdown, where the motion changes fastest and the
+  /// discretisation error peaks (benchmarks/solve.py measures it).
+  double mesh_grading = 0.5;
   int degree = 5;          ///< Bezier degree of the virtual constraints (5..7)
   Collocation collocation = Collocation::Trapezoidal;
-  /// Time by default: measured more robust and faster to converge than State (HZD,
-  /// monotonic hip progression), which is an option; Auto picks State if
-  /// |vx| >= state_phase_min_speed.
-  PhaseType phase = PhaseType::Time;
+  /// Auto by default: the state-based phase (HZD, monotonic hip progression) where the
+  /// hip progresses, |vx| >= state_phase_min_speed, the time-based one otherwise
+  /// (stepping in place or sideways has no monotonic progression along the heading).
+  PhaseType phase = PhaseType::Auto;
   double state_phase_min_speed = 0.2;  ///< m/s
   double mu = 0.6;                     ///< friction coefficient of the pyramid
   double min_normal_force = 20.0;      ///< N, stance normal force lower bound
@@ -62,6 +67,8 @@ struct GaitOptions {
   std::string left_sole = "left_sole", right_sole = "right_sole";
   double sole_half_length = 0.11, sole_half_width = 0.05;  ///< m, CoP bounds
   void validate() const;
+  /// Normalised node times s_0 = 0 < s_1 < ... < s_{N-1} = 1 of a domain (dim nodes).
+  std::vector<double> meshFractions() const;
 };
 
 /// Commanded average base velocity over the cycle, m/s (world frame, heading = +x).
@@ -120,8 +127,8 @@ class GaitProblem {
   /// Solve for `command`. Initial point, in order of preference: `warm` (a result of
   /// the same variant: primal and dual), then `guess` trajectories, then a built-in
   /// standing-pose guess (`standing_q`, dim nu; empty = zero). Without a warm start, a
-  /// state-phase variant starts from the time-phase solution, and a two-domain (vy != 0)
-  /// gait from the solved straight gait (vx, 0); iterations and times add up. With
+  /// two-domain (vy != 0) gait starts from the solved straight gait (vx, 0) of its phase,
+  /// and a state-phase one-step gait from the time-phase solution; iterations and times add up. With
   /// `direct`, the guess is used as the initial point of the command's own variant (no
   /// pre-solve): for guesses that already are gaits of that kind (e.g. a coarser solution).
   GaitResult solve(const GaitCommand& command, const std::vector<DomainGuess>& guess = {},
