@@ -111,6 +111,10 @@ void bindGait(py::module_& m) {
           py::arg("direct") = false,
           "Solve for (vx, vy); see GaitProblem::solve (direct: start the command's own variant "
           "from `guess`, no pre-solve)")
+      .def("two_domain_start", &hzd::GaitProblem::twoDomainStart,
+           py::arg("one_step"),
+           "Primal-dual point of the two-domain variant at (vx, 0) from a converged one-step "
+           "result (use as `warm` for a vy != 0 command)")
       .def("variant_for", [](const hzd::GaitProblem& p, double vx, double vy) {
         return p.variantFor(hzd::GaitCommand{vx, vy});
       }, py::arg("vx"), py::arg("vy"))

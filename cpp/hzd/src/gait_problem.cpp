@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <random>
+#include <tuple>
 #include <sstream>
 
 #include <dlfcn.h>
@@ -487,7 +489,10 @@ struct GaitProblem::Impl {
     }
 
     MX J = cost / cost_scale;
-    if (var->two_domain == false) J = 2 * J;  // the mirrored step costs the same
+    if (var->two_domain == false) {  // the mirrored step costs the same
+      J = 2 * J;
+      reg = 2 * reg;
+    }
     if (opt.normalize_by_distance) {
       const MX dist = MX::sqrt(p(0) * p(0) + p(1) * p(1)) * Tc;
       J = J / MX::fmax(dist, 0.05);
@@ -770,10 +775,168 @@ struct GaitProblem::Impl {
       m.output_joints[i] = j;
       m.bezier.row(i) = mirror.sign[j] * d.bezier.row(i);
     }
+    if (d.phase_type == "state") {  // theta = pelvis x, shifted with the step
+      m.phase_min = d.phase_min + dx;
+      m.phase_max = d.phase_max + dx;
+    }
     m.v_minus = mirror.state(d.v_minus);
     m.v_plus = mirror.state(d.v_plus);
     m.impulse = MirrorMap::wrench(d.impulse);
     return m;
+  }
+  /// Write the trajectories of `d` into the variable blocks of domain `di` of `var`.
+  void setDomain(const Variant& var, int di, const DomainTrajectory& d, std::vector<double>& x) const {
+    const int M = opt.degree;
+    const NlpBuilder& nlp = var.nlp;
+    const std::string s = std::to_string(di);
+    nlp.set(x, "T" + s, Eigen::MatrixXd::Constant(1, 1, d.t[d.t.size() - 1] - d.t[0]));
+    nlp.set(x, "q" + s, d.q.transpose());
+    nlp.set(x, "v" + s, d.v.transpose());
+    nlp.set(x, "a" + s, d.a.transpose());
+    nlp.set(x, "u" + s, d.u.transpose());
+    nlp.set(x, "lam" + s, d.wrench.transpose());
+    if (nlp.hasVariable("a_mid" + s)) {
+      nlp.set(x, "a_mid" + s, d.a_mid.transpose());
+      nlp.set(x, "u_mid" + s, d.u_mid.transpose());
+      nlp.set(x, "lam_mid" + s, d.wrench_mid.transpose());
+    }
+    const std::vector<int>& out = var.domains[di].out_idx;
+    Eigen::MatrixXd alpha(out.size() * (M + 1), 1);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const auto it = std::find(d.output_joints.begin(), d.output_joints.end(), out[i]);
+      if (it == d.output_joints.end())
+        throw ModelError("setDomain: output joint " + std::to_string(out[i]) + " not in the trajectory");
+      const int r = static_cast<int>(it - d.output_joints.begin());
+      for (int j = 0; j <= M; ++j) alpha(i * (M + 1) + j, 0) = d.bezier(r, j);
+    }
+    nlp.set(x, "alpha" + s, alpha);
+    if (nlp.hasVariable("phase" + s))
+      nlp.set(x, "phase" + s, Eigen::Vector2d(d.phase_min, d.phase_max));
+    nlp.set(x, "vplus" + s, d.v_plus);
+    nlp.set(x, "impulse" + s, d.impulse);
+  }
+
+  /// Rows of block b of vector `to` as signed rows of block a of `from`: to[b_i] ==
+  /// sign_i * from[a_{idx_i}] (matched by value at a generic point). False if no match.
+  static bool matchRows(const std::vector<double>& from, const NlpBuilder::Block& a,
+                        const std::vector<double>& to, const NlpBuilder::Block& b,
+                        std::vector<int>& idx, std::vector<double>& sign) {
+    if (a.size() != b.size()) return false;
+    std::vector<int> order(a.size());
+    for (int j = 0; j < a.size(); ++j) order[j] = j;
+    auto mag = [&](int j) { return std::abs(from[a.offset + j]); };
+    std::sort(order.begin(), order.end(), [&](int i, int j) { return mag(i) < mag(j); });
+    idx.assign(b.size(), -1);
+    sign.assign(b.size(), 1.0);
+    for (int i = 0; i < b.size(); ++i) {
+      const double v = to[b.offset + i], m = std::abs(v);
+      auto it = std::lower_bound(order.begin(), order.end(), m - 1e-7 * (1.0 + m),
+                                 [&](int j, double val) { return mag(j) < val; });
+      if (it == order.end() || std::abs(mag(*it) - m) > 1e-7 * (1.0 + m)) return false;
+      idx[i] = *it;
+      const double f = from[a.offset + *it];
+      sign[i] = (f == 0.0 || (f > 0) == (v > 0)) ? 1.0 : -1.0;
+    }
+    return true;
+  }
+
+  GaitResult twoDomainStart(const GaitResult& r1, const std::string& key2) {
+    if (r1.two_domain || !variants.count(r1.variant) ||
+        static_cast<int>(r1.x.size()) != variants.at(r1.variant)->nlp.nx())
+      throw ModelError("twoDomainStart: needs a one-step result of this problem");
+    Variant& v1 = *variants.at(r1.variant);
+    Variant& v2 = variant(key2);
+    const double vx = r1.command.vx;
+    auto lift = [&](const std::vector<double>& x1, bool place) {
+      std::vector<double> x2(v2.nlp.nx(), 0.0);
+      DomainTrajectory d0 = extract(v1, 0, x1);
+      const double T0 = d0.t[d0.t.size() - 1];
+      DomainTrajectory d1 = mirrored(d0, place ? vx * T0 : 0.0);
+      if (place) {  // the two-domain anchor: the first stance sole at y = 0
+        const Eigen::VectorXd q0 = d0.q.row(0).transpose();
+        const double ys = toEigen(v2.domains[0].anchor(std::vector<DM>{DM(std::vector<double>(q0.data(), q0.data() + q0.size()))})[0])[1];
+        for (DomainTrajectory* d : {&d0, &d1}) {
+          d->q.col(1).array() -= ys;
+          if (d->q_mid.size()) d->q_mid.col(1).array() -= ys;
+        }
+      }
+      setDomain(v2, 0, d0, x2);
+      setDomain(v2, 1, d1, x2);
+      return x2;
+    };
+    GaitResult out;
+    out.variant = key2;
+    out.command = GaitCommand{vx, 0.0};
+    out.two_domain = true;
+    out.x = lift(r1.x, true);
+    // Generic point: the domain-1 rows and variables are signed permutations of the
+    // domain-0 ones (the mirror), found by value.
+    std::mt19937 gen(12345);
+    std::normal_distribution<double> nd(0.0, 1.0);
+    std::vector<double> x1r(v1.nlp.nx());
+    for (double& e : x1r) e = nd(gen);
+    const std::vector<double> x2r = lift(x1r, false);
+    const DM p = DM(std::vector<double>{vx, 0.0});
+    const std::vector<double> g1r = v1.g_fun(std::vector<DM>{DM(x1r), p})[0].get_elements();
+    const std::vector<double> g2r = v2.g_fun(std::vector<DM>{DM(x2r), p})[0].get_elements();
+    std::map<std::string, NlpBuilder::Block> c1;
+    for (const auto& b : v1.nlp.constraintBlocks()) c1[b.name] = b;
+    const Eigen::MatrixXd S = mirror.stateMatrix();
+    out.lam_g.assign(v2.nlp.ng(), 0.0);
+    std::vector<int> idx;
+    std::vector<double> sg;
+    auto fail = [](const std::string& what) {
+      return std::logic_error("twoDomainStart: no mirror correspondence for " + what);
+    };
+    for (const auto& b : v2.nlp.constraintBlocks()) {
+      const char last = b.name.back();
+      if (last == '0' || last == '1') {
+        const std::string base = b.name.substr(0, b.name.size() - 1) + "0";
+        if (!c1.count(base)) throw fail(b.name);
+        const auto& a = c1.at(base);
+        if (last == '0') {
+          if (a.size() != b.size()) throw fail(b.name);
+          for (int i = 0; i < b.size(); ++i) out.lam_g[b.offset + i] = 0.5 * r1.lam_g[a.offset + i];
+        } else {
+          if (!matchRows(g1r, a, g2r, b, idx, sg)) throw fail(b.name);
+          for (int i = 0; i < b.size(); ++i)
+            out.lam_g[b.offset + i] = 0.5 * sg[i] * r1.lam_g[a.offset + idx[i]];
+        }
+      } else if (b.name == "periodic_q" || b.name == "periodic_v" || b.name == "continuity_q" ||
+                 b.name == "continuity_v") {
+        // Stationarity at the lifted point: periodic = mu / 2, continuity = S mu / 2, with
+        // mu the one-step periodicity multipliers.
+        const std::string src = b.name == "continuity_q" ? "periodic_q"
+                              : b.name == "continuity_v" ? "periodic_v" : b.name;
+        const auto& a = c1.at(src);
+        Eigen::VectorXd mu(a.size());
+        for (int i = 0; i < a.size(); ++i) mu[i] = r1.lam_g[a.offset + i];
+        if (b.name.rfind("continuity", 0) == 0) mu = S * mu;
+        for (int i = 0; i < b.size(); ++i) out.lam_g[b.offset + i] = 0.5 * mu[i];
+      } else if (b.name != "anchor") {  // anchor: zero (translation invariance)
+        throw fail(b.name);
+      }
+    }
+    out.lam_x.assign(v2.nlp.nx(), 0.0);
+    for (const auto& [name, b] : v2.nlp.variableBlocks()) {
+      const std::string base = name.substr(0, name.size() - 1) + "0";
+      const auto& a = v1.nlp.variableBlocks().at(base);
+      if (name.back() == '0') {
+        for (int i = 0; i < b.size(); ++i) out.lam_x[b.offset + i] = 0.5 * r1.lam_x[a.offset + i];
+      } else {
+        if (!matchRows(x1r, a, x2r, b, idx, sg)) throw fail(name);
+        for (int i = 0; i < b.size(); ++i)
+          out.lam_x[b.offset + i] = 0.5 * sg[i] * r1.lam_x[a.offset + idx[i]];
+      }
+    }
+    out.domains = {extract(v2, 0, out.x), extract(v2, 1, out.x)};
+    out.period = r1.period;
+    const std::vector<double> g2 = v2.g_fun(std::vector<DM>{DM(out.x), p})[0].get_elements();
+    std::tie(out.max_violation, out.worst_constraint) = v2.nlp.worstViolation(out.x, g2);
+    out.objective = v2.cost_fun(std::vector<DM>{DM(out.x), p})[0].scalar();
+    out.success = r1.success;
+    out.status = "lifted from " + r1.variant;
+    return out;
   }
 };
 
@@ -785,6 +948,11 @@ GaitProblem::GaitProblem(GaitProblem&&) noexcept = default;
 const RobotModel& GaitProblem::robot() const { return impl_->robot; }
 const GaitOptions& GaitProblem::options() const { return impl_->opt; }
 std::string GaitProblem::variantFor(const GaitCommand& c) const { return impl_->keyFor(c); }
+
+GaitResult GaitProblem::twoDomainStart(const GaitResult& one_step) {
+  GaitCommand c2{one_step.command.vx, 1.0};  // any vy != 0: the two-domain variant of this phase
+  return impl_->twoDomainStart(one_step, impl_->keyFor(c2));
+}
 
 std::map<std::string, casadi::Function> GaitProblem::constraintFunctions(const GaitCommand& c,
                                                                        int domain) {
@@ -825,9 +993,17 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
   if (direct && !use_warm0) return solveVariant(command, key, guess, nullptr, standing_q);
   if (!use_warm0 && command.vy != 0.0) {
     // Cold start of a two-domain gait: solve the straight (vy = 0, one-step, mirrored)
-    // gait of the same phase first and start from its two steps (measured: ~15x fewer
-    // iterations than from the heuristic guess).
-    return solveFrom(solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q));
+    // gait of the same phase first, lift it to a primal-dual point of the two-domain
+    // problem at vy = 0 and warm-start from there (continuation in vy); if the straight
+    // gait did not converge, start from its two steps' trajectories.
+    const GaitResult pre = solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q);
+    if (!pre.success || pre.two_domain) return solveFrom(pre);
+    const GaitResult lifted = I.twoDomainStart(pre, key);
+    GaitResult r = solveVariant(command, key, {}, &lifted, standing_q);
+    r.iterations += pre.iterations;
+    r.solve_time += pre.solve_time;
+    r.eval_time += pre.eval_time;
+    return r;
   }
   if (!use_warm0 && key.find("state") != std::string::npos) {
     // Cold start of a state-phase gait: solve the time-phase variant first (more robust

@@ -135,6 +135,14 @@ class GaitProblem {
                    const GaitResult* warm = nullptr,
                    const Eigen::VectorXd& standing_q = Eigen::VectorXd(), bool direct = false);
 
+  /// The primal-dual point of the two-domain variant at (vx, 0) made from a converged
+  /// one-step (mirrored) result at (vx, 0): the second step made explicit, the multipliers
+  /// mapped through the mirror (domain 1 rows matched to domain 0 rows numerically). It is
+  /// a KKT point of the two-domain problem at vy = 0 (same objective: the one-step problem
+  /// counts its step twice), so a warm start from it continues the gait in vy. Throws
+  /// ModelError unless `one_step` is a one-step result of this problem.
+  GaitResult twoDomainStart(const GaitResult& one_step);
+
   /// The NLP variant a command uses ("1d-time", "2d-state+", ...).
   std::string variantFor(const GaitCommand& command) const;
   /// Number of decision variables and constraints of a command's variant (builds it).

@@ -41,6 +41,9 @@ class NlpBuilder {
   const std::vector<double>& lbg() const { return lbg_; }
   const std::vector<double>& ubg() const { return ubg_; }
   bool hasVariable(const std::string& name) const { return vars_.count(name) > 0; }
+  /// Variable blocks by name; constraint blocks in the order of g (offsets into g).
+  const std::map<std::string, Block>& variableBlocks() const { return vars_; }
+  const std::vector<Block>& constraintBlocks() const { return cons_; }
 
   /// Write an unscaled value (rows x cols) of a block into a scaled NLP point (dim nx).
   void set(std::vector<double>& x, const std::string& name, const Eigen::MatrixXd& value) const;
