@@ -86,8 +86,10 @@ void bindGait(py::module_& m) {
       .def_readonly("objective", &hzd::GaitResult::objective)
       .def_readonly("max_violation", &hzd::GaitResult::max_violation)
       .def_readonly("worst_constraint", &hzd::GaitResult::worst_constraint)
-      .def_property_readonly("vx", [](const hzd::GaitResult& r) { return r.command.vx; })
-      .def_property_readonly("vy", [](const hzd::GaitResult& r) { return r.command.vy; })
+      .def_property("vx", [](const hzd::GaitResult& r) { return r.command.vx; },
+                    [](hzd::GaitResult& r, double v) { r.command.vx = v; })
+      .def_property("vy", [](const hzd::GaitResult& r) { return r.command.vy; },
+                    [](hzd::GaitResult& r, double v) { r.command.vy = v; })
       .def_readonly("two_domain", &hzd::GaitResult::two_domain)
       .def_readonly("period", &hzd::GaitResult::period)
       .def_readonly("domains", &hzd::GaitResult::domains)

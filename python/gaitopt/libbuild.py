@@ -348,8 +348,14 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
             continue
         warm, guess = S.warm_from_gait(core, prev)
         prev_nodes = (prev.get("options") or {}).get("nodes", opts.nodes)
-        if warm is not None and (warm.variant != target_variant or int(prev_nodes) != opts.nodes):
+        # a one-step neighbour of the same phase starts a two-domain cell through its lift
+        liftable = (target_variant.startswith("2d") and warm is not None
+                    and warm.variant == problem.variant_for(vx, 0.0))
+        if warm is not None and not liftable and (warm.variant != target_variant
+                                                  or int(prev_nodes) != opts.nodes):
             warm = None  # another NLP (variant or a refined neighbour): its trajectories guess
+        if liftable and int(prev_nodes) != opts.nodes:
+            warm = None
         # a neighbour's trajectories of the same kind (one-step / two-domain) start this variant
         # directly; across kinds the solver's own pre-solve path is used
         same_kind = str(prev.get("variant", ""))[:2] == target_variant[:2]

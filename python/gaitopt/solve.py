@@ -87,6 +87,7 @@ def warm_from_gait(core, gait: Mapping):
         warm.x = list(np.asarray(s["x"], dtype=float))
         warm.lam_g = list(np.asarray(s["lam_g"], dtype=float))
         warm.lam_x = list(np.asarray(s["lam_x"], dtype=float))
+        warm.vx, warm.vy = float(gait.get("vx", 0.0)), float(gait.get("vy", 0.0))
     return warm, guess
 
 

@@ -80,3 +80,23 @@ def test_refuses_a_two_domain_result(setup):
     spec, problem, one, lifted = setup
     with pytest.raises(ValueError, match="one-step"):
         problem.two_domain_start(lifted)
+
+
+def test_one_step_warm_start_of_a_two_domain_command_goes_through_the_lift(setup):
+    spec, problem, one, lifted = setup
+    r = problem.solve(VX, -0.1, warm=one)  # a one-step result: lifted, then warm-started
+    assert r.success and r.two_domain, (r.status, r.worst_constraint)
+    direct = problem.solve(VX, -0.1, warm=lifted)
+    assert r.iterations == direct.iterations  # the very same start
+    assert r.objective == pytest.approx(direct.objective, rel=1e-9)
+
+
+def test_warm_from_a_gait_file_carries_its_command(setup, tmp_path):
+    spec, problem, one, lifted = setup
+    from gaitopt.gaitfile import read_gait, write_gait
+    gait = S.result_to_gait(one, spec)
+    path = tmp_path / "straight.h5"
+    write_gait(path, gait, spec)
+    warm, _ = S.warm_from_gait(C, read_gait(path))
+    assert warm is not None and warm.vx == pytest.approx(VX) and warm.vy == 0.0
+    assert problem.two_domain_start(warm).max_violation <= 10 * problem.options.tol

@@ -841,10 +841,14 @@ struct GaitProblem::Impl {
   }
 
   GaitResult twoDomainStart(const GaitResult& r1, const std::string& key2) {
-    if (r1.two_domain || !variants.count(r1.variant) ||
-        static_cast<int>(r1.x.size()) != variants.at(r1.variant)->nlp.nx())
-      throw ModelError("twoDomainStart: needs a one-step result of this problem");
-    Variant& v1 = *variants.at(r1.variant);
+    if (r1.two_domain || r1.variant != keyFor(GaitCommand{r1.command.vx, 0.0}) ||
+        static_cast<int>(r1.x.size()) != variant(r1.variant).nlp.nx() ||
+        r1.lam_g.size() != static_cast<std::size_t>(variant(r1.variant).nlp.ng()) ||
+        static_cast<int>(r1.lam_x.size()) != variant(r1.variant).nlp.nx())
+      throw ModelError("twoDomainStart: needs a one-step result of this problem (variant " +
+                       keyFor(GaitCommand{r1.command.vx, 0.0}) + " at its vx), got '" +
+                       r1.variant + "'");
+    Variant& v1 = variant(r1.variant);
     Variant& v2 = variant(key2);
     const double vx = r1.command.vx;
     auto lift = [&](const std::vector<double>& x1, bool place) {
@@ -991,6 +995,15 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     return r;
   };
   if (direct && !use_warm0) return solveVariant(command, key, guess, nullptr, standing_q);
+  if (!use_warm0 && warm && command.vy != 0.0 && !warm->two_domain &&
+      warm->variant == I.keyFor(GaitCommand{command.vx, 0.0}) &&
+      warm->variant == I.keyFor(GaitCommand{warm->command.vx, 0.0}) &&
+      static_cast<int>(warm->x.size()) == I.variant(warm->variant).nlp.nx() &&
+      static_cast<int>(warm->lam_g.size()) == I.variant(warm->variant).nlp.ng()) {
+    // A one-step gait of this phase warm-starts a two-domain one through its lift.
+    const GaitResult lifted = I.twoDomainStart(*warm, key);
+    return solveVariant(command, key, {}, &lifted, standing_q);
+  }
   if (!use_warm0 && command.vy != 0.0) {
     // Cold start of a two-domain gait: solve the straight (vy = 0, one-step, mirrored)
     // gait of the same phase first, lift it to a primal-dual point of the two-domain

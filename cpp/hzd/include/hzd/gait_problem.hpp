@@ -131,6 +131,8 @@ class GaitProblem {
   /// and a state-phase one-step gait from the time-phase solution; iterations and times add up. With
   /// `direct`, the guess is used as the initial point of the command's own variant (no
   /// pre-solve): for guesses that already are gaits of that kind (e.g. a coarser solution).
+  /// A one-step `warm` of the same phase for a two-domain command starts from its lift
+  /// (twoDomainStart; `warm->command.vx` must be its command).
   GaitResult solve(const GaitCommand& command, const std::vector<DomainGuess>& guess = {},
                    const GaitResult* warm = nullptr,
                    const Eigen::VectorXd& standing_q = Eigen::VectorXd(), bool direct = false);
