@@ -75,11 +75,12 @@ def test_build_is_complete_and_verified(built, spec, capsys):
             gait = read_gait(out, cell=f"{ix}_{iy}")
             assert verify_gait(gait, spec).ok, (ix, iy, verify_gait(gait, spec).failed())
     # continuation: only the first cell started cold, the others from a neighbour
-    starts = {read_gait(store / f"{L.cell_name(vx, vy)}.h5")["start"]
+    starts = {(vx, vy): read_gait(store / f"{L.cell_name(vx, vy)}.h5")["start"]
               for vx in GX for vy in GY if vy >= 0}
-    assert sum(s == "cold" for s in starts) == 1
-    assert "warm:vx+0.00_vy+0.00" in starts and "warm:vx+0.00_vy+0.10" in starts
-    assert "guess:vx+0.00_vy+0.00" in starts  # the 2d cell from the 1d trajectories
+    assert sum(s == "cold" for s in starts.values()) == 1, starts
+    assert "warm:vx+0.00_vy+0.00" in starts.values() and "warm:vx+0.00_vy+0.10" in starts.values()
+    # the first two-domain cell warm-starts from the lift of its one-step neighbour
+    assert starts[(0.0, 0.1)] == "warm:vx+0.00_vy+0.00", starts
 
 
 def _assert_same_gait(a, b, atol=1e-12):
@@ -397,10 +398,11 @@ def test_store_with_other_options_or_in_use_is_refused(built, tmp_path, capfd):
 
 
 def test_discretisation_failure_is_refined(tmp_path, spec):
-    """At 8 nodes the 0.4 m/s gait converges but fails the mid-point dynamics check (too coarse);
-    the build re-solves it at 12 nodes from its own trajectories and stores that gait."""
+    """At 8 uniform nodes the 0.4 m/s gait converges but fails the mid-point dynamics check (too
+    coarse); the build re-solves it at 12 nodes from its own trajectories and stores that gait."""
     out = tmp_path / "lib.h5"
-    rc = main(["library", "-o", str(out), "--vx", "0.4", "--vy", "0", *SMALL, "--jobs", "1", "--no-progress"])
+    rc = main(["library", "-o", str(out), "--vx", "0.4", "--vy", "0", *SMALL, "--mesh-grading", "0",
+               "--jobs", "1", "--no-progress"])
     assert rc == 0
     gait = read_gait(out, cell="0_0", spec=spec)
     assert gait["start"] == "refine12:cold"
