@@ -160,7 +160,7 @@ struct Variant {
   std::vector<DomainSpec> domains;
   NlpBuilder nlp;
   casadi::MXDict problem;
-  Function solver, solver_warm, g_fun, cost_fun;
+  Function solver, solver_warm, solver_lifted, g_fun, cost_fun;
 };
 
 struct GaitProblem::Impl {
@@ -514,7 +514,9 @@ struct GaitProblem::Impl {
 
   double eps2() const { return opt.output_gain * opt.output_gain; }
 
-  casadi::Dict ipoptOptions(bool warm) const {
+  /// Ipopt options of a cold start, a warm start, or a warm start from a lifted (exact KKT)
+  /// point, which keeps the point where it is (no push into the interior).
+  casadi::Dict ipoptOptions(bool warm, bool lifted = false) const {
     casadi::Dict o;
     o["ipopt.linear_solver"] = "mumps";
     o["ipopt.tol"] = opt.tol;
@@ -536,6 +538,12 @@ struct GaitProblem::Impl {
       o["ipopt.warm_start_bound_push"] = 1e-6;
       o["ipopt.warm_start_mult_bound_push"] = 1e-6;
       o["ipopt.mu_init"] = 1e-4;
+    }
+    if (warm && lifted) {  // measured: 25-26 instead of 35-43 iterations (2d state phase, N = 16)
+      for (const char* k : {"warm_start_bound_push", "warm_start_bound_frac",
+                            "warm_start_slack_bound_push", "warm_start_slack_bound_frac",
+                            "warm_start_mult_bound_push"})
+        o[std::string("ipopt.") + k] = 1e-9;
     }
     // Developer knob: GAITOPT_IPOPT="name=value,name=value" adds (overrides) Ipopt options.
     if (const char* extra = std::getenv("GAITOPT_IPOPT")) {
@@ -1054,11 +1062,12 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
   args["ubg"] = var.nlp.ubg();
   args["p"] = std::vector<double>{command.vx, command.vy};
 
-  // Built once per variant and kind (cold / warm: Ipopt's warm-start options differ).
-  Function& solver = use_warm ? var.solver_warm : var.solver;
+  // Built once per variant and kind (cold / warm / lifted: Ipopt's warm-start options differ).
+  const bool lifted = use_warm && warm->status.rfind("lifted", 0) == 0;
+  Function& solver = lifted ? var.solver_lifted : use_warm ? var.solver_warm : var.solver;
   if (solver.is_null())
-    solver = casadi::nlpsol(Impl::fname(use_warm ? "gait_warm" : "gait", key), "ipopt",
-                            var.problem, I.ipoptOptions(use_warm));
+    solver = casadi::nlpsol(Impl::fname(lifted ? "gait_lifted" : use_warm ? "gait_warm" : "gait", key),
+                            "ipopt", var.problem, I.ipoptOptions(use_warm, lifted));
   if (I.opt.linear_solver_threads > 0) setBlasThreads(I.opt.linear_solver_threads);
   const auto t0 = std::chrono::steady_clock::now();
   const casadi::DMDict res = solver(args);
