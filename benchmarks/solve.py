@@ -3,7 +3,8 @@
 For each node count N it solves a set of one-step (vy = 0) and two-domain (vy != 0)
 commands cold (QP-IK walking guess; two-domain and state-phase cold starts include their
 pre-solve) and warm (primal-dual point of the neighbouring command vx - 0.1, as the
-library build does), verifies every converged gait independently (`gaitopt verify`:
+library build does; for two-domain commands also from the straight gait (vx, 0) through
+its lift to the two-domain problem, GaitProblem.two_domain_start), verifies every converged gait independently (`gaitopt verify`:
 numeric Pinocchio, mid-point dynamics included) and prints median / max wall time,
 iterations, the share of time in NLP function evaluation (the rest is Ipopt + MUMPS),
 the verify pass rate and the worst mid-point dynamics residual (discretisation error)
@@ -69,7 +70,7 @@ def run(nodes: int, commands, baseline: str | None, log=print):
         mid = next((c.value for c in rep.checks if c.name == "dynamics (mid-points)"), float("nan"))
         return res, bool(rep.ok), mid / mg
 
-    cold, warm = [], []
+    cold, warm, lift = [], [], []
     for vx, vy in commands:
         guess = S.guess_for(C, spec, vx - 0.1, vy, nodes, 0.45)
         src = problem.solve(vx - 0.1, vy, guess=guess, standing_q=spec.standing_q)
@@ -83,7 +84,15 @@ def run(nodes: int, commands, baseline: str | None, log=print):
             warm.append(w)
             log(f"  N={nodes:>2} {tag:<14} warm ({vx:+.1f},{vy:+.1f}) {w[0].variant:<9} {w[0].status:<26} it {w[0].iterations:>4} "
                 f"{w[0].solve_time:7.2f} s  verify {'ok ' if w[1] else 'FAIL'} mid {w[2]:.4f} mg")
-    return cold, warm
+        if vy != 0.0:  # warm from the straight gait (vx, 0): its lift (GaitProblem.two_domain_start)
+            one = problem.solve(vx, 0.0, guess=S.guess_for(C, spec, vx, 0.0, nodes, 0.45),
+                                standing_q=spec.standing_q)
+            if one.success:
+                w = checked(problem.solve(vx, vy, warm=one))
+                lift.append(w)
+                log(f"  N={nodes:>2} {tag:<14} lift ({vx:+.1f},{vy:+.1f}) {w[0].variant:<9} {w[0].status:<26} it {w[0].iterations:>4} "
+                    f"{w[0].solve_time:7.2f} s  verify {'ok ' if w[1] else 'FAIL'} mid {w[2]:.4f} mg")
+    return cold, warm, lift
 
 
 def stats(results):
@@ -117,8 +126,11 @@ def main(argv=None) -> int:
                 cmds = [c for c in commands if sel(c)]
                 if not cmds:
                     continue
-                cold, warm = run(n, cmds, b, log=lambda s: print(s, flush=True))
-                rows.append((n, kind, "ours" if b is None else f"baseline: {b}", stats(cold), stats(warm)))
+                cold, warm, lift = run(n, cmds, b, log=lambda s: print(s, flush=True))
+                name = "ours" if b is None else f"baseline: {b}"
+                rows.append((n, kind, name, stats(cold), stats(warm)))
+                if lift:
+                    rows.append((n, "2d, warm = lifted (vx, 0)", name, None, stats(lift)))
 
     def cell(s):
         if not s:

@@ -8,9 +8,11 @@ Design (docs/gait-format.md, section "Library build"):
 * **Continuation.** Only the vy >= 0 half is solved (the vy < 0 half is the mirror image,
   :func:`mirror_gait`, when the grid holds -vy).  The solved cells form a shortest-path tree
   from the cell nearest (0, 0) (in-place stepping) over the 4-neighbour grid (Dijkstra):
-  an edge between cells of the same NLP variant costs 1 (primal-dual warm start, cheap), an
-  edge across variants (1d <-> 2d, time <-> state phase) costs :data:`CROSS_VARIANT_COST`
-  (only the neighbour's trajectories can serve as the initial guess).  A cell is solved
+  an edge between cells of the same NLP variant costs 1 (primal-dual warm start, cheap), as
+  does an edge from a one-step cell to a two-domain cell of the same phase (the one-step
+  gait's lift is a primal-dual point of the two-domain problem); any other edge across
+  variants (time <-> state phase) costs :data:`CROSS_VARIANT_COST` (only the neighbour's
+  trajectories can serve as the initial guess).  A cell is solved
   once its tree parent has finished; it starts from its best converged neighbour (the tree
   parent, else a same-variant neighbour, else any neighbour's trajectories) or, with none,
   from the cold heuristic guess.  A failed start is retried once from the cold guess.
@@ -242,7 +244,7 @@ def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
                 if n not in solve or n in done:
                     continue
                 same = variant[n] == variant[c]
-                nd = d + (1.0 if same else cross_cost)
+                nd = d + (1.0 if same or _liftable(variant[c], variant[n]) else cross_cost)
                 old = dist.get(n)
                 better = old is None or nd < old - 1e-9
                 if not better and abs(nd - old) <= 1e-9 and parent[n] is not None:
@@ -253,6 +255,13 @@ def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
                     heapq.heappush(heap, (nd, 0 if same else 1, n))
         remaining -= done
     return parent, dist
+
+
+def _liftable(parent_variant: str, child_variant: str) -> bool:
+    """A one-step parent starts a two-domain child of the same phase with a primal-dual
+    point (its lift, GaitProblem.two_domain_start): as good an edge as a same-variant one."""
+    return (parent_variant.startswith("1d-") and child_variant.startswith("2d-")
+            and parent_variant[3:] == child_variant[3:])
 
 
 # ------------------------------------------------------------------ workers
@@ -826,7 +835,8 @@ def _sources(c, parent, state, variant, name, nx, ny, solve_set) -> list:
     nbrs = [n for n in _neighbours(*c, nx, ny) if n in solve_set and state.get(n) == "ok" and n != p]
     nbrs.sort(key=lambda n: (variant[n] != variant[c], n))
     cands += nbrs
-    return [[name[n], "warm" if variant[n] == variant[c] else "guess"] for n in cands]
+    return [[name[n], "warm" if variant[n] == variant[c] or _liftable(variant[n], variant[c])
+             else "guess"] for n in cands]
 
 
 class _Progress:

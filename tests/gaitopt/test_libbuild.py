@@ -344,8 +344,13 @@ def test_plan_tree_continuation_order():
         assert dist[p] < dist[c]
         if gy[c[1]] == 0.0:  # the in-place / forward row continues along itself (1d variants)
             assert gy[p[1]] == 0.0
-        if variant[p] != variant[c]:  # a cross-variant start only where no same-variant path is cheaper
+        if variant[p] == variant[c] or L._liftable(variant[p], variant[c]):
+            assert dist[c] - dist[p] == 1.0  # primal-dual start: same variant, or a lifted 1d gait
+        else:  # a cross-phase start only where no primal-dual path is cheaper
             assert dist[c] - dist[p] == L.CROSS_VARIANT_COST
+    # with the default (auto) phase some two-domain cells start from a lifted one-step cell
+    lifted = [c for c, p in parent.items() if p is not None and L._liftable(variant[p], variant[c])]
+    assert lifted, "expected two-domain cells started from a lifted one-step cell"
 
 
 @pytest.mark.parametrize("text,values", [("0:0.2:0.1", [0.0, 0.1, 0.2]), ("-0.4:0.4:0.1", None),
