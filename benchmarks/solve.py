@@ -4,9 +4,9 @@ For each node count N it solves a set of one-step (vy = 0) and two-domain (vy !=
 commands cold (QP-IK walking guess; two-domain and state-phase cold starts include their
 pre-solve) and warm (primal-dual point of the neighbouring command vx - 0.1, as the
 library build does; for two-domain commands also from the straight gait (vx, 0) through
-its lift to the two-domain problem, GaitProblem.two_domain_start), verifies every converged gait independently (`gaitopt verify`:
-numeric Pinocchio, mid-point dynamics included) and prints median / max wall time,
-iterations, the share of time in NLP function evaluation (the rest is Ipopt + MUMPS),
+its lift to the two-domain problem, GaitProblem.two_domain_start), verifies every converged
+gait independently (`gaitopt verify`: numeric Pinocchio, mid-point dynamics included)
+and prints median / max wall time, iterations, the share of time in NLP function evaluation (the rest is Ipopt + MUMPS),
 the verify pass rate and the worst mid-point dynamics residual (discretisation error)
 as a fraction of m g: the data that the default N is chosen from.
 

@@ -34,6 +34,8 @@ void bindGait(py::module_& m) {
       .def_readwrite("output_gain", &hzd::GaitOptions::output_gain)
       .def_readwrite("reg_acceleration", &hzd::GaitOptions::reg_acceleration)
       .def_readwrite("mesh_grading", &hzd::GaitOptions::mesh_grading)
+      .def_readwrite("step_width_weight", &hzd::GaitOptions::step_width_weight)
+      .def_readwrite("step_width", &hzd::GaitOptions::step_width)
       .def("mesh_fractions", &hzd::GaitOptions::meshFractions)
       .def_readwrite("normalize_by_distance", &hzd::GaitOptions::normalize_by_distance)
       .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)

@@ -34,6 +34,8 @@ OPTION_FLAGS = {
     "min_normal_force": (float, "N, stance normal force lower bound"),
     "clearance": (float, "m, swing sole height at mid-step"),
     "foot_separation": (float, "m, minimum lateral distance of the soles"),
+    "step_width_weight": (float, "weight of the step-width cost ((width - step_width) / 0.1 m)^2 (0 = off)"),
+    "step_width": (float, "m, target step width of step_width_weight (default 0.18, hip width)"),
     "min_step_time": (float, "s, lower bound of each step duration"),
     "max_step_time": (float, "s, upper bound of each step duration"),
     "max_iter": (int, "Ipopt iteration limit"),
@@ -57,7 +59,8 @@ def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
 def options_dict(o) -> dict:
     """Plain dict of a GaitOptions (written to the gait file, read by verify)."""
     keys = ["nodes", "mesh_grading", "degree", "collocation", "phase", "mu", "min_normal_force",
-            "yaw_friction", "clearance", "foot_separation", "min_step_time", "max_step_time",
+            "yaw_friction", "clearance", "foot_separation", "step_width_weight", "step_width",
+            "min_step_time", "max_step_time",
             "output_gain", "reg_acceleration", "normalize_by_distance", "max_iter", "tol",
             "sole_half_length", "sole_half_width", "left_sole", "right_sole"]
     return {k: getattr(o, k) for k in keys}

@@ -71,6 +71,8 @@ void GaitOptions::validate() const {
             ", " + num(max_step_time) + "]");
   check(output_gain > 0.0, "output_gain must be > 0, got " + num(output_gain));
   check(reg_acceleration >= 0.0, "reg_acceleration must be >= 0");
+  check(step_width_weight >= 0.0, "step_width_weight must be >= 0, got " + num(step_width_weight));
+  check(step_width >= 0.0 && step_width <= 0.6, "step_width must be in [0, 0.6] m, got " + num(step_width));
   check(mesh_grading >= 0.0 && mesh_grading <= 1.0,
         "mesh_grading must be in [0, 1], got " + num(mesh_grading));
   check(max_iter >= 1, "max_iter must be >= 1");
@@ -320,7 +322,7 @@ struct GaitProblem::Impl {
     Llb << -100, -100, 0, -40, -40, -40;
     Lub << 100, 100, 200, 40, 40, 40;
 
-    MX cost = 0, reg = 0;
+    MX cost = 0, reg = 0, width = 0;
     std::vector<MX> Q(D), V(D), VP(D), T(D);
     const double cost_scale = nu * std::pow(0.1 * mg, 2);
     for (int di = 0; di < D; ++di) {
@@ -400,6 +402,8 @@ struct GaitProblem::Impl {
       };
 
       const auto out = nodeConstraints(s, Q[di], V[di], A, U, L, tau_nodes, true);
+      // Step width at touchdown (the lateral sole distance of the last node).
+      width += MX::sq((out[4](0, N - 1) - opt.step_width) / 0.1);
       // Mid-step clearance of the swing sole.
       nlp.constraint("clearance" + s, out[3](0, (N - 1) / 2), opt.clearance, casadi::inf, 0.1);
 
@@ -492,12 +496,14 @@ struct GaitProblem::Impl {
     if (var->two_domain == false) {  // the mirrored step costs the same
       J = 2 * J;
       reg = 2 * reg;
+      width = 2 * width;
     }
     if (opt.normalize_by_distance) {
       const MX dist = MX::sqrt(p(0) * p(0) + p(1) * p(1)) * Tc;
       J = J / MX::fmax(dist, 0.05);
     }
-    const MX f = J + opt.reg_acceleration * reg / nv;
+    MX f = J + opt.reg_acceleration * reg / nv;
+    if (opt.step_width_weight > 0.0) f = f + opt.step_width_weight * width;
     var->problem = {{"x", nlp.x()}, {"p", p}, {"f", f}, {"g", nlp.g()}};
     var->g_fun = Function("g", {nlp.x(), p}, {nlp.g()});
     var->cost_fun = Function("cost", {nlp.x(), p}, {J});

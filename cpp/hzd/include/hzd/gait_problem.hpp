@@ -56,6 +56,11 @@ struct GaitOptions {
   double min_step_time = 0.3, max_step_time = 0.8;  ///< s, bounds of each step duration
   double output_gain = 10.0;           ///< eps of the output dynamics, 1/s
   double reg_acceleration = 1e-3;      ///< weight of int ||a / 10||^2 dt against the torque cost
+  /// Step width: weight of sum over steps of ((d_td - step_width) / 0.1 m)^2 against the torque
+  /// cost, d_td the lateral distance of the soles at touchdown (stance sole frame); 0 = off
+  /// (the torque-optimal gaits of humanoid23 step 0.22-0.29 m wide at vy = 0).
+  double step_width_weight = 0.0;
+  double step_width = 0.18;            ///< m, the target of step_width_weight (hip width)
   bool normalize_by_distance = false;  ///< divide the cost by the cycle distance
   int max_iter = 1000;
   double tol = 1e-6;
