@@ -144,10 +144,12 @@ class GaitProblem {
 
   /// The primal-dual point of the two-domain variant at (vx, 0) made from a converged
   /// one-step (mirrored) result at (vx, 0): the second step made explicit, the multipliers
-  /// mapped through the mirror (domain 1 rows matched to domain 0 rows numerically). It is
-  /// a KKT point of the two-domain problem at vy = 0 (same objective: the one-step problem
-  /// counts its step twice), so a warm start from it continues the gait in vy. Throws
-  /// ModelError unless `one_step` is a one-step result of this problem.
+  /// mapped through the mirror (domain 1 rows matched to domain 0 rows numerically), the
+  /// anchor multipliers set to zero. It is feasible for the two-domain problem at vy = 0
+  /// with the same objective (the one-step problem counts its step twice) and nearly
+  /// stationary, so a warm start from it continues the gait in vy (the symmetric gait need
+  /// not be a minimum of the two-domain problem). Throws ModelError unless `one_step` is a
+  /// one-step result of this problem at its command's vx.
   GaitResult twoDomainStart(const GaitResult& one_step);
 
   /// The NLP variant a command uses ("1d-time", "2d-state+", ...).
