@@ -358,8 +358,7 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
         warm, guess = S.warm_from_gait(core, prev)
         prev_nodes = (prev.get("options") or {}).get("nodes", opts.nodes)
         # a one-step neighbour of the same phase starts a two-domain cell through its lift
-        liftable = (target_variant.startswith("2d") and warm is not None
-                    and warm.variant == problem.variant_for(vx, 0.0))
+        liftable = warm is not None and _liftable(warm.variant, target_variant)
         if warm is not None and not liftable and (warm.variant != target_variant
                                                   or int(prev_nodes) != opts.nodes):
             warm = None  # another NLP (variant or a refined neighbour): its trajectories guess

@@ -854,11 +854,17 @@ struct GaitProblem::Impl {
     return true;
   }
 
+  /// Whether r is a one-step result of this problem at its own command's vx (primal and
+  /// dual point of the right sizes): what twoDomainStart can lift.
+  bool isOneStepResult(const GaitResult& r) {
+    if (r.two_domain || r.variant != keyFor(GaitCommand{r.command.vx, 0.0})) return false;
+    const NlpBuilder& nlp = variant(r.variant).nlp;
+    return static_cast<int>(r.x.size()) == nlp.nx() && static_cast<int>(r.lam_x.size()) == nlp.nx() &&
+           static_cast<int>(r.lam_g.size()) == nlp.ng();
+  }
+
   GaitResult twoDomainStart(const GaitResult& r1, const std::string& key2) {
-    if (r1.two_domain || r1.variant != keyFor(GaitCommand{r1.command.vx, 0.0}) ||
-        static_cast<int>(r1.x.size()) != variant(r1.variant).nlp.nx() ||
-        r1.lam_g.size() != static_cast<std::size_t>(variant(r1.variant).nlp.ng()) ||
-        static_cast<int>(r1.lam_x.size()) != variant(r1.variant).nlp.nx())
+    if (!isOneStepResult(r1))
       throw ModelError("twoDomainStart: needs a one-step result of this problem (variant " +
                        keyFor(GaitCommand{r1.command.vx, 0.0}) + " at its vx), got '" +
                        r1.variant + "'");
@@ -998,22 +1004,22 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
   Impl& I = *impl_;
   const std::string key = I.keyFor(command);
   const bool use_warm0 = warm && warm->variant == key;
-  // Solve this variant starting from the trajectories of a pre-solve; both are counted.
-  auto solveFrom = [&](const GaitResult& pre) {
-    std::vector<DomainGuess> g2;
-    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
-    GaitResult r = solveVariant(command, key, g2, nullptr, standing_q);
+  // A solve that followed a pre-solve reports both.
+  auto withPre = [](GaitResult r, const GaitResult& pre) {
     r.iterations += pre.iterations;
     r.solve_time += pre.solve_time;
     r.eval_time += pre.eval_time;
     return r;
   };
+  // Solve this variant starting from the trajectories of a pre-solve.
+  auto solveFrom = [&](const GaitResult& pre) {
+    std::vector<DomainGuess> g2;
+    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
+    return withPre(solveVariant(command, key, g2, nullptr, standing_q), pre);
+  };
   if (direct && !use_warm0) return solveVariant(command, key, guess, nullptr, standing_q);
-  if (!use_warm0 && warm && command.vy != 0.0 && !warm->two_domain &&
-      warm->variant == I.keyFor(GaitCommand{command.vx, 0.0}) &&
-      warm->variant == I.keyFor(GaitCommand{warm->command.vx, 0.0}) &&
-      static_cast<int>(warm->x.size()) == I.variant(warm->variant).nlp.nx() &&
-      static_cast<int>(warm->lam_g.size()) == I.variant(warm->variant).nlp.ng()) {
+  if (!use_warm0 && warm && command.vy != 0.0 &&
+      warm->variant == I.keyFor(GaitCommand{command.vx, 0.0}) && I.isOneStepResult(*warm)) {
     // A one-step gait of this phase warm-starts a two-domain one through its lift.
     const GaitResult lifted = I.twoDomainStart(*warm, key);
     return solveVariant(command, key, {}, &lifted, standing_q);
@@ -1026,11 +1032,7 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     const GaitResult pre = solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q);
     if (!pre.success || pre.two_domain) return solveFrom(pre);
     const GaitResult lifted = I.twoDomainStart(pre, key);
-    GaitResult r = solveVariant(command, key, {}, &lifted, standing_q);
-    r.iterations += pre.iterations;
-    r.solve_time += pre.solve_time;
-    r.eval_time += pre.eval_time;
-    return r;
+    return withPre(solveVariant(command, key, {}, &lifted, standing_q), pre);
   }
   if (!use_warm0 && key.find("state") != std::string::npos) {
     // Cold start of a state-phase gait: solve the time-phase variant first (more robust
