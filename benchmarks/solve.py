@@ -16,6 +16,11 @@ Measured in the same run, for the first N, against a baseline:
   --baseline ordering  MUMPS' automatic pivot ordering instead of METIS (slow: minutes);
   --baseline uniform   uniform node spacing (mesh_grading = 0) instead of the graded
                        default: same phase, same N (accuracy and time);
+  --baseline warm-adaptive
+                       warm starts at a new command with Ipopt's adaptive barrier
+                       strategy from mu = 1e-4 (session 3) instead of the monotone one
+                       from 1e-6 (GaitOptions.warm_mu_strategy / warm_mu_init); the
+                       cold solves are not repeated;
   --baseline none.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
@@ -55,6 +60,8 @@ def run(nodes: int, commands, baseline: str | None, log=print):
         opts.linear_solver_threads = os.cpu_count() or 1
     if baseline == "uniform":
         opts.mesh_grading = 0.0
+    if baseline == "warm-adaptive":
+        opts.warm_mu_strategy, opts.warm_mu_init = "adaptive", 1e-4
     problem = C.GaitProblem(model, opts)
     for vx, vy in commands:  # build every variant first: construction is not solve time
         problem.size(vx, vy)
@@ -72,13 +79,15 @@ def run(nodes: int, commands, baseline: str | None, log=print):
 
     cold, warm, lift = [], [], []
     for vx, vy in commands:
-        guess = S.guess_for(C, spec, vx - 0.1, vy, nodes, 0.45)
-        src = problem.solve(vx - 0.1, vy, guess=guess, standing_q=spec.standing_q)
-        c = checked(problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45),
-                                  standing_q=spec.standing_q))
-        cold.append(c)
-        log(f"  N={nodes:>2} {tag:<14} cold ({vx:+.1f},{vy:+.1f}) {c[0].variant:<9} {c[0].status:<26} it {c[0].iterations:>4} "
-            f"{c[0].solve_time:7.2f} s  verify {'ok ' if c[1] else 'FAIL'} mid {c[2]:.4f} mg")
+        vs = round(vx - 0.1, 9)  # as the library grid (0.3 - 0.1 is 0.2, a state-phase command)
+        guess = S.guess_for(C, spec, vs, vy, nodes, 0.45)
+        src = problem.solve(vs, vy, guess=guess, standing_q=spec.standing_q)
+        if baseline != "warm-adaptive":  # same cold solves as ours
+            c = checked(problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45),
+                                      standing_q=spec.standing_q))
+            cold.append(c)
+            log(f"  N={nodes:>2} {tag:<14} cold ({vx:+.1f},{vy:+.1f}) {c[0].variant:<9} {c[0].status:<26} it {c[0].iterations:>4} "
+                f"{c[0].solve_time:7.2f} s  verify {'ok ' if c[1] else 'FAIL'} mid {c[2]:.4f} mg")
         if src.success:
             w = checked(problem.solve(vx, vy, warm=src))
             warm.append(w)
@@ -112,7 +121,7 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20])
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
-    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "none"], default="threads")
+    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "none"], default="threads")
     args = p.parse_args(argv)
     commands = QUICK if args.quick else COMMANDS
     if args.commands:

@@ -38,6 +38,8 @@ void bindGait(py::module_& m) {
       .def_readwrite("step_width", &hzd::GaitOptions::step_width)
       .def("mesh_fractions", &hzd::GaitOptions::meshFractions)
       .def_readwrite("normalize_by_distance", &hzd::GaitOptions::normalize_by_distance)
+      .def_readwrite("warm_mu_strategy", &hzd::GaitOptions::warm_mu_strategy)
+      .def_readwrite("warm_mu_init", &hzd::GaitOptions::warm_mu_init)
       .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)
       .def_readwrite("tol", &hzd::GaitOptions::tol)
       .def_readwrite("print_level", &hzd::GaitOptions::print_level)

@@ -120,6 +120,7 @@ class GaitOptions:
     normalize_by_distance: bool
     phase: str
     right_sole: str
+    warm_mu_strategy: str
     def __init__(self) -> None:
         ...
     def mesh_fractions(self) -> list[float]:
@@ -247,6 +248,12 @@ class GaitOptions:
         ...
     @tol.setter
     def tol(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def warm_mu_init(self) -> float:
+        ...
+    @warm_mu_init.setter
+    def warm_mu_init(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def yaw_friction(self) -> float:

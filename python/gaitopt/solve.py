@@ -38,6 +38,8 @@ OPTION_FLAGS = {
     "step_width": (float, "m, target step width of step_width_weight (default 0.18, hip width)"),
     "min_step_time": (float, "s, lower bound of each step duration"),
     "max_step_time": (float, "s, upper bound of each step duration"),
+    "warm_mu_strategy": (str, "barrier strategy of warm starts at a new command: monotone (default) | adaptive"),
+    "warm_mu_init": (float, "initial barrier parameter of those warm starts (default 1e-6)"),
     "max_iter": (int, "Ipopt iteration limit"),
     "tol": (float, "Ipopt tolerance"),
 }

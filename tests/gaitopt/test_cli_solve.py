@@ -83,6 +83,8 @@ def test_failed_solve_writes_nothing(tmp_path, capfd):
     (["--vx", "9"], "out of range"),
     (["--mu", "-1"], "mu must be"),
     (["--min-step-time", "0.9", "--max-step-time", "0.5"], "step time bounds"),
+    (["--warm-mu-strategy", "fast"], "warm_mu_strategy must be"),
+    (["--warm-mu-init", "0"], "warm_mu_init must be"),
     (["--bogus"], "unrecognized arguments"),
     (["--warm-start", "/no/such.h5"], "does not exist"),
 ])

@@ -76,6 +76,9 @@ void GaitOptions::validate() const {
   check(mesh_grading >= 0.0 && mesh_grading <= 1.0,
         "mesh_grading must be in [0, 1], got " + num(mesh_grading));
   check(max_iter >= 1, "max_iter must be >= 1");
+  check(warm_mu_strategy == "monotone" || warm_mu_strategy == "adaptive",
+        "warm_mu_strategy must be 'monotone' or 'adaptive', got '" + warm_mu_strategy + "'");
+  check(warm_mu_init > 0.0 && warm_mu_init < 1.0, "warm_mu_init must be in (0, 1)");
   check(tol > 0.0 && tol < 1.0, "tol must be in (0, 1)");
   check(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12]");
   check(linear_solver_threads >= 0 && linear_solver_threads <= 256,
@@ -162,7 +165,9 @@ struct Variant {
   std::vector<DomainSpec> domains;
   NlpBuilder nlp;
   casadi::MXDict problem;
-  Function solver, solver_warm, solver_lifted, g_fun, cost_fun;
+  /// Ipopt instances: cold start, warm start at the same command, warm start at a new
+  /// command (continuation), warm start from a lifted one-step gait.
+  Function solver, solver_warm, solver_cont, solver_lifted, g_fun, cost_fun;
 };
 
 struct GaitProblem::Impl {
@@ -520,9 +525,10 @@ struct GaitProblem::Impl {
 
   double eps2() const { return opt.output_gain * opt.output_gain; }
 
-  /// Ipopt options of a cold start, a warm start, or a warm start from a lifted (exact KKT)
-  /// point, which keeps the point where it is (no push into the interior).
-  casadi::Dict ipoptOptions(bool warm, bool lifted = false) const {
+  /// Ipopt options of a cold start, a warm start (at the same command, or at a new one:
+  /// `moved`), or a warm start from a lifted (exact KKT) point, which keeps the point where
+  /// it is (no push into the interior).
+  casadi::Dict ipoptOptions(bool warm, bool lifted = false, bool moved = false) const {
     casadi::Dict o;
     o["ipopt.linear_solver"] = "mumps";
     o["ipopt.tol"] = opt.tol;
@@ -544,6 +550,10 @@ struct GaitProblem::Impl {
       o["ipopt.warm_start_bound_push"] = 1e-6;
       o["ipopt.warm_start_mult_bound_push"] = 1e-6;
       o["ipopt.mu_init"] = 1e-4;
+    }
+    if (warm && moved && !lifted) {
+      o["ipopt.mu_strategy"] = opt.warm_mu_strategy;
+      o["ipopt.mu_init"] = opt.warm_mu_init;
     }
     if (warm && lifted) {  // measured: 25-26 instead of 35-43 iterations (2d state phase, N = 16)
       for (const char* k : {"warm_start_bound_push", "warm_start_bound_frac",
@@ -1072,10 +1082,16 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
 
   // Built once per variant and kind (cold / warm / lifted: Ipopt's warm-start options differ).
   const bool lifted = use_warm && warm->status.rfind("lifted", 0) == 0;
-  Function& solver = lifted ? var.solver_lifted : use_warm ? var.solver_warm : var.solver;
-  if (solver.is_null())
-    solver = casadi::nlpsol(Impl::fname(lifted ? "gait_lifted" : use_warm ? "gait_warm" : "gait", key),
-                            "ipopt", var.problem, I.ipoptOptions(use_warm, lifted));
+  const bool moved = use_warm && !lifted &&
+                     (warm->command.vx != command.vx || warm->command.vy != command.vy);
+  Function& solver = lifted ? var.solver_lifted
+                   : moved  ? var.solver_cont
+                   : use_warm ? var.solver_warm : var.solver;
+  if (solver.is_null()) {
+    const char* kind = lifted ? "gait_lifted" : moved ? "gait_cont" : use_warm ? "gait_warm" : "gait";
+    solver = casadi::nlpsol(Impl::fname(kind, key), "ipopt", var.problem,
+                            I.ipoptOptions(use_warm, lifted, moved));
+  }
   if (I.opt.linear_solver_threads > 0) setBlasThreads(I.opt.linear_solver_threads);
   const auto t0 = std::chrono::steady_clock::now();
   const casadi::DMDict res = solver(args);

@@ -62,6 +62,14 @@ struct GaitOptions {
   double step_width_weight = 0.0;
   double step_width = 0.18;            ///< m, the target of step_width_weight (hip width)
   bool normalize_by_distance = false;  ///< divide the cost by the cycle distance
+  /// Barrier strategy and initial barrier parameter of a warm start at a new command (the
+  /// library's continuation steps, `--warm-start` from another gait): "monotone" (Fiacco-
+  /// McCormick, mu from warm_mu_init down) or "adaptive" (Ipopt's mu oracle, as cold
+  /// starts). Measured (benchmarks/solve.py --baseline warm-adaptive): monotone from 1e-6
+  /// avoids the long excursions of adaptive warm starts (up to 368 iterations). A warm
+  /// start at its own command (re-solve) and a lifted start keep the adaptive strategy.
+  std::string warm_mu_strategy = "monotone";
+  double warm_mu_init = 1e-6;
   int max_iter = 1000;
   double tol = 1e-6;
   int print_level = 0;                 ///< Ipopt print level (0..12)

@@ -1,0 +1,59 @@
+"""Warm starts at a new command: the barrier strategy (GaitOptions.warm_mu_strategy /
+warm_mu_init) changes the path, not the problem: both strategies reach the same gait."""
+
+from __future__ import annotations
+
+import pytest
+
+from gaitopt import _core as C
+from gaitopt import solve as S
+from gaitopt.robot import load_robot
+from gaitopt.verify import verify_gait
+
+NODES = 12
+# A re-solve at the same command keeps the adaptive strategy: tests/gaitopt/test_cli_solve.py.
+
+
+def _problem(spec, **over):
+    opts = S.make_options(C, spec, {"nodes": NODES, "phase": "time", **over})
+    return C.GaitProblem(C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names),
+                                                spec.armature), opts), opts
+
+
+@pytest.fixture(scope="module")
+def setup():
+    spec = load_robot()
+    problem, opts = _problem(spec)
+    src = problem.solve(0.3, 0.0, guess=S.guess_for(C, spec, 0.3, 0.0, NODES, 0.45),
+                        standing_q=spec.standing_q)
+    assert src.success, (src.status, src.worst_constraint)
+    return spec, problem, opts, src
+
+
+def test_defaults_and_validation():
+    o = C.GaitOptions()
+    assert (o.warm_mu_strategy, o.warm_mu_init) == ("monotone", 1e-6)
+    o.warm_mu_strategy = "fast"
+    with pytest.raises(ValueError, match="warm_mu_strategy"):
+        o.validate()
+    o.warm_mu_strategy, o.warm_mu_init = "adaptive", 1.0
+    with pytest.raises(ValueError, match="warm_mu_init"):
+        o.validate()
+
+
+def test_both_strategies_reach_the_same_verified_gait(setup):
+    spec, problem, opts, src = setup
+    mono = problem.solve(0.4, 0.0, warm=src)
+    other, _ = _problem(spec, warm_mu_strategy="adaptive", warm_mu_init=1e-4)
+    adap = other.solve(0.4, 0.0, warm=src)
+    for r in (mono, adap):
+        assert r.success, (r.status, r.worst_constraint)
+        gait = S.result_to_gait(r, spec)
+        gait["options"] = S.options_dict(opts)
+        assert verify_gait(gait, spec).ok
+        # the commanded speed, not the source's: displacement over the period
+        d0, d1 = r.domains
+        assert (d1.q[-1, 0] - d0.q[0, 0]) / r.period == pytest.approx(0.4, abs=1e-6)
+    # same local minimum; the monotone run stops at a slightly larger barrier parameter
+    assert mono.objective == pytest.approx(adap.objective, rel=2e-3)
+
