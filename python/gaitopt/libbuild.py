@@ -224,7 +224,8 @@ def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
 
     Returns (parent, dist): parent[c] is the cell c is warm-started from (None for roots:
     the cell nearest (0, 0) of each connected component), dist[c] its path cost.  Ties are
-    broken toward a same-variant parent, then toward the smaller |v| of the parent.
+    broken toward a primal-dual parent (same variant, or a one-step gait to lift), then
+    toward the smaller |v| of the parent.
     """
     nx, ny = len(gx), len(gy)
     parent: dict = {}
@@ -244,12 +245,16 @@ def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
                 if n not in solve or n in done:
                     continue
                 same = variant[n] == variant[c]
-                nd = d + (1.0 if same or _liftable(variant[c], variant[n]) else cross_cost)
+                primal_dual = same or _liftable(variant[c], variant[n])
+                nd = d + (1.0 if primal_dual else cross_cost)
                 old = dist.get(n)
                 better = old is None or nd < old - 1e-9
                 if not better and abs(nd - old) <= 1e-9 and parent[n] is not None:
-                    # tie: prefer a same-variant parent
-                    better = same and variant[parent[n]] != variant[n]
+                    # tie: prefer a primal-dual parent over a trajectory guess (at the phase
+                    # switch, (0.2, 0.1) from the lifted (0.2, 0) instead of the time-phase
+                    # (0.1, 0.1): measured 353-398 iterations from the guess)
+                    p = variant[parent[n]]
+                    better = primal_dual and not (p == variant[n] or _liftable(p, variant[n]))
                 if better:
                     dist[n], parent[n] = nd, c
                     heapq.heappush(heap, (nd, 0 if same else 1, n))

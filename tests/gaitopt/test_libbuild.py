@@ -351,6 +351,18 @@ def test_plan_tree_continuation_order():
     # with the default (auto) phase some two-domain cells start from a lifted one-step cell
     lifted = [c for c, p in parent.items() if p is not None and L._liftable(variant[p], variant[c])]
     assert lifted, "expected two-domain cells started from a lifted one-step cell"
+    # no cell starts from a trajectory guess where a primal-dual parent is as close: at the
+    # phase switch (vx = +-0.2, vy = 0.1) both (+-0.1, 0.1) and the liftable (+-0.2, 0) are
+    # 2 + CROSS_VARIANT_COST away; the lifted one must win the tie
+    for c, p in parent.items():
+        if p is None or variant[p] == variant[c] or L._liftable(variant[p], variant[c]):
+            continue
+        for n in L._neighbours(*c, len(gx), len(gy)):
+            if n in dist and (variant[n] == variant[c] or L._liftable(variant[n], variant[c])):
+                assert dist[n] + 1.0 > dist[c] + 1e-9, (c, p, n)
+    for vx in (-0.2, 0.2):
+        c = (int(np.argmin(abs(gx - vx))), int(np.argmin(abs(gy - 0.1))))
+        assert parent[c] == (c[0], int(np.argmin(abs(gy))))  # the one-step cell below it
 
 
 @pytest.mark.parametrize("text,values", [("0:0.2:0.1", [0.0, 0.1, 0.2]), ("-0.4:0.4:0.1", None),
