@@ -224,8 +224,8 @@ def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
 
     Returns (parent, dist): parent[c] is the cell c is warm-started from (None for roots:
     the cell nearest (0, 0) of each connected component), dist[c] its path cost.  Ties are
-    broken toward a primal-dual parent (same variant, or a one-step gait to lift), then
-    toward the smaller |v| of the parent.
+    broken toward a same-variant parent, then a one-step gait to lift, then toward the
+    smaller |v| of the parent.
     """
     nx, ny = len(gx), len(gy)
     parent: dict = {}
@@ -245,21 +245,28 @@ def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
                 if n not in solve or n in done:
                     continue
                 same = variant[n] == variant[c]
-                primal_dual = same or _liftable(variant[c], variant[n])
-                nd = d + (1.0 if primal_dual else cross_cost)
+                rank = _edge_rank(variant[c], variant[n])
+                nd = d + (1.0 if rank < 2 else cross_cost)
                 old = dist.get(n)
                 better = old is None or nd < old - 1e-9
                 if not better and abs(nd - old) <= 1e-9 and parent[n] is not None:
-                    # tie: prefer a primal-dual parent over a trajectory guess (at the phase
-                    # switch, (0.2, 0.1) from the lifted (0.2, 0) instead of the time-phase
-                    # (0.1, 0.1): measured 353-398 iterations from the guess)
-                    p = variant[parent[n]]
-                    better = primal_dual and not (p == variant[n] or _liftable(p, variant[n]))
+                    # tie: same variant, then a one-step gait to lift, then a trajectory
+                    # guess (at the phase switch (0.2, 0.1) from the lifted (0.2, 0), not
+                    # from the time-phase (0.1, 0.1): 353-398 iterations from that guess)
+                    better = rank < _edge_rank(variant[parent[n]], variant[n])
                 if better:
                     dist[n], parent[n] = nd, c
                     heapq.heappush(heap, (nd, 0 if same else 1, n))
         remaining -= done
     return parent, dist
+
+
+def _edge_rank(parent_variant: str, child_variant: str) -> int:
+    """0: same variant (primal-dual warm start), 1: a one-step parent lifted to a two-domain
+    child (primal-dual), 2: another variant (its trajectories as the guess)."""
+    if parent_variant == child_variant:
+        return 0
+    return 1 if _liftable(parent_variant, child_variant) else 2
 
 
 def _liftable(parent_variant: str, child_variant: str) -> bool:

@@ -360,6 +360,8 @@ def test_plan_tree_continuation_order():
         for n in L._neighbours(*c, len(gx), len(gy)):
             if n in dist and (variant[n] == variant[c] or L._liftable(variant[n], variant[c])):
                 assert dist[n] + 1.0 > dist[c] + 1e-9, (c, p, n)
+    # and ties between primal-dual parents go to the same variant: few lifted cells
+    assert len(lifted) <= 4, lifted
     for vx in (-0.2, 0.2):
         c = (int(np.argmin(abs(gx - vx))), int(np.argmin(abs(gy - 0.1))))
         assert parent[c] == (c[0], int(np.argmin(abs(gy))))  # the one-step cell below it
