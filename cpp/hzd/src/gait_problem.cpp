@@ -1085,7 +1085,8 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
   args["ubg"] = var.nlp.ubg();
   args["p"] = std::vector<double>{command.vx, command.vy};
 
-  // Built once per variant and kind (cold / warm / lifted: Ipopt's warm-start options differ).
+  // Built once per variant and kind of start (cold / re-solve / new command / lifted: their
+  // Ipopt options differ); the first instance of a variant generates the derivatives.
   const bool lifted = use_warm && warm->status.rfind("lifted", 0) == 0;
   const bool moved = use_warm && !lifted &&
                      (warm->command.vx != command.vx || warm->command.vy != command.vy);
