@@ -77,6 +77,11 @@ def run(nodes: int, commands, baseline: str | None, log=print):
         mid = next((c.value for c in rep.checks if c.name == "dynamics (mid-points)"), float("nan"))
         return res, bool(rep.ok), mid / mg
 
+    def report(kind, vx, vy, c):
+        r, ok, mid = c
+        log(f"  N={nodes:>2} {tag:<14} {kind} ({vx:+.1f},{vy:+.1f}) {r.variant:<9} {r.status:<26} it {r.iterations:>4} "
+            f"{r.solve_time:7.2f} s  verify {'ok ' if ok else 'FAIL'} mid {mid:.4f} mg")
+
     cold, warm, lift = [], [], []
     for vx, vy in commands:
         vs = round(vx - 0.1, 9)  # as the library grid (0.3 - 0.1 is 0.2, a state-phase command)
@@ -86,21 +91,18 @@ def run(nodes: int, commands, baseline: str | None, log=print):
             c = checked(problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45),
                                       standing_q=spec.standing_q))
             cold.append(c)
-            log(f"  N={nodes:>2} {tag:<14} cold ({vx:+.1f},{vy:+.1f}) {c[0].variant:<9} {c[0].status:<26} it {c[0].iterations:>4} "
-                f"{c[0].solve_time:7.2f} s  verify {'ok ' if c[1] else 'FAIL'} mid {c[2]:.4f} mg")
+            report("cold", vx, vy, c)
         if src.success:
             w = checked(problem.solve(vx, vy, warm=src))
             warm.append(w)
-            log(f"  N={nodes:>2} {tag:<14} warm ({vx:+.1f},{vy:+.1f}) {w[0].variant:<9} {w[0].status:<26} it {w[0].iterations:>4} "
-                f"{w[0].solve_time:7.2f} s  verify {'ok ' if w[1] else 'FAIL'} mid {w[2]:.4f} mg")
+            report("warm", vx, vy, w)
         if vy != 0.0:  # warm from the straight gait (vx, 0): its lift (GaitProblem.two_domain_start)
             one = problem.solve(vx, 0.0, guess=S.guess_for(C, spec, vx, 0.0, nodes, 0.45),
                                 standing_q=spec.standing_q)
             if one.success:
                 w = checked(problem.solve(vx, vy, warm=one))
                 lift.append(w)
-                log(f"  N={nodes:>2} {tag:<14} lift ({vx:+.1f},{vy:+.1f}) {w[0].variant:<9} {w[0].status:<26} it {w[0].iterations:>4} "
-                    f"{w[0].solve_time:7.2f} s  verify {'ok ' if w[1] else 'FAIL'} mid {w[2]:.4f} mg")
+                report("lift", vx, vy, w)
     return cold, warm, lift
 
 
