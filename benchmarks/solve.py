@@ -18,9 +18,12 @@ Measured in the same run, for the first N, against a baseline:
                        default: same phase, same N (accuracy and time);
   --baseline warm-adaptive
                        warm starts at a new command with Ipopt's adaptive barrier
-                       strategy from mu = 1e-4 (session 3) instead of the monotone one
-                       from 1e-6 (GaitOptions.warm_mu_strategy / warm_mu_init); the
-                       cold solves are not repeated;
+                       strategy from mu = 1e-4 and no stall guard (session 3) instead
+                       of the monotone one from 1e-6 (1e-7 under the stall guard towards
+                       a slower command; GaitOptions warm_mu_strategy / warm_mu_init /
+                       warm_mu_init_slower / warm_retry_mu_init); the cold solves are not
+                       repeated (benchmarks/warm_start.py compares with session 4's
+                       monotone 1e-6 from fixed sources);
   --baseline none.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
@@ -62,6 +65,7 @@ def run(nodes: int, commands, baseline: str | None, log=print):
         opts.mesh_grading = 0.0
     if baseline == "warm-adaptive":
         opts.warm_mu_strategy, opts.warm_mu_init = "adaptive", 1e-4
+        opts.warm_mu_init_slower, opts.warm_retry_mu_init = 0.0, 0.0
     problem = C.GaitProblem(model, opts)
     for vx, vy in commands:  # build every variant first: construction is not solve time
         problem.size(vx, vy)

@@ -40,6 +40,9 @@ OPTION_FLAGS = {
     "max_step_time": (float, "s, upper bound of each step duration"),
     "warm_mu_strategy": (str, "barrier strategy of warm starts at a new command: monotone (default) | adaptive"),
     "warm_mu_init": (float, "initial barrier parameter of those warm starts (default 1e-6)"),
+    "warm_mu_init_slower": (float, "the same at a slower command than the source's (default 1e-7; 0: warm_mu_init)"),
+    "warm_retry_mu_init": (float, "a warm start from a smaller mu that stalls restarts with this one (default 1e-6; 0: no guard)"),
+    "warm_stall_change": (float, "relative change of the constraint violation that the stall guard counts as none (default 0.01)"),
     "max_iter": (int, "Ipopt iteration limit"),
     "tol": (float, "Ipopt tolerance"),
 }
@@ -169,7 +172,9 @@ def summary_lines(res, metrics: Mapping | None) -> list[str]:
     ev = res.eval_time / res.solve_time if res.solve_time > 0 else math.nan
     lines = [f"command      vx = {res.vx:+.3f} m/s, vy = {res.vy:+.3f} m/s  (variant {res.variant})",
              f"status       {res.status}{'' if res.success else '  (FAILED)'}",
-             f"iterations   {res.iterations}",
+             f"iterations   {res.iterations}"
+             + ("  (warm start stalled, retried with a larger barrier parameter; both counted)"
+                if getattr(res, "retried", False) else ""),
              f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%)",
              f"objective    {res.objective:.6g}",
              f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})"]

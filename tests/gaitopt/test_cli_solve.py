@@ -85,6 +85,9 @@ def test_failed_solve_writes_nothing(tmp_path, capfd):
     (["--min-step-time", "0.9", "--max-step-time", "0.5"], "step time bounds"),
     (["--warm-mu-strategy", "fast"], "warm_mu_strategy must be"),
     (["--warm-mu-init", "0"], "warm_mu_init must be"),
+    (["--warm-retry-mu-init", "1.5"], "warm_retry_mu_init must be"),
+    (["--warm-mu-init-slower", "-1"], "warm_mu_init_slower must be"),
+    (["--warm-stall-change", "-1"], "warm_stall_change must be"),
     (["--bogus"], "unrecognized arguments"),
     (["--warm-start", "/no/such.h5"], "does not exist"),
 ])

@@ -34,13 +34,22 @@ def setup():
 
 def test_defaults_and_validation():
     o = C.GaitOptions()
-    assert (o.warm_mu_strategy, o.warm_mu_init) == ("monotone", 1e-6)
+    assert (o.warm_mu_strategy, o.warm_mu_init, o.warm_mu_init_slower, o.warm_retry_mu_init) == (
+        "monotone", 1e-6, 1e-7, 1e-6)
     o.warm_mu_strategy = "fast"
     with pytest.raises(ValueError, match="warm_mu_strategy"):
         o.validate()
     o.warm_mu_strategy, o.warm_mu_init = "adaptive", 1.0
     with pytest.raises(ValueError, match="warm_mu_init"):
         o.validate()
+    o.warm_mu_init, o.warm_retry_mu_init = 1e-6, -1e-6
+    with pytest.raises(ValueError, match="warm_retry_mu_init"):
+        o.validate()
+    o.warm_retry_mu_init, o.warm_mu_init_slower = 0.0, 1.0  # 0: no stall guard
+    with pytest.raises(ValueError, match="warm_mu_init_slower"):
+        o.validate()
+    o.warm_mu_init_slower = 0.0  # 0: as warm_mu_init
+    o.validate()
 
 
 def test_both_strategies_reach_the_same_verified_gait(setup):
@@ -58,3 +67,37 @@ def test_both_strategies_reach_the_same_verified_gait(setup):
         assert (d1.q[-1, 0] - d0.q[0, 0]) / r.period == pytest.approx(0.4, abs=1e-6)
     assert mono.objective == pytest.approx(adap.objective, rel=0.05)
 
+
+
+def test_stall_guard_retries_from_the_same_warm_point(setup):
+    """A guarded warm start (initial mu 1e-7 < warm_retry_mu_init) that the guard stops is
+    restarted from the same warm point with warm_retry_mu_init: the retry is the unguarded
+    mu = 1e-6 solve, iteration for iteration, plus the stopped attempt. (From 1e-7 this start
+    at a faster command stalls in isolation, steps of ~1e-3, but whether the guard sees it
+    depends on round-off; warm_stall_change = 1e9 counts any change as none, so the guard
+    stops it after three iterations for certain.)"""
+    spec, problem, opts, src = setup
+    small, _ = _problem(spec, warm_mu_init=1e-7, warm_stall_change=1e9)
+    guarded = small.solve(0.4, 0.0, warm=src)
+    plain_problem, _ = _problem(spec, warm_retry_mu_init=0.0)
+    plain = plain_problem.solve(0.4, 0.0, warm=src)
+    assert guarded.retried and not plain.retried
+    assert guarded.success and plain.success
+    assert guarded.iterations == plain.iterations + 3
+    assert guarded.objective == pytest.approx(plain.objective, rel=1e-9)
+    assert guarded.x == pytest.approx(plain.x, rel=1e-6, abs=1e-9)
+
+
+def test_slower_command_starts_from_a_smaller_mu(setup):
+    """A warm start at a slower command uses warm_mu_init_slower (1e-7): the same verified
+    gait as from warm_mu_init (within the nearby-minima spread), and no stall."""
+    spec, problem, opts, src = setup
+    slow = problem.solve(0.2, 0.0, warm=src)
+    same_mu, _ = _problem(spec, warm_mu_init_slower=0.0)
+    ref = same_mu.solve(0.2, 0.0, warm=src)
+    for r in (slow, ref):
+        assert r.success and not r.retried, (r.status, r.worst_constraint)
+        gait = S.result_to_gait(r, spec)
+        gait["options"] = S.options_dict(opts)
+        assert verify_gait(gait, spec).ok
+    assert slow.objective == pytest.approx(ref.objective, rel=0.01)

@@ -18,6 +18,7 @@
 #include "hzd/dynamics.hpp"
 #include "hzd/impact.hpp"
 #include "hzd/nlp_builder.hpp"
+#include "hzd/stall_guard.hpp"
 #include "hzd/symbolic.hpp"
 
 namespace hzd {
@@ -80,6 +81,11 @@ void GaitOptions::validate() const {
   check(warm_mu_strategy == "monotone" || warm_mu_strategy == "adaptive",
         "warm_mu_strategy must be 'monotone' or 'adaptive', got '" + warm_mu_strategy + "'");
   check(warm_mu_init > 0.0 && warm_mu_init < 1.0, "warm_mu_init must be in (0, 1)");
+  check(warm_mu_init_slower >= 0.0 && warm_mu_init_slower < 1.0,
+        "warm_mu_init_slower must be in [0, 1) (0: warm_mu_init)");
+  check(warm_retry_mu_init >= 0.0 && warm_retry_mu_init < 1.0,
+        "warm_retry_mu_init must be in [0, 1) (0: no stall guard)");
+  check(warm_stall_change >= 0.0, "warm_stall_change must be >= 0");
   check(tol > 0.0 && tol < 1.0, "tol must be in (0, 1)");
   check(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12]");
   check(linear_solver_threads >= 0 && linear_solver_threads <= 256,
@@ -160,11 +166,15 @@ struct DomainSpec {
 };
 
 /// How a solve starts; each kind has its own Ipopt instance per variant (their options differ).
-enum class Start { Cold, Resolve, NewCommand, Lifted };
-constexpr int kStartKinds = 4;
+/// NewCommand: warm start at another command; Slower: at a slower one (its own initial mu,
+/// GaitOptions::warm_mu_init_slower); Retry: a warm start that the stall guard stopped, again
+/// from its warm point (GaitOptions::warm_retry_mu_init).
+enum class Start { Cold, Resolve, NewCommand, Lifted, Slower, Retry };
+constexpr int kStartKinds = 6;
 /// Function-name prefix of the Ipopt instance of a start kind.
 static const char* startName(Start k) {
-  static const char* names[kStartKinds] = {"gait", "gait_warm", "gait_cont", "gait_lifted"};
+  static const char* names[kStartKinds] = {"gait", "gait_warm", "gait_cont", "gait_lifted",
+                                           "gait_slower", "gait_retry"};
   return names[static_cast<int>(k)];
 }
 
@@ -181,8 +191,11 @@ struct Variant {
   casadi::SXDict expanded;
   Function grad_f, jac_g, hess_l;
   /// Ipopt instances by Start kind (cold, re-solve at the same command, warm start at a new
-  /// command, warm start from a lifted one-step gait), built at first use.
+  /// command, from a lifted one-step gait, at a slower command, retry after a stall), built
+  /// at first use (outside the timed solve).
   std::array<Function, kStartKinds> solvers;
+  /// Stall guards of the guarded instances, by Start kind (outlive them).
+  std::array<std::unique_ptr<hzd::StallGuard>, kStartKinds> stall_guards;
   Function g_fun, cost_fun;
 };
 
@@ -567,9 +580,9 @@ struct GaitProblem::Impl {
       o["ipopt.warm_start_mult_bound_push"] = 1e-6;
       o["ipopt.mu_init"] = 1e-4;
     }
-    if (kind == Start::NewCommand) {
+    if (kind == Start::NewCommand || kind == Start::Slower || kind == Start::Retry) {
       o["ipopt.mu_strategy"] = opt.warm_mu_strategy;
-      o["ipopt.mu_init"] = opt.warm_mu_init;
+      o["ipopt.mu_init"] = warmMu(kind);
     }
     if (kind == Start::Lifted) {  // measured: 25-26 instead of 35-43 iterations (2d state phase, N = 16)
       for (const char* k : {"warm_start_bound_push", "warm_start_bound_frac",
@@ -596,6 +609,18 @@ struct GaitProblem::Impl {
       }
     }
     return o;
+  }
+
+  /// Initial mu of a warm start at a new command of this kind.
+  double warmMu(Start kind) const {
+    if (kind == Start::Retry) return opt.warm_retry_mu_init;
+    if (kind == Start::Slower && opt.warm_mu_init_slower > 0.0) return opt.warm_mu_init_slower;
+    return opt.warm_mu_init;
+  }
+  /// Whether the stall guard watches the instance of this kind.
+  bool guarded(Start kind) const {
+    return (kind == Start::NewCommand || kind == Start::Slower) &&
+           warmMu(kind) < opt.warm_retry_mu_init;
   }
 
   Variant& variant(const std::string& key) {
@@ -1100,11 +1125,16 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
   // Ipopt options differ); the first instance of a variant generates the derivatives.
   const Start kind = !use_warm                                   ? Start::Cold
                    : warm->status.rfind("lifted", 0) == 0          ? Start::Lifted
-                   : warm->command.vx != command.vx ||
-                             warm->command.vy != command.vy        ? Start::NewCommand
-                                                                   : Start::Resolve;
-  Function& solver = var.solvers[static_cast<int>(kind)];
-  if (solver.is_null()) {
+                   : warm->command.vx == command.vx &&
+                             warm->command.vy == command.vy        ? Start::Resolve
+                   : std::hypot(command.vx, command.vy) <
+                             std::hypot(warm->command.vx, warm->command.vy)
+                                                                   ? Start::Slower
+                                                                   : Start::NewCommand;
+  const bool guarded = I.guarded(kind);
+  auto instance = [&](Start k) -> Function& {
+    Function& solver = var.solvers[static_cast<int>(k)];
+    if (!solver.is_null()) return solver;
     if (var.expanded.empty()) {
       const auto te = std::chrono::steady_clock::now();
       const Function e = Function("nlp", {var.problem.at("x"), var.problem.at("p")},
@@ -1117,40 +1147,61 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
                      std::chrono::duration<double>(std::chrono::steady_clock::now() - te).count());
     }
     const auto tb = std::chrono::steady_clock::now();
-    casadi::Dict o = I.ipoptOptions(kind);
+    casadi::Dict o = I.ipoptOptions(k);
     if (!var.hess_l.is_null()) {  // derivatives already generated by another instance
       o["grad_f"] = var.grad_f;
       o["jac_g"] = var.jac_g;
       o["hess_lag"] = var.hess_l;
     }
-    solver = casadi::nlpsol(Impl::fname(startName(kind), key), "ipopt", var.expanded, o);
+    if (I.guarded(k)) {
+      auto& guard = var.stall_guards[static_cast<int>(k)];
+      guard = std::make_unique<StallGuard>(Impl::fname(std::string("stall_") + startName(k), key),
+                                           nx, ng, 2, var.nlp.lbg(), var.nlp.ubg(), 10.0 * I.opt.tol,
+                                           I.opt.warm_stall_change);
+      o["iteration_callback"] = *guard;
+    }
+    solver = casadi::nlpsol(Impl::fname(startName(k), key), "ipopt", var.expanded, o);
     if (var.hess_l.is_null()) {
       var.grad_f = solver.get_function("nlp_grad_f");
       var.jac_g = solver.get_function("nlp_jac_g");
       var.hess_l = solver.get_function("nlp_hess_l");
     }
     if (std::getenv("GAITOPT_DEBUG_STATS"))
-      std::fprintf(stderr, "nlpsol %s %s: %.2f s\n", startName(kind), key.c_str(),
+      std::fprintf(stderr, "nlpsol %s %s: %.2f s\n", startName(k), key.c_str(),
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count());
-  }
+    return solver;
+  };
   if (I.opt.linear_solver_threads > 0) setBlasThreads(I.opt.linear_solver_threads);
-  const auto t0 = std::chrono::steady_clock::now();
-  const casadi::DMDict res = solver(args);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const casadi::Dict stats = solver.stats();
 
   GaitResult r;
   r.command = command;
   r.variant = key;
   r.two_domain = var.two_domain;
-  r.status = stats.count("return_status") ? stats.at("return_status").to_string() : "unknown";
-  r.success = stats.count("success") && stats.at("success").to_bool();
-  r.iterations = stats.count("iter_count") ? static_cast<int>(stats.at("iter_count").to_int()) : 0;
-  r.solve_time = wall;
-  for (const auto& [k, v] : stats) {
-    if (std::getenv("GAITOPT_DEBUG_STATS") && v.is_double())
-      std::fprintf(stderr, "stat %s = %g\n", k.c_str(), v.to_double());
-    if (k.rfind("t_wall_nlp_", 0) == 0 && v.is_double()) r.eval_time += v.to_double();
+  // One attempt: adds its iterations and times to r, returns the solver's outputs.
+  auto attempt = [&](Start k) {
+    Function& solver = instance(k);
+    if (I.guarded(k)) var.stall_guards[static_cast<int>(k)]->reset();
+    const auto t0 = std::chrono::steady_clock::now();
+    casadi::DMDict out = solver(args);
+    r.solve_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const casadi::Dict stats = solver.stats();
+    r.status = stats.count("return_status") ? stats.at("return_status").to_string() : "unknown";
+    r.success = stats.count("success") && stats.at("success").to_bool();
+    r.iterations += stats.count("iter_count") ? static_cast<int>(stats.at("iter_count").to_int()) : 0;
+    for (const auto& [name, v] : stats) {
+      if (std::getenv("GAITOPT_DEBUG_STATS") && v.is_double())
+        std::fprintf(stderr, "stat %s = %g\n", name.c_str(), v.to_double());
+      if (name.rfind("t_wall_nlp_", 0) == 0 && v.is_double()) r.eval_time += v.to_double();
+    }
+    return out;
+  };
+  casadi::DMDict res = attempt(kind);
+  if (guarded && var.stall_guards[static_cast<int>(kind)]->stalled()) {
+    if (std::getenv("GAITOPT_DEBUG_STATS"))
+      std::fprintf(stderr, "stall guard: %s %s stopped after %d iterations; retry\n",
+                   startName(kind), key.c_str(), r.iterations);
+    res = attempt(Start::Retry);
+    r.retried = true;
   }
   r.x = res.at("x").get_elements();
   r.lam_g = res.at("lam_g").get_elements();

@@ -65,11 +65,23 @@ struct GaitOptions {
   /// Barrier strategy and initial barrier parameter of a warm start at a new command (the
   /// library's continuation steps, `--warm-start` from another gait): "monotone" (Fiacco-
   /// McCormick, mu from warm_mu_init down) or "adaptive" (Ipopt's mu oracle, as cold
-  /// starts). Measured (benchmarks/solve.py --baseline warm-adaptive): monotone from 1e-6
-  /// avoids the long excursions of adaptive warm starts (up to 368 iterations). A warm
-  /// start at its own command (re-solve) and a lifted start keep the adaptive strategy.
+  /// starts). Measured (benchmarks/solve.py --baseline warm-adaptive): monotone avoids the
+  /// long excursions of adaptive warm starts (up to 368 iterations). A warm start at its own
+  /// command (re-solve) and a lifted start keep the adaptive strategy.
   std::string warm_mu_strategy = "monotone";
   double warm_mu_init = 1e-6;
+  /// Initial mu of a warm start at a slower command (|(vx, vy)| below the source's); 0 =
+  /// warm_mu_init. Measured (benchmarks/warm_start.py): from 1e-7 such starts took 6-10
+  /// iterations where 1e-6 took 10-42; starts at a faster command stalled from 1e-7
+  /// (steps of ~1e-3, up to 693 iterations), so they keep warm_mu_init.
+  double warm_mu_init_slower = 1e-7;
+  /// Stall guard: a warm start at a new command whose initial mu is below this value is
+  /// stopped when its constraint violation changes by less than warm_stall_change (relative)
+  /// over three consecutive iterations among the first twelve, and restarted from the same
+  /// warm point with this mu (hzd::StallGuard). Both attempts are counted in the result.
+  /// 0 = no guard.
+  double warm_retry_mu_init = 1e-6;
+  double warm_stall_change = 0.01;
   int max_iter = 1000;
   double tol = 1e-6;
   int print_level = 0;                 ///< Ipopt print level (0..12)
@@ -116,7 +128,10 @@ struct DomainGuess {
 struct GaitResult {
   bool success = false;
   std::string status;            ///< Ipopt return status
-  int iterations = 0;
+  int iterations = 0;            ///< both attempts' when `retried`
+  /// A warm start at a new command that the stall guard stopped and restarted with
+  /// GaitOptions::warm_retry_mu_init (iterations and times count both attempts).
+  bool retried = false;
   double solve_time = 0.0;       ///< s, wall, whole nlpsol call
   double eval_time = 0.0;        ///< s, wall, spent evaluating NLP functions
   double objective = 0.0;
