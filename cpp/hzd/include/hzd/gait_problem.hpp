@@ -71,8 +71,8 @@ struct GaitOptions {
   std::string warm_mu_strategy = "monotone";
   double warm_mu_init = 1e-6;
   /// Initial mu of a warm start at a slower command (|(vx, vy)| below the source's); 0 =
-  /// warm_mu_init. Measured (benchmarks/warm_start.py): from 1e-7 such starts took 6-10
-  /// iterations where 1e-6 took 10-42; starts at a faster command stalled from 1e-7
+  /// warm_mu_init. Measured (benchmarks/warm_start.py, N = 16): from 1e-7 such starts took
+  /// 5-10 iterations where 1e-6 took 10-42; starts at a faster command stalled from 1e-7
   /// (steps of ~1e-3, up to 693 iterations), so they keep warm_mu_init.
   double warm_mu_init_slower = 1e-7;
   /// Stall guard: a warm start at a new command whose initial mu is below this value is
