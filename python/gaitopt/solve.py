@@ -174,7 +174,7 @@ def summary_lines(res, metrics: Mapping | None) -> list[str]:
              f"status       {res.status}{'' if res.success else '  (FAILED)'}",
              f"iterations   {res.iterations}"
              + ("  (warm start stalled, retried with a larger barrier parameter; both counted)"
-                if getattr(res, "retried", False) else ""),
+                if res.retried else ""),
              f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%)",
              f"objective    {res.objective:.6g}",
              f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})"]
