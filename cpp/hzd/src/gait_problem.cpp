@@ -1200,7 +1200,10 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
     if (std::getenv("GAITOPT_DEBUG_STATS"))
       std::fprintf(stderr, "stall guard: %s %s stopped after %d iterations; retry\n",
                    startName(kind), key.c_str(), r.iterations);
-    res = attempt(Start::Retry);
+    // The retry's options are the plain new-command start's when their mu agree (the
+    // defaults): that instance serves, unguarded.
+    res = attempt(I.warmMu(Start::Retry) == I.warmMu(Start::NewCommand) ? Start::NewCommand
+                                                                          : Start::Retry);
     r.retried = true;
   }
   r.x = res.at("x").get_elements();
