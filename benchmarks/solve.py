@@ -18,12 +18,13 @@ Measured in the same run, for the first N, against a baseline:
                        default: same phase, same N (accuracy and time);
   --baseline warm-adaptive
                        warm starts at a new command with Ipopt's adaptive barrier
-                       strategy from mu = 1e-4 and no stall guard (session 3) instead
-                       of the monotone one from 1e-6 (1e-7 under the stall guard towards
-                       a slower command; GaitOptions warm_mu_strategy / warm_mu_init /
-                       warm_mu_init_slower / warm_retry_mu_init); the cold solves are not
-                       repeated (benchmarks/warm_start.py compares with session 4's
-                       monotone 1e-6 from fixed sources);
+                       strategy from mu = 1e-4, Ipopt's default watchdog and no stall
+                       guard (session 3) instead of the monotone one from 1e-7 with an
+                       eager watchdog under the stall guard (GaitOptions warm_mu_strategy /
+                       warm_mu_init / warm_watchdog_trigger / warm_watchdog_trials /
+                       warm_retry_mu_init); the cold solves are not repeated
+                       (benchmarks/warm_start.py compares with session 5's setting from
+                       fixed sources);
   --baseline none.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
@@ -66,6 +67,7 @@ def run(nodes: int, commands, baseline: str | None, log=print):
     if baseline == "warm-adaptive":
         opts.warm_mu_strategy, opts.warm_mu_init = "adaptive", 1e-4
         opts.warm_mu_init_slower, opts.warm_retry_mu_init = 0.0, 0.0
+        opts.warm_watchdog_trigger, opts.warm_watchdog_trials = 0, 0
     problem = C.GaitProblem(model, opts)
     for vx, vy in commands:  # build every variant first: construction is not solve time
         problem.size(vx, vy)

@@ -1,15 +1,17 @@
 """Benchmark of warm starts at a new command (the library's continuation step): ours against
-the session-4 setting, from the same sources, measured in one run.
+the session-5 setting, from the same sources, measured in one run.
 
 Each command (vx, vy) has a source: the converged gait at a neighbouring command 0.1 m/s
 away (same variant, as the library's neighbours; solved cold once), faster or slower than
 the command. Each setting then gets a fresh GaitProblem (same NLP, its own Ipopt instances)
 and warm-starts every command from the same source:
 
-  ours       GaitOptions defaults: monotone barrier from mu = 1e-6 towards a faster command,
-             from 1e-7 towards a slower one (warm_mu_init_slower) under the stall guard
-             (warm_retry_mu_init = 1e-6)
-  baseline   monotone barrier from mu = 1e-6 for both (session 4: warm_mu_init_slower = 0)
+  ours       GaitOptions defaults: monotone barrier from mu = 1e-7 with Ipopt's watchdog
+             after 2 shortened steps for up to 6 iterations (warm_watchdog_trigger /
+             warm_watchdog_trials), under the stall guard (warm_retry_mu_init = 1e-6)
+  baseline   session 5: monotone barrier from mu = 1e-6 towards a faster command, from 1e-7
+             towards a slower one (warm_mu_init_slower) under the stall guard, Ipopt's
+             default watchdog (10 shortened steps, 3 iterations)
 
 It prints, per command, iterations / wall time / torque cost of both, whether the guard
 restarted ours, and `gaitopt verify` of our gait; then per gait kind (one-step, two-domain)
@@ -40,7 +42,8 @@ COMMANDS = {
            ((-0.5, 0.2), (-0.6, 0.2)), ((0.5, -0.1), (0.4, -0.1)), ((0.7, -0.3), (0.6, -0.3)),
            ((0.5, 0.2), (0.6, 0.2)), ((0.4, 0.1), (0.4, 0.2))],
 }
-SETTINGS = {"ours": {}, "baseline": {"warm_mu_init_slower": 0.0}}
+SETTINGS = {"ours": {}, "baseline": {"warm_mu_init": 1e-6, "warm_mu_init_slower": 1e-7,
+                                     "warm_watchdog_trigger": 0, "warm_watchdog_trials": 0}}
 
 
 def main(argv=None) -> int:
@@ -120,7 +123,8 @@ def main(argv=None) -> int:
           "| eval share | retried |")
     print("|" + "---|" * 11)
     for kind, o, b in summary:
-        for name, s in (("ours (slower: mu 1e-7 + stall guard)", o), ("baseline (mu 1e-6, session 4)", b)):
+        for name, s in (("ours (mu 1e-7, watchdog 2/6, stall guard)", o),
+                        ("baseline (session 5: 1e-6 faster, 1e-7 slower)", b)):
             print(f"| {kind} | {name} | {s['n']} | {s['t_med']:.2f} | {s['t_mean']:.2f} | {s['t_max']:.2f} | "
                   f"{s['it_med']:.0f} | {s['it_mean']:.1f} | {s['it_max']} | {s['eval'] * 100:.0f}% | {s['retried']} |")
     for kind, o, b in summary:

@@ -43,6 +43,8 @@ void bindGait(py::module_& m) {
       .def_readwrite("warm_mu_init_slower", &hzd::GaitOptions::warm_mu_init_slower)
       .def_readwrite("warm_retry_mu_init", &hzd::GaitOptions::warm_retry_mu_init)
       .def_readwrite("warm_stall_change", &hzd::GaitOptions::warm_stall_change)
+      .def_readwrite("warm_watchdog_trigger", &hzd::GaitOptions::warm_watchdog_trigger)
+      .def_readwrite("warm_watchdog_trials", &hzd::GaitOptions::warm_watchdog_trials)
       .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)
       .def_readwrite("tol", &hzd::GaitOptions::tol)
       .def_readwrite("print_level", &hzd::GaitOptions::print_level)

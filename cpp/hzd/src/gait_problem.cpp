@@ -86,6 +86,10 @@ void GaitOptions::validate() const {
   check(warm_retry_mu_init >= 0.0 && warm_retry_mu_init < 1.0,
         "warm_retry_mu_init must be in [0, 1) (0: no stall guard)");
   check(warm_stall_change >= 0.0, "warm_stall_change must be >= 0");
+  check(warm_watchdog_trigger >= 0 && warm_watchdog_trigger <= 1000,
+        "warm_watchdog_trigger must be in [0, 1000] (0: Ipopt's default)");
+  check(warm_watchdog_trials >= 0 && warm_watchdog_trials <= 1000,
+        "warm_watchdog_trials must be in [0, 1000] (0: Ipopt's default)");
   check(tol > 0.0 && tol < 1.0, "tol must be in (0, 1)");
   check(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12]");
   check(linear_solver_threads >= 0 && linear_solver_threads <= 256,
@@ -583,6 +587,10 @@ struct GaitProblem::Impl {
     if (kind == Start::NewCommand || kind == Start::Slower || kind == Start::Retry) {
       o["ipopt.mu_strategy"] = opt.warm_mu_strategy;
       o["ipopt.mu_init"] = warmMu(kind);
+      if (opt.warm_watchdog_trigger > 0)
+        o["ipopt.watchdog_shortened_iter_trigger"] = static_cast<casadi_int>(opt.warm_watchdog_trigger);
+      if (opt.warm_watchdog_trials > 0)
+        o["ipopt.watchdog_trial_iter_max"] = static_cast<casadi_int>(opt.warm_watchdog_trials);
     }
     if (kind == Start::Lifted) {  // measured: 25-26 instead of 35-43 iterations (2d state phase, N = 16)
       for (const char* k : {"warm_start_bound_push", "warm_start_bound_frac",
@@ -1127,8 +1135,9 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
                    : warm->status.rfind("lifted", 0) == 0          ? Start::Lifted
                    : warm->command.vx == command.vx &&
                              warm->command.vy == command.vy        ? Start::Resolve
-                   : std::hypot(command.vx, command.vy) <
-                             std::hypot(warm->command.vx, warm->command.vy)
+                   : I.opt.warm_mu_init_slower > 0.0 &&
+                             std::hypot(command.vx, command.vy) <
+                                 std::hypot(warm->command.vx, warm->command.vy)
                                                                    ? Start::Slower
                                                                    : Start::NewCommand;
   const bool guarded = I.guarded(kind);

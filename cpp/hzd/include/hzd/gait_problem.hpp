@@ -69,12 +69,12 @@ struct GaitOptions {
   /// long excursions of adaptive warm starts (up to 368 iterations). A warm start at its own
   /// command (re-solve) and a lifted start keep the adaptive strategy.
   std::string warm_mu_strategy = "monotone";
-  double warm_mu_init = 1e-6;
+  /// 1e-7: with the watchdog below such starts take 5-13 iterations in most cases
+  /// (benchmarks/warm_start.py, N = 16), where 1e-6 spends ~6 on the final drop of mu.
+  double warm_mu_init = 1e-7;
   /// Initial mu of a warm start at a slower command (|(vx, vy)| below the source's); 0 =
-  /// warm_mu_init. Measured (benchmarks/warm_start.py, N = 16): from 1e-7 such starts took
-  /// 5-10 iterations where 1e-6 took 10-42; starts at a faster command stalled from 1e-7
-  /// (steps of ~1e-3, up to 693 iterations), so they keep warm_mu_init.
-  double warm_mu_init_slower = 1e-7;
+  /// warm_mu_init (session 5 started only those at 1e-7, the others at 1e-6).
+  double warm_mu_init_slower = 0.0;
   /// Stall guard: a warm start at a new command whose initial mu is below this value is
   /// stopped when its constraint violation changes by less than warm_stall_change (relative)
   /// over three consecutive iterations among the first twelve, and restarted from the same
@@ -82,6 +82,14 @@ struct GaitOptions {
   /// 0 = no guard.
   double warm_retry_mu_init = 1e-6;
   double warm_stall_change = 0.01;
+  /// Ipopt's watchdog in warm starts at a new command (watchdog_shortened_iter_trigger,
+  /// watchdog_trial_iter_max): after warm_watchdog_trigger consecutive shortened line-search
+  /// steps, try full steps for up to warm_watchdog_trials iterations. From a neighbour's
+  /// gait the first full step raises the constraint violation (0.1 -> 7) and the filter
+  /// backtracks to steps of ~1e-3 until Ipopt's default watchdog (10, 3) fires; then ~4
+  /// full steps converge. 0 = Ipopt's default.
+  int warm_watchdog_trigger = 2;
+  int warm_watchdog_trials = 6;
   int max_iter = 1000;
   double tol = 1e-6;
   int print_level = 0;                 ///< Ipopt print level (0..12)
