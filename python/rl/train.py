@@ -176,15 +176,19 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
                disable=not progress, dynamic_ncols=True, unit="it")
     mean_reward = float("nan")
     it = start - 1
-    # SIGTERM (a batch system's kill, `timeout`): finish the iteration, checkpoint, export, stop.
+    # SIGTERM (a batch system's kill, `timeout`) or a first Ctrl-C (SIGINT): finish the
+    # iteration, checkpoint, export, stop. A second Ctrl-C interrupts at once.
     stop = {"signal": None}
 
     def _on_term(signum, frame):  # noqa: ARG001
         stop["signal"] = signum
+        if signum == signal.SIGINT:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
 
-    old_handler = None
+    old_handlers = {}
     if threading.current_thread() is threading.main_thread():
-        old_handler = signal.signal(signal.SIGTERM, _on_term)
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            old_handlers[sig] = signal.signal(sig, _on_term)
     for it in bar:
         t0 = time.perf_counter()
         ep_logs: list[dict] = []
@@ -234,8 +238,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
         if stop["signal"] is not None:
             break
     bar.close()
-    if old_handler is not None:
-        signal.signal(signal.SIGTERM, old_handler)
+    for sig, handler in old_handlers.items():
+        signal.signal(sig, handler)
     writer.close()
     if it >= start:
         save(it)
@@ -244,7 +248,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
     policy_dir = os.path.join(out, "policy")
     export_policy(alg.get_policy(), policy_dir, meta)
     return {"iterations": it + 1, "mean_step_reward": mean_reward, "out": out, "policy": policy_dir,
-            "stopped": stop["signal"] is not None}
+            "stopped": stop["signal"] is not None,
+            "signal": signal.Signals(stop["signal"]).name if stop["signal"] is not None else None}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -306,17 +311,18 @@ def main(argv=None) -> int:
     try:
         cfg = config_from_args(a)
         summary = train(cfg, resume=a.resume, progress=not a.no_progress)
-    except KeyboardInterrupt:
-        print("interrupted; resume with --resume", file=sys.stderr)
+    except KeyboardInterrupt:  # a second Ctrl-C, or one before training started
+        print("interrupted; resume from the last saved checkpoint with --resume", file=sys.stderr)
         return 130
     except (TrainError, PresetError, LibraryError, EnvConfigError, RobotError, OSError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"python -m rl.train: error: {msg}", file=sys.stderr)
         return 2
     if summary.get("stopped"):
-        print(f"python -m rl.train: stopped by SIGTERM after {summary['iterations']} iterations (checkpoint "
+        sig = summary["signal"]
+        print(f"python -m rl.train: stopped by {sig} after {summary['iterations']} iterations (checkpoint "
               f"saved, policy exported to {summary['policy']}); continue with --resume", file=sys.stderr)
-        return 143
+        return 130 if sig == "SIGINT" else 143
     r = summary["mean_step_reward"]
     last = f"mean step reward {r:.4f}" if r == r else "no new iterations (exported the checkpoint)"
     print(f"done: {summary['iterations']} iterations, {last}; policy in {summary['policy']}")

@@ -82,8 +82,10 @@ def test_cli_missing_library_for_imitation_preset(tmp_path):
     assert "needs a gait library" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
-def test_sigterm_checkpoints_exports_and_resumes(tmp_path):
-    """A SIGTERM'd run finishes its iteration, saves, exports, exits 143; --resume goes on from there."""
+@pytest.mark.parametrize("sig,rc", [("SIGTERM", 143), ("SIGINT", 130)])
+def test_signal_checkpoints_exports_and_resumes(tmp_path, sig, rc):
+    """A SIGTERM'd (or once Ctrl-C'd) run finishes its iteration, saves, exports, exits 143
+    (130); --resume goes on from there."""
     import signal
     import time
 
@@ -98,10 +100,10 @@ def test_sigterm_checkpoints_exports_and_resumes(tmp_path):
         assert time.monotonic() < deadline and p.poll() is None
         time.sleep(0.2)
     time.sleep(2.0)  # a few iterations
-    p.send_signal(signal.SIGTERM)
+    p.send_signal(getattr(signal, sig))
     _, err = p.communicate(timeout=60)
-    assert p.returncode == 143, err
-    assert "stopped by SIGTERM" in err and len(err.strip().splitlines()) == 1
+    assert p.returncode == rc, err
+    assert f"stopped by {sig}" in err and len(err.strip().splitlines()) == 1
     done = torch.load(ck, weights_only=True)["iteration"] + 1
     assert done >= 1 and load_policy(str(out / "policy")).metadata["iterations"] == done
     again = [str(done + 1) if a == "100000" else a for a in cmd] + ["--resume"]

@@ -170,9 +170,9 @@ struct DomainSpec {
 };
 
 /// How a solve starts; each kind has its own Ipopt instance per variant (their options differ).
-/// NewCommand: warm start at another command; Slower: at a slower one (its own initial mu,
-/// GaitOptions::warm_mu_init_slower); Retry: a warm start that the stall guard stopped, again
-/// from its warm point (GaitOptions::warm_retry_mu_init).
+/// NewCommand: warm start at another command; Slower: at a slower one when
+/// GaitOptions::warm_mu_init_slower > 0 (its own initial mu); Retry: a warm start that the
+/// stall guard stopped, again from its warm point (GaitOptions::warm_retry_mu_init).
 enum class Start { Cold, Resolve, NewCommand, Lifted, Slower, Retry };
 constexpr int kStartKinds = 6;
 /// Function-name prefix of the Ipopt instance of a start kind.
