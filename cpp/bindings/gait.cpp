@@ -32,6 +32,7 @@ void bindGait(py::module_& m) {
       .def_readwrite("min_step_time", &hzd::GaitOptions::min_step_time)
       .def_readwrite("max_step_time", &hzd::GaitOptions::max_step_time)
       .def_readwrite("output_gain", &hzd::GaitOptions::output_gain)
+      .def_readwrite("bezier_bound_margin", &hzd::GaitOptions::bezier_bound_margin)
       .def_readwrite("reg_acceleration", &hzd::GaitOptions::reg_acceleration)
       .def_readwrite("mesh_grading", &hzd::GaitOptions::mesh_grading)
       .def_readwrite("step_width_weight", &hzd::GaitOptions::step_width_weight)

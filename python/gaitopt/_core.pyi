@@ -130,6 +130,12 @@ class GaitOptions:
         Raise ModelError on an out-of-range option.
         """
     @property
+    def bezier_bound_margin(self) -> float:
+        ...
+    @bezier_bound_margin.setter
+    def bezier_bound_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def clearance(self) -> float:
         ...
     @clearance.setter

@@ -28,6 +28,7 @@ OPTION_FLAGS = {
     "nodes": (int, "collocation nodes per domain"),
     "mesh_grading": (float, "node spacing: 0 uniform .. 1 Chebyshev (shorter intervals at lift-off/touchdown)"),
     "degree": (int, "Bezier degree of the virtual constraints (5..7)"),
+    "bezier_bound_margin": (float, "Bezier coefficient bounds: joint limits widened by this fraction of the range (default 0)"),
     "collocation": (str, "trapezoidal | hermite-simpson"),
     "phase": (str, "auto (default: state if |vx| >= 0.2 m/s, else time) | state (HZD, hip progression) | time"),
     "mu": (float, "friction coefficient"),
@@ -68,7 +69,7 @@ def options_dict(o) -> dict:
     keys = ["nodes", "mesh_grading", "degree", "collocation", "phase", "mu", "min_normal_force",
             "yaw_friction", "clearance", "foot_separation", "step_width_weight", "step_width",
             "min_step_time", "max_step_time",
-            "output_gain", "reg_acceleration", "normalize_by_distance", "max_iter", "tol",
+            "output_gain", "bezier_bound_margin", "reg_acceleration", "normalize_by_distance", "max_iter", "tol",
             "sole_half_length", "sole_half_width", "left_sole", "right_sole"]
     return {k: getattr(o, k) for k in keys}
 

@@ -72,6 +72,8 @@ void GaitOptions::validate() const {
         "step time bounds must satisfy 0.05 < min < max <= 3 s, got [" + num(min_step_time) +
             ", " + num(max_step_time) + "]");
   check(output_gain > 0.0, "output_gain must be > 0, got " + num(output_gain));
+  check(bezier_bound_margin >= 0.0 && bezier_bound_margin <= 1.0,
+        "bezier_bound_margin must be in [0, 1], got " + num(bezier_bound_margin));
   check(reg_acceleration >= 0.0, "reg_acceleration must be >= 0");
   check(step_width_weight >= 0.0, "step_width_weight must be >= 0, got " + num(step_width_weight));
   check(step_width >= 0.0 && step_width <= 0.6, "step_width must be in [0, 0.6] m, got " + num(step_width));
@@ -387,8 +389,10 @@ struct GaitProblem::Impl {
       MX L = nlp.variable("lam" + s, 6, N, llb, lub, lsc);
       Eigen::VectorXd bl(n_out * (M + 1)), bu(n_out * (M + 1));
       for (int i = 0; i < n_out; ++i) {
-        bl.segment(i * (M + 1), M + 1).setConstant(robot.positionLower()[d.out_idx[i]]);
-        bu.segment(i * (M + 1), M + 1).setConstant(robot.positionUpper()[d.out_idx[i]]);
+        const double lo = robot.positionLower()[d.out_idx[i]], hi = robot.positionUpper()[d.out_idx[i]];
+        const double w = opt.bezier_bound_margin * (hi - lo);
+        bl.segment(i * (M + 1), M + 1).setConstant(lo - w);
+        bu.segment(i * (M + 1), M + 1).setConstant(hi + w);
       }
       MX alpha = nlp.variable("alpha" + s, n_out * (M + 1), 1, bl, bu,
                               Eigen::VectorXd::Ones(n_out * (M + 1)));

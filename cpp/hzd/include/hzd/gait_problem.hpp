@@ -54,6 +54,11 @@ struct GaitOptions {
   double clearance = 0.05;             ///< m, swing sole height at mid-step (>=)
   double foot_separation = 0.14;       ///< m, lateral sole distance (no crossing, >=)
   double min_step_time = 0.3, max_step_time = 0.8;  ///< s, bounds of each step duration
+  /// Bounds of the Bezier coefficients: the joint limits widened by this fraction of the
+  /// joint range on each side. 0 keeps the whole curve within the limits (convex hull);
+  /// > 0 lets coefficients pass them while the nodes still respect them (variable bounds
+  /// on q), which lowers the torque cost of fast gaits (docs/hzd.md).
+  double bezier_bound_margin = 0.0;
   double output_gain = 10.0;           ///< eps of the output dynamics, 1/s
   double reg_acceleration = 1e-3;      ///< weight of int ||a / 10||^2 dt against the torque cost
   /// Step width: weight of sum over steps of ((d_td - step_width) / 0.1 m)^2 against the torque
