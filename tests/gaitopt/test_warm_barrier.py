@@ -23,6 +23,15 @@ def _problem(spec, **over):
                                                 spec.armature), opts), opts
 
 
+def _assert_verified(spec, opts, *results):
+    """Each result converged, was not restarted by the stall guard, and passes verify."""
+    for r in results:
+        assert r.success and not r.retried, (r.status, r.worst_constraint)
+        gait = S.result_to_gait(r, spec)
+        gait["options"] = S.options_dict(opts)
+        assert verify_gait(gait, spec).ok
+
+
 @pytest.fixture(scope="module")
 def setup():
     spec = load_robot()
@@ -76,7 +85,6 @@ def test_both_strategies_reach_the_same_verified_gait(setup):
     assert mono.objective == pytest.approx(adap.objective, rel=0.05)
 
 
-
 def test_stall_guard_retries_from_the_same_warm_point(setup):
     """A guarded warm start (initial mu 1e-7 < warm_retry_mu_init) that the guard stops is
     restarted from the same warm point with warm_retry_mu_init: the retry is the unguarded
@@ -103,11 +111,7 @@ def test_slower_command_mu(setup):
     ref = problem.solve(0.2, 0.0, warm=src)
     split, _ = _problem(spec, warm_mu_init=1e-6, warm_mu_init_slower=1e-7)
     slow = split.solve(0.2, 0.0, warm=src)
-    for r in (slow, ref):
-        assert r.success and not r.retried, (r.status, r.worst_constraint)
-        gait = S.result_to_gait(r, spec)
-        gait["options"] = S.options_dict(opts)
-        assert verify_gait(gait, spec).ok
+    _assert_verified(spec, opts, slow, ref)
     assert slow.objective == pytest.approx(ref.objective, rel=0.01)
 
 
@@ -121,10 +125,6 @@ def test_eager_watchdog_shortens_a_backtracking_start(setup):
     late_problem, _ = _problem(spec, warm_watchdog_trigger=0, warm_watchdog_trials=0,
                                warm_retry_mu_init=0.0)
     late = late_problem.solve(0.4, 0.0, warm=src)
-    for r in (eager, late):
-        assert r.success and not r.retried, (r.status, r.worst_constraint)
-        gait = S.result_to_gait(r, spec)
-        gait["options"] = S.options_dict(opts)
-        assert verify_gait(gait, spec).ok
+    _assert_verified(spec, opts, eager, late)
     assert eager.iterations < late.iterations
     assert eager.objective == pytest.approx(late.objective, rel=0.02)
