@@ -1,5 +1,5 @@
 """The README's quick-start block stays true: two command lines (main job, tests), the
-test line is what CI runs, the main job runs `gaitopt model` on the bundled robot, and
+test line is what CI runs, the main job runs `gaitopt solve` on the bundled robot, and
 every `gaitopt <subcommand>` the README mentions exists in the CLI."""
 
 from __future__ import annotations

@@ -613,7 +613,6 @@ class BuildConfig:
     step_time: float = 0.45
     num_samples: int = 100
     progress: bool | None = None  # None: a progress bar on a terminal, one line per cell otherwise
-    keep_cells: bool = True
     solver_points: bool = True  # False (``--slim``): the library file omits the primal-dual points
 
 
