@@ -14,7 +14,14 @@ and prints the compile time, the per-call medians and the ratio.  Combined with 
 share of solve time spent in function evaluation (``benchmarks/solve.py``) it gives the
 expected saving per solve, against the compile cost per NLP variant.
 
-    python benchmarks/codegen.py [--repeats 300] [--cc gcc] [--opt -O1]
+``--node VX VY`` measures instead the whole per-node constraint function of the gait NLP for
+that command (``GaitProblem.constraint_functions``: inverse dynamics, contact and swing-sole
+kinematics, virtual constraints), which is mapped over every node of every domain: its
+Jacobian and the Hessian of lambda' node, in the VM and compiled, with their instruction
+counts and the totals over the variant's nodes (the NLP's Jacobian and Hessian are ~90 % these
+blocks, the rest being the domain-end pieces).
+
+    python benchmarks/codegen.py [--repeats 300] [--cc gcc] [--opt -O1] [--node 0.4 0.2]
 """
 
 from __future__ import annotations
@@ -51,6 +58,32 @@ def kernels():
     return spec, nv, [f, jac, hess]
 
 
+def node_kernels(vx: float, vy: float, nodes: int):
+    """(spec, label, node count of the variant, [node, its Jacobian, Hessian of lambda' node])."""
+    from gaitopt import _core as C
+    from gaitopt import solve as S
+    from gaitopt.robot import load_robot
+
+    spec = load_robot()
+    model = C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
+    opts = S.make_options(C, spec, {"nodes": nodes})
+    problem = C.GaitProblem(model, opts)
+    variant = problem.variant_for(vx, vy)
+    node = ca.Function.deserialize(problem.constraint_functions(vx, vy, 0)["node"].decode("latin-1"))
+    xs = [ca.SX.sym(f"in{i}", node.sparsity_in(i)) for i in range(node.n_in())]
+    outs = node.call(xs)
+    lams = [ca.SX.sym(f"lam{i}", o.sparsity()) for i, o in enumerate(outs)]
+    z = ca.vertcat(*[ca.vec(x) for x in xs])
+    y = ca.vertcat(*[ca.vec(o) for o in outs])
+    lag = sum(ca.dot(lam, o) for lam, o in zip(lams, outs))
+    f = ca.Function("node", xs, [y])
+    jac = ca.Function("node_jac", xs, [ca.jacobian(y, z)])
+    hess = ca.Function("node_hess", xs + lams, [ca.triu(ca.hessian(lag, z)[0])])
+    per_domain = 2 * nodes - 1 if opts.collocation == "hermite-simpson" else nodes  # + mid-points
+    count = per_domain * (2 if variant.startswith("2d") else 1)
+    return spec, variant, count, [f, jac, hess]
+
+
 def time_calls(fun, args, repeats: int) -> float:
     for _ in range(5):
         fun(*args)
@@ -67,13 +100,25 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=300)
     p.add_argument("--cc", default=os.environ.get("CC", "gcc"))
     p.add_argument("--opt", default="-O1")
+    p.add_argument("--node", type=float, nargs=2, metavar=("VX", "VY"), default=None,
+                   help="measure the gait NLP's per-node constraint function for this command instead")
+    p.add_argument("--nodes", type=int, default=16, help="N of that NLP (default 16)")
     a = p.parse_args(argv)
     if shutil.which(a.cc) is None:
         print(f"error: no C compiler {a.cc!r}", file=sys.stderr)
         return 2
-    spec, nv, funs = kernels()
     rng = np.random.default_rng(0)
-    x = [rng.normal(size=nv) * 0.3 for _ in range(4)]
+    count = 0
+    if a.node is None:
+        spec, nv, funs = kernels()
+        x = [rng.normal(size=nv) * 0.3 for _ in range(4)]
+        label = f"nv = {nv}"
+    else:
+        spec, variant, count, funs = node_kernels(a.node[0], a.node[1], a.nodes)
+        hess = funs[2]
+        x = [rng.normal(size=hess.size_in(i)) * 0.3 for i in range(hess.n_in())]
+        nv = None
+        label = f"variant {variant} (N = {a.nodes}): {count} node calls per NLP evaluation"
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("kernels.c", {"with_header": False})
         for f in funs:
@@ -87,11 +132,11 @@ def main(argv=None) -> int:
         subprocess.run([a.cc, a.opt, "-shared", "-fPIC", src, "-o", so, "-lm"], check=True)
         t_cc = time.perf_counter() - t0
         size_mb = os.path.getsize(src) / 1e6
-        print(f"robot {spec.name}: nv = {nv}; generated C {size_mb:.1f} MB in {t_gen * 1e3:.0f} ms, "
+        print(f"robot {spec.name}, {label}; generated C {size_mb:.1f} MB in {t_gen * 1e3:.0f} ms, "
               f"compiled ({a.cc} {a.opt}) in {t_cc:.1f} s")
-        print("| kernel | SX nodes | CasADi VM (us) | compiled C (us) | VM / C |")
-        print("|---|---|---|---|---|")
-        ratios = []
+        print("| kernel | SX nodes | instructions | CasADi VM (us) | compiled C (us) | VM / C |")
+        print("|---|---|---|---|---|---|")
+        ratios, totals = [], []
         for f in funs:
             ext = ca.external(f.name(), so)
             args = x[: f.n_in()]
@@ -102,9 +147,15 @@ def main(argv=None) -> int:
                 return 1
             t_vm, t_c = time_calls(f, args, a.repeats), time_calls(ext, args, a.repeats)
             ratios.append(t_vm / t_c)
-            print(f"| {f.name()} | {f.n_nodes()} | {t_vm * 1e6:.1f} | {t_c * 1e6:.1f} | {t_vm / t_c:.2f}x |")
+            totals.append((f.name(), t_vm, t_c))
+            print(f"| {f.name()} | {f.n_nodes()} | {f.n_instructions()} | {t_vm * 1e6:.1f} | {t_c * 1e6:.1f} | "
+                  f"{t_vm / t_c:.2f}x |")
     print(f"median speed-up of compiled code on these kernels: {statistics.median(ratios):.2f}x "
           f"(Python call overhead included on both sides)")
+    if count:
+        for name, t_vm, t_c in totals[1:]:
+            print(f"{name} over the {count} node calls of one NLP evaluation: VM {t_vm * count * 1e3:.1f} ms, "
+                  f"compiled {t_c * count * 1e3:.1f} ms")
     return 0
 
 

@@ -134,6 +134,14 @@ void bindGait(py::module_& m) {
       .def("size", [](hzd::GaitProblem& p, double vx, double vy) {
         return p.size(hzd::GaitCommand{vx, vy});
       }, py::arg("vx"), py::arg("vy"), "(number of variables, number of constraints)")
+      .def("constraint_functions", [](hzd::GaitProblem& p, double vx, double vy, int domain) {
+        py::dict out;
+        for (const auto& [name, f] : p.constraintFunctions(hzd::GaitCommand{vx, vy}, domain))
+          out[py::str(name)] = py::bytes(f.serialize());
+        return out;
+      }, py::arg("vx"), py::arg("vy"), py::arg("domain"),
+         "Serialized casadi.Functions (SX) of the constraint pieces of one domain of the variant "
+         "for (vx, vy): node, first, phase, guard, impact, anchor, stance_hold.")
       .def_property_readonly("options", &hzd::GaitProblem::options);
 
   py::class_<hzd::MirrorMap>(m, "MirrorMap")

@@ -442,6 +442,10 @@ class GaitProblem:
     """
     def __init__(self, robot: RobotModel, options: GaitOptions) -> None:
         ...
+    def constraint_functions(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex, domain: typing.SupportsInt | typing.SupportsIndex) -> dict:
+        """
+        Serialized casadi.Functions (SX) of the constraint pieces of one domain of the variant for (vx, vy): node, first, phase, guard, impact, anchor, stance_hold.
+        """
     def size(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex) -> tuple[int, int]:
         """
         (number of variables, number of constraints)

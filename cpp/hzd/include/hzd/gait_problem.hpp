@@ -199,7 +199,8 @@ class GaitProblem {
   /// pth, tau, T) -> [y; dy]; "phase" (q) -> theta; "guard" (q, v) -> ([z, R20, R21], vz);
   /// "impact" (q, v-, v+, Lambda) -> (M dv - J^T Lambda, J v+, vz_old_stance); "anchor"
   /// (q) -> (x, y, R10) of the stance sole; "stance_hold" (q, v, q0) -> (pose error of the
-  /// stance sole against q0 [p; rot], its LOCAL velocity J v). For unit tests.
+  /// stance sole against q0 [p; rot], its LOCAL velocity J v). For unit tests and
+  /// benchmarks/codegen.py.
   std::map<std::string, casadi::Function> constraintFunctions(const GaitCommand& command,
                                                               int domain = 0);
 
