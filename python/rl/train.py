@@ -189,57 +189,59 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
     if threading.current_thread() is threading.main_thread():
         for sig in (signal.SIGTERM, signal.SIGINT):
             old_handlers[sig] = signal.signal(sig, _on_term)
-    for it in bar:
-        t0 = time.perf_counter()
-        ep_logs: list[dict] = []
-        rew_sum = 0.0
-        with torch.inference_mode():
-            for _ in range(cfg.ppo.num_steps_per_env):
-                actions = alg.act(obs)
-                obs, rewards, dones, extras = venv.step(actions)
-                alg.process_env_step(obs, rewards, dones, extras)
-                rew_sum += float(rewards.mean())
-                if extras["log"]:
-                    ep_logs.append(extras["log"])
-                    balancer.observe(extras["log"])
-            t_collect = time.perf_counter() - t0
-            alg.compute_returns(obs)
-        losses = alg.update()
-        t_learn = time.perf_counter() - t0 - t_collect
-        mean_reward = rew_sum / cfg.ppo.num_steps_per_env
-        if balancer.update(it):
-            env.weights.update(balancer.weights())
-        # ---- logging
-        steps = cfg.env.num_envs * cfg.ppo.num_steps_per_env
-        writer.add_scalar("train/mean_step_reward", mean_reward, it)
-        writer.add_scalar("perf/collect_steps_per_s", steps / max(t_collect, 1e-9), it)
-        writer.add_scalar("perf/learn_time_s", t_learn, it)
-        writer.add_scalar("train/learning_rate", alg.learning_rate, it)
-        writer.add_scalar("train/action_std", float(alg.get_policy().output_std.detach().mean()), it)
-        for k, v in losses.items():
-            if v is not None:
-                writer.add_scalar(f"loss/{k}", float(v), it)
-        ep_len = float("nan")
-        if ep_logs:
-            keys = {k for d in ep_logs for k in d if k != "episode/num_done"}
-            for k in sorted(keys):
-                vals = [(d[k], d["episode/num_done"]) for d in ep_logs if k in d]
-                mean = sum(v * n for v, n in vals) / max(sum(n for _, n in vals), 1)
-                writer.add_scalar(k, mean, it)
-                if k == "episode/length_s":
-                    ep_len = mean
-        for k, w in env.weights.items():
-            if w != 0.0:
-                writer.add_scalar(f"weights/{k}", w, it)
-        bar.set_postfix(rew=f"{mean_reward:.4f}", ep_s=f"{ep_len:.2f}",
-                        sps=f"{steps / max(t_collect, 1e-9):.0f}")
-        if (it + 1) % cfg.save_interval == 0:
-            save(it)
-        if stop["signal"] is not None:
-            break
-    bar.close()
-    for sig, handler in old_handlers.items():
-        signal.signal(sig, handler)
+    try:
+        for it in bar:
+            t0 = time.perf_counter()
+            ep_logs: list[dict] = []
+            rew_sum = 0.0
+            with torch.inference_mode():
+                for _ in range(cfg.ppo.num_steps_per_env):
+                    actions = alg.act(obs)
+                    obs, rewards, dones, extras = venv.step(actions)
+                    alg.process_env_step(obs, rewards, dones, extras)
+                    rew_sum += float(rewards.mean())
+                    if extras["log"]:
+                        ep_logs.append(extras["log"])
+                        balancer.observe(extras["log"])
+                t_collect = time.perf_counter() - t0
+                alg.compute_returns(obs)
+            losses = alg.update()
+            t_learn = time.perf_counter() - t0 - t_collect
+            mean_reward = rew_sum / cfg.ppo.num_steps_per_env
+            if balancer.update(it):
+                env.weights.update(balancer.weights())
+            # ---- logging
+            steps = cfg.env.num_envs * cfg.ppo.num_steps_per_env
+            writer.add_scalar("train/mean_step_reward", mean_reward, it)
+            writer.add_scalar("perf/collect_steps_per_s", steps / max(t_collect, 1e-9), it)
+            writer.add_scalar("perf/learn_time_s", t_learn, it)
+            writer.add_scalar("train/learning_rate", alg.learning_rate, it)
+            writer.add_scalar("train/action_std", float(alg.get_policy().output_std.detach().mean()), it)
+            for k, v in losses.items():
+                if v is not None:
+                    writer.add_scalar(f"loss/{k}", float(v), it)
+            ep_len = float("nan")
+            if ep_logs:
+                keys = {k for d in ep_logs for k in d if k != "episode/num_done"}
+                for k in sorted(keys):
+                    vals = [(d[k], d["episode/num_done"]) for d in ep_logs if k in d]
+                    mean = sum(v * n for v, n in vals) / max(sum(n for _, n in vals), 1)
+                    writer.add_scalar(k, mean, it)
+                    if k == "episode/length_s":
+                        ep_len = mean
+            for k, w in env.weights.items():
+                if w != 0.0:
+                    writer.add_scalar(f"weights/{k}", w, it)
+            bar.set_postfix(rew=f"{mean_reward:.4f}", ep_s=f"{ep_len:.2f}",
+                            sps=f"{steps / max(t_collect, 1e-9):.0f}")
+            if (it + 1) % cfg.save_interval == 0:
+                save(it)
+            if stop["signal"] is not None:
+                break
+    finally:
+        bar.close()
+        for sig, handler in old_handlers.items():
+            signal.signal(sig, handler)
     writer.close()
     if it >= start:
         save(it)
