@@ -49,13 +49,18 @@ def kernels():
     model = C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
     rnea = ca.Function.deserialize(C.symbolic_inverse_dynamics(model).decode("latin-1"))
     nv = rnea.size1_in(0)
-    q, v, a, lam = (ca.SX.sym(n, nv) for n in ("q", "v", "a", "lam"))
-    tau = rnea(q, v, a)
-    z = ca.vertcat(q, v, a)
-    f = ca.Function("rnea", [q, v, a], [tau])
-    jac = ca.Function("rnea_jac", [q, v, a], [ca.jacobian(tau, z)])
-    hess = ca.Function("rnea_hess", [q, v, a, lam], [ca.hessian(ca.dot(lam, tau), z)[0]])
-    return spec, nv, [f, jac, hess]
+    q, v, a = (ca.SX.sym(n, nv) for n in ("q", "v", "a"))
+    return spec, nv, with_derivatives("rnea", [q, v, a], rnea(q, v, a))
+
+
+def with_derivatives(name: str, xs: list, y, triu: bool = False) -> list:
+    """[y(xs), its Jacobian in all of xs, the Hessian of lam' y] as SX Functions (the last
+    takes lam, dim y, after xs; triu: its upper triangle only)."""
+    z = ca.vertcat(*[ca.vec(x) for x in xs])
+    lam = ca.SX.sym("lam", y.sparsity())
+    hess = ca.hessian(ca.dot(lam, y), z)[0]
+    return [ca.Function(name, xs, [y]), ca.Function(name + "_jac", xs, [ca.jacobian(y, z)]),
+            ca.Function(name + "_hess", xs + [lam], [ca.triu(hess) if triu else hess])]
 
 
 def node_kernels(vx: float, vy: float, nodes: int):
@@ -71,17 +76,10 @@ def node_kernels(vx: float, vy: float, nodes: int):
     variant = problem.variant_for(vx, vy)
     node = ca.Function.deserialize(problem.constraint_functions(vx, vy, 0)["node"].decode("latin-1"))
     xs = [ca.SX.sym(f"in{i}", node.sparsity_in(i)) for i in range(node.n_in())]
-    outs = node.call(xs)
-    lams = [ca.SX.sym(f"lam{i}", o.sparsity()) for i, o in enumerate(outs)]
-    z = ca.vertcat(*[ca.vec(x) for x in xs])
-    y = ca.vertcat(*[ca.vec(o) for o in outs])
-    lag = sum(ca.dot(lam, o) for lam, o in zip(lams, outs))
-    f = ca.Function("node", xs, [y])
-    jac = ca.Function("node_jac", xs, [ca.jacobian(y, z)])
-    hess = ca.Function("node_hess", xs + lams, [ca.triu(ca.hessian(lag, z)[0])])
+    y = ca.vertcat(*[ca.vec(o) for o in node.call(xs)])
     per_domain = 2 * nodes - 1 if opts.collocation == "hermite-simpson" else nodes  # + mid-points
     count = per_domain * (2 if variant.startswith("2d") else 1)
-    return spec, variant, count, [f, jac, hess]
+    return spec, variant, count, with_derivatives("node", xs, y, triu=True)
 
 
 def time_calls(fun, args, repeats: int) -> float:
@@ -117,7 +115,6 @@ def main(argv=None) -> int:
         spec, variant, count, funs = node_kernels(a.node[0], a.node[1], a.nodes)
         hess = funs[2]
         x = [rng.normal(size=hess.size_in(i)) * 0.3 for i in range(hess.n_in())]
-        nv = None
         label = f"variant {variant} (N = {a.nodes}): {count} node calls per NLP evaluation"
     with tempfile.TemporaryDirectory() as tmp:
         cg = ca.CodeGenerator("kernels.c", {"with_header": False})

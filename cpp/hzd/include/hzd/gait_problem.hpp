@@ -57,7 +57,7 @@ struct GaitOptions {
   /// Bounds of the Bezier coefficients: the joint limits widened by this fraction of the
   /// joint range on each side. 0 keeps the whole curve within the limits (convex hull);
   /// > 0 lets coefficients pass them while the nodes still respect them (variable bounds
-  /// on q), which lowers the torque cost of fast gaits (docs/hzd.md).
+  /// on q), which lowered most measured torque costs by 3-8 % (docs/hzd.md).
   double bezier_bound_margin = 0.0;
   double output_gain = 10.0;           ///< eps of the output dynamics, 1/s
   double reg_acceleration = 1e-3;      ///< weight of int ||a / 10||^2 dt against the torque cost
