@@ -11,7 +11,7 @@ the verify pass rate and the worst mid-point dynamics residual (discretisation e
 as a fraction of m g: the data that the default N is chosen from.
 
 Measured in the same run, for the first N, against a baseline:
-  --baseline threads   (default) the same NLP with the BLAS under MUMPS on all cores
+  --baseline threads   the same NLP with the BLAS under MUMPS on all cores
                        (the casadi wheel's default) instead of one thread (ours);
   --baseline ordering  MUMPS' automatic pivot ordering instead of METIS (slow: minutes);
   --baseline uniform   uniform node spacing (mesh_grading = 0) instead of the graded
@@ -25,6 +25,10 @@ Measured in the same run, for the first N, against a baseline:
                        warm_retry_mu_init); the cold solves are not repeated
                        (benchmarks/warm_start.py compares with session 5's setting from
                        fixed sources);
+  --baseline vm        (default) the constraint Jacobian and the Lagrangian Hessian in CasADi's VM
+                       (the NLP expanded to one SX graph; GaitOptions derivatives = "vm",
+                       sessions 1-6) instead of the compiled per-node kernels (ours; they
+                       are compiled, or found in the kernel cache, before timing);
   --baseline none.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
@@ -38,6 +42,7 @@ import argparse
 import os
 import statistics
 import sys
+import time
 
 #: (vx, vy) of the cold starts; each is also reached warm from (vx - 0.1, vy).
 COMMANDS = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (1.0, 0.0), (-0.6, 0.0),
@@ -58,7 +63,7 @@ def run(nodes: int, commands, baseline: str | None, log=print):
 
     spec = load_robot()
     model = C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
-    values = {"nodes": nodes}
+    values = {"nodes": nodes, "derivatives": "vm" if baseline == "vm" else "compiled"}
     opts = S.make_options(C, spec, values)
     if baseline == "threads":
         opts.linear_solver_threads = os.cpu_count() or 1
@@ -69,8 +74,14 @@ def run(nodes: int, commands, baseline: str | None, log=print):
         opts.warm_mu_init_slower, opts.warm_retry_mu_init = 0.0, 0.0
         opts.warm_watchdog_trigger, opts.warm_watchdog_trials = 0, 0
     problem = C.GaitProblem(model, opts)
+    t0 = time.perf_counter()
     for vx, vy in commands:  # build every variant first: construction is not solve time
         problem.size(vx, vy)
+        if opts.derivatives == "compiled":
+            for c in ((vx, vy), (round(vx - 0.1, 9), vy)):
+                problem.compile_kernels(*c)
+    if opts.derivatives == "compiled":
+        log(f"  node kernels compiled or found in the cache in {time.perf_counter() - t0:.1f} s")
     tag = "ours" if baseline is None else f"base-{baseline}"
     mg = spec.total_mass * 9.81
 
@@ -86,7 +97,8 @@ def run(nodes: int, commands, baseline: str | None, log=print):
     def report(kind, vx, vy, c):
         r, ok, mid = c
         log(f"  N={nodes:>2} {tag:<14} {kind} ({vx:+.1f},{vy:+.1f}) {r.variant:<9} {r.status:<26} it {r.iterations:>4} "
-            f"{r.solve_time:7.2f} s  verify {'ok ' if ok else 'FAIL'} mid {mid:.4f} mg")
+            f"{r.solve_time:7.2f} s  eval {r.eval_time / max(r.solve_time, 1e-9) * 100:3.0f}% ({r.derivatives})  "
+            f"verify {'ok ' if ok else 'FAIL'} mid {mid:.4f} mg")
 
     cold, warm, lift = [], [], []
     for vx, vy in commands:
@@ -129,7 +141,7 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20])
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
-    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "none"], default="threads")
+    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "none"], default="vm")
     args = p.parse_args(argv)
     commands = QUICK if args.quick else COMMANDS
     if args.commands:

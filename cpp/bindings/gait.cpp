@@ -46,6 +46,7 @@ void bindGait(py::module_& m) {
       .def_readwrite("warm_stall_change", &hzd::GaitOptions::warm_stall_change)
       .def_readwrite("warm_watchdog_trigger", &hzd::GaitOptions::warm_watchdog_trigger)
       .def_readwrite("warm_watchdog_trials", &hzd::GaitOptions::warm_watchdog_trials)
+      .def_readwrite("derivatives", &hzd::GaitOptions::derivatives)
       .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)
       .def_readwrite("tol", &hzd::GaitOptions::tol)
       .def_readwrite("print_level", &hzd::GaitOptions::print_level)
@@ -94,6 +95,7 @@ void bindGait(py::module_& m) {
       .def_readonly("retried", &hzd::GaitResult::retried)
       .def_readonly("solve_time", &hzd::GaitResult::solve_time)
       .def_readonly("eval_time", &hzd::GaitResult::eval_time)
+      .def_readonly("derivatives", &hzd::GaitResult::derivatives)
       .def_readonly("objective", &hzd::GaitResult::objective)
       .def_readonly("max_violation", &hzd::GaitResult::max_violation)
       .def_readonly("worst_constraint", &hzd::GaitResult::worst_constraint)
@@ -142,6 +144,37 @@ void bindGait(py::module_& m) {
       }, py::arg("vx"), py::arg("vy"), py::arg("domain"),
          "Serialized casadi.Functions (SX) of the constraint pieces of one domain of the variant "
          "for (vx, vy): node, first, phase, guard, impact, anchor, stance_hold.")
+      .def("compile_kernels", [](hzd::GaitProblem& p, double vx, double vy, py::object progress) {
+        std::function<void(const std::string&)> cb;
+        if (!progress.is_none())
+          cb = [progress](const std::string& line) {
+            py::gil_scoped_acquire acquire;
+            progress(line);
+          };
+        py::gil_scoped_release release;
+        return p.compileKernels(hzd::GaitCommand{vx, vy}, cb);
+      }, py::arg("vx"), py::arg("vy"), py::arg("progress") = py::none(),
+         "Compile the derivative kernels that solves of (vx, vy) use and the cache lacks "
+         "(GaitOptions.derivatives = 'compiled' does it at the first solve); returns the number "
+         "of node functions compiled. progress(line) is called per compiled unit.")
+      .def("derivatives", [](hzd::GaitProblem& p, double vx, double vy, const std::vector<double>& x,
+                             double lam_f, const std::vector<double>& lam_g) {
+        const auto d = p.derivatives(hzd::GaitCommand{vx, vy}, x, lam_f, lam_g);
+        auto triplets = [](const casadi::DM& m) {
+          std::vector<casadi_int> r, c;
+          m.sparsity().get_triplet(r, c);
+          return py::make_tuple(r, c, m.nonzeros(), py::make_tuple(m.size1(), m.size2()));
+        };
+        py::dict out;
+        out["g"] = d.g;
+        out["jac"] = triplets(d.jac);
+        out["hess"] = triplets(d.hess);
+        out["derivatives"] = d.derivatives;
+        return out;
+      }, py::arg("vx"), py::arg("vy"), py::arg("x"), py::arg("lam_f"), py::arg("lam_g"),
+         "g, the constraint Jacobian and the upper triangle of the Lagrangian Hessian at a "
+         "scaled NLP point, as Ipopt gets them: {'g', 'jac': (rows, cols, values, shape), "
+         "'hess': (...), 'derivatives'}.")
       .def_property_readonly("options", &hzd::GaitProblem::options);
 
   py::class_<hzd::MirrorMap>(m, "MirrorMap")

@@ -7,6 +7,8 @@ add_library(hzd SHARED
   src/mirror.cpp
   src/impact.cpp
   src/nlp_builder.cpp
+  src/node_kernels.cpp
+  src/split_derivatives.cpp
   src/gait_problem.cpp)
 add_library(gaitopt::hzd ALIAS hzd)
 target_include_directories(hzd PUBLIC

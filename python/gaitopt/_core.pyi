@@ -116,6 +116,7 @@ class GaitOptions:
     Options of the HZD gait problem (see docs/hzd.md).
     """
     collocation: str
+    derivatives: str
     left_sole: str
     normalize_by_distance: bool
     phase: str
@@ -371,6 +372,9 @@ class GaitResult:
     def __init__(self) -> None:
         ...
     @property
+    def derivatives(self) -> str:
+        ...
+    @property
     def domains(self) -> list[DomainTrajectory]:
         ...
     @property
@@ -442,9 +446,17 @@ class GaitProblem:
     """
     def __init__(self, robot: RobotModel, options: GaitOptions) -> None:
         ...
+    def compile_kernels(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex, progress: typing.Any = None) -> int:
+        """
+        Compile the derivative kernels that solves of (vx, vy) use and the cache lacks (GaitOptions.derivatives = 'compiled' does it at the first solve); returns the number of node functions compiled. progress(line) is called per compiled unit.
+        """
     def constraint_functions(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex, domain: typing.SupportsInt | typing.SupportsIndex) -> dict:
         """
         Serialized casadi.Functions (SX) of the constraint pieces of one domain of the variant for (vx, vy): node, first, phase, guard, impact, anchor, stance_hold.
+        """
+    def derivatives(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex, x: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], lam_f: typing.SupportsFloat | typing.SupportsIndex, lam_g: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> dict:
+        """
+        g, the constraint Jacobian and the upper triangle of the Lagrangian Hessian at a scaled NLP point, as Ipopt gets them: {'g', 'jac': (rows, cols, values, shape), 'hess': (...), 'derivatives'}.
         """
     def size(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex) -> tuple[int, int]:
         """

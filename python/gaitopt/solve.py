@@ -46,6 +46,8 @@ OPTION_FLAGS = {
     "warm_stall_change": (float, "relative change of the constraint violation that the stall guard counts as none (default 0.01)"),
     "warm_watchdog_trigger": (int, "warm starts: shortened steps before Ipopt's watchdog tries full steps (default 2; 0: Ipopt's 10)"),
     "warm_watchdog_trials": (int, "warm starts: iterations the watchdog may try (default 6; 0: Ipopt's 3)"),
+    "derivatives": (str, "Jacobian/Hessian evaluation: auto (compiled node kernels if cached, else vm; default) | "
+                         "compiled (compile missing kernels first, ~1 min once) | vm (CasADi's VM) | vm-split"),
     "max_iter": (int, "Ipopt iteration limit"),
     "tol": (float, "Ipopt tolerance"),
 }
@@ -170,6 +172,12 @@ def gait_metrics(gait: Mapping, spec: RobotSpec, mu: float) -> dict:
             "speed": distance / float(t[-1])}
 
 
+#: How the summary names GaitResult.derivatives.
+DERIVATIVES = {"compiled": "from compiled node kernels",
+               "vm": "in CasADi's VM; --derivatives compiled builds faster kernels once",
+               "vm-split": "from node kernels in CasADi's VM"}
+
+
 def summary_lines(res, metrics: Mapping | None) -> list[str]:
     """Human-readable summary of a solve."""
     ev = res.eval_time / res.solve_time if res.solve_time > 0 else math.nan
@@ -178,7 +186,8 @@ def summary_lines(res, metrics: Mapping | None) -> list[str]:
              f"iterations   {res.iterations}"
              + ("  (warm start stalled, retried with a larger barrier parameter; both counted)"
                 if res.retried else ""),
-             f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%)",
+             f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%, derivatives "
+             f"{DERIVATIVES.get(res.derivatives, res.derivatives)})",
              f"objective    {res.objective:.6g}",
              f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})"]
     if metrics:

@@ -18,6 +18,8 @@
 #include "hzd/dynamics.hpp"
 #include "hzd/impact.hpp"
 #include "hzd/nlp_builder.hpp"
+#include "hzd/node_kernels.hpp"
+#include "hzd/split_derivatives.hpp"
 #include "hzd/stall_guard.hpp"
 #include "hzd/symbolic.hpp"
 
@@ -92,6 +94,9 @@ void GaitOptions::validate() const {
         "warm_watchdog_trigger must be in [0, 1000] (0: Ipopt's default)");
   check(warm_watchdog_trials >= 0 && warm_watchdog_trials <= 1000,
         "warm_watchdog_trials must be in [0, 1000] (0: Ipopt's default)");
+  check(derivatives == "auto" || derivatives == "compiled" || derivatives == "vm" ||
+            derivatives == "vm-split",
+        "derivatives must be 'auto', 'compiled', 'vm' or 'vm-split', got '" + derivatives + "'");
   check(tol > 0.0 && tol < 1.0, "tol must be in (0, 1)");
   check(print_level >= 0 && print_level <= 12, "print_level must be in [0, 12]");
   check(linear_solver_threads >= 0 && linear_solver_threads <= 256,
@@ -184,6 +189,15 @@ static const char* startName(Start k) {
   return names[static_cast<int>(k)];
 }
 
+/// One mapped call of a node function in the NLP: its K columns of stacked inputs (Z: nz x K,
+/// the node function's inputs stacked row-wise) and its outputs (as returned by the call).
+struct NodeCall {
+  Function node;
+  MX Z;
+  std::vector<MX> outs;
+  int K = 0;
+};
+
 struct Variant {
   std::string key;
   bool two_domain = false;
@@ -196,6 +210,12 @@ struct Variant {
   /// per variant, shared by its other instances.
   casadi::SXDict expanded;
   Function grad_f, jac_g, hess_l;
+  /// The node-function calls of `problem`, and the derivatives assembled from their kernels
+  /// (GaitOptions::derivatives; null: the expanded graph's). Declared before `solvers`,
+  /// which hold references to its callbacks.
+  std::vector<NodeCall> node_calls;
+  std::unique_ptr<SplitDerivatives> split;
+  std::string derivatives;  ///< "vm", "vm-split" or "compiled"; set at the first instance
   /// Ipopt instances by Start kind (cold, re-solve at the same command, warm start at a new
   /// command, from a lifted one-step gait, at a slower command, retry after a stall), built
   /// at first use (outside the timed solve).
@@ -417,9 +437,10 @@ struct GaitProblem::Impl {
                                  const std::vector<double>& taus, bool last_is_touchdown) {
         const int K = static_cast<int>(taus.size());
         const Function F = d.node.map(K, "serial");
-        const auto out = F(std::vector<MX>{Qx, Vx, Ax, Ux, Lx, MX::repmat(alpha, 1, K),
-                                           MX::repmat(pth, 1, K), MX(row(taus)),
-                                           MX::repmat(T[di], 1, K)});
+        const std::vector<MX> in{Qx, Vx, Ax, Ux, Lx, MX::repmat(alpha, 1, K),
+                                 MX::repmat(pth, 1, K), MX(row(taus)), MX::repmat(T[di], 1, K)};
+        const auto out = F(in);
+        var->node_calls.push_back(NodeCall{d.node, MX::vertcat(in), out, K});
         nlp.equality("dynamics" + tag, out[0], 100.0);
         nlp.equality("contact_acceleration" + tag, out[1], 10.0);
         nlp.equality("output_dynamics" + tag, out[2], eps2());
@@ -635,7 +656,158 @@ struct GaitProblem::Impl {
            warmMu(kind) < opt.warm_retry_mu_init;
   }
 
-  Variant& variant(const std::string& key) {
+  /// The distinct node functions of a variant (in order of first use).
+  static std::vector<Function> nodeFunctions(const Variant& var) {
+    std::vector<Function> out;
+    for (const auto& c : var.node_calls) {
+      bool seen = false;
+      for (const auto& f : out) seen = seen || f.get() == c.node.get();
+      if (!seen) out.push_back(c.node);
+    }
+    return out;
+  }
+
+  /// Decide how the variant's derivatives are evaluated (GaitOptions::derivatives) and build
+  /// the split derivatives where kernels are used. Sets var.derivatives.
+  void prepareDerivatives(Variant& var) const {
+    var.derivatives = "vm";
+    const std::string& mode = opt.derivatives;
+    if (mode == "vm" || var.node_calls.empty()) return;
+    const std::vector<Function> nodes = nodeFunctions(var);
+    if (mode == "compiled") hzd::compileKernels(nodes);
+    std::vector<NodeKernels> kern;
+    for (const auto& f : nodes) {
+      NodeKernels k;
+      if (mode == "vm-split") k = vmKernels(f);
+      else if (!cachedKernels(f, k)) return;  // auto without cached kernels: the VM
+      kern.push_back(std::move(k));
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    const MX x = var.problem.at("x"), p = var.problem.at("p");
+    const int nx = var.nlp.nx(), np = static_cast<int>(p.numel());
+    std::vector<NodeBlock> blocks;
+    std::vector<MX> outs, subs, zs;
+    int nY = 0, nZ = 0;
+    for (const auto& c : var.node_calls) {
+      std::size_t i = 0;
+      while (nodes[i].get() != c.node.get()) ++i;
+      int ny = 0;
+      for (const auto& o : c.outs) ny += static_cast<int>(o.size1());
+      if (ny != kern[i].ny || c.Z.size1() != kern[i].nz || c.Z.size2() != c.K)
+        throw std::logic_error("prepareDerivatives: node call and kernel sizes differ");
+      blocks.push_back(NodeBlock{kern[i], c.K, nZ, nY});
+      nZ += kern[i].nz * c.K;
+      nY += ny * c.K;
+      zs.push_back(MX::vec(c.Z));
+    }
+    const MX Y = MX::sym("Y", nY);
+    for (std::size_t b = 0; b < blocks.size(); ++b) {
+      const auto& c = var.node_calls[b];
+      const MX Yb = MX::reshape(Y(Slice(blocks[b].y_off, blocks[b].y_off + blocks[b].kernels.ny * c.K)),
+                                blocks[b].kernels.ny, c.K);
+      int r = 0;
+      for (const auto& o : c.outs) {
+        outs.push_back(o);
+        subs.push_back(Yb(Slice(r, r + static_cast<int>(o.size1())), Slice()));
+        r += static_cast<int>(o.size1());
+      }
+    }
+    // The NLP with the node outputs as inputs: f(x), g(x, Y); it must be linear in Y with a
+    // constant coefficient matrix A, f must not use Y, and Z affine in x (constant B).
+    const std::vector<MX> fg = MX::graph_substitute(
+        std::vector<MX>{var.problem.at("f"), var.problem.at("g")}, outs, subs);
+    const Function outer = Function("outer", {x, p, Y}, fg).expand();
+    const SX xs = SX::sym("x", nx), ps = SX::sym("p", np), Ys = SX::sym("Y", nY);
+    const std::vector<SX> o = outer(std::vector<SX>{xs, ps, Ys});
+    const SX xpY = SX::vertcat({xs, ps, Ys});
+    if (SX::depends_on(o[0], Ys)) return;
+    const SX Asx = SX::jacobian(o[1], Ys);
+    if (SX::depends_on(Asx, xpY)) return;
+    const SX Zs = Function("z", {x, p}, {MX::vertcat(zs)}).expand()(std::vector<SX>{xs, ps})[0];
+    const SX Bsx = SX::jacobian(Zs, xs);
+    if (SX::depends_on(Bsx, xpY)) return;  // e.g. Hermite-Simpson mid-points (T h v terms)
+    const DM A = Function("A", std::vector<SX>{}, {Asx})(std::vector<DM>{})[0];
+    const DM B = Function("B", std::vector<SX>{}, {Bsx})(std::vector<DM>{})[0];
+    const SX g_rest = SX::substitute(o[1], Ys, SX::zeros(nY));
+    const Function rest("rest", {xs, ps}, {o[0], g_rest}, {"x", "p"}, {"f", "g"});
+    const std::string name = fname("split", var.key);
+    const Function rest_jac = rest.factory(name + "_rest_jac_g", {"x", "p"}, {"g", "jac:g:x"});
+    const Function rest_hess = rest.factory(name + "_rest_hess_l", {"x", "p", "lam:f", "lam:g"},
+                                            {"triu:hess:gamma:x:x"}, {{"gamma", {"f", "g"}}});
+    // The Jacobian pattern of the whole graph (cheap: sparsity propagation, no derivatives).
+    const casadi::Sparsity mask = SX::jacobian_sparsity(var.expanded.at("g"), var.expanded.at("x"));
+    auto split = std::make_unique<SplitDerivatives>(name, Function("zfun", {xs, ps}, {Zs}), A, B,
+                                                    std::move(blocks), rest_jac, rest_hess, mask);
+    // The assembled constraints must be the NLP's (at the middle of the variable bounds).
+    std::vector<double> xm(nx);
+    for (int i = 0; i < nx; ++i) xm[i] = 0.5 * (var.nlp.lbx()[i] + var.nlp.ubx()[i]);
+    const DM pm = DM(std::vector<double>{0.3, 0.1});
+    const std::vector<double> g_split = split->jacobian()(std::vector<DM>{DM(xm), pm})[0].get_elements();
+    const std::vector<double> g_full = var.g_fun(std::vector<DM>{DM(xm), pm})[0].get_elements();
+    double err = 0.0, scale = 1.0;
+    for (std::size_t i = 0; i < g_full.size(); ++i) {
+      err = std::max(err, std::abs(g_split[i] - g_full[i]));
+      scale = std::max(scale, std::abs(g_full[i]));
+    }
+    if (!(err <= 1e-9 * scale))
+      throw std::logic_error("prepareDerivatives: split constraints differ from the NLP's by " + std::to_string(err));
+    var.derivatives = split->compiled() ? "compiled" : "vm-split";
+    var.split = std::move(split);
+    if (std::getenv("GAITOPT_DEBUG_STATS"))
+      std::fprintf(stderr, "split derivatives %s (%s): %.2f s, rest jac %lld / hess %lld instructions\n",
+                   var.key.c_str(), var.derivatives.c_str(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                   static_cast<long long>(rest_jac.n_instructions()),
+                   static_cast<long long>(rest_hess.n_instructions()));
+  }
+
+  /// The Ipopt instance of a start kind, built at first use (the first one of a variant
+  /// expands the NLP and makes the derivative functions, shared with the others).
+  Function& instance(Variant& var, Start k) {
+    const std::string& key = var.key;
+    const int nx = var.nlp.nx(), ng = var.nlp.ng();
+    Function& solver = var.solvers[static_cast<int>(k)];
+    if (!solver.is_null()) return solver;
+    if (var.expanded.empty()) {
+      const auto te = std::chrono::steady_clock::now();
+      const Function e = Function("nlp", {var.problem.at("x"), var.problem.at("p")},
+                                  {var.problem.at("f"), var.problem.at("g")}).expand();
+      const SX xs = SX::sym("x", nx), ps = SX::sym("p", 2);
+      const std::vector<SX> fg = e(std::vector<SX>{xs, ps});
+      var.expanded = {{"x", xs}, {"p", ps}, {"f", fg[0]}, {"g", fg[1]}};
+      if (std::getenv("GAITOPT_DEBUG_STATS"))
+        std::fprintf(stderr, "expand %s: %.2f s\n", key.c_str(),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - te).count());
+    }
+    const auto tb = std::chrono::steady_clock::now();
+    casadi::Dict o = ipoptOptions(k);
+    if (var.derivatives.empty()) {
+      prepareDerivatives(var);
+      if (var.split) {
+        var.jac_g = var.split->jacobian();
+        var.hess_l = var.split->hessian();
+      }
+    }
+    // Derivatives already made (by another instance, or assembled from kernels) are shared.
+    if (!var.grad_f.is_null()) o["grad_f"] = var.grad_f;
+    if (!var.jac_g.is_null()) o["jac_g"] = var.jac_g;
+    if (!var.hess_l.is_null()) o["hess_lag"] = var.hess_l;
+    if (guarded(k)) {
+      auto& guard = var.stall_guards[static_cast<int>(k)];
+      guard = std::make_unique<StallGuard>(Impl::fname(std::string("stall_") + startName(k), key),
+                                           nx, ng, 2, var.nlp.lbg(), var.nlp.ubg(), 10.0 * opt.tol,
+                                           opt.warm_stall_change);
+      o["iteration_callback"] = *guard;
+    }
+    solver = casadi::nlpsol(Impl::fname(startName(k), key), "ipopt", var.expanded, o);
+    if (var.grad_f.is_null()) var.grad_f = solver.get_function("nlp_grad_f");
+    if (var.jac_g.is_null()) var.jac_g = solver.get_function("nlp_jac_g");
+    if (var.hess_l.is_null()) var.hess_l = solver.get_function("nlp_hess_l");
+    if (std::getenv("GAITOPT_DEBUG_STATS"))
+      std::fprintf(stderr, "nlpsol %s %s: %.2f s\n", startName(k), key.c_str(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count());
+    return solver;
+  };  Variant& variant(const std::string& key) {
     auto it = variants.find(key);
     if (it == variants.end()) it = variants.emplace(key, buildVariant(key)).first;
     return *it->second;
@@ -1054,6 +1226,53 @@ std::map<std::string, casadi::Function> GaitProblem::constraintFunctions(const G
           {"stance_hold", d.stance_hold}};
 }
 
+int GaitProblem::compileKernels(const GaitCommand& c,
+                                const std::function<void(const std::string&)>& progress) {
+  Impl& I = *impl_;
+  // The variants a solve of `c` may use: its own; for vy != 0 the straight gait's it starts
+  // from; for a state phase the time-phase variant of the cold start.
+  std::vector<Function> nodes;
+  auto add = [&](Variant& v) {
+    for (const auto& f : Impl::nodeFunctions(v)) nodes.push_back(f);
+  };
+  add(I.variant(I.keyFor(c)));
+  if (c.vy != 0.0) add(I.variant(I.keyFor(GaitCommand{c.vx, 0.0})));
+  if (I.keyFor(c).find("state") != std::string::npos) {
+    GaitOptions topt = I.opt;
+    topt.phase = PhaseType::Time;
+    if (!I.time_problem) I.time_problem = std::make_unique<GaitProblem>(I.robot, topt);
+    Impl& T = *I.time_problem->impl_;
+    add(T.variant(T.keyFor(GaitCommand{c.vx, 0.0})));
+  }
+  std::vector<Function> missing;
+  for (const auto& f : nodes) {
+    NodeKernels k;
+    bool seen = false;
+    for (const auto& m : missing) seen = seen || kernelKey(m) == kernelKey(f);
+    if (!seen && !cachedKernels(f, k)) missing.push_back(f);
+  }
+  hzd::compileKernels(missing, progress);
+  return static_cast<int>(missing.size());
+}
+
+GaitProblem::NlpDerivatives GaitProblem::derivatives(const GaitCommand& c,
+                                                     const std::vector<double>& x, double lam_f,
+                                                     const std::vector<double>& lam_g) {
+  Variant& v = impl_->variant(impl_->keyFor(c));
+  if (static_cast<int>(x.size()) != v.nlp.nx() || static_cast<int>(lam_g.size()) != v.nlp.ng())
+    throw ModelError("derivatives: x must have dim " + std::to_string(v.nlp.nx()) +
+                     " and lam_g dim " + std::to_string(v.nlp.ng()));
+  impl_->instance(v, Start::Cold);
+  const DM p = DM(std::vector<double>{c.vx, c.vy});
+  NlpDerivatives d;
+  const std::vector<DM> jg = v.jac_g(std::vector<DM>{DM(x), p});
+  d.g = jg[0].get_elements();
+  d.jac = jg[1];
+  d.hess = v.hess_l(std::vector<DM>{DM(x), p, DM(lam_f), DM(lam_g)})[0];
+  d.derivatives = v.derivatives;
+  return d;
+}
+
 std::pair<int, int> GaitProblem::size(const GaitCommand& c) {
   Variant& v = impl_->variant(impl_->keyFor(c));
   return {v.nlp.nx(), v.nlp.ng()};
@@ -1145,45 +1364,8 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
                                                                    ? Start::Slower
                                                                    : Start::NewCommand;
   const bool guarded = I.guarded(kind);
-  auto instance = [&](Start k) -> Function& {
-    Function& solver = var.solvers[static_cast<int>(k)];
-    if (!solver.is_null()) return solver;
-    if (var.expanded.empty()) {
-      const auto te = std::chrono::steady_clock::now();
-      const Function e = Function("nlp", {var.problem.at("x"), var.problem.at("p")},
-                                  {var.problem.at("f"), var.problem.at("g")}).expand();
-      const SX xs = SX::sym("x", nx), ps = SX::sym("p", 2);
-      const std::vector<SX> fg = e(std::vector<SX>{xs, ps});
-      var.expanded = {{"x", xs}, {"p", ps}, {"f", fg[0]}, {"g", fg[1]}};
-      if (std::getenv("GAITOPT_DEBUG_STATS"))
-        std::fprintf(stderr, "expand %s: %.2f s\n", key.c_str(),
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - te).count());
-    }
-    const auto tb = std::chrono::steady_clock::now();
-    casadi::Dict o = I.ipoptOptions(k);
-    if (!var.hess_l.is_null()) {  // derivatives already generated by another instance
-      o["grad_f"] = var.grad_f;
-      o["jac_g"] = var.jac_g;
-      o["hess_lag"] = var.hess_l;
-    }
-    if (I.guarded(k)) {
-      auto& guard = var.stall_guards[static_cast<int>(k)];
-      guard = std::make_unique<StallGuard>(Impl::fname(std::string("stall_") + startName(k), key),
-                                           nx, ng, 2, var.nlp.lbg(), var.nlp.ubg(), 10.0 * I.opt.tol,
-                                           I.opt.warm_stall_change);
-      o["iteration_callback"] = *guard;
-    }
-    solver = casadi::nlpsol(Impl::fname(startName(k), key), "ipopt", var.expanded, o);
-    if (var.hess_l.is_null()) {
-      var.grad_f = solver.get_function("nlp_grad_f");
-      var.jac_g = solver.get_function("nlp_jac_g");
-      var.hess_l = solver.get_function("nlp_hess_l");
-    }
-    if (std::getenv("GAITOPT_DEBUG_STATS"))
-      std::fprintf(stderr, "nlpsol %s %s: %.2f s\n", startName(k), key.c_str(),
-                   std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count());
-    return solver;
-  };
+  auto instance = [&](Start k) -> Function& { return I.instance(var, k); };
+
   if (I.opt.linear_solver_threads > 0) setBlasThreads(I.opt.linear_solver_threads);
 
   GaitResult r;
@@ -1209,6 +1391,7 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const std::stri
     return out;
   };
   casadi::DMDict res = attempt(kind);
+  r.derivatives = var.derivatives;
   if (guarded && var.stall_guards[static_cast<int>(kind)]->stalled()) {
     if (std::getenv("GAITOPT_DEBUG_STATS"))
       std::fprintf(stderr, "stall guard: %s %s stopped after %d iterations; retry\n",

@@ -12,6 +12,7 @@
 // command; a GaitResult carries the primal/dual point for warm starts.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -95,6 +96,16 @@ struct GaitOptions {
   /// full steps converge. 0 = Ipopt's default.
   int warm_watchdog_trigger = 2;
   int warm_watchdog_trials = 6;
+  /// How Ipopt gets the constraint Jacobian and the Lagrangian Hessian:
+  ///   "auto": from compiled per-node kernels if they are in the kernel cache
+  ///           (hzd/node_kernels.hpp), else as "vm";
+  ///   "compiled": the same, compiling missing kernels first (about a minute per node
+  ///           function, once per robot and options; needs a C compiler);
+  ///   "vm": the NLP expanded to one SX graph, differentiated and run in CasADi's VM;
+  ///   "vm-split": the assembly of "compiled" with the node kernels in the VM (for tests).
+  /// The kernels apply where every node input is an affine function of the variables
+  /// (trapezoidal collocation); otherwise "vm" is used. GaitResult::derivatives says which.
+  std::string derivatives = "auto";
   int max_iter = 1000;
   double tol = 1e-6;
   int print_level = 0;                 ///< Ipopt print level (0..12)
@@ -147,6 +158,8 @@ struct GaitResult {
   bool retried = false;
   double solve_time = 0.0;       ///< s, wall, whole nlpsol call
   double eval_time = 0.0;        ///< s, wall, spent evaluating NLP functions
+  /// What evaluated the derivatives: "compiled" (node kernels), "vm" or "vm-split".
+  std::string derivatives;
   double objective = 0.0;
   double max_violation = 0.0;    ///< worst scaled constraint or bound violation
   std::string worst_constraint;  ///< name[index] of that constraint
@@ -203,6 +216,24 @@ class GaitProblem {
   /// benchmarks/codegen.py.
   std::map<std::string, casadi::Function> constraintFunctions(const GaitCommand& command,
                                                               int domain = 0);
+
+  /// Compile (GaitOptions::derivatives "compiled" semantics) the node kernels of a command's
+  /// variant that the cache lacks; returns the number of node functions compiled. `progress`
+  /// gets one line per compiled unit. Throws ModelError without a compiler.
+  int compileKernels(const GaitCommand& command,
+                     const std::function<void(const std::string&)>& progress = {});
+
+  /// The constraints and derivatives of a command's variant at a scaled NLP point x (dim nx)
+  /// as Ipopt gets them (GaitOptions::derivatives): g (dim ng), the constraint Jacobian
+  /// (ng x nx, sparse) and the upper triangle of the Hessian of lam_f f + lam_g' g (nx x nx).
+  /// For tests of the derivative paths against each other.
+  struct NlpDerivatives {
+    std::vector<double> g;
+    casadi::DM jac, hess;
+    std::string derivatives;  ///< as GaitResult::derivatives
+  };
+  NlpDerivatives derivatives(const GaitCommand& command, const std::vector<double>& x,
+                             double lam_f, const std::vector<double>& lam_g);
 
   const RobotModel& robot() const;
   const GaitOptions& options() const;
