@@ -1,5 +1,5 @@
 """Benchmark of warm starts at a new command (the library's continuation step): ours against
-the session-5 setting, from the same sources, measured in one run.
+a baseline setting, from the same sources, measured in one run.
 
 Each command (vx, vy) has a source: the converged gait at a neighbouring command 0.1 m/s
 away (same variant, as the library's neighbours; solved cold once), faster or slower than
@@ -8,16 +8,22 @@ and warm-starts every command from the same source:
 
   ours       GaitOptions defaults: monotone barrier from mu = 1e-7 with Ipopt's watchdog
              after 2 shortened steps for up to 6 iterations (warm_watchdog_trigger /
-             warm_watchdog_trials), under the stall guard (warm_retry_mu_init = 1e-6)
-  baseline   session 5: monotone barrier from mu = 1e-6 towards a faster command, from 1e-7
-             towards a slower one (warm_mu_init_slower) under the stall guard, Ipopt's
-             default watchdog (10 shortened steps, 3 iterations)
+             warm_watchdog_trials), under the stall guard (warm_retry_mu_init = 1e-6);
+             derivatives from the compiled node kernels (compiled, or found in the kernel
+             cache, before timing)
+  --baseline vm (default)
+             the same, with the derivatives in CasADi's VM (derivatives = "vm", sessions
+             1-6): the same Ipopt path, so the difference is the evaluation time
+  --baseline session5
+             session 5's barrier: monotone from mu = 1e-6 towards a faster command, from
+             1e-7 towards a slower one (warm_mu_init_slower) under the stall guard, Ipopt's
+             default watchdog (10 shortened steps, 3 iterations); derivatives as ours
 
 It prints, per command, iterations / wall time / torque cost of both, whether the guard
 restarted ours, and `gaitopt verify` of our gait; then per gait kind (one-step, two-domain)
 the median, mean and max of time and iterations and the baseline / ours ratios.
 
-    python benchmarks/warm_start.py [--nodes 16] [--kind 1d 2d]
+    python benchmarks/warm_start.py [--nodes 16] [--kind 1d 2d] [--baseline vm|session5]
 """
 
 from __future__ import annotations
@@ -42,14 +48,20 @@ COMMANDS = {
            ((-0.5, 0.2), (-0.6, 0.2)), ((0.5, -0.1), (0.4, -0.1)), ((0.7, -0.3), (0.6, -0.3)),
            ((0.5, 0.2), (0.6, 0.2)), ((0.4, 0.1), (0.4, 0.2))],
 }
-SETTINGS = {"ours": {}, "baseline": {"warm_mu_init": 1e-6, "warm_mu_init_slower": 1e-7,
-                                     "warm_watchdog_trigger": 0, "warm_watchdog_trials": 0}}
+OURS = ("ours (mu 1e-7, watchdog 2/6, stall guard, compiled kernels)", {"derivatives": "compiled"})
+BASELINES = {
+    "vm": ("baseline: derivatives in CasADi's VM", {"derivatives": "vm"}),
+    "session5": ("baseline (session 5: 1e-6 faster, 1e-7 slower)",
+                 {"derivatives": "compiled", "warm_mu_init": 1e-6, "warm_mu_init_slower": 1e-7,
+                  "warm_watchdog_trigger": 0, "warm_watchdog_trials": 0}),
+}
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--nodes", type=int, default=16)
     p.add_argument("--kind", nargs="+", choices=sorted(COMMANDS), default=["1d", "2d"])
+    p.add_argument("--baseline", choices=sorted(BASELINES), default="vm")
     args = p.parse_args(argv)
     os.environ.pop("GAITOPT_IPOPT", None)
     from gaitopt import _core as C
@@ -79,10 +91,12 @@ def main(argv=None) -> int:
         print(f"{kind}: {len(cmds)} sources solved cold in {time.time() - t0:.0f} s "
               f"({sum(s.success for s in sources)} converged)", flush=True)
         results = {}
-        for name, over in SETTINGS.items():
+        for name, over in (("ours", OURS[1]), ("baseline", BASELINES[args.baseline][1])):
             prob, opts = problem(over)
             for (vx, vy), src in zip(cmds, sources):
                 prob.size(vx, vy)  # build the variant outside the timing
+                if opts.derivatives == "compiled":
+                    prob.compile_kernels(vx, vy)
             rows = []
             for (vx, vy), src in zip(cmds, sources):
                 rows.append(prob.solve(vx, vy, warm=src) if src.success else None)
@@ -101,7 +115,8 @@ def main(argv=None) -> int:
             ok = r.success and verify_gait(gait, spec).ok
             print(f"  ({vx:+.1f},{vy:+.1f})   ({sx:+.1f},{sy:+.1f}) {slower}  {r.iterations:>4} {r.solve_time:5.2f} {r.objective * 1e3:7.4f}e-3 "
                   f"{'yes' if r.retried else 'no ':<7} {'ok' if ok else 'FAIL':<6}"
-                  f"{b.iterations:>13} {b.solve_time:5.2f} {b.objective * 1e3:7.4f}e-3", flush=True)
+                  f"{b.iterations:>13} {b.solve_time:5.2f} {b.objective * 1e3:7.4f}e-3  "
+                  f"eval {100 * r.eval_time / r.solve_time:.0f}% / {100 * b.eval_time / b.solve_time:.0f}%", flush=True)
 
         def stats(rows):
             ok = [r for r in rows if r is not None and r.success]
@@ -123,8 +138,7 @@ def main(argv=None) -> int:
           "| eval share | retried |")
     print("|" + "---|" * 11)
     for kind, o, b in summary:
-        for name, s in (("ours (mu 1e-7, watchdog 2/6, stall guard)", o),
-                        ("baseline (session 5: 1e-6 faster, 1e-7 slower)", b)):
+        for name, s in ((OURS[0], o), (BASELINES[args.baseline][0], b)):
             print(f"| {kind} | {name} | {s['n']} | {s['t_med']:.2f} | {s['t_mean']:.2f} | {s['t_max']:.2f} | "
                   f"{s['it_med']:.0f} | {s['it_mean']:.1f} | {s['it_max']} | {s['eval'] * 100:.0f}% | {s['retried']} |")
     for kind, o, b in summary:

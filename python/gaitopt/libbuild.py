@@ -717,7 +717,7 @@ def build_library(cfg: BuildConfig, log=print) -> BuildResult:
     model = core.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
     opts = S.make_options(core, spec, cfg.options)
     opts_dict = S.options_dict(opts)
-    probe = core.GaitProblem(model, opts)  # variant names only; builds nothing
+    probe = core.GaitProblem(model, opts)  # variant names (and the kernels' compile, below)
     gx, gy = np.asarray(cfg.grid_vx, float), np.asarray(cfg.grid_vy, float)
     nx, ny = len(gx), len(gy)
     cells = [(ix, iy) for ix in range(nx) for iy in range(ny)]
@@ -760,6 +760,18 @@ def build_library(cfg: BuildConfig, log=print) -> BuildResult:
             f"; store {store}: {skipped} cells done{f', {n_tmp} stray temp files removed' if n_tmp else ''}"
             f"; to do: {len(pending_solve)} solves, {len(pending_mirror)} mirrors; engine {engine_name}, "
             f"jobs {jobs}")
+        if opts.derivatives == "compiled" and pending_solve:
+            # Once here, not in every worker (they find the kernels in the cache).
+            t0 = time.perf_counter()
+            reps = {}
+            for c in sorted(pending_solve):
+                reps.setdefault(variant[c], c)
+            try:
+                n = sum(probe.compile_kernels(float(gx[c[0]]), float(gy[c[1]])) for c in reps.values())
+            except core.ModelError as e:
+                raise BuildError(str(e)) from e
+            log(f"kernels    {n} node functions compiled in {time.perf_counter() - t0:.0f} s"
+                if n else "kernels    compiled derivative kernels found in the cache")
         base_task = {"robot": None if cfg.robot is None else str(cfg.robot),
                      "options": {k: v for k, v in cfg.options.items() if v is not None},
                      "store": str(store), "step_time": cfg.step_time}

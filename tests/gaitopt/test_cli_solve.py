@@ -90,6 +90,7 @@ def test_failed_solve_writes_nothing(tmp_path, capfd):
     (["--warm-stall-change", "-1"], "warm_stall_change must be"),
     (["--warm-watchdog-trigger", "-1"], "warm_watchdog_trigger must be"),
     (["--bezier-bound-margin", "-0.1"], "bezier_bound_margin must be"),
+    (["--derivatives", "fast"], "derivatives must be"),
     (["--warm-watchdog-trials", "2000"], "warm_watchdog_trials must be"),
     (["--bogus"], "unrecognized arguments"),
     (["--warm-start", "/no/such.h5"], "does not exist"),

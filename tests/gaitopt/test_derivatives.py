@@ -102,6 +102,9 @@ def test_auto_without_cached_kernels_uses_the_vm(rabbit, cache):
 def test_hermite_simpson_falls_back_to_the_vm(rabbit, cache):
     d = evaluate(problem(rabbit, derivatives="vm-split", collocation="hermite-simpson"), 0.3, 0.0)
     assert d[0] == "vm"  # mid-point inputs depend on T h v: not affine, no kernels
+    p = problem(rabbit, derivatives="compiled", collocation="hermite-simpson")
+    assert p.compile_kernels(0.3, 0.0) == 0  # nothing to compile where they do not apply
+    assert not list(Path(cache).glob("*.so"))
 
 
 def test_bad_derivatives_option(rabbit):
@@ -114,6 +117,18 @@ def test_no_compiler_is_a_clear_error(rabbit, cache, monkeypatch):
     p = problem(rabbit, derivatives="compiled")
     with pytest.raises(C.ModelError, match="no C compiler"):
         p.compile_kernels(0.3, 0.0)
+
+
+def test_cli_no_compiler_is_one_line_exit_2(cache, monkeypatch, tmp_path, capfd):
+    from gaitopt.cli import main
+
+    monkeypatch.setenv("CC", "/nonexistent/cc")
+    rc = main(["solve", "--robot", str(RABBIT), "--vx", "0.3", "--phase", "time",
+               "--foot-separation", "0.02", "--nodes", "6", "--derivatives", "compiled",
+               "-o", str(tmp_path / "g.h5")])
+    err = capfd.readouterr().err.strip().splitlines()
+    assert rc == 2 and len(err) == 1 and "no C compiler" in err[0]
+    assert not (tmp_path / "g.h5").exists()
 
 
 @pytest.mark.skipif(not HAVE_CC, reason="no C compiler")

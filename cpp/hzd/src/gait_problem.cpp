@@ -198,6 +198,17 @@ struct NodeCall {
   int K = 0;
 };
 
+/// The constant structure of a variant's split derivatives (GaitProblem::Impl::splitPlan).
+struct SplitPlan {
+  struct Block {
+    int node, K, z_off, y_off, ny;  ///< node: index into `nodes`
+  };
+  std::vector<Function> nodes;  ///< distinct node functions
+  std::vector<Block> blocks;    ///< one per NodeCall, in order
+  DM A, B;
+  Function zfun, rest_jac, rest_hess;
+};
+
 struct Variant {
   std::string key;
   bool two_domain = false;
@@ -214,6 +225,8 @@ struct Variant {
   /// (GaitOptions::derivatives; null: the expanded graph's). Declared before `solvers`,
   /// which hold references to its callbacks.
   std::vector<NodeCall> node_calls;
+  std::unique_ptr<SplitPlan> plan;  ///< null where kernels do not apply (once plan_done)
+  bool plan_done = false;
   std::unique_ptr<SplitDerivatives> split;
   std::string derivatives;  ///< "vm", "vm-split" or "compiled"; set at the first instance
   /// Ipopt instances by Start kind (cold, re-solve at the same command, warm start at a new
@@ -667,44 +680,38 @@ struct GaitProblem::Impl {
     return out;
   }
 
-  /// Decide how the variant's derivatives are evaluated (GaitOptions::derivatives) and build
-  /// the split derivatives where kernels are used. Sets var.derivatives.
-  void prepareDerivatives(Variant& var) const {
-    var.derivatives = "vm";
-    const std::string& mode = opt.derivatives;
-    if (mode == "vm" || var.node_calls.empty()) return;
-    const std::vector<Function> nodes = nodeFunctions(var);
-    if (mode == "compiled") hzd::compileKernels(nodes);
-    std::vector<NodeKernels> kern;
-    for (const auto& f : nodes) {
-      NodeKernels k;
-      if (mode == "vm-split") k = vmKernels(f);
-      else if (!cachedKernels(f, k)) return;  // auto without cached kernels: the VM
-      kern.push_back(std::move(k));
-    }
-    const auto t0 = std::chrono::steady_clock::now();
+  /// The structure of a variant's split derivatives (hzd/split_derivatives.hpp), or null
+  /// where they do not apply: f uses a node output, g is not linear in them with constant
+  /// coefficients, or a node input is not affine in x (Hermite-Simpson mid-points). Built
+  /// once per variant (symbolic work only, no kernels).
+  const SplitPlan* splitPlan(Variant& var) const {
+    if (var.plan_done) return var.plan.get();
+    var.plan_done = true;
+    if (var.node_calls.empty()) return nullptr;
+    auto plan = std::make_unique<SplitPlan>();
+    plan->nodes = nodeFunctions(var);
     const MX x = var.problem.at("x"), p = var.problem.at("p");
     const int nx = var.nlp.nx(), np = static_cast<int>(p.numel());
-    std::vector<NodeBlock> blocks;
     std::vector<MX> outs, subs, zs;
     int nY = 0, nZ = 0;
     for (const auto& c : var.node_calls) {
-      std::size_t i = 0;
-      while (nodes[i].get() != c.node.get()) ++i;
-      int ny = 0;
+      int node = 0;
+      while (plan->nodes[node].get() != c.node.get()) ++node;
+      int ny = 0, nz = 0;
       for (const auto& o : c.outs) ny += static_cast<int>(o.size1());
-      if (ny != kern[i].ny || c.Z.size1() != kern[i].nz || c.Z.size2() != c.K)
-        throw std::logic_error("prepareDerivatives: node call and kernel sizes differ");
-      blocks.push_back(NodeBlock{kern[i], c.K, nZ, nY});
-      nZ += kern[i].nz * c.K;
+      for (casadi_int i = 0; i < c.node.n_in(); ++i) nz += static_cast<int>(c.node.nnz_in(i));
+      if (c.Z.size1() != nz || c.Z.size2() != c.K)
+        throw std::logic_error("splitPlan: node call inputs and node function differ");
+      plan->blocks.push_back(SplitPlan::Block{node, c.K, nZ, nY, ny});
+      nZ += nz * c.K;
       nY += ny * c.K;
       zs.push_back(MX::vec(c.Z));
     }
     const MX Y = MX::sym("Y", nY);
-    for (std::size_t b = 0; b < blocks.size(); ++b) {
+    for (std::size_t b = 0; b < plan->blocks.size(); ++b) {
       const auto& c = var.node_calls[b];
-      const MX Yb = MX::reshape(Y(Slice(blocks[b].y_off, blocks[b].y_off + blocks[b].kernels.ny * c.K)),
-                                blocks[b].kernels.ny, c.K);
+      const auto& pb = plan->blocks[b];
+      const MX Yb = MX::reshape(Y(Slice(pb.y_off, pb.y_off + pb.ny * c.K)), pb.ny, c.K);
       int r = 0;
       for (const auto& o : c.outs) {
         outs.push_back(o);
@@ -720,25 +727,54 @@ struct GaitProblem::Impl {
     const SX xs = SX::sym("x", nx), ps = SX::sym("p", np), Ys = SX::sym("Y", nY);
     const std::vector<SX> o = outer(std::vector<SX>{xs, ps, Ys});
     const SX xpY = SX::vertcat({xs, ps, Ys});
-    if (SX::depends_on(o[0], Ys)) return;
+    if (SX::depends_on(o[0], Ys)) return nullptr;
     const SX Asx = SX::jacobian(o[1], Ys);
-    if (SX::depends_on(Asx, xpY)) return;
+    if (SX::depends_on(Asx, xpY)) return nullptr;
     const SX Zs = Function("z", {x, p}, {MX::vertcat(zs)}).expand()(std::vector<SX>{xs, ps})[0];
     const SX Bsx = SX::jacobian(Zs, xs);
-    if (SX::depends_on(Bsx, xpY)) return;  // e.g. Hermite-Simpson mid-points (T h v terms)
-    const DM A = Function("A", std::vector<SX>{}, {Asx})(std::vector<DM>{})[0];
-    const DM B = Function("B", std::vector<SX>{}, {Bsx})(std::vector<DM>{})[0];
+    if (SX::depends_on(Bsx, xpY)) return nullptr;  // e.g. Hermite-Simpson mid-points (T h v terms)
+    plan->A = Function("A", std::vector<SX>{}, {Asx})(std::vector<DM>{})[0];
+    plan->B = Function("B", std::vector<SX>{}, {Bsx})(std::vector<DM>{})[0];
+    plan->zfun = Function("zfun", {xs, ps}, {Zs});
     const SX g_rest = SX::substitute(o[1], Ys, SX::zeros(nY));
     const Function rest("rest", {xs, ps}, {o[0], g_rest}, {"x", "p"}, {"f", "g"});
     const std::string name = fname("split", var.key);
-    const Function rest_jac = rest.factory(name + "_rest_jac_g", {"x", "p"}, {"g", "jac:g:x"});
-    const Function rest_hess = rest.factory(name + "_rest_hess_l", {"x", "p", "lam:f", "lam:g"},
-                                            {"triu:hess:gamma:x:x"}, {{"gamma", {"f", "g"}}});
+    plan->rest_jac = rest.factory(name + "_rest_jac_g", {"x", "p"}, {"g", "jac:g:x"});
+    plan->rest_hess = rest.factory(name + "_rest_hess_l", {"x", "p", "lam:f", "lam:g"},
+                                   {"triu:hess:gamma:x:x"}, {{"gamma", {"f", "g"}}});
+    var.plan = std::move(plan);
+    return var.plan.get();
+  }
+
+  /// Decide how the variant's derivatives are evaluated (GaitOptions::derivatives) and build
+  /// the split derivatives where kernels are used. Sets var.derivatives; needs var.expanded.
+  void prepareDerivatives(Variant& var) const {
+    var.derivatives = "vm";
+    const std::string& mode = opt.derivatives;
+    if (mode == "vm") return;
+    const auto t0 = std::chrono::steady_clock::now();
+    const SplitPlan* plan = splitPlan(var);
+    if (!plan) return;
+    if (mode == "compiled") hzd::compileKernels(plan->nodes);
+    std::vector<NodeKernels> kern;
+    for (const auto& f : plan->nodes) {
+      NodeKernels k;
+      if (mode == "vm-split") k = vmKernels(f);
+      else if (!cachedKernels(f, k)) return;  // auto without cached kernels: the VM
+      kern.push_back(std::move(k));
+    }
+    std::vector<NodeBlock> blocks;
+    for (const auto& b : plan->blocks) {
+      if (kern[b.node].ny != b.ny) throw std::logic_error("prepareDerivatives: kernel and node outputs differ");
+      blocks.push_back(NodeBlock{kern[b.node], b.K, b.z_off, b.y_off});
+    }
     // The Jacobian pattern of the whole graph (cheap: sparsity propagation, no derivatives).
     const casadi::Sparsity mask = SX::jacobian_sparsity(var.expanded.at("g"), var.expanded.at("x"));
-    auto split = std::make_unique<SplitDerivatives>(name, Function("zfun", {xs, ps}, {Zs}), A, B,
-                                                    std::move(blocks), rest_jac, rest_hess, mask);
+    auto split = std::make_unique<SplitDerivatives>(fname("split", var.key), plan->zfun, plan->A,
+                                                    plan->B, std::move(blocks), plan->rest_jac,
+                                                    plan->rest_hess, mask);
     // The assembled constraints must be the NLP's (at the middle of the variable bounds).
+    const int nx = var.nlp.nx();
     std::vector<double> xm(nx);
     for (int i = 0; i < nx; ++i) xm[i] = 0.5 * (var.nlp.lbx()[i] + var.nlp.ubx()[i]);
     const DM pm = DM(std::vector<double>{0.3, 0.1});
@@ -757,8 +793,8 @@ struct GaitProblem::Impl {
       std::fprintf(stderr, "split derivatives %s (%s): %.2f s, rest jac %lld / hess %lld instructions\n",
                    var.key.c_str(), var.derivatives.c_str(),
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                   static_cast<long long>(rest_jac.n_instructions()),
-                   static_cast<long long>(rest_hess.n_instructions()));
+                   static_cast<long long>(plan->rest_jac.n_instructions()),
+                   static_cast<long long>(plan->rest_hess.n_instructions()));
   }
 
   /// The Ipopt instance of a start kind, built at first use (the first one of a variant
@@ -1232,17 +1268,19 @@ int GaitProblem::compileKernels(const GaitCommand& c,
   // The variants a solve of `c` may use: its own; for vy != 0 the straight gait's it starts
   // from; for a state phase the time-phase variant of the cold start.
   std::vector<Function> nodes;
-  auto add = [&](Variant& v) {
-    for (const auto& f : Impl::nodeFunctions(v)) nodes.push_back(f);
+  // Only where the kernels apply (a split plan exists).
+  auto add = [&](Impl& P, Variant& v) {
+    if (const SplitPlan* plan = P.splitPlan(v))
+      for (const auto& f : plan->nodes) nodes.push_back(f);
   };
-  add(I.variant(I.keyFor(c)));
-  if (c.vy != 0.0) add(I.variant(I.keyFor(GaitCommand{c.vx, 0.0})));
+  add(I, I.variant(I.keyFor(c)));
+  if (c.vy != 0.0) add(I, I.variant(I.keyFor(GaitCommand{c.vx, 0.0})));
   if (I.keyFor(c).find("state") != std::string::npos) {
     GaitOptions topt = I.opt;
     topt.phase = PhaseType::Time;
     if (!I.time_problem) I.time_problem = std::make_unique<GaitProblem>(I.robot, topt);
     Impl& T = *I.time_problem->impl_;
-    add(T.variant(T.keyFor(GaitCommand{c.vx, 0.0})));
+    add(T, T.variant(T.keyFor(GaitCommand{c.vx, 0.0})));
   }
   std::vector<Function> missing;
   for (const auto& f : nodes) {

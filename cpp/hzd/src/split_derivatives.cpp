@@ -243,7 +243,7 @@ SplitDerivatives::SplitDerivatives(const std::string& name, const Function& zfun
   }
   const Sparsity rj = rest_jac.sparsity_out(1), rh = rest_hess.sparsity_out(0);
   d.jac_sp = rj + Sparsity::triplet(d.ng, d.nx, jr, jc);
-  if (!jac_mask.is_empty()) {
+  if (!jac_mask.is_null() && !jac_mask.is_empty()) {
     d.jac_sp = d.jac_sp * jac_mask;  // intersection
     auto keep = [&](std::vector<casadi_int>& r, std::vector<casadi_int>& c, Scatter& s) {
       std::vector<casadi_int> lin(r.size());

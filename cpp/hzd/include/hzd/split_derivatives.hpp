@@ -32,7 +32,7 @@ class SplitDerivatives {
  public:
   /// zfun: (x, p) -> Z (dim nZ); rest_jac: (x, p) -> (g_rest, jac); rest_hess: (x, p, lam_f,
   /// lam_g) -> triu hess, as made by Function::factory of the rest's (f, g_rest).
-  /// jac_mask (if not empty, ng x nx): the Jacobian's structural pattern (of the whole NLP's
+  /// jac_mask (if not null or empty, ng x nx): the Jacobian's structural pattern (of the whole NLP's
   /// graph); assembled entries outside it are structurally zero (e.g. the Bezier terms that
   /// vanish at a constant tau = 0) and dropped, so that Ipopt sees the same pattern (and MUMPS
   /// the same ordering) as with the expanded graph.
