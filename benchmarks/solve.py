@@ -132,6 +132,7 @@ def stats(results):
     return {"n": len(ok), "of": len(results), "median": statistics.median(t), "max": max(t),
             "iters": statistics.median(r.iterations for r in ok),
             "eval": statistics.median(r.eval_time / r.solve_time for r in ok),
+            "per_it": statistics.median(r.solve_time / max(r.iterations, 1) for r in ok),
             "verified": sum(v for _, v, _ in results),
             "mid": max((m for r, _, m in results if r.success), default=float("nan"))}
 
@@ -169,12 +170,14 @@ def main(argv=None) -> int:
 
     print("\n| N | gaits | solver | cold ok | cold median s | cold max s | cold iters | cold verified | "
           "cold worst mid-point residual / mg | warm ok | warm median s | warm max s | warm iters | "
-          "warm verified | warm worst mid / mg | eval share (cold) | eval share (warm) |")
-    print("|" + "---|" * 17)
+          "warm verified | warm worst mid / mg | eval share (cold) | eval share (warm) | "
+          "median ms / iteration (cold / warm) |")
+    print("|" + "---|" * 18)
     for n, kind, name, c, w in rows:
         ev = f"{c['eval'] * 100:.0f}%" if c else "-"
         evw = f"{w['eval'] * 100:.0f}%" if w else "-"
-        print(f"| {n} | {kind} | {name} | {cell(c)} | {cell(w)} | {ev} | {evw} |")
+        pit = " / ".join(f"{s['per_it'] * 1e3:.0f}" if s else "-" for s in (c, w))
+        print(f"| {n} | {kind} | {name} | {cell(c)} | {cell(w)} | {ev} | {evw} | {pit} |")
     by = {(n, k, name): (c, w) for n, k, name, c, w in rows}
     for n, k, name, c, w in rows:
         if name == "ours" and (n, k, f"baseline: {args.baseline}") in by:

@@ -216,19 +216,19 @@ struct Variant {
   std::vector<DomainSpec> domains;
   NlpBuilder nlp;
   casadi::MXDict problem;
-  /// `problem` expanded to one SX graph, and its derivative functions (gradient, constraint
-  /// Jacobian, Hessian of the Lagrangian) taken from the first Ipopt instance: built once
-  /// per variant, shared by its other instances.
+  /// `problem` expanded to one SX graph (Ipopt's f, g and gradient come from it).
   casadi::SXDict expanded;
-  Function grad_f, jac_g, hess_l;
   /// The node-function calls of `problem`, and the derivatives assembled from their kernels
-  /// (GaitOptions::derivatives; null: the expanded graph's). Declared before `solvers`,
-  /// which hold references to its callbacks.
+  /// (GaitOptions::derivatives; null: the expanded graph's). Declared before `jac_g`,
+  /// `hess_l` and `solvers`, which refer to its callbacks (members die in reverse order).
   std::vector<NodeCall> node_calls;
   std::unique_ptr<SplitPlan> plan;  ///< null where kernels do not apply (once plan_done)
   bool plan_done = false;
   std::unique_ptr<SplitDerivatives> split;
   std::string derivatives;  ///< "vm", "vm-split" or "compiled"; set at the first instance
+  /// Gradient, constraint Jacobian, Hessian of the Lagrangian: the split ones, or those the
+  /// first Ipopt instance generated from `expanded`; shared by the variant's other instances.
+  Function grad_f, jac_g, hess_l;
   /// Ipopt instances by Start kind (cold, re-solve at the same command, warm start at a new
   /// command, from a lifted one-step gait, at a slower command, retry after a stall), built
   /// at first use (outside the timed solve).
