@@ -171,15 +171,13 @@ def cmd_solve(args: argparse.Namespace) -> int:
         guess = S.guess_for(core, spec, args.vx, args.vy, opts.nodes, args.step_time)
     problem = core.GaitProblem(model, opts)
     if opts.derivatives == "compiled":
-        print("kernels      compiling the derivative kernels the cache lacks (once per robot and "
-              "options, ~40 s per node function)", flush=True)
         try:
             n = problem.compile_kernels(args.vx, args.vy,
                                         progress=lambda line: print(f"kernels      {line}", flush=True))
         except core.ModelError as e:
             raise CliError(str(e)) from e
         if not n:
-            print("kernels      all found in the cache", flush=True)
+            print("kernels      compiled derivative kernels found in the cache", flush=True)
     if warm is not None and warm.variant != problem.variant_for(args.vx, args.vy):
         warm = None  # another NLP variant: its trajectories still make the initial guess
     res = problem.solve(args.vx, args.vy, guess=guess, warm=warm, standing_q=spec.standing_q)

@@ -767,7 +767,9 @@ def build_library(cfg: BuildConfig, log=print) -> BuildResult:
             for c in sorted(pending_solve):
                 reps.setdefault(variant[c], c)
             try:
-                n = sum(probe.compile_kernels(float(gx[c[0]]), float(gy[c[1]])) for c in reps.values())
+                n = sum(probe.compile_kernels(float(gx[c[0]]), float(gy[c[1]]),
+                                              progress=lambda line: log(f"kernels    {line}"))
+                        for c in reps.values())
             except core.ModelError as e:
                 raise BuildError(str(e)) from e
             log(f"kernels    {n} node functions compiled in {time.perf_counter() - t0:.0f} s"

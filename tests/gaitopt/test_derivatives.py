@@ -139,7 +139,8 @@ def test_compiled_kernels_cached_equal_and_same_solve(rabbit, cache):
     assert p.compile_kernels(0.3, 0.0, lines.append) == 1  # 1d-time: one node function
     libs = sorted(Path(cache).glob("node_*.so"))
     assert [x.name.rsplit("_", 1)[1] for x in libs] == ["hess.so", "jac.so"]
-    assert len(lines) == 2 and all(line.startswith("compiled the ") for line in lines)
+    assert len(lines) == 3 and lines[0].startswith("compiling 1 node function(s) into ")
+    assert all(line.startswith("compiled the ") for line in lines[1:])
     assert not [x for x in Path(cache).iterdir() if x.name.startswith("tmp_")]  # no leftovers
     assert p.compile_kernels(0.3, 0.0) == 0  # cached now
     mtimes = [x.stat().st_mtime_ns for x in libs]

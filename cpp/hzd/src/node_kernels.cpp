@@ -149,11 +149,14 @@ void compileKernels(const std::vector<Function>& nodes,
   if (units.empty()) return;
   const std::string cc = kernelCompiler();
   if (cc.empty())
-    throw ModelError("cannot compile derivative kernels: no C compiler (set CC, or use derivatives 'off')");
+    throw ModelError("cannot compile derivative kernels: no C compiler (set CC, or use derivatives 'vm')");
   const std::string dir = kernelCacheDir();
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw ModelError("cannot create the kernel cache " + dir + ": " + ec.message());
+  if (progress)
+    progress("compiling " + std::to_string(units.size() / 2) + " node function(s) into " + dir +
+             " (once; ~40 s each, the units in parallel)");
 
   // Generate the C files one after the other (CasADi), then compile them in parallel.
   std::vector<std::string> tmps;
