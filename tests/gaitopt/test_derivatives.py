@@ -134,9 +134,12 @@ def test_cli_no_compiler_is_one_line_exit_2(cache, monkeypatch, tmp_path, capfd)
 @pytest.mark.skipif(not HAVE_CC, reason="no C compiler")
 def test_compiled_kernels_cached_equal_and_same_solve(rabbit, cache):
     spec, _ = rabbit
+    stale = Path(cache) / "tmp_999999999_node_0123456789abcdef_hess.c"  # a killed compile's
+    stale.write_text("/* left behind */")
     p = problem(rabbit, derivatives="compiled")
     lines = []
     assert p.compile_kernels(0.3, 0.0, lines.append) == 1  # 1d-time: one node function
+    assert not stale.exists()  # its process is gone: removed
     libs = sorted(Path(cache).glob("node_*.so"))
     assert [x.name.rsplit("_", 1)[1] for x in libs] == ["hess.so", "jac.so"]
     assert len(lines) == 3 and lines[0].startswith("compiling 1 node function(s) into ")

@@ -1,5 +1,6 @@
 #include "hzd/node_kernels.hpp"
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -7,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include <signal.h>
 #include <unistd.h>
 
 #include <casadi/config.h>
@@ -154,6 +156,13 @@ void compileKernels(const std::vector<Function>& nodes,
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw ModelError("cannot create the kernel cache " + dir + ": " + ec.message());
+  // Leftovers of compiles that were killed (tmp_<pid>_... of processes no longer running).
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("tmp_", 0) != 0) continue;
+    const long pid = std::strtol(n.c_str() + 4, nullptr, 10);
+    if (pid > 0 && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove(e.path(), ec);
+  }
   if (progress)
     progress("compiling " + std::to_string(units.size() / 2) + " node function(s) into " + dir +
              " (once; ~40 s each, the units in parallel)");
