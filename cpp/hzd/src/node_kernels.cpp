@@ -125,6 +125,12 @@ bool cachedKernels(const Function& node, NodeKernels& kernels) {
   }
   k.nz = static_cast<int>(k.jac.nnz_in(0));
   k.ny = static_cast<int>(k.jac.nnz_out(0));
+  casadi_int nz = 0, ny = 0;
+  for (casadi_int i = 0; i < node.n_in(); ++i) nz += node.nnz_in(i);
+  for (casadi_int i = 0; i < node.n_out(); ++i) ny += node.numel_out(i);
+  if (k.jac.n_in() != 1 || k.jac.n_out() != 2 || k.hess.n_in() != 2 || k.nz != nz || k.ny != ny ||
+      k.hess.nnz_in(0) != nz || k.hess.nnz_in(1) != ny)
+    return false;  // not this node function's kernels (a hash collision): a miss
   k.compiled = true;
   kernels = std::move(k);
   return true;
