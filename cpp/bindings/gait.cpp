@@ -156,7 +156,8 @@ void bindGait(py::module_& m) {
       }, py::arg("vx"), py::arg("vy"), py::arg("progress") = py::none(),
          "Compile the derivative kernels that solves of (vx, vy) use and the cache lacks "
          "(GaitOptions.derivatives = 'compiled' does it at the first solve); returns the number "
-         "of node functions compiled. progress(line) is called per compiled unit.")
+         "of node functions compiled. progress(line) gets a line before the compile and one per "
+         "compiled unit.")
       .def("derivatives", [](hzd::GaitProblem& p, double vx, double vy, const std::vector<double>& x,
                              double lam_f, const std::vector<double>& lam_g) {
         const auto d = p.derivatives(hzd::GaitCommand{vx, vy}, x, lam_f, lam_g);

@@ -448,7 +448,7 @@ class GaitProblem:
         ...
     def compile_kernels(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex, progress: typing.Any = None) -> int:
         """
-        Compile the derivative kernels that solves of (vx, vy) use and the cache lacks (GaitOptions.derivatives = 'compiled' does it at the first solve); returns the number of node functions compiled. progress(line) is called per compiled unit.
+        Compile the derivative kernels that solves of (vx, vy) use and the cache lacks (GaitOptions.derivatives = 'compiled' does it at the first solve); returns the number of node functions compiled. progress(line) gets a line before the compile and one per compiled unit.
         """
     def constraint_functions(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex, domain: typing.SupportsInt | typing.SupportsIndex) -> dict:
         """

@@ -183,7 +183,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     res = problem.solve(args.vx, args.vy, guess=guess, warm=warm, standing_q=spec.standing_q)
     gait = S.result_to_gait(res, spec)
     metrics = S.gait_metrics(gait, spec, opts.mu) if res.success else None
-    print("\n".join(S.summary_lines(res, metrics)))
+    hint = (opts.derivatives == "auto" and res.derivatives == "vm" and opts.collocation == "trapezoidal")
+    print("\n".join(S.summary_lines(res, metrics, kernel_hint=hint)))
     if not res.success:
         print(f"gaitopt: no gait: Ipopt ended with {res.status}; worst constraint "
               f"{res.worst_constraint} violated by {res.max_violation:.3g}; nothing written",

@@ -173,13 +173,12 @@ def gait_metrics(gait: Mapping, spec: RobotSpec, mu: float) -> dict:
 
 
 #: How the summary names GaitResult.derivatives.
-DERIVATIVES = {"compiled": "from compiled node kernels",
-               "vm": "in CasADi's VM; --derivatives compiled builds faster kernels once",
+DERIVATIVES = {"compiled": "from compiled node kernels", "vm": "in CasADi's VM",
                "vm-split": "from node kernels in CasADi's VM"}
 
 
-def summary_lines(res, metrics: Mapping | None) -> list[str]:
-    """Human-readable summary of a solve."""
+def summary_lines(res, metrics: Mapping | None, kernel_hint: bool = False) -> list[str]:
+    """Human-readable summary of a solve (kernel_hint: say how to compile the kernels)."""
     ev = res.eval_time / res.solve_time if res.solve_time > 0 else math.nan
     lines = [f"command      vx = {res.vx:+.3f} m/s, vy = {res.vy:+.3f} m/s  (variant {res.variant})",
              f"status       {res.status}{'' if res.success else '  (FAILED)'}",
@@ -187,7 +186,8 @@ def summary_lines(res, metrics: Mapping | None) -> list[str]:
              + ("  (warm start stalled, retried with a larger barrier parameter; both counted)"
                 if res.retried else ""),
              f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%, derivatives "
-             f"{DERIVATIVES.get(res.derivatives, res.derivatives)})",
+             f"{DERIVATIVES.get(res.derivatives, res.derivatives)}"
+             + ("; --derivatives compiled builds faster kernels once" if kernel_hint else "") + ")",
              f"objective    {res.objective:.6g}",
              f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})"]
     if metrics:

@@ -55,7 +55,10 @@ def test_warm_start_from_file_uses_the_primal_dual_point(solved, tmp_path, capsy
     # same command: the stored point is already optimal, Ipopt only confirms it
     same = tmp_path / "same.h5"
     assert main(["solve", "--vx", "0.25", "-o", str(same), "--warm-start", str(out), *SMALL]) == 0
-    assert _iterations(capsys.readouterr().out) <= 3
+    text = capsys.readouterr().out
+    assert _iterations(text) <= 3
+    # default derivatives "auto", the session's kernel cache empty: the VM, and the hint
+    assert "derivatives in CasADi's VM; --derivatives compiled builds faster kernels once" in text
     assert read_gait(same)["objective"] == pytest.approx(read_gait(out)["objective"], rel=1e-5)
     # a neighbouring command converges from it (the library's continuation step)
     out2 = tmp_path / "warm.h5"
@@ -101,3 +104,20 @@ def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capfd):
     assert rc == 2
     assert len(err) == 1 and err[0].startswith("gaitopt: error:") and needle in err[0]
     assert not (tmp_path / "g.h5").exists()
+
+
+@pytest.mark.parametrize("used,hint,expected", [
+    ("compiled", False, "(function evaluation 12%, derivatives from compiled node kernels)"),
+    ("vm", False, "(function evaluation 12%, derivatives in CasADi's VM)"),
+    ("vm", True, "derivatives in CasADi's VM; --derivatives compiled builds faster kernels once)"),
+])
+def test_summary_names_the_derivative_path(used, hint, expected):
+    from types import SimpleNamespace
+
+    from gaitopt.solve import summary_lines
+
+    res = SimpleNamespace(vx=0.3, vy=0.0, variant="1d-state+", status="Solve_Succeeded", success=True,
+                          iterations=9, retried=False, solve_time=2.0, eval_time=0.24, objective=1e-3,
+                          max_violation=1e-9, worst_constraint="none", derivatives=used)
+    line = next(x for x in summary_lines(res, None, kernel_hint=hint) if x.startswith("wall time"))
+    assert line.endswith(expected)
