@@ -24,9 +24,13 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// -O1: measured (benchmarks/codegen.py --node) 3.6x (Jacobian) and 2.7x (Hessian) over the
-/// VM for ~35 s of compile per node function; -O2 compiles ~3x longer.
-constexpr const char* kFlags = "-O1 -shared -fPIC";
+/// Compiler flags of the two units. Measured (benchmarks/codegen.py --node, humanoid23):
+/// the Jacobian at -O1 runs 4.1x the VM (-Og: 3.8x) and compiles in ~10 s; the Hessian runs
+/// 2.6-3.0x the VM at -O1 and -Og alike, and compiles in 27 s at -O1, 20 s at -Og (register
+/// allocation of one huge function dominates). -O0 is barely faster than the VM (1.1-1.3x),
+/// -O2 compiles ~3x longer.
+constexpr const char* kJacFlags = "-O1 -shared -fPIC";
+constexpr const char* kHessFlags = "-Og -shared -fPIC";
 constexpr const char* kSalt = "gaitopt-node-kernels-v1";
 
 std::string hex64(std::uint64_t h) {
@@ -108,7 +112,7 @@ std::string kernelKey(const Function& node) {
   std::uint64_t h = fnv1a(kSalt);
   h = fnv1a(node.serialize(), h);
   h = fnv1a(CASADI_VERSION_STRING, h);
-  h = fnv1a(kernelCompiler() + " " + kFlags, h);
+  h = fnv1a(kernelCompiler() + " " + kJacFlags + " / " + kHessFlags, h);
   return hex64(h);
 }
 
@@ -171,7 +175,7 @@ void compileKernels(const std::vector<Function>& nodes,
   }
   if (progress)
     progress("compiling " + std::to_string(units.size() / 2) + " node function(s) into " + dir +
-             " (once; ~40 s each, the units in parallel)");
+             " (once; ~30 s of CPU each, the units in parallel)");
 
   // Generate the C files one after the other (CasADi), then compile them in parallel.
   std::vector<std::string> tmps;
@@ -193,7 +197,7 @@ void compileKernels(const std::vector<Function>& nodes,
     const Unit& u = units[i];
     const std::string& tmp = tmps[i];
     const std::string c_file = tmp + ".c", so_tmp = tmp + ".so";
-    const std::string cmd = quote(cc) + " " + kFlags + " -o " + quote(so_tmp) + " " + quote(c_file) +
+    const std::string cmd = quote(cc) + " " + (u.which == "hess" ? kHessFlags : kJacFlags) + " -o " + quote(so_tmp) + " " + quote(c_file) +
                             " -lm > " + quote(tmp + ".log") + " 2>&1";
     const int rc = std::system(cmd.c_str());
     std::error_code e2;

@@ -38,8 +38,8 @@ std::string kernelKey(const casadi::Function& node);
 /// Compiled kernels of `node` from the cache. Returns false (kernels untouched) on a miss.
 bool cachedKernels(const casadi::Function& node, NodeKernels& kernels);
 
-/// Generate, compile (cc -O1, the Jacobian and the Hessian as two units built in parallel)
-/// and cache the kernels of each of `nodes` that the cache lacks; a library is written under
+/// Generate, compile (cc; the Jacobian at -O1 and the Hessian at -Og, as two units built in
+/// parallel) and cache the kernels of each of `nodes` that the cache lacks; a library is written under
 /// a temporary name and renamed into place, so a killed compile leaves nothing half-written
 /// and concurrent processes at worst compile the same kernel twice. Throws ModelError (one
 /// line) when there is no compiler or a compile fails. `progress` (if set) is called with a
