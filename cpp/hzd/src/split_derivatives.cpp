@@ -244,22 +244,19 @@ SplitDerivatives::SplitDerivatives(const std::string& name, const Function& zfun
   const Sparsity rj = rest_jac.sparsity_out(1), rh = rest_hess.sparsity_out(0);
   d.jac_sp = rj + Sparsity::triplet(d.ng, d.nx, jr, jc);
   if (!jac_mask.is_null() && !jac_mask.is_empty()) {
+    // Keep the kernel contributions inside the mask (the rest's are filtered by restMap).
     d.jac_sp = d.jac_sp * jac_mask;  // intersection
-    auto keep = [&](std::vector<casadi_int>& r, std::vector<casadi_int>& c, Scatter& s) {
-      std::vector<casadi_int> lin(r.size());
-      for (std::size_t i = 0; i < r.size(); ++i) lin[i] = r[i] + c[i] * d.ng;
-      d.jac_sp.get_nz(lin);
-      std::size_t n = 0;
-      for (std::size_t i = 0; i < r.size(); ++i)
-        if (lin[i] >= 0) {
-          r[n] = r[i], c[n] = c[i];
-          if (!s.from.empty()) s.from[n] = s.from[i], s.coef[n] = s.coef[i];
-          ++n;
-        }
-      r.resize(n), c.resize(n);
-      if (!s.from.empty()) s.from.resize(n), s.coef.resize(n);
-    };
-    keep(jr, jc, d.jac_nodes);
+    std::vector<casadi_int> lin(jr.size());
+    for (std::size_t i = 0; i < jr.size(); ++i) lin[i] = jr[i] + jc[i] * d.ng;
+    d.jac_sp.get_nz(lin);
+    Scatter& s = d.jac_nodes;
+    std::size_t n = 0;
+    for (std::size_t i = 0; i < jr.size(); ++i)
+      if (lin[i] >= 0) {
+        jr[n] = jr[i], jc[n] = jc[i], s.from[n] = s.from[i], s.coef[n] = s.coef[i];
+        ++n;
+      }
+    jr.resize(n), jc.resize(n), s.from.resize(n), s.coef.resize(n);
   }
   d.hess_sp = rh + Sparsity::triplet(d.nx, d.nx, hr, hc);
   if (!d.hess_sp.is_triu()) throw std::logic_error("SplitDerivatives: Hessian pattern not upper triangular");
