@@ -3,7 +3,7 @@ project(gaitopt VERSION 0.1.0 LANGUAGES C CXX)
 
 # C++ core of gaitopt: HZD gait optimization on Pinocchio (templated on casadi::SX),
 # CasADi and Ipopt. Every C++ dependency comes from PyPI wheels found at configure time
-# (see cmake/FindWheelPrefixes.cmake): `pin` (Pinocchio under cmeel.prefix) and `casadi`.
+# (see cmake/WheelPrefixes.cmake): `pin` (Pinocchio under cmeel.prefix) and `casadi`.
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

@@ -21,6 +21,8 @@ Jacobian and the Hessian of lambda' node, in the VM and compiled, with their ins
 counts and the totals over the variant's nodes (the NLP's Jacobian and Hessian are ~90 % these
 blocks, the rest being the domain-end pieces).
 
+Output also in benchmarks/results/codegen[_node]_<date>.log (--log PATH, --no-log).
+
     python benchmarks/codegen.py [--repeats 300] [--cc gcc] [--opt -O1] [--node 0.4 0.2]
 """
 
@@ -39,6 +41,8 @@ import casadi as ca
 import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+
+import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 
 
 def kernels():
@@ -101,7 +105,13 @@ def main(argv=None) -> int:
     p.add_argument("--node", type=float, nargs=2, metavar=("VX", "VY"), default=None,
                    help="measure the gait NLP's per-node constraint function for this command instead")
     p.add_argument("--nodes", type=int, default=16, help="N of that NLP (default 16)")
+    results_log.add_arguments(p, "codegen")
     a = p.parse_args(argv)
+    with results_log.tee(a, "codegen" if a.node is None else "codegen_node"):
+        return run_benchmark(a)
+
+
+def run_benchmark(a) -> int:
     if shutil.which(a.cc) is None:
         print(f"error: no C compiler {a.cc!r}", file=sys.stderr)
         return 2

@@ -15,6 +15,8 @@ Both run in bursts of ``--burst`` steps (0.5 s) from the same settled standing s
 
 Prints the median steps/s over ``--repeats`` of each and the ratio (goal >= 0.7).
 
+Output also in benchmarks/results/eval_throughput_<date>.log (--log PATH, --no-log).
+
     python benchmarks/eval_throughput.py [--steps 2000] [--repeats 5] [--burst 500]
 """
 
@@ -30,6 +32,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
 from gaitopt.robot import load_robot  # noqa: E402
+import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 
 from eval.controllers import StandController  # noqa: E402
 from eval.sim import PyBulletSim  # noqa: E402
@@ -40,7 +43,13 @@ def main(argv=None) -> int:
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--repeats", type=int, default=5)
     ap.add_argument("--burst", type=int, default=500)
+    results_log.add_arguments(ap, "eval_throughput")
     a = ap.parse_args(argv)
+    with results_log.tee(a, "eval_throughput"):
+        return run_benchmark(a)
+
+
+def run_benchmark(a) -> int:
     rb = load_robot()
     sim = PyBulletSim(rb)
     ctrl = StandController(rb)

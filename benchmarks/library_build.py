@@ -7,6 +7,8 @@ the per-cell lines of its log give the solve time of each kind of cell start (co
 variants, mirror).  The script prints the wall times, the ratio, and an extrapolation to
 the default 21 x 9 grid from the measured per-kind times.
 
+Output also in benchmarks/results/library_build_<date>.log (--log PATH, --no-log).
+
     python benchmarks/library_build.py [--vx 0:0.4:0.1] [--vy 0:0.1:0.1] [--nodes 12] [--phase time]
 """
 
@@ -20,6 +22,8 @@ import subprocess
 import sys
 import tempfile
 import time
+
+import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 
 LINE = re.compile(r"^\[\d+/\d+\] (\S+) (\w+)\s+(\S+)\s+it\s+(\d+)\s+([\d.]+) s")
 
@@ -42,14 +46,20 @@ def build(jobs: int, args) -> tuple[float, list[tuple[str, str, str, int, float]
     return wall, cells, cov
 
 
-def main() -> int:
+def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--vx", default="0:0.4:0.1")
     ap.add_argument("--vy", default="0:0.1:0.1")
     ap.add_argument("--nodes", type=int, default=12)
     ap.add_argument("--phase", default="time")
     ap.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
-    args = ap.parse_args()
+    results_log.add_arguments(ap, "library_build")
+    args = ap.parse_args(argv)
+    with results_log.tee(args, "library_build"):
+        return run_benchmark(args)
+
+
+def run_benchmark(args) -> int:
     print(f"machine: {os.cpu_count()} CPUs, load average {os.getloadavg()[0]:.1f} (1 min) before the runs")
     print(f"grid --vx {args.vx} --vy {args.vy}, --nodes {args.nodes} --phase {args.phase}")
     res = {}

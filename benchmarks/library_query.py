@@ -5,6 +5,8 @@ Builds a synthetic library with the paper's grid (vx in [-1, 1], vy in
 random (phase, vx, vy) queries.  Prints the median over repeats (goal: <= 1 ms
 per call at 4096 envs).
 
+Output also in benchmarks/results/library_query_<date>.log (--log PATH, --no-log).
+
     python benchmarks/library_query.py [--envs 4096] [--repeats 200] [--library FILE]
 """
 
@@ -22,6 +24,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 
 from gaitopt.library import GaitLibrary  # noqa: E402
 from gaitopt.synthetic import write_synthetic_library  # noqa: E402
+import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 
 LEG = ["hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"]
 ARM = ["shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow_pitch"]
@@ -35,7 +38,13 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=200)
     p.add_argument("--samples", type=int, default=100, help="phase samples of the synthetic library")
     p.add_argument("--library", default=None, help="time this library instead of a synthetic one")
+    results_log.add_arguments(p, "library_query")
     args = p.parse_args(argv)
+    with results_log.tee(args, "library_query"):
+        return run_benchmark(args)
+
+
+def run_benchmark(args) -> int:
     if args.envs < 1 or args.repeats < 1:
         print("error: --envs and --repeats must be >= 1", file=sys.stderr)
         return 2

@@ -19,19 +19,21 @@ Measured in the same run, for the first N, against a baseline:
   --baseline warm-adaptive
                        warm starts at a new command with Ipopt's adaptive barrier
                        strategy from mu = 1e-4, Ipopt's default watchdog and no stall
-                       guard (session 3) instead of the monotone one from 1e-7 with an
+                       guard (the first warm-start setting) instead of the monotone one from 1e-7 with an
                        eager watchdog under the stall guard (GaitOptions warm_mu_strategy /
                        warm_mu_init / warm_watchdog_trigger / warm_watchdog_trials /
                        warm_retry_mu_init); the cold solves are not repeated
-                       (benchmarks/warm_start.py compares with session 5's setting from
-                       fixed sources);
+                       (benchmarks/warm_start.py --baseline mu1e-6-ipopt-watchdog compares
+                       with the setting before the eager watchdog, from fixed sources);
   --baseline vm        (default) the constraint Jacobian and the Lagrangian Hessian in CasADi's VM
                        (the NLP expanded to one SX graph; GaitOptions derivatives = "vm",
-                       sessions 1-6) instead of the compiled per-node kernels (ours; they
+                       the path before the kernels) instead of the compiled per-node kernels (ours; they
                        are compiled, or found in the kernel cache, before timing);
   --baseline none.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
+
+The output is also written to benchmarks/results/solve_<date>.log (--log PATH, --no-log).
 
     python benchmarks/solve.py [--nodes 12 16 20] [--quick] [--baseline threads]
 """
@@ -43,6 +45,8 @@ import os
 import statistics
 import sys
 import time
+
+import results_log  # benchmarks/, the script's own folder
 
 #: (vx, vy) of the cold starts; each is also reached warm from (vx - 0.1, vy).
 COMMANDS = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (1.0, 0.0), (-0.6, 0.0),
@@ -143,7 +147,13 @@ def main(argv=None) -> int:
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
     p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "none"], default="vm")
+    results_log.add_arguments(p, "solve")
     args = p.parse_args(argv)
+    with results_log.tee(args, "solve"):
+        return run_benchmark(args)
+
+
+def run_benchmark(args) -> int:
     commands = QUICK if args.quick else COMMANDS
     if args.commands:
         commands = [tuple(float(x) for x in c.split(",")) for c in args.commands.split(";")]

@@ -12,18 +12,21 @@ and warm-starts every command from the same source:
              derivatives from the compiled node kernels (compiled, or found in the kernel
              cache, before timing)
   --baseline vm (default)
-             the same, with the derivatives in CasADi's VM (derivatives = "vm", sessions
-             1-6): the same Ipopt path, so the difference is the evaluation time
-  --baseline session5
-             session 5's barrier: monotone from mu = 1e-6 towards a faster command, from
-             1e-7 towards a slower one (warm_mu_init_slower) under the stall guard, Ipopt's
-             default watchdog (10 shortened steps, 3 iterations); derivatives as ours
+             the same, with the derivatives in CasADi's VM (derivatives = "vm", the path
+             before the compiled kernels): the same Ipopt path, so the difference is the
+             evaluation time
+  --baseline mu1e-6-ipopt-watchdog
+             the barrier before the eager watchdog: monotone from mu = 1e-6 towards a
+             faster command, from 1e-7 towards a slower one (warm_mu_init_slower) under the
+             stall guard, Ipopt's default watchdog (10 shortened steps, 3 iterations);
+             derivatives as ours
 
 It prints, per command, iterations / wall time / torque cost of both, whether the guard
 restarted ours, and `gaitopt verify` of our gait; then per gait kind (one-step, two-domain)
-the median, mean and max of time and iterations and the baseline / ours ratios.
+the median, mean and max of time and iterations and the baseline / ours ratios. The output
+is also written to benchmarks/results/warm_start_<date>.log (--log PATH, --no-log).
 
-    python benchmarks/warm_start.py [--nodes 16] [--kind 1d 2d] [--baseline vm|session5]
+    python benchmarks/warm_start.py [--nodes 16] [--kind 1d 2d] [--baseline vm|mu1e-6-ipopt-watchdog]
 """
 
 from __future__ import annotations
@@ -35,6 +38,8 @@ import sys
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+
+import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 
 #: (command, source) pairs: sources at vx - 0.1 (faster commands, but for vx < 0) and a few
 #: slower forward ones (vx + 0.1, vy - 0.1 towards 0).
@@ -51,9 +56,9 @@ COMMANDS = {
 OURS = ("ours (mu 1e-7, watchdog 2/6, stall guard, compiled kernels)", {"derivatives": "compiled"})
 BASELINES = {
     "vm": ("baseline: derivatives in CasADi's VM", {"derivatives": "vm"}),
-    "session5": ("baseline (session 5: 1e-6 faster, 1e-7 slower)",
-                 {"derivatives": "compiled", "warm_mu_init": 1e-6, "warm_mu_init_slower": 1e-7,
-                  "warm_watchdog_trigger": 0, "warm_watchdog_trials": 0}),
+    "mu1e-6-ipopt-watchdog": ("baseline (mu 1e-6 faster, 1e-7 slower, Ipopt's watchdog)",
+                              {"derivatives": "compiled", "warm_mu_init": 1e-6, "warm_mu_init_slower": 1e-7,
+                               "warm_watchdog_trigger": 0, "warm_watchdog_trials": 0}),
 }
 
 
@@ -62,7 +67,13 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", type=int, default=16)
     p.add_argument("--kind", nargs="+", choices=sorted(COMMANDS), default=["1d", "2d"])
     p.add_argument("--baseline", choices=sorted(BASELINES), default="vm")
+    results_log.add_arguments(p, "warm_start")
     args = p.parse_args(argv)
+    with results_log.tee(args, "warm_start"):
+        return run_benchmark(args)
+
+
+def run_benchmark(args) -> int:
     os.environ.pop("GAITOPT_IPOPT", None)
     from gaitopt import _core as C
     from gaitopt import solve as S
