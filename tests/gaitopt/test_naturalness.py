@@ -1,0 +1,196 @@
+"""gaitopt.gaits.naturalness on hand-made walks whose answers are known, and on the bundled
+library (whose conventions issue 16 measured independently)."""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from gaitopt.gaits import naturalness as N
+from gaitopt.robot.rotations import euler_zyx_to_quat_wxyz
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+LIBRARY = os.path.join(ROOT, "robots", "humanoid23", "library.h5")
+NAMES = ["left_hip_yaw", "left_hip_roll", "left_hip_pitch", "left_knee_pitch", "left_ankle_pitch",
+         "left_ankle_roll", "right_hip_yaw", "right_hip_roll", "right_hip_pitch", "right_knee_pitch",
+         "right_ankle_pitch", "right_ankle_roll", "torso_yaw", "torso_pitch", "torso_roll",
+         "left_shoulder_pitch", "left_shoulder_roll", "left_shoulder_yaw", "left_elbow_pitch",
+         "right_shoulder_pitch", "right_shoulder_roll", "right_shoulder_yaw", "right_elbow_pitch"]
+J = {n: i for i, n in enumerate(NAMES)}
+
+
+def walk(period=1.0, cycles=4, step=0.5, width=0.1, dt=0.005, stance=0.6, yaw0=0.0, human_legs=False):
+    """A synthetic walk along the heading yaw0: left heel strike at phase 0, right at 0.5;
+    each sole still in stance and moving linearly (with a 5 cm lift) in swing."""
+    t = np.arange(0.0, cycles * period + 1e-9, dt)
+    phase = t / period
+    soles = np.zeros((len(t), 2, 3))
+    contact = np.zeros((len(t), 2), bool)
+    for f, offset in ((0, 0.0), (1, 0.5)):
+        p = phase - offset              # this foot's cycle phase (its heel strike at integers)
+        k = np.floor(p)
+        s = p - k                       # 0 .. 1 within its cycle
+        contact[:, f] = s < stance
+        x_land = 2 * step * k + offset * 2 * step  # landing spot of this cycle
+        frac = np.clip((s - stance) / (1 - stance), 0, 1)
+        soles[:, f, 0] = np.where(s < stance, x_land, x_land + frac * 2 * step)
+        soles[:, f, 1] = width / 2 if f == 0 else -width / 2
+        soles[:, f, 2] = np.where(s < stance, 0.0, 0.05 * np.sin(math.pi * frac))
+    c, s_ = math.cos(yaw0), math.sin(yaw0)
+    xy = soles[:, :, :2].copy()
+    soles[:, :, 0] = c * xy[..., 0] - s_ * xy[..., 1]
+    soles[:, :, 1] = s_ * xy[..., 0] + c * xy[..., 1]
+    q = np.zeros((len(t), len(NAMES)))
+    if human_legs:
+        for f, side, offset in ((0, "left", 0.0), (1, "right", 0.5)):
+            pct = ((phase - offset) % 1.0) * 100.0
+            for key, (joint, sign) in N.SAGITTAL.items():
+                xs, mean, _ = N.normative_curve(key)
+                q[:, J[f"{side}_{joint}"]] = sign * np.radians(np.interp(pct, xs, mean))
+    quat = euler_zyx_to_quat_wxyz(np.stack([np.full_like(t, yaw0), 0 * t, 0 * t], axis=1))
+    return t, q, quat, soles, contact
+
+
+def test_human_data_file():
+    data = N.load_human_data()
+    for name in ("hip_flexion", "knee_flexion", "ankle_dorsiflexion"):
+        pct, mean, sd = N.normative_curve(name, data)
+        assert pct[0] == 0 and pct[-1] == 100 and np.all(np.diff(pct) > 0)
+        assert abs(mean[0] - mean[-1]) < 1e-9 and np.all(sd > 0)
+        assert data["curves"][name]["source"] in data["sources"]
+    for key, fig in data["figures"].items():
+        assert fig["source"] in data["sources"], key
+    knee = N.normative_curve("knee_flexion", data)[1]
+    assert 55 <= knee.max() <= 70  # swing-knee peak of the norm
+    wr = data["figures"]["walk_ratio"]["mean"]
+    for v, cad, sl in data["speed_table"]["rows"]:
+        assert sl * cad / 60 == pytest.approx(v, rel=0.03)
+        assert sl / cad == pytest.approx(wr, rel=0.12)
+
+
+def test_step_length_cadence_width_walk_ratio():
+    t, q, quat, soles, contact = walk(period=1.2, step=0.45, width=0.12)
+    m = N.naturalness(t, q, NAMES, quat, soles, contact)
+    assert m.step_length == pytest.approx(0.45, abs=1e-9)
+    assert m.step_width == pytest.approx(0.12, abs=1e-9)
+    assert m.cadence == pytest.approx(100.0, rel=1e-6)  # 2 steps per 1.2 s
+    assert m.walk_ratio == pytest.approx(0.0045, rel=1e-6)
+    assert m.steps == 8 and m.cycles == 6  # touchdowns every 0.6 s to 4.8 s; t = 0 is none
+    # contacts inferred from the sole heights give the same events
+    m2 = N.naturalness(t, q, NAMES, quat, soles)
+    assert m2.step_length == pytest.approx(0.45, abs=1e-9) and m2.cadence == pytest.approx(100.0, rel=1e-6)
+
+
+def test_heading_from_pelvis_yaw():
+    t, q, quat, soles, contact = walk(step=0.4, width=0.1, yaw0=0.6)
+    m = N.naturalness(t, q, NAMES, quat, soles, contact)
+    assert m.step_length == pytest.approx(0.4, abs=1e-9) and m.step_width == pytest.approx(0.1, abs=1e-9)
+    wrong = N.naturalness(t, q, NAMES, quat, soles, contact, heading=0.0)
+    assert wrong.step_width > 0.2
+
+
+def test_peak_to_peak_of_sines():
+    t, q, quat, soles, contact = walk(period=1.0)
+    w = 2 * math.pi * t  # one oscillation per cycle
+    roll, pitch, yaw = np.radians(5) * np.sin(w), np.radians(2) * np.sin(2 * w), np.radians(4) * np.cos(w)
+    turning = 0.3 * t   # a steady turn is not pelvis rotation
+    quat = euler_zyx_to_quat_wxyz(np.stack([yaw + turning, pitch, roll], axis=1))
+    q[:, J["torso_roll"]] = np.radians(3) * np.sin(w)
+    q[:, J["torso_yaw"]] = np.radians(6) * np.sin(w)
+    q[:, J["left_shoulder_roll"]] = np.radians(15)
+    q[:, J["right_shoulder_roll"]] = -np.radians(25)   # right abduction is negative
+    q[:, J["right_hip_yaw"]] = -np.radians(9) * (1 + np.sin(w)) / 2
+    m = N.naturalness(t, q, NAMES, quat, soles, contact)
+    assert m.pelvis_roll_p2p == pytest.approx(10.0, abs=0.05)
+    assert m.pelvis_pitch_p2p == pytest.approx(4.0, abs=0.05)
+    assert m.pelvis_yaw_p2p == pytest.approx(8.0, abs=0.1)
+    assert m.torso_roll_p2p == pytest.approx(6.0, abs=0.01)
+    assert m.torso_yaw_p2p == pytest.approx(12.0, abs=0.01)
+    assert m.shoulder_abduction_max == pytest.approx(25.0)
+    assert m.hip_yaw_max == pytest.approx(9.0, abs=1e-6)
+
+
+def test_normative_legs_give_zero_rms_and_a_shift_its_rms():
+    t, q, quat, soles, contact = walk(period=1.0, dt=0.005, human_legs=True)
+    m = N.naturalness(t, q, NAMES, quat, soles, contact)
+    assert m.hip_rms < 1e-9 and m.knee_rms < 1e-9 and m.ankle_rms < 1e-9
+    pct, knee, _ = N.normative_curve("knee_flexion")
+    assert np.allclose(m.curves["knee_flexion"], knee)
+    # swing 60-100 %: the norm's peak (62 deg at 75 %) is sampled
+    assert m.swing_knee_peak_flexion == pytest.approx(knee.max(), abs=1e-9)
+    # a constant offset of 5 deg in knee flexion: RMS 5
+    q2 = q.copy()
+    for s in ("left", "right"):
+        q2[:, J[f"{s}_knee_pitch"]] += np.radians(5)
+    assert N.naturalness(t, q2, NAMES, quat, soles, contact).knee_rms == pytest.approx(5.0, abs=1e-9)
+    # a delay of 5 % of the cycle: RMS of the norm against itself one sample later
+    q3 = q.copy()
+    lag = int(round(0.05 / 0.005))
+    for s in ("left", "right"):
+        j = J[f"{s}_hip_pitch"]
+        q3[lag:, j] = q[:-lag, j]
+        q3[:lag, j] = q[-lag - 1:-1, j]   # periodic
+    _, hip, _ = N.normative_curve("hip_flexion")
+    expected = math.sqrt(np.mean((np.roll(hip[:-1], 1) - hip[:-1]) ** 2))
+    assert N.naturalness(t, q3, NAMES, quat, soles, contact).hip_rms == pytest.approx(expected, rel=1e-6)
+
+
+def test_arm_swing_correlation_sign():
+    t, q, quat, soles, contact = walk()
+    w = 2 * math.pi * t
+    for s, ph in (("left", 0.0), ("right", math.pi)):
+        q[:, J[f"{s}_hip_pitch"]] = 0.3 * np.sin(w + ph)
+        q[:, J[f"{s}_shoulder_pitch"]] = -0.2 * np.sin(w + ph)     # human: opposite to its hip
+    assert N.naturalness(t, q, NAMES, quat, soles, contact).shoulder_hip_correlation == pytest.approx(-1.0)
+    for s, ph in (("left", 0.0), ("right", math.pi)):
+        q[:, J[f"{s}_shoulder_pitch"]] = 0.2 * np.sin(w + ph)      # swinging with the leg
+    assert N.naturalness(t, q, NAMES, quat, soles, contact).shoulder_hip_correlation == pytest.approx(1.0)
+    q[:, J["left_shoulder_pitch"]] = q[:, J["right_shoulder_pitch"]] = 0.0  # arms still: undefined
+    assert math.isnan(N.naturalness(t, q, NAMES, quat, soles, contact).shoulder_hip_correlation)
+
+
+def test_check_targets():
+    t, q, quat, soles, contact = walk(period=1.0, step=0.42, width=0.1, human_legs=True)
+    w = 2 * math.pi * t
+    for s, ph in (("left", 0.0), ("right", math.pi)):
+        q[:, J[f"{s}_shoulder_pitch"]] = -0.2 * np.sin(w + ph)
+        q[:, J[f"{s}_hip_pitch"]] += 0.2 * np.sin(w + ph)
+    m = N.naturalness(t, q, NAMES, quat, soles, contact)
+    # 0.42 m at 120 steps/min: walk ratio 0.0035, below the human band; all else passes
+    res = {r.metric: r for r in N.check_targets(m, vx=0.5, vy=0.0)}
+    assert set(res) == {tg.metric for tg in N.TARGETS}
+    assert not res["walk_ratio"].passed and res["walk_ratio"].lo == 0.0045
+    assert all(r.passed for k, r in res.items() if k != "walk_ratio")
+    side = {r.metric: r for r in N.check_targets(m, vx=0.5, vy=0.1)}  # not a forward cell
+    assert not side["walk_ratio"].applies and side["walk_ratio"].passed
+    assert side["pelvis_roll_p2p"].applies
+    assert N.is_forward(-0.3, 0.0) and not N.is_forward(0.2, 0.0) and not N.is_forward(0.5, 0.1)
+    nan = N.NaturalnessMetrics(**{**m.as_dict(), "shoulder_abduction_max": float("nan")})
+    assert not {r.metric: r for r in N.check_targets(nan)}["shoulder_abduction_max"].passed
+
+
+@pytest.mark.skipif(not os.path.isfile(LIBRARY), reason="bundled library missing")
+def test_bundled_library_cell_matches_the_issue():
+    """Issue 16 measured the 0.5 m/s cell: shoulder roll 82-111 deg, pelvis roll / yaw 40 / 50
+    deg, torso 44 / 41, hip yaw 28, swing knee 16, 0.22 m at 135 steps/min, width 0.25 m."""
+    import h5py
+
+    with h5py.File(LIBRARY, "r") as f:
+        ix = int(np.argmin(np.abs(f["grid/vx"][:] - 0.5)))
+        iy = int(np.argmin(np.abs(f["grid/vy"][:])))
+    m = N.gait_naturalness(LIBRARY, cell=f"{ix}_{iy}")
+    d = m.as_dict()
+    assert all(np.isfinite(v) for v in d.values()), d
+    assert 80 <= m.shoulder_abduction_max <= 115
+    assert 35 <= m.pelvis_roll_p2p <= 45 and 45 <= m.pelvis_yaw_p2p <= 55
+    assert 39 <= m.torso_roll_p2p <= 49 and 36 <= m.torso_yaw_p2p <= 46
+    assert 25 <= m.hip_yaw_max <= 31 and 12 <= m.swing_knee_peak_flexion <= 20
+    assert m.step_length == pytest.approx(0.22, abs=0.02) and m.cadence == pytest.approx(135, abs=5)
+    assert m.walk_ratio == pytest.approx(0.0017, abs=0.0003)
+    assert m.step_width == pytest.approx(0.25, abs=0.02)
+    assert m.steps == 5 and m.cycles == 3
+    fails = [r.metric for r in N.check_targets(m, vx=0.5, vy=0.0) if not r.passed]
+    assert "pelvis_roll_p2p" in fails and "walk_ratio" in fails
