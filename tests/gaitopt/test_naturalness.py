@@ -194,3 +194,19 @@ def test_bundled_library_cell_matches_the_issue():
     assert m.steps == 5 and m.cycles == 3
     fails = [r.metric for r in N.check_targets(m, vx=0.5, vy=0.0) if not r.passed]
     assert "pelvis_roll_p2p" in fails and "walk_ratio" in fails
+
+
+@pytest.mark.skipif(not os.path.isfile(LIBRARY), reason="bundled library missing")
+def test_gait_dict_without_reference_is_sampled_from_its_domains():
+    """A gait dict as the solver returns it (no dense reference) is sampled with the robot
+    model: the same figures as the stored reference of that cell."""
+    from gaitopt.gaits.reader import read_gait
+    from gaitopt.robot import load_robot
+
+    spec = load_robot()
+    gait = read_gait(LIBRARY, cell="15_4", spec=spec)
+    stored = N.gait_naturalness(gait, spec=spec).as_dict()
+    bare = {k: v for k, v in gait.items() if k != "reference"}
+    sampled = N.gait_naturalness(bare, spec=spec).as_dict()
+    for k, v in stored.items():
+        assert sampled[k] == pytest.approx(v, rel=1e-2, abs=1e-3), k  # the stored reference differs by ~0.2 %
