@@ -1,8 +1,9 @@
 """The ``gaitopt`` command.
 
-Sub-commands (``gaitopt <cmd> --help`` for each):
+Sub-commands (``gaitopt <cmd> --help`` for each; every one takes ``--robot DIR``, default the
+bundled ``robots/humanoid23``, and writes its file with ``-o/--out``):
 
-- ``model [ROBOT]``: joints, limits, masses, total mass, height and CoM height of a robot,
+- ``model [--robot DIR]``: joints, limits, masses, total mass, height and CoM height of a robot,
   computed in C++ (Pinocchio) from its URDF.
 - ``solve --vx VX --vy VY [-o gait.h5] ...``: one periodic HZD walking gait (C++, Ipopt),
   summarised, verified and written to HDF5 (docs/gait-format.md). Exit 1 if no gait.
@@ -14,7 +15,9 @@ Sub-commands (``gaitopt <cmd> --help`` for each):
   of a library (:mod:`gaitopt.inspect_lib`).
 
 Bad input (missing path, malformed URDF, a robot without the expected joints, unknown
-options) prints one line ``gaitopt: error: ...`` and exits with code 2.
+options) prints one line ``gaitopt <cmd>: error: ...`` (``gaitopt: error: ...`` before a
+sub-command is known) and exits with code 2.  Old spellings still work: ``gaitopt model ROBOT``
+(the robot as a positional) and ``--output`` for ``-o/--out``.
 """
 
 from __future__ import annotations
@@ -22,11 +25,25 @@ from __future__ import annotations
 import argparse
 import contextlib
 import os
+import re
 import sys
 import tempfile
 from collections.abc import Callable, Iterator, Sequence
 
+from gaitopt import _core, inspect_lib
+from gaitopt import libbuild as L
+from gaitopt import solve as S
+from gaitopt import verify
+from gaitopt.gaits.metrics import gait_metrics
+from gaitopt.gaits.reader import read_gait
+from gaitopt.gaits.schema import GaitFileError
+from gaitopt.gaits.writer import write_gait
+from gaitopt.robot.errors import RobotError
+from gaitopt.robot.spec import load_robot
+
 EXIT_USAGE = 2
+#: The sub-commands (their names prefix error messages: ``gaitopt <cmd>: error: ...``).
+COMMANDS = ("model", "solve", "verify", "library", "inspect")
 
 
 class CliError(Exception):
@@ -39,11 +56,6 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _load_core():
-    try:
-        from gaitopt import _core
-    except ImportError as e:  # pragma: no cover - only on a broken install
-        raise CliError(f"the compiled core gaitopt._core is not importable ({e}); "
-                       "reinstall with `pip install -e .`") from e
     return _core
 
 
@@ -87,8 +99,6 @@ def load_core_model(robot_dir: str | None):
     Returns (RobotSpec, gaitopt._core.RobotModel). The C++ side checks that the URDF has
     exactly the joints of params.yaml, in order, and applies the armature.
     """
-    from gaitopt.robot import RobotError, load_robot
-
     core = _load_core()
     try:
         spec = load_robot(robot_dir)
@@ -109,7 +119,9 @@ def load_core_model(robot_dir: str | None):
 def cmd_model(args: argparse.Namespace) -> int:
     """Print the robot summary computed by the C++ core."""
     core = _load_core()
-    spec, model = load_core_model(args.robot)
+    if args.robot is not None and args.robot_dir is not None and args.robot != args.robot_dir:
+        raise CliError(f"two robots given: {args.robot_dir} and --robot {args.robot}")
+    spec, model = load_core_model(args.robot if args.robot is not None else args.robot_dir)
     try:
         zero = core.summarize(model, spec.head_top_frame, list(spec.sole_frames))
         stand = core.summarize(model, spec.head_top_frame, list(spec.sole_frames),
@@ -139,12 +151,6 @@ def cmd_model(args: argparse.Namespace) -> int:
 
 def cmd_solve(args: argparse.Namespace) -> int:
     """Solve one gait; print the summary; verify; write the file only if it converged."""
-    import os
-
-    from gaitopt import solve as S
-    from gaitopt.gaitfile import GaitFileError, read_gait, write_gait
-    from gaitopt.verify import VerifyError, verify_gait
-
     core = _load_core()
     spec, model = load_core_model(args.robot)
     if not (abs(args.vx) <= 6.0 and abs(args.vy) <= 2.0):
@@ -155,7 +161,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         opts = S.make_options(core, spec, values)
     except core.ModelError as e:
         raise CliError(str(e)) from e
-    out_dir = os.path.dirname(os.path.abspath(args.output))
+    out_dir = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(out_dir):
         raise CliError(f"output directory {out_dir} does not exist")
     warm = None
@@ -182,37 +188,32 @@ def cmd_solve(args: argparse.Namespace) -> int:
         warm = None  # another NLP variant: its trajectories still make the initial guess
     res = problem.solve(args.vx, args.vy, guess=guess, warm=warm, standing_q=spec.standing_q)
     gait = S.result_to_gait(res, spec)
-    metrics = S.gait_metrics(gait, spec, opts.mu) if res.success else None
+    metrics = gait_metrics(gait, spec, opts.mu) if res.success else None
     hint = (opts.derivatives == "auto" and res.derivatives == "vm" and opts.collocation == "trapezoidal")
     print("\n".join(S.summary_lines(res, metrics, kernel_hint=hint)))
     if not res.success:
-        print(f"gaitopt: no gait: Ipopt ended with {res.status}; worst constraint "
+        print(f"gaitopt solve: no gait: Ipopt ended with {res.status}; worst constraint "
               f"{res.worst_constraint} violated by {res.max_violation:.3g}; nothing written",
               file=sys.stderr)
         return 1
     gait["options"] = S.options_dict(opts)
     try:
-        report = verify_gait(gait, spec)
-    except VerifyError as e:
+        report = verify.verify_gait(gait, spec)
+    except verify.VerifyError as e:
         raise CliError(str(e)) from e
     failed = report.failed()
     print(f"verify       {'all checks pass' if not failed else 'FAILED: ' + ', '.join(failed)}")
     if failed:
-        print(f"gaitopt: the solution fails independent verification ({', '.join(failed)}); "
+        print(f"gaitopt solve: the solution fails independent verification ({', '.join(failed)}); "
               "nothing written", file=sys.stderr)
         return 1
-    write_gait(args.output, gait, spec, gait.pop("options"), created_by="gaitopt solve")
-    print(f"written      {args.output}")
+    write_gait(args.out, gait, spec, gait.pop("options"), created_by="gaitopt solve")
+    print(f"written      {args.out}")
     return 0
 
 
 def cmd_library(args: argparse.Namespace) -> int:
     """Build (or resume) a gait library over a grid of commands."""
-    import os
-
-    from gaitopt import libbuild as L
-    from gaitopt import solve as S
-
     core = _load_core()
     spec, _ = load_core_model(args.robot)
     try:
@@ -234,7 +235,7 @@ def cmd_library(args: argparse.Namespace) -> int:
                        f"{'dask distributed' if engine == 'dask' else 'ray'})")
     if engine == "local" and jobs != 1:
         raise CliError("engine local runs one cell at a time: use --jobs 1 or another engine")
-    cfg = L.BuildConfig(output=args.output, grid_vx=gx, grid_vy=gy, options=values,
+    cfg = L.BuildConfig(output=args.out, grid_vx=gx, grid_vy=gy, options=values,
                         robot=args.robot, jobs=jobs, engine=engine, scheduler=args.scheduler,
                         mirror=not args.no_mirror, retry_failed=args.retry_failed,
                         step_time=args.step_time, progress=args.progress,
@@ -250,52 +251,73 @@ def cmd_library(args: argparse.Namespace) -> int:
     return 1 if any(s == "failed" for s in res.status.values()) else 0
 
 
-def cmd_inspect(args: argparse.Namespace) -> int:
-    from gaitopt import inspect_lib
+def cmd_verify(args: argparse.Namespace) -> int:
+    """Re-check a gait file; exit 1 on a violation."""
+    try:
+        return verify.run(args)
+    except verify.VerifyError as e:
+        raise CliError(str(e)) from e
 
+
+def cmd_inspect(args: argparse.Namespace) -> int:
     try:
         return inspect_lib.run(args)
     except inspect_lib.InspectError as e:
         raise CliError(str(e)) from e
 
 
+def _add_out(p: argparse.ArgumentParser, default: str, help: str) -> None:
+    """``-o/--out`` (and the old spelling ``--output``, hidden)."""
+    p.add_argument("-o", "--out", dest="out", default=default, help=help)
+    p.add_argument("--output", dest="out", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+
+
+def _add_robot(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--robot", default=None, help="robot directory with params.yaml and the URDF "
+                   "(default: the bundled robots/humanoid23)")
+
+
+def _add_options(p: argparse.ArgumentParser) -> None:
+    for name, (typ, hlp) in S.OPTION_FLAGS.items():
+        p.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None, help=hlp)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="gaitopt", description="Full-order HZD gait optimization toolkit.")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
     m = sub.add_parser("model", help="print the robot model summary (C++ core)")
-    m.add_argument("robot", nargs="?", default=None,
-                   help="robot directory with params.yaml and the URDF "
-                        "(default: the bundled robots/humanoid23)")
+    _add_robot(m)
+    m.add_argument("robot_dir", nargs="?", default=None, help=argparse.SUPPRESS)  # old: positional
     m.set_defaults(func=cmd_model)
-
-    from gaitopt.solve import OPTION_FLAGS
 
     s = sub.add_parser("solve", help="compute one periodic walking gait for (vx, vy)")
     s.add_argument("--vx", type=float, default=0.0, help="forward velocity, m/s")
     s.add_argument("--vy", type=float, default=0.0, help="lateral velocity, m/s")
-    s.add_argument("-o", "--output", default="gait.h5", help="gait file to write (HDF5)")
-    s.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
+    _add_out(s, "gait.h5", "gait file to write (HDF5)")
+    _add_robot(s)
     s.add_argument("--warm-start", default=None, metavar="FILE",
                    help="start from this gait file (primal-dual if the NLP variant matches)")
     s.add_argument("--step-time", type=float, default=0.45,
                    help="step duration of the cold-start guess, s")
-    for name, (typ, hlp) in OPTION_FLAGS.items():
-        s.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None, help=hlp)
+    _add_options(s)
     s.set_defaults(func=cmd_solve)
-    from gaitopt.libbuild import DEFAULT_VX, DEFAULT_VY
+
+    v = sub.add_parser("verify", help="re-check a gait file with numeric Pinocchio")
+    verify.add_arguments(v)
+    v.set_defaults(func=cmd_verify)
 
     lb = sub.add_parser("library", help="solve a grid of commands into a gait library (resumable)")
-    lb.add_argument("-o", "--output", default="library.h5", help="library file to write (HDF5); "
-                    "finished cells are kept in OUTPUT.cells/ for resuming")
-    lb.add_argument("--vx", default=DEFAULT_VX, help=f"vx grid START:STOP:STEP, V or V1,V2,... "
-                    f"(default {DEFAULT_VX})")
-    lb.add_argument("--vy", default=DEFAULT_VY, help=f"vy grid (default {DEFAULT_VY}); vy < 0 "
+    _add_out(lb, "library.h5", "library file to write (HDF5); finished cells are kept in OUT.cells/ "
+             "for resuming")
+    lb.add_argument("--vx", default=L.DEFAULT_VX, help=f"vx grid START:STOP:STEP, V or V1,V2,... "
+                    f"(default {L.DEFAULT_VX})")
+    lb.add_argument("--vy", default=L.DEFAULT_VY, help=f"vy grid (default {L.DEFAULT_VY}); vy < 0 "
                     "cells are mirrored from +vy")
     lb.add_argument("--jobs", "-j", type=int, default=None, help="parallel workers (default: all cores)")
     lb.add_argument("--engine", default="auto", choices=["auto", "local", "process", "dask", "ray"],
                     help="auto: local for --jobs 1, else process")
     lb.add_argument("--scheduler", default=None, help="dask/ray scheduler address (default: a local cluster)")
-    lb.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
+    _add_robot(lb)
     lb.add_argument("--no-mirror", action="store_true", help="solve the vy < 0 half too")
     lb.add_argument("--retry-failed", action="store_true", help="re-solve cells stored as failed")
     lb.add_argument("--step-time", type=float, default=0.45, help="step duration of cold guesses, s")
@@ -306,26 +328,17 @@ def build_parser() -> argparse.ArgumentParser:
                     help="progress bar even when stderr is not a terminal")
     lb.add_argument("--no-progress", dest="progress", action="store_false",
                     help="one line per finished cell instead of the bar")
-    for name, (typ, hlp) in OPTION_FLAGS.items():
-        lb.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None, help=hlp)
+    _add_options(lb)
     lb.set_defaults(func=cmd_library)
 
-    from gaitopt.inspect_lib import add_arguments as _inspect_args
-
     ins = sub.add_parser("inspect", help="table, plots, video and HTML report of a gait library")
-    _inspect_args(ins)
+    inspect_lib.add_arguments(ins)
     ins.set_defaults(func=cmd_inspect)
-
-    v = sub.add_parser("verify", help="re-check a gait file with numeric Pinocchio",
-                       add_help=False)
-    v.add_argument("rest", nargs=argparse.REMAINDER)
     return p
 
 
 def _join_negative_values(argv: list[str]) -> list[str]:
     """``--vy -0.4:0.4:0.1`` -> ``--vy=-0.4:0.4:0.1`` (argparse would take it for an option)."""
-    import re
-
     out: list[str] = []
     i = 0
     while i < len(argv):
@@ -341,23 +354,21 @@ def _join_negative_values(argv: list[str]) -> list[str]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = _join_negative_values(list(sys.argv[1:] if argv is None else argv))
-    if argv[:1] == ["verify"]:
-        from gaitopt.verify import main_verify
-
-        return main_verify(argv[1:])
+    command = next((a for a in argv if not a.startswith("-")), None)
+    prog = f"gaitopt {command}" if command in COMMANDS else "gaitopt"
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
         func: Callable[[argparse.Namespace], int] = args.func
         return func(args)
     except CliError as e:
-        print(f"gaitopt: error: {e}", file=sys.stderr)
+        print(f"{prog}: error: {e}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # e.g. `gaitopt model | head`
         sys.stderr.close()
         return 0
     except KeyboardInterrupt:
-        print("gaitopt: interrupted", file=sys.stderr)
+        print(f"{prog}: interrupted", file=sys.stderr)
         return 130
 
 

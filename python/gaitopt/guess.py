@@ -39,8 +39,8 @@ import numpy as np
 import pinocchio
 import proxsuite
 
-from gaitopt.pinmodel import NB, build_model, frame_id
-from gaitopt.robot import RobotSpec
+from gaitopt.robot.pinmodel import NB, build_model, frame_id
+from gaitopt.robot.spec import RobotSpec
 
 __all__ = ["IKResult", "solve_ik", "walking_guess", "contact_wrench_and_torque"]
 

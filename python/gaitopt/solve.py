@@ -4,7 +4,7 @@ The C++ core (:class:`gaitopt._core.GaitProblem`) builds and solves the HZD coll
 NLP; this module turns command-line options into :class:`GaitOptions`, makes the
 cold-start guess (:func:`gaitopt.guess.walking_guess`) or reads a warm start, prints the
 summary (paper Eq. 3-5 cost of transport included), verifies the gait independently
-(:mod:`gaitopt.verify`) and writes it (:mod:`gaitopt.gaitfile`) only if it converged.
+(:mod:`gaitopt.verify`) and writes it (:func:`gaitopt.gaits.writer.write_gait`) only if it converged.
 """
 
 from __future__ import annotations
@@ -14,14 +14,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from gaitopt.metrics import cost_of_transport
-from gaitopt.robot import RobotSpec
-
-#: Joint groups of the peak torque report, by name prefix.
-GROUPS = (("legs", ("left_hip", "left_knee", "left_ankle", "right_hip", "right_knee",
-                    "right_ankle")),
-          ("torso", ("torso",)),
-          ("arms", ("left_shoulder", "left_elbow", "right_shoulder", "right_elbow")))
+from gaitopt.guess import walking_guess
+from gaitopt.robot.spec import RobotSpec
 
 #: Option name -> (GaitOptions attribute, type, help) exposed on the command line.
 OPTION_FLAGS = {
@@ -78,8 +72,6 @@ def options_dict(o) -> dict:
 
 def guess_for(core, spec: RobotSpec, vx: float, vy: float, nodes: int, step_time: float):
     """Cold-start guess: the heuristic walking pattern through QP inverse kinematics."""
-    from gaitopt.guess import walking_guess
-
     # A robot without roll joints (the planar test biped) cannot sway its pelvis sideways.
     sway = 0.02 if any("roll" in n for n in spec.joint_names) else 0.0
     g = walking_guess(spec, vx, vy, step_time, max(nodes, 8), sway=sway)
@@ -105,7 +97,7 @@ def warm_from_gait(core, gait: Mapping):
 
 
 def result_to_gait(res, spec: RobotSpec) -> dict:
-    """The gait dict of :mod:`gaitopt.gaitfile` from a core GaitResult."""
+    """The gait dict of :mod:`gaitopt.gaits` from a core GaitResult."""
     doms = {}
     for name, d in zip(("domain0", "domain1"), res.domains):
         dom = {"t": np.asarray(d.t), "q": np.asarray(d.q), "v": np.asarray(d.v),
@@ -129,47 +121,6 @@ def result_to_gait(res, spec: RobotSpec) -> dict:
             "solver": {"variant": res.variant, "x": np.asarray(res.x),
                        "lam_g": np.asarray(res.lam_g), "lam_x": np.asarray(res.lam_x)},
             **doms}
-
-
-def gait_metrics(gait: Mapping, spec: RobotSpec, mu: float) -> dict:
-    """Step length / width / period, C_et and C_mt (paper Eq. 3-5), peak torque ratios per
-    joint group, peak friction use, from a gait dict."""
-    d0, d1 = gait["domain0"], gait["domain1"]
-    nb = 6
-    t = np.concatenate([d0["t"] - d0["t"][0], d1["t"] - d1["t"][0] + (d0["t"][-1] - d0["t"][0])])
-    u = np.vstack([d0["u"], d1["u"]])
-    w = np.vstack([d0["v"][:, nb:], d1["v"][:, nb:]])
-    q0, q_end = d0["q"][0], d1["q"][-1]
-    disp = q_end[:2] - q0[:2]
-    distance = float(np.hypot(*disp))
-    if distance > 1e-3:
-        c_et, c_mt = cost_of_transport(u, w, t, distance, spec.total_mass)
-    else:
-        c_et = c_mt = math.nan
-    # Footprints: stance soles of the two domains, from Pinocchio forward kinematics.
-    import pinocchio
-
-    from gaitopt.pinmodel import build_model, frame_id
-
-    model, data = build_model(spec)
-    feet = []
-    for dom, sole in ((d0, spec.sole_frames[1]), (d1, spec.sole_frames[0])):
-        pinocchio.framesForwardKinematics(model, data, dom["q"][0])
-        feet.append(data.oMf[frame_id(model, sole)].translation.copy())
-    step = feet[1] - feet[0]
-    limit = np.asarray(spec.torque_limit)
-    ratio = np.max(np.abs(u), axis=0) / limit
-    groups = {}
-    for g, prefixes in GROUPS:
-        members = [ratio[i] for i, n in enumerate(spec.joint_names) if n.startswith(prefixes)]
-        if members:  # a robot may lack a group (the planar test biped has legs only)
-            groups[g] = float(max(members))
-    wr = np.vstack([d0["wrench"], d1["wrench"]])
-    friction = float(np.max(np.maximum(np.abs(wr[:, 0]), np.abs(wr[:, 1])) / (mu * wr[:, 2])))
-    return {"step_length": float(step[0]), "step_width": float(abs(step[1])),
-            "period": float(t[-1]), "distance": distance, "C_et": c_et, "C_mt": c_mt,
-            "peak_torque_ratio": groups, "peak_friction_use": friction,
-            "speed": distance / float(t[-1])}
 
 
 #: How the summary names GaitResult.derivatives.

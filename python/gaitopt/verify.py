@@ -1,7 +1,7 @@
 """Independent re-check of a solved gait with numeric Pinocchio (no CasADi).
 
-:func:`verify_gait` takes a gait file (:mod:`gaitopt.gaitfile`) or a gait dict
-and recomputes, from q, v, a, u, wrench and the impact data alone:
+:func:`verify_gait` takes a gait file (:mod:`gaitopt.gaits`) or a gait dict and runs the
+check functions of :data:`CHECKS` (each returns its :class:`Check` list), which recompute, from q, v, a, u, wrench and the impact data alone:
 
 (a) ``dynamics (nodes)``: ``rnea(q, v, a) - B u - J_st^T w`` at every node,
     J_st the (6, nv) LOCAL frame Jacobian of the stance sole, w the wrench
@@ -22,8 +22,7 @@ and recomputes, from q, v, a, u, wrench and the impact data alone:
     domain0 up to the base x, y translation by the cycle displacement.  If
     ``options["symmetric"]`` is true or the cell attribute ``two_domain`` is
     false (a gait made of one domain and its mirror), also the half cycle: (q, v+) after the first impact equals the
-    mirror of the start state (joints by ``spec.mirror``; base y, yaw and roll
-    negated), again up to the base x, y translation.
+    mirror of the start state (:func:`gaitopt.robot.mirror.mirror_state`), again up to the base x, y translation.
 (f) limits at nodes (and stored mid-points): joint position, velocity, torque
     ``|u| <= torque_limit``; the friction cone used by the optimizer, a
     4-sided pyramid in the sole LOCAL frame, ``|fx| <= mu fz`` and
@@ -51,21 +50,24 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 from dataclasses import dataclass, field, fields, replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
 import pinocchio
 
-from gaitopt.gaitfile import DOMAINS, GaitFileError, check_array, read_gait
-from gaitopt.pinmodel import NB, actuation_matrix, build_model, frame_id
-from gaitopt.robot import RobotError, RobotSpec, load_robot
+from gaitopt.gaits.reader import read_gait
+from gaitopt.gaits.schema import DOMAINS, GaitFileError, check_array
+from gaitopt.robot.pinmodel import NB, actuation_matrix, build_model, frame_id
+from gaitopt.robot.errors import RobotError
+from gaitopt.robot.mirror import mirror_state
+from gaitopt.robot.spec import RobotSpec, load_robot
 
-__all__ = ["Tolerances", "Check", "Report", "VerifyError", "verify_gait", "check_impact",
-           "mirror_state", "main_verify"]
+__all__ = ["Tolerances", "Check", "Report", "VerifyError", "GaitData", "CHECKS", "load_gait_data", "verify_gait",
+           "check_impact", "check_dynamics", "check_stance", "check_impacts", "check_periodicity",
+           "check_joint_limits", "check_contact_wrench", "check_swing", "check_velocity", "add_arguments", "run"]
 
-EXIT_OK, EXIT_VIOLATION, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_VIOLATION = 0, 1
 
 
 class VerifyError(ValueError):
@@ -149,21 +151,6 @@ class Report:
 
 
 # ------------------------------------------------------------------- helpers
-def mirror_state(spec: RobotSpec, q: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Mirror a full state about the x-z plane.
-
-    Base y, yaw and roll (and their rates) change sign; joints by ``spec.mirror``.
-    q, v: (nq,), (nv,) -> mirrored copies.
-    """
-    sign = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
-    qm, vm = np.array(q, dtype=float), np.array(v, dtype=float)
-    qm[:NB] *= sign
-    vm[:NB] *= sign
-    qm[NB:] = spec.mirror(q[NB:])
-    vm[NB:] = spec.mirror(v[NB:])
-    return qm, vm
-
-
 def _sole_jacobian(model, data, q, fid) -> np.ndarray:
     return pinocchio.computeFrameJacobian(model, data, q, fid, pinocchio.ReferenceFrame.LOCAL)
 
@@ -258,23 +245,236 @@ def _truthy(x: Any) -> bool:
     return bool(x)
 
 
-# -------------------------------------------------------------------- verify
-def verify_gait(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None,
-                tol: Tolerances | None = None, **overrides: float) -> Report:
-    """Re-check a gait independently of the optimizer (see the module docstring).
+# -------------------------------------------------------------------- checks
+@dataclass
+class GaitData:
+    """What every check reads: the robot, its Pinocchio model, the validated domains, options."""
 
-    Args:
-        gait: a gait file path or a gait dict (:mod:`gaitopt.gaitfile` layout;
-            ``options`` inside the dict, may be absent).
-        spec: the robot; default: the bundled robot.  A gait file made for
-            another robot model (``robot_hash``) is refused.
-        tol: tolerances; keyword ``overrides`` replace single fields.
-    Returns:
-        :class:`Report`.
-    Raises:
-        VerifyError: unreadable / malformed input (one line).
-    """
-    tol = replace(tol or Tolerances(), **overrides)
+    spec: RobotSpec
+    model: Any
+    data: Any
+    doms: list[dict]
+    opts: dict
+    vx: float
+    vy: float
+    two_domain: Any = None  # the cell attribute, if the gait has one
+    B: np.ndarray = field(init=False)
+    mg: float = field(init=False)
+    sole: dict = field(init=False)
+    mu: float = field(init=False)
+    fmin: float = field(init=False)
+    hl: float = field(init=False)
+    hw: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.B = actuation_matrix(self.model)
+        self.mg = self.spec.total_mass * 9.81
+        self.sole = {"left": frame_id(self.model, self.spec.sole_frames[0]),
+                     "right": frame_id(self.model, self.spec.sole_frames[1])}
+        self.hl = float(self.opts.get("sole_half_length", self.spec.sole_half_extents[0]))
+        self.hw = float(self.opts.get("sole_half_width", self.spec.sole_half_extents[1]))
+        self.mu = float(self.opts.get("mu", self.spec.friction))
+        self.fmin = float(self.opts.get("min_normal_force", 0.0))
+
+
+def _check(name: str, parts: Sequence[tuple[float, str]], tol: float, unit: str, suffix: str = "") -> Check:
+    value, where = _merge(parts)
+    return Check(name, value, tol, unit, where + suffix)
+
+
+def _optional(name: str, parts: Sequence[tuple[float, str]], tol: float, unit: str) -> Check:
+    """A check of an option that may be absent (no parts: not applicable)."""
+    if parts:
+        return _check(name, parts, tol, unit)
+    return Check(name, float("nan"), tol, unit, "option absent", applicable=False)
+
+
+def check_dynamics(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(a), (b): inverse dynamics at the nodes and at the interval mid-points."""
+    node_parts, mid_parts, mid_kind = [], [], set()
+    for d in g.doms:
+        fid = g.sole[d["stance"]]
+        r = np.array([_dyn_residual(g.model, g.data, g.B, d["q"][k], d["v"][k], d["a"][k], d["u"][k],
+                                    d["wrench"][k], fid) for k in range(len(d["t"]))])
+        node_parts.append(_worst(np.abs(r), d["name"]))
+        if d["has_mid"]:
+            qm, vm, am, um, wm = (d[k + "_mid"] for k in ("q", "v", "a", "u", "wrench"))
+            mid_kind.add("stored")
+        else:
+            qm, vm = _hermite_mid(d["t"], d["q"], d["v"])
+            am, um, wm = (0.5 * (d[k][:-1] + d[k][1:]) for k in ("a", "u", "wrench"))
+            mid_kind.add("interpolated")
+        r = np.array([_dyn_residual(g.model, g.data, g.B, qm[k], vm[k], am[k], um[k], wm[k], fid)
+                      for k in range(qm.shape[0])])
+        mid_parts.append(_worst(np.abs(r), d["name"] + " mid"))
+    return [_check("dynamics (nodes)", node_parts, tol.dyn_rtol * g.mg, "N, N m"),
+            _check("dynamics (mid-points)", mid_parts, tol.mid_rtol * g.mg, "N, N m",
+                   f" ({'/'.join(sorted(mid_kind))})")]
+
+
+def check_stance(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(c): the stance sole fixed (position, orientation, J v) and on the ground."""
+    pos_p, ang_p, vel_p, gnd_p = [], [], [], []
+    for d in g.doms:
+        fid = g.sole[d["stance"]]
+        P, R, JV = [], [], []
+        for k in range(len(d["t"])):
+            pinocchio.framesForwardKinematics(g.model, g.data, d["q"][k])
+            P.append(g.data.oMf[fid].translation.copy())
+            R.append(g.data.oMf[fid].rotation.copy())
+            JV.append(_sole_jacobian(g.model, g.data, d["q"][k], fid) @ d["v"][k])
+        P, JV = np.array(P), np.array(JV)
+        pos_p.append(_worst(np.linalg.norm(P - P[0], axis=1), d["name"]))
+        ang_p.append(_worst(np.array([np.linalg.norm(pinocchio.log3(R[0].T @ Rk)) for Rk in R]), d["name"]))
+        vel_p.append(_worst(np.abs(JV), d["name"]))
+        tilt = np.arccos(np.clip(R[0][2, 2], -1.0, 1.0))
+        gnd_p.append((max(abs(P[0][2]), tilt), f"{d['name']} node 0"))
+    return [_check("stance position drift", pos_p, tol.position, "m"),
+            _check("stance orientation drift", ang_p, tol.angle, "rad"),
+            _check("stance velocity J v", vel_p, tol.velocity, "m/s,rad/s"),
+            _check("stance sole on ground", gnd_p, max(tol.position, tol.angle), "m, rad")]
+
+
+def check_impacts(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(d): the impact map, continuity across it, and the impulse in the friction pyramid."""
+    mom_p, jv_p, cont_p, cone_p = [], [], [], []
+    qcont = (float("nan"), "")
+    for i, d in enumerate(g.doms):
+        nxt = g.doms[(i + 1) % 2]
+        imp = d["impact"]
+        q_imp = d["q"][-1]
+        r1, r2 = check_impact(g.model, g.data, q_imp, imp["v_minus"], imp["v_plus"], imp["impulse"],
+                              g.sole[nxt["stance"]])
+        where = f"impact ending {d['name']}"
+        mom_p.append((r1, where))
+        jv_p.append((r2, where))
+        c = [np.max(np.abs(imp["v_minus"] - d["v"][-1]))]
+        if i == 0:  # the next domain's start follows the first impact
+            c.append(np.max(np.abs(imp["v_plus"] - nxt["v"][0])))
+            qcont = (float(np.max(np.abs(q_imp - nxt["q"][0]))), where)
+        cont_p.append((float(max(c)), where))
+        lam = imp["impulse"]
+        cone_p.append((float(max(abs(lam[0]) - g.mu * lam[2], abs(lam[1]) - g.mu * lam[2], -lam[2])), where))
+    return [_check("impact momentum M dv = J^T L", mom_p, tol.impulse_rtol * g.spec.total_mass, "N s"),
+            _check("impact post velocity J v+", jv_p, tol.velocity, "m/s,rad/s"),
+            _check("impact continuity v-, v+", cont_p, tol.velocity, "m/s,rad/s"),
+            Check("impact continuity q", qcont[0], tol.position, "m, rad", qcont[1]),
+            _check("impact impulse friction cone", cone_p, tol.force * 1e-2, "N s")]
+
+
+def _coordinate_check(name: str, err: np.ndarray, tol: float, unit: str) -> Check:
+    return Check(name, float(np.max(np.abs(err))), tol, unit, f"coordinate {int(np.argmax(np.abs(err)))}")
+
+
+def check_periodicity(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(e): the cycle closes up to the base x, y displacement; a one-domain gait's half cycle
+    is the mirror of its start."""
+    q0, v0 = g.doms[0]["q"][0], g.doms[0]["v"][0]
+    q_end, v_end = g.doms[1]["q"][-1], g.doms[1]["impact"]["v_plus"]
+    dq = q_end - q0
+    dq[:2] = 0.0
+    out = [_coordinate_check("periodicity q", dq, tol.position, "m, rad"),
+           _coordinate_check("periodicity v", v_end - v0, tol.velocity, "m/s,rad/s")]
+    if _truthy(g.opts.get("symmetric", False)) or (g.two_domain is not None and not _truthy(g.two_domain)):
+        qm, vm = mirror_state(g.spec, q0, v0)
+        eq = g.doms[0]["q"][-1] - qm
+        eq[:2] = 0.0
+        out += [_coordinate_check("half-cycle mirror q", eq, tol.position, "m, rad"),
+                _coordinate_check("half-cycle mirror v", g.doms[0]["impact"]["v_plus"] - vm, tol.velocity,
+                                  "m/s,rad/s")]
+    return out
+
+
+def _node_sets(d: dict):
+    """(label, Q, V, U, W) of the nodes and, if stored, the mid-points of a domain."""
+    sets = [(d["name"], d["q"], d["v"], d["u"], d["wrench"])]
+    if d["has_mid"]:
+        sets.append((d["name"] + " mid", d["q_mid"], d["v_mid"], d["u_mid"], d["wrench_mid"]))
+    return sets
+
+
+def check_joint_limits(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(f): joint position, velocity and torque limits at the nodes (and stored mid-points)."""
+    q_lo, q_hi = np.asarray(g.spec.q_min), np.asarray(g.spec.q_max)
+    vmax, tmax = np.asarray(g.spec.v_max), np.asarray(g.spec.torque_limit)
+    qs, vs, us = [], [], []
+    for d in g.doms:
+        for lab, Q, V, U, _ in _node_sets(d):
+            qs.append(_worst(np.maximum(Q[:, NB:] - q_hi, q_lo - Q[:, NB:]), lab))
+            vs.append(_worst(np.abs(V[:, NB:]) - vmax, lab))
+            us.append(_worst((np.abs(U) - tmax) / tmax, lab))
+    return [_check("joint position limits", qs, tol.limit, "rad"),
+            _check("joint velocity limits", vs, tol.limit, "rad/s"),
+            _check("torque limits", us, tol.limit, "x limit")]
+
+
+def check_contact_wrench(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(f): friction pyramid, normal force, centre of pressure, yaw friction torque."""
+    yaw_coef = g.opts.get("yaw_friction")
+    fric, fz_, cop, yaw = [], [], [], []
+    for d in g.doms:
+        for lab, _, _, _, W in _node_sets(d):
+            fx, fy, fz, mx, my, mz = W.T
+            fric.append(_worst(np.maximum(np.abs(fx), np.abs(fy)) - g.mu * fz, lab))
+            fz_.append(_worst(g.fmin - fz, lab))
+            cop.append(_worst(np.maximum(np.abs(mx) - g.hw * fz, np.abs(my) - g.hl * fz), lab))
+            if yaw_coef is not None:
+                yaw.append(_worst(np.abs(mz) - float(yaw_coef) * fz, lab))
+    return [_check(f"friction pyramid (mu={g.mu:g})", fric, tol.force, "N"),
+            _check(f"normal force >= {g.fmin:g}", fz_, tol.force, "N"),
+            _check("CoP inside the sole", cop, tol.force, "N m"),
+            _optional("yaw friction torque", yaw, tol.force, "N m")]
+
+
+def check_swing(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(f): foot separation, swing sole height and clearance, flat touchdown at z = 0."""
+    separation, clearance = g.opts.get("foot_separation"), g.opts.get("clearance")
+    sep_p, swing_p, clear_p, touch_p = [], [], [], []
+    for d in g.doms:
+        swing = "left" if d["stance"] == "right" else "right"
+        fid, fst = g.sole[swing], g.sole[d["stance"]]
+        side = 1.0 if swing == "left" else -1.0
+        N = len(d["t"])
+        z, sep = np.empty(N), np.empty(N)
+        for k in range(N):
+            pinocchio.framesForwardKinematics(g.model, g.data, d["q"][k])
+            z[k] = g.data.oMf[fid].translation[2]
+            sep[k] = side * (g.data.oMf[fid].translation - g.data.oMf[fst].translation) \
+                @ g.data.oMf[fst].rotation[:, 1]
+        swing_p.append(_worst(-z[:-1], d["name"]))
+        if separation is not None:
+            sep_p.append(_worst(float(separation) - sep, d["name"]))
+        if clearance is not None:
+            k = (N - 1) // 2
+            clear_p.append((float(clearance) - z[k], f"{d['name']} node {k}"))
+        pinocchio.framesForwardKinematics(g.model, g.data, d["q"][-1])
+        M = g.data.oMf[fid]
+        tilt = np.arccos(np.clip(M.rotation[2, 2], -1.0, 1.0))
+        touch_p.append((max(abs(M.translation[2]), tilt), f"{d['name']} last node"))
+    return [_optional("foot separation", sep_p, tol.height, "m"),
+            _check("swing sole height >= 0", swing_p, tol.height, "m"),
+            _optional("swing clearance at mid-step", clear_p, tol.height, "m"),
+            _check("touchdown flat at z=0", touch_p, max(tol.position, tol.angle), "m, rad")]
+
+
+def check_velocity(g: GaitData, tol: Tolerances) -> list[Check]:
+    """(g): the average base velocity over the cycle equals the command."""
+    disp = g.doms[1]["q"][-1][:2] - g.doms[0]["q"][0][:2]
+    period = sum(float(d["t"][-1] - d["t"][0]) for d in g.doms)
+    vel = disp / period
+    err = np.abs(vel - np.array([g.vx, g.vy]))
+    return [Check("average base velocity", float(err.max()), tol.command, "m/s",
+                  f"({vel[0]:.4g}, {vel[1]:.4g}) vs command ({g.vx:.4g}, {g.vy:.4g})")]
+
+
+#: The checks of :func:`verify_gait`, in report order.
+CHECKS = (check_dynamics, check_stance, check_impacts, check_periodicity, check_joint_limits,
+          check_contact_wrench, check_swing, check_velocity)
+
+
+# -------------------------------------------------------------------- verify
+def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None) -> tuple[GaitData, str]:
+    """The checks' input from a gait file or dict; (data, source path or "")."""
     source = ""
     if spec is None:
         try:
@@ -295,223 +495,57 @@ def verify_gait(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None
     if names is not None and tuple(names) != tuple(spec.joint_names):
         raise VerifyError("gait joint_names differ from the robot's joint order")
     model, data = build_model(spec)
-    nq, n = model.nq, spec.nu
-    doms = _load_domains(gait, nq, n)
-    opts = dict(gait.get("options") or {})
+    doms = _load_domains(gait, model.nq, spec.nu)
     try:
         vx, vy = float(gait["vx"]), float(gait["vy"])
     except (KeyError, TypeError, ValueError):
         raise VerifyError("gait: missing numeric command 'vx'/'vy'") from None
+    return GaitData(spec, model, data, doms, dict(gait.get("options") or {}), vx, vy,
+                    gait.get("two_domain")), source
 
-    B = actuation_matrix(model)
-    mg = spec.total_mass * 9.81
-    sole = {"left": frame_id(model, spec.sole_frames[0]), "right": frame_id(model, spec.sole_frames[1])}
-    hl = float(opts.get("sole_half_length", spec.sole_half_extents[0]))
-    hw = float(opts.get("sole_half_width", spec.sole_half_extents[1]))
-    mu = float(opts.get("mu", spec.friction))
-    fmin = float(opts.get("min_normal_force", 0.0))
-    checks: list[Check] = []
 
-    # (a), (b) inverse dynamics ------------------------------------------------
-    node_parts, mid_parts, mid_kind = [], [], set()
-    for d in doms:
-        fid = sole[d["stance"]]
-        r = np.array([_dyn_residual(model, data, B, d["q"][k], d["v"][k], d["a"][k], d["u"][k],
-                                    d["wrench"][k], fid) for k in range(len(d["t"]))])
-        node_parts.append(_worst(np.abs(r), d["name"]))
-        if d["has_mid"]:
-            qm, vm, am, um, wm = (d[k + "_mid"] for k in ("q", "v", "a", "u", "wrench"))
-            mid_kind.add("stored")
-        else:
-            qm, vm = _hermite_mid(d["t"], d["q"], d["v"])
-            am, um, wm = (0.5 * (d[k][:-1] + d[k][1:]) for k in ("a", "u", "wrench"))
-            mid_kind.add("interpolated")
-        r = np.array([_dyn_residual(model, data, B, qm[k], vm[k], am[k], um[k], wm[k], fid)
-                      for k in range(qm.shape[0])])
-        mid_parts.append(_worst(np.abs(r), d["name"] + " mid"))
-    checks.append(Check("dynamics (nodes)", *_merge(node_parts)[:1], tol.dyn_rtol * mg, "N, N m",
-                        _merge(node_parts)[1]))
-    v_, w_ = _merge(mid_parts)
-    checks.append(Check("dynamics (mid-points)", v_, tol.mid_rtol * mg, "N, N m",
-                        f"{w_} ({'/'.join(sorted(mid_kind))})"))
+def verify_gait(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None,
+                tol: Tolerances | None = None, **overrides: float) -> Report:
+    """Re-check a gait independently of the optimizer (see the module docstring).
 
-    # (c) stance sole fixed -----------------------------------------------------
-    pos_p, ang_p, vel_p, gnd_p = [], [], [], []
-    for d in doms:
-        fid = sole[d["stance"]]
-        P, R, JV = [], [], []
-        for k in range(len(d["t"])):
-            pinocchio.framesForwardKinematics(model, data, d["q"][k])
-            P.append(data.oMf[fid].translation.copy())
-            R.append(data.oMf[fid].rotation.copy())
-            JV.append(_sole_jacobian(model, data, d["q"][k], fid) @ d["v"][k])
-        P, JV = np.array(P), np.array(JV)
-        pos_p.append(_worst(np.linalg.norm(P - P[0], axis=1), d["name"]))
-        ang_p.append(_worst(np.array([np.linalg.norm(pinocchio.log3(R[0].T @ Rk)) for Rk in R]),
-                            d["name"]))
-        vel_p.append(_worst(np.abs(JV), d["name"]))
-        tilt = np.arccos(np.clip(R[0][2, 2], -1.0, 1.0))
-        gnd_p.append((max(abs(P[0][2]), tilt), f"{d['name']} node 0"))
-    checks.append(Check("stance position drift", *_merge(pos_p)[:1], tol.position, "m", _merge(pos_p)[1]))
-    checks.append(Check("stance orientation drift", *_merge(ang_p)[:1], tol.angle, "rad", _merge(ang_p)[1]))
-    checks.append(Check("stance velocity J v", *_merge(vel_p)[:1], tol.velocity, "m/s,rad/s", _merge(vel_p)[1]))
-    checks.append(Check("stance sole on ground", *_merge(gnd_p)[:1], max(tol.position, tol.angle),
-                        "m, rad", _merge(gnd_p)[1]))
-
-    # (d) impacts ----------------------------------------------------------------
-    mom_p, jv_p, cont_p, cone_p = [], [], [], []
-    for i, d in enumerate(doms):
-        nxt = doms[(i + 1) % 2]
-        imp = d["impact"]
-        q_imp = d["q"][-1]
-        r1, r2 = check_impact(model, data, q_imp, imp["v_minus"], imp["v_plus"], imp["impulse"],
-                              sole[nxt["stance"]])
-        where = f"impact ending {d['name']}"
-        mom_p.append((r1, where))
-        jv_p.append((r2, where))
-        c = [np.max(np.abs(imp["v_minus"] - d["v"][-1]))]
-        if i == 0:  # the next domain's start follows the first impact
-            c.append(np.max(np.abs(imp["v_plus"] - nxt["v"][0])))
-            qcont = (float(np.max(np.abs(q_imp - nxt["q"][0]))), where)
-        cont_p.append((float(max(c)), where))
-        lam = imp["impulse"]
-        cone_p.append((float(max(abs(lam[0]) - mu * lam[2], abs(lam[1]) - mu * lam[2], -lam[2])), where))
-    checks.append(Check("impact momentum M dv = J^T L", *_merge(mom_p)[:1], tol.impulse_rtol * spec.total_mass,
-                        "N s", _merge(mom_p)[1]))
-    checks.append(Check("impact post velocity J v+", *_merge(jv_p)[:1], tol.velocity, "m/s,rad/s",
-                        _merge(jv_p)[1]))
-    checks.append(Check("impact continuity v-, v+", *_merge(cont_p)[:1], tol.velocity, "m/s,rad/s",
-                        _merge(cont_p)[1]))
-    checks.append(Check("impact continuity q", qcont[0], tol.position, "m, rad", qcont[1]))
-    checks.append(Check("impact impulse friction cone", *_merge(cone_p)[:1], tol.force * 1e-2, "N s",
-                        _merge(cone_p)[1]))
-
-    # (e) periodicity ------------------------------------------------------------
-    q0, v0 = doms[0]["q"][0], doms[0]["v"][0]
-    q_end, v_end = doms[1]["q"][-1], doms[1]["impact"]["v_plus"]
-    disp = q_end[:2] - q0[:2]
-    dq = q_end - q0
-    dq[:2] -= disp
-    checks.append(Check("periodicity q", float(np.max(np.abs(dq))), tol.position, "m, rad",
-                        f"coordinate {int(np.argmax(np.abs(dq)))}"))
-    dv = v_end - v0
-    checks.append(Check("periodicity v", float(np.max(np.abs(dv))), tol.velocity, "m/s,rad/s",
-                        f"coordinate {int(np.argmax(np.abs(dv)))}"))
-    if _truthy(opts.get("symmetric", False)) or ("two_domain" in gait and not _truthy(gait["two_domain"])):
-        qm, vm = mirror_state(spec, q0, v0)
-        q_h, v_h = doms[0]["q"][-1], doms[0]["impact"]["v_plus"]
-        eq = q_h - qm
-        eq[:2] = 0.0
-        checks.append(Check("half-cycle mirror q", float(np.max(np.abs(eq))), tol.position, "m, rad",
-                            f"coordinate {int(np.argmax(np.abs(eq)))}"))
-        ev = v_h - vm
-        checks.append(Check("half-cycle mirror v", float(np.max(np.abs(ev))), tol.velocity, "m/s,rad/s",
-                            f"coordinate {int(np.argmax(np.abs(ev)))}"))
-
-    # (f) limits -------------------------------------------------------------------
-    lim = {k: [] for k in ("q", "v", "u", "fric", "fz", "cop", "yaw", "sep", "swing", "clear", "touch")}
-    q_lo, q_hi = np.asarray(spec.q_min), np.asarray(spec.q_max)
-    vmax, tmax = np.asarray(spec.v_max), np.asarray(spec.torque_limit)
-    yaw_coef = opts.get("yaw_friction")
-    separation = opts.get("foot_separation")
-    clearance = opts.get("clearance")
-    for d in doms:
-        sets = [("", d["q"], d["v"], d["u"], d["wrench"])]
-        if d["has_mid"]:
-            sets.append((" mid", d["q_mid"], d["v_mid"], d["u_mid"], d["wrench_mid"]))
-        for tag, Q, V, U, W in sets:
-            lab = d["name"] + tag
-            lim["q"].append(_worst(np.maximum(Q[:, NB:] - q_hi, q_lo - Q[:, NB:]), lab))
-            lim["v"].append(_worst(np.abs(V[:, NB:]) - vmax, lab))
-            lim["u"].append(_worst((np.abs(U) - tmax) / tmax, lab))
-            fx, fy, fz, mx, my, mz = W.T
-            lim["fric"].append(_worst(np.maximum(np.abs(fx), np.abs(fy)) - mu * fz, lab))
-            lim["fz"].append(_worst(fmin - fz, lab))
-            lim["cop"].append(_worst(np.maximum(np.abs(mx) - hw * fz, np.abs(my) - hl * fz), lab))
-            if yaw_coef is not None:
-                lim["yaw"].append(_worst(np.abs(mz) - float(yaw_coef) * fz, lab))
-        # swing sole
-        swing = "left" if d["stance"] == "right" else "right"
-        fid, fst = sole[swing], sole[d["stance"]]
-        side = 1.0 if swing == "left" else -1.0
-        N = len(d["t"])
-        z, sep = np.empty(N), np.empty(N)
-        for k in range(N):
-            pinocchio.framesForwardKinematics(model, data, d["q"][k])
-            z[k] = data.oMf[fid].translation[2]
-            sep[k] = side * (data.oMf[fid].translation - data.oMf[fst].translation) @ data.oMf[fst].rotation[:, 1]
-        lim["swing"].append(_worst(-z[:-1], d["name"]))
-        if separation is not None:
-            lim["sep"].append(_worst(float(separation) - sep, d["name"]))
-        if clearance is not None:
-            k = (N - 1) // 2
-            lim["clear"].append((float(clearance) - z[k], f"{d['name']} node {k}"))
-        pinocchio.framesForwardKinematics(model, data, d["q"][-1])
-        M = data.oMf[fid]
-        tilt = np.arccos(np.clip(M.rotation[2, 2], -1.0, 1.0))
-        lim["touch"].append((max(abs(M.translation[2]), tilt), f"{d['name']} last node"))
-
-    def add(key, name, tolv, unit):
-        if lim[key]:
-            v_, w_ = _merge(lim[key])
-            checks.append(Check(name, v_, tolv, unit, w_))
-        else:
-            checks.append(Check(name, float("nan"), tolv, unit, "option absent", applicable=False))
-
-    add("q", "joint position limits", tol.limit, "rad")
-    add("v", "joint velocity limits", tol.limit, "rad/s")
-    add("u", "torque limits", tol.limit, "x limit")
-    add("fric", f"friction pyramid (mu={mu:g})", tol.force, "N")
-    add("fz", f"normal force >= {fmin:g}", tol.force, "N")
-    add("cop", "CoP inside the sole", tol.force, "N m")
-    add("yaw", "yaw friction torque", tol.force, "N m")
-    add("sep", "foot separation", tol.height, "m")
-    add("swing", "swing sole height >= 0", tol.height, "m")
-    add("clear", "swing clearance at mid-step", tol.height, "m")
-    add("touch", "touchdown flat at z=0", max(tol.position, tol.angle), "m, rad")
-
-    # (g) average velocity --------------------------------------------------------------
-    period = sum(float(d["t"][-1] - d["t"][0]) for d in doms)
-    vel = disp / period
-    err = np.abs(vel - np.array([vx, vy]))
-    checks.append(Check("average base velocity", float(err.max()), tol.command, "m/s",
-                        f"({vel[0]:.4g}, {vel[1]:.4g}) vs command ({vx:.4g}, {vy:.4g})"))
-    return Report(checks=checks, source=source)
+    Args:
+        gait: a gait file path or a gait dict (:mod:`gaitopt.gaits` layout;
+            ``options`` inside the dict, may be absent).
+        spec: the robot; default: the bundled robot.  A gait file made for
+            another robot model (``robot_hash``) is refused.
+        tol: tolerances; keyword ``overrides`` replace single fields.
+    Returns:
+        :class:`Report` of the :data:`CHECKS`.
+    Raises:
+        VerifyError: unreadable / malformed input (one line).
+    """
+    tol = replace(tol or Tolerances(), **overrides)
+    g, source = load_gait_data(gait, spec)
+    return Report(checks=[c for check in CHECKS for c in check(g, tol)], source=source)
 
 
 # ------------------------------------------------------------------------- CLI
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):
-        raise VerifyError(message)
-
-
-def main_verify(argv: Sequence[str] | None = None) -> int:
-    """``gaitopt verify GAIT.h5 [--robot DIR] [--TOL VALUE ...]``.
-
-    Prints the check table.  Returns 0 if every check passes, 1 on a
-    violation, 2 on bad input (missing / corrupt file, wrong robot, bad
-    arguments), with a one-line ``gaitopt verify: error: ...`` on stderr.
-    """
-    p = _Parser(prog="gaitopt verify", description="Re-check a solved gait with numeric Pinocchio.")
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    """Arguments of ``gaitopt verify`` (:mod:`gaitopt.cli`)."""
     p.add_argument("gait", help="gait file (.h5) written by gaitopt")
     p.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
     for f in fields(Tolerances):
         p.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=float, default=None,
                        help=f"tolerance {f.name} (default {f.default})")
+
+
+def run(args: argparse.Namespace) -> int:
+    """``gaitopt verify GAIT.h5 [--robot DIR] [--TOL VALUE ...]``: print the check table.
+
+    Returns 0 if every check passes, 1 on a violation.  Raises VerifyError (bad input: missing /
+    corrupt file, wrong robot), which the CLI prints as one line, exit 2.
+    """
     try:
-        args = p.parse_args(list(sys.argv[1:] if argv is None else argv))
         spec = load_robot(args.robot)
-        over = {f.name: getattr(args, f.name) for f in fields(Tolerances) if getattr(args, f.name) is not None}
-        report = verify_gait(args.gait, spec, **over)
-    except (VerifyError, RobotError, GaitFileError) as exc:
-        print(f"gaitopt verify: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except SystemExit as exc:  # --help
-        return int(exc.code or 0)
+    except RobotError as exc:
+        raise VerifyError(str(exc)) from None
+    over = {f.name: getattr(args, f.name) for f in fields(Tolerances) if getattr(args, f.name) is not None}
+    report = verify_gait(args.gait, spec, **over)
     print(f"gait {args.gait}")
     print(report.table())
     return EXIT_OK if report.ok else EXIT_VIOLATION
-
-
-if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main_verify())

@@ -6,7 +6,7 @@ import numpy as np
 import pinocchio
 
 from gaitopt.guess import contact_wrench_and_torque, solve_ik
-from gaitopt.pinmodel import NB, build_model, frame_id
+from gaitopt.robot.pinmodel import NB, build_model, frame_id
 
 FEET_Y = 0.04  # sole centres at y = +-FEET_Y: the CoM (y = 0) is inside both soles (half width 0.05)
 

@@ -1,5 +1,5 @@
 """`gaitopt model [ROBOT_DIR]`: the printed summary of the bundled robot matches
-load_robot / the URDF, and bad input gives one line ``gaitopt: error: ...`` with exit 2.
+load_robot / the URDF, and bad input gives one line ``gaitopt model: error: ...`` with exit 2.
 
 Error cases use ``capfd`` (file-descriptor level) so that anything the C++ libraries
 write straight to fd 2 (urdfdom prints parse errors there) counts as stderr output too.
@@ -200,7 +200,7 @@ def test_bad_robot_dir(tmp_path, capfd, corrupt, needle):
     rc, out, err = _run(capfd, "model", str(d))
     assert rc == EXIT_USAGE and out == ""
     assert err.endswith("\n") and err.count("\n") == 1, err
-    assert err.startswith("gaitopt: error: ") and needle in err, err
+    assert err.startswith("gaitopt model: error: ") and needle in err, err
 
 
 @pytest.mark.parametrize("argv, needle", [
@@ -215,7 +215,8 @@ def test_bad_robot_dir(tmp_path, capfd, corrupt, needle):
 def test_bad_arguments(tmp_path, capfd, argv, needle):
     rc, out, err = _run(capfd, *[a.format(tmp=tmp_path) for a in argv])
     assert rc == EXIT_USAGE and out == ""
-    assert err.count("\n") == 1 and err.startswith("gaitopt: error: ") and needle in err, err
+    prefix = "gaitopt model: error: " if argv[:1] == ["model"] else "gaitopt: error: "
+    assert err.count("\n") == 1 and err.startswith(prefix) and needle in err, err
 
 
 def test_subprocess_malformed_urdf_one_line_exit_2(tmp_path):
@@ -229,4 +230,4 @@ def test_subprocess_malformed_urdf_one_line_exit_2(tmp_path):
     assert r.stdout == ""
     assert "Traceback" not in r.stderr
     assert len(r.stderr.splitlines()) == 1, r.stderr
-    assert r.stderr.startswith("gaitopt: error: ") and "malformed URDF" in r.stderr
+    assert r.stderr.startswith("gaitopt model: error: ") and "malformed URDF" in r.stderr

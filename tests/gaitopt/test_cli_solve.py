@@ -7,9 +7,8 @@ import numpy as np
 import pytest
 
 from gaitopt.cli import main
-from gaitopt.gaitfile import read_gait
+from gaitopt.gaits.reader import read_gait
 from gaitopt.robot import load_robot
-from gaitopt.verify import main_verify
 
 SMALL = ["--nodes", "12", "--phase", "time"]
 
@@ -25,7 +24,7 @@ def test_solve_writes_a_verified_gait(solved, capsys):
     rc, out = solved
     assert rc == 0
     assert out.exists()
-    assert main_verify([str(out)]) == 0
+    assert main(["verify", str(out)]) == 0
     gait = read_gait(out)
     spec = load_robot()
     assert gait["attrs"]["robot_hash"] == spec.model_hash
@@ -64,7 +63,7 @@ def test_warm_start_from_file_uses_the_primal_dual_point(solved, tmp_path, capsy
     out2 = tmp_path / "warm.h5"
     assert main(["solve", "--vx", "0.3", "-o", str(out2), "--warm-start", str(out), *SMALL]) == 0
     assert _iterations(capsys.readouterr().out) < 200
-    assert out2.exists() and main_verify([str(out2)]) == 0
+    assert out2.exists() and main(["verify", str(out2)]) == 0
 
 
 def test_failed_solve_writes_nothing(tmp_path, capfd):
@@ -102,7 +101,7 @@ def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capfd):
     rc = main(["solve", "-o", str(tmp_path / "g.h5"), *args])
     err = capfd.readouterr().err.strip().splitlines()
     assert rc == 2
-    assert len(err) == 1 and err[0].startswith("gaitopt: error:") and needle in err[0]
+    assert len(err) == 1 and err[0].startswith("gaitopt solve: error:") and needle in err[0]
     assert not (tmp_path / "g.h5").exists()
 
 

@@ -1,4 +1,4 @@
-"""gaitopt.gaitfile: one gait as a 1x1 gait library -- round trip, atomic writes, library validity."""
+"""gaitopt.gaits writer/reader: one gait as a 1x1 gait library -- round trip, atomic writes, library validity."""
 
 import os
 import sys
@@ -11,10 +11,13 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from gaitdata import arm_swing_gait  # noqa: E402
 
-import gaitopt.gaitfile as gf  # noqa: E402
-from gaitopt.gaitfile import GaitFileError, read_gait, write_gait  # noqa: E402
+import gaitopt.gaits.writer as gw  # noqa: E402
+from gaitopt.gaits.reader import read_gait  # noqa: E402
+from gaitopt.gaits.schema import GaitFileError  # noqa: E402
+from gaitopt.gaits.writer import write_gait  # noqa: E402
 from gaitopt.guess import walking_guess  # noqa: E402
-from gaitopt.pinmodel import NB, build_model, euler_zyx_to_quat_wxyz, frame_id  # noqa: E402
+from gaitopt.robot.pinmodel import NB, build_model, frame_id  # noqa: E402
+from gaitopt.robot.rotations import euler_zyx_to_quat_wxyz  # noqa: E402
 from gaitopt.robot import load_robot  # noqa: E402
 
 OPTIONS = {"mu": 0.8, "min_normal_force": 10.0, "clearance": 0.0, "collocation": "hermite-simpson",
@@ -89,7 +92,7 @@ def test_optional_fields_absent(tmp_path, spec, walking):
 
 
 def test_reference_passes_library_validation(tmp_path, spec, walking):
-    library = pytest.importorskip("gaitopt.library")
+    from gaitopt.gaits import library
     p = tmp_path / "walk.h5"
     walking = dict(walking, status="solved")
     write_gait(p, walking, spec, {"mu": 1.0}, num_samples=40)
@@ -126,7 +129,7 @@ def test_atomic_on_failure_mid_write(tmp_path, spec, gait, monkeypatch):
     def boom(*args, **kwargs):
         raise RuntimeError("disk full")
 
-    monkeypatch.setattr(gf, "_write_reference", boom)
+    monkeypatch.setattr(gw, "write_reference", boom)
     with pytest.raises(RuntimeError, match="disk full"):
         write_gait(p, gait, spec, OPTIONS)
     assert p.read_bytes() == before  # old file untouched

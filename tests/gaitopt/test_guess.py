@@ -5,9 +5,9 @@ import pinocchio
 import pytest
 
 from gaitopt.guess import walking_guess
-from gaitopt.pinmodel import NB, build_model, frame_id
+from gaitopt.robot.pinmodel import NB, build_model, frame_id
 from gaitopt.robot import load_robot
-from gaitopt.verify import mirror_state
+from gaitopt.robot.mirror import mirror_state
 
 VX, VY, T, N = 0.4, 0.1, 0.4, 21
 

@@ -12,7 +12,7 @@ from PIL import Image
 
 from gaitopt.cli import main
 from gaitopt.robot import load_robot
-from gaitopt.synthetic import write_synthetic_library
+from gaitopt.gaits.synthetic import write_synthetic_library
 
 
 @pytest.fixture(scope="module")
@@ -90,4 +90,4 @@ def test_bad_input_is_one_line_exit_2(make, extra, needle, lib, tmp_path, capfd)
     rc = main(["inspect", str(path), *extra])
     err = capfd.readouterr().err.strip().splitlines()
     assert rc == 2
-    assert len(err) == 1 and err[0].startswith("gaitopt: error:") and needle in err[0], err
+    assert len(err) == 1 and err[0].startswith("gaitopt inspect: error:") and needle in err[0], err

@@ -15,8 +15,12 @@ import pytest
 
 from gaitopt import libbuild as L
 from gaitopt.cli import main
-from gaitopt.gaitfile import GaitFileError, read_gait
-from gaitopt.library import GaitLibrary
+from gaitopt.gaits.mirror import mirror_gait
+from gaitopt.gaits.reader import read_gait
+from gaitopt.gaits.schema import GaitFileError
+from gaitopt.gaits.writer import COMPRESS_MIN_BYTES
+from gaitopt.libbuild.plan import liftable, neighbours
+from gaitopt.gaits.library import GaitLibrary
 from gaitopt.robot import load_robot
 from gaitopt.verify import VerifyError, verify_gait
 
@@ -106,7 +110,7 @@ def test_mirror_half_is_the_mirrored_cell(built, spec):
         assert mir["vy"] == pytest.approx(-0.1) and mir["status"] == "ok" and mir["valid"] is True
         assert mir["options"] == src["options"] and "solver" not in mir
         assert mir["joint_names"] == spec.joint_names and mir["attrs"]["robot_hash"] == spec.model_hash
-        _assert_same_gait(mir, L.mirror_gait(src, spec))
+        _assert_same_gait(mir, mirror_gait(src, spec))
         # ... equal to the mirrored cell as stored (in full) in the cell store
         stored = read_gait(store / f"{L.cell_name(vx, -0.1)}.h5")
         _assert_same_gait(mir, stored)
@@ -183,7 +187,7 @@ def test_slim_library_drops_only_the_solver_points(built, spec, tmp_path, capfd)
                         assert np.array_equal(gs[d]["q"][()], gf[d]["q"][()])
         # small datasets contiguous and uncompressed, large ones gzip
         ds = ff[f"cells/{_cell(GX, GY, 0.0, 0.0)}/domain0/q"]
-        assert (ds.compression == "gzip") == (ds.nbytes > L.COMPRESS_MIN_BYTES)
+        assert (ds.compression == "gzip") == (ds.nbytes > COMPRESS_MIN_BYTES)
         imp = ff[f"cells/{_cell(GX, GY, 0.0, 0.0)}/domain0/impact/impulse"]
         assert imp.compression is None and imp.chunks is None
     assert os.path.getsize(out) < os.path.getsize(full)
@@ -225,7 +229,7 @@ def test_mirror_by_reference_needs_its_robot(built, spec):
 def test_stale_mirror_is_stored_in_full(built, spec, tmp_path):
     """A store mirror that is not exactly mirror_gait(source) (e.g. the source was re-solved
     after it) keeps its own trajectories in the library instead of a wrong reference."""
-    from gaitopt.gaitfile import write_gait
+    from gaitopt.gaits.writer import write_gait
 
     out, store = _store_copy(built, tmp_path)
     name = L.cell_name(0.0, -0.1)
@@ -344,21 +348,21 @@ def test_plan_tree_continuation_order():
         assert dist[p] < dist[c]
         if gy[c[1]] == 0.0:  # the in-place / forward row continues along itself (1d variants)
             assert gy[p[1]] == 0.0
-        if variant[p] == variant[c] or L._liftable(variant[p], variant[c]):
+        if variant[p] == variant[c] or liftable(variant[p], variant[c]):
             assert dist[c] - dist[p] == 1.0  # primal-dual start: same variant, or a lifted 1d gait
         else:  # a cross-phase start only where no primal-dual path is cheaper
             assert dist[c] - dist[p] == L.CROSS_VARIANT_COST
     # with the default (auto) phase some two-domain cells start from a lifted one-step cell
-    lifted = [c for c, p in parent.items() if p is not None and L._liftable(variant[p], variant[c])]
+    lifted = [c for c, p in parent.items() if p is not None and liftable(variant[p], variant[c])]
     assert lifted, "expected two-domain cells started from a lifted one-step cell"
     # no cell starts from a trajectory guess where a primal-dual parent is as close: at the
     # phase switch (vx = +-0.2, vy = 0.1) both (+-0.1, 0.1) and the liftable (+-0.2, 0) are
     # 2 + CROSS_VARIANT_COST away; the lifted one must win the tie
     for c, p in parent.items():
-        if p is None or variant[p] == variant[c] or L._liftable(variant[p], variant[c]):
+        if p is None or variant[p] == variant[c] or liftable(variant[p], variant[c]):
             continue
-        for n in L._neighbours(*c, len(gx), len(gy)):
-            if n in dist and (variant[n] == variant[c] or L._liftable(variant[n], variant[c])):
+        for n in neighbours(*c, len(gx), len(gy)):
+            if n in dist and (variant[n] == variant[c] or liftable(variant[n], variant[c])):
                 assert dist[n] + 1.0 > dist[c] + 1e-9, (c, p, n)
     # and ties between primal-dual parents go to the same variant: few lifted cells
     assert len(lifted) <= 4, lifted
@@ -393,7 +397,7 @@ def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capfd):
     rc = main(["library", "-o", str(tmp_path / "x.h5"), "--vx", "0", "--vy", "0", *args])
     err = capfd.readouterr().err.strip().splitlines()
     assert rc == 2
-    assert len(err) == 1 and err[0].startswith("gaitopt: error:") and needle in err[0], err
+    assert len(err) == 1 and err[0].startswith("gaitopt library: error:") and needle in err[0], err
     assert not (tmp_path / "x.h5").exists()
 
 

@@ -4,8 +4,10 @@ import h5py
 import numpy as np
 import pytest
 
-from gaitopt.library import GaitLibrary, LibraryError, mirror_joint_map
-from gaitopt.synthetic import synthetic_feet, synthetic_frequency, synthetic_joints, write_synthetic_library
+from gaitopt.gaits.library import GaitLibrary, LibraryError
+from gaitopt.gaits.synthetic import synthetic_mirror
+from gaitopt.robot.errors import RobotError
+from gaitopt.gaits.synthetic import synthetic_feet, synthetic_frequency, synthetic_joints, write_synthetic_library
 
 LEG = ["hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"]
 ARM = ["shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow_pitch"]
@@ -13,7 +15,8 @@ JOINTS = (
     [f"left_{j}" for j in LEG] + [f"right_{j}" for j in LEG] + ["torso_yaw", "torso_pitch", "torso_roll"]
     + [f"left_{j}" for j in ARM] + [f"right_{j}" for j in ARM]
 )
-PERM, SIGNS = mirror_joint_map(JOINTS)
+_M = synthetic_mirror(JOINTS)
+PERM, SIGNS = _M.perm, _M.sign
 STAND = np.linspace(-0.2, 0.3, 23)
 STAND = 0.5 * (STAND + SIGNS * STAND[PERM])  # symmetric standing pose
 GX = np.array([-1.0, -0.5, 0.0, 0.5, 1.0])
@@ -197,10 +200,11 @@ def test_refuses_bad_shapes(tmp_path, lib_path):
 
 
 def test_mirror_map():
-    perm, signs = mirror_joint_map(JOINTS)
+    m = synthetic_mirror(JOINTS)
+    perm, signs = m.perm, m.sign
     assert JOINTS[perm[JOINTS.index("left_knee_pitch")]] == "right_knee_pitch"
     assert JOINTS[perm[JOINTS.index("torso_roll")]] == "torso_roll"
     assert signs[JOINTS.index("torso_roll")] == -1 and signs[JOINTS.index("left_hip_yaw")] == -1
     assert signs[JOINTS.index("left_hip_pitch")] == 1
-    with pytest.raises(LibraryError):
-        mirror_joint_map(["left_x"])
+    with pytest.raises(RobotError):
+        synthetic_mirror(["left_x"])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from gaitopt.metrics import cost_of_transport, energy
+from gaitopt.gaits.metrics import cost_of_transport, energy
 
 
 def test_energy_hand_computed():

@@ -4,8 +4,8 @@ import numpy as np
 import pinocchio
 import pytest
 
-from gaitopt.pinmodel import (NB, actuation_matrix, build_model, euler_zyx_to_matrix,
-                              euler_zyx_to_quat_wxyz, frame_id, matrix_to_euler_zyx)
+from gaitopt.robot.pinmodel import NB, actuation_matrix, build_model, frame_id
+from gaitopt.robot.rotations import euler_zyx_to_matrix, euler_zyx_to_quat_wxyz, matrix_to_euler_zyx
 from gaitopt.robot import RobotError, load_robot
 
 

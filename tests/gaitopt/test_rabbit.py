@@ -16,10 +16,10 @@ import numpy as np
 import pinocchio
 import pytest
 
-from gaitopt import modelgen
+from gaitopt.robot import modelgen
 from gaitopt import solve as S
 from gaitopt.cli import main
-from gaitopt.pinmodel import build_model, frame_id
+from gaitopt.robot.pinmodel import build_model, frame_id
 from gaitopt.robot import load_robot
 from gaitopt.verify import verify_gait
 

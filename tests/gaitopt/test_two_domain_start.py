@@ -61,7 +61,7 @@ def test_second_step_is_the_mirrored_first(setup):
 
 def test_anchor_first_stance_sole_at_y_zero(setup):
     import pinocchio
-    from gaitopt.pinmodel import build_model, frame_id
+    from gaitopt.robot.pinmodel import build_model, frame_id
     spec, problem, one, lifted = setup
     model, data = build_model(spec)[:2]
     q = np.asarray(lifted.domains[0].q[0])
@@ -93,7 +93,8 @@ def test_one_step_warm_start_of_a_two_domain_command_goes_through_the_lift(setup
 
 def test_warm_from_a_gait_file_carries_its_command(setup, tmp_path):
     spec, problem, one, lifted = setup
-    from gaitopt.gaitfile import read_gait, write_gait
+    from gaitopt.gaits.reader import read_gait
+    from gaitopt.gaits.writer import write_gait
     gait = S.result_to_gait(one, spec)
     path = tmp_path / "straight.h5"
     write_gait(path, gait, spec)

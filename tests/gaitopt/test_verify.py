@@ -12,11 +12,16 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from gaitdata import arm_swing_gait, static_gait  # noqa: E402
 
-from gaitopt.gaitfile import write_gait  # noqa: E402
+from gaitopt.cli import main  # noqa: E402
+from gaitopt.gaits.writer import write_gait  # noqa: E402
 from gaitopt.guess import contact_wrench_and_torque, walking_guess  # noqa: E402
-from gaitopt.pinmodel import NB, build_model, frame_id  # noqa: E402
+from gaitopt.robot.pinmodel import NB, build_model, frame_id  # noqa: E402
 from gaitopt.robot import load_robot  # noqa: E402
-from gaitopt.verify import VerifyError, check_impact, main_verify, verify_gait  # noqa: E402
+from gaitopt.verify import VerifyError, check_impact, verify_gait  # noqa: E402
+
+
+def main_verify(argv):
+    return main(["verify", *argv])
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import shutil
 
-from gaitopt import modelgen
+from gaitopt.robot import modelgen
 from gaitopt.robot import default_robot_dir
 
 

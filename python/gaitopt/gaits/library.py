@@ -1,9 +1,9 @@
-"""Gait library, format v2 (reads v1 too): reader, validation and the vectorised reference query.
+"""The gait library query: :class:`GaitLibrary` (format v2, reads v1 too), validated on open.
 
 A gait library is one HDF5 file holding gaits solved on a grid of commanded
 CoM velocities (vx, vy), plus a dense, uniformly phase-sampled copy of every
 solved gait under ``/reference`` for fast lookup during RL training.  The full
-format is specified in ``docs/gait-format.md``; a single gait from
+format is specified in ``docs/gait-format.md`` (names in :mod:`gaitopt.gaits.schema`); a single gait from
 ``gaitopt solve`` is a library with a 1x1 grid.
 
 Query conventions (``GaitLibrary.reference``):
@@ -31,28 +31,10 @@ from typing import Any, Sequence
 import h5py
 import numpy as np
 
-from gaitopt.atomic import atomic_path
+from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSIONS, LibraryError,
+                                  attr_str, reference_shape)
 
-FORMAT_NAME = "gaitopt-gait-library"
-FORMAT_VERSION = 2
-#: Versions :meth:`GaitLibrary.open` accepts (v2 adds mirrored cells stored by reference to
-#: their source cell, ``mirror_of_cell``, and optional solver points; ``/reference`` is unchanged).
-SUPPORTED_VERSIONS = (1, 2)
-
-#: Fields of ``/reference`` with their trailing shapes (after n_vx, n_vy, n_s).
-#: ``None`` stands for the number of joints.
-REFERENCE_FIELDS: dict[str, tuple] = {
-    "q": (None,),
-    "dq": (None,),
-    "feet_rel_com": (2, 3),
-    "base_height": (),
-    "base_quat": (4,),
-}
-
-
-class LibraryError(ValueError):
-    """A gait library file is missing, malformed, of another version or for another robot."""
-
+__all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256"]
 
 @dataclass(frozen=True)
 class Reference:
@@ -92,47 +74,6 @@ def file_sha256(path: str | os.PathLike) -> str:
         for chunk in iter(lambda: f.read(1 << 20), b""):
             h.update(chunk)
     return h.hexdigest()
-
-
-def _attr_str(value: Any) -> str:
-    if isinstance(value, bytes):
-        return value.decode()
-    if isinstance(value, np.ndarray) and value.shape == ():
-        return _attr_str(value.item())
-    return str(value)
-
-
-def mirror_joint_map(joint_names: Sequence[str]) -> tuple[np.ndarray, np.ndarray]:
-    """Index permutation and signs that mirror a joint vector about the sagittal plane.
-
-    ``mirrored = signs * q[..., perm]``: ``left_*`` and ``right_*`` joints swap,
-    and roll and yaw joints change sign (pitch joints keep it).
-
-    Args:
-        joint_names: the n joint names.
-
-    Returns:
-        perm: (n,) int index array; signs: (n,) float32 array of +-1.
-
-    Raises:
-        LibraryError: a ``left_`` joint has no ``right_`` counterpart or vice versa.
-    """
-    names = list(joint_names)
-    index = {n: i for i, n in enumerate(names)}
-    perm = np.arange(len(names))
-    signs = np.ones(len(names), dtype=np.float32)
-    for i, n in enumerate(names):
-        other = n
-        if n.startswith("left_"):
-            other = "right_" + n[len("left_"):]
-        elif n.startswith("right_"):
-            other = "left_" + n[len("right_"):]
-        if other not in index:
-            raise LibraryError(f"joint {n!r} has no mirror joint {other!r}")
-        perm[i] = index[other]
-        if "roll" in n or "yaw" in n:
-            signs[i] = -1.0
-    return perm, signs
 
 
 class GaitLibrary:
@@ -222,7 +163,7 @@ class GaitLibrary:
         except OSError as exc:
             raise LibraryError(f"{path!r} is not an HDF5 file: {exc}") from None
         with f:
-            attrs = {k: _attr_str(v) for k, v in f.attrs.items()}
+            attrs = {k: attr_str(v) for k, v in f.attrs.items()}
             fmt = attrs.get("format")
             if fmt != FORMAT_NAME:
                 raise LibraryError(f"{path!r} is not a gait library (format={fmt!r}, expected {FORMAT_NAME!r})")
@@ -244,7 +185,7 @@ class GaitLibrary:
             for key in ("joint_names", "grid/vx", "grid/vy", "reference/phase", "reference/frequency", "reference/valid"):
                 if key not in f:
                     raise LibraryError(f"{path!r} lacks dataset /{key}")
-            joint_names = tuple(_attr_str(n) for n in f["joint_names"][()])
+            joint_names = tuple(attr_str(n) for n in f["joint_names"][()])
             grid_vx = np.asarray(f["grid/vx"][()], dtype=np.float64).reshape(-1)
             grid_vy = np.asarray(f["grid/vy"][()], dtype=np.float64).reshape(-1)
             phase = np.asarray(f["reference/phase"][()], dtype=np.float64).reshape(-1)
@@ -264,8 +205,8 @@ class GaitLibrary:
                 raise LibraryError(f"{path!r}: /grid/{gname} is not strictly ascending")
         if not np.allclose(phase, np.arange(n_s) / n_s, atol=1e-6):
             raise LibraryError(f"{path!r}: /reference/phase must be uniform k/n_s in [0, 1)")
-        for name, trailing in REFERENCE_FIELDS.items():
-            expect = (n_vx, n_vy, n_s) + tuple(n_j if t is None else t for t in trailing)
+        for name in REFERENCE_FIELDS:
+            expect = reference_shape(name, n_vx, n_vy, n_s, n_j)
             if fields[name].shape != expect:
                 raise LibraryError(f"{path!r}: /reference/{name} has shape {fields[name].shape}, expected {expect}")
         for name, arr in (("frequency", frequency), ("valid", valid)):
@@ -297,7 +238,7 @@ class GaitLibrary:
 
     @property
     def synthetic(self) -> bool:
-        """True for libraries written by :mod:`gaitopt.synthetic` (not optimised gaits)."""
+        """True for libraries written by :mod:`gaitopt.gaits.synthetic` (not optimised gaits)."""
         return self.attrs.get("synthetic", "false").lower() in ("1", "true", "yes")
 
     # ---------------------------------------------------------------- query
@@ -485,69 +426,3 @@ def _to_numpy(*xs: Any):
         return torch.from_numpy(np.ascontiguousarray(a)).to(torch_dev)  # numpy results may be views
 
     return conv, out
-
-
-# ------------------------------------------------------------------ writing
-CELL_ATTRS = ("vx", "vy", "status", "reason", "period", "iterations", "solve_time", "objective", "max_violation")
-DOMAIN_DATASETS = ("t", "q", "v", "u", "wrench", "bezier")
-
-
-def write_library(
-    path: str | os.PathLike,
-    *,
-    robot_name: str,
-    robot_hash: str,
-    created_by: str,
-    joint_names: Sequence[str],
-    grid_vx: Sequence[float],
-    grid_vy: Sequence[float],
-    reference: dict[str, np.ndarray],
-    cells: dict[tuple[int, int], dict[str, Any]] | None = None,
-    extra_attrs: dict[str, Any] | None = None,
-) -> None:
-    """Write a format-v2 library atomically (temporary file, then ``os.replace``).
-
-    Args:
-        path: destination file.
-        robot_name, robot_hash, created_by: root attributes.
-        joint_names: the n joint names, in the order of the ``q``/``dq`` columns.
-        grid_vx, grid_vy: ascending grid values (n_vx,), (n_vy,).
-        reference: dense arrays ``phase`` (n_s,), ``q``, ``dq`` (n_vx, n_vy, n_s, n),
-            ``feet_rel_com`` (n_vx, n_vy, n_s, 2, 3), ``base_height`` (n_vx, n_vy, n_s),
-            ``base_quat`` (n_vx, n_vy, n_s, 4), ``frequency`` (n_vx, n_vy), ``valid`` (n_vx, n_vy).
-        cells: per solved cell (ix, iy): the attributes of ``CELL_ATTRS`` and
-            ``domains``: a list of two dicts with ``DOMAIN_DATASETS`` arrays and
-            ``phase_min``/``phase_max``.
-        extra_attrs: further root attributes (e.g. ``synthetic=True``).
-    """
-    path = os.fspath(path)
-    with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w") as f:
-            f.attrs["format"] = FORMAT_NAME
-            f.attrs["version"] = FORMAT_VERSION
-            f.attrs["robot_name"] = robot_name
-            f.attrs["robot_hash"] = robot_hash
-            f.attrs["created_by"] = created_by
-            for k, v in (extra_attrs or {}).items():
-                f.attrs[k] = v
-            f.create_dataset("joint_names", data=np.array(list(joint_names), dtype=h5py.string_dtype()))
-            f.create_dataset("grid/vx", data=np.asarray(grid_vx, dtype=np.float64))
-            f.create_dataset("grid/vy", data=np.asarray(grid_vy, dtype=np.float64))
-            for (ix, iy), cell in (cells or {}).items():
-                g = f.create_group(f"cells/{ix}_{iy}")
-                for a in CELL_ATTRS:
-                    if a in cell:
-                        g.attrs[a] = cell[a]
-                for d, dom in enumerate(cell.get("domains", [])):
-                    dg = g.create_group(f"domain{d}")
-                    for name in DOMAIN_DATASETS:
-                        if name in dom:
-                            dg.create_dataset(name, data=np.asarray(dom[name], dtype=np.float64))
-                    dg.attrs["phase_min"] = float(dom.get("phase_min", 0.5 * d))
-                    dg.attrs["phase_max"] = float(dom.get("phase_max", 0.5 * (d + 1)))
-            r = f.create_group("reference")
-            r.create_dataset("phase", data=np.asarray(reference["phase"], dtype=np.float32))
-            for name in REFERENCE_FIELDS:
-                r.create_dataset(name, data=np.asarray(reference[name], dtype=np.float32))
-            r.create_dataset("frequency", data=np.asarray(reference["frequency"], dtype=np.float32))
-            r.create_dataset("valid", data=np.asarray(reference["valid"], dtype=bool))

@@ -1,62 +1,58 @@
-"""Loader for the bundled humanoid robot model (pure Python: numpy + PyYAML).
+"""params.yaml: reading, validation and expansion into a model description.
 
-The robot is described by one file, ``robots/<name>/params.yaml``; the URDF
-and MJCF next to it are generated from it by :mod:`gaitopt.modelgen`.  RL and
-evaluation code use :func:`load_robot` to get the per-joint tables (limits,
-gains, armature, ...) in the canonical joint order, without any simulator.
-
-Notation: ``n`` is the number of actuated (revolute) joints, taken from the
-params file (23 for ``humanoid23``); every per-joint array is shape ``(n,)``
-in :attr:`RobotSpec.joint_names` order.
-
-This module also holds the parameter expansion (``{side}`` templates,
-mirroring) and a small forward-kinematics routine, shared with
-:mod:`gaitopt.modelgen` so that both read params.yaml the same way.
+``robots/<name>/params.yaml`` is the one description of a robot; :func:`expand_params`
+expands its ``{side}`` templates and mirrors the right side (by the one mirror rule,
+:mod:`gaitopt.robot.mirror`), and :func:`forward_kinematics` poses the expanded model.
+The loader (:mod:`gaitopt.robot.spec`) and the model generator
+(:mod:`gaitopt.robot.modelgen`) both read params.yaml through this module.
 """
 
 from __future__ import annotations
 
-import hashlib
-import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
+import os
 
 import numpy as np
 import yaml
 
-__all__ = [
-    "RobotError",
-    "RobotSpec",
-    "ModelDesc",
-    "BodyDesc",
-    "FrameDesc",
-    "JointDesc",
-    "default_robot_dir",
-    "read_params",
-    "expand_params",
-    "forward_kinematics",
-    "load_robot",
-]
+from gaitopt.robot.errors import RobotError
+from gaitopt.robot.mirror import flips
+from gaitopt.robot.rotations import axis_rotation
+
+__all__ = ["PARAMS_FILE", "AXES", "JointDesc", "BodyDesc", "FrameDesc", "ModelDesc", "read_params",
+           "expand_params", "forward_kinematics", "standing_base_height"]
 
 PARAMS_FILE = "params.yaml"
-DEFAULT_ROBOT = "humanoid23"
-ENV_ROBOTS = "GAITOPT_ROBOTS"
-
 #: Unit vectors for the axis letters used in params.yaml.
 AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
-#: Joint angles about these axes flip sign under the x-z mirror.
-MIRROR_FLIP_AXES = ("x", "z")
 
 
-class RobotError(Exception):
-    """Raised for a missing or malformed robot directory / params file.
+def read_params(robot_dir: str | os.PathLike) -> dict:
+    """Parse ``<robot_dir>/params.yaml``.
 
-    The message is always a single line.
+    Raises:
+        RobotError: missing directory / file, or malformed YAML.
     """
-
-    def __init__(self, message: str):
-        super().__init__(" ".join(str(message).split()))
+    d = Path(robot_dir)
+    if not d.is_dir():
+        raise RobotError(f"robot directory not found: {d}")
+    f = d / PARAMS_FILE
+    if not f.is_file():
+        raise RobotError(f"{PARAMS_FILE} not found in {d}")
+    try:
+        data = yaml.safe_load(f.read_text(encoding="utf-8"))
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" (line {mark.line + 1})" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or type(exc).__name__
+        raise RobotError(f"malformed {f}{where}: {problem}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RobotError(f"cannot read {f}: {exc}") from None
+    if not isinstance(data, dict):
+        raise RobotError(f"malformed {f}: top level must be a mapping")
+    return data
 
 
 # --------------------------------------------------------------------------
@@ -281,7 +277,7 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
                     raise RobotError(f"{w}.joint.type: unknown joint type '{jtype}'")
                 t = jtypes[jtype]
                 lo, hi = float(t["range"][0]), float(t["range"][1])
-                if sign < 0 and t["axis"] in MIRROR_FLIP_AXES:
+                if sign < 0 and flips(t["axis"]):
                     lo, hi = -hi, -lo
                 if jname in joints_by_name:
                     raise RobotError(f"{w}.joint: duplicate joint name '{jname}'")
@@ -356,7 +352,7 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
     standing = []
     for j in dfs_joints:
         val = _num(pose.get(j.type, 0.0), f"standing_pose.{j.type}")
-        if j.name.startswith(sides[1]) and j.axis in MIRROR_FLIP_AXES:
+        if j.name.startswith(sides[1] + "_") and flips(j.axis):
             val = -val + 0.0
         if not (j.lower <= val <= j.upper):
             raise RobotError(f"standing_pose: {j.name}={val} outside [{j.lower}, {j.upper}]")
@@ -386,15 +382,6 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
 # --------------------------------------------------------------------------
 
 
-def _axis_rotation(axis: str, angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    if axis == "x":
-        return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
-    if axis == "y":
-        return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
-
-
 def forward_kinematics(desc: ModelDesc, q: Sequence[float]) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """Poses of all bodies and frames with the base at the world origin.
 
@@ -416,7 +403,7 @@ def forward_kinematics(desc: ModelDesc, q: Sequence[float]) -> dict[str, tuple[n
         Rp, pp = poses[b.parent]
         R = Rp
         if b.joint in angle:
-            R = Rp @ _axis_rotation(*angle[b.joint])
+            R = Rp @ axis_rotation(*angle[b.joint])
         poses[b.name] = (R, pp + Rp @ np.asarray(b.origin))
     for f in desc.frames:
         R, p = poses[f.parent]
@@ -424,224 +411,8 @@ def forward_kinematics(desc: ModelDesc, q: Sequence[float]) -> dict[str, tuple[n
     return poses
 
 
-# --------------------------------------------------------------------------
-# RobotSpec and the loader
-# --------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class RobotSpec:
-    """Everything RL / eval code needs about the robot, simulator-free.
-
-    All arrays are read-only float64 of shape ``(n,)`` in ``joint_names``
-    order (``n = len(joint_names)``), except where stated.
-    """
-
-    name: str
-    robot_dir: Path
-    joint_names: tuple[str, ...]
-    joint_axes: tuple[str, ...]  # "x"/"y"/"z" per joint
-    torque_limit: np.ndarray  # N m (paper Table I)
-    q_min: np.ndarray  # rad
-    q_max: np.ndarray  # rad
-    v_max: np.ndarray  # rad/s
-    armature: np.ndarray  # kg m^2 (reflected rotor inertia)
-    damping: np.ndarray  # N m s/rad
-    kp: np.ndarray  # N m/rad
-    kd: np.ndarray  # N m s/rad
-    standing_q: np.ndarray  # rad, nominal standing pose
-    standing_base_height: float  # m, pelvis origin z when standing on flat ground
-    mirror_perm: np.ndarray  # (n,) int: joint i of the mirrored robot is joint mirror_perm[i]
-    mirror_sign: np.ndarray  # (n,) +-1: q_mirrored = mirror_sign * q[mirror_perm]
-    urdf_path: Path
-    mjcf_path: Path
-    params_path: Path
-    total_mass: float  # kg
-    sole_half_extents: np.ndarray  # (3,) m: half length x, half width y, half thickness z
-    friction: float  # sliding friction coefficient
-    timestep: float  # s
-    base_link: str
-    sole_frames: tuple[str, str]  # (left, right)
-    hand_frames: tuple[str, ...]  # (left, right); () for a robot without arms
-    head_frame: str | None  # None for a robot without a head frame
-    head_top_frame: str
-    frame_names: tuple[str, ...]  # all named frames
-    link_names: tuple[str, ...]  # all bodies, depth-first
-    model_hash: str  # sha256 hex of params.yaml + URDF + MJCF bytes
-
-    @property
-    def nu(self) -> int:
-        """Number of actuated joints."""
-        return len(self.joint_names)
-
-    def mirror(self, q: np.ndarray) -> np.ndarray:
-        """Mirror joint-space vectors about the x-z plane.
-
-        Args:
-            q: (..., n) joint positions / velocities / torques.
-        Returns:
-            (..., n) mirrored array (left <-> right; roll and yaw negated).
-        """
-        q = np.asarray(q)
-        return q[..., self.mirror_perm] * self.mirror_sign
-
-
-def _repo_root() -> Path:
-    return Path(__file__).resolve().parents[2]
-
-
-def default_robot_dir(name: str = DEFAULT_ROBOT) -> Path:
-    """Directory of the bundled robot ``name``.
-
-    ``$GAITOPT_ROBOTS/<name>`` if the environment variable ``GAITOPT_ROBOTS``
-    is set (a directory holding robot folders), else ``<repo>/robots/<name>``
-    with the repo root located relative to this package, else the copy installed
-    inside the package (``gaitopt/robots``, non-editable installs).
-    """
-    env = os.environ.get(ENV_ROBOTS)
-    root = Path(env) if env else _repo_root() / "robots"
-    if not env and not (root / name).is_dir():
-        # a non-editable install: the robots are shipped inside the package
-        root = Path(__file__).resolve().parent / "robots"
-    return (root / name).resolve()
-
-
-def _resolve_dir(path: str | os.PathLike | None) -> Path:
-    if path is None:
-        return default_robot_dir()
-    p = Path(path)
-    if not p.is_absolute() and not p.exists():
-        for base in (_repo_root(), Path(__file__).resolve().parent):  # repo, installed copy
-            if (base / p).exists():
-                p = base / p
-                break
-    return p.resolve()
-
-
-def read_params(robot_dir: str | os.PathLike) -> dict:
-    """Parse ``<robot_dir>/params.yaml``.
-
-    Raises:
-        RobotError: missing directory / file, or malformed YAML.
-    """
-    d = Path(robot_dir)
-    if not d.is_dir():
-        raise RobotError(f"robot directory not found: {d}")
-    f = d / PARAMS_FILE
-    if not f.is_file():
-        raise RobotError(f"{PARAMS_FILE} not found in {d}")
-    try:
-        data = yaml.safe_load(f.read_text(encoding="utf-8"))
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" (line {mark.line + 1})" if mark is not None else ""
-        problem = getattr(exc, "problem", None) or type(exc).__name__
-        raise RobotError(f"malformed {f}{where}: {problem}") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise RobotError(f"cannot read {f}: {exc}") from None
-    if not isinstance(data, dict):
-        raise RobotError(f"malformed {f}: top level must be a mapping")
-    return data
-
-
 def standing_base_height(desc: ModelDesc) -> float:
     """Pelvis origin height (m) when standing in ``desc.standing_q`` with the
     base upright and the lowest sole bottom on z = 0."""
     poses = forward_kinematics(desc, desc.standing_q)
     return float(-min(poses[f][1][2] for f in desc.sole_frame))
-
-
-def mirror_map(desc: ModelDesc, sides: Sequence[str] = ("left", "right")) -> tuple[np.ndarray, np.ndarray]:
-    """(perm (n,) int, sign (n,) float) of the x-z mirror in joint space."""
-    names = [j.name for j in desc.joints]
-    perm, sign = [], []
-    a, b = sides
-    for j in desc.joints:
-        if j.name.startswith(a + "_"):
-            other = b + j.name[len(a):]
-        elif j.name.startswith(b + "_"):
-            other = a + j.name[len(b):]
-        else:
-            other = j.name
-        if other not in names:
-            raise RobotError(f"no mirror partner for joint {j.name}")
-        perm.append(names.index(other))
-        sign.append(-1.0 if j.axis in MIRROR_FLIP_AXES else 1.0)
-    return np.array(perm, dtype=np.int64), np.array(sign)
-
-
-def _ro(x: Sequence[float], dtype=float) -> np.ndarray:
-    arr = np.array(x, dtype=dtype)
-    arr.flags.writeable = False
-    return arr
-
-
-def load_robot(path: str | os.PathLike | None = None) -> RobotSpec:
-    """Load a robot directory (default: the bundled ``robots/humanoid23``).
-
-    Args:
-        path: robot directory.  ``None`` -> :func:`default_robot_dir`.  A
-            relative path is taken relative to the working directory, or
-            to the repository root if it does not exist there (so
-            ``load_robot("robots/humanoid23")`` works from anywhere).
-    Returns:
-        A frozen :class:`RobotSpec`.
-    Raises:
-        RobotError: missing directory, missing/malformed params.yaml, or
-            missing generated URDF/MJCF (one-line message).
-    """
-    d = _resolve_dir(path)
-    params = read_params(d)
-    desc = expand_params(params)
-    params_path = d / PARAMS_FILE
-    urdf = d / f"{desc.name}.urdf"
-    mjcf = d / f"{desc.name}.xml"
-    h = hashlib.sha256()
-    for f in (params_path, urdf, mjcf):
-        if not f.is_file():
-            raise RobotError(f"generated file missing: {f} (run: python -m gaitopt.modelgen {d})")
-        h.update(f.read_bytes())
-    sides = [str(s) for s in params["sides"]]
-    perm, sign = mirror_map(desc, sides)
-    frames = {f.name for f in desc.frames}
-    hands = tuple(f"{s}_hand" for s in sides)
-    if not any(h in frames for h in hands):
-        hands = ()  # a robot without arms (e.g. robots/rabbit)
-    head = "head" if "head" in frames else None  # None: a robot without a head
-    for fn in hands + ((head,) if head else ()) + ("head_top",):
-        if fn not in frames:
-            raise RobotError(f"params.frames: required frame '{fn}' missing")
-    J = desc.joints
-    return RobotSpec(
-        name=desc.name,
-        robot_dir=d,
-        joint_names=tuple(j.name for j in J),
-        joint_axes=tuple(j.axis for j in J),
-        torque_limit=_ro([j.torque for j in J]),
-        q_min=_ro([j.lower for j in J]),
-        q_max=_ro([j.upper for j in J]),
-        v_max=_ro([j.velocity for j in J]),
-        armature=_ro([j.armature for j in J]),
-        damping=_ro([j.damping for j in J]),
-        kp=_ro([j.kp for j in J]),
-        kd=_ro([j.kd for j in J]),
-        standing_q=_ro(desc.standing_q),
-        standing_base_height=standing_base_height(desc),
-        mirror_perm=_ro(perm, np.int64),
-        mirror_sign=_ro(sign),
-        urdf_path=urdf,
-        mjcf_path=mjcf,
-        params_path=params_path,
-        total_mass=float(sum(b.mass for b in desc.bodies)),
-        sole_half_extents=_ro([0.5 * s for s in desc.sole_size]),
-        friction=float(desc.contact["friction"][0]),
-        timestep=float(desc.simulation["timestep"]),
-        base_link=desc.base,
-        sole_frames=tuple(desc.sole_frame),
-        hand_frames=hands,
-        head_frame=head,
-        head_top_frame="head_top",
-        frame_names=tuple(f.name for f in desc.frames),
-        link_names=tuple(b.name for b in desc.bodies),
-        model_hash=h.hexdigest(),
-    )

@@ -8,7 +8,8 @@ named ``"root"``, so for a robot with ``n`` actuated joints
 * ``v = dq/dt`` (``nv = nq``): base linear velocity in the world frame, then the
   Euler-angle rates (yaw, pitch, roll rates), then the joint rates.
 
-The base orientation is ``R = Rz(yaw) Ry(pitch) Rx(roll)``.  ``pinocchio.integrate``
+The base orientation is ``R = Rz(yaw) Ry(pitch) Rx(roll)``
+(:func:`gaitopt.robot.rotations.euler_zyx_to_matrix`).  ``pinocchio.integrate``
 and ``pinocchio.difference`` are plain ``+``/``-`` in this chart.
 
 Rotor armature (not representable in URDF) is put on ``model.armature[6:]``;
@@ -21,7 +22,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio
 
-from gaitopt.robot import RobotError, RobotSpec
+from gaitopt.robot.errors import RobotError
+from gaitopt.robot.spec import RobotSpec
 
 __all__ = [
     "ROOT_JOINT",
@@ -29,9 +31,6 @@ __all__ = [
     "build_model",
     "actuation_matrix",
     "frame_id",
-    "euler_zyx_to_matrix",
-    "matrix_to_euler_zyx",
-    "euler_zyx_to_quat_wxyz",
 ]
 
 #: Name of the floating-base joint (same as the C++ core).
@@ -84,52 +83,3 @@ def frame_id(model: pinocchio.Model, name: str) -> int:
     if not model.existFrame(name):
         raise RobotError(f"frame '{name}' not in the Pinocchio model")
     return int(model.getFrameId(name))
-
-
-def euler_zyx_to_matrix(euler: np.ndarray) -> np.ndarray:
-    """Rotation matrices from ZYX Euler angles.
-
-    Args:
-        euler: (..., 3) [yaw, pitch, roll] in rad.
-    Returns:
-        (..., 3, 3) ``Rz(yaw) Ry(pitch) Rx(roll)``.
-    """
-    e = np.asarray(euler, dtype=float)
-    cy, sy = np.cos(e[..., 0]), np.sin(e[..., 0])
-    cp, sp = np.cos(e[..., 1]), np.sin(e[..., 1])
-    cr, sr = np.cos(e[..., 2]), np.sin(e[..., 2])
-    R = np.empty(e.shape[:-1] + (3, 3))
-    R[..., 0, 0] = cy * cp
-    R[..., 0, 1] = cy * sp * sr - sy * cr
-    R[..., 0, 2] = cy * sp * cr + sy * sr
-    R[..., 1, 0] = sy * cp
-    R[..., 1, 1] = sy * sp * sr + cy * cr
-    R[..., 1, 2] = sy * sp * cr - cy * sr
-    R[..., 2, 0] = -sp
-    R[..., 2, 1] = cp * sr
-    R[..., 2, 2] = cp * cr
-    return R
-
-
-def matrix_to_euler_zyx(R: np.ndarray) -> np.ndarray:
-    """Inverse of :func:`euler_zyx_to_matrix` (pitch in [-pi/2, pi/2]).  (..., 3, 3) -> (..., 3)."""
-    R = np.asarray(R, dtype=float)
-    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
-    pitch = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
-    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
-    return np.stack([yaw, pitch, roll], axis=-1)
-
-
-def euler_zyx_to_quat_wxyz(euler: np.ndarray) -> np.ndarray:
-    """Unit quaternions (w, x, y, z) of ZYX Euler angles; (..., 3) -> (..., 4), w >= 0."""
-    e = 0.5 * np.asarray(euler, dtype=float)
-    cy, sy = np.cos(e[..., 0]), np.sin(e[..., 0])
-    cp, sp = np.cos(e[..., 1]), np.sin(e[..., 1])
-    cr, sr = np.cos(e[..., 2]), np.sin(e[..., 2])
-    quat = np.stack([
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    ], axis=-1)
-    return np.where(quat[..., :1] < 0, -quat, quat)

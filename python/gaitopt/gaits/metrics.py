@@ -1,4 +1,4 @@
-"""Mechanical energy and cost of transport (paper Eq. 3-5).
+"""Gait metrics: mechanical energy and cost of transport (paper Eq. 3-5), step and torque figures.
 
 For joint torques tau_i(t) and joint velocities omega_i(t), i = 1..n:
 
@@ -18,9 +18,23 @@ times.  Arrays are (T, n): T samples, n joints.
 
 from __future__ import annotations
 
-import numpy as np
+import math
+from typing import Mapping
 
-__all__ = ["energy", "cost_of_transport"]
+import numpy as np
+import pinocchio
+
+from gaitopt.robot.pinmodel import build_model, frame_id
+from gaitopt.robot.spec import RobotSpec
+
+__all__ = ["energy", "cost_of_transport", "gait_metrics", "GROUPS"]
+
+#: Joint groups of the peak torque report, by name prefix.
+GROUPS = (("legs", ("left_hip", "left_knee", "left_ankle", "right_hip", "right_knee",
+                    "right_ankle")),
+          ("torso", ("torso",)),
+          ("arms", ("left_shoulder", "left_elbow", "right_shoulder", "right_elbow")))
+
 
 
 def _check(tau, omega, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -87,3 +101,40 @@ def cost_of_transport(tau, omega, t, distance: float, mass: float, g: float = 9.
     e_m, e_mp = energy(tau, omega, t)
     denom = float(mass) * float(g) * float(distance)
     return e_m / denom, e_mp / denom
+
+
+def gait_metrics(gait: Mapping, spec: RobotSpec, mu: float) -> dict:
+    """Step length / width / period, C_et and C_mt (paper Eq. 3-5), peak torque ratios per
+    joint group, peak friction use, from a gait dict."""
+    d0, d1 = gait["domain0"], gait["domain1"]
+    nb = 6
+    t = np.concatenate([d0["t"] - d0["t"][0], d1["t"] - d1["t"][0] + (d0["t"][-1] - d0["t"][0])])
+    u = np.vstack([d0["u"], d1["u"]])
+    w = np.vstack([d0["v"][:, nb:], d1["v"][:, nb:]])
+    q0, q_end = d0["q"][0], d1["q"][-1]
+    disp = q_end[:2] - q0[:2]
+    distance = float(np.hypot(*disp))
+    if distance > 1e-3:
+        c_et, c_mt = cost_of_transport(u, w, t, distance, spec.total_mass)
+    else:
+        c_et = c_mt = math.nan
+    # Footprints: stance soles of the two domains, from Pinocchio forward kinematics.
+    model, data = build_model(spec)
+    feet = []
+    for dom, sole in ((d0, spec.sole_frames[1]), (d1, spec.sole_frames[0])):
+        pinocchio.framesForwardKinematics(model, data, dom["q"][0])
+        feet.append(data.oMf[frame_id(model, sole)].translation.copy())
+    step = feet[1] - feet[0]
+    limit = np.asarray(spec.torque_limit)
+    ratio = np.max(np.abs(u), axis=0) / limit
+    groups = {}
+    for g, prefixes in GROUPS:
+        members = [ratio[i] for i, n in enumerate(spec.joint_names) if n.startswith(prefixes)]
+        if members:  # a robot may lack a group (the planar test biped has legs only)
+            groups[g] = float(max(members))
+    wr = np.vstack([d0["wrench"], d1["wrench"]])
+    friction = float(np.max(np.maximum(np.abs(wr[:, 0]), np.abs(wr[:, 1])) / (mu * wr[:, 2])))
+    return {"step_length": float(step[0]), "step_width": float(abs(step[1])),
+            "period": float(t[-1]), "distance": distance, "C_et": c_et, "C_mt": c_mt,
+            "peak_torque_ratio": groups, "peak_friction_use": friction,
+            "speed": distance / float(t[-1])}

@@ -21,7 +21,13 @@ from typing import Sequence
 
 import numpy as np
 
-from gaitopt.library import mirror_joint_map, write_library
+from gaitopt.gaits.writer import write_library
+from gaitopt.robot.errors import RobotError
+from gaitopt.robot.mirror import JointMirror, joint_mirror
+from gaitopt.robot.rotations import euler_zyx_to_quat_wxyz
+from gaitopt.robot.spec import load_robot
+
+PROG = "python -m gaitopt.gaits.synthetic"
 
 TWO_PI = 2.0 * np.pi
 
@@ -81,6 +87,14 @@ def _kind(name: str) -> str:
     return name
 
 
+def synthetic_mirror(joint_names: Sequence[str]) -> JointMirror:
+    """The mirror map of the synthetic trajectories: THE rule of :mod:`gaitopt.robot.mirror`,
+    with this generator's parity (it makes roll and yaw joints odd, pitch joints even, by
+    name, :func:`synthetic_joints`) standing in for the joint axes."""
+    names = list(joint_names)
+    return joint_mirror(names, ["x" if ("roll" in n or "yaw" in n) else "y" for n in names])
+
+
 def synthetic_joints(joint_names: Sequence[str], q0: np.ndarray, phi, vx, vy) -> np.ndarray:
     """Joint positions (..., n) at phase phi (broadcast with vx, vy)."""
     phi, vx, vy = np.broadcast_arrays(*(np.asarray(a, np.float64) for a in (phi, vx, vy)))
@@ -114,26 +128,12 @@ def synthetic_feet(phi, vx, vy, com_height: float) -> np.ndarray:
     return np.stack([left, right], axis=-2)
 
 
-def _euler_zyx_to_quat(roll, pitch, yaw) -> np.ndarray:
-    cr, sr = np.cos(roll / 2), np.sin(roll / 2)
-    cp, sp = np.cos(pitch / 2), np.sin(pitch / 2)
-    cy, sy = np.cos(yaw / 2), np.sin(yaw / 2)
-    return np.stack(
-        [
-            cr * cp * cy + sr * sp * sy,
-            sr * cp * cy - cr * sp * sy,
-            cr * sp * cy + sr * cp * sy,
-            cr * cp * sy - sr * sp * cy,
-        ],
-        axis=-1,
-    )
-
-
 def synthetic_base(phi, vx, vy, base_height: float) -> tuple[np.ndarray, np.ndarray]:
     """Base height (...) and orientation quaternion wxyz (..., 4)."""
     s = np.sin(TWO_PI * phi)
     h = base_height - 0.01 * np.cos(2 * TWO_PI * phi) - 0.02 * np.abs(vx)
-    quat = _euler_zyx_to_quat(0.03 * s, 0.02 + 0.05 * vx, 0.05 * s + 0.1 * vy)
+    quat = euler_zyx_to_quat_wxyz(np.stack(np.broadcast_arrays(0.05 * s + 0.1 * vy, 0.02 + 0.05 * vx, 0.03 * s),
+                                           axis=-1))  # yaw, pitch, roll
     return h, quat
 
 
@@ -207,7 +207,8 @@ def write_synthetic_library(
         failed_cells: (ix, iy) cells written with status "failed" and valid=False.
     """
     names = list(joint_names)
-    perm, signs = mirror_joint_map(names)
+    m = synthetic_mirror(names)
+    perm, signs = m.perm, m.sign
     q0 = np.asarray(standing_q, np.float64)
     q0 = 0.5 * (q0 + signs * q0[perm])
     gx, gy = np.asarray(grid_vx, np.float64), np.asarray(grid_vy, np.float64)
@@ -262,25 +263,28 @@ def write_synthetic_library(
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """CLI: ``python -m gaitopt.synthetic OUT.h5 --robot robots/humanoid23``."""
-    p = argparse.ArgumentParser(prog="python -m gaitopt.synthetic", description=__doc__.splitlines()[0])
-    p.add_argument("out")
+    """CLI: ``python -m gaitopt.gaits.synthetic OUT.h5 [--robot DIR]`` (or ``-o/--out OUT.h5``)."""
+    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p.add_argument("out", nargs="?", default=None, help="library file to write (HDF5)")
+    p.add_argument("-o", "--out", dest="out_flag", default=None, metavar="OUT",
+                   help="library file to write (same as the positional)")
     p.add_argument("--robot", default="robots/humanoid23", help="robot directory (for joint names, pose, hash)")
     p.add_argument("--samples", type=int, default=64)
     args = p.parse_args(argv)
+    out = args.out_flag or args.out
+    if not out:
+        p.error("the output file is required (OUT or -o/--out)")
     try:
-        from gaitopt.robot import load_robot
-
         spec = load_robot(args.robot)
-    except Exception as exc:  # noqa: BLE001 - one-line CLI error
-        print(f"error: cannot load robot {args.robot!r}: {exc}", file=sys.stderr)
+    except RobotError as exc:
+        print(f"{PROG}: error: cannot load robot {args.robot!r}: {exc}", file=sys.stderr)
         return 2
     write_synthetic_library(
-        args.out, spec.joint_names, spec.standing_q, robot_name=getattr(spec, "name", "humanoid23"),
+        out, spec.joint_names, spec.standing_q, robot_name=spec.name,
         robot_hash=spec.model_hash, base_height=float(spec.standing_base_height), num_samples=args.samples,
         grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3), grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3),
     )
-    print(f"wrote synthetic library {args.out}")
+    print(f"wrote synthetic library {out}")
     return 0
 
 

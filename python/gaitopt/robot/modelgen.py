@@ -1,0 +1,358 @@
+"""Generate the robot's URDF and MJCF from its params.yaml.
+
+Usage::
+
+    python -m gaitopt.robot.modelgen robots/humanoid23          # regenerate
+    python -m gaitopt.robot.modelgen robots/humanoid23 --check  # exit 1 if stale
+
+Outputs (next to params.yaml, named after ``params["name"]``):
+
+* ``<name>.urdf`` -- for Pinocchio and PyBullet.  Floating base = root link
+  ``base``.  Fixed joints + massless links for the named frames (the massless
+  links carry an explicit zero ``<inertial>`` so that PyBullet does not give
+  them its default 1 kg).  Capsules are written as a cylinder plus two
+  spheres (URDF has no capsule).  Armature cannot be expressed in URDF; use
+  :attr:`gaitopt.robot.RobotSpec.armature`.
+* ``<name>.xml`` -- MJCF for MuJoCo: floor plane, ``<freejoint name="root"/>``
+  on the base, hinge joints with armature and damping, one ``position``
+  actuator per joint (kp, kv from the gain table, force limited to the
+  torque limit), sites for the named frames, robot geoms that collide only
+  with the floor, and a ``stand`` keyframe.
+
+The header line of both files names ``python -m gaitopt.modelgen`` (kept as an entry point,
+``gaitopt/modelgen.py``): the header is part of the files' bytes and so of the robot's
+``model_hash``, which the gait libraries made for the robot record.
+
+The output is deterministic: same params.yaml -> same bytes (floats are
+written with ``%.10g``).  Files are written atomically (temp file +
+``os.replace``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Iterable, Sequence
+
+from gaitopt.atomic import atomic_path
+from gaitopt.robot.errors import RobotError
+from gaitopt.robot.params import (AXES, PARAMS_FILE, BodyDesc, ModelDesc, expand_params,
+                                  forward_kinematics, read_params, standing_base_height)
+
+__all__ = ["generate", "write_files", "check_files", "main"]
+
+PROG = "python -m gaitopt.robot.modelgen"
+
+
+def fmt(x: float) -> str:
+    """Deterministic float text (10 significant digits, no ``-0``)."""
+    s = format(float(x), ".10g")
+    return "0" if s in ("-0", "0") else s
+
+
+def vec(xs: Iterable[float]) -> str:
+    return " ".join(fmt(x) for x in xs)
+
+
+def _capsule_parts(fromto: Sequence[float]):
+    """Midpoint, URDF rpy aligning z with the segment, and its length."""
+    a, b = fromto[:3], fromto[3:]
+    d = [b[i] - a[i] for i in range(3)]
+    length = math.sqrt(sum(c * c for c in d))
+    mid = [(a[i] + b[i]) / 2 for i in range(3)]
+    if length == 0:
+        raise RobotError("capsule with zero length")
+    u = [c / length for c in d]
+    if abs(abs(u[2]) - 1.0) < 1e-12:
+        rpy = (0.0, 0.0, 0.0)
+    else:
+        rpy = (0.0, math.acos(max(-1.0, min(1.0, u[2]))), math.atan2(u[1], u[0]))
+    return mid, rpy, length
+
+
+# ---------------------------------------------------------------- URDF ----
+
+
+def _urdf_shapes(geoms: Sequence[dict]) -> list[tuple[str, tuple, tuple, str]]:
+    """Collision geoms as URDF primitives: (name, xyz, rpy, <geometry> xml)."""
+    out = []
+    for g in geoms:
+        (kind, s), = g.items()
+        if kind == "capsule":
+            mid, rpy, length = _capsule_parts(s["fromto"])
+            r = fmt(s["radius"])
+            out.append(("cyl", tuple(mid), rpy, f'<cylinder radius="{r}" length="{fmt(length)}"/>'))
+            out.append(("cap0", tuple(s["fromto"][:3]), (0, 0, 0), f'<sphere radius="{r}"/>'))
+            out.append(("cap1", tuple(s["fromto"][3:]), (0, 0, 0), f'<sphere radius="{r}"/>'))
+        elif kind == "sphere":
+            out.append(("sphere", tuple(s["pos"]), (0, 0, 0), f'<sphere radius="{fmt(s["radius"])}"/>'))
+        elif kind == "box":
+            size = [2 * h for h in s["half"]]
+            out.append(("box", tuple(s["pos"]), (0, 0, 0), f'<box size="{vec(size)}"/>'))
+    return out
+
+
+def _body_geoms(desc: ModelDesc, b: BodyDesc) -> list[dict]:
+    """A body's collision geoms, plus the sole box for the foot bodies."""
+    geoms = list(b.collision)
+    for sb, bc in zip(desc.sole_body, desc.sole_bottom_center):
+        if sb == b.name:
+            half = [0.5 * s for s in desc.sole_size]
+            geoms.append({"box": {"pos": (bc[0], bc[1], bc[2] + half[2]), "half": tuple(half),
+                                  "sole": True}})
+    return geoms
+
+
+def _urdf_contact(desc: ModelDesc) -> list[str]:
+    fr = desc.contact["friction"]
+    return ["    <contact>",
+            f'      <lateral_friction value="{fmt(fr[0])}"/>',
+            f'      <spinning_friction value="{fmt(fr[1])}"/>',
+            f'      <rolling_friction value="{fmt(fr[2])}"/>',
+            f'      <restitution value="{fmt(desc.contact.get("restitution", 0.0))}"/>',
+            "    </contact>"]
+
+
+def build_urdf(desc: ModelDesc, params_sha: str) -> str:
+    """URDF text of the model (see module docstring)."""
+    L = ['<?xml version="1.0"?>',
+         f"<!-- Generated by gaitopt.modelgen from {PARAMS_FILE} (sha256 {params_sha}). "
+         "Do not edit: regenerate with python -m gaitopt.modelgen. -->",
+         f"<!-- Joint armature is not representable in URDF: apply RobotSpec.armature "
+         "(e.g. pinocchio model.armature). -->",
+         f'<robot name="{desc.name}">']
+    frames_of = {}
+    for f in desc.frames:
+        if not f.is_body_frame:
+            frames_of.setdefault(f.parent, []).append(f)
+    joints = {j.name: j for j in desc.joints}
+
+    def link(b: BodyDesc):
+        L.append(f'  <link name="{b.name}">')
+        L.append("    <inertial>")
+        L.append(f'      <origin xyz="{vec(b.com)}" rpy="0 0 0"/>')
+        L.append(f'      <mass value="{fmt(b.mass)}"/>')
+        ix, iy, iz = b.inertia
+        L.append(f'      <inertia ixx="{fmt(ix)}" ixy="0" ixz="0" iyy="{fmt(iy)}" iyz="0" izz="{fmt(iz)}"/>')
+        L.append("    </inertial>")
+        shapes = _urdf_shapes(_body_geoms(desc, b))
+        for tag in ("visual", "collision"):
+            for k, (nm, xyz, rpy, geo) in enumerate(shapes):
+                L.append(f'    <{tag} name="{b.name}_{nm}{k}">')
+                L.append(f'      <origin xyz="{vec(xyz)}" rpy="{vec(rpy)}"/>')
+                L.append(f"      <geometry>{geo}</geometry>")
+                L.append(f"    </{tag}>")
+        if shapes:
+            L.extend(_urdf_contact(desc))
+        L.append("  </link>")
+        for f in frames_of.get(b.name, []):
+            L.append(f'  <joint name="{f.name}_joint" type="fixed">')
+            L.append(f'    <parent link="{b.name}"/>')
+            L.append(f'    <child link="{f.name}"/>')
+            L.append(f'    <origin xyz="{vec(f.origin)}" rpy="0 0 0"/>')
+            L.append("  </joint>")
+            L.append(f'  <link name="{f.name}">')
+            L.append("    <inertial>")
+            L.append('      <origin xyz="0 0 0" rpy="0 0 0"/>')
+            L.append('      <mass value="0"/>')
+            L.append('      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>')
+            L.append("    </inertial>")
+            L.append("  </link>")
+
+    for b in desc.bodies:
+        if b.parent is not None:
+            if b.joint_type == "fixed":
+                L.append(f'  <joint name="{b.joint}" type="fixed">')
+            else:
+                L.append(f'  <joint name="{b.joint}" type="revolute">')
+            L.append(f'    <parent link="{b.parent}"/>')
+            L.append(f'    <child link="{b.name}"/>')
+            L.append(f'    <origin xyz="{vec(b.origin)}" rpy="0 0 0"/>')
+            if b.joint_type != "fixed":
+                j = joints[b.joint]
+                L.append(f'    <axis xyz="{vec(AXES[j.axis])}"/>')
+                L.append(f'    <limit lower="{fmt(j.lower)}" upper="{fmt(j.upper)}" '
+                         f'effort="{fmt(j.torque)}" velocity="{fmt(j.velocity)}"/>')
+                L.append(f'    <dynamics damping="{fmt(j.damping)}" friction="0"/>')
+            L.append("  </joint>")
+        link(b)
+    L.append("</robot>")
+    return "\n".join(L) + "\n"
+
+
+# ---------------------------------------------------------------- MJCF ----
+
+
+def _mjcf_geoms(desc: ModelDesc, b: BodyDesc, indent: str) -> list[str]:
+    out = []
+    for k, g in enumerate(_body_geoms(desc, b)):
+        (kind, s), = g.items()
+        name = f"{b.name}_{kind}{k}"
+        if kind == "capsule":
+            out.append(f'{indent}<geom name="{name}" type="capsule" fromto="{vec(s["fromto"])}" '
+                       f'size="{fmt(s["radius"])}"/>')
+        elif kind == "sphere":
+            out.append(f'{indent}<geom name="{name}" type="sphere" pos="{vec(s["pos"])}" '
+                       f'size="{fmt(s["radius"])}"/>')
+        else:
+            cls = ' class="sole"' if s.get("sole") else ""
+            out.append(f'{indent}<geom name="{name}"{cls} type="box" pos="{vec(s["pos"])}" '
+                       f'size="{vec(s["half"])}"/>')
+    return out
+
+
+def build_mjcf(desc: ModelDesc, params_sha: str) -> str:
+    """MJCF text of the model (see module docstring)."""
+    c, sim = desc.contact, desc.simulation
+    zero_height = -min(forward_kinematics(desc, [0.0] * len(desc.joints))[f][1][2]
+                       for f in desc.sole_frame)
+    joints = {j.name: j for j in desc.joints}
+    children: dict[str, list[BodyDesc]] = {}
+    for b in desc.bodies:
+        if b.parent is not None:
+            children.setdefault(b.parent, []).append(b)
+    sites: dict[str, list] = {}
+    for f in desc.frames:
+        sites.setdefault(f.parent, []).append(f)
+
+    L = [f"<!-- Generated by gaitopt.modelgen from {PARAMS_FILE} (sha256 {params_sha}). "
+         "Do not edit: regenerate with python -m gaitopt.modelgen. -->",
+         f'<mujoco model="{desc.name}">',
+         '  <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>',
+         f'  <option timestep="{fmt(sim["timestep"])}" gravity="{vec(sim["gravity"])}" '
+         f'integrator="{sim.get("integrator", "implicitfast")}"/>',
+         "  <default>",
+         '    <joint type="hinge" limited="true" frictionloss="0"/>',
+         '    <site size="0.01" rgba="1 0.2 0.2 1" group="3"/>',
+         '    <default class="robot">',
+         # robot geoms collide with the floor only: contype 1 & floor conaffinity 1
+         f'      <geom contype="1" conaffinity="0" condim="{int(c["condim"])}" '
+         f'friction="{vec(c["friction"])}" solref="{vec(c["solref"])}" '
+         f'solimp="{vec(c["solimp"])}" rgba="0.7 0.7 0.75 1"/>',
+         '      <default class="sole">',
+         '        <geom rgba="0.2 0.2 0.25 1"/>',
+         "      </default>",
+         "    </default>",
+         "  </default>",
+         "  <worldbody>",
+         '    <light name="sun" pos="0 0 4" dir="0 0 -1" directional="true"/>',
+         f'    <geom name="floor" type="plane" size="0 0 0.05" contype="0" conaffinity="1" '
+         f'condim="{int(c["condim"])}" friction="{vec(c["friction"])}" '
+         f'solref="{vec(c["solref"])}" solimp="{vec(c["solimp"])}" rgba="0.8 0.8 0.8 1"/>']
+
+    def body(b: BodyDesc, depth: int):
+        ind = "  " * depth
+        if b.parent is None:
+            L.append(f'{ind}<body name="{b.name}" childclass="robot" pos="0 0 {fmt(zero_height)}">')
+            L.append(f'{ind}  <freejoint name="root"/>')
+        else:
+            L.append(f'{ind}<body name="{b.name}" pos="{vec(b.origin)}">')
+            if b.joint_type != "fixed":
+                j = joints[b.joint]
+                L.append(f'{ind}  <joint name="{j.name}" axis="{vec(AXES[j.axis])}" '
+                         f'range="{fmt(j.lower)} {fmt(j.upper)}" armature="{fmt(j.armature)}" '
+                         f'damping="{fmt(j.damping)}"/>')
+        L.append(f'{ind}  <inertial pos="{vec(b.com)}" mass="{fmt(b.mass)}" '
+                 f'diaginertia="{vec(b.inertia)}"/>')
+        L.extend(_mjcf_geoms(desc, b, ind + "  "))
+        for f in sites.get(b.name, []):
+            L.append(f'{ind}  <site name="{f.name}" pos="{vec(f.origin)}"/>')
+        for ch in children.get(b.name, []):
+            body(ch, depth + 1)
+        L.append(f"{ind}</body>")
+
+    body(desc.bodies[0], 2)
+    L.append("  </worldbody>")
+    L.append("  <actuator>")
+    for j in desc.joints:
+        L.append(f'    <position name="{j.name}" joint="{j.name}" kp="{fmt(j.kp)}" kv="{fmt(j.kd)}" '
+                 f'ctrllimited="false" forcelimited="true" '
+                 f'forcerange="{fmt(-j.torque)} {fmt(j.torque)}"/>')
+    L.append("  </actuator>")
+    qpos = [0.0, 0.0, standing_base_height(desc), 1.0, 0.0, 0.0, 0.0] + list(desc.standing_q)
+    L.append("  <keyframe>")
+    L.append(f'    <key name="stand" qpos="{vec(qpos)}" ctrl="{vec(desc.standing_q)}"/>')
+    L.append("  </keyframe>")
+    L.append("</mujoco>")
+    return "\n".join(L) + "\n"
+
+
+# ----------------------------------------------------------------- API ----
+
+
+def generate(robot_dir: str | os.PathLike) -> dict[str, bytes]:
+    """Generate the model files of ``robot_dir`` in memory.
+
+    Returns:
+        ``{file name: bytes}`` for the URDF and the MJCF.
+    Raises:
+        RobotError: bad params.
+    """
+    d = Path(robot_dir)
+    params = read_params(d)
+    desc = expand_params(params)
+    sha = hashlib.sha256((d / PARAMS_FILE).read_bytes()).hexdigest()
+    return {f"{desc.name}.urdf": build_urdf(desc, sha).encode("utf-8"),
+            f"{desc.name}.xml": build_mjcf(desc, sha).encode("utf-8")}
+
+
+def write_files(robot_dir: str | os.PathLike, out_dir: str | os.PathLike | None = None) -> list[Path]:
+    """Generate and write the model files (atomically).
+
+    Args:
+        robot_dir: directory holding params.yaml.
+        out_dir: where to write (default: ``robot_dir``).
+    Returns:
+        Paths written.
+    """
+    out = Path(out_dir) if out_dir is not None else Path(robot_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, data in generate(robot_dir).items():
+        p = out / name
+        with atomic_path(p) as tmp:
+            Path(tmp).write_bytes(data)
+        paths.append(p)
+    return paths
+
+
+def check_files(robot_dir: str | os.PathLike) -> list[str]:
+    """Names of generated files that are missing or differ from a fresh generation."""
+    d = Path(robot_dir)
+    stale = []
+    for name, data in generate(d).items():
+        p = d / name
+        if not p.is_file() or p.read_bytes() != data:
+            stale.append(name)
+    return stale
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n")[0])
+    ap.add_argument("robot_dir", help="robot directory holding params.yaml, e.g. robots/humanoid23")
+    ap.add_argument("--check", action="store_true",
+                    help="do not write; exit 1 if the committed files differ from a fresh generation")
+    args = ap.parse_args(argv)
+    try:
+        if args.check:
+            stale = check_files(args.robot_dir)
+            if stale:
+                print(f"stale generated files in {args.robot_dir}: {', '.join(stale)} "
+                      f"(run: {PROG} {args.robot_dir})", file=sys.stderr)
+                return 1
+            print(f"{args.robot_dir}: generated files up to date")
+            return 0
+        for p in write_files(args.robot_dir):
+            print(f"wrote {p}")
+        return 0
+    except RobotError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())
