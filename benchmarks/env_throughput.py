@@ -37,7 +37,7 @@ import mujoco.rollout  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
 from gaitopt.robot import load_robot  # noqa: E402
-from gaitopt.synthetic import write_synthetic_library  # noqa: E402
+from gaitopt.gaits.synthetic import write_synthetic_library  # noqa: E402
 from rl.config import apply_preset, default_config  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
 

@@ -22,8 +22,8 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
-from gaitopt.library import GaitLibrary  # noqa: E402
-from gaitopt.synthetic import write_synthetic_library  # noqa: E402
+from gaitopt.gaits.library import GaitLibrary  # noqa: E402
+from gaitopt.gaits.synthetic import write_synthetic_library  # noqa: E402
 import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 
 LEG = ["hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"]

@@ -80,7 +80,7 @@ def _validate(a):
                 break
     synthetic = False
     if library is None and "qp" in a.controller:
-        from gaitopt.synthetic import write_synthetic_library
+        from gaitopt.gaits.synthetic import write_synthetic_library
 
         os.makedirs(a.out, exist_ok=True)
         library = os.path.join(a.out, "synthetic_library.h5")
@@ -90,7 +90,7 @@ def _validate(a):
         print(f"note: no gait library given; the qp controller tracks a SYNTHETIC library ({library})",
               file=sys.stderr)
     if library is not None:
-        from gaitopt.library import GaitLibrary, LibraryError
+        from gaitopt.gaits.library import GaitLibrary, LibraryError
 
         try:
             synthetic = bool(GaitLibrary.open(library).synthetic)

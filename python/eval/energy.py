@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gaitopt import metrics
+from gaitopt.gaits import metrics
 
 #: Gaitopt's Eq. 3-4, re-exported under the names the experiments use.
 energy_ref = metrics.energy

@@ -23,7 +23,7 @@ import mujoco
 import mujoco.batch
 import numpy as np
 
-from gaitopt.library import GaitLibrary
+from gaitopt.gaits.library import GaitLibrary
 from rl import rewards as R
 from rl.config import EnvConfig
 from rl.model import as_slice, build_model

@@ -304,7 +304,7 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
 
 
 def main(argv=None) -> int:
-    from gaitopt.library import LibraryError
+    from gaitopt.gaits.library import LibraryError
     from gaitopt.robot import RobotError
 
     from rl.env import EnvConfigError

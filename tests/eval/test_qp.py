@@ -4,7 +4,7 @@ import numpy as np
 
 
 def test_qp_steps_in_place(robot, sim, tmp_path):
-    from gaitopt.synthetic import write_synthetic_library
+    from gaitopt.gaits.synthetic import write_synthetic_library
 
     from eval.controllers.qp import QPController
     from eval.experiments.common import run_episode

@@ -17,7 +17,7 @@ def robot():
 @pytest.fixture(scope="session")
 def library_path(robot, tmp_path_factory):
     """A synthetic (analytic, labelled synthetic) library for the current robot model."""
-    from gaitopt.synthetic import write_synthetic_library
+    from gaitopt.gaits.synthetic import write_synthetic_library
 
     path = tmp_path_factory.mktemp("library") / "synthetic.h5"
     write_synthetic_library(

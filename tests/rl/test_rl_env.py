@@ -112,7 +112,7 @@ def test_commands_in_ranges_and_resampled(make_env_cfg):
 
 
 def test_clock_runs_at_library_frequency(make_env_cfg):
-    from gaitopt.synthetic import synthetic_frequency
+    from gaitopt.gaits.synthetic import synthetic_frequency
 
     env = HumanoidEnv(make_env_cfg("gait2", num_envs=16), seed=6)
     expect = synthetic_frequency(env.commands[:, 0], env.commands[:, 1])
@@ -157,8 +157,8 @@ def test_imitation_preset_defaults_to_the_bundled_library(make_env_cfg, robot, l
 
 
 def test_library_for_another_robot_is_refused(make_env_cfg, robot, tmp_path):
-    from gaitopt.library import LibraryError
-    from gaitopt.synthetic import write_synthetic_library
+    from gaitopt.gaits.library import LibraryError
+    from gaitopt.gaits.synthetic import write_synthetic_library
 
     p = tmp_path / "other.h5"
     write_synthetic_library(str(p), robot.joint_names, robot.standing_q, robot_hash="another-robot",

@@ -126,7 +126,7 @@ class PolicyController:
             if not path or not os.path.isfile(path):
                 raise EvalError(f"policy {policy_dir!r} takes its gait frequency from a gait library; "
                                 f"pass it with --library (policy.json names {path!r})")
-            from gaitopt.library import GaitLibrary
+            from gaitopt.gaits.library import GaitLibrary
 
             self._lib = GaitLibrary.open(path)
             self._const_freq = float("nan")

@@ -67,7 +67,7 @@ class QPController:
         import pinocchio as pin
         from proxsuite import proxqp  # noqa: F401 - fail early if missing
 
-        from gaitopt.library import GaitLibrary, LibraryError
+        from gaitopt.gaits.library import GaitLibrary, LibraryError
 
         self.pin = pin
         self.robot = robot

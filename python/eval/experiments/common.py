@@ -136,7 +136,7 @@ def get_library(path: str | None):
         return None
     key = ("lib", path)
     if key not in _CACHE:
-        from gaitopt.library import GaitLibrary
+        from gaitopt.gaits.library import GaitLibrary
 
         _CACHE[key] = GaitLibrary.open(path)
     return _CACHE[key]
