@@ -5,7 +5,7 @@ domain0 = right stance (left swings), domain1 = left stance (right swings).
 As in the optimizer's ``DomainTrajectory``, each domain's node times ``t``
 are measured from the start of that domain (both span ``[0, T]``); the cycle
 time of domain1's node k is ``T + t[k]``.  Configuration convention:
-:mod:`gaitopt.pinmodel` (``q = [x, y, z, yaw, pitch, roll, joints]``, ``v = dq/dt``).
+:mod:`gaitopt.robot.pinmodel` (``q = [x, y, z, yaw, pitch, roll, joints]``, ``v = dq/dt``).
 
 Heuristic pattern (all in the world frame, yaw = 0):
 
@@ -84,7 +84,7 @@ def solve_ik(model: pinocchio.Model, data: pinocchio.Data, q0: np.ndarray,
     cost with weight 1e3).
 
     Args:
-        model, data: from :func:`gaitopt.pinmodel.build_model`.
+        model, data: from :func:`gaitopt.robot.pinmodel.build_model`.
         q0: (nq,) warm start.
         targets: {frame id: (p (3,), R (3, 3))} world poses.
         q_ref: (nq - 6,) posture reference for the joints.

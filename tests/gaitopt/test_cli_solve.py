@@ -56,7 +56,7 @@ def test_warm_start_from_file_uses_the_primal_dual_point(solved, tmp_path, capsy
     assert main(["solve", "--vx", "0.25", "-o", str(same), "--warm-start", str(out), *SMALL]) == 0
     text = capsys.readouterr().out
     assert _iterations(text) <= 3
-    # default derivatives "auto", the session's kernel cache empty: the VM, and the hint
+    # default derivatives "auto", this test run's kernel cache empty: the VM, and the hint
     assert "derivatives in CasADi's VM; --derivatives compiled builds faster kernels once" in text
     assert read_gait(same)["objective"] == pytest.approx(read_gait(out)["objective"], rel=1e-5)
     # a neighbouring command converges from it (the library's continuation step)

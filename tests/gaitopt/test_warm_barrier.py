@@ -105,7 +105,7 @@ def test_stall_guard_retries_from_the_same_warm_point(setup):
 
 def test_slower_command_mu(setup):
     """warm_mu_init_slower > 0 gives warm starts at a slower command their own initial mu
-    (session 5's setting: 1e-6 for faster commands, 1e-7 for slower ones): the same verified
+    (the earlier setting: 1e-6 for faster commands, 1e-7 for slower ones): the same verified
     gait as the default single mu (within the nearby-minima spread), and no stall."""
     spec, problem, opts, src = setup
     ref = problem.solve(0.2, 0.0, warm=src)

@@ -14,24 +14,24 @@ from gaitopt.robot import load_robot  # noqa: E402
 import engines  # noqa: E402
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def spec():
     return load_robot()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def pin_engine(spec):
     pytest.importorskip("pinocchio")
     return engines.PinEngine(spec)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def mj_engine(spec):
     pytest.importorskip("mujoco")
     return engines.MjEngine(spec)
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def pb_engine(spec):
     pytest.importorskip("pybullet")
     eng = engines.PbEngine(spec)

@@ -28,11 +28,10 @@ import warnings
 from dataclasses import dataclass
 from typing import Any, Sequence
 
-import h5py
 import numpy as np
 
 from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSIONS, LibraryError,
-                                  attr_str, reference_shape)
+                                  attr_str, open_file, reference_shape)
 
 __all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256"]
 
@@ -156,13 +155,7 @@ class GaitLibrary:
                 valid cell, or a robot-hash mismatch.
         """
         path = os.fspath(path)
-        if not os.path.isfile(path):
-            raise LibraryError(f"gait library {path!r} does not exist")
-        try:
-            f = h5py.File(path, "r")
-        except OSError as exc:
-            raise LibraryError(f"{path!r} is not an HDF5 file: {exc}") from None
-        with f:
+        with open_file(path, "gait library", LibraryError) as f:
             attrs = {k: attr_str(v) for k, v in f.attrs.items()}
             fmt = attrs.get("format")
             if fmt != FORMAT_NAME:

@@ -15,7 +15,7 @@ import h5py
 
 from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.schema import (DOMAINS, FORMAT_NAME, NODE_FIELDS, REFERENCE_FIELDS, GaitFileError,
-                                  decode_attr)
+                                  decode_attr, open_file)
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.spec import RobotSpec, load_robot
 
@@ -47,12 +47,7 @@ def read_gait(path: str | os.PathLike, cell: str = "0_0", spec: RobotSpec | None
             mirrored-by-reference cell read with a robot of another model hash.
     """
     path = os.fspath(path)
-    if not os.path.isfile(path):
-        raise GaitFileError(f"gait file {path!r} does not exist")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as exc:
-        raise GaitFileError(f"{path!r} is not a readable HDF5 file: {exc}") from None
+    f = open_file(path, "gait file", GaitFileError)
     try:
         with f:
             if decode_attr(f.attrs.get("format")) != FORMAT_NAME:

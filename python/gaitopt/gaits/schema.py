@@ -7,14 +7,16 @@ query (:mod:`gaitopt.gaits.library`) take every name from here.
 
 from __future__ import annotations
 
+import os
 from typing import Any, Mapping
 
+import h5py
 import numpy as np
 
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "SUPPORTED_VERSIONS", "CONFIGURATION", "REFERENCE_FIELDS",
            "CELL", "DOMAINS", "STANCE", "CELL_SCALARS", "NODE_FIELDS", "MID_FIELDS", "DOMAIN_ATTRS",
            "SOLVER_POINTS", "SUCCESS_STATUS", "LibraryError", "GaitFileError", "decode_attr",
-           "attr_str", "encode_attr", "check_array", "cell_group", "reference_shape"]
+           "attr_str", "encode_attr", "check_array", "cell_group", "reference_shape", "open_file"]
 
 FORMAT_NAME = "gaitopt-gait-library"
 FORMAT_VERSION = 2
@@ -74,6 +76,17 @@ def cell_group(ix: int, iy: int) -> str:
 def reference_shape(name: str, n_vx: int, n_vy: int, n_s: int, n_joints: int) -> tuple:
     """Full shape of ``/reference/<name>``."""
     return (n_vx, n_vy, n_s) + tuple(n_joints if t is None else t for t in REFERENCE_FIELDS[name])
+
+
+def open_file(path: str | os.PathLike, what: str, error: type[Exception]) -> h5py.File:
+    """Open an HDF5 file of the format for reading; ``error`` (one line) if it is missing or not HDF5."""
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise error(f"{what} {path!r} does not exist")
+    try:
+        return h5py.File(path, "r")
+    except OSError as exc:
+        raise error(f"{path!r} is not an HDF5 file: {exc}") from None
 
 
 # ------------------------------------------------------------- attributes

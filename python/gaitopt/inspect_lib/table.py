@@ -10,7 +10,7 @@ import numpy as np
 
 from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.gaits.reader import read_gait
-from gaitopt.gaits.schema import DOMAINS, GaitFileError, decode_attr
+from gaitopt.gaits.schema import GaitFileError, decode_attr
 
 __all__ = ["InspectError", "CellRow", "read_cells", "table_lines", "choose_cell", "cell_domains", "format_value"]
 
