@@ -530,7 +530,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("gait", help="gait file (.h5) written by gaitopt")
     p.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
     for f in fields(Tolerances):
-        p.add_argument(f"--{f.name.replace('_', '-')}", dest=f.name, type=float, default=None,
+        p.add_argument(f"--{f.name.replace('_', '-')}", dest=f"tol_{f.name}", type=float, default=None,
                        help=f"tolerance {f.name} (default {f.default})")
 
 
@@ -544,7 +544,8 @@ def run(args: argparse.Namespace) -> int:
         spec = load_robot(args.robot)
     except RobotError as exc:
         raise VerifyError(str(exc)) from None
-    over = {f.name: getattr(args, f.name) for f in fields(Tolerances) if getattr(args, f.name) is not None}
+    over = {f.name: getattr(args, f"tol_{f.name}") for f in fields(Tolerances)
+            if getattr(args, f"tol_{f.name}") is not None}
     report = verify_gait(args.gait, spec, **over)
     print(f"gait {args.gait}")
     print(report.table())

@@ -332,21 +332,29 @@ def check_files(robot_dir: str | os.PathLike) -> list[str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m gaitopt.robot.modelgen [--robot] DIR [--check] [-o/--out OUT_DIR]``."""
     ap = argparse.ArgumentParser(prog=PROG, description=__doc__.split("\n")[0])
-    ap.add_argument("robot_dir", help="robot directory holding params.yaml, e.g. robots/humanoid23")
+    ap.add_argument("robot_dir", nargs="?", default=None,
+                    help="robot directory holding params.yaml, e.g. robots/humanoid23 (or --robot)")
+    ap.add_argument("--robot", default=None, help="robot directory (same as the positional)")
+    ap.add_argument("-o", "--out", default=None, metavar="DIR",
+                    help="write the files into DIR instead of the robot directory")
     ap.add_argument("--check", action="store_true",
                     help="do not write; exit 1 if the committed files differ from a fresh generation")
     args = ap.parse_args(argv)
+    robot_dir = args.robot or args.robot_dir
+    if robot_dir is None or (args.robot and args.robot_dir and args.robot != args.robot_dir):
+        ap.error("give the robot directory once (DIR or --robot DIR)")
     try:
         if args.check:
-            stale = check_files(args.robot_dir)
+            stale = check_files(robot_dir)
             if stale:
-                print(f"stale generated files in {args.robot_dir}: {', '.join(stale)} "
-                      f"(run: {PROG} {args.robot_dir})", file=sys.stderr)
+                print(f"stale generated files in {robot_dir}: {', '.join(stale)} "
+                      f"(run: {PROG} {robot_dir})", file=sys.stderr)
                 return 1
-            print(f"{args.robot_dir}: generated files up to date")
+            print(f"{robot_dir}: generated files up to date")
             return 0
-        for p in write_files(args.robot_dir):
+        for p in write_files(robot_dir, args.out):
             print(f"wrote {p}")
         return 0
     except RobotError as exc:
