@@ -25,18 +25,15 @@ def _mirror_domain(spec: RobotSpec, dom: Mapping, shift_xy: np.ndarray, stance: 
                            "phase_type": dom.get("phase_type", "time"),
                            "phase_min": float(dom.get("phase_min", 0.0)),
                            "phase_max": float(dom.get("phase_max", 1.0))}
-    for k in ("q", "v", "a"):
-        out[k] = mirror_states(spec, dom[k])
-    out["q"][:, :2] += shift_xy
-    out["u"] = spec.mirror(np.asarray(dom["u"], float))
-    out["wrench"] = mirror_wrench(dom["wrench"])
-    if dom.get("t_mid") is not None:
+    has_mid = dom.get("t_mid") is not None
+    if has_mid:
         out["t_mid"] = np.asarray(dom["t_mid"], float) - t0
-        for k in ("q_mid", "v_mid", "a_mid"):
-            out[k] = mirror_states(spec, dom[k])
-        out["q_mid"][:, :2] += shift_xy
-        out["u_mid"] = spec.mirror(np.asarray(dom["u_mid"], float))
-        out["wrench_mid"] = mirror_wrench(dom["wrench_mid"])
+    for sfx in ("", "_mid") if has_mid else ("",):  # the nodes, then the interval mid-points
+        for k in ("q", "v", "a"):
+            out[k + sfx] = mirror_states(spec, dom[k + sfx])
+        out["q" + sfx][:, :2] += shift_xy
+        out["u" + sfx] = spec.mirror(np.asarray(dom["u" + sfx], float))
+        out["wrench" + sfx] = mirror_wrench(dom["wrench" + sfx])
     if dom.get("bezier") is not None:
         b = np.asarray(dom["bezier"], float)
         oj = np.asarray(dom.get("output_joints", np.arange(b.shape[0])), dtype=np.int64)
