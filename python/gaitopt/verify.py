@@ -57,7 +57,7 @@ import numpy as np
 import pinocchio
 
 from gaitopt.gaits.reader import read_gait
-from gaitopt.gaits.schema import DOMAINS, GaitFileError, check_array
+from gaitopt.gaits.schema import DOMAINS, GaitFileError, attr_bool, check_array
 from gaitopt.robot.pinmodel import NB, actuation_matrix, build_model, frame_id
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.mirror import mirror_state
@@ -238,13 +238,6 @@ def _load_domains(gait: Mapping, nq: int, n: int) -> list[dict]:
     return doms
 
 
-def _truthy(x: Any) -> bool:
-    if isinstance(x, (bytes, str)):
-        x = x.decode() if isinstance(x, bytes) else x
-        return x.strip().lower() in ("1", "true", "yes", "on")
-    return bool(x)
-
-
 # -------------------------------------------------------------------- checks
 @dataclass
 class GaitData:
@@ -375,7 +368,7 @@ def check_periodicity(g: GaitData, tol: Tolerances) -> list[Check]:
     dq[:2] = 0.0
     out = [_coordinate_check("periodicity q", dq, tol.position, "m, rad"),
            _coordinate_check("periodicity v", v_end - v0, tol.velocity, "m/s,rad/s")]
-    if _truthy(g.opts.get("symmetric", False)) or (g.two_domain is not None and not _truthy(g.two_domain)):
+    if attr_bool(g.opts.get("symmetric", False)) or (g.two_domain is not None and not attr_bool(g.two_domain)):
         qm, vm = mirror_state(g.spec, q0, v0)
         eq = g.doms[0]["q"][-1] - qm
         eq[:2] = 0.0

@@ -31,7 +31,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSIONS, LibraryError,
-                                  attr_str, open_file, reference_shape)
+                                  attr_bool, attr_str, open_file, reference_shape)
 
 __all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256"]
 
@@ -232,7 +232,7 @@ class GaitLibrary:
     @property
     def synthetic(self) -> bool:
         """True for libraries written by :mod:`gaitopt.gaits.synthetic` (not optimised gaits)."""
-        return self.attrs.get("synthetic", "false").lower() in ("1", "true", "yes")
+        return attr_bool(self.attrs.get("synthetic", "false"))
 
     # ---------------------------------------------------------------- query
     @staticmethod

@@ -16,7 +16,7 @@ import numpy as np
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "SUPPORTED_VERSIONS", "CONFIGURATION", "REFERENCE_FIELDS",
            "CELL", "DOMAINS", "STANCE", "CELL_SCALARS", "NODE_FIELDS", "MID_FIELDS", "DOMAIN_ATTRS",
            "SOLVER_POINTS", "SUCCESS_STATUS", "LibraryError", "GaitFileError", "decode_attr",
-           "attr_str", "encode_attr", "check_array", "cell_group", "reference_shape", "open_file"]
+           "attr_str", "attr_bool", "encode_attr", "check_array", "cell_group", "reference_shape", "open_file"]
 
 FORMAT_NAME = "gaitopt-gait-library"
 FORMAT_VERSION = 2
@@ -100,6 +100,14 @@ def decode_attr(v: Any) -> Any:
     if isinstance(v, np.generic):
         return v.item()
     return v
+
+
+def attr_bool(v: Any) -> bool:
+    """A flag attribute: a bool, a number, or text ``1``/``true``/``yes``/``on`` (any case)."""
+    v = decode_attr(v)
+    if isinstance(v, str):
+        return v.strip().lower() in ("1", "true", "yes", "on")
+    return bool(v)
 
 
 def attr_str(v: Any) -> str:
