@@ -1,4 +1,4 @@
-"""Tests of the gait-library format v1 reader (gaitopt.library) on synthetic libraries."""
+"""Tests of the gait-library format v1 reader (gaitopt.gaits.library) on synthetic libraries."""
 
 import h5py
 import numpy as np

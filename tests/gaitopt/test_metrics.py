@@ -1,4 +1,4 @@
-"""gaitopt.metrics: Eq. 3-5 energies and cost of transport, against hand-computed values."""
+"""gaitopt.gaits.metrics: Eq. 3-5 energies and cost of transport, against hand-computed values."""
 
 import numpy as np
 import pytest

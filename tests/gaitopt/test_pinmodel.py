@@ -1,4 +1,4 @@
-"""gaitopt.pinmodel: the Translation + SphericalZYX floating-base Pinocchio model."""
+"""gaitopt.robot.pinmodel: the Translation + SphericalZYX floating-base Pinocchio model."""
 
 import numpy as np
 import pinocchio
