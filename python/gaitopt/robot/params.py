@@ -198,28 +198,8 @@ def _mirror_geom(geom: Mapping[str, Any], sign: float, where: str) -> dict:
     raise RobotError(f"{where}: unknown collision type '{kind}'")
 
 
-def expand_params(params: Mapping[str, Any]) -> ModelDesc:
-    """Expand ``{side}`` templates and mirror the right side.
-
-    Args:
-        params: the parsed params.yaml mapping.
-    Returns:
-        A :class:`ModelDesc`.
-    Raises:
-        RobotError: on any missing / inconsistent entry (one-line message).
-    """
-    if not isinstance(params, Mapping):
-        raise RobotError("params.yaml: top level must be a mapping")
-    name = str(_req(params, "name", "params"))
-    base = str(_req(params, "base", "params"))
-    sides = list(_req(params, "sides", "params"))
-    if len(sides) != 2:
-        raise RobotError("params.sides: expected [left, right]")
-    side_sign = {sides[0]: 1.0, sides[1]: -1.0}
-    target = _req(params, "target", "params")
-    target_height = _num(_req(target, "height", "params.target"), "target.height", positive=True)
-    target_mass = _num(_req(target, "mass", "params.target"), "target.mass", positive=True)
-
+def _joint_types(params: Mapping[str, Any]) -> Mapping[str, Any]:
+    """``joint_types``, validated."""
     jtypes = _req(params, "joint_types", "params")
     if not isinstance(jtypes, Mapping) or not jtypes:
         raise RobotError("params.joint_types: expected a non-empty mapping")
@@ -235,7 +215,13 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
             _num(_req(t, key, where), f"{where}.{key}", positive=True)
         for key in ("armature", "damping"):
             _num(_req(t, key, where), f"{where}.{key}", nonneg=True)
+    return jtypes
 
+
+def _bodies(params: Mapping[str, Any], base: str, sides: list, side_sign: dict, jtypes: Mapping
+            ) -> tuple[list[BodyDesc], list[JointDesc]]:
+    """Bodies (depth-first, children in listed order) and their actuated joints, templates
+    expanded and the right side mirrored; checked against ``joint_order``."""
     raw_bodies = _req(params, "bodies", "params")
     if not isinstance(raw_bodies, Sequence) or not raw_bodies:
         raise RobotError("params.bodies: expected a non-empty list")
@@ -306,8 +292,12 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
     if order != [j.name for j in dfs_joints]:
         raise RobotError("params.joint_order does not match the depth-first joint order of the "
                          f"body tree: {[j.name for j in dfs_joints]}")
+    return dfs, dfs_joints
 
-    # sole
+
+def _soles(params: Mapping[str, Any], sides: list, side_sign: dict, names: list
+           ) -> tuple[tuple, list, list, list]:
+    """(size, body, frame, bottom centre per side) of the sole."""
     rs = _req(params, "sole", "params")
     size = _vec3(_req(rs, "size", "sole"), "sole.size")
     if min(size) <= 0:
@@ -321,8 +311,13 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
         sole_body.append(sb)
         sole_frame.append(str(_req(rs, "frame", "sole")).replace("{side}", side))
         sole_bc.append(_mirror_point(_vec3(_req(rs, "bottom_center", "sole"), "sole.bottom_center"), sign))
+    return size, sole_body, sole_frame, sole_bc
 
-    # frames
+
+def _frames(params: Mapping[str, Any], sides: list, side_sign: dict, names: list, soles: tuple
+            ) -> list[FrameDesc]:
+    """The named frames (templates expanded, mirrored) and one frame per sole."""
+    _, sole_body, sole_frame, sole_bc = soles
     frames: list[FrameDesc] = []
     for i, rf in enumerate(params.get("frames") or []):
         where = f"frames[{i}]"
@@ -344,8 +339,11 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
     if len(set(fnames)) != len(fnames) or any(
             f.name in names and not f.is_body_frame for f in frames):
         raise RobotError("params.frames: duplicate frame names or a name clashing with a body")
+    return frames
 
-    # standing pose
+
+def _standing(params: Mapping[str, Any], sides: list, jtypes: Mapping, dfs_joints: list) -> list[float]:
+    """The standing pose per joint (by joint type; mirrored on the right side), within the limits."""
     pose = params.get("standing_pose") or {}
     if not isinstance(pose, Mapping) or any(k not in jtypes for k in pose):
         raise RobotError("params.standing_pose: keys must be joint types")
@@ -357,6 +355,37 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
         if not (j.lower <= val <= j.upper):
             raise RobotError(f"standing_pose: {j.name}={val} outside [{j.lower}, {j.upper}]")
         standing.append(val)
+    return standing
+
+
+def expand_params(params: Mapping[str, Any]) -> ModelDesc:
+    """Expand ``{side}`` templates and mirror the right side.
+
+    Args:
+        params: the parsed params.yaml mapping.
+    Returns:
+        A :class:`ModelDesc`.
+    Raises:
+        RobotError: on any missing / inconsistent entry (one-line message).
+    """
+    if not isinstance(params, Mapping):
+        raise RobotError("params.yaml: top level must be a mapping")
+    name = str(_req(params, "name", "params"))
+    base = str(_req(params, "base", "params"))
+    sides = list(_req(params, "sides", "params"))
+    if len(sides) != 2:
+        raise RobotError("params.sides: expected [left, right]")
+    side_sign = {sides[0]: 1.0, sides[1]: -1.0}
+    target = _req(params, "target", "params")
+    target_height = _num(_req(target, "height", "params.target"), "target.height", positive=True)
+    target_mass = _num(_req(target, "mass", "params.target"), "target.mass", positive=True)
+    jtypes = _joint_types(params)
+    dfs, dfs_joints = _bodies(params, base, sides, side_sign, jtypes)
+    names = [b.name for b in dfs]
+    soles = _soles(params, sides, side_sign, names)
+    size, sole_body, sole_frame, sole_bc = soles
+    frames = _frames(params, sides, side_sign, names, soles)
+    standing = _standing(params, sides, jtypes, dfs_joints)
 
     contact = _req(params, "contact", "params")
     simulation = _req(params, "simulation", "params")
