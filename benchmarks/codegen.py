@@ -82,7 +82,7 @@ def node_kernels(vx: float, vy: float, nodes: int):
     xs = [ca.SX.sym(f"in{i}", node.sparsity_in(i)) for i in range(node.n_in())]
     y = ca.vertcat(*[ca.vec(o) for o in node.call(xs)])
     per_domain = 2 * nodes - 1 if opts.collocation == "hermite-simpson" else nodes  # + mid-points
-    count = per_domain * (2 if variant.startswith("2d") else 1)
+    count = per_domain * (2 if variant.two_domain else 1)
     return spec, variant, count, with_derivatives("node", xs, y, triu=True)
 
 

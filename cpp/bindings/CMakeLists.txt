@@ -10,6 +10,8 @@ python_add_library(_core MODULE WITH_SOABI
   module.cpp
   robot_model.cpp
   dynamics.cpp
+  options.cpp
+  variant.cpp
   gait.cpp)
 target_link_libraries(_core PRIVATE gaitopt::hzd pybind11::headers gaitopt_warnings)
 target_compile_definitions(_core PRIVATE GAITOPT_VERSION="${PROJECT_VERSION}")

@@ -1,4 +1,5 @@
-// Binding of the gait optimization problem: options in, a result out.
+// Binding of the gait optimization problem: options in, a result out (options.cpp and
+// variant.cpp bind the options and the variant).
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -13,50 +14,6 @@ namespace py = pybind11;
 namespace gaitopt_bindings {
 
 void bindGait(py::module_& m) {
-  py::class_<hzd::GaitOptions> o(m, "GaitOptions", "Options of the HZD gait problem (see docs/hzd.md).");
-  o.def(py::init<>())
-      .def_readwrite("nodes", &hzd::GaitOptions::nodes)
-      .def_readwrite("degree", &hzd::GaitOptions::degree)
-      .def_property(
-          "collocation", [](const hzd::GaitOptions& s) { return hzd::toString(s.collocation); },
-          [](hzd::GaitOptions& s, const std::string& v) { s.collocation = hzd::collocationFromString(v); })
-      .def_property(
-          "phase", [](const hzd::GaitOptions& s) { return hzd::toString(s.phase); },
-          [](hzd::GaitOptions& s, const std::string& v) { s.phase = hzd::phaseFromString(v); })
-      .def_readwrite("state_phase_min_speed", &hzd::GaitOptions::state_phase_min_speed)
-      .def_readwrite("mu", &hzd::GaitOptions::mu)
-      .def_readwrite("min_normal_force", &hzd::GaitOptions::min_normal_force)
-      .def_readwrite("yaw_friction", &hzd::GaitOptions::yaw_friction)
-      .def_readwrite("clearance", &hzd::GaitOptions::clearance)
-      .def_readwrite("foot_separation", &hzd::GaitOptions::foot_separation)
-      .def_readwrite("min_step_time", &hzd::GaitOptions::min_step_time)
-      .def_readwrite("max_step_time", &hzd::GaitOptions::max_step_time)
-      .def_readwrite("output_gain", &hzd::GaitOptions::output_gain)
-      .def_readwrite("bezier_bound_margin", &hzd::GaitOptions::bezier_bound_margin)
-      .def_readwrite("reg_acceleration", &hzd::GaitOptions::reg_acceleration)
-      .def_readwrite("mesh_grading", &hzd::GaitOptions::mesh_grading)
-      .def_readwrite("step_width_weight", &hzd::GaitOptions::step_width_weight)
-      .def_readwrite("step_width", &hzd::GaitOptions::step_width)
-      .def("mesh_fractions", &hzd::GaitOptions::meshFractions)
-      .def_readwrite("normalize_by_distance", &hzd::GaitOptions::normalize_by_distance)
-      .def_readwrite("warm_mu_strategy", &hzd::GaitOptions::warm_mu_strategy)
-      .def_readwrite("warm_mu_init", &hzd::GaitOptions::warm_mu_init)
-      .def_readwrite("warm_mu_init_slower", &hzd::GaitOptions::warm_mu_init_slower)
-      .def_readwrite("warm_retry_mu_init", &hzd::GaitOptions::warm_retry_mu_init)
-      .def_readwrite("warm_stall_change", &hzd::GaitOptions::warm_stall_change)
-      .def_readwrite("warm_watchdog_trigger", &hzd::GaitOptions::warm_watchdog_trigger)
-      .def_readwrite("warm_watchdog_trials", &hzd::GaitOptions::warm_watchdog_trials)
-      .def_readwrite("derivatives", &hzd::GaitOptions::derivatives)
-      .def_readwrite("max_iter", &hzd::GaitOptions::max_iter)
-      .def_readwrite("tol", &hzd::GaitOptions::tol)
-      .def_readwrite("print_level", &hzd::GaitOptions::print_level)
-      .def_readwrite("linear_solver_threads", &hzd::GaitOptions::linear_solver_threads)
-      .def_readwrite("left_sole", &hzd::GaitOptions::left_sole)
-      .def_readwrite("right_sole", &hzd::GaitOptions::right_sole)
-      .def_readwrite("sole_half_length", &hzd::GaitOptions::sole_half_length)
-      .def_readwrite("sole_half_width", &hzd::GaitOptions::sole_half_width)
-      .def("validate", &hzd::GaitOptions::validate, "Raise ModelError on an out-of-range option.");
-
   py::class_<hzd::DomainGuess>(m, "DomainGuess")
       .def(py::init([](Eigen::VectorXd t, Eigen::MatrixXd q, Eigen::MatrixXd v, Eigen::MatrixXd a) {
              return hzd::DomainGuess{std::move(t), std::move(q), std::move(v), std::move(a)};
@@ -106,7 +63,13 @@ void bindGait(py::module_& m) {
       .def_readonly("two_domain", &hzd::GaitResult::two_domain)
       .def_readonly("period", &hzd::GaitResult::period)
       .def_readonly("domains", &hzd::GaitResult::domains)
-      .def_readwrite("variant", &hzd::GaitResult::variant)
+      .def_property(
+          "variant", [](const hzd::GaitResult& r) { return r.variant; },
+          [](hzd::GaitResult& r, const hzd::Variant& v) { r.variant = v; },
+          "the NLP variant of x, lam_g, lam_x (set from a Variant or its text)")
+      .def_readonly("start", &hzd::GaitResult::start, "how the solve started")
+      .def_readonly("lifted", &hzd::GaitResult::lifted,
+                    "a lifted point (two_domain_start), not a solution")
       .def_readwrite("x", &hzd::GaitResult::x)
       .def_readwrite("lam_g", &hzd::GaitResult::lam_g)
       .def_readwrite("lam_x", &hzd::GaitResult::lam_x);
@@ -132,7 +95,7 @@ void bindGait(py::module_& m) {
            "result (use as `warm` for a vy != 0 command)")
       .def("variant_for", [](const hzd::GaitProblem& p, double vx, double vy) {
         return p.variantFor(hzd::GaitCommand{vx, vy});
-      }, py::arg("vx"), py::arg("vy"))
+      }, py::arg("vx"), py::arg("vy"), "The NLP variant that solves of (vx, vy) use.")
       .def("size", [](hzd::GaitProblem& p, double vx, double vy) {
         return p.size(hzd::GaitCommand{vx, vy});
       }, py::arg("vx"), py::arg("vy"), "(number of variables, number of constraints)")

@@ -1,4 +1,6 @@
-# hzd: the C++ core library.
+# hzd: the C++ core library. The gait problem is split by job: options, variant, and
+# src/gait/ (context, domain functions, transcription, derivative plan, Ipopt instances,
+# initial point, trajectories, lift), with the solve orchestration in gait_problem.cpp.
 add_library(hzd SHARED
   src/robot_model.cpp
   src/dynamics.cpp
@@ -9,6 +11,16 @@ add_library(hzd SHARED
   src/nlp_builder.cpp
   src/node_kernels.cpp
   src/split_derivatives.cpp
+  src/gait_options.cpp
+  src/variant.cpp
+  src/gait/context.cpp
+  src/gait/domain_functions.cpp
+  src/gait/transcription.cpp
+  src/gait/derivative_plan.cpp
+  src/gait/ipopt_instances.cpp
+  src/gait/initial_point.cpp
+  src/gait/trajectory.cpp
+  src/gait/lift.cpp
   src/gait_problem.cpp)
 add_library(gaitopt::hzd ALIAS hzd)
 target_include_directories(hzd PUBLIC

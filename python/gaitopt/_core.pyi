@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyMass', 'DomainGuess', 'DomainTrajectory', 'GaitOptions', 'GaitProblem', 'GaitResult', 'ImpactResult', 'MirrorMap', 'ModelError', 'ModelSummary', 'RobotModel', 'bezier', 'frame_jacobian', 'impact_map', 'inverse_dynamics', 'mass_matrix', 'summarize', 'symbolic_center_of_mass', 'symbolic_frame_placement', 'symbolic_inverse_dynamics']
+__all__: list[str] = ['BodyMass', 'DomainGuess', 'DomainTrajectory', 'GaitOptions', 'GaitProblem', 'GaitResult', 'ImpactResult', 'MirrorMap', 'ModelError', 'ModelSummary', 'OptionDescriptor', 'PhaseKind', 'RobotModel', 'StartKind', 'Variant', 'bezier', 'frame_jacobian', 'impact_map', 'inverse_dynamics', 'mass_matrix', 'option_descriptors', 'summarize', 'symbolic_center_of_mass', 'symbolic_frame_placement', 'symbolic_inverse_dynamics']
 class ModelError(ValueError):
     pass
 class RobotModel:
@@ -111,17 +111,52 @@ class ModelSummary:
     @property
     def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+class OptionDescriptor:
+    """
+    One field of GaitOptions (see option_descriptors()).
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def choices(self) -> list[str]:
+        """
+        admissible values of a 'str' option (empty: any)
+        """
+    @property
+    def default(self) -> typing.Any:
+        """
+        the default value (typed)
+        """
+    @property
+    def flag(self) -> bool:
+        """
+        a command-line flag
+        """
+    @property
+    def group(self) -> str:
+        """
+        'formulation', 'contact', 'solver', 'warm_start' or 'derivatives'
+        """
+    @property
+    def help(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def stored(self) -> bool:
+        """
+        stored with every gait (formulation, contact, tol, max_iter)
+        """
+    @property
+    def type(self) -> str:
+        """
+        'int', 'float', 'bool' or 'str'
+        """
 class GaitOptions:
     """
-    Options of the HZD gait problem (see docs/hzd.md).
+    Options of the HZD gait problem (see docs/hzd.md): the formulation (stored with each gait) and the solver's; attributes as listed by option_descriptors().
     """
-    collocation: str
-    derivatives: str
-    left_sole: str
-    normalize_by_distance: bool
-    phase: str
-    right_sole: str
-    warm_mu_strategy: str
     def __init__(self) -> None:
         ...
     def mesh_fractions(self) -> list[float]:
@@ -132,171 +167,456 @@ class GaitOptions:
         """
     @property
     def bezier_bound_margin(self) -> float:
-        ...
+        """
+        Bezier coefficient bounds: joint limits widened by this fraction of the range (default 0) (formulation, stored)
+        """
     @bezier_bound_margin.setter
-    def bezier_bound_margin(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def bezier_bound_margin(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def clearance(self) -> float:
-        ...
+        """
+        m, swing sole height at mid-step (formulation, stored)
+        """
     @clearance.setter
-    def clearance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def clearance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def collocation(self) -> str:
+        """
+        trapezoidal | hermite-simpson (formulation, stored)
+        """
+    @collocation.setter
+    def collocation(self, arg1: str) -> None:
         ...
     @property
     def degree(self) -> int:
-        ...
+        """
+        Bezier degree of the virtual constraints (5..7) (formulation, stored)
+        """
     @degree.setter
-    def degree(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def degree(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def derivatives(self) -> str:
+        """
+        Jacobian/Hessian evaluation: auto (compiled node kernels if cached, else vm; default) | compiled (compile missing kernels first, ~1 min once) | vm (CasADi's VM) | vm-split (derivatives)
+        """
+    @derivatives.setter
+    def derivatives(self, arg1: str) -> None:
         ...
     @property
     def foot_separation(self) -> float:
-        ...
+        """
+        m, minimum lateral distance of the soles (formulation, stored)
+        """
     @foot_separation.setter
-    def foot_separation(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def foot_separation(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def left_sole(self) -> str:
+        """
+        frame of the left sole (contact, stored)
+        """
+    @left_sole.setter
+    def left_sole(self, arg1: str) -> None:
         ...
     @property
     def linear_solver_threads(self) -> int:
-        ...
+        """
+        BLAS threads under MUMPS (0: the library's default) (solver)
+        """
     @linear_solver_threads.setter
-    def linear_solver_threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def linear_solver_threads(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_iter(self) -> int:
-        ...
+        """
+        Ipopt iteration limit (solver, stored)
+        """
     @max_iter.setter
-    def max_iter(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def max_iter(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def max_step_time(self) -> float:
-        ...
+        """
+        s, upper bound of each step duration (formulation, stored)
+        """
     @max_step_time.setter
-    def max_step_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def max_step_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def mesh_grading(self) -> float:
-        ...
+        """
+        node spacing: 0 uniform .. 1 Chebyshev (shorter intervals at lift-off/touchdown) (formulation, stored)
+        """
     @mesh_grading.setter
-    def mesh_grading(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def mesh_grading(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def min_normal_force(self) -> float:
-        ...
+        """
+        N, stance normal force lower bound (formulation, stored)
+        """
     @min_normal_force.setter
-    def min_normal_force(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def min_normal_force(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def min_step_time(self) -> float:
-        ...
+        """
+        s, lower bound of each step duration (formulation, stored)
+        """
     @min_step_time.setter
-    def min_step_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def min_step_time(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def mu(self) -> float:
-        ...
+        """
+        friction coefficient (formulation, stored)
+        """
     @mu.setter
-    def mu(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def mu(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def nodes(self) -> int:
-        ...
+        """
+        collocation nodes per domain (formulation, stored)
+        """
     @nodes.setter
-    def nodes(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def nodes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def normalize_by_distance(self) -> bool:
+        """
+        divide the cost by the distance of the cycle (formulation, stored)
+        """
+    @normalize_by_distance.setter
+    def normalize_by_distance(self, arg1: bool) -> None:
         ...
     @property
     def output_gain(self) -> float:
-        ...
+        """
+        1/s, gain eps of the output dynamics (formulation, stored)
+        """
     @output_gain.setter
-    def output_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def output_gain(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def phase(self) -> str:
+        """
+        auto (default: state if |vx| >= state_phase_min_speed, else time) | state (HZD, hip progression) | time (formulation, stored)
+        """
+    @phase.setter
+    def phase(self, arg1: str) -> None:
         ...
     @property
     def print_level(self) -> int:
-        ...
+        """
+        Ipopt print level (0..12) (solver)
+        """
     @print_level.setter
-    def print_level(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def print_level(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def reg_acceleration(self) -> float:
-        ...
+        """
+        weight of the acceleration regularisation against the torque cost (formulation, stored)
+        """
     @reg_acceleration.setter
-    def reg_acceleration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def reg_acceleration(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def right_sole(self) -> str:
+        """
+        frame of the right sole (contact, stored)
+        """
+    @right_sole.setter
+    def right_sole(self, arg1: str) -> None:
         ...
     @property
     def sole_half_length(self) -> float:
-        ...
+        """
+        m, half length of the sole (CoP bound) (contact, stored)
+        """
     @sole_half_length.setter
-    def sole_half_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def sole_half_length(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sole_half_width(self) -> float:
-        ...
+        """
+        m, half width of the sole (CoP bound) (contact, stored)
+        """
     @sole_half_width.setter
-    def sole_half_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def sole_half_width(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def state_phase_min_speed(self) -> float:
-        ...
+        """
+        m/s, |vx| from which phase auto uses the state phase (solver)
+        """
     @state_phase_min_speed.setter
-    def state_phase_min_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def state_phase_min_speed(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def step_width(self) -> float:
-        ...
+        """
+        m, target step width of step_width_weight (default 0.18, hip width) (formulation, stored)
+        """
     @step_width.setter
-    def step_width(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def step_width(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def step_width_weight(self) -> float:
-        ...
+        """
+        weight of the step-width cost ((width - step_width) / 0.1 m)^2 (0 = off) (formulation, stored)
+        """
     @step_width_weight.setter
-    def step_width_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def step_width_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def tol(self) -> float:
-        ...
+        """
+        Ipopt tolerance (solver, stored)
+        """
     @tol.setter
-    def tol(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def tol(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def warm_mu_init(self) -> float:
-        ...
+        """
+        initial barrier parameter of those warm starts (default 1e-7) (warm_start)
+        """
     @warm_mu_init.setter
-    def warm_mu_init(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def warm_mu_init(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def warm_mu_init_slower(self) -> float:
-        ...
+        """
+        the same at a slower command than the source's (default 0: warm_mu_init) (warm_start)
+        """
     @warm_mu_init_slower.setter
-    def warm_mu_init_slower(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def warm_mu_init_slower(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def warm_mu_strategy(self) -> str:
+        """
+        barrier strategy of warm starts at a new command: monotone (default) | adaptive (warm_start)
+        """
+    @warm_mu_strategy.setter
+    def warm_mu_strategy(self, arg1: str) -> None:
         ...
     @property
     def warm_retry_mu_init(self) -> float:
-        ...
+        """
+        a warm start from a smaller mu that stalls restarts with this one (default 1e-6; 0: no guard) (warm_start)
+        """
     @warm_retry_mu_init.setter
-    def warm_retry_mu_init(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def warm_retry_mu_init(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def warm_stall_change(self) -> float:
-        ...
+        """
+        relative change of the constraint violation that the stall guard counts as none (default 0.01) (warm_start)
+        """
     @warm_stall_change.setter
-    def warm_stall_change(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def warm_stall_change(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def warm_watchdog_trials(self) -> int:
-        ...
+        """
+        warm starts: iterations the watchdog may try (default 6; 0: Ipopt's 3) (warm_start)
+        """
     @warm_watchdog_trials.setter
-    def warm_watchdog_trials(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def warm_watchdog_trials(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def warm_watchdog_trigger(self) -> int:
-        ...
+        """
+        warm starts: shortened steps before Ipopt's watchdog tries full steps (default 2; 0: Ipopt's 10) (warm_start)
+        """
     @warm_watchdog_trigger.setter
-    def warm_watchdog_trigger(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def warm_watchdog_trigger(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def yaw_friction(self) -> float:
-        ...
+        """
+        m, |m_z| <= yaw_friction * f_z (formulation, stored)
+        """
     @yaw_friction.setter
-    def yaw_friction(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def yaw_friction(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PhaseKind:
+    """
+    Phase variable of the virtual constraints.
+    
+    Members:
+    
+      time
+    
+      state
+    """
+    __members__: typing.ClassVar[dict[str, PhaseKind]]
+    state: typing.ClassVar[PhaseKind]
+    time: typing.ClassVar[PhaseKind]
+    @typing.overload
+    def __eq__(self, other: PhaseKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: PhaseKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class StartKind:
+    """
+    How a solve started (GaitResult.start); each kind has its own Ipopt instance per variant.
+    
+    Members:
+    
+      cold
+    
+      resolve
+    
+      new_command
+    
+      lifted
+    
+      slower
+    
+      retry
+    """
+    __members__: typing.ClassVar[dict[str, StartKind]]
+    cold: typing.ClassVar[StartKind]
+    lifted: typing.ClassVar[StartKind]
+    new_command: typing.ClassVar[StartKind]
+    resolve: typing.ClassVar[StartKind]
+    retry: typing.ClassVar[StartKind]
+    slower: typing.ClassVar[StartKind]
+    @typing.overload
+    def __eq__(self, other: StartKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: StartKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Variant:
+    """
+    An NLP variant of the gait problem: domains (1: one step, mirrored; 2), phase and direction (+1/-1 for the state phase, 0 for time). Text form '1d-time', '2d-state+', ...; '' (falsy) is no variant.
+    """
+    phase: PhaseKind
+    @staticmethod
+    def parse(text: str) -> Variant:
+        ...
+    def __bool__(self) -> bool:
+        ...
+    def __eq__(self, arg0: typing.Any) -> bool:
+        ...
+    def __format__(self, arg0: str) -> typing.Any:
+        ...
+    def __getstate__(self) -> str:
+        ...
+    def __hash__(self) -> int:
+        ...
+    @typing.overload
+    def __init__(self) -> None:
+        ...
+    @typing.overload
+    def __init__(self, text: str) -> None:
+        """
+        From the text form ('1d-time', '2d-state+', '1d-state-'; '' is no variant); ModelError otherwise.
+        """
+    @typing.overload
+    def __init__(self, domains: typing.SupportsInt | typing.SupportsIndex, phase: PhaseKind, direction: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    def __lt__(self, arg0: Variant) -> bool:
+        ...
+    def __ne__(self, arg0: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: str) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    def can_warm(self, source: Variant) -> bool:
+        """
+        Whether a result of variant `source` gives this one a primal-dual warm start: the same variant, or the one-step variant of the same phase (through its lift) when this one has two domains.
+        """
+    def lifts_from(self, source: Variant) -> bool:
+        """
+        Whether a result of `source` reaches this variant through a lift.
+        """
+    def with_domains(self, domains: typing.SupportsInt | typing.SupportsIndex) -> Variant:
+        ...
+    @property
+    def direction(self) -> int:
+        ...
+    @direction.setter
+    def direction(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def domains(self) -> int:
+        ...
+    @domains.setter
+    def domains(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def state_phase(self) -> bool:
+        ...
+    @property
+    def two_domain(self) -> bool:
         ...
 class DomainGuess:
     def __init__(self, t: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], v: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], a: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
@@ -368,7 +688,6 @@ class DomainTrajectory:
     def wrench_mid(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
 class GaitResult:
-    variant: str
     def __init__(self) -> None:
         ...
     @property
@@ -396,6 +715,11 @@ class GaitResult:
     def lam_x(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
         ...
     @property
+    def lifted(self) -> bool:
+        """
+        a lifted point (two_domain_start), not a solution
+        """
+    @property
     def max_violation(self) -> float:
         ...
     @property
@@ -411,6 +735,11 @@ class GaitResult:
     def solve_time(self) -> float:
         ...
     @property
+    def start(self) -> StartKind:
+        """
+        how the solve started
+        """
+    @property
     def status(self) -> str:
         ...
     @property
@@ -418,6 +747,14 @@ class GaitResult:
         ...
     @property
     def two_domain(self) -> bool:
+        ...
+    @property
+    def variant(self) -> Variant:
+        """
+        the NLP variant of x, lam_g, lam_x (set from a Variant or its text)
+        """
+    @variant.setter
+    def variant(self, arg1: Variant) -> None:
         ...
     @property
     def vx(self) -> float:
@@ -470,8 +807,10 @@ class GaitProblem:
         """
         Primal-dual point of the two-domain variant at (vx, 0) from a converged one-step result (use as `warm` for a vy != 0 command)
         """
-    def variant_for(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex) -> str:
-        ...
+    def variant_for(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex) -> Variant:
+        """
+        The NLP variant that solves of (vx, vy) use.
+        """
     @property
     def options(self) -> GaitOptions:
         ...
@@ -515,6 +854,10 @@ def inverse_dynamics(robot: RobotModel, q: typing.Annotated[numpy.typing.ArrayLi
     """
 def mass_matrix(robot: RobotModel, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     ...
+def option_descriptors() -> list[OptionDescriptor]:
+    """
+    Every field of GaitOptions once, in declaration order: name, type, default, group, help, choices, stored, flag.
+    """
 def summarize(robot: RobotModel, top_frame: str, foot_frames: collections.abc.Sequence[str], joints: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> ModelSummary:
     """
     Masses, limits, height (top frame over lowest foot) and CoM height at `joints`.

@@ -14,37 +14,35 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from gaitopt import _core
 from gaitopt.guess import walking_guess
 from gaitopt.robot.spec import RobotSpec
 
-#: Option name -> (GaitOptions attribute, type, help) exposed on the command line.
-OPTION_FLAGS = {
-    "nodes": (int, "collocation nodes per domain"),
-    "mesh_grading": (float, "node spacing: 0 uniform .. 1 Chebyshev (shorter intervals at lift-off/touchdown)"),
-    "degree": (int, "Bezier degree of the virtual constraints (5..7)"),
-    "bezier_bound_margin": (float, "Bezier coefficient bounds: joint limits widened by this fraction of the range (default 0)"),
-    "collocation": (str, "trapezoidal | hermite-simpson"),
-    "phase": (str, "auto (default: state if |vx| >= 0.2 m/s, else time) | state (HZD, hip progression) | time"),
-    "mu": (float, "friction coefficient"),
-    "min_normal_force": (float, "N, stance normal force lower bound"),
-    "clearance": (float, "m, swing sole height at mid-step"),
-    "foot_separation": (float, "m, minimum lateral distance of the soles"),
-    "step_width_weight": (float, "weight of the step-width cost ((width - step_width) / 0.1 m)^2 (0 = off)"),
-    "step_width": (float, "m, target step width of step_width_weight (default 0.18, hip width)"),
-    "min_step_time": (float, "s, lower bound of each step duration"),
-    "max_step_time": (float, "s, upper bound of each step duration"),
-    "warm_mu_strategy": (str, "barrier strategy of warm starts at a new command: monotone (default) | adaptive"),
-    "warm_mu_init": (float, "initial barrier parameter of those warm starts (default 1e-7)"),
-    "warm_mu_init_slower": (float, "the same at a slower command than the source's (default 0: warm_mu_init)"),
-    "warm_retry_mu_init": (float, "a warm start from a smaller mu that stalls restarts with this one (default 1e-6; 0: no guard)"),
-    "warm_stall_change": (float, "relative change of the constraint violation that the stall guard counts as none (default 0.01)"),
-    "warm_watchdog_trigger": (int, "warm starts: shortened steps before Ipopt's watchdog tries full steps (default 2; 0: Ipopt's 10)"),
-    "warm_watchdog_trials": (int, "warm starts: iterations the watchdog may try (default 6; 0: Ipopt's 3)"),
-    "derivatives": (str, "Jacobian/Hessian evaluation: auto (compiled node kernels if cached, else vm; default) | "
-                         "compiled (compile missing kernels first, ~1 min once) | vm (CasADi's VM) | vm-split"),
-    "max_iter": (int, "Ipopt iteration limit"),
-    "tol": (float, "Ipopt tolerance"),
-}
+def _flag_bool(text: str) -> bool:
+    """A command-line boolean: true/false, yes/no, on/off or 1/0."""
+    t = str(text).strip().lower()
+    if t in ("1", "true", "yes", "on"):
+        return True
+    if t in ("0", "false", "no", "off"):
+        return False
+    raise ValueError(f"not a boolean: {text!r}")
+
+
+_flag_bool.__name__ = "bool"  # argparse names the type in its error message
+
+#: Python type of each descriptor type (command-line conversion).
+_FLAG_TYPES = {"int": int, "float": float, "str": str, "bool": _flag_bool}
+
+#: Every GaitOptions field, as the C++ core lists it (name, type, default, group, help,
+#: choices, stored, flag): the one list the flags and the stored dict are made from.
+OPTION_DESCRIPTORS = tuple(_core.option_descriptors())
+
+#: Option name -> (type, help) exposed on the command line (the descriptors with ``flag``;
+#: the sole geometry comes from the robot instead).
+OPTION_FLAGS = {d.name: (_FLAG_TYPES[d.type], d.help) for d in OPTION_DESCRIPTORS if d.flag}
+
+#: Options stored with every gait (the formulation, the sole geometry, tol and max_iter).
+STORED_OPTIONS = tuple(d.name for d in OPTION_DESCRIPTORS if d.stored)
 
 
 def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
@@ -61,13 +59,9 @@ def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
 
 
 def options_dict(o) -> dict:
-    """Plain dict of a GaitOptions (written to the gait file, read by verify)."""
-    keys = ["nodes", "mesh_grading", "degree", "collocation", "phase", "mu", "min_normal_force",
-            "yaw_friction", "clearance", "foot_separation", "step_width_weight", "step_width",
-            "min_step_time", "max_step_time",
-            "output_gain", "bezier_bound_margin", "reg_acceleration", "normalize_by_distance", "max_iter", "tol",
-            "sole_half_length", "sole_half_width", "left_sole", "right_sole"]
-    return {k: getattr(o, k) for k in keys}
+    """Plain dict of the stored options of a GaitOptions (written to the gait file and the
+    library manifest, read by verify): :data:`STORED_OPTIONS`."""
+    return {k: getattr(o, k) for k in STORED_OPTIONS}
 
 
 def guess_for(core, spec: RobotSpec, vx: float, vy: float, nodes: int, step_time: float):
@@ -88,7 +82,7 @@ def warm_from_gait(core, gait: Mapping):
     s = gait.get("solver")
     if s and all(k in s for k in ("variant", "x", "lam_g", "lam_x")):
         warm = core.GaitResult()
-        warm.variant = str(s["variant"])
+        warm.variant = str(s["variant"])  # the stored text, parsed once here
         warm.x = list(np.asarray(s["x"], dtype=float))
         warm.lam_g = list(np.asarray(s["lam_g"], dtype=float))
         warm.lam_x = list(np.asarray(s["lam_x"], dtype=float))
@@ -117,8 +111,8 @@ def result_to_gait(res, spec: RobotSpec) -> dict:
             "period": res.period, "iterations": res.iterations, "solve_time": res.solve_time,
             "eval_time": res.eval_time, "objective": res.objective,
             "max_violation": res.max_violation, "worst_constraint": res.worst_constraint,
-            "two_domain": bool(res.two_domain), "variant": res.variant,
-            "solver": {"variant": res.variant, "x": np.asarray(res.x),
+            "two_domain": bool(res.two_domain), "variant": str(res.variant),
+            "solver": {"variant": str(res.variant), "x": np.asarray(res.x),
                        "lam_g": np.asarray(res.lam_g), "lam_x": np.asarray(res.lam_x)},
             **doms}
 

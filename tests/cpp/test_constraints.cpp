@@ -199,7 +199,7 @@ void checkAllJacobians(const hzd::GaitCommand& c, int domain, unsigned seed) {
   for (const auto& n : kFunctions) BOOST_TEST_REQUIRE(fs.count(n) == 1u, "missing " << n);
   std::mt19937 gen(seed);
   const Point p = randomPoint(humanoid(), gen, alphaSize(fs));
-  const std::string label = problem().variantFor(c) + " domain " + std::to_string(domain);
+  const std::string label = problem().variantFor(c).str() + " domain " + std::to_string(domain);
   for (const auto& n : kFunctions) checkJacobian(fs.at(n), inputsFor(n, p), label);
 }
 
@@ -207,7 +207,7 @@ void checkAllJacobians(const hzd::GaitCommand& c, int domain, unsigned seed) {
 void checkValues(const hzd::GaitCommand& c, int domain, unsigned seed) {
   const auto& r = humanoid();
   auto fs = problem().constraintFunctions(c, domain);
-  const bool state_phase = problem().variantFor(c).find("state") != std::string::npos;
+  const bool state_phase = problem().variantFor(c).statePhase();
   const std::string stance = domain == 0 ? "right_sole" : "left_sole";
   const std::string swing = domain == 0 ? "left_sole" : "right_sole";
   const double side = domain == 0 ? 1.0 : -1.0;
@@ -343,10 +343,10 @@ BOOST_AUTO_TEST_CASE(sole_acceleration_is_time_derivative_of_velocity) {
 BOOST_AUTO_TEST_CASE(constraint_functions_are_named_and_sized) {
   const auto& r = humanoid();
   const hzd::GaitCommand c2{0.3, 0.1}, c1{0.1, 0.0};
-  BOOST_TEST(problem().variantFor(c2) == "2d-state+");
-  BOOST_TEST(problem().variantFor(c1) == "1d-time");
-  BOOST_TEST(problem().variantFor({0.5, 0.0}) == "1d-state+");
-  BOOST_TEST(problem().variantFor({-0.3, 0.0}) == "1d-state-");
+  BOOST_TEST(problem().variantFor(c2).str() == "2d-state+");
+  BOOST_TEST(problem().variantFor(c1).str() == "1d-time");
+  BOOST_TEST(problem().variantFor({0.5, 0.0}).str() == "1d-state+");
+  BOOST_TEST(problem().variantFor({-0.3, 0.0}).str() == "1d-state-");
   auto fs = problem().constraintFunctions(c2, 1);
   const casadi::Function& node = fs.at("node");
   BOOST_TEST(node.n_in() == 9);

@@ -12,6 +12,8 @@ from typing import Iterable, Mapping
 
 import numpy as np
 
+from gaitopt import _core as core
+
 __all__ = ["CROSS_VARIANT_COST", "neighbours", "plan_tree", "edge_rank", "liftable", "sources"]
 
 #: Dijkstra weight of a grid edge between different NLP variants (a same-variant edge is 1).
@@ -26,7 +28,7 @@ def neighbours(ix: int, iy: int, nx: int, ny: int) -> Iterable[tuple[int, int]]:
 
 
 def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
-              variant: Mapping[tuple[int, int], str], cross_cost: float = CROSS_VARIANT_COST
+              variant: Mapping[tuple[int, int], core.Variant | str], cross_cost: float = CROSS_VARIANT_COST
               ) -> tuple[dict, dict]:
     """Shortest-path continuation tree over the cells to solve.
 
@@ -69,7 +71,12 @@ def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
     return parent, dist
 
 
-def edge_rank(parent_variant: str, child_variant: str) -> int:
+def as_variant(v) -> core.Variant:
+    """A core.Variant from a Variant or its stored text ("1d-time", "2d-state+", "" for none)."""
+    return v if isinstance(v, core.Variant) else core.Variant(str(v))
+
+
+def edge_rank(parent_variant, child_variant) -> int:
     """0: same variant (primal-dual warm start), 1: a one-step parent lifted to a two-domain
     child (primal-dual), 2: another variant (its trajectories as the guess)."""
     if parent_variant == child_variant:
@@ -77,11 +84,11 @@ def edge_rank(parent_variant: str, child_variant: str) -> int:
     return 1 if liftable(parent_variant, child_variant) else 2
 
 
-def liftable(parent_variant: str, child_variant: str) -> bool:
+def liftable(parent_variant, child_variant) -> bool:
     """A one-step parent starts a two-domain child of the same phase with a primal-dual
-    point (its lift, GaitProblem.two_domain_start): as good an edge as a same-variant one."""
-    return (parent_variant.startswith("1d-") and child_variant.startswith("2d-")
-            and parent_variant[3:] == child_variant[3:])
+    point (its lift, GaitProblem.two_domain_start): as good an edge as a same-variant one.
+    Variants or their stored text."""
+    return as_variant(child_variant).lifts_from(as_variant(parent_variant))
 
 
 def sources(c, parent, state, variant, name, nx, ny, solve_set) -> list:

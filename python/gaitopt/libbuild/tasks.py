@@ -22,7 +22,7 @@ from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.writer import write_gait
-from gaitopt.libbuild.plan import liftable as is_liftable
+from gaitopt.libbuild.plan import as_variant, liftable as is_liftable
 from gaitopt.libbuild.store import write_json_atomic
 from gaitopt.robot.spec import load_robot
 from gaitopt.verify import verify_gait
@@ -116,7 +116,7 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
             warm = None
         # a neighbour's trajectories of the same kind (one-step / two-domain) start this variant
         # directly; across kinds the solver's own pre-solve path is used
-        same_kind = str(prev.get("variant", ""))[:2] == target_variant[:2]
+        same_kind = as_variant(prev.get("variant", "")).domains == target_variant.domains
         starts.append((("warm:" if warm is not None else "guess:") + stem, warm, guess, same_kind))
     starts.append(("cold", None, None, False))
     attempts, reason, res, gait, label = [], "", None, None, "cold"
@@ -154,7 +154,7 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
             res, gait, _ = attempt(label, rproblem, ropts, rguess, None, direct=True)
             if gait is not None:
                 break
-    summary = {"name": task["name"], "vx": vx, "vy": vy, "variant": target_variant,
+    summary = {"name": task["name"], "vx": vx, "vy": vy, "variant": str(target_variant),
                "attempts": attempts, "wall": time.perf_counter() - t_start, "pid": os.getpid()}
     if gait is None:
         summary.update(status="failed", reason=reason, start=starts[0][0],
@@ -182,7 +182,7 @@ def mirror_cell_task(task: Mapping[str, Any]) -> dict:
     src = read_gait(store / f"{task['source']}.h5")
     gait = mirror_gait(src, spec)
     report = verify_gait(gait, spec)
-    summary = {"name": task["name"], "vx": gait["vx"], "vy": gait["vy"], "variant": src.get("variant", ""),
+    summary = {"name": task["name"], "vx": gait["vx"], "vy": gait["vy"], "variant": str(src.get("variant", "")),
                "start": "mirror:" + task["source"], "iterations": 0, "solve_time": 0.0,
                "pid": os.getpid()}
     if report.failed():

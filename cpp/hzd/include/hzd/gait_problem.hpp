@@ -10,6 +10,11 @@
 // The problem (model) is separate from its workspace: GaitProblem builds each NLP
 // variant once, with the command (vx, vy) as an NLP parameter, and reuses it for every
 // command; a GaitResult carries the primal/dual point for warm starts.
+//
+// Implementation, one job per file (hzd/gait/*.hpp): the domain functions, the
+// transcription of a variant into its NLP (VariantModel), the derivative plan, the Ipopt
+// instances of a variant (VariantData), the initial point, trajectory packing, the lift of
+// a one-step gait to a two-domain start, and the solve orchestration (gait_problem.cpp).
 #pragma once
 
 #include <functional>
@@ -21,104 +26,11 @@
 #include <Eigen/Core>
 #include <casadi/casadi.hpp>
 
-#include "hzd/mirror.hpp"
+#include "hzd/gait_options.hpp"
 #include "hzd/robot_model.hpp"
+#include "hzd/variant.hpp"
 
 namespace hzd {
-
-enum class Collocation { Trapezoidal, HermiteSimpson };
-enum class PhaseType { Auto, State, Time };
-
-std::string toString(Collocation c);
-std::string toString(PhaseType p);
-Collocation collocationFromString(const std::string& s);
-PhaseType phaseFromString(const std::string& s);
-
-/// Options of the problem. validate() refuses out-of-range values (ModelError, one line).
-struct GaitOptions {
-  int nodes = 16;          ///< collocation nodes per domain (>= 4)
-  /// Node spacing in a domain: node k at t_k = T s_k, s_k = (1 - g) k/(N-1) + g (1 -
-  /// cos(pi k/(N-1)))/2; g = 0 is uniform, g = 1 Chebyshev-Lobatto. Grading puts shorter
-  /// intervals at lift-off and touchdown, where the motion changes fastest and the
-  /// discretisation error peaks (benchmarks/solve.py measures it).
-  double mesh_grading = 0.5;
-  int degree = 5;          ///< Bezier degree of the virtual constraints (5..7)
-  Collocation collocation = Collocation::Trapezoidal;
-  /// Auto by default: the state-based phase (HZD, monotonic hip progression) where the
-  /// hip progresses, |vx| >= state_phase_min_speed, the time-based one otherwise
-  /// (stepping in place or sideways has no monotonic progression along the heading).
-  PhaseType phase = PhaseType::Auto;
-  double state_phase_min_speed = 0.2;  ///< m/s
-  double mu = 0.6;                     ///< friction coefficient of the pyramid
-  double min_normal_force = 20.0;      ///< N, stance normal force lower bound
-  double yaw_friction = 0.02;          ///< m: |m_z| <= yaw_friction * f_z
-  double clearance = 0.05;             ///< m, swing sole height at mid-step (>=)
-  double foot_separation = 0.14;       ///< m, lateral sole distance (no crossing, >=)
-  double min_step_time = 0.3, max_step_time = 0.8;  ///< s, bounds of each step duration
-  /// Bounds of the Bezier coefficients: the joint limits widened by this fraction of the
-  /// joint range on each side. 0 keeps the whole curve within the limits (convex hull);
-  /// > 0 lets coefficients pass them while the nodes still respect them (variable bounds
-  /// on q), which lowered most measured torque costs by 3-8 % (docs/hzd.md).
-  double bezier_bound_margin = 0.0;
-  double output_gain = 10.0;           ///< eps of the output dynamics, 1/s
-  double reg_acceleration = 1e-3;      ///< weight of int ||a / 10||^2 dt against the torque cost
-  /// Step width: weight of sum over steps of ((d_td - step_width) / 0.1 m)^2 against the torque
-  /// cost, d_td the lateral distance of the soles at touchdown (stance sole frame); 0 = off
-  /// (the torque-optimal gaits of humanoid23 step 0.22-0.29 m wide at vy = 0).
-  double step_width_weight = 0.0;
-  double step_width = 0.18;            ///< m, the target of step_width_weight (hip width)
-  bool normalize_by_distance = false;  ///< divide the cost by the cycle distance
-  /// Barrier strategy and initial barrier parameter of a warm start at a new command (the
-  /// library's continuation steps, `--warm-start` from another gait): "monotone" (Fiacco-
-  /// McCormick, mu from warm_mu_init down) or "adaptive" (Ipopt's mu oracle, as cold
-  /// starts). Measured (benchmarks/solve.py --baseline warm-adaptive): monotone avoids the
-  /// long excursions of adaptive warm starts (up to 368 iterations). A warm start at its own
-  /// command (re-solve) and a lifted start keep the adaptive strategy.
-  std::string warm_mu_strategy = "monotone";
-  /// 1e-7: with the watchdog below such starts take 5-13 iterations in most cases
-  /// (benchmarks/warm_start.py, N = 16), where 1e-6 spends ~6 on the final drop of mu.
-  double warm_mu_init = 1e-7;
-  /// Initial mu of a warm start at a slower command (|(vx, vy)| below the source's); 0 =
-  /// warm_mu_init (session 5 started only those at 1e-7, the others at 1e-6).
-  double warm_mu_init_slower = 0.0;
-  /// Stall guard: a warm start at a new command whose initial mu is below this value is
-  /// stopped when its constraint violation changes by less than warm_stall_change (relative)
-  /// over three consecutive iterations among the first twelve, and restarted from the same
-  /// warm point with this mu (hzd::StallGuard). Both attempts are counted in the result.
-  /// 0 = no guard.
-  double warm_retry_mu_init = 1e-6;
-  double warm_stall_change = 0.01;
-  /// Ipopt's watchdog in warm starts at a new command (watchdog_shortened_iter_trigger,
-  /// watchdog_trial_iter_max): after warm_watchdog_trigger consecutive shortened line-search
-  /// steps, try full steps for up to warm_watchdog_trials iterations. From a neighbour's
-  /// gait the first full step raises the constraint violation (0.1 -> 7) and the filter
-  /// backtracks to steps of ~1e-3 until Ipopt's default watchdog (10, 3) fires; then ~4
-  /// full steps converge. 0 = Ipopt's default.
-  int warm_watchdog_trigger = 2;
-  int warm_watchdog_trials = 6;
-  /// How Ipopt gets the constraint Jacobian and the Lagrangian Hessian:
-  ///   "auto": from compiled per-node kernels if they are in the kernel cache
-  ///           (hzd/node_kernels.hpp), else as "vm";
-  ///   "compiled": the same, compiling missing kernels first (about a minute per node
-  ///           function, once per robot and options; needs a C compiler);
-  ///   "vm": the NLP expanded to one SX graph, differentiated and run in CasADi's VM;
-  ///   "vm-split": the assembly of "compiled" with the node kernels in the VM (for tests).
-  /// The kernels apply where every node input is an affine function of the variables
-  /// (trapezoidal collocation); otherwise "vm" is used. GaitResult::derivatives says which.
-  std::string derivatives = "auto";
-  int max_iter = 1000;
-  double tol = 1e-6;
-  int print_level = 0;                 ///< Ipopt print level (0..12)
-  /// Threads of the BLAS under MUMPS (the casadi wheel's OpenBLAS); 0 keeps its default
-  /// (all cores). 1 is measured ~2x faster for these small sparse factorizations on a
-  /// 2-core machine, and is what parallel library builds want (benchmarks/solve.py).
-  int linear_solver_threads = 1;
-  std::string left_sole = "left_sole", right_sole = "right_sole";
-  double sole_half_length = 0.11, sole_half_width = 0.05;  ///< m, CoP bounds
-  void validate() const;
-  /// Normalised node times s_0 = 0 < s_1 < ... < s_{N-1} = 1 of a domain (dim nodes).
-  std::vector<double> meshFractions() const;
-};
 
 /// Commanded average base velocity over the cycle, m/s (world frame, heading = +x).
 struct GaitCommand {
@@ -156,6 +68,11 @@ struct GaitResult {
   /// A warm start at a new command that the stall guard stopped and restarted with
   /// GaitOptions::warm_retry_mu_init (iterations and times count both attempts).
   bool retried = false;
+  /// How the solve started (its first attempt); StartKind::Lifted for a lifted point.
+  StartKind start = StartKind::Cold;
+  /// A lifted point (twoDomainStart), not a solution: a warm start from it is a
+  /// StartKind::Lifted start.
+  bool lifted = false;
   double solve_time = 0.0;       ///< s, wall, whole nlpsol call
   double eval_time = 0.0;        ///< s, wall, spent evaluating NLP functions
   /// What evaluated the derivatives: "compiled" (node kernels), "vm" or "vm-split".
@@ -167,8 +84,8 @@ struct GaitResult {
   bool two_domain = false;       ///< false: one step solved, the second mirrored
   double period = 0.0;           ///< s, full cycle (two steps)
   std::vector<DomainTrajectory> domains;  ///< always 2: right stance, left stance
-  // Warm start data (only valid for the same variant key).
-  std::string variant;
+  // Warm start data (only valid for a variant that Variant::canWarm from this one).
+  Variant variant;
   std::vector<double> x, lam_g, lam_x;
 };
 
@@ -201,8 +118,8 @@ class GaitProblem {
   /// one-step result of this problem at its command's vx.
   GaitResult twoDomainStart(const GaitResult& one_step);
 
-  /// The NLP variant a command uses ("1d-time", "2d-state+", ...).
-  std::string variantFor(const GaitCommand& command) const;
+  /// The NLP variant a command uses (text form "1d-time", "2d-state+", ...).
+  Variant variantFor(const GaitCommand& command) const;
   /// Number of decision variables and constraints of a command's variant (builds it).
   std::pair<int, int> size(const GaitCommand& command);
 
@@ -239,7 +156,7 @@ class GaitProblem {
   const GaitOptions& options() const;
 
  private:
-  GaitResult solveVariant(const GaitCommand& command, const std::string& key,
+  GaitResult solveVariant(const GaitCommand& command, const Variant& key,
                           const std::vector<DomainGuess>& guess, const GaitResult* warm,
                           const Eigen::VectorXd& standing_q);
   struct Impl;
