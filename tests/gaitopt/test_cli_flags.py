@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from gaitopt.cli import build_parser, main
@@ -15,7 +17,7 @@ def test_out_flag_and_its_old_spelling(cmd, default):
     assert p.parse_args([cmd]).out == default
     for flag in ("-o", "--out", "--output"):
         assert p.parse_args([cmd, flag, "x.h5"]).out == "x.h5"
-    assert "--output" not in p._subparsers._group_actions[0].choices[cmd].format_help()
+    assert not re.search(r"--output(?![-\w])", p._subparsers._group_actions[0].choices[cmd].format_help())
 
 
 def test_robot_flag_everywhere():
