@@ -278,8 +278,16 @@ def _add_robot(p: argparse.ArgumentParser) -> None:
 
 
 def _add_options(p: argparse.ArgumentParser) -> None:
-    for name, (typ, hlp) in S.OPTION_FLAGS.items():
-        p.add_argument("--" + name.replace("_", "-"), dest=name, type=typ, default=None, help=hlp)
+    """The GaitOptions flags, from the core's option descriptors, grouped as they are."""
+    groups: dict[str, argparse._ArgumentGroup] = {}
+    for d in S.OPTION_DESCRIPTORS:
+        if d.name not in S.OPTION_FLAGS:
+            continue
+        if d.group not in groups:
+            groups[d.group] = p.add_argument_group(d.group.replace("_", " ") + " options")
+        typ, hlp = S.OPTION_FLAGS[d.name]
+        groups[d.group].add_argument("--" + d.name.replace("_", "-"), dest=d.name, type=typ,
+                                     default=None, help=hlp)
 
 
 def build_parser() -> argparse.ArgumentParser:
