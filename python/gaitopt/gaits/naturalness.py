@@ -31,6 +31,9 @@ from typing import Mapping, Sequence
 import numpy as np
 import yaml
 
+from gaitopt.gaits.reader import read_gait
+from gaitopt.gaits.reference import gait_reference
+from gaitopt.robot import load_robot
 from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
 
 __all__ = ["HUMAN_DATA", "NaturalnessMetrics", "Target", "TargetResult", "TARGETS",
@@ -348,9 +351,7 @@ def _gait_arrays(gait: Mapping, spec=None, cycles: int = 3):
     """(t, q, names, quat, soles, contact) of ``cycles`` repetitions of a gait's cycle."""
     ref = gait.get("reference")
     if ref is None or "feet_rel_com" not in ref:
-        from gaitopt.gaits.reference import gait_reference  # needs the robot model (pinocchio)
         if spec is None:
-            from gaitopt.robot import load_robot
             spec = load_robot()
         ref = gait_reference(gait, spec)
         names = list(spec.joint_names)
@@ -380,7 +381,6 @@ def gait_naturalness(gait: str | os.PathLike | Mapping, cell: str = "0_0", spec=
     the reference's sole positions relative to the CoM, the heading is the gait's +x.
     """
     if not isinstance(gait, Mapping):
-        from gaitopt.gaits.reader import read_gait
         gait = read_gait(gait, cell=cell, spec=spec)
     t, q, names, quat, soles, contact = _gait_arrays(gait, spec)
     return naturalness(t, q, names, quat, soles, contact, heading=0.0, human=human)
@@ -390,7 +390,6 @@ def library_naturalness(path: str | os.PathLike, spec=None, human: Mapping | Non
                         ) -> list[tuple[float, float, NaturalnessMetrics]]:
     """(vx, vy, metrics) of every valid cell of a gait library, in cell order."""
     import h5py
-    from gaitopt.gaits.reader import read_gait
 
     with h5py.File(path, "r") as f:
         cells = sorted(f["cells"].keys(), key=lambda c: tuple(int(x) for x in c.split("_")))
