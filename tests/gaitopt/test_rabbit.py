@@ -18,6 +18,7 @@ import pytest
 
 from gaitopt.robot import modelgen
 from gaitopt import solve as S
+from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.cli import main
 from gaitopt.robot.pinmodel import build_model, frame_id
 from gaitopt.robot import load_robot
@@ -122,7 +123,7 @@ def test_rabbit_gait_verifies(solved):
 
 def test_rabbit_gait_metrics(solved):
     spec, opts, res, gait = solved
-    m = S.gait_metrics(gait, spec, opts.mu)
+    m = gait_metrics(gait, spec, opts.mu)
     # the rabbit has no torso or arm joints: only the legs group is reported
     assert set(m["peak_torque_ratio"]) == {"legs"}
     assert m["speed"] == pytest.approx(VX, abs=1e-6)

@@ -8,6 +8,7 @@ import pytest
 
 from gaitopt import _core as C
 from gaitopt import solve as S
+from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.robot import load_robot
 
 VX = 0.3
@@ -25,7 +26,7 @@ def _solve(spec, model, **extra):
     r = C.GaitProblem(model, opts).solve(VX, 0.0, guess=S.guess_for(C, spec, VX, 0.0, BASE["nodes"], 0.45),
                                          standing_q=spec.standing_q)
     assert r.success, (r.status, r.worst_constraint)
-    return r, S.gait_metrics(S.result_to_gait(r, spec), spec, opts.mu)
+    return r, gait_metrics(S.result_to_gait(r, spec), spec, opts.mu)
 
 
 def test_step_width_cost_moves_the_step_width_to_its_target(spec_model):
