@@ -110,7 +110,7 @@ def run(a) -> dict:
 
     from eval.energy import implementation
     from eval.experiments import push
-    from eval.experiments.common import _jsonable, run_trials
+    from eval.experiments.runner import _jsonable, run_trials
     from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
     from eval.paper import paper_results
     from eval.rating import medians, read_ratings, write_rating_page

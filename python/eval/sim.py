@@ -31,38 +31,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gaitopt.robot import RobotSpec
+from gaitopt.robot import RobotError, RobotSpec
+from gaitopt.robot.pybullet import load_body
+from gaitopt.robot.rotations import quat_to_matrix, quat_wxyz_to_xyzw, quat_xyzw_to_wxyz, yaw_of_quat
 
 __all__ = ["RobotState", "JointCommand", "Wrench", "PyBulletSim", "quat_xyzw_to_wxyz",
-           "quat_wxyz_to_xyzw", "quat_to_mat_wxyz"]
-
-
-def quat_xyzw_to_wxyz(q) -> np.ndarray:
-    """(4,) xyzw -> (4,) wxyz."""
-    q = np.asarray(q, dtype=float)
-    return np.array([q[3], q[0], q[1], q[2]])
-
-
-def quat_wxyz_to_xyzw(q) -> np.ndarray:
-    """(4,) wxyz -> (4,) xyzw."""
-    q = np.asarray(q, dtype=float)
-    return np.array([q[1], q[2], q[3], q[0]])
-
-
-def quat_to_mat_wxyz(q) -> np.ndarray:
-    """(4,) unit quaternion wxyz -> (3, 3) rotation matrix (world <- body)."""
-    w, x, y, z = np.asarray(q, dtype=float)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+           "quat_wxyz_to_xyzw", "quat_to_matrix", "yaw_of"]
 
 
 def yaw_of(quat_wxyz) -> float:
-    """Heading (yaw about world z) of a wxyz quaternion [rad]."""
-    w, x, y, z = quat_wxyz
-    return float(np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z)))
+    """Heading (yaw about world z) of one wxyz quaternion [rad] (:func:`gaitopt.robot.rotations.yaw_of_quat`)."""
+    return float(yaw_of_quat(quat_wxyz))
 
 
 @dataclass
@@ -100,7 +79,7 @@ class RobotState:
     @property
     def rotation(self) -> np.ndarray:
         """(3, 3) world <- body."""
-        return quat_to_mat_wxyz(self.base_quat)
+        return quat_to_matrix(self.base_quat)
 
 
 @dataclass
@@ -161,6 +140,7 @@ class PyBulletSim:
         self.dt = float(robot.timestep)
         self.physics_hz = 1.0 / self.dt
         self.set_control_rate(control_hz)
+        self.set_pd_rate(None)
         self.cid = p.connect(p.DIRECT)
         cid = self.cid
         p.setGravity(0, 0, -9.81, physicsClientId=cid)
@@ -168,19 +148,14 @@ class PyBulletSim:
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
         self.floor = p.createMultiBody(0, plane, physicsClientId=cid)
         p.changeDynamics(self.floor, -1, lateralFriction=robot.friction, restitution=0.0, physicsClientId=cid)
-        self.body = p.loadURDF(str(robot.urdf_path), flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
-        self.link_index: dict[str, int] = {robot.base_link: -1}
-        by_name: dict[str, int] = {}
-        for i in range(p.getNumJoints(self.body, physicsClientId=cid)):
-            info = p.getJointInfo(self.body, i, physicsClientId=cid)
-            self.link_index[info[12].decode()] = i
-            if info[2] == p.JOINT_REVOLUTE:
-                by_name[info[1].decode()] = i
-        missing = [n for n in robot.joint_names if n not in by_name]
-        if missing:
+        try:
+            loaded = load_body(p, robot, cid)
+        except RobotError as exc:
             from eval import EvalError
-            raise EvalError(f"URDF {robot.urdf_path} lacks joints {missing}")
-        self.joints = [by_name[n] for n in robot.joint_names]  # canonical order
+            raise EvalError(str(exc)) from None
+        self.body = loaded.body
+        self.link_index: dict[str, int] = dict(loaded.link_index)
+        self.joints = list(loaded.joints)  # canonical order
         self.n = len(self.joints)
         damping = dict(zip(robot.joint_names, robot.damping))
         for link in self.link_index.values():
@@ -191,8 +166,7 @@ class PyBulletSim:
                              lateralFriction=robot.friction, restitution=0.0, physicsClientId=cid)
         p.setJointMotorControlArray(self.body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * self.n,
                                     physicsClientId=cid)
-        dyn = p.getDynamicsInfo(self.body, -1, physicsClientId=cid)
-        self._base_inertial = (list(dyn[3]), list(dyn[4]))
+        self._base_inertial = tuple(list(x) for x in loaded.base_inertial)
         self._base_inertial_inv = p.invertTransform(*self._base_inertial)
         self.num_links = p.getNumJoints(self.body, physicsClientId=cid)
         self.link_masses = np.array([p.getDynamicsInfo(self.body, i, physicsClientId=cid)[0]
@@ -224,6 +198,22 @@ class PyBulletSim:
             raise EvalError(f"control rate {control_hz} Hz does not divide the physics rate {self.physics_hz:g} Hz")
         self.control_hz = float(control_hz)
         self.decimation = int(round(dec))
+
+    def set_pd_rate(self, pd_hz: float | None) -> None:
+        """Set the PD loop's rate (None: every physics step); physics_hz / pd_hz must be an integer.
+
+        Between PD updates the torque is held (as on a robot whose joint loop is slower
+        than the simulation), e.g. a policy trained with 500 Hz PD runs its PD at 500 Hz
+        on the 1 kHz physics.
+        """
+        if pd_hz is None:
+            self.pd_every = 1
+            return
+        dec = self.physics_hz / float(pd_hz)
+        if abs(dec - round(dec)) > 1e-9 or round(dec) < 1:
+            from eval import EvalError
+            raise EvalError(f"PD rate {pd_hz:g} Hz does not divide the physics rate {self.physics_hz:g} Hz")
+        self.pd_every = int(round(dec))
 
     def close(self) -> None:
         try:
@@ -268,7 +258,7 @@ class PyBulletSim:
         quat_xyzw = list(quat_wxyz_to_xyzw(base_quat_wxyz))
         com_pos, com_orn = p.multiplyTransforms(list(base_pos), quat_xyzw, *self._base_inertial)
         p.resetBasePositionAndOrientation(self.body, com_pos, com_orn, physicsClientId=cid)
-        R = quat_to_mat_wxyz(base_quat_wxyz)
+        R = quat_to_matrix(base_quat_wxyz)
         w_world = R @ (np.zeros(3) if base_ang_vel_body is None else np.asarray(base_ang_vel_body, float))
         v_origin = np.zeros(3) if base_lin_vel_world is None else np.asarray(base_lin_vel_world, float)
         v_com = v_origin + np.cross(w_world, np.asarray(com_pos) - np.asarray(base_pos))
@@ -298,7 +288,7 @@ class PyBulletSim:
         w_world = np.array(w_world)
         v_origin = np.array(v_com) + np.cross(w_world, pos - np.array(com_pos))
         quat = quat_xyzw_to_wxyz(orn)
-        R = quat_to_mat_wxyz(quat)
+        R = quat_to_matrix(quat)
         return pos, quat, v_origin, R.T @ w_world
 
     def link_kinematics(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -369,7 +359,7 @@ class PyBulletSim:
         pos, quat, _, _ = self.base() if state is None else (state.base_pos, state.base_quat, None, None)
         if pos[2] < 0.55 * self.robot.standing_base_height:
             return "base_low"
-        R = quat_to_mat_wxyz(quat)
+        R = quat_to_matrix(quat)
         if R[2, 2] < np.cos(1.0):
             return "tilt"
         if self.contacts()[2]:
@@ -436,11 +426,12 @@ class PyBulletSim:
         torque = p.TORQUE_CONTROL
         wrenches = self.wrenches
         n = self.decimation if steps is None else int(steps)
-        for _ in range(n):
+        for i in range(n):
             st = p.getJointStates(body, joints, physicsClientId=cid)
-            q = np.fromiter((s[0] for s in st), float, self.n)
             dq = np.fromiter((s[1] for s in st), float, self.n)
-            tau = np.clip(base - kp * q - kd * dq, -lim, lim)
+            if i % self.pd_every == 0:  # the PD loop's rate; the torque is held in between
+                q = np.fromiter((s[0] for s in st), float, self.n)
+                tau = np.clip(base - kp * q - kd * dq, -lim, lim)
             p.setJointMotorControlArray(body, joints, torque, forces=tau, physicsClientId=cid)
             if wrenches:
                 self._apply_wrenches()

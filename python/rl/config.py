@@ -17,7 +17,10 @@ from dataclasses import dataclass, field, replace
 from typing import Any
 
 from rl.observation import ObservationScales
-from rl.presets import preset_weights
+from rl.presets import needs_library, preset_weights
+
+#: reference state initialisation of the fast recipe's imitation presets (gait1, gait2)
+FAST_RSI = 0.5
 
 
 @dataclass(frozen=True)
@@ -63,6 +66,13 @@ class CommandConfig:
     zero_probability: float = 0.1
     #: clock frequency [Hz] when no gait library is used (gait3 without --library)
     default_gait_frequency: float = 1.0
+    #: command curriculum: sampling ranges start at ``curriculum_start`` x the ranges above
+    #: and widen by ``curriculum_step`` (to 1) whenever the episodes that ended track the
+    #: command well (mean normalised lin-vel tracking reward >= ``curriculum_threshold``);
+    #: ``curriculum_start = 1`` disables it
+    curriculum_start: float = 1.0
+    curriculum_step: float = 0.05
+    curriculum_threshold: float = 0.7
 
 
 @dataclass(frozen=True)
@@ -82,6 +92,8 @@ class RandomizationConfig:
     push_lin_vel: float = 0.5
     #: and in +-this [rad/s] about each axis
     push_ang_vel: float = 0.4
+    #: scale the pushes by the command curriculum's level (gentle pushes while the ranges are narrow)
+    push_curriculum: bool = False
     #: uniform noise on the initial joint positions [rad]
     init_joint_noise: float = 0.05
 
@@ -116,9 +128,36 @@ class RewardConfig:
     soft_joint_vel_limit: float = 0.9
     #: clip the per-step sum (without termination) at 0, as legged_gym
     only_positive: bool = True
+    #: shape of the tracking kernels: "abs" exp(-|e|/sigma) (paper), "square" exp(-e^2/sigma)
+    tracking_kernel: str = "abs"
+    #: base height target of ``base_height`` as a fraction of the standing base height
+    base_height_fraction: float = 0.97
+    #: swing-foot sole height target of ``feet_swing_height`` [m]
+    swing_height: float = 0.08
+    #: double-support band of the clock's stance schedule (phase units), ``feet_contact_phase``
+    double_support: float = 0.05
+    #: allowed lateral distance of the soles (heading frame), ``feet_distance`` [m]
+    feet_lateral_range: tuple[float, float] = (0.14, 0.35)
+    #: joints (name substrings) kept near the standing pose by ``joint_deviation``
+    posture_joints: tuple[str, ...] = ("hip_yaw", "hip_roll", "torso", "shoulder_roll", "shoulder_yaw", "elbow")
 
     def weight_dict(self) -> dict[str, float]:
         return dict(self.weights)
+
+    def constants(self, term: str) -> dict[str, Any]:
+        """The constant keyword arguments of reward term ``term`` (``rl.rewards.TERMS``)."""
+        return {
+            "imitation_joints": {"sigma": self.joint_imitation_sigma},
+            "imitation_feet": {"sigma": self.feet_imitation_sigma},
+            "tracking_lin_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
+            "tracking_ang_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
+            "no_fly": {"threshold": self.contact_force_threshold},
+            "feet_air_time": {"target": self.feet_air_time_target},
+            "motor_velocity_limit": {"soft": self.soft_joint_vel_limit},
+            "motor_position_limit": {"soft": self.soft_joint_pos_limit},
+            "feet_swing_height": {"target": self.swing_height},
+            "feet_distance": {"min_dist": self.feet_lateral_range[0], "max_dist": self.feet_lateral_range[1]},
+        }.get(term, {})
 
 
 @dataclass(frozen=True)
@@ -182,6 +221,29 @@ class PPOConfig:
     activation: str = "elu"
     init_noise_std: float = 1.0
     obs_normalization: bool = True
+    #: sagittal symmetry (rsl-rl's symmetry extension, rl.symmetry): "none", "augment"
+    #: (mirrored samples in every mini-batch) or "loss" (mirror loss only)
+    symmetry: str = "none"
+    mirror_loss_coeff: float = 1.0
+
+
+#: (vx, vy, yaw rate) of the walking test (rl.walktest)
+WALK_COMMANDS: tuple[tuple[float, float, float], ...] = (
+    (0.5, 0.0, 0.0), (1.0, 0.0, 0.0), (-0.5, 0.0, 0.0), (0.0, 0.3, 0.0), (0.5, 0.0, 1.0), (0.0, 0.0, 0.0),
+)
+
+
+@dataclass(frozen=True)
+class WalkTestConfig:
+    """The walking test (rl.walktest): commands held for duration_s each; tolerances of the pass."""
+
+    commands: tuple[tuple[float, float, float], ...] = WALK_COMMANDS
+    duration_s: float = 20.0
+    #: the mean velocities are taken over the last window_s of each run
+    window_s: float = 15.0
+    envs_per_command: int = 2
+    lin_tol: float = 0.1  # m/s
+    yaw_tol: float = 0.2  # rad/s
 
 
 @dataclass(frozen=True)
@@ -193,17 +255,59 @@ class TrainConfig:
     save_interval: int = 50
     out: str = "runs/default"
     torch_threads: int = 1
+    #: "paper" (Table II weights, Table III PPO, the paper's kernels and command ranges) or
+    #: "fast" (the default: see :func:`default_config`)
+    recipe: str = "paper"
+    #: run the walking test (rl.walktest) every this many iterations (0: never)
+    walk_test_interval: int = 0
+    walk_test: WalkTestConfig = field(default_factory=WalkTestConfig)
 
 
-def default_config() -> TrainConfig:
-    """A fresh default configuration (preset gait2, 512 envs)."""
+def paper_config() -> TrainConfig:
+    """The paper's configuration: Table II weights (gait2), Table III PPO, 512 envs, 1 kHz PD."""
     return TrainConfig()
 
 
+def default_config(recipe: str = "fast") -> TrainConfig:
+    """A fresh default configuration of ``recipe`` (preset gait2).
+
+    "fast" departs from the paper where benchmarks/time_to_walk.py measured that it
+    pays (docs/rl.md, "The fast recipe"): legged_gym's squared tracking kernels, the
+    presets' shaping terms, a command curriculum, 250 Hz PD, 1024 envs, smaller
+    networks, torch on both cores during the update.  "paper" is :func:`paper_config`.
+    """
+    if recipe == "paper":
+        return paper_config()
+    if recipe != "fast":
+        raise ValueError(f"unknown recipe {recipe!r}; choose fast or paper")
+    base = paper_config()
+    env = replace(
+        base.env,
+        num_envs=1024,
+        control=replace(base.env.control, pd_hz=250.0),
+        commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=0.3),
+        rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False),
+        randomization=replace(base.env.randomization, push_curriculum=True),
+    )
+    ppo = replace(base.ppo, actor_hidden_dims=(256, 128, 64), critic_hidden_dims=(256, 128, 64),
+                  init_noise_std=0.8, schedule="fixed", learning_rate=3.0e-4)
+    cfg = replace(base, env=env, ppo=ppo, recipe="fast", torch_threads=2, walk_test_interval=50)
+    return apply_preset(cfg, cfg.env.rewards.preset)
+
+
 def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
-    """Copy of ``cfg`` with the reward weights of preset ``name`` (raises PresetError if unknown)."""
-    rewards = replace(cfg.env.rewards, preset=name, weights=preset_weights(name))
-    return replace(cfg, env=replace(cfg.env, rewards=rewards))
+    """Copy of ``cfg`` with the reward weights of preset ``name`` under ``cfg.recipe`` (PresetError if unknown).
+
+    Under the fast recipe the imitation presets also start half their episodes on the
+    reference (``reference_state_init`` = :data:`FAST_RSI`).
+    """
+    weights = preset_weights(name, recipe=cfg.recipe)
+    rewards = replace(cfg.env.rewards, preset=name, weights=weights)
+    env = replace(cfg.env, rewards=rewards)
+    if cfg.recipe == "fast":
+        # reference state initialisation for the presets that imitate the library, none otherwise
+        env = replace(env, reference_state_init=FAST_RSI if needs_library(weights) else 0.0)
+    return replace(cfg, env=env)
 
 
 def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:

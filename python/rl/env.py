@@ -16,6 +16,8 @@ See ``docs/rl.md`` for the observation layout, rewards and randomisation.
 
 from __future__ import annotations
 
+import functools
+import inspect
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +26,7 @@ import mujoco.batch
 import numpy as np
 
 from gaitopt.gaits.library import GaitLibrary
+from gaitopt.robot.rotations import quat_mul, quat_rotate, yaw_of_quat, yaw_rotate_inverse
 from rl import rewards as R
 from rl.config import EnvConfig
 from rl.model import as_slice, build_model
@@ -41,6 +44,24 @@ from rl.presets import needs_library
 BUNDLED_LIBRARY = "library.h5"
 
 
+def heading_velocity(quat_wxyz: np.ndarray, lin_vel_world: np.ndarray, ang_vel_body: np.ndarray) -> np.ndarray:
+    """(N, 3): planar base velocity in the heading (yaw-only) frame and the world yaw rate.
+
+    What the walking test judges and the tracking errors are logged in.
+
+    Args:
+        quat_wxyz: (N, 4) base orientation, world <- body.
+        lin_vel_world: (N, 3) base linear velocity, world frame [m/s].
+        ang_vel_body: (N, 3) base angular velocity, body frame [rad/s].
+    """
+    q = np.asarray(quat_wxyz, dtype=np.float64)
+    yaw = yaw_of_quat(q)
+    c, s = np.cos(yaw), np.sin(yaw)
+    v = np.asarray(lin_vel_world, dtype=np.float64)
+    wz = quat_rotate(q, ang_vel_body)[:, 2]
+    return np.stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1], wz], axis=1)
+
+
 class EnvConfigError(ValueError):
     """The environment configuration cannot be used (e.g. an imitation preset without a library)."""
 
@@ -55,7 +76,10 @@ class StepResult:
     time_out: (N,) bool, ended by the time limit (for value bootstrapping).
     log: scalar diagnostics, incl. per-term per-episode means of the episodes
         that ended in this step (keys ``episode/<term>``, ``episode/rmse_lin_vel_xy`` [m/s] and
-        ``episode/rmse_yaw_rate`` [rad/s]: per-episode RMS tracking errors in the body frame).
+        ``episode/rmse_yaw_rate`` [rad/s]: per-episode RMS tracking errors of the instantaneous
+        heading-frame planar velocity and world yaw rate, oscillations and falls included; and
+        ``episode/mean_err_lin_vel_xy`` / ``episode/mean_err_yaw_rate``: the norm of the per-episode
+        mean error, what the walking test judges).
     """
 
     obs: np.ndarray
@@ -63,18 +87,6 @@ class StepResult:
     done: np.ndarray
     time_out: np.ndarray
     log: dict
-
-
-def _yaw_rotate_inverse(quat: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate (N, k, 3) world vectors by minus the base heading (yaw) only."""
-    w, x, y, z = quat[:, 0], quat[:, 1], quat[:, 2], quat[:, 3]
-    yaw = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    out = np.empty_like(v)
-    out[..., 0] = c * v[..., 0] + s * v[..., 1]
-    out[..., 1] = -s * v[..., 0] + c * v[..., 1]
-    out[..., 2] = v[..., 2]
-    return out
 
 
 class HumanoidEnv:
@@ -166,9 +178,22 @@ class HumanoidEnv:
         self.feet_air_time = np.zeros((N, 2))
         self.last_contact = np.zeros((N, 2), dtype=bool)
         self.active_terms = [k for k, w in self.weights.items() if w != 0.0]
+        rc = cfg.rewards
+        self.posture_joints = np.array([i for i, name in enumerate(rb.joint_names)
+                                        if any(p in name for p in rc.posture_joints)], dtype=np.int64)
+        self.base_height_target = rc.base_height_fraction * rb.standing_base_height
+        #: name -> (function, parameter names read from the step's quantities, constant kwargs)
+        self._terms = {k: _bind_term(k, rc, self) for k in self.active_terms}
+        self._prev_sole = np.zeros((N, 2, 3))
+        #: command curriculum level: the sampling ranges are this fraction of the configured ones
+        self.command_level = float(min(max(cfg.commands.curriculum_start, 0.0), 1.0))
+        #: fixed commands (N, 3) set by :meth:`hold_commands` (no resampling), else None
+        self._held = None
         self.episode_sums = {k: np.zeros(N) for k in self.active_terms}
         #: per-episode sums of squared tracking errors (logged as RMS, not rewards)
         self.episode_sq_err = {"lin_vel_xy": np.zeros(N), "yaw_rate": np.zeros(N)}
+        #: per-episode sums of the tracking errors (heading-frame vx, vy; world yaw rate)
+        self.episode_err_sum = np.zeros((N, 3))
         self.last_torques = np.zeros((N, n))
 
         self._randomize_model()
@@ -204,12 +229,23 @@ class HumanoidEnv:
             return
         cc = self.cfg.commands
         k = ids.size
-        cmd = np.stack(
-            [self.rng.uniform(*cc.vx, k), self.rng.uniform(*cc.vy, k), self.rng.uniform(*cc.yaw_rate, k)], axis=1
-        )
-        cmd[self.rng.random(k) < cc.zero_probability] = 0.0
+        if self._held is not None:
+            cmd = self._held[ids]
+        else:
+            lv = self.command_level
+            cmd = np.stack([self.rng.uniform(lv * cc.vx[0], lv * cc.vx[1], k),
+                            self.rng.uniform(lv * cc.vy[0], lv * cc.vy[1], k),
+                            self.rng.uniform(lv * cc.yaw_rate[0], lv * cc.yaw_rate[1], k)], axis=1)
+            cmd[self.rng.random(k) < cc.zero_probability] = 0.0
         self.commands[ids] = cmd
         lo, hi = cc.resample_interval_s
+        if self._held is not None:
+            self.resample_at[ids] = np.iinfo(np.int64).max
+            if self.library is not None:
+                self.gait_frequency[ids] = self.library.frequency(cmd[:, 0], cmd[:, 1])
+            else:
+                self.gait_frequency[ids] = cc.default_gait_frequency
+            return
         self.resample_at[ids] = self.episode_length[ids] + np.round(
             self.rng.uniform(lo, hi, k) / self.dt
         ).astype(np.int64)
@@ -217,6 +253,25 @@ class HumanoidEnv:
             self.gait_frequency[ids] = self.library.frequency(cmd[:, 0], cmd[:, 1])
         else:
             self.gait_frequency[ids] = cc.default_gait_frequency
+
+    def hold_commands(self, commands: np.ndarray | None) -> None:
+        """Fix every env's command to the rows of ``commands`` (N, 3) (no resampling); None: sample again."""
+        if commands is None:
+            self._held = None
+            return
+        cmd = np.asarray(commands, dtype=np.float64)
+        if cmd.shape != (self.num_envs, 3):
+            raise ValueError(f"commands must have shape {(self.num_envs, 3)}, got {cmd.shape}")
+        self._held = cmd.copy()
+        self._resample_commands(np.arange(self.num_envs))
+        self.resample_at[:] = np.iinfo(np.int64).max
+
+    def _update_curriculum(self, tracking: np.ndarray) -> None:
+        """Widen the command ranges when the episodes that ended tracked well; tracking (k,) in [0, 1]."""
+        cc = self.cfg.commands
+        if self._held is None and self.command_level < 1.0 and tracking.size \
+                and float(np.mean(tracking)) >= cc.curriculum_threshold:
+            self.command_level = min(1.0, self.command_level + cc.curriculum_step)
 
     # ------------------------------------------------------------ reset
     def reset(self, ids: np.ndarray | None = None) -> np.ndarray:
@@ -248,7 +303,7 @@ class HumanoidEnv:
             qpos[np.ix_(r_ids, ix.qpos_joint)] = ref.q[:, self._lib_cols]
             qvel[np.ix_(r_ids, ix.qvel_joint)] = ref.dq[:, self._lib_cols]
             qpos[r_ids, ix.base_qpos + 2] = ref.base_height
-            base_quat[r_ids] = _quat_mul(base_quat[r_ids], ref.base_quat)
+            base_quat[r_ids] = quat_mul(base_quat[r_ids], ref.base_quat)
             c, s = np.cos(yaw[r_ids]), np.sin(yaw[r_ids])
             qvel[r_ids, ix.base_qvel] = c * cmd[:, 0] - s * cmd[:, 1]
             qvel[r_ids, ix.base_qvel + 1] = s * cmd[:, 0] + c * cmd[:, 1]
@@ -268,6 +323,8 @@ class HumanoidEnv:
             v[ids] = 0.0
         for v in self.episode_sq_err.values():
             v[ids] = 0.0
+        self.episode_err_sum[ids] = 0.0
+        self._prev_sole[ids] = np.nan  # no sole velocity on the first step after a reset
 
     # ------------------------------------------------------------ state access
     def base_quat(self) -> np.ndarray:
@@ -343,15 +400,21 @@ class HumanoidEnv:
         terminated = fallen & ~time_out
         done = fallen | time_out
 
-        # ---- rewards
-        terms = self._reward_terms(
-            q, dq, lin_body, ang_body, grav, foot_force, air_time_at_contact, first_contact, terminated
-        )
+        # ---- rewards: every active term is its function in rl.rewards, called with the
+        # quantities its parameters name (computed at most once per step, on demand)
+        qs = _Quantities(self, q=q, dq=dq, lin_body=lin_body, ang_vel_body=ang_body, projected_gravity=grav,
+                         foot_force=foot_force, contact=contact, air_time=air_time_at_contact,
+                         first_contact=first_contact, terminated=terminated, height=base_z)
+        terms = {k: fn(**{p: getattr(qs, p) for p in params}, **consts)
+                 for k, (fn, params, consts) in self._terms.items()}
         reward, weighted = R.combine(terms, self.weights, self.dt, self.cfg.rewards.only_positive)
+        self._prev_sole[:] = self._site_xpos[:, ix.sole_sites]
         for k, val in weighted.items():
             self.episode_sums[k] += val
-        self.episode_sq_err["lin_vel_xy"] += np.sum((lin_body[:, :2] - self.commands[:, :2]) ** 2, axis=1)
-        self.episode_sq_err["yaw_rate"] += (ang_body[:, 2] - self.commands[:, 2]) ** 2
+        err = heading_velocity(quat, self._qvel[:, v:v + 3], ang_body) - self.commands
+        self.episode_sq_err["lin_vel_xy"] += np.sum(err[:, :2] ** 2, axis=1)
+        self.episode_sq_err["yaw_rate"] += err[:, 2] ** 2
+        self.episode_err_sum += err
 
         # ---- episode bookkeeping and resets
         log: dict = {}
@@ -362,54 +425,22 @@ class HumanoidEnv:
                 log[f"episode/{k}"] = float(np.mean(s[done_ids] / steps))
             for k, s in self.episode_sq_err.items():
                 log[f"episode/rmse_{k}"] = float(np.mean(np.sqrt(s[done_ids] / steps)))
+            mean_err = self.episode_err_sum[done_ids] / steps[:, None]
+            log["episode/mean_err_lin_vel_xy"] = float(np.mean(np.linalg.norm(mean_err[:, :2], axis=1)))
+            log["episode/mean_err_yaw_rate"] = float(np.mean(np.abs(mean_err[:, 2])))
             log["episode/length_s"] = float(np.mean(steps) * self.dt)
             log["episode/num_done"] = int(done_ids.size)
             log["episode/fall_fraction"] = float(np.mean(terminated[done_ids]))
+            if "tracking_lin_vel" in self.episode_sums and self.weights["tracking_lin_vel"] > 0:
+                track = self.episode_sums["tracking_lin_vel"][done_ids] / steps / (self.weights["tracking_lin_vel"] * self.dt)
+                # only episodes that lasted (a fall in the first seconds says nothing of tracking)
+                self._update_curriculum(track[steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s])
+            log["curriculum/command_level"] = self.command_level
             self._reset_ids(done_ids)
         resample = np.flatnonzero(self.episode_length >= self.resample_at)
         self._resample_commands(resample)
         self._push()
         return StepResult(self.observe(), reward.astype(np.float32), done, time_out, log)
-
-    def _reward_terms(self, q, dq, lin_body, ang_body, grav, foot_force, air_time, first_contact, terminated):
-        """Unweighted (N,) values of every term with a non-zero weight."""
-        rc = self.cfg.rewards
-        act = set(self.active_terms)
-        out = {}
-        if act & set(R.IMITATION_TERMS):
-            need = [f for t, f in (("imitation_joints", "q"), ("imitation_feet", "feet_rel_com")) if t in act]
-            ref = self.library.reference(self.phase, self.commands[:, 0], self.commands[:, 1], fields=need)
-            if "imitation_joints" in act:
-                out["imitation_joints"] = R.imitation_joints(q, ref.q[:, self._lib_cols], rc.joint_imitation_sigma)
-            if "imitation_feet" in act:
-                feet = self._site_xpos[:, self.index.sole_sites] - self._subtree_com[:, self.index.root_body][:, None]
-                feet = _yaw_rotate_inverse(self.base_quat(), feet)
-                out["imitation_feet"] = R.imitation_feet(feet, ref.feet_rel_com, rc.feet_imitation_sigma)
-        if "tracking_lin_vel" in act:
-            out["tracking_lin_vel"] = R.tracking_lin_vel(self.commands[:, :2], lin_body[:, :2], rc.tracking_sigma)
-        if "tracking_ang_vel" in act:
-            out["tracking_ang_vel"] = R.tracking_ang_vel(self.commands[:, 2], ang_body[:, 2], rc.tracking_sigma)
-        if "no_fly" in act:
-            out["no_fly"] = R.no_fly(foot_force, rc.contact_force_threshold)
-        if "feet_air_time" in act:
-            out["feet_air_time"] = R.feet_air_time(air_time, first_contact, self.commands[:, :2],
-                                                   rc.feet_air_time_target)
-        if "action_rate" in act:
-            out["action_rate"] = R.action_rate(self.actions, self.prev_actions)
-        if "motor_velocity_limit" in act:
-            out["motor_velocity_limit"] = R.motor_velocity_limit(dq, self.v_max, rc.soft_joint_vel_limit)
-        if "termination" in act:
-            out["termination"] = R.termination(terminated)
-        if "motor_position_limit" in act:
-            out["motor_position_limit"] = R.motor_position_limit(q, self.q_min, self.q_max, rc.soft_joint_pos_limit)
-        if "orientation" in act:
-            out["orientation"] = R.orientation(grav)
-        if "lin_vel_z" in act:
-            out["lin_vel_z"] = R.lin_vel_z(lin_body[:, 2])
-        if "torques" in act:
-            tau = self._act_force if self._ctrl_is_joint_order else self._act_force[:, self.index.ctrl_joint]
-            out["torques"] = R.torques(tau)
-        return out
 
     def _push(self) -> None:
         rc = self.cfg.randomization
@@ -419,9 +450,10 @@ class HumanoidEnv:
         if ids.size == 0:
             return
         v = self.index.base_qvel
+        scale = self.command_level if rc.push_curriculum else 1.0
         dv = np.zeros((ids.size, 6))
-        dv[:, :2] = self.rng.uniform(-rc.push_lin_vel, rc.push_lin_vel, (ids.size, 2))
-        dv[:, 3:6] = self.rng.uniform(-rc.push_ang_vel, rc.push_ang_vel, (ids.size, 3))
+        dv[:, :2] = self.rng.uniform(-rc.push_lin_vel, rc.push_lin_vel, (ids.size, 2)) * scale
+        dv[:, 3:6] = self.rng.uniform(-rc.push_ang_vel, rc.push_ang_vel, (ids.size, 3)) * scale
         self._qvel[ids, v:v + 6] += dv
 
     def torques(self) -> np.ndarray:
@@ -432,16 +464,134 @@ class HumanoidEnv:
         self.batch = None
 
 
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Hamilton product of (N, 4) wxyz quaternions."""
-    aw, ax, ay, az = a.T
-    bw, bx, by, bz = b.T
-    return np.stack(
-        [
-            aw * bw - ax * bx - ay * by - az * bz,
-            aw * bx + ax * bw + ay * bz - az * by,
-            aw * by - ax * bz + ay * bw + az * bx,
-            aw * bz + ax * by - ay * bx + az * bw,
-        ],
-        axis=1,
-    )
+def _bind_term(name: str, rc, env: "HumanoidEnv"):
+    """(function, parameter names taken from the step's quantities, constant kwargs) of one term."""
+    fn = R.TERMS[name]
+    consts = dict(rc.constants(name))
+    if name == "base_height":
+        consts["target"] = env.base_height_target
+    params = [p for p in inspect.signature(fn).parameters if p not in consts]
+    missing = [p for p in params if p not in _Quantities.MEASURED and not hasattr(_Quantities, p)]
+    if missing:
+        raise EnvConfigError(f"reward term {name!r} needs {missing}, which the environment does not provide")
+    return fn, params, consts
+
+
+class _Quantities:
+    """The quantities of one step, named as the reward terms' parameters.
+
+    Those measured anyway are passed in; the others are computed on first access
+    (``functools.cached_property``) and at most once per step.  Shapes: (N, ...).
+    """
+
+    #: passed in by :meth:`HumanoidEnv.step` (measured for the terminations anyway)
+    MEASURED = frozenset({"q", "dq", "lin_body", "ang_vel_body", "projected_gravity", "foot_force", "contact",
+                          "air_time", "first_contact", "terminated", "height"})
+
+    def __init__(self, env: "HumanoidEnv", **known) -> None:
+        if set(known) != self.MEASURED:
+            raise TypeError(f"step quantities {sorted(set(known) ^ self.MEASURED)} missing or unexpected")
+        self._env = env
+        self.__dict__.update(known)
+
+    @functools.cached_property
+    def num_envs(self) -> int:
+        return self._env.num_envs
+
+    @functools.cached_property
+    def _reference(self):
+        e = self._env
+        need = [f for t, f in (("imitation_joints", "q"), ("imitation_feet", "feet_rel_com")) if t in e._terms]
+        return e.library.reference(e.phase, e.commands[:, 0], e.commands[:, 1], fields=need)
+
+    @functools.cached_property
+    def q_ref(self) -> np.ndarray:
+        return self._reference.q[:, self._env._lib_cols]
+
+    @functools.cached_property
+    def feet_ref(self) -> np.ndarray:
+        return self._reference.feet_rel_com
+
+    @functools.cached_property
+    def feet_rel_com(self) -> np.ndarray:
+        e = self._env
+        feet = e._site_xpos[:, e.index.sole_sites] - e._subtree_com[:, e.index.root_body][:, None]
+        return yaw_rotate_inverse(e.base_quat(), feet)
+
+    @functools.cached_property
+    def command_xy(self) -> np.ndarray:
+        return self._env.commands[:, :2]
+
+    @functools.cached_property
+    def command_yaw(self) -> np.ndarray:
+        return self._env.commands[:, 2]
+
+    @functools.cached_property
+    def vel_xy(self) -> np.ndarray:
+        return self.lin_body[:, :2]
+
+    @functools.cached_property
+    def vel_z(self) -> np.ndarray:
+        return self.lin_body[:, 2]
+
+    @functools.cached_property
+    def yaw_rate(self) -> np.ndarray:
+        return self.ang_vel_body[:, 2]
+
+    @functools.cached_property
+    def action(self) -> np.ndarray:
+        return self._env.actions
+
+    @functools.cached_property
+    def prev_action(self) -> np.ndarray:
+        return self._env.prev_actions
+
+    @functools.cached_property
+    def v_max(self) -> np.ndarray:
+        return self._env.v_max
+
+    @functools.cached_property
+    def q_min(self) -> np.ndarray:
+        return self._env.q_min
+
+    @functools.cached_property
+    def q_max(self) -> np.ndarray:
+        return self._env.q_max
+
+    @functools.cached_property
+    def tau(self) -> np.ndarray:
+        e = self._env
+        return e._act_force if e._ctrl_is_joint_order else e._act_force[:, e.index.ctrl_joint]
+
+    @functools.cached_property
+    def q_posture(self) -> np.ndarray:
+        return self.q[:, self._env.posture_joints]
+
+    @functools.cached_property
+    def q_posture_default(self) -> np.ndarray:
+        return self._env.standing_q[self._env.posture_joints]
+
+    @functools.cached_property
+    def stance(self) -> np.ndarray:
+        e = self._env
+        standing = (np.linalg.norm(e.commands[:, :2], axis=1) < 0.1) & (np.abs(e.commands[:, 2]) < 0.1)
+        return R.stance_mask(e.phase, standing, e.cfg.rewards.double_support)
+
+    @functools.cached_property
+    def _sole(self) -> np.ndarray:
+        return np.array(self._env._site_xpos[:, self._env.index.sole_sites])
+
+    @functools.cached_property
+    def sole_z(self) -> np.ndarray:
+        return self._sole[:, :, 2]
+
+    @functools.cached_property
+    def sole_vel_xy(self) -> np.ndarray:
+        e = self._env
+        vel = (self._sole[:, :, :2] - e._prev_sole[:, :, :2]) / e.dt
+        return np.nan_to_num(vel, nan=0.0)
+
+    @functools.cached_property
+    def lateral(self) -> np.ndarray:
+        d = (self._sole[:, 0] - self._sole[:, 1])[:, None]
+        return yaw_rotate_inverse(self._env.base_quat(), d)[:, 0, 1]

@@ -2,7 +2,8 @@
 
 This module is shared by the MuJoCo training environment (``rl.env``) and the
 PyBullet sim-to-sim benchmark, so that both build bit-for-bit the same policy
-input from the same physical state.  It depends on numpy only.
+input from the same physical state.  It depends on numpy and the robot layer's
+rotations (``gaitopt.robot.rotations``) only.
 
 Conventions (all arrays batched over N robots, float):
 
@@ -31,6 +32,12 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+
+# the project's one copy of the rotation helpers (re-exported here for the observation's users)
+from gaitopt.robot.rotations import projected_gravity, quat_rotate, quat_rotate_inverse
+
+__all__ = ["ObservationScales", "observation_layout", "observation_size", "layout_slices", "clock",
+           "build_observation", "projected_gravity", "quat_rotate", "quat_rotate_inverse"]
 
 
 @dataclass(frozen=True)
@@ -88,38 +95,6 @@ def layout_slices(layout: list[tuple[str, int]]) -> dict[str, slice]:
         out[name] = slice(start, start + size)
         start += size
     return out
-
-
-def quat_rotate_inverse(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate world-frame vectors into the body frame: R(q)^T v.
-
-    Args:
-        quat_wxyz: (N, 4) unit quaternions (world <- body), wxyz.
-        v: (N, 3) world-frame vectors (or (3,), broadcast).
-
-    Returns:
-        (N, 3) body-frame vectors.
-    """
-    q = np.asarray(quat_wxyz, dtype=np.float64)
-    w = q[:, 0:1]
-    u = q[:, 1:4]
-    v = np.broadcast_to(np.asarray(v, dtype=np.float64), u.shape)
-    # R^T v = v (2w^2 - 1) - 2 w (u x v) + 2 u (u . v)
-    return v * (2.0 * w * w - 1.0) - 2.0 * w * np.cross(u, v) + 2.0 * u * np.sum(u * v, axis=1, keepdims=True)
-
-
-def quat_rotate(quat_wxyz: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate body-frame vectors into the world frame: R(q) v. Shapes as :func:`quat_rotate_inverse`."""
-    q = np.asarray(quat_wxyz, dtype=np.float64)
-    w = q[:, 0:1]
-    u = q[:, 1:4]
-    v = np.broadcast_to(np.asarray(v, dtype=np.float64), u.shape)
-    return v * (2.0 * w * w - 1.0) + 2.0 * w * np.cross(u, v) + 2.0 * u * np.sum(u * v, axis=1, keepdims=True)
-
-
-def projected_gravity(quat_wxyz: np.ndarray) -> np.ndarray:
-    """(N, 3) unit gravity direction (0, 0, -1) expressed in the body frame."""
-    return quat_rotate_inverse(quat_wxyz, np.array([0.0, 0.0, -1.0]))
 
 
 def clock(phase: np.ndarray) -> np.ndarray:

@@ -31,12 +31,16 @@ def _load(path: str) -> dict:
         weights = preset.get("weights") if isinstance(preset, dict) else None
         if not isinstance(weights, dict):
             raise PresetError(f"{path}: preset {name!r} has no 'weights' mapping")
-        unknown = sorted(set(weights) - set(TERMS))
-        if unknown:
-            raise PresetError(f"{path}: preset {name!r} has unknown reward terms {unknown}; known: {sorted(TERMS)}")
-        for k, v in weights.items():
-            if not isinstance(v, (int, float)):
-                raise PresetError(f"{path}: preset {name!r} weight {k!r} is not a number")
+        shaping = preset.get("shaping", {})
+        if not isinstance(shaping, dict):
+            raise PresetError(f"{path}: preset {name!r} 'shaping' is not a mapping")
+        for group in (weights, shaping):
+            unknown = sorted(set(group) - set(TERMS))
+            if unknown:
+                raise PresetError(f"{path}: preset {name!r} has unknown reward terms {unknown}; known: {sorted(TERMS)}")
+            for k, v in group.items():
+                if not isinstance(v, (int, float)):
+                    raise PresetError(f"{path}: preset {name!r} weight {k!r} is not a number")
     return data
 
 
@@ -45,16 +49,28 @@ def preset_names(path: str = PRESETS_FILE) -> tuple[str, ...]:
     return tuple(_load(path))
 
 
-def preset_weights(name: str, path: str = PRESETS_FILE) -> tuple[tuple[str, float], ...]:
+#: Training recipes: "paper" = Table II weights as they are; "fast" = those plus the preset's shaping.
+RECIPES = ("fast", "paper")
+
+
+def preset_weights(name: str, path: str = PRESETS_FILE, recipe: str = "paper") -> tuple[tuple[str, float], ...]:
     """The complete weight vector of preset ``name`` as ((term, weight), ...) in ``TERMS`` order.
 
+    Args:
+        recipe: "paper" (the paper's Table II weights) or "fast" (with the preset's
+            ``shaping`` terms and overrides).
+
     Raises:
-        PresetError: unknown preset.
+        PresetError: unknown preset or recipe.
     """
     data = _load(path)
     if name not in data:
         raise PresetError(f"unknown preset {name!r}; choose one of {', '.join(data)}")
-    w = data[name]["weights"]
+    if recipe not in RECIPES:
+        raise PresetError(f"unknown recipe {recipe!r}; choose one of {', '.join(RECIPES)}")
+    w = dict(data[name]["weights"])
+    if recipe == "fast":
+        w.update(data[name].get("shaping", {}))
     return tuple((k, float(w.get(k, 0.0))) for k in TERMS)
 
 

@@ -3,6 +3,10 @@
 #   imitation_joints = Eq. 1 (joint positions), imitation_feet = Eq. 2 (feet relative to CoM).
 # Gait 2 uses only the joint term (paper, Sec. "Search for the suboptimal balance of rewards").
 # Term names are those of rl.rewards.TERMS; a missing term has weight 0.
+#
+# ``weights`` are the paper's (recipe "paper").  The default training recipe ("fast",
+# docs/rl.md) adds ``shaping``: extra terms (and overrides) that make the policies walk
+# within an hour on two CPU cores; each was measured with benchmarks/time_to_walk.py.
 gait1:
   description: imitation only (joints + feet), no command tracking
   weights:
@@ -23,6 +27,17 @@ gait2:
     orientation: -1.0
     lin_vel_z: -1.5
     torques: -8.0e-6
+  shaping:
+    alive: 1.5
+    ang_vel_xy: -0.05
+    base_height: -10.0
+    feet_contact_phase: 0.18
+    feet_swing_height: -20.0
+    feet_slip: -0.2
+    feet_distance: -1.0
+    # no joint_deviation: the posture is the library's (imitation)
+    action_rate: -0.005
+    motor_position_limit: -5.0
 gait3:
   description: no imitation (no reference trajectories)
   weights:
@@ -37,3 +52,18 @@ gait3:
     orientation: -1.0
     lin_vel_z: -1.5
     torques: -8.0e-6
+  shaping:
+    tracking_lin_vel: 1.0
+    tracking_ang_vel: 0.5
+    no_fly: 0.0
+    feet_air_time: 0.0
+    alive: 1.5
+    ang_vel_xy: -0.05
+    base_height: -10.0
+    feet_contact_phase: 0.18
+    feet_swing_height: -20.0
+    feet_slip: -0.2
+    feet_distance: -1.0
+    joint_deviation: -0.3
+    action_rate: -0.005
+    motor_position_limit: -5.0

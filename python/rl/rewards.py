@@ -29,14 +29,28 @@ def imitation_feet(feet_rel_com: np.ndarray, feet_ref: np.ndarray, sigma: float 
     return np.exp(-np.sum(np.linalg.norm(feet_rel_com - feet_ref, axis=2), axis=1) / sigma)
 
 
-def tracking_lin_vel(command_xy: np.ndarray, vel_xy: np.ndarray, sigma: float = 0.25) -> np.ndarray:
-    """exp(-||V*_xy - V_xy|| / sigma); command and base velocity (N, 2) in the base frame [m/s]."""
-    return np.exp(-np.linalg.norm(command_xy - vel_xy, axis=1) / sigma)
+#: Tracking kernels: "abs" is the paper's exp(-|e| / sigma), "square" legged_gym's exp(-e^2 / sigma).
+TRACKING_KERNELS = ("abs", "square")
 
 
-def tracking_ang_vel(command_yaw: np.ndarray, yaw_rate: np.ndarray, sigma: float = 0.25) -> np.ndarray:
-    """exp(-|w*_z - w_z| / sigma); (N,) commanded and measured base yaw rate [rad/s]."""
-    return np.exp(-np.abs(command_yaw - yaw_rate) / sigma)
+def _kernel(err: np.ndarray, sigma: float, kernel: str) -> np.ndarray:
+    if kernel == "abs":
+        return np.exp(-err / sigma)
+    if kernel == "square":
+        return np.exp(-np.square(err) / sigma)
+    raise ValueError(f"unknown tracking kernel {kernel!r}; choose one of {TRACKING_KERNELS}")
+
+
+def tracking_lin_vel(command_xy: np.ndarray, vel_xy: np.ndarray, sigma: float = 0.25,
+                     kernel: str = "abs") -> np.ndarray:
+    """exp(-||V*_xy - V_xy|| / sigma) ("abs") or exp(-||.||^2 / sigma) ("square"); (N, 2) [m/s]."""
+    return _kernel(np.linalg.norm(command_xy - vel_xy, axis=1), sigma, kernel)
+
+
+def tracking_ang_vel(command_yaw: np.ndarray, yaw_rate: np.ndarray, sigma: float = 0.25,
+                     kernel: str = "abs") -> np.ndarray:
+    """exp(-|w*_z - w_z| / sigma) ("abs") or exp(-|.|^2 / sigma) ("square"); (N,) yaw rates [rad/s]."""
+    return _kernel(np.abs(command_yaw - yaw_rate), sigma, kernel)
 
 
 def no_fly(foot_force: np.ndarray, threshold: float = 0.1) -> np.ndarray:
@@ -98,6 +112,67 @@ def torques(tau: np.ndarray) -> np.ndarray:
     return np.sum(np.square(tau), axis=1)
 
 
+def alive(num_envs: int) -> np.ndarray:
+    """1 for every env (a constant per-step bonus; with the positive clip it keeps penalties active)."""
+    return np.ones(num_envs)
+
+
+def ang_vel_xy(ang_vel_body: np.ndarray) -> np.ndarray:
+    """||w_xy||^2 of the base angular velocity (N, 3) in the body frame [rad/s]: roll and pitch rates."""
+    return np.sum(np.square(ang_vel_body[:, :2]), axis=1)
+
+
+def base_height(height: np.ndarray, target: float) -> np.ndarray:
+    """(z_base - target)^2; (N,) base height above the floor [m]."""
+    return np.square(height - target)
+
+
+def feet_contact_phase(contact: np.ndarray, stance: np.ndarray) -> np.ndarray:
+    """Mean over the feet of +1 where the contact state matches the clock's stance mask, else -0.3.
+
+    The clock-driven gait pattern of humanoid-gym (``feet_contact_number``).
+
+    Args:
+        contact: (N, 2) bool, foot loaded (left, right).
+        stance: (N, 2) bool, the foot should be in stance at this phase (:func:`stance_mask`).
+    """
+    return np.mean(np.where(contact == stance, 1.0, -0.3), axis=1)
+
+
+def stance_mask(phase: np.ndarray, standing: np.ndarray, double_support: float = 0.05) -> np.ndarray:
+    """(N, 2) bool (left, right) stance schedule of the clock: right foot in [0, 0.5), left in [0.5, 1).
+
+    The gait library's convention (phase 0 starts the right-stance domain).  Both feet
+    are in stance within ``double_support`` (phase units) of each switch and when
+    ``standing`` (N,) bool (a zero planar and yaw command).
+    """
+    ph = np.mod(phase, 1.0)
+    right = ph < 0.5
+    near_switch = (np.abs(ph - 0.5) < double_support) | (ph < double_support) | (ph > 1.0 - double_support)
+    both = near_switch | standing
+    return np.stack([~right | both, right | both], axis=1)
+
+
+def feet_swing_height(sole_z: np.ndarray, contact: np.ndarray, target: float) -> np.ndarray:
+    """sum over feet in the air of (z_sole - target)^2; sole_z (N, 2) [m], contact (N, 2) bool."""
+    return np.sum(np.square(sole_z - target) * ~contact, axis=1)
+
+
+def feet_slip(sole_vel_xy: np.ndarray, contact: np.ndarray) -> np.ndarray:
+    """sum over loaded feet of ||v_xy||^2; sole_vel_xy (N, 2, 2) [m/s], contact (N, 2) bool."""
+    return np.sum(np.sum(np.square(sole_vel_xy), axis=2) * contact, axis=1)
+
+
+def feet_distance(lateral: np.ndarray, min_dist: float, max_dist: float) -> np.ndarray:
+    """Distance of the feet's lateral separation (N,) [m] outside [min_dist, max_dist]."""
+    return np.maximum(min_dist - lateral, 0.0) + np.maximum(lateral - max_dist, 0.0)
+
+
+def joint_deviation(q_posture: np.ndarray, q_posture_default: np.ndarray) -> np.ndarray:
+    """sum_i |q_i - q0_i| over the posture joints (N, k) [rad] (hip yaw / roll, torso, arms)."""
+    return np.sum(np.abs(q_posture - q_posture_default), axis=1)
+
+
 #: Weight names (as in presets.yaml) -> term function.
 TERMS: dict[str, Callable[..., np.ndarray]] = {
     "imitation_joints": imitation_joints,
@@ -113,6 +188,14 @@ TERMS: dict[str, Callable[..., np.ndarray]] = {
     "orientation": orientation,
     "lin_vel_z": lin_vel_z,
     "torques": torques,
+    "alive": alive,
+    "ang_vel_xy": ang_vel_xy,
+    "base_height": base_height,
+    "feet_contact_phase": feet_contact_phase,
+    "feet_swing_height": feet_swing_height,
+    "feet_slip": feet_slip,
+    "feet_distance": feet_distance,
+    "joint_deviation": joint_deviation,
 }
 
 #: Terms that read the gait library's reference.

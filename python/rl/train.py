@@ -1,7 +1,7 @@
 """PPO training of a walking policy (rsl-rl-lib) on the batched MuJoCo env.
 
     python -m rl.train --preset gait2 --library gaits.h5 [--envs N] [--iterations K]
-                       [--out runs/NAME] [--resume] [--seed S] [--pd-hz 1000|500]
+                       [--out runs/NAME] [--resume] [--seed S] [--pd-hz 1000|500|250] [--recipe fast|paper]
                        [--rsi P] [--auto-balance] [--no-randomization]
 
 Writes under ``--out``: ``config.json``, ``checkpoints/last.pt`` (atomic, every
@@ -26,10 +26,8 @@ import threading
 import time
 from dataclasses import replace
 
-import numpy as np
-
 from rl.config import TrainConfig, apply_preset, default_config, to_dict, with_overrides
-from rl.presets import PresetError, preset_names
+from rl.presets import RECIPES, PresetError, preset_names
 
 CHECKPOINT = os.path.join("checkpoints", "last.pt")
 
@@ -40,7 +38,11 @@ class TrainError(RuntimeError):
 
 def rsl_rl_config(cfg: TrainConfig) -> dict:
     """The rsl-rl 5 train_cfg dict for ``PPO.construct_algorithm``."""
+    from rl.symmetry import augment
+
     p = cfg.ppo
+    if p.symmetry not in ("none", "augment", "loss"):
+        raise TrainError(f"unknown symmetry mode {p.symmetry!r}; choose none, augment or loss")
     return {
         "algorithm": {
             "class_name": "PPO",
@@ -55,6 +57,12 @@ def rsl_rl_config(cfg: TrainConfig) -> dict:
             "max_grad_norm": p.max_grad_norm,
             "schedule": p.schedule,
             "desired_kl": p.desired_kl,
+            "symmetry_cfg": None if p.symmetry == "none" else {
+                "data_augmentation_func": augment,
+                "use_data_augmentation": p.symmetry == "augment",
+                "use_mirror_loss": p.symmetry == "loss",
+                "mirror_loss_coeff": p.mirror_loss_coeff if p.symmetry == "loss" else 0.0,
+            },
         },
         "actor": {
             "class_name": "MLPModel",
@@ -113,8 +121,16 @@ def _rng_state(env) -> str:
     return json.dumps(env.rng.bit_generator.state)
 
 
-def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict:
-    """Run PPO; returns a summary dict (iterations, mean reward, out dir, policy dir)."""
+def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_when_walks: bool = False,
+          max_wall_s: float | None = None) -> dict:
+    """Run PPO; returns a summary dict (iterations, mean reward, out dir, policy dir, walking tests).
+
+    Every ``cfg.walk_test_interval`` iterations the walking test (rl.walktest) runs on the
+    current deterministic policy; its results go to TensorBoard (``walktest/*``) and to
+    ``walktest.csv`` in the run directory (iteration, samples, training wall-clock, pass
+    fraction, per-command passes).  ``stop_when_walks`` ends the run at the first pass;
+    ``max_wall_s`` when the training wall-clock (all sittings together) exceeds it.
+    """
     import torch
     from rsl_rl.algorithms import PPO
     from torch.utils.tensorboard import SummaryWriter
@@ -124,6 +140,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
     from rl.env import HumanoidEnv
     from rl.policy import atomic_torch_save, atomic_write_json, export_policy
     from rl.vecenv import RslRlVecEnv
+    from rl.walktest import MujocoWalkTest, policy_actor
 
     out = cfg.out
     ckpt_path = os.path.join(out, CHECKPOINT)
@@ -136,10 +153,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
     if resume and os.path.isfile(cfg_path):
         with open(cfg_path, encoding="utf-8") as f:
             saved = json.load(f)
-        for key, now in (("preset", cfg.env.rewards.preset), ("num_envs", cfg.env.num_envs),
-                         ("pd_hz", cfg.env.control.pd_hz)):
-            was = saved["env"]["rewards"]["preset"] if key == "preset" else (
-                saved["env"]["num_envs"] if key == "num_envs" else saved["env"]["control"]["pd_hz"])
+        for key, now, was in (("preset", cfg.env.rewards.preset, saved["env"]["rewards"]["preset"]),
+                              ("num_envs", cfg.env.num_envs, saved["env"]["num_envs"]),
+                              ("pd_hz", cfg.env.control.pd_hz, saved["env"]["control"]["pd_hz"]),
+                              ("recipe", cfg.recipe, saved.get("recipe", "paper"))):
             if was != now:
                 raise TrainError(f"--resume: the run in {out} used {key}={was}, not {now}")
     atomic_write_json(to_dict(cfg), cfg_path)
@@ -152,6 +169,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
         alg = PPO.construct_algorithm(venv.get_observations(), venv, rsl_rl_config(cfg), "cpu")
     balancer = RewardBalancer(cfg.env.balance, dict(cfg.env.rewards.weights))
     start = 0
+    wall_before = 0.0  # training wall-clock of earlier sittings [s]
     if resume:
         ck = torch.load(ckpt_path, map_location="cpu", weights_only=True)
         alg.load(ck["alg"], None, strict=True)
@@ -160,13 +178,25 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
         env.rng.bit_generator.state = json.loads(ck["env_rng"])
         torch.set_rng_state(ck["torch_rng"])
         env.weights.update(balancer.weights())
+        env.command_level = float(ck.get("command_level", env.command_level))
+        wall_before = float(ck.get("wall_s", 0.0))
         venv.reset()
+    t_start = time.perf_counter()
+
+    def wall() -> float:
+        return wall_before + time.perf_counter() - t_start
 
     def save(it: int) -> None:
         atomic_torch_save({
             "alg": alg.save(), "iteration": it, "balancer": balancer.state_dict(),
             "weights": dict(env.weights), "env_rng": _rng_state(env), "torch_rng": torch.get_rng_state(),
+            "command_level": env.command_level, "wall_s": wall(),
         }, ckpt_path)
+
+    walk_test = MujocoWalkTest(cfg.env, cfg.walk_test, robot=env.robot, library=env.library) if cfg.walk_test_interval > 0 else None
+    walk_csv = os.path.join(out, "walktest.csv")
+    walk_results: list[dict] = []
+    walked_at = None
 
     writer = SummaryWriter(os.path.join(out, "tb"), purge_step=start if resume else None)
     obs = venv.get_observations()
@@ -175,6 +205,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
     bar = tqdm(range(start, total), initial=start, total=total, desc=f"train {cfg.env.rewards.preset}",
                disable=not progress, dynamic_ncols=True, unit="it")
     mean_reward = float("nan")
+    last_pass = 0.0
     it = start - 1
     # SIGTERM (a batch system's kill, `timeout`) or a first Ctrl-C (SIGINT): finish the
     # iteration, checkpoint, export, stop. A second Ctrl-C interrupts at once.
@@ -232,11 +263,35 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
             for k, w in env.weights.items():
                 if w != 0.0:
                     writer.add_scalar(f"weights/{k}", w, it)
+            writer.add_scalar("curriculum/command_level", env.command_level, it)
+            writer.add_scalar("perf/wall_s", wall(), it)
+            if walk_test is not None and (it + 1) % cfg.walk_test_interval == 0:
+                alg.eval_mode()
+                res = walk_test.run(policy_actor(alg.get_policy()))
+                alg.train_mode()
+                row = {"iteration": it + 1, "samples": (it + 1) * steps, "wall_s": round(wall(), 1),
+                       "pass_fraction": res.pass_fraction, "walks": res.walks,
+                       **{f"pass_{i}": int(r.passed) for i, r in enumerate(res.results)},
+                       **{f"lin_err_{i}": round(r.lin_error, 3) for i, r in enumerate(res.results)},
+                       **{f"yaw_err_{i}": round(r.yaw_error, 3) for i, r in enumerate(res.results)},
+                       **{f"falls_{i}": r.falls for i, r in enumerate(res.results)}}
+                walk_results.append(row)
+                _append_csv(walk_csv, row)
+                writer.add_scalar("walktest/pass_fraction", res.pass_fraction, it)
+                writer.add_scalar("walktest/walks", float(res.walks), it)
+                bar.write(f"walking test at iteration {it + 1} ({wall() / 60:.1f} min): "
+                          f"pass {res.pass_fraction:.2f}{' - WALKS' if res.walks else ''}")
+                last_pass = res.pass_fraction
+                if res.walks and walked_at is None:
+                    walked_at = row
             bar.set_postfix(rew=f"{mean_reward:.4f}", ep_s=f"{ep_len:.2f}",
-                            sps=f"{steps / max(t_collect, 1e-9):.0f}")
+                            sps=f"{steps / max(t_collect + t_learn, 1e-9):.0f}",
+                            lvl=f"{env.command_level:.2f}",
+                            **({"walk": f"{last_pass:.2f}"} if walk_results else {}))
             if (it + 1) % cfg.save_interval == 0:
                 save(it)
-            if stop["signal"] is not None:
+            if stop["signal"] is not None or (stop_when_walks and walked_at is not None) \
+                    or (max_wall_s is not None and wall() >= max_wall_s):
                 break
     finally:
         bar.close()
@@ -250,8 +305,23 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True) -> dict
     policy_dir = os.path.join(out, "policy")
     export_policy(alg.get_policy(), policy_dir, meta)
     return {"iterations": it + 1, "mean_step_reward": mean_reward, "out": out, "policy": policy_dir,
+            "wall_s": wall(), "walk_tests": walk_results, "walked_at": walked_at,
             "stopped": stop["signal"] is not None,
             "signal": signal.Signals(stop["signal"]).name if stop["signal"] is not None else None}
+
+
+def _append_csv(path: str, row: dict) -> None:
+    """Append one row (header first if the file is new); a line is written whole or not at all."""
+    import csv
+
+    new = not os.path.isfile(path)
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=list(row))
+    if new:
+        w.writeheader()
+    w.writerow(row)
+    with open(path, "a", encoding="utf-8") as f:
+        f.write(buf.getvalue())
 
 
 class _Parser(argparse.ArgumentParser):
@@ -263,7 +333,11 @@ class _Parser(argparse.ArgumentParser):
 def parse_args(argv=None) -> argparse.Namespace:
     p = _Parser(prog="python -m rl.train", description="PPO training of a humanoid walking policy.")
     p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (presets.yaml)")
-    p.add_argument("--envs", type=int, default=None, help="number of parallel envs (default 512)")
+    p.add_argument("--recipe", default="fast", choices=RECIPES,
+                   help="fast (default: shaping terms, curriculum, 500 Hz, docs/rl.md) or paper (Tables II and III)")
+    p.add_argument("--walk-test-every", type=int, default=None,
+                   help="run the walking test every K iterations (default 50 for fast, 0 = never for paper)")
+    p.add_argument("--envs", type=int, default=None, help="number of parallel envs (default: fast 1024, paper 512)")
     p.add_argument("--iterations", type=int, default=None, help="PPO iterations (default 1500)")
     p.add_argument("--out", default=None, help="run directory (default runs/<preset>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
@@ -271,18 +345,24 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--library", default=None,
                    help="gait library (HDF5) for gait1/gait2 (default: the robot's bundled library.h5)")
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
-    p.add_argument("--pd-hz", type=float, default=None, choices=[1000.0, 500.0], help="PD/physics rate")
+    p.add_argument("--pd-hz", type=float, default=None, choices=[1000.0, 500.0, 250.0], help="PD/physics rate [Hz] (default: fast 250, paper 1000)")
     p.add_argument("--rsi", type=float, default=None, help="probability of reference state initialisation")
     p.add_argument("--auto-balance", action="store_true", default=None, help="adapt imitation/tracking weights")
     p.add_argument("--no-randomization", action="store_true", help="disable pushes and friction/mass randomisation")
     p.add_argument("--save-interval", type=int, default=None)
     p.add_argument("--threads", type=int, default=None, help="MuJoCo threads (default: all CPUs)")
+    p.add_argument("--torch-threads", type=int, default=None,
+                   help="torch threads for the PPO update and inference (default: fast 2, paper 1)")
+    p.add_argument("--symmetry", default=None, choices=("none", "augment", "loss"),
+                   help="sagittal symmetry: mirrored samples (augment) or a mirror loss (default none)")
     p.add_argument("--no-progress", action="store_true")
     a = p.parse_args(argv)
-    for name in ("envs", "iterations", "save_interval"):
+    for name in ("envs", "iterations", "save_interval", "torch_threads"):
         v = getattr(a, name)
         if v is not None and v < 1:
             p.error(f"--{name.replace('_', '-')} must be >= 1, got {v}")
+    if a.walk_test_every is not None and a.walk_test_every < 0:
+        p.error("--walk-test-every must be >= 0")
     if a.threads is not None and a.threads < 0:
         p.error("--threads must be >= 0")
     if a.rsi is not None and not 0.0 <= a.rsi <= 1.0:
@@ -293,7 +373,13 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 
 def config_from_args(a: argparse.Namespace) -> TrainConfig:
-    cfg = apply_preset(default_config(), a.preset)
+    cfg = apply_preset(default_config(a.recipe), a.preset)
+    if a.walk_test_every is not None:
+        cfg = replace(cfg, walk_test_interval=a.walk_test_every)
+    if a.torch_threads is not None:
+        cfg = replace(cfg, torch_threads=a.torch_threads)
+    if a.symmetry is not None:
+        cfg = replace(cfg, ppo=replace(cfg.ppo, symmetry=a.symmetry))
     cfg = with_overrides(
         cfg, num_envs=a.envs, iterations=a.iterations, out=a.out or os.path.join("runs", a.preset), seed=a.seed,
         library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,

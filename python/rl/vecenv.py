@@ -19,6 +19,7 @@ from tensordict import TensorDict
 
 from rl.config import to_dict
 from rl.env import HumanoidEnv
+from rl.symmetry import for_env
 
 OBS_GROUP = "policy"
 
@@ -34,6 +35,8 @@ class RslRlVecEnv(VecEnv):
         self.max_episode_length = env.max_episode_length
         self.device = device
         self.cfg = to_dict(env.cfg)
+        #: the sagittal mirror of observations and actions (rl.symmetry), for rsl-rl's symmetry extension
+        self.mirror = for_env(env)
         self._obs = self._wrap(env.observe())
 
     @property

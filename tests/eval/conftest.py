@@ -9,7 +9,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(
                                 "python"))
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def robot():
     from gaitopt.robot import load_robot
 
@@ -42,7 +42,7 @@ def policy_metadata(robot, hidden=(16,)):
     }
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def zero_policy(robot, tmp_path_factory):
     """An exported policy (rl.policy.export_policy) whose action is always 0: it holds the standing pose."""
     import torch

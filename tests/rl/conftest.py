@@ -7,14 +7,14 @@ import pytest
 from rl.config import apply_preset, default_config, with_overrides
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def robot():
     from gaitopt.robot import load_robot
 
     return load_robot()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def library_path(robot, tmp_path_factory):
     """A synthetic (analytic, labelled synthetic) library for the current robot model."""
     from gaitopt.gaits.synthetic import write_synthetic_library
@@ -30,10 +30,10 @@ def library_path(robot, tmp_path_factory):
 
 @pytest.fixture()
 def make_env_cfg(library_path):
-    """make_env_cfg(preset, num_envs=8, **env_overrides) -> EnvConfig (library set unless preset is gait3)."""
+    """make_env_cfg(preset, num_envs=8, recipe="paper", **env_overrides) -> EnvConfig (library set unless gait3)."""
 
-    def make(preset="gait2", num_envs=8, library=True, **kw):
-        cfg = apply_preset(default_config(), preset).env
+    def make(preset="gait2", num_envs=8, library=True, recipe="paper", **kw):
+        cfg = apply_preset(default_config(recipe), preset).env
         return replace(cfg, num_envs=num_envs, library=library_path if library else None, sim_threads=1, **kw)
 
     return make
@@ -47,7 +47,7 @@ def tiny(preset, out, library, iterations=2, seed=0, **kw):
     return cfg
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="package")
 def tiny_run(library_path, tmp_path_factory):
     out = tmp_path_factory.mktemp("run") / "gait2"
     from rl.train import train

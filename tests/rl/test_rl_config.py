@@ -27,8 +27,8 @@ def test_overrides_are_functional():
     c = with_overrides(base, num_envs=16, pd_hz=500, auto_balance=True, randomization=False, seed=None)
     assert (c.env.num_envs, c.env.control.pd_hz, c.env.balance.enabled, c.env.randomization.enabled) == (
         16, 500.0, True, False)
-    assert c.env.control.decimation == 10 and base.env.control.decimation == 20
-    assert base.env.num_envs == 512 and c.seed == base.seed
+    assert c.env.control.decimation == 10 and base.env.control.decimation == 5
+    assert base.env.num_envs == 1024 and c.seed == base.seed
     with pytest.raises(TypeError):
         with_overrides(base, nonsense=1)
 
@@ -37,3 +37,23 @@ def test_bad_rates_rejected():
     c = dataclasses.replace(default_config().env.control, pd_hz=777.0)
     with pytest.raises(ValueError):
         _ = c.decimation
+
+
+def test_paper_recipe_is_the_paper_and_fast_adds_shaping():
+    from rl.config import paper_config
+    from rl.presets import preset_weights
+
+    paper, fast = apply_preset(default_config("paper"), "gait3"), apply_preset(default_config("fast"), "gait3")
+    assert paper == apply_preset(paper_config(), "gait3") and paper.recipe == "paper"
+    # paper Table III / the paper's setup
+    assert paper.ppo.actor_hidden_dims == (512, 256, 128) and paper.env.control.pd_hz == 1000.0
+    assert paper.env.rewards.tracking_kernel == "abs" and paper.env.rewards.only_positive
+    assert paper.env.commands.curriculum_start == 1.0 and paper.walk_test_interval == 0
+    assert dict(paper.env.rewards.weights) == dict(preset_weights("gait3"))
+    # fast = the paper's weights with the preset's shaping on top
+    w_fast, w_paper = dict(fast.env.rewards.weights), dict(paper.env.rewards.weights)
+    assert w_fast["feet_contact_phase"] > 0 and w_paper["feet_contact_phase"] == 0
+    assert w_fast["termination"] == w_paper["termination"]
+    assert fast.env.rewards.tracking_kernel == "square" and fast.env.commands.curriculum_start < 1.0
+    with pytest.raises(ValueError, match="recipe"):
+        default_config("slow")

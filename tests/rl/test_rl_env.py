@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from rl.env import EnvConfigError, HumanoidEnv
-from rl.presets import preset_names
+from rl.presets import RECIPES, preset_names
 
 
 def test_dimensions_derived_from_robot(make_env_cfg, robot):
@@ -18,9 +18,11 @@ def test_dimensions_derived_from_robot(make_env_cfg, robot):
     assert env.decimation == 20 and env.model.opt.timestep == pytest.approx(0.001)
 
 
+@pytest.mark.parametrize("recipe", RECIPES)
 @pytest.mark.parametrize("preset", preset_names())
-def test_every_preset_steps_100_times_without_nan(preset, make_env_cfg):
-    env = HumanoidEnv(make_env_cfg(preset, reference_state_init=0.5), seed=1)
+def test_every_preset_steps_100_times_without_nan(preset, recipe, make_env_cfg):
+    env = HumanoidEnv(make_env_cfg(preset, reference_state_init=0.5, recipe=recipe), seed=1)
+    assert set(env._terms) == {k for k, w in env.weights.items() if w != 0.0}
     rng = np.random.default_rng(0)
     for _ in range(100):
         res = env.step(rng.normal(scale=0.5, size=(env.num_envs, env.num_actions)))
@@ -184,3 +186,41 @@ def test_500hz_option(make_env_cfg):
     assert env.decimation == 10 and env.model.opt.timestep == pytest.approx(0.002)
     for _ in range(20):
         assert np.all(np.isfinite(env.step(np.zeros((4, env.num_actions))).obs))
+
+
+def test_reward_terms_read_the_step_quantities(make_env_cfg):
+    """Every term of the fast gait3 preset is its rl.rewards function of the env's state."""
+    from rl import rewards as R
+
+    env = HumanoidEnv(make_env_cfg("gait3", library=False, num_envs=6, recipe="fast"), seed=3)
+    env.step(np.zeros((6, env.num_actions)))
+    res = env.step(np.full((6, env.num_actions), 0.2))
+    # the step's weighted terms, recomputed from the env's state after the step
+    q = env.joint_q()
+    np.testing.assert_allclose(R.joint_deviation(q[:, env.posture_joints], env.standing_q[env.posture_joints]),
+                               np.sum(np.abs(q - env.standing_q)[:, env.posture_joints], axis=1))
+    assert np.all(np.isfinite(res.reward))
+    # first step after a reset: no sole velocity (the previous sole positions are unknown)
+    env._reset_ids(np.array([0]))
+    assert np.all(np.isnan(env._prev_sole[0])) and np.all(np.isfinite(env._prev_sole[1]))
+
+
+def test_hold_commands_and_curriculum(make_env_cfg):
+    cfg = make_env_cfg("gait3", library=False, num_envs=4, recipe="fast")
+    env = HumanoidEnv(cfg, seed=4)
+    lv = cfg.commands.curriculum_start
+    assert env.command_level == pytest.approx(lv) and lv < 1.0
+    assert np.all(np.abs(env.commands[:, 0]) <= lv * 1.0 + 1e-12)
+    env._update_curriculum(np.array([0.2, 0.3]))  # poor tracking: the ranges stay
+    assert env.command_level == pytest.approx(lv)
+    env._update_curriculum(np.array([0.9, 0.8]))  # good tracking: widen by one step
+    assert env.command_level == pytest.approx(lv + cfg.commands.curriculum_step)
+    held = np.array([[0.5, 0, 0], [1.0, 0, 0], [-0.5, 0, 0], [0, 0.3, 1.0]])
+    env.hold_commands(held)
+    for _ in range(30):
+        env.step(np.zeros((4, env.num_actions)))
+    np.testing.assert_array_equal(env.commands, held)
+    env._update_curriculum(np.array([1.0]))  # held commands freeze the curriculum
+    assert env.command_level == pytest.approx(lv + cfg.commands.curriculum_step)
+    with pytest.raises(ValueError):
+        env.hold_commands(np.zeros((3, 3)))

@@ -3,6 +3,7 @@
 import math
 
 import numpy as np
+import pytest
 
 from rl import rewards as R
 
@@ -82,4 +83,44 @@ def test_every_table_ii_row_has_a_term():
     expected = {"imitation_joints", "imitation_feet", "tracking_lin_vel", "tracking_ang_vel", "no_fly",
                 "feet_air_time", "action_rate", "motor_velocity_limit", "termination", "motor_position_limit",
                 "orientation", "lin_vel_z", "torques"}
-    assert set(R.TERMS) == expected
+    shaping = {"alive", "ang_vel_xy", "base_height", "feet_contact_phase", "feet_swing_height", "feet_slip",
+               "feet_distance", "joint_deviation"}
+    assert set(R.TERMS) == expected | shaping
+
+
+def test_tracking_square_kernel():
+    cmd, vel = np.array([[1.0, 0.0]]), np.array([[0.7, 0.4]])  # error norm 0.5
+    np.testing.assert_allclose(R.tracking_lin_vel(cmd, vel, sigma=0.25, kernel="square"), [math.exp(-1.0)])
+    np.testing.assert_allclose(R.tracking_ang_vel(np.array([1.0]), np.array([0.0]), 0.25, "square"), [math.exp(-4.0)])
+    with pytest.raises(ValueError, match="kernel"):
+        R.tracking_lin_vel(cmd, vel, kernel="cubic")
+
+
+def test_stance_mask_follows_the_library_phase_convention():
+    # phase 0 starts the right stance (docs/gait-format.md): right foot in [0, 0.5), left in [0.5, 1)
+    ph = np.array([0.25, 0.75, 0.01, 0.52, 0.25])
+    standing = np.array([False, False, False, False, True])
+    m = R.stance_mask(ph, standing, double_support=0.05)
+    np.testing.assert_array_equal(m, [[False, True], [True, False], [True, True], [True, True], [True, True]])
+
+
+def test_feet_contact_phase_scores_matches():
+    contact = np.array([[False, True], [True, True], [True, False]])
+    stance = np.array([[False, True], [False, True], [False, True]])
+    np.testing.assert_allclose(R.feet_contact_phase(contact, stance), [1.0, 0.35, -0.3])
+
+
+def test_feet_terms():
+    z = np.array([[0.08, 0.0], [0.03, 0.1]])
+    c = np.array([[False, True], [False, False]])
+    np.testing.assert_allclose(R.feet_swing_height(z, c, target=0.08), [0.0, 0.05**2 + 0.02**2])
+    v = np.array([[[0.1, 0.2], [1.0, 0.0]]])
+    np.testing.assert_allclose(R.feet_slip(v, np.array([[True, False]])), [0.05])
+    np.testing.assert_allclose(R.feet_distance(np.array([0.1, 0.2, 0.5]), 0.14, 0.35), [0.04, 0.0, 0.15])
+
+
+def test_posture_and_base_terms():
+    np.testing.assert_allclose(R.joint_deviation(np.array([[0.1, -0.2]]), np.array([0.0, 0.1])), [0.4])
+    np.testing.assert_allclose(R.base_height(np.array([0.9, 1.0]), target=0.95), [0.0025, 0.0025])
+    np.testing.assert_allclose(R.ang_vel_xy(np.array([[1.0, 2.0, 5.0]])), [5.0])
+    np.testing.assert_array_equal(R.alive(3), [1.0, 1.0, 1.0])

@@ -52,6 +52,26 @@ def test_same_seed_same_training(tmp_path, tiny_cfg):
     assert torch.equal(w[0], w[1]) and not torch.equal(w[0], w[2])
 
 
+def test_walking_test_during_training_and_stop(tmp_path, tiny_cfg):
+    """The walking test runs at its interval, is logged to walktest.csv, and max_wall_s stops the run."""
+    import csv
+    from dataclasses import replace
+
+    from rl.walktest import WalkTestConfig
+
+    wt = WalkTestConfig(commands=((0.0, 0.0, 0.0), (0.5, 0.0, 0.0)), duration_s=1.0, window_s=0.5, envs_per_command=1)
+    cfg = replace(tiny_cfg("gait3", tmp_path / "w", None, iterations=3), walk_test_interval=1, walk_test=wt)
+    s = train(cfg, progress=False)
+    rows = list(csv.DictReader(open(tmp_path / "w" / "walktest.csv")))
+    assert [int(r["iteration"]) for r in rows] == [1, 2, 3] and len(s["walk_tests"]) == 3
+    assert all(int(r["samples"]) == int(r["iteration"]) * 8 * cfg.ppo.num_steps_per_env for r in rows)
+    assert all(r["pass_1"] == "0" for r in rows)  # a barely trained policy does not walk at 0.5 m/s
+    assert float(rows[-1]["wall_s"]) >= float(rows[0]["wall_s"]) > 0
+    # resuming keeps counting the training wall-clock; a budget already spent stops after one iteration
+    s2 = train(replace(cfg, iterations=10), resume=True, progress=False, max_wall_s=0.0)
+    assert s2["iterations"] == 4 and s2["wall_s"] > float(rows[-1]["wall_s"])
+
+
 @pytest.mark.parametrize("args, msg", [
     (["--preset", "gait9"], "invalid choice"),
     (["--preset", "gait3", "--envs", "0"], "--envs must be >= 1"),
@@ -111,3 +131,12 @@ def test_signal_checkpoints_exports_and_resumes(tmp_path, sig, rc):
                        env=env, cwd=REPO, timeout=120)
     assert r.returncode == 0, r.stderr
     assert torch.load(ck, weights_only=True)["iteration"] == done
+
+
+@pytest.mark.parametrize("mode", ["augment", "loss"])
+def test_symmetry_modes_train(tmp_path, tiny_cfg, mode):
+    from dataclasses import replace
+
+    cfg = tiny_cfg("gait3", tmp_path / mode, None, iterations=1)
+    s = train(replace(cfg, ppo=replace(cfg.ppo, symmetry=mode)), progress=False)
+    assert s["iterations"] == 1 and np.isfinite(s["mean_step_reward"])

@@ -11,8 +11,8 @@ constant in ``policy.json``), as in ``rl.env``.
 Before anything runs, the metadata is checked against the robot and the
 harness; a mismatch is refused with a one-line :class:`~eval.EvalError`:
 robot model hash, joint names / order, number of actions, observation layout
-and size, PD rate (must be the harness's 1 kHz physics rate) and policy rate
-(must divide it).
+and size, PD rate and policy rate (each must divide the harness's 1 kHz physics
+rate; the PD loop then runs at the policy's PD rate).
 """
 
 from __future__ import annotations
@@ -66,8 +66,10 @@ def check_metadata(meta: dict, robot, physics_hz: float, where: str = "policy") 
     if layout != expected or num_obs != observation_size(expected):
         raise EvalError(f"{where}: observation size/layout mismatch (policy {num_obs} {layout}, "
                         f"rl.observation {observation_size(expected)})")
-    if abs(pd_hz - physics_hz) > 1e-9:
-        raise EvalError(f"{where}: PD rate mismatch (policy trained at {pd_hz:g} Hz, harness physics at {physics_hz:g} Hz)")
+    pd_dec = physics_hz / pd_hz if pd_hz > 0 else 0.0
+    if pd_hz <= 0 or abs(pd_dec - round(pd_dec)) > 1e-9:
+        raise EvalError(f"{where}: PD rate mismatch (policy trained at {pd_hz:g} Hz, which does not divide "
+                        f"the harness physics rate {physics_hz:g} Hz)")
     dec = physics_hz / pol_hz if pol_hz > 0 else 0.0
     if pol_hz <= 0 or abs(dec - round(dec)) > 1e-9:
         raise EvalError(f"{where}: policy rate {pol_hz:g} Hz does not divide the physics rate {physics_hz:g} Hz")
@@ -106,6 +108,8 @@ class PolicyController:
         self.robot = robot
         c = meta["control"]
         self.rate_hz = float(c["policy_hz"])
+        #: the PD loop runs at the rate the policy was trained with (the harness holds the torque)
+        self.pd_hz = float(c["pd_hz"])
         self.action_scale = float(c["action_scale"])
         self.action_clip = float(c["action_clip"])
         self.standing_q = np.asarray(meta["standing_q"], float)

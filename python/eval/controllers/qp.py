@@ -38,18 +38,14 @@ from __future__ import annotations
 import numpy as np
 
 from eval import EvalError
-from eval.sim import JointCommand, RobotState, quat_to_mat_wxyz, quat_wxyz_to_xyzw
+from eval.sim import JointCommand, RobotState
+from gaitopt.robot.rotations import axis_rotation, quat_to_matrix, quat_wxyz_to_xyzw
 
 
 def _log3(R):
     import pinocchio as pin
 
     return pin.log3(R)
-
-
-def _rz(yaw):
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
 
 
 class QPController:
@@ -103,7 +99,7 @@ class QPController:
 
     # -------------------------------------------------------------- helpers
     def _pin_state(self, s: RobotState):
-        R = quat_to_mat_wxyz(s.base_quat)
+        R = quat_to_matrix(s.base_quat)
         q = np.zeros(self.model.nq)
         q[:3] = s.base_pos
         q[3:7] = quat_wxyz_to_xyzw(s.base_quat)
@@ -159,7 +155,6 @@ class QPController:
         M = np.triu(M) + np.triu(M, 1).T
         h = pin.nonLinearEffects(m, d, q, v)
         com = pin.centerOfMass(m, d, q, v)
-        yaw = state.yaw
         # ---- reference
         if walking:
             self.frequency = float(self.lib.frequency(np.array([cmd[0]]), np.array([cmd[1]]))[0])
@@ -191,8 +186,8 @@ class QPController:
             stance = [True, True]
         if not any(stance):
             stance = [bool(state.contact[0]) or True, bool(state.contact[1])]
-        Rz = _rz(self.yaw_des)
-        R_des = Rz @ quat_to_mat_wxyz(bq)
+        Rz = axis_rotation("z", self.yaw_des)
+        R_des = Rz @ quat_to_matrix(bq)
         # ---- variables
         nv, n = self.nv, self.n
         st_ids = [i for i in (0, 1) if stance[i]]

@@ -5,17 +5,14 @@ A trial is a JSON-able dict::
     {"id": int, "experiment": str, "controller": spec, "seed": int,
      "params": {...}, "robot_dir": str, "library": str | None, "backend": str}
 
-:func:`run_trial` runs it (in any process: the simulator and controllers are
-cached per process) and returns a JSON-able result dict; :func:`run_trials`
-runs a list of trials over ``jobs`` processes with a progress bar.  Results
-carry the trial's seed so that every trial can be re-run alone.
+This module holds what the experiments share (the per-process caches of the
+simulator, controllers and libraries, and :func:`run_episode`);
+:mod:`eval.experiments.runner` runs trials over processes.
 """
 
 from __future__ import annotations
 
-import os
 import time
-import traceback
 from typing import Callable
 
 import numpy as np
@@ -84,6 +81,7 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
     """
     wall0 = time.perf_counter()
     sim.set_control_rate(ctrl.rate_hz)
+    sim.set_pd_rate(getattr(ctrl, "pd_hz", None))
     state = sim.reset(q=q0)
     ctrl.reset(state, command_fn(0.0))
     K = int(round(duration * ctrl.rate_hz))
@@ -146,62 +144,3 @@ def initial_joints(robot, seed: int, noise: float = 0.01) -> np.ndarray:
     """Standing pose plus U(-noise, noise) rad per joint (seeded): the trial's initial state."""
     rng = np.random.default_rng(seed)
     return np.asarray(robot.standing_q) + rng.uniform(-noise, noise, len(robot.standing_q))
-
-
-def _jsonable(x):
-    if isinstance(x, dict):
-        return {k: _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, (np.floating, float)):
-        return None if not np.isfinite(x) else float(x)
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
-
-
-def run_trial(trial: dict) -> dict:
-    """Run one trial (any process); returns {"id", "experiment", "controller", "seed",
-    "params", "result" | "error"}.  Never raises."""
-    from eval.experiments import EXPERIMENTS
-
-    out = {k: trial[k] for k in ("id", "experiment", "controller", "seed", "params")}
-    try:
-        exp = EXPERIMENTS[trial["experiment"]]
-        out["result"] = _jsonable(exp.run(trial))
-    except Exception as exc:  # noqa: BLE001 - a failed trial is reported, not fatal
-        out["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
-        out["traceback"] = traceback.format_exc(limit=6)
-    return out
-
-
-def _init_worker():
-    os.environ.setdefault("OMP_NUM_THREADS", "1")  # torch (policies) sets its threads to 1 when imported
-
-
-def run_trials(trials: list[dict], jobs: int = 1, progress: bool = True, desc: str = "trials") -> list[dict]:
-    """Run trials over ``jobs`` processes (1: in this process); results in trial order."""
-    from tqdm import tqdm
-
-    results: list[dict | None] = [None] * len(trials)
-    bar = tqdm(total=len(trials), desc=desc, disable=not progress, unit="trial", dynamic_ncols=True)
-    if jobs <= 1 or len(trials) <= 1:
-        for i, tr in enumerate(trials):
-            results[i] = run_trial(tr)
-            bar.update(1)
-    else:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
-
-        ctx = mp.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker) as ex:
-            futs = {ex.submit(run_trial, tr): i for i, tr in enumerate(trials)}
-            for f in as_completed(futs):
-                results[futs[f]] = f.result()
-                bar.update(1)
-    bar.close()
-    return results  # type: ignore[return-value]

@@ -1,0 +1,181 @@
+"""Time to walk: how long `python -m rl.train` takes, on this machine, until its policy walks.
+
+Trains a preset from a fixed seed with the walking test of ``rl.walktest`` every
+``--walk-test-every`` iterations (MuJoCo, randomisation and pushes off, the
+commands (0.5, 0, 0), (1, 0, 0), (-0.5, 0, 0), (0, 0.3, 0), (0.5, 0, 1), (0, 0, 0),
+20 s each) and reports the samples and training wall-clock at the first pass,
+the pass fraction over time, and end-to-end samples/s next to the env-only and
+physics-only rates measured in the same run (before training, same config).
+The exported policy then runs the same walking test in PyBullet
+(``eval.walktest``): it walks only if it passes in both simulators.
+
+    python benchmarks/time_to_walk.py --preset gait3 [--minutes 120] [--out runs/ttw_gait3]
+           [--resume] [--recipe fast|paper] [--seed 1] [--walk-test-every 25] [--envs N]
+
+Writes the run under ``--out`` (resumable with ``--resume``), and
+``benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import datetime
+import json
+import os
+import subprocess
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "python"))
+
+from rl.config import apply_preset, default_config, with_overrides  # noqa: E402
+from rl.env import HumanoidEnv  # noqa: E402
+from rl.train import TrainError, train  # noqa: E402
+
+RESULTS = os.path.join(ROOT, "benchmarks", "results")
+
+
+def rates(env_cfg, steps: int = 30, repeats: int = 3) -> dict:
+    """Median env-only and physics-only policy steps/s of the training env config (random actions)."""
+    env = HumanoidEnv(env_cfg, seed=0)
+    rng = np.random.default_rng(0)
+    acts = [rng.normal(scale=0.3, size=(env.num_envs, env.num_actions)) for _ in range(steps)]
+    for a in acts[:3]:
+        env.step(a)
+    t_env, t_phys = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for a in acts:
+            env.step(a)
+        t_env.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            env.batch.step(nstep=env.decimation)
+        t_phys.append(time.perf_counter() - t0)
+    work = env.num_envs * steps
+    env.close()
+    return {"env_steps_per_s": work / float(np.median(t_env)), "physics_steps_per_s": work / float(np.median(t_phys))}
+
+
+def git_commit() -> str:
+    try:
+        return subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                              check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def plot(rows: list[dict], path: str, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    t = np.array([float(r["wall_s"]) for r in rows]) / 60.0
+    s = np.array([float(r["samples"]) for r in rows]) / 1e6
+    f = np.array([float(r["pass_fraction"]) for r in rows])
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    ax.step(t, f, where="post", color="tab:blue")
+    ax.plot(t, f, "o", color="tab:blue", ms=3)
+    ax.set_xlabel("training wall-clock [min]")
+    ax.set_ylabel("walking-test pass fraction")
+    ax.set_ylim(-0.05, 1.05)
+    ax.grid(alpha=0.3)
+    walks = [i for i, r in enumerate(rows) if str(r["walks"]) == "True"]
+    if walks:
+        ax.axvline(t[walks[0]], color="tab:green", ls="--", label=f"walks: {t[walks[0]]:.0f} min, {s[walks[0]]:.1f} M")
+        ax.legend(loc="lower right")
+    top = ax.secondary_xaxis("top", functions=(lambda m: np.interp(m, t, s), lambda x: np.interp(x, s, t)))
+    top.set_xlabel("samples [M]")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path + ".tmp.png", dpi=120)
+    plt.close(fig)
+    os.replace(path + ".tmp.png", path)
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(prog="python benchmarks/time_to_walk.py", description=__doc__.splitlines()[0])
+    p.add_argument("--preset", required=True, choices=("gait1", "gait2", "gait3"))
+    p.add_argument("--recipe", default="fast", choices=("fast", "paper"))
+    p.add_argument("--minutes", type=float, default=120.0, help="training wall-clock budget [min]")
+    p.add_argument("--out", default=None, help="run directory (default runs/ttw_<preset>)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--envs", type=int, default=None)
+    p.add_argument("--walk-test-every", type=int, default=25)
+    p.add_argument("--library", default=None)
+    p.add_argument("--torch-threads", type=int, default=None)
+    p.add_argument("--keep-going", action="store_true", help="train on after the first pass (to --minutes)")
+    a = p.parse_args(argv)
+    out = a.out or os.path.join("runs", f"ttw_{a.preset}")
+    cfg = apply_preset(default_config(a.recipe), a.preset)
+    cfg = with_overrides(cfg, num_envs=a.envs, seed=a.seed, out=out, library=a.library, iterations=100000,
+                         save_interval=10)
+    cfg = replace(cfg, walk_test_interval=a.walk_test_every,
+                  torch_threads=a.torch_threads if a.torch_threads else cfg.torch_threads)
+    day = datetime.date.today().isoformat()
+    stem = os.path.join(RESULTS, f"time_to_walk_{a.preset}_{day}")
+    os.makedirs(RESULTS, exist_ok=True)
+    load = os.getloadavg()[0]
+    print(f"time to walk: preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, "
+          f"{cfg.env.control.pd_hz:g} Hz PD, budget {a.minutes:g} min; load average {load:.2f}", flush=True)
+    r = rates(cfg.env)
+    print(f"env only {r['env_steps_per_s']:.0f} policy steps/s; physics only {r['physics_steps_per_s']:.0f}", flush=True)
+    try:
+        summary = train(cfg, resume=a.resume, progress=True, stop_when_walks=not a.keep_going,
+                        max_wall_s=a.minutes * 60.0)
+    except TrainError as exc:
+        print(f"python benchmarks/time_to_walk.py: error: {exc}", file=sys.stderr)
+        return 2
+    with open(os.path.join(out, "walktest.csv"), encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    last = rows[-1] if rows else None
+    e2e = float(last["samples"]) / float(last["wall_s"]) if last else float("nan")
+    first = next((row for row in rows if row["walks"] == "True"), None)
+    lines = [
+        f"# benchmarks/time_to_walk.py {' '.join(argv if argv is not None else sys.argv[1:])}",
+        f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {git_commit()}, "
+        f"load average at start {load:.2f}",
+        f"preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, {cfg.env.control.pd_hz:g} Hz PD",
+        f"end-to-end {e2e:.0f} samples/s (training wall-clock incl. walking tests); env only "
+        f"{r['env_steps_per_s']:.0f}; physics only {r['physics_steps_per_s']:.0f} policy steps/s",
+        "iteration  samples     wall[min]  pass",
+    ]
+    lines += [f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
+              f"{float(row['pass_fraction']):.2f}" for row in rows]
+    if first:
+        lines.append(f"WALKS in MuJoCo at iteration {first['iteration']}: {int(first['samples']) / 1e6:.1f} M samples, "
+                     f"{float(first['wall_s']) / 60:.1f} min of training")
+    else:
+        lines.append(f"does not walk within {float(last['wall_s']) / 60 if last else 0:.1f} min")
+    pb = None
+    if first or a.keep_going:
+        from eval.walktest import pybullet_walk_test
+
+        pb = pybullet_walk_test(summary["policy"], cfg.env.robot_dir, a.library)
+        lines.append("PyBullet walking test of the exported policy:")
+        lines.append(pb.table())
+    text = "\n".join(lines)
+    print(text)
+    with open(stem + ".log.tmp", "w", encoding="utf-8") as f:
+        f.write(text + "\n")
+        if pb is not None:
+            f.write("pybullet " + json.dumps(pb.as_dict()) + "\n")
+    os.replace(stem + ".log.tmp", stem + ".log")
+    with open(os.path.join(out, "walktest.csv"), encoding="utf-8") as src, open(stem + ".csv.tmp", "w") as dst:
+        dst.write(src.read())
+    os.replace(stem + ".csv.tmp", stem + ".csv")
+    if rows:
+        plot(rows, stem + ".png", f"{a.preset} ({a.recipe}), seed {a.seed}, {cfg.env.num_envs} envs, "
+                                  f"{cfg.env.control.pd_hz:g} Hz")
+    return 0 if first and (pb is None or pb.walks) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
