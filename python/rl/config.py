@@ -66,13 +66,17 @@ class CommandConfig:
     zero_probability: float = 0.1
     #: clock frequency [Hz] when no gait library is used (gait3 without --library)
     default_gait_frequency: float = 1.0
-    #: command curriculum: sampling ranges start at ``curriculum_start`` x the ranges above
-    #: and widen by ``curriculum_step`` (to 1) whenever the episodes that ended track the
-    #: command well (mean normalised lin-vel tracking reward >= ``curriculum_threshold``);
+    #: command curriculum: the sampling ranges start at ``curriculum_start`` x the ranges above
+    #: (pushes too, with ``RandomizationConfig.push_curriculum``) and widen by
+    #: ``curriculum_step`` (up to 1) when, over ``curriculum_interval`` policy steps, the episodes
+    #: that ended after at least half the episode length (``curriculum_min_episodes`` of them)
+    #: had a mean RMS planar-velocity error below ``curriculum_threshold`` x the current vx range;
     #: ``curriculum_start = 1`` disables it
     curriculum_start: float = 1.0
-    curriculum_step: float = 0.05
-    curriculum_threshold: float = 0.7
+    curriculum_step: float = 0.1
+    curriculum_interval: int = 24
+    curriculum_min_episodes: int = 16
+    curriculum_threshold: float = 0.4
 
 
 @dataclass(frozen=True)

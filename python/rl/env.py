@@ -187,6 +187,7 @@ class HumanoidEnv:
         self._prev_sole = np.zeros((N, 2, 3))
         #: command curriculum level: the sampling ranges are this fraction of the configured ones
         self.command_level = float(min(max(cfg.commands.curriculum_start, 0.0), 1.0))
+        self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
         #: fixed commands (N, 3) set by :meth:`hold_commands` (no resampling), else None
         self._held = None
         self.episode_sums = {k: np.zeros(N) for k in self.active_terms}
@@ -266,12 +267,22 @@ class HumanoidEnv:
         self._resample_commands(np.arange(self.num_envs))
         self.resample_at[:] = np.iinfo(np.int64).max
 
-    def _update_curriculum(self, tracking: np.ndarray) -> None:
-        """Widen the command ranges when the episodes that ended tracked well; tracking (k,) in [0, 1]."""
+    def _update_curriculum(self, rmse: np.ndarray) -> None:
+        """Collect the RMS planar-velocity errors (k,) [m/s] of episodes that ended; every
+        ``curriculum_interval`` policy steps, widen the command ranges by one step if their mean
+        is below ``curriculum_threshold`` x the current vx range (a robot that stands still
+        scores ~0.6 x, one that tracks ~0.1-0.3 x)."""
         cc = self.cfg.commands
-        if self._held is None and self.command_level < 1.0 and tracking.size \
-                and float(np.mean(tracking)) >= cc.curriculum_threshold:
+        self._curr_sum += float(np.sum(rmse))
+        self._curr_count += int(rmse.size)
+        self._curr_steps += 1
+        if self._curr_steps < cc.curriculum_interval:
+            return
+        scale = self.command_level * max(abs(cc.vx[0]), abs(cc.vx[1]))
+        if self._held is None and self.command_level < 1.0 and self._curr_count >= cc.curriculum_min_episodes \
+                and self._curr_sum / self._curr_count <= cc.curriculum_threshold * scale:
             self.command_level = min(1.0, self.command_level + cc.curriculum_step)
+        self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
 
     # ------------------------------------------------------------ reset
     def reset(self, ids: np.ndarray | None = None) -> np.ndarray:
@@ -431,12 +442,15 @@ class HumanoidEnv:
             log["episode/length_s"] = float(np.mean(steps) * self.dt)
             log["episode/num_done"] = int(done_ids.size)
             log["episode/fall_fraction"] = float(np.mean(terminated[done_ids]))
-            if "tracking_lin_vel" in self.episode_sums and self.weights["tracking_lin_vel"] > 0:
-                track = self.episode_sums["tracking_lin_vel"][done_ids] / steps / (self.weights["tracking_lin_vel"] * self.dt)
-                # only episodes that lasted (a fall in the first seconds says nothing of tracking)
-                self._update_curriculum(track[steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s])
-            log["curriculum/command_level"] = self.command_level
+            rmse = np.sqrt(self.episode_sq_err["lin_vel_xy"][done_ids] / steps)
+            # only episodes that lasted (a fall in the first seconds says nothing of tracking)
+            lasted = rmse[steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s]
             self._reset_ids(done_ids)
+        else:
+            lasted = np.zeros(0)
+        self._update_curriculum(lasted)
+        if done_ids.size:
+            log["curriculum/command_level"] = self.command_level
         resample = np.flatnonzero(self.episode_length >= self.resample_at)
         self._resample_commands(resample)
         self._push()

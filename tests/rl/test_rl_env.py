@@ -211,16 +211,23 @@ def test_hold_commands_and_curriculum(make_env_cfg):
     lv = cfg.commands.curriculum_start
     assert env.command_level == pytest.approx(lv) and lv < 1.0
     assert np.all(np.abs(env.commands[:, 0]) <= lv * 1.0 + 1e-12)
-    env._update_curriculum(np.array([0.2, 0.3]))  # poor tracking: the ranges stay
+    cc = cfg.commands
+    scale = lv * cc.vx[1]
+    for _ in range(cc.curriculum_interval):  # a robot standing still: ~0.6 x the range
+        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.6 * scale))
     assert env.command_level == pytest.approx(lv)
-    env._update_curriculum(np.array([0.9, 0.8]))  # good tracking: widen by one step
-    assert env.command_level == pytest.approx(lv + cfg.commands.curriculum_step)
+    for _ in range(cc.curriculum_interval - 1):  # tracking well: widen once per interval
+        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2 * scale))
+    assert env.command_level == pytest.approx(lv)
+    env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2 * scale))
+    assert env.command_level == pytest.approx(lv + cc.curriculum_step)
     held = np.array([[0.5, 0, 0], [1.0, 0, 0], [-0.5, 0, 0], [0, 0.3, 1.0]])
     env.hold_commands(held)
     for _ in range(30):
         env.step(np.zeros((4, env.num_actions)))
     np.testing.assert_array_equal(env.commands, held)
-    env._update_curriculum(np.array([1.0]))  # held commands freeze the curriculum
-    assert env.command_level == pytest.approx(lv + cfg.commands.curriculum_step)
+    for _ in range(cc.curriculum_interval):  # held commands freeze the curriculum
+        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.0))
+    assert env.command_level == pytest.approx(lv + cc.curriculum_step)
     with pytest.raises(ValueError):
         env.hold_commands(np.zeros((3, 3)))
