@@ -10,6 +10,7 @@ python_add_library(_core MODULE WITH_SOABI
   module.cpp
   robot_model.cpp
   dynamics.cpp
+  mirror.cpp
   options.cpp
   variant.cpp
   gait.cpp)

@@ -6,6 +6,7 @@
 namespace gaitopt_bindings {
 void bindRobotModel(pybind11::module_& m);
 void bindDynamics(pybind11::module_& m);
+void bindMirror(pybind11::module_& m);
 void bindOptions(pybind11::module_& m);
 void bindVariant(pybind11::module_& m);
 void bindGait(pybind11::module_& m);

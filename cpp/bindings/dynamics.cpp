@@ -1,4 +1,5 @@
-// Binding of the numeric dynamics and the symbolic (CasADi) functions. CasADi functions
+// Binding of the numeric dynamics (inverse dynamics, impact map, mass matrix, frame
+// Jacobian, Bezier polynomials) and the symbolic (CasADi) functions. CasADi functions
 // cross the boundary serialized (same casadi version on both sides, pinned in pyproject).
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -6,7 +7,9 @@
 #include <pinocchio/multibody/data.hpp>
 
 #include "bindings.hpp"
+#include "hzd/bezier.hpp"
 #include "hzd/dynamics.hpp"
+#include "hzd/impact.hpp"
 #include "hzd/symbolic.hpp"
 
 namespace py = pybind11;
@@ -40,6 +43,22 @@ void bindDynamics(py::module_& m) {
       "symbolic_center_of_mass",
       [](const hzd::RobotModel& r) { return py::bytes(hzd::symbolicCenterOfMass(r).serialize()); },
       py::arg("robot"), "Serialized casadi.Function com(q) -> c.");
+
+  py::class_<hzd::ImpactResult>(m, "ImpactResult")
+      .def_readonly("v_plus", &hzd::ImpactResult::v_plus)
+      .def_readonly("impulse", &hzd::ImpactResult::impulse);
+  m.def("impact_map", &hzd::impactMap, py::arg("robot"), py::arg("q"), py::arg("v_minus"),
+        py::arg("contact_frame"), py::arg("contact_dim") = 6,
+        "Rigid plastic impact of a frame: (v_plus (nv), impulse (contact_dim, LOCAL)).");
+  m.def("mass_matrix", &hzd::massMatrix, py::arg("robot"), py::arg("q"));
+  m.def("frame_jacobian", &hzd::frameJacobian, py::arg("robot"), py::arg("q"), py::arg("frame"));
+  m.def(
+      "bezier",
+      [](const std::vector<double>& alpha, double tau) {
+        const auto b = hzd::bezier<double>(alpha, static_cast<int>(alpha.size()) - 1, tau);
+        return std::make_tuple(b[0], b[1], b[2]);
+      },
+      py::arg("alpha"), py::arg("tau"), "(b, db/dtau, d2b/dtau2) of a Bezier polynomial.");
 }
 
 }  // namespace gaitopt_bindings

@@ -1,12 +1,12 @@
 // Binding of the gait optimization problem: options in, a result out (options.cpp and
 // variant.cpp bind the options and the variant).
+#include <optional>
+
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
-#include "hzd/bezier.hpp"
 #include "hzd/gait_problem.hpp"
-#include "hzd/impact.hpp"
 #include "hzd/mirror.hpp"
 
 namespace py = pybind11;
@@ -76,7 +76,14 @@ void bindGait(py::module_& m) {
 
   py::class_<hzd::GaitProblem>(m, "GaitProblem",
                                "HZD gait NLP of a robot; each variant is built once and reused.")
-      .def(py::init<hzd::RobotModel, hzd::GaitOptions>(), py::arg("robot"), py::arg("options"))
+      .def(py::init([](hzd::RobotModel robot, hzd::GaitOptions options,
+                       std::optional<hzd::MirrorMap> mirror) {
+             return hzd::GaitProblem(std::move(robot), std::move(options),
+                                     mirror ? *mirror : hzd::MirrorMap());
+           }),
+           py::arg("robot"), py::arg("options"), py::arg("mirror") = py::none(),
+           "mirror: the robot's left/right map (gaitopt.robot's RobotSpec mirror_perm / "
+           "mirror_sign as MirrorMap(perm, sign)); None: derived from the joint names")
       .def(
           "solve",
           [](hzd::GaitProblem& p, double vx, double vy, const std::vector<hzd::DomainGuess>& guess,
@@ -140,30 +147,6 @@ void bindGait(py::module_& m) {
          "scaled NLP point, as Ipopt gets them: {'g', 'jac': (rows, cols, values, shape), "
          "'hess': (...), 'derivatives'}.")
       .def_property_readonly("options", &hzd::GaitProblem::options);
-
-  py::class_<hzd::MirrorMap>(m, "MirrorMap")
-      .def_static("from_joint_names", &hzd::MirrorMap::fromJointNames, py::arg("names"))
-      .def_readonly("perm", &hzd::MirrorMap::perm)
-      .def_readonly("sign", &hzd::MirrorMap::sign)
-      .def("state", &hzd::MirrorMap::state, py::arg("x"))
-      .def("joints", &hzd::MirrorMap::joints, py::arg("u"))
-      .def_static("wrench", &hzd::MirrorMap::wrench, py::arg("w"));
-
-  py::class_<hzd::ImpactResult>(m, "ImpactResult")
-      .def_readonly("v_plus", &hzd::ImpactResult::v_plus)
-      .def_readonly("impulse", &hzd::ImpactResult::impulse);
-  m.def("impact_map", &hzd::impactMap, py::arg("robot"), py::arg("q"), py::arg("v_minus"),
-        py::arg("contact_frame"), py::arg("contact_dim") = 6,
-        "Rigid plastic impact of a frame: (v_plus (nv), impulse (contact_dim, LOCAL)).");
-  m.def("mass_matrix", &hzd::massMatrix, py::arg("robot"), py::arg("q"));
-  m.def("frame_jacobian", &hzd::frameJacobian, py::arg("robot"), py::arg("q"), py::arg("frame"));
-  m.def(
-      "bezier",
-      [](const std::vector<double>& alpha, double tau) {
-        const auto b = hzd::bezier<double>(alpha, static_cast<int>(alpha.size()) - 1, tau);
-        return std::make_tuple(b[0], b[1], b[2]);
-      },
-      py::arg("alpha"), py::arg("tau"), "(b, db/dtau, d2b/dtau2) of a Bezier polynomial.");
 }
 
 }  // namespace gaitopt_bindings

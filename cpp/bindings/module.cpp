@@ -6,6 +6,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("__version__") = GAITOPT_VERSION;
   gaitopt_bindings::bindRobotModel(m);
   gaitopt_bindings::bindDynamics(m);
+  gaitopt_bindings::bindMirror(m);
   gaitopt_bindings::bindOptions(m);
   gaitopt_bindings::bindVariant(m);
   gaitopt_bindings::bindGait(m);

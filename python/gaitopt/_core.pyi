@@ -111,6 +111,34 @@ class ModelSummary:
     @property
     def velocity(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+class ImpactResult:
+    @property
+    def impulse(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def v_plus(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class MirrorMap:
+    @staticmethod
+    def from_joint_names(names: collections.abc.Sequence[str]) -> MirrorMap:
+        ...
+    @staticmethod
+    def wrench(w: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        ...
+    def __init__(self, perm: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex], sign: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        """
+        The map as (perm, sign): mirrored joint i takes joint perm[i] times sign[i]; ModelError unless an involution.
+        """
+    def joints(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    def state(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def perm(self) -> list[int]:
+        ...
+    @property
+    def sign(self) -> list[float]:
+        ...
 class OptionDescriptor:
     """
     One field of GaitOptions (see option_descriptors()).
@@ -781,8 +809,10 @@ class GaitProblem:
     """
     HZD gait NLP of a robot; each variant is built once and reused.
     """
-    def __init__(self, robot: RobotModel, options: GaitOptions) -> None:
-        ...
+    def __init__(self, robot: RobotModel, options: GaitOptions, mirror: MirrorMap | None = None) -> None:
+        """
+        mirror: the robot's left/right map (gaitopt.robot's RobotSpec mirror_perm / mirror_sign as MirrorMap(perm, sign)); None: derived from the joint names
+        """
     def compile_kernels(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex, progress: typing.Any = None) -> int:
         """
         Compile the derivative kernels that solves of (vx, vy) use and the cache lacks (GaitOptions.derivatives = 'compiled' does it at the first solve); returns the number of node functions compiled. progress(line) gets a line before the compile and one per compiled unit.
@@ -813,30 +843,6 @@ class GaitProblem:
         """
     @property
     def options(self) -> GaitOptions:
-        ...
-class MirrorMap:
-    @staticmethod
-    def from_joint_names(names: collections.abc.Sequence[str]) -> MirrorMap:
-        ...
-    @staticmethod
-    def wrench(w: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[6, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
-        ...
-    def joints(self, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    def state(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def perm(self) -> list[int]:
-        ...
-    @property
-    def sign(self) -> list[float]:
-        ...
-class ImpactResult:
-    @property
-    def impulse(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
-        ...
-    @property
-    def v_plus(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
 def bezier(alpha: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], tau: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float, float]:
     """

@@ -175,7 +175,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         warm, guess = S.warm_from_gait(core, prev)
     else:
         guess = S.guess_for(core, spec, args.vx, args.vy, opts.nodes, args.step_time)
-    problem = core.GaitProblem(model, opts)
+    problem = S.make_problem(core, model, spec, opts)
     if opts.derivatives == "compiled":
         try:
             n = problem.compile_kernels(args.vx, args.vy,

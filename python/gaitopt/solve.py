@@ -58,6 +58,13 @@ def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
     return o
 
 
+def make_problem(core, model, spec: RobotSpec, opts):
+    """The GaitProblem of a robot model, with the robot's own mirror map (RobotSpec
+    mirror_perm / mirror_sign: the one definition, handed to the core)."""
+    mirror = core.MirrorMap([int(i) for i in spec.mirror_perm], [float(s) for s in spec.mirror_sign])
+    return core.GaitProblem(model, opts, mirror=mirror)
+
+
 def options_dict(o) -> dict:
     """Plain dict of the stored options of a GaitOptions (written to the gait file and the
     library manifest, read by verify): :data:`STORED_OPTIONS`."""

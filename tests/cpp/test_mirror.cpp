@@ -212,3 +212,16 @@ BOOST_AUTO_TEST_CASE(mirrored_left_stance_is_right_stance) {
     BOOST_TEST((hzd::frameJacobian(r, qm, "right_sole") * vm).norm() <= 1e-11);
   }
 }
+
+BOOST_AUTO_TEST_CASE(map_from_permutation_is_checked) {
+  const auto& r = humanoid();
+  const MirrorMap m = MirrorMap::fromJointNames(r.joint_names);
+  const MirrorMap p = MirrorMap::fromPermutation(m.perm, m.sign);
+  BOOST_TEST(p.perm == m.perm);
+  BOOST_TEST(p.sign == m.sign);
+  BOOST_CHECK_THROW(MirrorMap::fromPermutation({1, 0}, {1.0}), hzd::ModelError);        // sizes
+  BOOST_CHECK_THROW(MirrorMap::fromPermutation({1, 2, 0}, {1, 1, 1}), hzd::ModelError);  // not an involution
+  BOOST_CHECK_THROW(MirrorMap::fromPermutation({1, 0}, {1.0, -1.0}), hzd::ModelError);   // partners' signs differ
+  BOOST_CHECK_THROW(MirrorMap::fromPermutation({0, 1}, {1.0, 0.5}), hzd::ModelError);    // not +-1
+  BOOST_CHECK_THROW(MirrorMap::fromPermutation({0, 2}, {1.0, 1.0}), hzd::ModelError);    // out of range
+}

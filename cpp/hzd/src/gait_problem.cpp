@@ -40,7 +40,7 @@ struct GaitProblem::Impl {
   std::map<Variant, std::unique_ptr<VariantEntry>> variants;
   std::unique_ptr<GaitProblem> time_problem;  ///< cold starts of state-phase variants
 
-  Impl(RobotModel r, GaitOptions o) : ctx(std::move(r), std::move(o)) {}
+  Impl(RobotModel r, GaitOptions o, MirrorMap m) : ctx(std::move(r), std::move(o), std::move(m)) {}
 
   Variant keyFor(const GaitCommand& c) const {
     PhaseType p = ctx.opt.phase;
@@ -73,7 +73,7 @@ struct GaitProblem::Impl {
     if (!time_problem) {
       GaitOptions topt = ctx.opt;
       topt.phase = PhaseType::Time;
-      time_problem = std::make_unique<GaitProblem>(ctx.robot, topt);
+      time_problem = std::make_unique<GaitProblem>(ctx.robot, topt, ctx.mirror);
     }
     return *time_problem;
   }
@@ -109,8 +109,8 @@ struct GaitProblem::Impl {
   }
 };
 
-GaitProblem::GaitProblem(RobotModel robot, GaitOptions options)
-    : impl_(std::make_unique<Impl>(std::move(robot), std::move(options))) {}
+GaitProblem::GaitProblem(RobotModel robot, GaitOptions options, MirrorMap mirror)
+    : impl_(std::make_unique<Impl>(std::move(robot), std::move(options), std::move(mirror))) {}
 GaitProblem::~GaitProblem() = default;
 GaitProblem::GaitProblem(GaitProblem&&) noexcept = default;
 

@@ -36,6 +36,24 @@ MirrorMap MirrorMap::fromJointNames(const std::vector<std::string>& names) {
   return m;
 }
 
+MirrorMap MirrorMap::fromPermutation(std::vector<int> perm, std::vector<double> sign) {
+  const int n = static_cast<int>(perm.size());
+  if (static_cast<int>(sign.size()) != n)
+    throw ModelError("mirror map: perm has " + std::to_string(n) + " entries, sign " +
+                     std::to_string(sign.size()));
+  for (int i = 0; i < n; ++i) {
+    if (perm[i] < 0 || perm[i] >= n) throw ModelError("mirror map: perm[" + std::to_string(i) + "] out of range");
+    if (sign[i] != 1.0 && sign[i] != -1.0) throw ModelError("mirror map: sign[" + std::to_string(i) + "] is not +-1");
+  }
+  for (int i = 0; i < n; ++i)
+    if (perm[perm[i]] != i || sign[perm[i]] != sign[i])
+      throw ModelError("mirror map: not an involution at joint " + std::to_string(i));
+  MirrorMap m;
+  m.perm = std::move(perm);
+  m.sign = std::move(sign);
+  return m;
+}
+
 Eigen::VectorXd MirrorMap::joints(const Eigen::VectorXd& u) const {
   if (u.size() != static_cast<Eigen::Index>(perm.size()))
     throw ModelError("mirror map: expected " + std::to_string(perm.size()) + " joint values, got " +

@@ -48,7 +48,7 @@ def _context(robot: str | None, option_values: Mapping[str, Any]):
         spec = load_robot(robot)
         model = core.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
         opts = S.make_options(core, spec, option_values)
-        ctx = (core, spec, opts, core.GaitProblem(model, opts))
+        ctx = (core, spec, opts, S.make_problem(core, model, spec, opts))
         _CTX.clear()
         _REFINED.clear()
         _CTX[key] = ctx
@@ -70,7 +70,7 @@ def _refined_problem(robot: str | None, option_values: Mapping[str, Any], nodes:
         core, spec, _, _ = _context(robot, option_values)
         model = core.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
         opts = S.make_options(core, spec, {**dict(option_values), "nodes": nodes})
-        _REFINED[key] = (opts, core.GaitProblem(model, opts))
+        _REFINED[key] = (opts, S.make_problem(core, model, spec, opts))
     return _REFINED[key]
 
 

@@ -27,6 +27,7 @@
 #include <casadi/casadi.hpp>
 
 #include "hzd/gait_options.hpp"
+#include "hzd/mirror.hpp"
 #include "hzd/robot_model.hpp"
 #include "hzd/variant.hpp"
 
@@ -91,7 +92,9 @@ struct GaitResult {
 
 class GaitProblem {
  public:
-  GaitProblem(RobotModel robot, GaitOptions options);
+  /// `mirror`: the robot's left/right map (joint order of `robot`); empty: derived from the
+  /// joint names (MirrorMap::fromJointNames).
+  GaitProblem(RobotModel robot, GaitOptions options, MirrorMap mirror = {});
   ~GaitProblem();
   GaitProblem(GaitProblem&&) noexcept;
 

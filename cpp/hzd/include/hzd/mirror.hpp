@@ -25,6 +25,10 @@ struct MirrorMap {
   /// "left"/"right" in a name are swapped to find its partner. Throws ModelError if a
   /// partner is missing.
   static MirrorMap fromJointNames(const std::vector<std::string>& names);
+  /// The map given as (perm, sign) (the robot's own, e.g. gaitopt.robot's RobotSpec
+  /// mirror_perm / mirror_sign): same sizes, perm a permutation of 0..n-1, sign +-1, an
+  /// involution (perm[perm[i]] == i, sign[perm[i]] == sign[i]); else ModelError.
+  static MirrorMap fromPermutation(std::vector<int> perm, std::vector<double> sign);
 
   /// Configuration / velocity / acceleration, dim nq == nv == 6 + nu.
   Eigen::VectorXd state(const Eigen::VectorXd& x) const;

@@ -22,7 +22,8 @@ struct Context {
   /// (q, v, a) -> sole kinematics (hzd/symbolic.hpp, symbolicFrameKinematics).
   casadi::Function kin_left, kin_right;
 
-  Context(RobotModel r, GaitOptions o);
+  /// `mirror` empty (no joints): MirrorMap::fromJointNames of the robot's joints.
+  Context(RobotModel r, GaitOptions o, MirrorMap mirror = {});
   double mg() const { return robot.totalMass() * kGravity; }
   /// Square of the output gain: the scale of the output-dynamics rows.
   double eps2() const { return opt.output_gain * opt.output_gain; }
