@@ -130,7 +130,7 @@ void chooseBackend(const GaitOptions& opt, const VariantModel& var, VariantDeriv
   }
   std::vector<NodeBlock> blocks;
   for (const auto& b : plan->blocks) {
-    if (kern[b.node].ny != b.ny) throw std::logic_error("prepareDerivatives: kernel and node outputs differ");
+    if (kern[b.node].ny != b.ny) throw std::logic_error("derivatives: kernel and node outputs differ");
     blocks.push_back(NodeBlock{kern[b.node], b.K, b.z_off, b.y_off});
   }
   // The Jacobian pattern of the whole graph (cheap: sparsity propagation, no derivatives).
@@ -151,7 +151,7 @@ void chooseBackend(const GaitOptions& opt, const VariantModel& var, VariantDeriv
     scale = std::max(scale, std::abs(g_full[i]));
   }
   if (!(err <= 1e-9 * scale))
-    throw std::logic_error("prepareDerivatives: split constraints differ from the NLP's by " + std::to_string(err));
+    throw std::logic_error("derivatives: split constraints differ from the NLP's by " + std::to_string(err));
   d.backend = split->compiled() ? "compiled" : "vm-split";
   d.split = std::move(split);
   d.jac_g = d.split->jacobian();
