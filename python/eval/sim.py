@@ -202,9 +202,9 @@ class PyBulletSim:
     def set_pd_rate(self, pd_hz: float | None) -> None:
         """Set the PD loop's rate (None: every physics step); physics_hz / pd_hz must be an integer.
 
-        Between PD updates the torque is held (as on a robot whose joint loop is slower
-        than the simulation), e.g. a policy trained with 500 Hz PD runs its PD at 500 Hz
-        on the 1 kHz physics.
+        Between PD updates the torque is held, as on a robot whose joint loop is slower than
+        the simulation. The benchmark runs the PD at every physics step (the continuous law
+        that MuJoCo's implicit position actuators integrate); a held loop is for studies.
         """
         if pd_hz is None:
             self.pd_every = 1

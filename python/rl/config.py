@@ -70,13 +70,14 @@ class CommandConfig:
     #: (pushes too, with ``RandomizationConfig.push_curriculum``) and widen by
     #: ``curriculum_step`` (up to 1) when, over ``curriculum_interval`` policy steps, the episodes
     #: that ended after at least half the episode length (``curriculum_min_episodes`` of them)
-    #: had a mean RMS planar-velocity error below ``curriculum_threshold`` x the current vx range;
-    #: ``curriculum_start = 1`` disables it
+    #: had a mean relative tracking error below ``curriculum_threshold`` (RMS error of the
+    #: 0.5 s low-pass velocity over the RMS command: 1 = standing still); ``curriculum_start = 1``
+    #: disables it
     curriculum_start: float = 1.0
     curriculum_step: float = 0.1
     curriculum_interval: int = 24
     curriculum_min_episodes: int = 16
-    curriculum_threshold: float = 0.4
+    curriculum_threshold: float = 0.5
 
 
 @dataclass(frozen=True)

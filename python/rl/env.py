@@ -195,6 +195,12 @@ class HumanoidEnv:
         self.episode_sq_err = {"lin_vel_xy": np.zeros(N), "yaw_rate": np.zeros(N)}
         #: per-episode sums of the tracking errors (heading-frame vx, vy; world yaw rate)
         self.episode_err_sum = np.zeros((N, 3))
+        #: low-pass filtered heading-frame velocity and yaw rate (time constant 0.5 s) and the
+        #: per-episode sums of its squared planar error and of the squared planar command: the
+        #: curriculum's measure of tracking without the step-to-step jitter of exploration
+        self._vel_lp = np.zeros((N, 3))
+        self._lp_err_sq = np.zeros(N)
+        self._cmd_sq = np.zeros(N)
         self.last_torques = np.zeros((N, n))
 
         self._randomize_model()
@@ -267,20 +273,23 @@ class HumanoidEnv:
         self._resample_commands(np.arange(self.num_envs))
         self.resample_at[:] = np.iinfo(np.int64).max
 
-    def _update_curriculum(self, rmse: np.ndarray) -> None:
-        """Collect the RMS planar-velocity errors (k,) [m/s] of episodes that ended; every
+    def _update_curriculum(self, relative_error: np.ndarray) -> None:
+        """Collect the relative tracking errors (k,) of episodes that ended; every
         ``curriculum_interval`` policy steps, widen the command ranges by one step if their mean
-        is below ``curriculum_threshold`` x the current vx range (a robot that stands still
-        scores ~0.6 x, one that tracks ~0.1-0.3 x)."""
+        is below ``curriculum_threshold``.
+
+        The relative error of an episode is the RMS planar-velocity error of the low-pass
+        filtered velocity (0.5 s) over the RMS planar command: 1 for a robot that stands still,
+        0 for perfect tracking.
+        """
         cc = self.cfg.commands
-        self._curr_sum += float(np.sum(rmse))
-        self._curr_count += int(rmse.size)
+        self._curr_sum += float(np.sum(relative_error))
+        self._curr_count += int(relative_error.size)
         self._curr_steps += 1
         if self._curr_steps < cc.curriculum_interval:
             return
-        scale = self.command_level * max(abs(cc.vx[0]), abs(cc.vx[1]))
         if self._held is None and self.command_level < 1.0 and self._curr_count >= cc.curriculum_min_episodes \
-                and self._curr_sum / self._curr_count <= cc.curriculum_threshold * scale:
+                and self._curr_sum / self._curr_count <= cc.curriculum_threshold:
             self.command_level = min(1.0, self.command_level + cc.curriculum_step)
         self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
 
@@ -335,6 +344,9 @@ class HumanoidEnv:
         for v in self.episode_sq_err.values():
             v[ids] = 0.0
         self.episode_err_sum[ids] = 0.0
+        self._vel_lp[ids] = 0.0
+        self._lp_err_sq[ids] = 0.0
+        self._cmd_sq[ids] = 0.0
         self._prev_sole[ids] = np.nan  # no sole velocity on the first step after a reset
 
     # ------------------------------------------------------------ state access
@@ -426,6 +438,9 @@ class HumanoidEnv:
         self.episode_sq_err["lin_vel_xy"] += np.sum(err[:, :2] ** 2, axis=1)
         self.episode_sq_err["yaw_rate"] += err[:, 2] ** 2
         self.episode_err_sum += err
+        self._vel_lp += (self.dt / 0.5) * (err + self.commands - self._vel_lp)
+        self._lp_err_sq += np.sum((self._vel_lp[:, :2] - self.commands[:, :2]) ** 2, axis=1)
+        self._cmd_sq += np.sum(self.commands[:, :2] ** 2, axis=1)
 
         # ---- episode bookkeeping and resets
         log: dict = {}
@@ -442,9 +457,12 @@ class HumanoidEnv:
             log["episode/length_s"] = float(np.mean(steps) * self.dt)
             log["episode/num_done"] = int(done_ids.size)
             log["episode/fall_fraction"] = float(np.mean(terminated[done_ids]))
-            rmse = np.sqrt(self.episode_sq_err["lin_vel_xy"][done_ids] / steps)
-            # only episodes that lasted (a fall in the first seconds says nothing of tracking)
-            lasted = rmse[steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s]
+            # tracking relative to standing still (1), of the episodes that lasted (a fall in the
+            # first seconds says nothing of tracking) and were commanded to move
+            ok = (steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s) & (self._cmd_sq[done_ids] > 0)
+            lasted = np.sqrt(self._lp_err_sq[done_ids][ok] / self._cmd_sq[done_ids][ok])
+            if lasted.size:
+                log["curriculum/relative_error"] = float(np.mean(lasted))
             self._reset_ids(done_ids)
         else:
             lasted = np.zeros(0)

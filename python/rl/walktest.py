@@ -162,3 +162,55 @@ def policy_actor(policy) -> Callable[[np.ndarray], np.ndarray]:
 
 def format_commands(commands: Sequence[Sequence[float]]) -> str:
     return ", ".join(f"({c[0]:g}, {c[1]:g}, {c[2]:g})" for c in commands)
+
+
+def env_config_for_policy(meta: dict, robot_dir: str | None = None, library: str | None = None):
+    """The :class:`rl.config.EnvConfig` an exported policy was trained with (rates, scales, library)."""
+    from rl.config import ObservationScales, apply_preset, default_config
+
+    base = apply_preset(default_config("paper"), "gait3").env  # rewards are not judged here
+    c = meta["control"]
+    control = replace(base.control, policy_hz=float(c["policy_hz"]), pd_hz=float(c["pd_hz"]),
+                      action_scale=float(c["action_scale"]), action_clip=float(c["action_clip"]))
+    lib = library if library else ((meta.get("library") or {}).get("path") if meta.get("gait_frequency") == "library"
+                                   else None)
+    commands = base.commands
+    if meta.get("gait_frequency") not in (None, "library"):
+        commands = replace(commands, default_gait_frequency=float(meta["gait_frequency"]))
+    return replace(base, control=control, commands=commands, library=lib,
+                   robot_dir=robot_dir or base.robot_dir,
+                   observation=ObservationScales(**meta.get("observation_scales", {})))
+
+
+def main(argv=None) -> int:
+    """``python -m rl.walktest --policy DIR``: the walking test in MuJoCo (exit 0 walks, 1 not, 2 bad input)."""
+    import argparse
+    import json
+    import os
+    import sys
+
+    p = argparse.ArgumentParser(prog="python -m rl.walktest", description="The walking test in MuJoCo.")
+    p.add_argument("--policy", required=True, help="exported policy directory (policy.json, actor.pt)")
+    p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
+    p.add_argument("--library", default=None, help="gait library for the clock (default: policy.json's)")
+    p.add_argument("--json", default=None, help="write the result as JSON here")
+    a = p.parse_args(argv)
+    from rl.policy import PolicyError, load_policy
+
+    try:
+        pol = load_policy(a.policy)
+        wt = MujocoWalkTest(env_config_for_policy(pol.metadata, a.robot, a.library))
+    except (PolicyError, OSError, ValueError) as exc:
+        print(f"python -m rl.walktest: error: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return 2
+    res = wt.run(policy_actor(pol))
+    print(res.table())
+    if a.json:
+        with open(a.json + ".tmp", "w", encoding="utf-8") as f:
+            json.dump(res.as_dict(), f, indent=1)
+        os.replace(a.json + ".tmp", a.json)
+    return 0 if res.walks else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

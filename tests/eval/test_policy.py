@@ -63,7 +63,7 @@ def _mutated(src, tmp_path, name, fn):
     ("order", lambda m: m["joint_names"].reverse(), "joint order mismatch"),
     ("obs", lambda m: (m.update(num_obs=m["num_obs"] + 1), m["observation_layout"].append(["extra", 1])),
      "observation size/layout mismatch"),
-    ("pd", lambda m: m["control"].update(pd_hz=300), "PD rate mismatch"),
+    ("pd", lambda m: m["control"].update(pd_hz=0), "PD rate mismatch"),
     ("rate", lambda m: m["control"].update(policy_hz=33), "does not divide"),
 ])
 def test_metadata_mismatch_refused(zero_policy, robot, tmp_path, name, fn, msg):

@@ -212,14 +212,13 @@ def test_hold_commands_and_curriculum(make_env_cfg):
     assert env.command_level == pytest.approx(lv) and lv < 1.0
     assert np.all(np.abs(env.commands[:, 0]) <= lv * 1.0 + 1e-12)
     cc = cfg.commands
-    scale = lv * cc.vx[1]
-    for _ in range(cc.curriculum_interval):  # a robot standing still: ~0.6 x the range
-        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.6 * scale))
+    for _ in range(cc.curriculum_interval):  # a robot standing still: relative error 1
+        env._update_curriculum(np.full(cc.curriculum_min_episodes, 1.0))
     assert env.command_level == pytest.approx(lv)
     for _ in range(cc.curriculum_interval - 1):  # tracking well: widen once per interval
-        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2 * scale))
+        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2))
     assert env.command_level == pytest.approx(lv)
-    env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2 * scale))
+    env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2))
     assert env.command_level == pytest.approx(lv + cc.curriculum_step)
     held = np.array([[0.5, 0, 0], [1.0, 0, 0], [-0.5, 0, 0], [0, 0.3, 1.0]])
     env.hold_commands(held)
@@ -231,3 +230,15 @@ def test_hold_commands_and_curriculum(make_env_cfg):
     assert env.command_level == pytest.approx(lv + cc.curriculum_step)
     with pytest.raises(ValueError):
         env.hold_commands(np.zeros((3, 3)))
+
+
+def test_relative_tracking_error_of_a_robot_standing_still(make_env_cfg):
+    """Zero actions hold the pose: the curriculum's relative error of its episodes is ~1."""
+    cfg = make_env_cfg("gait3", library=False, num_envs=4, recipe="fast")
+    cfg = replace(cfg, randomization=replace(cfg.randomization, enabled=False),
+                  termination=replace(cfg.termination, episode_length_s=2.0))
+    env = HumanoidEnv(cfg, seed=2)
+    env.hold_commands(np.array([[0.3, 0.0, 0.0], [0.0, 0.1, 0.0], [-0.2, 0.1, 0.0], [0.25, 0.0, 0.0]]))
+    logs = [env.step(np.zeros((4, env.num_actions))).log for _ in range(100)]
+    rel = [d["curriculum/relative_error"] for d in logs if "curriculum/relative_error" in d]
+    assert rel and rel[-1] == pytest.approx(1.0, abs=0.05)

@@ -62,7 +62,8 @@ def test_walking_test_during_training_and_stop(tmp_path, tiny_cfg):
     wt = WalkTestConfig(commands=((0.0, 0.0, 0.0), (0.5, 0.0, 0.0)), duration_s=1.0, window_s=0.5, envs_per_command=1)
     cfg = replace(tiny_cfg("gait3", tmp_path / "w", None, iterations=3), walk_test_interval=1, walk_test=wt)
     s = train(cfg, progress=False)
-    rows = list(csv.DictReader(open(tmp_path / "w" / "walktest.csv")))
+    with open(tmp_path / "w" / "walktest.csv", encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
     assert [int(r["iteration"]) for r in rows] == [1, 2, 3] and len(s["walk_tests"]) == 3
     assert all(int(r["samples"]) == int(r["iteration"]) * 8 * cfg.ppo.num_steps_per_env for r in rows)
     assert all(r["pass_1"] == "0" for r in rows)  # a barely trained policy does not walk at 0.5 m/s

@@ -58,3 +58,14 @@ def test_mujoco_walk_test_standing_policy(make_env_cfg):
     assert not res.walks and res.pass_fraction == 0.5
     # the env is left sampling commands again
     assert wt.env._held is None
+
+
+def test_walktest_cli_on_an_exported_policy(tiny_run, capsys):
+    from rl.walktest import main
+
+    _, summary = tiny_run
+    rc = main(["--policy", summary["policy"]])
+    out = capsys.readouterr().out
+    assert rc in (0, 1) and "pass fraction" in out and out.count("\n(") == len(WALK_COMMANDS)
+    assert main(["--policy", "/nonexistent"]) == 2
+    assert "error" in capsys.readouterr().err

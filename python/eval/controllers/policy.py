@@ -11,8 +11,12 @@ constant in ``policy.json``), as in ``rl.env``.
 Before anything runs, the metadata is checked against the robot and the
 harness; a mismatch is refused with a one-line :class:`~eval.EvalError`:
 robot model hash, joint names / order, number of actions, observation layout
-and size, PD rate and policy rate (each must divide the harness's 1 kHz physics
-rate; the PD loop then runs at the policy's PD rate).
+and size, and the policy rate (must divide the harness's 1 kHz physics rate).
+The PD loop runs at every physics step whatever rate the policy was trained at:
+MuJoCo's position actuators integrate the PD implicitly, the continuous law that
+PyBullet's explicit 1 kHz loop approximates (holding the torque for 4 ms instead,
+as a 250 Hz loop would, makes PyBullet's stiff ankles unstable: measured, a
+policy that stands with the 1 kHz loop falls within 3 s).
 """
 
 from __future__ import annotations
@@ -66,10 +70,8 @@ def check_metadata(meta: dict, robot, physics_hz: float, where: str = "policy") 
     if layout != expected or num_obs != observation_size(expected):
         raise EvalError(f"{where}: observation size/layout mismatch (policy {num_obs} {layout}, "
                         f"rl.observation {observation_size(expected)})")
-    pd_dec = physics_hz / pd_hz if pd_hz > 0 else 0.0
-    if pd_hz <= 0 or abs(pd_dec - round(pd_dec)) > 1e-9:
-        raise EvalError(f"{where}: PD rate mismatch (policy trained at {pd_hz:g} Hz, which does not divide "
-                        f"the harness physics rate {physics_hz:g} Hz)")
+    if not pd_hz > 0:
+        raise EvalError(f"{where}: PD rate mismatch (policy.json gives {pd_hz:g} Hz)")
     dec = physics_hz / pol_hz if pol_hz > 0 else 0.0
     if pol_hz <= 0 or abs(dec - round(dec)) > 1e-9:
         raise EvalError(f"{where}: policy rate {pol_hz:g} Hz does not divide the physics rate {physics_hz:g} Hz")
@@ -108,8 +110,6 @@ class PolicyController:
         self.robot = robot
         c = meta["control"]
         self.rate_hz = float(c["policy_hz"])
-        #: the PD loop runs at the rate the policy was trained with (the harness holds the torque)
-        self.pd_hz = float(c["pd_hz"])
         self.action_scale = float(c["action_scale"])
         self.action_clip = float(c["action_clip"])
         self.standing_q = np.asarray(meta["standing_q"], float)
