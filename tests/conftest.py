@@ -1,5 +1,5 @@
 """Shared pytest setup: make the in-repo Python packages under python/ importable, and give
-the session its own (empty) kernel cache, so that no test depends on compiled derivative
+each pytest run its own (empty) kernel cache, so that no test depends on compiled derivative
 kernels a developer has in ~/.cache/gaitopt/kernels (docs/hzd.md)."""
 
 import atexit

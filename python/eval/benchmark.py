@@ -26,7 +26,7 @@ def parse_args(argv):
     ap = argparse.ArgumentParser(prog="python -m eval.benchmark", description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", nargs="*", default=[], help="exported policy directories")
     ap.add_argument("--controller", nargs="*", default=[], choices=["stand", "qp"], help="built-in controllers")
-    ap.add_argument("--out", required=True, help="report directory")
+    ap.add_argument("-o", "--out", required=True, help="report directory")
     ap.add_argument("--quick", action="store_true", help="reduced trial counts")
     ap.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 2) - 0), help="worker processes")
     ap.add_argument("--seed", type=int, default=0)
@@ -196,7 +196,7 @@ def main(argv=None) -> int:
     try:
         res = run(a)
     except EvalError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"python -m eval.benchmark: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
         return 2
     m = res["meta"]
     print(f"wrote {os.path.join(a.out, 'index.html')} and results.json: {m['n_trials']} trials "

@@ -1,4 +1,4 @@
-"""Energy and cost of transport for the benchmark: paper Eq. 3-5, from gaitopt.metrics.
+"""Energy and cost of transport for the benchmark: paper Eq. 3-5, from gaitopt.gaits.metrics.
 
     E_m   = int_0^T sum_i |tau_i(t) omega_i(t)| dt                (Eq. 3)
     E_m+  = int_0^T sum_i max(tau_i(t) omega_i(t), 0) dt          (Eq. 4)
@@ -9,7 +9,7 @@ measurement window and divide by the distance D actually travelled by the CoM in
 (same quantity for a steady gait). Eq. 5 divides by m g D, so the values are
 dimensionless; Table IV labels them J/(kg m) (its human references 0.2 / 0.05 are the
 usual dimensionless ones), so we compare the numbers directly. The integrals (trapezoidal
-rule) are :mod:`gaitopt.metrics`; this module adds the benchmark's convention that a robot
+rule) are :mod:`gaitopt.gaits.metrics`; this module adds the benchmark's convention that a robot
 that hardly moved (D < 1 mm) has an undefined (NaN) cost of transport.
 """
 
@@ -36,4 +36,4 @@ cost_of_transport_ref = cost_of_transport
 
 def implementation() -> str:
     """Which implementation :func:`cost_of_transport` uses (recorded in results.json)."""
-    return "gaitopt.metrics"
+    return "gaitopt.gaits.metrics"

@@ -101,7 +101,7 @@ def main(argv=None) -> int:
     try:
         m = medians(read_ratings(a.csv))
     except OSError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"python -m eval.rating: error: {exc}", file=sys.stderr)
         return 2
     for q, per in m.items():
         for g, v in per.items():

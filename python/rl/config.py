@@ -135,6 +135,10 @@ class RewardConfig:
     only_positive: bool = True
     #: shape of the tracking kernels: "abs" exp(-|e|/sigma) (paper), "square" exp(-e^2/sigma)
     tracking_kernel: str = "abs"
+    #: reward the 0.5 s low-pass of the world yaw rate instead of the instantaneous body rate:
+    #: exploration noise on the yaw joints makes the instantaneous rate jitter by ~1.7 rad/s RMS,
+    #: which drowns the signal of turning (docs/rl.md, "The yaw-rate error")
+    yaw_rate_filter: bool = False
     #: base height target of ``base_height`` as a fraction of the standing base height
     base_height_fraction: float = 0.97
     #: swing-foot sole height target of ``feet_swing_height`` [m]
@@ -144,7 +148,7 @@ class RewardConfig:
     #: allowed lateral distance of the soles (heading frame), ``feet_distance`` [m]
     feet_lateral_range: tuple[float, float] = (0.14, 0.35)
     #: joints (name substrings) kept near the standing pose by ``joint_deviation``
-    posture_joints: tuple[str, ...] = ("hip_yaw", "hip_roll", "torso", "shoulder_roll", "shoulder_yaw", "elbow")
+    posture_joints: tuple[str, ...] = ("hip_roll", "torso", "shoulder_roll", "shoulder_yaw", "elbow")
 
     def weight_dict(self) -> dict[str, float]:
         return dict(self.weights)
@@ -290,8 +294,8 @@ def default_config(recipe: str = "fast") -> TrainConfig:
         base.env,
         num_envs=1024,
         control=replace(base.env.control, pd_hz=250.0),
-        commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=0.3),
-        rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False),
+        commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=0.5),
+        rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False, yaw_rate_filter=True),
         randomization=replace(base.env.randomization, push_curriculum=True),
     )
     ppo = replace(base.ppo, actor_hidden_dims=(256, 128, 64), critic_hidden_dims=(256, 128, 64),

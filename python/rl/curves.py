@@ -28,6 +28,10 @@ MAIN_PANELS = [
     ("episode/fall_fraction", "fraction of episodes ended by a fall"),
     ("episode/rmse_lin_vel_xy", "RMS error of (vx, vy) [m/s]"),
     ("episode/rmse_yaw_rate", "RMS error of yaw rate [rad/s]"),
+    ("episode/mean_err_lin_vel_xy", "per-episode mean (vx, vy) error [m/s]"),
+    ("episode/mean_err_yaw_rate", "per-episode mean yaw-rate error [rad/s]"),
+    ("curriculum/command_level", "command curriculum level"),
+    ("walktest/pass_fraction", "walking test: pass fraction"),
     ("train/action_std", "policy action std"),
 ]
 
@@ -155,7 +159,7 @@ def write_csv(series: dict, out_csv: str | os.PathLike) -> Path:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m rl.curves", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories (written by rl.train)")
-    p.add_argument("--out", required=True, help="folder for <run>.png (and <run>.csv)")
+    p.add_argument("-o", "--out", required=True, help="folder for <run>.png (and <run>.csv)")
     p.add_argument("--csv", action="store_true", help="also write the scalars as CSV")
     a = p.parse_args(argv)
     try:
@@ -172,7 +176,7 @@ def main(argv=None) -> int:
                     msg.append(f"{tag.split('/')[1]} {s[0]:.4g} -> {s[1]:.4g}")
             print("; ".join(msg))
     except CurvesError as e:
-        print(f"rl.curves: error: {e}", file=sys.stderr)
+        print(f"python -m rl.curves: error: {e}", file=sys.stderr)
         return 2
     return 0
 

@@ -423,6 +423,11 @@ class HumanoidEnv:
         terminated = fallen & ~time_out
         done = fallen | time_out
 
+        # heading-frame velocity and world yaw rate, and their 0.5 s low-pass (the curriculum's
+        # measure, and the yaw rate that tracking_ang_vel rewards when yaw_rate_filter is on)
+        hv = heading_velocity(quat, self._qvel[:, v:v + 3], ang_body)
+        self._vel_lp += (self.dt / 0.5) * (hv - self._vel_lp)
+
         # ---- rewards: every active term is its function in rl.rewards, called with the
         # quantities its parameters name (computed at most once per step, on demand)
         qs = _Quantities(self, q=q, dq=dq, lin_body=lin_body, ang_vel_body=ang_body, projected_gravity=grav,
@@ -434,11 +439,10 @@ class HumanoidEnv:
         self._prev_sole[:] = self._site_xpos[:, ix.sole_sites]
         for k, val in weighted.items():
             self.episode_sums[k] += val
-        err = heading_velocity(quat, self._qvel[:, v:v + 3], ang_body) - self.commands
+        err = hv - self.commands
         self.episode_sq_err["lin_vel_xy"] += np.sum(err[:, :2] ** 2, axis=1)
         self.episode_sq_err["yaw_rate"] += err[:, 2] ** 2
         self.episode_err_sum += err
-        self._vel_lp += (self.dt / 0.5) * (err + self.commands - self._vel_lp)
         self._lp_err_sq += np.sum((self._vel_lp[:, :2] - self.commands[:, :2]) ** 2, axis=1)
         self._cmd_sq += np.sum(self.commands[:, :2] ** 2, axis=1)
 
@@ -568,6 +572,8 @@ class _Quantities:
 
     @functools.cached_property
     def yaw_rate(self) -> np.ndarray:
+        if self._env.cfg.rewards.yaw_rate_filter:
+            return self._env._vel_lp[:, 2]  # world yaw rate, 0.5 s low-pass
         return self.ang_vel_body[:, 2]
 
     @functools.cached_property

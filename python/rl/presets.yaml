@@ -31,7 +31,7 @@ gait2:
     alive: 1.5
     ang_vel_xy: -0.05
     base_height: -10.0
-    feet_contact_phase: 0.18
+    feet_contact_phase: 1.0
     feet_swing_height: -20.0
     feet_slip: -0.2
     feet_distance: -1.0
@@ -53,14 +53,14 @@ gait3:
     lin_vel_z: -1.5
     torques: -8.0e-6
   shaping:
-    tracking_lin_vel: 1.0
-    tracking_ang_vel: 0.5
+    tracking_lin_vel: 2.0
+    tracking_ang_vel: 1.0
     no_fly: 0.0
     feet_air_time: 0.0
     alive: 1.5
     ang_vel_xy: -0.05
     base_height: -10.0
-    feet_contact_phase: 0.18
+    feet_contact_phase: 1.0
     feet_swing_height: -20.0
     feet_slip: -0.2
     feet_distance: -1.0

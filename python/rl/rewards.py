@@ -153,9 +153,14 @@ def stance_mask(phase: np.ndarray, standing: np.ndarray, double_support: float =
     return np.stack([~right | both, right | both], axis=1)
 
 
-def feet_swing_height(sole_z: np.ndarray, contact: np.ndarray, target: float) -> np.ndarray:
-    """sum over feet in the air of (z_sole - target)^2; sole_z (N, 2) [m], contact (N, 2) bool."""
-    return np.sum(np.square(sole_z - target) * ~contact, axis=1)
+def feet_swing_height(sole_z: np.ndarray, stance: np.ndarray, target: float) -> np.ndarray:
+    """sum over the feet the clock puts in swing of (z_sole - target)^2; sole_z (N, 2) [m], stance (N, 2) bool.
+
+    The swing foot is asked to be at ``target`` above the floor during its swing half of
+    the cycle (:func:`stance_mask`), so the term teaches when to lift a foot, not only how
+    high (unitree_rl_gym's variant penalises the height of feet that happen to be in the air).
+    """
+    return np.sum(np.square(sole_z - target) * ~stance, axis=1)
 
 
 def feet_slip(sole_vel_xy: np.ndarray, contact: np.ndarray) -> np.ndarray:

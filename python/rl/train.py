@@ -178,7 +178,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
         env.rng.bit_generator.state = json.loads(ck["env_rng"])
         torch.set_rng_state(ck["torch_rng"])
         env.weights.update(balancer.weights())
-        env.command_level = float(ck.get("command_level", env.command_level))
+        # the curriculum never restarts below its configured start
+        env.command_level = max(float(ck.get("command_level", 0.0)), env.command_level)
         wall_before = float(ck.get("wall_s", 0.0))
         venv.reset()
     t_start = time.perf_counter()

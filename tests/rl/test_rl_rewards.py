@@ -112,8 +112,8 @@ def test_feet_contact_phase_scores_matches():
 
 def test_feet_terms():
     z = np.array([[0.08, 0.0], [0.03, 0.1]])
-    c = np.array([[False, True], [False, False]])
-    np.testing.assert_allclose(R.feet_swing_height(z, c, target=0.08), [0.0, 0.05**2 + 0.02**2])
+    stance = np.array([[False, True], [False, False]])  # the clock's schedule, not the measured contact
+    np.testing.assert_allclose(R.feet_swing_height(z, stance, target=0.08), [0.0, 0.05**2 + 0.02**2])
     v = np.array([[[0.1, 0.2], [1.0, 0.0]]])
     np.testing.assert_allclose(R.feet_slip(v, np.array([[True, False]])), [0.05])
     np.testing.assert_allclose(R.feet_distance(np.array([0.1, 0.2, 0.5]), 0.14, 0.35), [0.04, 0.0, 0.15])

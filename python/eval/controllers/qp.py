@@ -25,7 +25,7 @@ minimising the weighted sum of squared task errors:
 * small regularisation of a, tau, f.
 
 The contact schedule comes from the reference phase (one cycle = right stance
-then left stance, gaitopt.library); phase advances at the library frequency.
+then left stance, gaitopt.gaits.library); phase advances at the library frequency.
 Around each touchdown (|phase - 0| or |phase - 0.5| < ``ds``) both feet are
 treated as stance if both touch the ground.  The first ``t_stand`` s are spent
 in double support on the standing pose before stepping starts.  The torques
