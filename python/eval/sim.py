@@ -140,7 +140,6 @@ class PyBulletSim:
         self.dt = float(robot.timestep)
         self.physics_hz = 1.0 / self.dt
         self.set_control_rate(control_hz)
-        self.set_pd_rate(None)
         self.cid = p.connect(p.DIRECT)
         cid = self.cid
         p.setGravity(0, 0, -9.81, physicsClientId=cid)
@@ -198,22 +197,6 @@ class PyBulletSim:
             raise EvalError(f"control rate {control_hz} Hz does not divide the physics rate {self.physics_hz:g} Hz")
         self.control_hz = float(control_hz)
         self.decimation = int(round(dec))
-
-    def set_pd_rate(self, pd_hz: float | None) -> None:
-        """Set the PD loop's rate (None: every physics step); physics_hz / pd_hz must be an integer.
-
-        Between PD updates the torque is held, as on a robot whose joint loop is slower than
-        the simulation. The benchmark runs the PD at every physics step (the continuous law
-        that MuJoCo's implicit position actuators integrate); a held loop is for studies.
-        """
-        if pd_hz is None:
-            self.pd_every = 1
-            return
-        dec = self.physics_hz / float(pd_hz)
-        if abs(dec - round(dec)) > 1e-9 or round(dec) < 1:
-            from eval import EvalError
-            raise EvalError(f"PD rate {pd_hz:g} Hz does not divide the physics rate {self.physics_hz:g} Hz")
-        self.pd_every = int(round(dec))
 
     def close(self) -> None:
         try:
@@ -426,12 +409,11 @@ class PyBulletSim:
         torque = p.TORQUE_CONTROL
         wrenches = self.wrenches
         n = self.decimation if steps is None else int(steps)
-        for i in range(n):
+        for _ in range(n):
             st = p.getJointStates(body, joints, physicsClientId=cid)
+            q = np.fromiter((s[0] for s in st), float, self.n)
             dq = np.fromiter((s[1] for s in st), float, self.n)
-            if i % self.pd_every == 0:  # the PD loop's rate; the torque is held in between
-                q = np.fromiter((s[0] for s in st), float, self.n)
-                tau = np.clip(base - kp * q - kd * dq, -lim, lim)
+            tau = np.clip(base - kp * q - kd * dq, -lim, lim)
             p.setJointMotorControlArray(body, joints, torque, forces=tau, physicsClientId=cid)
             if wrenches:
                 self._apply_wrenches()

@@ -81,7 +81,6 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
     """
     wall0 = time.perf_counter()
     sim.set_control_rate(ctrl.rate_hz)
-    sim.set_pd_rate(getattr(ctrl, "pd_hz", None))  # None: the PD at every physics step
     state = sim.reset(q=q0)
     ctrl.reset(state, command_fn(0.0))
     K = int(round(duration * ctrl.rate_hz))
