@@ -1,4 +1,4 @@
-"""Naturalness of a gait library against human walking (issue 16's metrics and targets).
+"""Naturalness of a gait library against human walking (gaitopt.gaits.naturalness metrics and targets).
 
 For every valid cell it computes :func:`gaitopt.gaits.naturalness.gait_naturalness` and
 prints, per metric, the median and range over all cells and over the forward cells
@@ -6,7 +6,7 @@ prints, per metric, the median and range over all cells and over the forward cel
 reference, the target, and how many cells meet it. Also written to
 benchmarks/results/naturalness_library_<date>.log (--log PATH, --no-log).
 
-    python benchmarks/naturalness_library.py [--library robots/humanoid23/library.h5]
+    python benchmarks/naturalness_library.py [--library robots/humanoid23/library.h5] [--baseline OLD.h5]
 """
 
 from __future__ import annotations
@@ -70,6 +70,9 @@ def _target(metric):
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--library", default=os.path.join(ROOT, "robots", "humanoid23", "library.h5"))
+    p.add_argument("--baseline", default=None, metavar="OLD.h5",
+                   help="another library of the same grid (e.g. the style-torque one): per-cell C_et / C_mt "
+                        "and targets met, old next to new")
     results_log.add_arguments(p, "naturalness_library")
     args = p.parse_args(argv)
     with results_log.tee(args, "naturalness_library"):
@@ -109,7 +112,58 @@ def run_benchmark(args) -> int:
     all_ok = sum(all(r.passed for r in results[id(m)].values()) for _, _, m in cells)
     print()
     print(f"cells meeting every target: {all_ok}/{len(cells)}")
+    if args.baseline:
+        compare(args.baseline, args.library, cells, human)
     return 0
+
+
+def _cell_attrs(path) -> dict:
+    """(vx, vy) -> attrs of the valid cells (C_et, C_mt from the library build)."""
+    import h5py
+
+    out = {}
+    with h5py.File(path, "r") as f:
+        for c in f["cells"].values():
+            a = dict(c.attrs)
+            if bool(a.get("valid", a.get("status") == "ok")):
+                out[(round(float(a["vx"]), 6), round(float(a["vy"]), 6))] = a
+    return out
+
+
+def compare(baseline, library, cells, human) -> None:
+    """Per cell: C_et and C_mt (paper Eq. 3-5) and the naturalness targets met, baseline next to
+    this library; medians of the ratios."""
+    old_cells = {(round(vx, 6), round(vy, 6)): m for vx, vy, m in N.library_naturalness(baseline, human=human)}
+    new_cells = {(round(vx, 6), round(vy, 6)): m for vx, vy, m in cells}
+    old_a, new_a = _cell_attrs(baseline), _cell_attrs(library)
+    keys = sorted(set(old_a) & set(new_a))
+    print()
+    print(f"baseline {os.path.relpath(baseline, ROOT) if os.path.isabs(baseline) else baseline}: "
+          f"{len(old_a)} valid cells; {len(keys)} cells valid in both")
+    print()
+    print("| vx | vy | C_et old | C_et new | C_mt old | C_mt new | targets met old | new |")
+    print("|" + "---|" * 8)
+    r_et, r_mt = [], []
+    for k in keys:
+        o, n = old_a[k], new_a[k]
+        met = []
+        for cells_, key in ((old_cells, k), (new_cells, k)):
+            m = cells_.get(key)
+            res = [r for r in N.check_targets(m, *k) if r.applies] if m is not None else []
+            met.append(f"{sum(r.passed for r in res)}/{len(res)}" if res else "-")
+        vals = [float(o.get("C_et", np.nan)), float(n.get("C_et", np.nan)),
+                float(o.get("C_mt", np.nan)), float(n.get("C_mt", np.nan))]
+        if np.isfinite(vals[0]) and np.isfinite(vals[1]) and vals[0] > 0:
+            r_et.append(vals[1] / vals[0])
+        if np.isfinite(vals[2]) and np.isfinite(vals[3]) and vals[2] > 0:
+            r_mt.append(vals[3] / vals[2])
+        print(f"| {k[0]:+.1f} | {k[1]:+.1f} | " + " | ".join("-" if not np.isfinite(v) else f"{v:.3f}" for v in vals)
+              + f" | {met[0]} | {met[1]} |")
+    print()
+    if r_et:
+        print(f"C_et new / old: median {np.median(r_et):.2f} (range {min(r_et):.2f} .. {max(r_et):.2f}) over "
+              f"{len(r_et)} moving cells; C_mt new / old: median {np.median(r_mt):.2f} "
+              f"(range {min(r_mt):.2f} .. {max(r_mt):.2f})")
 
 
 if __name__ == "__main__":

@@ -84,6 +84,9 @@ void bindOptions(py::module_& m) {
   o.def(py::init<>());
   for (const auto& d : hzd::optionDescriptors()) addAttribute(o, d);
   o.def("mesh_fractions", &hzd::GaitOptions::meshFractions)
+      .def("step_time_bounds", &hzd::GaitOptions::stepTimeBounds, py::arg("vx"), py::arg("vy") = 0.0,
+           "(lo, hi) [s] of each step duration at the command (vx, vy): [min_step_time, "
+           "max_step_time], in the human style narrowed by the walk-ratio window.")
       .def("validate", &hzd::GaitOptions::validate, "Raise ModelError on an out-of-range option.");
 
   m.def(

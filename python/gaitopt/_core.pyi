@@ -189,10 +189,30 @@ class GaitOptions:
         ...
     def mesh_fractions(self) -> list[float]:
         ...
+    def step_time_bounds(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> tuple[float, float]:
+        """
+        (lo, hi) [s] of each step duration at the command (vx, vy): [min_step_time, max_step_time], in the human style narrowed by the walk-ratio window.
+        """
     def validate(self) -> None:
         """
         Raise ModelError on an out-of-range option.
         """
+    @property
+    def arm_swing_gain(self) -> float:
+        """
+        human style: shoulder pitch per half hip-pitch difference of the arm-swing cost (formulation, stored)
+        """
+    @arm_swing_gain.setter
+    def arm_swing_gain(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def arm_swing_weight(self) -> float:
+        """
+        human style: weight of the arm-swing cost (shoulder pitch against the legs; 0 = off) (formulation, stored)
+        """
+    @arm_swing_weight.setter
+    def arm_swing_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
     @property
     def bezier_bound_margin(self) -> float:
         """
@@ -234,12 +254,28 @@ class GaitOptions:
     def derivatives(self, arg1: str) -> None:
         ...
     @property
+    def elbow_flexion_max(self) -> float:
+        """
+        deg, human style: elbow flexion in [0, max] (formulation, stored)
+        """
+    @elbow_flexion_max.setter
+    def elbow_flexion_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def foot_separation(self) -> float:
         """
         m, minimum lateral distance of the soles (formulation, stored)
         """
     @foot_separation.setter
     def foot_separation(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def hip_yaw_max(self) -> float:
+        """
+        deg, human style: |hip yaw| bound (formulation, stored)
+        """
+    @hip_yaw_max.setter
+    def hip_yaw_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def left_sole(self) -> str:
@@ -330,6 +366,30 @@ class GaitOptions:
     def output_gain(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def pelvis_pitch_max(self) -> float:
+        """
+        deg, human style: |pelvis pitch| bound (formulation, stored)
+        """
+    @pelvis_pitch_max.setter
+    def pelvis_pitch_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pelvis_roll_max(self) -> float:
+        """
+        deg, human style: |pelvis roll| bound (formulation, stored)
+        """
+    @pelvis_roll_max.setter
+    def pelvis_roll_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pelvis_yaw_max(self) -> float:
+        """
+        deg, human style: |pelvis yaw| bound (formulation, stored)
+        """
+    @pelvis_yaw_max.setter
+    def pelvis_yaw_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def phase(self) -> str:
         """
         auto (default: state if |vx| >= state_phase_min_speed, else time) | state (HZD, hip progression) | time (formulation, stored)
@@ -360,6 +420,22 @@ class GaitOptions:
         """
     @right_sole.setter
     def right_sole(self, arg1: str) -> None:
+        ...
+    @property
+    def shoulder_abduction_max(self) -> float:
+        """
+        deg, human style: shoulder roll in [0, max] away from the body (formulation, stored)
+        """
+    @shoulder_abduction_max.setter
+    def shoulder_abduction_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def shoulder_yaw_max(self) -> float:
+        """
+        deg, human style: |shoulder yaw| bound (formulation, stored)
+        """
+    @shoulder_yaw_max.setter
+    def shoulder_yaw_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def sole_half_length(self) -> float:
@@ -394,6 +470,14 @@ class GaitOptions:
     def step_width(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def step_width_max(self) -> float:
+        """
+        m, human style: step width bound at touchdown of vy = 0 gaits (0 = none) (formulation, stored)
+        """
+    @step_width_max.setter
+    def step_width_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def step_width_weight(self) -> float:
         """
         weight of the step-width cost ((width - step_width) / 0.1 m)^2 (0 = off) (formulation, stored)
@@ -402,12 +486,84 @@ class GaitOptions:
     def step_width_weight(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def style(self) -> str:
+        """
+        human (default: posture, knee, step width and walk-ratio terms, docs/hzd.md) | torque (pure torque cost) (formulation, stored)
+        """
+    @style.setter
+    def style(self, arg1: str) -> None:
+        ...
+    @property
+    def swing_knee_min(self) -> float:
+        """
+        deg, human style: swing knee flexion at 40 % of the step (>=) (formulation, stored)
+        """
+    @swing_knee_min.setter
+    def swing_knee_min(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def tol(self) -> float:
         """
         Ipopt tolerance (solver, stored)
         """
     @tol.setter
     def tol(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torso_pitch_max(self) -> float:
+        """
+        deg, human style: |torso pitch| bound (formulation, stored)
+        """
+    @torso_pitch_max.setter
+    def torso_pitch_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torso_roll_max(self) -> float:
+        """
+        deg, human style: |torso roll| bound (formulation, stored)
+        """
+    @torso_roll_max.setter
+    def torso_roll_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def torso_yaw_max(self) -> float:
+        """
+        deg, human style: |torso yaw| bound (formulation, stored)
+        """
+    @torso_yaw_max.setter
+    def torso_yaw_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walk_ratio_lateral(self) -> float:
+        """
+        m/s, human style: the walk-ratio lower bound fades out as |vy| grows to this (formulation, stored)
+        """
+    @walk_ratio_lateral.setter
+    def walk_ratio_lateral(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walk_ratio_max(self) -> float:
+        """
+        m per step/min, human style: upper end of the walk-ratio window (formulation, stored)
+        """
+    @walk_ratio_max.setter
+    def walk_ratio_max(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walk_ratio_min(self) -> float:
+        """
+        m per step/min, human style: lower end of the walk-ratio window of the step time (formulation, stored)
+        """
+    @walk_ratio_min.setter
+    def walk_ratio_min(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def walk_ratio_speed(self) -> float:
+        """
+        m/s, human style: below this |vx| the walk-ratio window fades out (formulation, stored)
+        """
+    @walk_ratio_speed.setter
+    def walk_ratio_speed(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def warm_mu_init(self) -> float:

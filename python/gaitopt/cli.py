@@ -35,6 +35,7 @@ from gaitopt import libbuild as L
 from gaitopt import solve as S
 from gaitopt import verify
 from gaitopt.gaits.metrics import gait_metrics
+from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs, summary_line
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.schema import GaitFileError
 from gaitopt.gaits.writer import write_gait
@@ -174,7 +175,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
             raise CliError(f"{args.warm_start} was made for another robot model")
         warm, guess = S.warm_from_gait(core, prev)
     else:
-        guess = S.guess_for(core, spec, args.vx, args.vy, opts.nodes, args.step_time)
+        guess = S.guess_for(core, spec, args.vx, args.vy, opts.nodes,
+                            S.guess_step_time(opts, args.vx, args.step_time, args.vy))
     problem = S.make_problem(core, model, spec, opts)
     if opts.derivatives == "compiled":
         try:
@@ -196,6 +198,12 @@ def cmd_solve(args: argparse.Namespace) -> int:
               f"{res.worst_constraint} violated by {res.max_violation:.3g}; nothing written",
               file=sys.stderr)
         return 1
+    try:
+        nat = gait_naturalness(gait, spec=spec)
+        print(f"natural      {summary_line(nat, args.vx, args.vy)}")
+        gait["extra"] = naturalness_attrs(nat, args.vx, args.vy)
+    except Exception as e:  # noqa: BLE001 - informative only (a robot without the named joints)
+        print(f"natural      not measured ({type(e).__name__}: {e})")
     gait["options"] = S.options_dict(opts)
     try:
         report = verify.verify_gait(gait, spec)
@@ -287,7 +295,7 @@ def _add_options(p: argparse.ArgumentParser) -> None:
             groups[d.group] = p.add_argument_group(d.group.replace("_", " ") + " options")
         typ, hlp = S.OPTION_FLAGS[d.name]
         groups[d.group].add_argument("--" + d.name.replace("_", "-"), dest=d.name, type=typ,
-                                     default=None, help=hlp)
+                                     default=None, help=hlp.replace("%", "%%"))  # argparse formats help
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -305,8 +313,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_robot(s)
     s.add_argument("--warm-start", default=None, metavar="FILE",
                    help="start from this gait file (primal-dual if the NLP variant matches)")
-    s.add_argument("--step-time", type=float, default=0.45,
-                   help="step duration of the cold-start guess, s")
+    s.add_argument("--step-time", type=float, default=None,
+                   help="step duration of the cold-start guess, s (default: the middle of the "
+                        "command's step-time window)")
     _add_options(s)
     s.set_defaults(func=cmd_solve)
 
@@ -328,7 +337,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_robot(lb)
     lb.add_argument("--no-mirror", action="store_true", help="solve the vy < 0 half too")
     lb.add_argument("--retry-failed", action="store_true", help="re-solve cells stored as failed")
-    lb.add_argument("--step-time", type=float, default=0.45, help="step duration of cold guesses, s")
+    lb.add_argument("--step-time", type=float, default=None,
+                    help="step duration of cold guesses, s (default: the middle of the command's window)")
     lb.add_argument("--slim", action="store_true",
                     help="omit the solver's primal-dual points from the library file (the cell store "
                          "keeps them); for a small file to commit")

@@ -71,6 +71,15 @@ def options_dict(o) -> dict:
     return {k: getattr(o, k) for k in STORED_OPTIONS}
 
 
+def guess_step_time(opts, vx: float, step_time: float | None = None, vy: float = 0.0) -> float:
+    """Step duration of a cold-start guess: ``step_time`` if given, else the middle of the
+    command's window (``GaitOptions.step_time_bounds``: the walk ratio in the human style)."""
+    if step_time is not None:
+        return float(step_time)
+    lo, hi = opts.step_time_bounds(vx, vy)
+    return 0.5 * (lo + hi)
+
+
 def guess_for(core, spec: RobotSpec, vx: float, vy: float, nodes: int, step_time: float):
     """Cold-start guess: the heuristic walking pattern through QP inverse kinematics."""
     # A robot without roll joints (the planar test biped) cannot sway its pelvis sideways.

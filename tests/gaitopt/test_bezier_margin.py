@@ -16,7 +16,7 @@ NODES = 10
 
 
 def _solve(spec, model, margin):
-    opts = S.make_options(C, spec, {"nodes": NODES, "phase": "time", "bezier_bound_margin": margin})
+    opts = S.make_options(C, spec, {"nodes": NODES, "phase": "time", "style": "torque", "bezier_bound_margin": margin})
     r = C.GaitProblem(model, opts).solve(0.6, 0.0, guess=S.guess_for(C, spec, 0.6, 0.0, NODES, 0.45),
                                          standing_q=spec.standing_q)
     assert r.success, (r.status, r.worst_constraint)

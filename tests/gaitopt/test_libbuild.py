@@ -424,7 +424,7 @@ def test_discretisation_failure_is_refined(tmp_path, spec):
     """At 8 uniform nodes the 0.4 m/s gait converges but fails the mid-point dynamics check (too
     coarse); the build re-solves it at 12 nodes from its own trajectories and stores that gait."""
     out = tmp_path / "lib.h5"
-    rc = main(["library", "-o", str(out), "--vx", "0.4", "--vy", "0", *SMALL, "--mesh-grading", "0",
+    rc = main(["library", "-o", str(out), "--vx", "0.4", "--vy", "0", *SMALL, "--mesh-grading", "0", "--style", "torque",
                "--jobs", "1", "--no-progress"])
     assert rc == 0
     gait = read_gait(out, cell="0_0", spec=spec)

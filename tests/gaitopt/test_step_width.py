@@ -12,7 +12,7 @@ from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.robot import load_robot
 
 VX = 0.3
-BASE = {"nodes": 8, "phase": "time"}
+BASE = {"nodes": 8, "phase": "time", "style": "torque"}  # the torque-optimal gait's width
 
 
 @pytest.fixture(scope="module")

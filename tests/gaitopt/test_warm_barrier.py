@@ -18,7 +18,8 @@ NODES = 12
 
 
 def _problem(spec, **over):
-    opts = S.make_options(C, spec, {"nodes": NODES, "phase": "time", **over})
+    # the earlier formulation (style torque, steps <= 0.8 s): the Ipopt paths measured in docs/hzd.md
+    opts = S.make_options(C, spec, {"nodes": NODES, "phase": "time", "style": "torque", "max_step_time": 0.8, **over})
     return C.GaitProblem(C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names),
                                                 spec.armature), opts), opts
 

@@ -2,6 +2,7 @@
 // the GAITOPT_IPOPT override parser.
 #include "hzd/gait_options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -63,6 +64,48 @@ void FormulationOptions::validate() const {
   check(mesh_grading >= 0.0 && mesh_grading <= 1.0,
         "mesh_grading must be in [0, 1], got " + num(mesh_grading));
   check(sole_half_length > 0.0 && sole_half_width > 0.0, "sole half extents must be > 0");
+  check(style == "human" || style == "torque", "style must be 'human' or 'torque', got '" + style + "'");
+  for (const auto& [name, v] : {std::pair<const char*, double>{"pelvis_roll_max", pelvis_roll_max},
+                                {"pelvis_pitch_max", pelvis_pitch_max}, {"pelvis_yaw_max", pelvis_yaw_max},
+                                {"torso_roll_max", torso_roll_max}, {"torso_yaw_max", torso_yaw_max},
+                                {"torso_pitch_max", torso_pitch_max}, {"hip_yaw_max", hip_yaw_max},
+                                {"shoulder_abduction_max", shoulder_abduction_max},
+                                {"shoulder_yaw_max", shoulder_yaw_max},
+                                {"elbow_flexion_max", elbow_flexion_max}})
+    check(v > 0.0 && v <= 180.0, std::string(name) + " must be in (0, 180] deg, got " + num(v));
+  check(arm_swing_weight >= 0.0, "arm_swing_weight must be >= 0, got " + num(arm_swing_weight));
+  check(arm_swing_gain >= 0.0 && arm_swing_gain <= 5.0,
+        "arm_swing_gain must be in [0, 5], got " + num(arm_swing_gain));
+  check(swing_knee_min >= 0.0 && swing_knee_min < 150.0,
+        "swing_knee_min must be in [0, 150) deg, got " + num(swing_knee_min));
+  check(step_width_max >= 0.0 && step_width_max <= 1.0,
+        "step_width_max must be in [0, 1] m, got " + num(step_width_max));
+  check(walk_ratio_min > 0.0 && walk_ratio_min < walk_ratio_max && walk_ratio_max < 0.1,
+        "walk ratio window must satisfy 0 < min < max < 0.1 m per step/min, got [" +
+            num(walk_ratio_min) + ", " + num(walk_ratio_max) + "]");
+  check(walk_ratio_speed > 0.0, "walk_ratio_speed must be > 0, got " + num(walk_ratio_speed));
+  check(walk_ratio_lateral > 0.0, "walk_ratio_lateral must be > 0, got " + num(walk_ratio_lateral));
+  if (human()) {
+    const auto [lo, hi] = stepTimeBounds(walk_ratio_speed);
+    check(lo < hi, "the walk-ratio window [" + num(walk_ratio_min) + ", " + num(walk_ratio_max) +
+                       "] leaves no step time within [min_step_time, max_step_time] at " +
+                       num(walk_ratio_speed) + " m/s");
+  }
+}
+
+std::pair<double, double> FormulationOptions::stepTimeBounds(double vx, double vy) const {
+  double lo = min_step_time, hi = max_step_time;
+  if (!human()) return {lo, hi};
+  const double s = std::abs(vx), se = std::max(s, walk_ratio_speed);
+  const double fade = std::min(1.0, s / walk_ratio_speed) *
+                      std::max(0.0, 1.0 - std::abs(vy) / walk_ratio_lateral);
+  const double wlo = std::sqrt(60.0 * walk_ratio_min / se), whi = std::sqrt(60.0 * walk_ratio_max / se);
+  lo = std::max(lo, min_step_time + fade * (wlo - min_step_time));
+  hi = std::min(hi, whi);
+  // keep a non-empty interval (a window that misses [min, max] is refused by validate()
+  // at walk_ratio_speed; faster commands can only shorten it)
+  if (lo > hi - 0.01) lo = std::max(min_step_time, hi - 0.01);
+  return {lo, hi};
 }
 
 void SolverOptions::validate() const {
@@ -198,6 +241,37 @@ std::vector<OptionDescriptor> makeDescriptors() {
             "m, target step width of step_width_weight (default 0.18, hip width)"),
       field(&F::normalize_by_distance, "normalize_by_distance", form,
             "divide the cost by the distance of the cycle"),
+      field(&F::style, "style", form,
+            "human (default: posture, knee, step width and walk-ratio terms, docs/hzd.md) | torque "
+            "(pure torque cost)",
+            {"human", "torque"}),
+      field(&F::pelvis_roll_max, "pelvis_roll_max", form, "deg, human style: |pelvis roll| bound"),
+      field(&F::pelvis_pitch_max, "pelvis_pitch_max", form, "deg, human style: |pelvis pitch| bound"),
+      field(&F::pelvis_yaw_max, "pelvis_yaw_max", form, "deg, human style: |pelvis yaw| bound"),
+      field(&F::torso_roll_max, "torso_roll_max", form, "deg, human style: |torso roll| bound"),
+      field(&F::torso_yaw_max, "torso_yaw_max", form, "deg, human style: |torso yaw| bound"),
+      field(&F::torso_pitch_max, "torso_pitch_max", form, "deg, human style: |torso pitch| bound"),
+      field(&F::hip_yaw_max, "hip_yaw_max", form, "deg, human style: |hip yaw| bound"),
+      field(&F::shoulder_abduction_max, "shoulder_abduction_max", form,
+            "deg, human style: shoulder roll in [0, max] away from the body"),
+      field(&F::shoulder_yaw_max, "shoulder_yaw_max", form, "deg, human style: |shoulder yaw| bound"),
+      field(&F::elbow_flexion_max, "elbow_flexion_max", form, "deg, human style: elbow flexion in [0, max]"),
+      field(&F::arm_swing_weight, "arm_swing_weight", form,
+            "human style: weight of the arm-swing cost (shoulder pitch against the legs; 0 = off)"),
+      field(&F::arm_swing_gain, "arm_swing_gain", form,
+            "human style: shoulder pitch per half hip-pitch difference of the arm-swing cost"),
+      field(&F::swing_knee_min, "swing_knee_min", form,
+            "deg, human style: swing knee flexion at 40 % of the step (>=)"),
+      field(&F::step_width_max, "step_width_max", form,
+            "m, human style: step width bound at touchdown of vy = 0 gaits (0 = none)"),
+      field(&F::walk_ratio_min, "walk_ratio_min", form,
+            "m per step/min, human style: lower end of the walk-ratio window of the step time"),
+      field(&F::walk_ratio_max, "walk_ratio_max", form,
+            "m per step/min, human style: upper end of the walk-ratio window"),
+      field(&F::walk_ratio_speed, "walk_ratio_speed", form,
+            "m/s, human style: below this |vx| the walk-ratio window fades out"),
+      field(&F::walk_ratio_lateral, "walk_ratio_lateral", form,
+            "m/s, human style: the walk-ratio lower bound fades out as |vy| grows to this"),
       field(&F::left_sole, "left_sole", contact, "frame of the left sole"),
       field(&F::right_sole, "right_sole", contact, "frame of the right sole"),
       field(&F::sole_half_length, "sole_half_length", contact, "m, half length of the sole (CoP bound)"),

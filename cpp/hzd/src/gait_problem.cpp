@@ -244,20 +244,36 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const Variant& 
   const NlpBuilder& nlp = model.nlp;
   const int nx = nlp.nx(), ng = nlp.ng();
 
+  // Variable bounds of this command: the model's, with the step durations in the
+  // command's window (the human style's walk ratio, FormulationOptions::stepTimeBounds).
+  std::vector<double> lbx = nlp.lbx(), ubx = nlp.ubx();
+  const auto [t_lo, t_hi] = opt.stepTimeBounds(command.vx, command.vy);
+  for (const char* name : {"T0", "T1"}) {
+    const auto it = nlp.variableBlocks().find(name);
+    if (it == nlp.variableBlocks().end()) continue;
+    lbx[it->second.offset] = t_lo;  // T is unscaled (scale 1)
+    ubx[it->second.offset] = t_hi;
+  }
+  auto clipToCommand = [&](std::vector<double>& x) {
+    for (int i = 0; i < nx; ++i) x[i] = std::min(std::max(x[i], lbx[i]), ubx[i]);
+  };
+
   casadi::DMDict args;
   const bool use_warm = warm && warm->variant == key && static_cast<int>(warm->x.size()) == nx &&
                         static_cast<int>(warm->lam_g.size()) == ng;
   if (use_warm) {
     std::vector<double> x0 = warm->x;
-    nlp.clip(x0);
+    clipToCommand(x0);
     args["x0"] = x0;
     args["lam_g0"] = warm->lam_g;
     args["lam_x0"] = warm->lam_x;
   } else {
-    args["x0"] = gait::initialPoint(I.ctx, model, command, guess, standing_q);
+    std::vector<double> x0 = gait::initialPoint(I.ctx, model, command, guess, standing_q);
+    clipToCommand(x0);
+    args["x0"] = x0;
   }
-  args["lbx"] = nlp.lbx();
-  args["ubx"] = nlp.ubx();
+  args["lbx"] = lbx;
+  args["ubx"] = ubx;
   args["lbg"] = nlp.lbg();
   args["ubg"] = nlp.ubg();
   args["p"] = std::vector<double>{command.vx, command.vy};

@@ -39,7 +39,7 @@ from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
 __all__ = ["HUMAN_DATA", "NaturalnessMetrics", "Target", "TargetResult", "TARGETS",
            "SAGITTAL", "load_human_data", "normative_curve",
            "touchdowns", "infer_contact", "naturalness", "check_targets", "gait_naturalness",
-           "library_naturalness", "is_forward"]
+           "library_naturalness", "is_forward", "ATTR_PREFIX", "naturalness_attrs", "summary_line"]
 
 _HERE = Path(__file__).resolve()
 #: The bundled human data file (next to the bundled robots: in the repository, or in the
@@ -344,6 +344,36 @@ def check_targets(metrics: NaturalnessMetrics, vx: float | None = None, vy: floa
         ok = (np.isfinite(v) and (tg.lo is None or v >= tg.lo) and (tg.hi is None or v <= tg.hi))
         out.append(TargetResult(tg.metric, v, tg.lo, tg.hi, applies, bool(ok) if applies else True))
     return out
+
+
+#: Prefix of the naturalness attributes of a gait file's / library's cell (docs/gait-format.md).
+ATTR_PREFIX = "nat_"
+
+
+def naturalness_attrs(metrics: NaturalnessMetrics, vx: float | None = None,
+                      vy: float | None = None) -> dict:
+    """Cell attributes of a gait's naturalness: ``nat_<metric>`` (every figure of
+    :class:`NaturalnessMetrics` but the counts and curves) and ``nat_targets_met`` /
+    ``nat_targets_judged`` (the :data:`TARGETS` that apply to the command)."""
+    out = {ATTR_PREFIX + k: float(v) for k, v in metrics.as_dict().items() if k not in ("steps", "cycles")}
+    res = [r for r in check_targets(metrics, vx, vy) if r.applies]
+    out[ATTR_PREFIX + "targets_met"] = int(sum(r.passed for r in res))
+    out[ATTR_PREFIX + "targets_judged"] = len(res)
+    return out
+
+
+def summary_line(metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None) -> str:
+    """One line of the naturalness figures (as ``gaitopt solve`` prints them)."""
+    m = metrics
+    res = [r for r in check_targets(m, vx, vy) if r.applies]
+    failed = [r.metric for r in res if not r.passed]
+    return (f"pelvis roll/yaw/pitch {m.pelvis_roll_p2p:.0f}/{m.pelvis_yaw_p2p:.0f}/{m.pelvis_pitch_p2p:.0f} deg p-p, "
+            f"torso roll/yaw {m.torso_roll_p2p:.0f}/{m.torso_yaw_p2p:.0f}, shoulder abd. {m.shoulder_abduction_max:.0f}, "
+            f"|hip yaw| {m.hip_yaw_max:.0f}, swing knee {m.swing_knee_peak_flexion:.0f} deg; "
+            f"walk ratio {m.walk_ratio:.4f} m/(step/min), cadence {m.cadence:.0f}/min, "
+            f"arm-leg corr {m.shoulder_hip_correlation:+.2f}; hip/knee RMS from the human norm "
+            f"{m.hip_rms:.1f}/{m.knee_rms:.1f} deg; targets {len(res) - len(failed)}/{len(res)} met"
+            + (f" (not: {', '.join(failed)})" if failed else ""))
 
 
 # --------------------------------------------------------------------------- gait files

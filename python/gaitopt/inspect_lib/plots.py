@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitopt.gaits.reader import read_gait
 from gaitopt.inspect_lib.table import CellRow, cell_domains, choose_cell
 
 __all__ = ["plot_heatmaps", "plot_cell", "plot_all"]
@@ -61,6 +62,19 @@ def plot_heatmaps(rows, gx, gy, out: Path) -> list[Path]:
         fig.savefig(out / fname, dpi=110)
         plt.close(fig)
         files.append(out / fname)
+    # naturalness: the fraction of the targets that apply to a cell which it meets
+    z = np.full((len(gy), len(gx)), np.nan)
+    for r in rows:
+        if r.nat_judged > 0:
+            z[r.iy, r.ix] = r.nat_met / r.nat_judged
+    if np.isfinite(z).any():
+        fig, ax = plt.subplots(figsize=(max(5, 0.45 * len(gx) + 2), max(3.5, 0.45 * len(gy) + 1.5)))
+        _heatmap(ax, gx, gy, z, "naturalness targets met (fraction of those that apply)", ".2f",
+                 cmap="RdYlGn", cbar_label="fraction")
+        fig.tight_layout()
+        fig.savefig(out / "heatmap_naturalness.png", dpi=110)
+        plt.close(fig)
+        files.append(out / "heatmap_naturalness.png")
     # convergence: category colour, iterations as text
     code = {"solved": 2.0, "mirror": 1.0, "failed": 0.0}
     z = np.full((len(gy), len(gx)), np.nan)
@@ -121,6 +135,9 @@ def plot_cell(lib, path: str, ix: int, iy: int, spec, out: Path) -> list[Path]:
     fig.savefig(f1, dpi=100)
     plt.close(fig)
     files = [f1]
+    f_h = _plot_human_band(path, ix, iy, spec, vx, vy, tag, out)
+    if f_h is not None:
+        files.append(f_h)
     doms = cell_domains(path, ix, iy, spec)
     if doms and all("wrench" in d for d in doms.values()):
         fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
@@ -148,6 +165,41 @@ def plot_cell(lib, path: str, ix: int, iy: int, spec, out: Path) -> list[Path]:
         plt.close(fig)
         files.append(f2)
     return files
+
+
+def _plot_human_band(path: str, ix: int, iy: int, spec, vx: float, vy: float, tag: str, out: Path):
+    """Sagittal hip, knee and ankle angles of a cell over its cycle (from touchdown, human sign
+    conventions) in front of the normative human mean +- 1 SD band; None if not measurable."""
+    import matplotlib.pyplot as plt
+
+    from gaitopt.gaits.naturalness import SAGITTAL, gait_naturalness, load_human_data, normative_curve
+
+    try:
+        m = gait_naturalness(read_gait(path, cell=f"{ix}_{iy}", spec=spec), spec=spec)
+    except Exception:  # noqa: BLE001 - a cell without full data, a robot without the joints
+        return None
+    if not m.curves:
+        return None
+    human = load_human_data()
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    for ax, key in zip(axes, SAGITTAL):
+        pct, mean, sd = normative_curve(key, human)
+        ax.fill_between(pct, mean - sd, mean + sd, color="0.8", label="human mean +- 1 SD")
+        ax.plot(pct, mean, color="0.5", lw=1)
+        if key in m.curves:
+            ax.plot(m.curves["percent"], m.curves[key], color="C0", lw=2, label="this gait")
+        rms = {"hip_flexion": m.hip_rms, "knee_flexion": m.knee_rms, "ankle_dorsiflexion": m.ankle_rms}[key]
+        ax.set_title(f"{_pretty(key)} (RMS from the norm {rms:.1f} deg)", fontsize=9)
+        ax.set_xlabel("gait cycle [%] from touchdown")
+        ax.set_ylabel("deg")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"sagittal joint angles against human walking, vx = {vx:+.2f}, vy = {vy:+.2f} "
+                 "(robots/human_walking.yaml)", fontsize=10)
+    fig.tight_layout()
+    f = out / f"human_{tag}.png"
+    fig.savefig(f, dpi=100)
+    plt.close(fig)
+    return f
 
 
 def plot_all(lib, rows, path, spec, out: Path, vx, vy) -> list[Path]:

@@ -9,6 +9,7 @@ import h5py
 import numpy as np
 
 from gaitopt.gaits.metrics import gait_metrics
+from gaitopt.gaits.naturalness import ATTR_PREFIX, gait_naturalness, naturalness_attrs
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.schema import GaitFileError, decode_attr
 
@@ -36,6 +37,9 @@ class CellRow:
     solve_time: float = math.nan
     iterations: int = 0
     start: str = ""
+    #: naturalness targets met / judged (gaitopt.gaits.naturalness; -1: not measured)
+    nat_met: int = -1
+    nat_judged: int = -1
     extra: dict = field(default_factory=dict)
 
 
@@ -62,8 +66,22 @@ def read_cells(path: str, spec) -> list[CellRow]:
             row.peak_torque = float(a.get("peak_torque_ratio", math.nan))
             if ok and math.isnan(row.C_et) and math.isnan(row.step_length):
                 _fill_metrics(row, path, key, spec)
+            if f"{ATTR_PREFIX}targets_met" in a:
+                row.nat_met, row.nat_judged = int(a[f"{ATTR_PREFIX}targets_met"]), int(a[f"{ATTR_PREFIX}targets_judged"])
             rows.append(row)
+    for row in rows:  # cells stored without the naturalness attributes (older files)
+        if row.status != "failed" and row.nat_judged < 0:
+            _fill_naturalness(row, path, spec)
     return rows
+
+
+def _fill_naturalness(row: CellRow, path: str, spec) -> None:
+    try:
+        g = read_gait(path, cell=f"{row.ix}_{row.iy}", spec=spec)
+        a = naturalness_attrs(gait_naturalness(g, spec=spec), row.vx, row.vy)
+    except Exception:  # noqa: BLE001 - e.g. a robot without the named joints
+        return
+    row.nat_met, row.nat_judged = a[f"{ATTR_PREFIX}targets_met"], a[f"{ATTR_PREFIX}targets_judged"]
 
 
 def _fill_metrics(row: CellRow, path: str, key: str, spec) -> None:
@@ -89,20 +107,26 @@ def format_value(v: float, fmt: str) -> str:
 
 def table_lines(rows: list[CellRow]) -> list[str]:
     head = (f"{'vx':>6} {'vy':>6}  {'status':<7}{'period':>7}{'step L':>8}{'step W':>8}{'C_et':>7}"
-            f"{'C_mt':>7}{'tau/lim':>8}{'solve s':>9}{'iter':>6}  start / reason")
+            f"{'C_mt':>7}{'tau/lim':>8}{'human':>7}{'solve s':>9}{'iter':>6}  start / reason")
     units = (f"{'m/s':>6} {'m/s':>6}  {'':<7}{'s':>7}{'m':>8}{'m':>8}{'':>7}{'':>7}{'peak':>8}"
-             f"{'':>9}{'':>6}")
+             f"{'targets':>7}{'':>9}{'':>6}")
     out = [head, units, "-" * len(head)]
     for r in rows:
         tail = r.reason if r.status == "failed" else r.start
         out.append(f"{r.vx:>+6.2f} {r.vy:>+6.2f}  {r.status:<7}{format_value(r.period, '7.3f')}"
                    f"{format_value(r.step_length, '8.3f')}{format_value(r.step_width, '8.3f')}{format_value(r.C_et, '7.3f')}"
-                   f"{format_value(r.C_mt, '7.3f')}{format_value(r.peak_torque, '8.2f')}{format_value(r.solve_time, '9.2f')}"
+                   f"{format_value(r.C_mt, '7.3f')}{format_value(r.peak_torque, '8.2f')}"
+                   f"{(f'{r.nat_met}/{r.nat_judged}' if r.nat_judged >= 0 else '-'):>7}{format_value(r.solve_time, '9.2f')}"
                    f"{r.iterations:>6}  {tail}")
     n = len(rows)
     counts = {s: sum(r.status == s for r in rows) for s in ("solved", "mirror", "failed")}
     out.append(f"{n} cells: {counts['solved']} solved, {counts['mirror']} mirrored, "
                f"{counts['failed']} failed")
+    judged = [r for r in rows if r.nat_judged > 0]
+    if judged:
+        out.append(f"human-likeness: {sum(r.nat_met == r.nat_judged for r in judged)}/{len(judged)} valid cells "
+                   "meet every naturalness target that applies to them (column human: targets met / judged; "
+                   "docs/naturalness.md)")
     return out
 
 

@@ -14,7 +14,7 @@ from gaitopt.robot.pybullet import load_body
 from gaitopt.robot.rotations import (euler_zyx_to_matrix, matrix_to_quat_wxyz, quat_to_matrix,
                                      quat_wxyz_to_xyzw, quat_xyzw_to_wxyz)
 
-__all__ = ["render_video"]
+__all__ = ["VIEWS", "render_frames", "render_video", "render_strip"]
 
 
 def _base_pose(qb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -24,12 +24,12 @@ def _base_pose(qb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return qb[:3], quat_to_matrix(qb[3:7] / np.linalg.norm(qb[3:7]))
 
 
-def render_video(path: str, ix: int, iy: int, spec, out_file: str, *, cycles: int = 2, fps: int = 20,
-                 size: tuple[int, int] = (320, 240)) -> int:
-    """Kinematic replay of a cell's q trajectory rendered by PyBullet TinyRenderer; GIF. Returns frames."""
-    import pybullet as pb  # only for --video / --html
-    from PIL import Image
+#: Camera yaw [deg] of PyBullet's computeViewMatrixFromYawPitchRoll per view (the robot walks along +x).
+VIEWS = {"three_quarter": 60.0, "side": 0.0, "front": 90.0}
 
+
+def _cycle(path: str, ix: int, iy: int, spec):
+    """(T, Q, period, displacement per cycle) of a cell's two domains."""
     doms = cell_domains(path, ix, iy, spec)
     if not doms:
         raise InspectError(f"cell {ix}_{iy} has no trajectories to animate")
@@ -40,11 +40,20 @@ def render_video(path: str, ix: int, iy: int, spec, out_file: str, *, cycles: in
         t_all.append(t + t0)
         q_all.append(doms[name]["q"])
         t0 += t[-1]
-    period = t0
-    T = np.concatenate(t_all)
     Q = np.concatenate(q_all)
+    return np.concatenate(t_all), Q, t0, Q[-1, :2] - Q[0, :2]
+
+
+def render_frames(path: str, ix: int, iy: int, spec, times, *, size: tuple[int, int] = (320, 240),
+                  view: str = "three_quarter", distance: float = 3.0):
+    """PIL images of a cell's gait at ``times`` [s from the cycle start; later cycles are
+    shifted by the cycle's displacement], kinematic replay in PyBullet's TinyRenderer, the
+    camera following the pelvis from ``view`` (:data:`VIEWS`)."""
+    import pybullet as pb  # only for --video / --strip / --html
+    from PIL import Image
+
+    T, Q, period, disp = _cycle(path, ix, iy, spec)
     nb = Q.shape[1] - spec.nu
-    disp = Q[-1, :2] - Q[0, :2]
     cid = pb.connect(pb.DIRECT)
     try:
         try:
@@ -60,10 +69,8 @@ def render_video(path: str, ix: int, iy: int, spec, out_file: str, *, cycles: in
         R_loc = quat_to_matrix(quat_xyzw_to_wxyz(loc_o))
         w, h = size
         frames = []
-        n_frames = max(2, int(round(cycles * period * fps)))
-        for k in range(n_frames):
-            tc = k / fps
-            c, tt = divmod(tc, period)
+        for tc in times:
+            c, tt = divmod(float(tc), period)
             q = np.array([np.interp(tt, T, Q[:, i]) for i in range(Q.shape[1])])
             q[:2] += c * disp
             p, R = _base_pose(q[:nb])
@@ -73,14 +80,45 @@ def render_video(path: str, ix: int, iy: int, spec, out_file: str, *, cycles: in
             for j, v in zip(joints, q[nb:]):
                 pb.resetJointState(body, j, float(v), physicsClientId=cid)
             target = [float(p[0]), float(p[1]), 0.8]
-            view = pb.computeViewMatrixFromYawPitchRoll(target, 3.0, 60.0, -15.0, 0.0, 2, physicsClientId=cid)
+            pitch = -15.0 if view == "three_quarter" else -5.0
+            viewm = pb.computeViewMatrixFromYawPitchRoll(target, distance, VIEWS[view], pitch, 0.0, 2, physicsClientId=cid)
             proj = pb.computeProjectionMatrixFOV(45.0, w / h, 0.1, 20.0, physicsClientId=cid)
-            img = pb.getCameraImage(w, h, view, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=cid)
+            img = pb.getCameraImage(w, h, viewm, proj, renderer=pb.ER_TINY_RENDERER, physicsClientId=cid)
             rgb = np.reshape(np.asarray(img[2], dtype=np.uint8), (h, w, 4))[:, :, :3]
             frames.append(Image.fromarray(rgb))
     finally:
         pb.disconnect(cid)
+    return frames, period
+
+
+def render_video(path: str, ix: int, iy: int, spec, out_file: str, *, cycles: int = 2, fps: int = 20,
+                 size: tuple[int, int] = (320, 240)) -> int:
+    """Kinematic replay of a cell's q trajectory rendered by PyBullet TinyRenderer; GIF. Returns frames."""
+    period = _cycle(path, ix, iy, spec)[2]
+    n_frames = max(2, int(round(cycles * period * fps)))
+    frames, _ = render_frames(path, ix, iy, spec, [k / fps for k in range(n_frames)], size=size)
     out = Path(out_file)
     frames[0].save(out, save_all=True, append_images=frames[1:], duration=int(1000 / fps), loop=0,
                    optimize=False)
     return len(frames)
+
+
+def render_strip(path: str, ix: int, iy: int, spec, out_file: str, *, frames: int = 8,
+                 size: tuple[int, int] = (200, 300), views=("side", "front"), label: str | None = None) -> int:
+    """A PNG frame strip of one gait cycle: ``frames`` evenly spaced instants, one row per view
+    (side, front), optional label above. Returns the number of frames per row."""
+    from PIL import Image, ImageDraw
+
+    period = _cycle(path, ix, iy, spec)[2]
+    times = [period * k / frames for k in range(frames)]
+    rows = [render_frames(path, ix, iy, spec, times, size=size, view=v, distance=2.6)[0] for v in views]
+    w, h = size
+    top = 18 if label else 0
+    sheet = Image.new("RGB", (w * frames, h * len(rows) + top), (255, 255, 255))
+    for r, row in enumerate(rows):
+        for k, im in enumerate(row):
+            sheet.paste(im, (k * w, top + r * h))
+    if label:
+        ImageDraw.Draw(sheet).text((4, 3), label, fill=(0, 0, 0))
+    sheet.save(Path(out_file))
+    return frames

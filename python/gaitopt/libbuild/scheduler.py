@@ -43,7 +43,7 @@ class BuildConfig:
     scheduler: str | None = None
     mirror: bool = True
     retry_failed: bool = False
-    step_time: float = 0.45
+    step_time: float | None = None  #: cold-guess step duration [s]; None: the command's window middle
     num_samples: int = 100
     progress: bool | None = None  # None: a progress bar on a terminal, one line per cell otherwise
     solver_points: bool = True  # False (``--slim``): the library file omits the primal-dual points

@@ -20,6 +20,7 @@ from gaitopt import _core as core
 from gaitopt import solve as S
 from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.gaits.mirror import mirror_gait
+from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.writer import write_gait
 from gaitopt.libbuild.plan import as_variant, liftable as is_liftable
@@ -83,6 +84,10 @@ def _metrics_attrs(gait: Mapping, spec, mu: float) -> dict:
     for g, v in m["peak_torque_ratio"].items():
         out[f"peak_torque_{g}"] = float(v)
     out["peak_torque_ratio"] = float(max(m["peak_torque_ratio"].values()))
+    try:
+        out.update(naturalness_attrs(gait_naturalness(gait, spec=spec), gait.get("vx"), gait.get("vy")))
+    except Exception:  # noqa: BLE001 - informative only (e.g. a robot without the named joints)
+        pass
     return out
 
 
@@ -142,7 +147,7 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
 
     for label, warm, guess, direct in starts:
         if guess is None:
-            guess = S.guess_for(core, spec, vx, vy, opts.nodes, float(task.get("step_time", 0.45)))
+            guess = S.guess_for(core, spec, vx, vy, opts.nodes, S.guess_step_time(opts, vx, task.get("step_time"), vy))
         res, gait, failed = attempt(label, problem, opts, guess, warm, direct=direct and warm is None)
         if gait is not None:
             break

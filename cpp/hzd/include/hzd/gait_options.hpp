@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <casadi/casadi.hpp>
@@ -44,7 +45,7 @@ struct FormulationOptions {
   double yaw_friction = 0.02;          ///< m: |m_z| <= yaw_friction * f_z
   double clearance = 0.05;             ///< m, swing sole height at mid-step (>=)
   double foot_separation = 0.14;       ///< m, lateral sole distance (no crossing, >=)
-  double min_step_time = 0.3, max_step_time = 0.8;  ///< s, bounds of each step duration
+  double min_step_time = 0.3, max_step_time = 1.4;  ///< s, bounds of each step duration
   /// Bounds of the Bezier coefficients: the joint limits widened by this fraction of the
   /// joint range on each side. 0 keeps the whole curve within the limits (convex hull);
   /// > 0 lets coefficients pass them while the nodes still respect them (variable bounds
@@ -58,6 +59,41 @@ struct FormulationOptions {
   double step_width_weight = 0.0;
   double step_width = 0.18;            ///< m, the target of step_width_weight (hip width)
   bool normalize_by_distance = false;  ///< divide the cost by the cycle distance
+  /// "human" (default): the torque cost under the human posture and step-timing terms
+  /// below (docs/hzd.md "Human-like gaits"); "torque": the pure torque-optimal gait (the
+  /// terms below do not apply). Joints are found by name (`left_hip_yaw`, `torso_roll`,
+  /// ...); a robot without a named joint skips its term.
+  std::string style = "human";
+  // Human style, every node (angles in degrees; roll/yaw windows mirrored on the right):
+  double pelvis_roll_max = 5.0;    ///< |base roll| (obliquity)
+  double pelvis_pitch_max = 3.5;   ///< |base pitch| (tilt)
+  double pelvis_yaw_max = 6.0;     ///< |base yaw| (rotation; the stance sole's heading is 0)
+  double torso_roll_max = 4.0, torso_yaw_max = 8.0, torso_pitch_max = 5.0;  ///< |torso joints|
+  double hip_yaw_max = 8.0;        ///< |hip yaw|
+  double shoulder_abduction_max = 12.0;  ///< shoulder roll in [0, max] away from the body
+  double shoulder_yaw_max = 15.0;  ///< |shoulder yaw|
+  double elbow_flexion_max = 60.0; ///< elbow flexion in [0, max]
+  /// Arm swing: weight of sum over sides of int ((sp + g (hp - hp') / 2) / 0.1 rad)^2 dt
+  /// against the torque cost, sp the shoulder pitch, hp, hp' the same- and other-side hip
+  /// pitch, g = arm_swing_gain: the arms swing against the legs (0 = off).
+  double arm_swing_weight = 0.01;
+  double arm_swing_gain = 0.6;
+  /// Swing knee flexion at the node nearest 40 % of the step (>=; human peak ~60 deg).
+  double swing_knee_min = 40.0;
+  /// m, upper bound of the step width at touchdown (one-step, vy = 0 gaits; 0 = none).
+  double step_width_max = 0.20;
+  /// Walk ratio (step length / cadence, m per step/min; human 0.0062 +- 0.0008) window
+  /// of each step: T in [sqrt(60 r_min / |vx|), sqrt(60 r_max / |vx|)] for |vx| >=
+  /// walk_ratio_speed; below it |vx| is taken as walk_ratio_speed and the lower bound
+  /// fades linearly to min_step_time at vx = 0 (stepping in place), and likewise as |vy|
+  /// grows to walk_ratio_lateral (side steps of long steps would be metres wide).
+  double walk_ratio_min = 0.005, walk_ratio_max = 0.008;
+  double walk_ratio_speed = 0.3;   ///< m/s
+  double walk_ratio_lateral = 0.2; ///< m/s
+  bool human() const { return style == "human"; }
+  /// Bounds [lo, hi] of each step duration at the command (vx, vy) [s]: [min_step_time,
+  /// max_step_time], narrowed by the walk-ratio window in the human style.
+  std::pair<double, double> stepTimeBounds(double vx, double vy = 0.0) const;
   // Sole geometry (from the robot's params.yaml in Python).
   std::string left_sole = "left_sole", right_sole = "right_sole";  ///< frame names
   double sole_half_length = 0.11, sole_half_width = 0.05;  ///< m, CoP bounds

@@ -58,10 +58,11 @@ std::vector<double> initialPoint(const Context& ctx, const VariantModel& var, co
     const DomainSpec& d = var.domains[di];
     const std::string s = std::to_string(di);
     Eigen::MatrixXd q(N, nq), v(N, nv), a(N, nv);
-    double T = 0.5 * (opt.min_step_time + opt.max_step_time);
+    const auto [t_lo, t_hi] = opt.stepTimeBounds(c.vx, c.vy);  // the command's step window
+    double T = 0.5 * (t_lo + t_hi);
     if (static_cast<int>(guess.size()) > di && guess[di].t.size() >= 2) {
       const auto& g = guess[di];
-      T = std::clamp(g.t[g.t.size() - 1] - g.t[0], opt.min_step_time, opt.max_step_time);
+      T = std::clamp(g.t[g.t.size() - 1] - g.t[0], t_lo, t_hi);
       q = resample(g.t, g.q, frac);
       v = resample(g.t, g.v, frac);
       a = resample(g.t, g.a, frac);

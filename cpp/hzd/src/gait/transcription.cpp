@@ -2,7 +2,10 @@
 // boundary conditions of each domain, the cycle, and the objective.
 #include "hzd/gait/transcription.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 
 namespace hzd::gait {
 
@@ -22,6 +25,46 @@ struct Bounds {
   Eigen::VectorXd llb, lub, lsc;  ///< stance wrench
   Eigen::VectorXd Llb, Lub, Lsc;  ///< impulse
 };
+
+/// Index of joint `name` among the nu joints, or -1.
+int jointIndex(const RobotModel& robot, const std::string& name) {
+  for (int i = 0; i < robot.nu(); ++i)
+    if (robot.joint_names[i] == name) return i;
+  return -1;
+}
+
+constexpr double kDeg = M_PI / 180.0;
+
+/// The human style's posture windows (FormulationOptions, degrees), intersected with the
+/// bounds of every node: pelvis orientation (base yaw, pitch, roll), torso, hip yaw and
+/// arm joints. Roll and yaw windows [lo, hi] of the left side are [-hi, -lo] on the right.
+void humanPosture(const Context& ctx, Bounds& b) {
+  const FormulationOptions& o = ctx.opt;
+  auto clampRow = [&](int row, double lo, double hi) {
+    b.qlb[row] = std::max(b.qlb[row], lo);
+    b.qub[row] = std::min(b.qub[row], hi);
+    if (b.qlb[row] > b.qub[row])  // a joint limit outside the window: keep the limit's nearest value
+      b.qlb[row] = b.qub[row] = (b.qlb[row] > hi ? b.qlb[row] : b.qub[row]);
+  };
+  clampRow(3, -o.pelvis_yaw_max * kDeg, o.pelvis_yaw_max * kDeg);
+  clampRow(4, -o.pelvis_pitch_max * kDeg, o.pelvis_pitch_max * kDeg);
+  clampRow(5, -o.pelvis_roll_max * kDeg, o.pelvis_roll_max * kDeg);
+  auto joint = [&](const std::string& name, double lo, double hi) {
+    const int i = jointIndex(ctx.robot, name);
+    if (i >= 0) clampRow(kBaseDofs + i, lo * kDeg, hi * kDeg);
+  };
+  joint("torso_roll", -o.torso_roll_max, o.torso_roll_max);
+  joint("torso_yaw", -o.torso_yaw_max, o.torso_yaw_max);
+  joint("torso_pitch", -o.torso_pitch_max, o.torso_pitch_max);
+  for (const auto& [side, sg] : {std::pair<std::string, double>{"left", 1.0}, {"right", -1.0}}) {
+    joint(side + "_hip_yaw", -o.hip_yaw_max, o.hip_yaw_max);
+    joint(side + "_shoulder_yaw", -o.shoulder_yaw_max, o.shoulder_yaw_max);
+    // abduction: left roll > 0, right roll < 0
+    if (sg > 0) joint(side + "_shoulder_roll", 0.0, o.shoulder_abduction_max);
+    else joint(side + "_shoulder_roll", -o.shoulder_abduction_max, 0.0);
+    joint(side + "_elbow_pitch", -o.elbow_flexion_max, 0.0);  // flexion: elbow pitch < 0
+  }
+}
 
 Bounds variableBounds(const Context& ctx) {
   const RobotModel& robot = ctx.robot;
@@ -51,6 +94,7 @@ Bounds variableBounds(const Context& ctx) {
   b.Lsc = Eigen::VectorXd::Constant(6, 10.0);
   b.Llb << -100, -100, 0, -40, -40, -40;
   b.Lub << 100, 100, 200, 40, 40, 40;
+  if (ctx.opt.human()) humanPosture(ctx, b);
   return b;
 }
 
@@ -63,7 +107,7 @@ struct DomainVars {
 
 /// The parts of the objective summed over the domains.
 struct CostTerms {
-  MX cost = 0, reg = 0, width = 0;
+  MX cost = 0, reg = 0, width = 0, arms = 0;
 };
 
 /// Builds one VariantModel; one method per group of blocks, called in the order of x and g.
@@ -87,6 +131,10 @@ class Transcriber {
       terms.width += MX::sq((out[4](0, N_ - 1) - opt_.step_width) / 0.1);
       // Mid-step clearance of the swing sole.
       nlp_.constraint("clearance" + s, out[3](0, (N_ - 1) / 2), opt_.clearance, casadi::inf, 0.1);
+      if (opt_.human()) {
+        addHumanStep(d, w, s, out);
+        terms.arms += armSwing(w);
+      }
       addCollocation(d, w, s, terms);
       addBoundary(d, w, s);
       m_.domains.push_back(std::move(d));
@@ -101,6 +149,8 @@ class Transcriber {
     const int nq = robot.nq(), nv = robot.nv(), nu = robot.nu(), M = opt_.degree;
     const int n_out = static_cast<int>(d.out_idx.size());
     DomainVars w;
+    // [min_step_time, max_step_time]; the human style's walk-ratio window depends on the
+    // command and is applied per solve (GaitProblem::solveVariant, stepTimeBounds).
     w.T = nlp_.variable("T" + s, 1, 1, Eigen::VectorXd::Constant(1, opt_.min_step_time),
                         Eigen::VectorXd::Constant(1, opt_.max_step_time), Eigen::VectorXd::Ones(1));
     w.Q = nlp_.variable("q" + s, nq, N_, b_.qlb, b_.qub, b_.ones_q);
@@ -110,7 +160,8 @@ class Transcriber {
     w.L = nlp_.variable("lam" + s, 6, N_, b_.llb, b_.lub, b_.lsc);
     Eigen::VectorXd bl(n_out * (M + 1)), bu(n_out * (M + 1));
     for (int i = 0; i < n_out; ++i) {
-      const double lo = robot.positionLower()[d.out_idx[i]], hi = robot.positionUpper()[d.out_idx[i]];
+      // the node bounds of the joint (its limits, or the human style's window)
+      const double lo = b_.qlb[kBaseDofs + d.out_idx[i]], hi = b_.qub[kBaseDofs + d.out_idx[i]];
       const double wd = opt_.bezier_bound_margin * (hi - lo);
       bl.segment(i * (M + 1), M + 1).setConstant(lo - wd);
       bu.segment(i * (M + 1), M + 1).setConstant(hi + wd);
@@ -133,6 +184,41 @@ class Transcriber {
     }
     w.h = w.T * MX(row(ds));
     return w;
+  }
+
+  /// Human style, per step: swing knee flexion at the node nearest 40 % of the step, and
+  /// the step width at touchdown of a one-step (vy = 0) gait.
+  void addHumanStep(const DomainSpec& d, const DomainVars& w, const std::string& s,
+                    const std::vector<MX>& out) {
+    const int knee = jointIndex(ctx_.robot, std::string(d.stance_side == 0 ? "left" : "right") + "_knee_pitch");
+    if (knee >= 0 && opt_.swing_knee_min > 0.0) {
+      int k = 0;
+      for (int j = 1; j < N_; ++j)
+        if (std::abs(w.tau_nodes[j] - 0.4) < std::abs(w.tau_nodes[k] - 0.4)) k = j;
+      nlp_.constraint("swing_knee" + s, w.Q(kBaseDofs + knee, k), opt_.swing_knee_min * kDeg,
+                      casadi::inf);
+    }
+    if (!m_.key.twoDomain() && opt_.step_width_max > 0.0)
+      nlp_.constraint("step_width" + s, out[4](0, N_ - 1), -casadi::inf, opt_.step_width_max, 0.1);
+  }
+
+  /// Human style: int over the step of sum over sides ((sp + g (hp - hp') / 2) / 0.1)^2
+  /// (trapezoid on the nodes; 0 if the robot lacks the joints).
+  MX armSwing(const DomainVars& w) const {
+    const RobotModel& r = ctx_.robot;
+    MX e2 = MX::zeros(1, N_);
+    bool any = false;
+    for (const auto& [side, other] : {std::pair<std::string, std::string>{"left", "right"}, {"right", "left"}}) {
+      const int sp = jointIndex(r, side + "_shoulder_pitch"), hp = jointIndex(r, side + "_hip_pitch"),
+                ho = jointIndex(r, other + "_hip_pitch");
+      if (sp < 0 || hp < 0 || ho < 0) continue;
+      const MX e = (w.Q(kBaseDofs + sp, Slice()) +
+                    opt_.arm_swing_gain * (w.Q(kBaseDofs + hp, Slice()) - w.Q(kBaseDofs + ho, Slice())) / 2) / 0.1;
+      e2 = e2 + e * e;
+      any = true;
+    }
+    if (!any || N_ < 2) return MX(0.0);
+    return MX::sum2(w.h * (e2(0, Slice(0, N_ - 1)) + e2(0, Slice(1, N_)))) / 2;
   }
 
   /// The node constraints at K points (the nodes, or the Hermite-Simpson mid-points):
@@ -281,6 +367,7 @@ class Transcriber {
       J = 2 * J;
       t.reg = 2 * t.reg;
       t.width = 2 * t.width;
+      t.arms = 2 * t.arms;
     }
     if (opt_.normalize_by_distance) {
       const MX dist = MX::sqrt(p_(0) * p_(0) + p_(1) * p_(1)) * cycleTime(w);
@@ -288,6 +375,7 @@ class Transcriber {
     }
     MX f = J + opt_.reg_acceleration * t.reg / nv;
     if (opt_.step_width_weight > 0.0) f = f + opt_.step_width_weight * t.width;
+    if (opt_.human() && opt_.arm_swing_weight > 0.0) f = f + opt_.arm_swing_weight * t.arms;
     m_.problem = {{"x", nlp_.x()}, {"p", p_}, {"f", f}, {"g", nlp_.g()}};
     m_.g_fun = Function("g", {nlp_.x(), p_}, {nlp_.g()});
     m_.cost_fun = Function("cost", {nlp_.x(), p_}, {J});
