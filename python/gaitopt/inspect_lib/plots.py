@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitopt.gaits.naturalness import SAGITTAL, gait_naturalness, load_human_data, normative_curve
 from gaitopt.gaits.reader import read_gait
 from gaitopt.inspect_lib.table import CellRow, cell_domains, choose_cell
 
@@ -171,8 +172,6 @@ def _plot_human_band(path: str, ix: int, iy: int, spec, vx: float, vy: float, ta
     """Sagittal hip, knee and ankle angles of a cell over its cycle (from touchdown, human sign
     conventions) in front of the normative human mean +- 1 SD band; None if not measurable."""
     import matplotlib.pyplot as plt
-
-    from gaitopt.gaits.naturalness import SAGITTAL, gait_naturalness, load_human_data, normative_curve
 
     try:
         m = gait_naturalness(read_gait(path, cell=f"{ix}_{iy}", spec=spec), spec=spec)
