@@ -6,11 +6,13 @@ commands (0.5, 0, 0), (1, 0, 0), (-0.5, 0, 0), (0, 0.3, 0), (0.5, 0, 1), (0, 0, 
 20 s each) and reports the samples and training wall-clock at the first pass,
 the pass fraction over time, and end-to-end samples/s next to the env-only and
 physics-only rates measured in the same run (before training, same config).
-The exported policy then runs the same walking test in PyBullet
-(``eval.walktest``): it walks only if it passes in both simulators.
+At every MuJoCo pass the policy of that iteration runs the same walking test in
+PyBullet (``eval.walktest``; ``<out>/pybullet.csv``): the run stops when it passes in
+both simulators (``--keep-going``: trains on to ``--minutes``).
 
     python benchmarks/time_to_walk.py --preset gait3 [--minutes 120] [--out runs/ttw_gait3]
            [--resume] [--recipe fast|paper] [--seed 1] [--walk-test-every 25] [--envs N]
+           [--report-only]
 
 Writes the run under ``--out`` (resumable with ``--resume``), and
 ``benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png}``.
@@ -40,7 +42,7 @@ from rl.train import TrainError, train  # noqa: E402
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
 
 
-def rates(env_cfg, steps: int = 30, repeats: int = 3) -> dict:
+def rates_fn(env_cfg, steps: int = 30, repeats: int = 3) -> dict:
     """Median env-only and physics-only policy steps/s of the training env config (random actions)."""
     env = HumanoidEnv(env_cfg, seed=0)
     rng = np.random.default_rng(0)
@@ -70,7 +72,7 @@ def git_commit() -> str:
         return "unknown"
 
 
-def plot(rows: list[dict], path: str, title: str) -> None:
+def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = None) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -86,10 +88,20 @@ def plot(rows: list[dict], path: str, title: str) -> None:
     ax.set_ylabel("walking-test pass fraction")
     ax.set_ylim(-0.05, 1.05)
     ax.grid(alpha=0.3)
+    ax.plot([], [], "o-", color="tab:blue", ms=3, label="MuJoCo")
     walks = [i for i, r in enumerate(rows) if str(r["walks"]) == "True"]
     if walks:
-        ax.axvline(t[walks[0]], color="tab:green", ls="--", label=f"walks: {t[walks[0]]:.0f} min, {s[walks[0]]:.1f} M")
-        ax.legend(loc="lower right")
+        ax.axvline(t[walks[0]], color="tab:blue", ls=":", label=f"walks in MuJoCo: {t[walks[0]]:.0f} min")
+    if pb_rows:
+        tp = np.array([float(r["wall_s"]) for r in pb_rows]) / 60.0
+        fp = np.array([float(r["pass_fraction"]) for r in pb_rows])
+        ax.plot(tp, fp, "s", color="tab:orange", ms=6, label="PyBullet (at MuJoCo passes)")
+        both = [i for i, r in enumerate(pb_rows) if str(r["walks"]) == "True"]
+        if both:
+            i = both[0]
+            ax.axvline(tp[i], color="tab:green", ls="--",
+                       label=f"walks in both: {tp[i]:.0f} min, {float(pb_rows[i]['samples']) / 1e6:.1f} M")
+    ax.legend(loc="lower right", fontsize=8)
     top = ax.secondary_xaxis("top", functions=(lambda m: np.interp(m, t, s), lambda x: np.interp(x, s, t)))
     top.set_xlabel("samples [M]")
     ax.set_title(title, fontsize=9)
@@ -97,6 +109,89 @@ def plot(rows: list[dict], path: str, title: str) -> None:
     fig.savefig(path + ".tmp.png", dpi=120)
     plt.close(fig)
     os.replace(path + ".tmp.png", path)
+
+
+PB_CSV = "pybullet.csv"   #: the PyBullet confirmations of a run (one row per MuJoCo pass)
+RATES = "rates.json"      #: env-only / physics-only rates measured at the run's start
+
+
+def _read_csv(path: str) -> list[dict]:
+    if not os.path.isfile(path):
+        return []
+    with open(path, encoding="utf-8") as f:
+        return list(csv.DictReader(f))
+
+
+def pybullet_confirm(out: str, robot_dir, library):
+    """A ``confirm_walk`` for rl.train.train: the walking test in PyBullet on the exported policy;
+    appends its result to ``<out>/pybullet.csv``."""
+    from eval.walktest import pybullet_walk_test
+    from rl.train import _append_csv
+
+    def confirm(policy_dir: str, row: dict) -> bool:
+        pb = pybullet_walk_test(policy_dir, robot_dir, library)
+        print(pb.table(), flush=True)
+        _append_csv(os.path.join(out, PB_CSV), {
+            "iteration": row["iteration"], "samples": row["samples"], "wall_s": row["wall_s"],
+            "pass_fraction": pb.pass_fraction, "walks": pb.walks,
+            **{f"pass_{i}": int(c.passed) for i, c in enumerate(pb.results)},
+            **{f"lin_err_{i}": round(c.lin_error, 3) for i, c in enumerate(pb.results)},
+            **{f"yaw_err_{i}": round(c.yaw_error, 3) for i, c in enumerate(pb.results)}})
+        return pb.walks
+    return confirm
+
+
+def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
+    """Writes benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png} from the run's
+    walktest.csv (MuJoCo) and pybullet.csv (PyBullet confirmations)."""
+    rows = _read_csv(os.path.join(out, "walktest.csv"))
+    pb_rows = _read_csv(os.path.join(out, PB_CSV))
+    day = datetime.date.today().isoformat()
+    stem = os.path.join(RESULTS, f"time_to_walk_{a.preset}_{day}")
+    os.makedirs(RESULTS, exist_ok=True)
+    last = rows[-1] if rows else None
+    e2e = float(last["samples"]) / float(last["wall_s"]) if last else float("nan")
+    first = next((row for row in rows if row["walks"] == "True"), None)
+    both = next((row for row in pb_rows if row["walks"] == "True"), None)
+    lines = [
+        f"# benchmarks/time_to_walk.py {' '.join(argv if argv is not None else sys.argv[1:])}",
+        f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {git_commit()}"
+        + (f", load average at start {load:.2f}" if load is not None else ""),
+        f"preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, {cfg.env.control.pd_hz:g} Hz PD",
+        f"end-to-end {e2e:.0f} samples/s (training wall-clock incl. walking tests); env only "
+        f"{rates.get('env_steps_per_s', float('nan')):.0f}; physics only "
+        f"{rates.get('physics_steps_per_s', float('nan')):.0f} policy steps/s (measured {rates.get('measured', '?')})",
+        "iteration  samples     wall[min]  pass (MuJoCo)",
+    ]
+    lines += [f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
+              f"{float(row['pass_fraction']):.2f}" for row in rows]
+    if first:
+        lines.append(f"WALKS in MuJoCo at iteration {first['iteration']}: {int(first['samples']) / 1e6:.1f} M samples, "
+                     f"{float(first['wall_s']) / 60:.1f} min of training")
+    else:
+        lines.append(f"does not walk within {float(last['wall_s']) / 60 if last else 0:.1f} min")
+    if pb_rows:
+        lines.append("PyBullet walking test of the exported policy at each MuJoCo pass:")
+        lines += [f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
+                  f"{float(row['pass_fraction']):.2f}" for row in pb_rows]
+    if both:
+        lines.append(f"WALKS in MuJoCo and PyBullet at iteration {both['iteration']}: "
+                     f"{int(both['samples']) / 1e6:.1f} M samples, {float(both['wall_s']) / 60:.1f} min of training")
+    text = "\n".join(lines)
+    print(text)
+    with open(stem + ".log.tmp", "w", encoding="utf-8") as f:
+        f.write(text + "\n")
+    os.replace(stem + ".log.tmp", stem + ".log")
+    for name, suffix in (("walktest.csv", ".csv"), (PB_CSV, "_pybullet.csv")):
+        src_path = os.path.join(out, name)
+        if os.path.isfile(src_path):
+            with open(src_path, encoding="utf-8") as src, open(stem + suffix + ".tmp", "w") as dst:
+                dst.write(src.read())
+            os.replace(stem + suffix + ".tmp", stem + suffix)
+    if rows:
+        plot(rows, stem + ".png", f"{a.preset} ({a.recipe}), seed {a.seed}, {cfg.env.num_envs} envs, "
+                                  f"{cfg.env.control.pd_hz:g} Hz", pb_rows)
+    return 0 if both else 1
 
 
 def main(argv=None) -> int:
@@ -112,6 +207,7 @@ def main(argv=None) -> int:
     p.add_argument("--library", default=None)
     p.add_argument("--torch-threads", type=int, default=None)
     p.add_argument("--keep-going", action="store_true", help="train on after the first pass (to --minutes)")
+    p.add_argument("--report-only", action="store_true", help="only write the report of the run in --out")
     a = p.parse_args(argv)
     out = a.out or os.path.join("runs", f"ttw_{a.preset}")
     cfg = apply_preset(default_config(a.recipe), a.preset)
@@ -119,62 +215,36 @@ def main(argv=None) -> int:
                          save_interval=10)
     cfg = replace(cfg, walk_test_interval=a.walk_test_every,
                   torch_threads=a.torch_threads if a.torch_threads else cfg.torch_threads)
-    day = datetime.date.today().isoformat()
-    stem = os.path.join(RESULTS, f"time_to_walk_{a.preset}_{day}")
-    os.makedirs(RESULTS, exist_ok=True)
+    rates_path = os.path.join(out, RATES)
+    if a.report_only:
+        if not os.path.isfile(os.path.join(out, "walktest.csv")):
+            print(f"python benchmarks/time_to_walk.py: error: no walktest.csv in {out}", file=sys.stderr)
+            return 2
+        rates = json.load(open(rates_path, encoding="utf-8")) if os.path.isfile(rates_path) else {}
+        return report(a, argv, out, cfg, rates, None)
     load = os.getloadavg()[0]
     print(f"time to walk: preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, "
           f"{cfg.env.control.pd_hz:g} Hz PD, budget {a.minutes:g} min; load average {load:.2f}", flush=True)
-    r = rates(cfg.env)
-    print(f"env only {r['env_steps_per_s']:.0f} policy steps/s; physics only {r['physics_steps_per_s']:.0f}", flush=True)
+    if a.resume and os.path.isfile(rates_path):
+        rates = json.load(open(rates_path, encoding="utf-8"))
+    else:
+        rates = {**rates_fn(cfg.env), "measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, "
+                                                  f"load average {load:.2f}"}
+    print(f"env only {rates['env_steps_per_s']:.0f} policy steps/s; physics only {rates['physics_steps_per_s']:.0f}",
+          flush=True)
     try:
         summary = train(cfg, resume=a.resume, progress=True, stop_when_walks=not a.keep_going,
-                        max_wall_s=a.minutes * 60.0)
+                        max_wall_s=a.minutes * 60.0,
+                        confirm_walk=pybullet_confirm(out, cfg.env.robot_dir, a.library))
     except TrainError as exc:
         print(f"python benchmarks/time_to_walk.py: error: {exc}", file=sys.stderr)
         return 2
-    with open(os.path.join(out, "walktest.csv"), encoding="utf-8") as f:
-        rows = list(csv.DictReader(f))
-    last = rows[-1] if rows else None
-    e2e = float(last["samples"]) / float(last["wall_s"]) if last else float("nan")
-    first = next((row for row in rows if row["walks"] == "True"), None)
-    lines = [
-        f"# benchmarks/time_to_walk.py {' '.join(argv if argv is not None else sys.argv[1:])}",
-        f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {git_commit()}, "
-        f"load average at start {load:.2f}",
-        f"preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, {cfg.env.control.pd_hz:g} Hz PD",
-        f"end-to-end {e2e:.0f} samples/s (training wall-clock incl. walking tests); env only "
-        f"{r['env_steps_per_s']:.0f}; physics only {r['physics_steps_per_s']:.0f} policy steps/s",
-        "iteration  samples     wall[min]  pass",
-    ]
-    lines += [f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
-              f"{float(row['pass_fraction']):.2f}" for row in rows]
-    if first:
-        lines.append(f"WALKS in MuJoCo at iteration {first['iteration']}: {int(first['samples']) / 1e6:.1f} M samples, "
-                     f"{float(first['wall_s']) / 60:.1f} min of training")
-    else:
-        lines.append(f"does not walk within {float(last['wall_s']) / 60 if last else 0:.1f} min")
-    pb = None
-    if first or a.keep_going:
-        from eval.walktest import pybullet_walk_test
-
-        pb = pybullet_walk_test(summary["policy"], cfg.env.robot_dir, a.library)
-        lines.append("PyBullet walking test of the exported policy:")
-        lines.append(pb.table())
-    text = "\n".join(lines)
-    print(text)
-    with open(stem + ".log.tmp", "w", encoding="utf-8") as f:
-        f.write(text + "\n")
-        if pb is not None:
-            f.write("pybullet " + json.dumps(pb.as_dict()) + "\n")
-    os.replace(stem + ".log.tmp", stem + ".log")
-    with open(os.path.join(out, "walktest.csv"), encoding="utf-8") as src, open(stem + ".csv.tmp", "w") as dst:
-        dst.write(src.read())
-    os.replace(stem + ".csv.tmp", stem + ".csv")
-    if rows:
-        plot(rows, stem + ".png", f"{a.preset} ({a.recipe}), seed {a.seed}, {cfg.env.num_envs} envs, "
-                                  f"{cfg.env.control.pd_hz:g} Hz")
-    return 0 if first and (pb is None or pb.walks) else 1
+    if not os.path.isfile(rates_path):
+        with open(rates_path + ".tmp", "w", encoding="utf-8") as f:
+            json.dump(rates, f)
+        os.replace(rates_path + ".tmp", rates_path)
+    del summary
+    return report(a, argv, out, cfg, rates, load)
 
 
 if __name__ == "__main__":

@@ -122,7 +122,7 @@ def _rng_state(env) -> str:
 
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_when_walks: bool = False,
-          max_wall_s: float | None = None) -> dict:
+          max_wall_s: float | None = None, confirm_walk=None) -> dict:
     """Run PPO; returns a summary dict (iterations, mean reward, out dir, policy dir, walking tests).
 
     Every ``cfg.walk_test_interval`` iterations the walking test (rl.walktest) runs on the
@@ -130,6 +130,9 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
     ``walktest.csv`` in the run directory (iteration, samples, training wall-clock, pass
     fraction, per-command passes).  ``stop_when_walks`` ends the run at the first pass;
     ``max_wall_s`` when the training wall-clock (all sittings together) exceeds it.
+    ``confirm_walk(policy_dir, row) -> bool``, if given, is asked at each pass (the policy of
+    that iteration exported to ``<out>/policy_check``, ``row`` the walktest.csv row): the run
+    counts as walking only when it returns True (e.g. the same test in PyBullet).
     """
     import torch
     from rsl_rl.algorithms import PPO
@@ -284,7 +287,16 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
                           f"pass {res.pass_fraction:.2f}{' - WALKS' if res.walks else ''}")
                 last_pass = res.pass_fraction
                 if res.walks and walked_at is None:
-                    walked_at = row
+                    confirmed = True
+                    if confirm_walk is not None:
+                        check_dir = os.path.join(out, "policy_check")
+                        export_policy(alg.get_policy(), check_dir,
+                                      policy_metadata(env, cfg, dict(env.weights), it + 1,
+                                                      balancer.state_dict() if balancer.active else None))
+                        confirmed = bool(confirm_walk(check_dir, row))
+                        bar.write(f"  confirmation at iteration {it + 1}: {'walks' if confirmed else 'does not walk'}")
+                    if confirmed:
+                        walked_at = row
             bar.set_postfix(rew=f"{mean_reward:.4f}", ep_s=f"{ep_len:.2f}",
                             sps=f"{steps / max(t_collect + t_learn, 1e-9):.0f}",
                             lvl=f"{env.command_level:.2f}",

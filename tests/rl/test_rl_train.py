@@ -73,6 +73,28 @@ def test_walking_test_during_training_and_stop(tmp_path, tiny_cfg):
     assert s2["iterations"] == 4 and s2["wall_s"] > float(rows[-1]["wall_s"])
 
 
+def test_a_pass_counts_only_when_confirmed(tmp_path, tiny_cfg, monkeypatch):
+    """With confirm_walk (the benchmark's PyBullet test), a MuJoCo pass stops the run only
+    once the exported policy of that iteration is confirmed."""
+    from dataclasses import replace
+
+    import rl.walktest as W
+
+    passing = W.WalkTestResult([W.CommandResult((0.0, 0.0, 0.0), True, 0, 1, (0.0, 0.0, 0.0), 0.0, 0.0)])
+    monkeypatch.setattr(W.MujocoWalkTest, "run", lambda self, actor: passing)
+    asked = []
+
+    def confirm(policy_dir, row):
+        asked.append((int(row["iteration"]), load_policy(policy_dir).metadata["iterations"]))
+        return len(asked) == 2  # the second pass is confirmed
+
+    cfg = replace(tiny_cfg("gait3", tmp_path / "c", None, iterations=5), walk_test_interval=1)
+    s = train(cfg, progress=False, stop_when_walks=True, confirm_walk=confirm)
+    assert asked == [(1, 1), (2, 2)]  # each check sees the policy of its own iteration
+    assert s["iterations"] == 2 and int(s["walked_at"]["iteration"]) == 2
+    assert (tmp_path / "c" / "policy_check" / "policy.json").is_file()
+
+
 @pytest.mark.parametrize("args, msg", [
     (["--preset", "gait9"], "invalid choice"),
     (["--preset", "gait3", "--envs", "0"], "--envs must be >= 1"),
