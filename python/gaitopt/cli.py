@@ -165,7 +165,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     out_dir = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(out_dir):
         raise CliError(f"output directory {out_dir} does not exist")
-    warm = None
+    warm = guess = None
     if args.warm_start:
         try:
             prev = read_gait(args.warm_start, spec=spec)
@@ -174,10 +174,21 @@ def cmd_solve(args: argparse.Namespace) -> int:
         if prev.get("attrs", {}).get("robot_hash") not in (None, spec.model_hash):
             raise CliError(f"{args.warm_start} was made for another robot model")
         warm, guess = S.warm_from_gait(core, prev)
-    else:
-        guess = S.guess_for(core, spec, args.vx, args.vy, opts.nodes,
-                            S.guess_step_time(opts, args.vx, args.step_time, args.vy))
     problem = S.make_problem(core, model, spec, opts)
+    def cold_guess():
+        return S.guess_for(core, spec, args.vx, args.vy, opts.nodes,
+                           S.guess_step_time(opts, args.vx, args.step_time, args.vy))
+
+    direct, start = False, f"warm start from {args.warm_start}" if args.warm_start else ""
+    from_library = False
+    if not args.warm_start and not args.cold:
+        guess, direct, start = S.library_start(core, spec, opts, problem, args.vx, args.vy)
+        from_library = guess is not None
+        if guess is None:
+            start = f"cold (heuristic guess; no library start: {start})"
+    if guess is None and not args.warm_start:
+        guess = cold_guess()
+        start = start or "cold (heuristic guess, --cold)"
     if opts.derivatives == "compiled":
         try:
             n = problem.compile_kernels(args.vx, args.vy,
@@ -188,7 +199,13 @@ def cmd_solve(args: argparse.Namespace) -> int:
             print("kernels      compiled derivative kernels found in the cache", flush=True)
     if warm is not None and warm.variant != problem.variant_for(args.vx, args.vy):
         warm = None  # another NLP variant: its trajectories still make the initial guess
-    res = problem.solve(args.vx, args.vy, guess=guess, warm=warm, standing_q=spec.standing_q)
+    print(f"start        {start}", flush=True)
+    res = problem.solve(args.vx, args.vy, guess=guess, warm=warm, standing_q=spec.standing_q,
+                        direct=direct and warm is None)
+    if from_library and not res.success:
+        print(f"start        the library start ended with {res.status}; again from the heuristic guess",
+              flush=True)
+        res = problem.solve(args.vx, args.vy, guess=cold_guess(), standing_q=spec.standing_q)
     gait = S.result_to_gait(res, spec)
     metrics = gait_metrics(gait, spec, opts.mu) if res.success else None
     hint = (opts.derivatives == "auto" and res.derivatives == "vm" and opts.collocation == "trapezoidal")
@@ -313,6 +330,9 @@ def build_parser() -> argparse.ArgumentParser:
     _add_robot(s)
     s.add_argument("--warm-start", default=None, metavar="FILE",
                    help="start from this gait file (primal-dual if the NLP variant matches)")
+    s.add_argument("--cold", action="store_true",
+                   help="start from the heuristic guess (default: the nearest cell of the robot's bundled "
+                        "library when it was built with the same formulation)")
     s.add_argument("--step-time", type=float, default=None,
                    help="step duration of the cold-start guess, s (default: the middle of the "
                         "command's step-time window)")

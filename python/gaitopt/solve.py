@@ -9,12 +9,15 @@ summary (paper Eq. 3-5 cost of transport included), verifies the gait independen
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any, Mapping
 
 import numpy as np
 
 from gaitopt import _core
+from gaitopt.gaits.library import bundled_library
+from gaitopt.gaits.reader import read_gait
 from gaitopt.guess import walking_guess
 from gaitopt.robot.spec import RobotSpec
 
@@ -69,6 +72,52 @@ def options_dict(o) -> dict:
     """Plain dict of the stored options of a GaitOptions (written to the gait file and the
     library manifest, read by verify): :data:`STORED_OPTIONS`."""
     return {k: getattr(o, k) for k in STORED_OPTIONS}
+
+
+#: The options that define the NLP (stored with every gait): a library start needs them equal.
+FORMULATION_OPTIONS = tuple(d.name for d in OPTION_DESCRIPTORS if d.group in ("formulation", "contact"))
+
+
+def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float, path: str | None = None):
+    """The start of a single solve from the nearest valid cell of a gait library (default: the
+    robot's bundled one) made for the same robot and formulation.
+
+    Returns ``(guess, direct, label)`` (the cell's trajectories as the initial guess; ``direct``:
+    the cell is of the same kind, one-step or two-domain, as the command's variant, so its
+    trajectories start that variant without pre-solves), or ``(None, False, reason)``.
+    """
+    import h5py
+
+    path = path or bundled_library(spec.robot_dir)
+    if path is None:
+        return None, False, "no bundled library"
+    want = options_dict(opts)
+    try:
+        with h5py.File(path, "r") as f:
+            if f.attrs.get("robot_hash") != spec.model_hash:
+                return None, False, f"{path} was made for another robot model"
+            built = json.loads(f.attrs.get("build_options", "{}"))
+            diff = [k for k in FORMULATION_OPTIONS if k in want and str(built.get(k)) != str(want[k])]
+            if diff:
+                return None, False, f"{path} was built with other options ({', '.join(diff[:3])})"
+            best, best_d = None, np.inf
+            for key, c in f["cells"].items():
+                a = c.attrs
+                if not bool(a.get("valid", a.get("status") == "ok")):
+                    continue
+                d = (float(a["vx"]) - vx) ** 2 + (float(a["vy"]) - vy) ** 2
+                if d < best_d:
+                    best, best_d = key, d
+    except (OSError, KeyError, ValueError) as e:
+        return None, False, f"{path}: {e}"
+    if best is None:
+        return None, False, f"{path} has no valid cell"
+    gait = read_gait(path, cell=best, spec=spec)
+    _, guess = warm_from_gait(core, gait)
+    same_kind = bool(gait.get("variant")) and \
+        core.Variant(str(gait["variant"])).domains == problem.variant_for(vx, vy).domains
+    label = f"library cell ({float(gait['vx']):+.2f}, {float(gait['vy']):+.2f}) of {path}"
+    return guess, same_kind, label
 
 
 def guess_step_time(opts, vx: float, step_time: float | None = None, vy: float = 0.0) -> float:

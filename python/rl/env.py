@@ -19,13 +19,12 @@ from __future__ import annotations
 import functools
 import inspect
 from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import mujoco.batch
 import numpy as np
 
-from gaitopt.gaits.library import GaitLibrary
+from gaitopt.gaits.library import GaitLibrary, bundled_library
 from gaitopt.robot.rotations import quat_mul, quat_rotate, yaw_of_quat, yaw_rotate_inverse
 from rl import rewards as R
 from rl.config import EnvConfig
@@ -39,9 +38,6 @@ from rl.observation import (
 )
 from rl.presets import needs_library
 
-#: file name of a robot's bundled gait library (``robots/<name>/library.h5``), the default
-#: of the presets that need one
-BUNDLED_LIBRARY = "library.h5"
 
 
 def heading_velocity(quat_wxyz: np.ndarray, lin_vel_world: np.ndarray, ang_vel_body: np.ndarray) -> np.ndarray:
@@ -122,8 +118,8 @@ class HumanoidEnv:
         # library.h5 if it ships one
         if library is None and cfg.library:
             library = GaitLibrary.open(cfg.library, robot_hash=rb.model_hash)
-        bundled = Path(rb.robot_dir) / BUNDLED_LIBRARY
-        if library is None and (needs_library(self.weights) or cfg.reference_state_init > 0) and bundled.is_file():
+        bundled = bundled_library(rb.robot_dir)
+        if library is None and (needs_library(self.weights) or cfg.reference_state_init > 0) and bundled:
             library = GaitLibrary.open(bundled, robot_hash=rb.model_hash)
         self.library = library
         if library is not None:

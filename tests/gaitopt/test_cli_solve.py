@@ -120,3 +120,27 @@ def test_summary_names_the_derivative_path(used, hint, expected):
                           max_violation=1e-9, worst_constraint="none", derivatives=used)
     line = next(x for x in summary_lines(res, None, kernel_hint=hint) if x.startswith("wall time"))
     assert line.endswith(expected)
+
+
+def test_single_solve_starts_from_the_bundled_library(tmp_path, capsys):
+    """Without --warm-start / --cold, `gaitopt solve` starts from the nearest cell of the
+    robot's bundled library (same robot and formulation): the command of a cell converges in
+    a fraction of a cold start's iterations, to a verified gait."""
+    out = tmp_path / "lib_start.h5"
+    assert main(["solve", "--vx", "0.5", "--vy", "0.0", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "start        library cell (+0.50, +0.00)" in text
+    assert _iterations(text) <= 35  # cold from the heuristic guess: 59 (docs/benchmarks.md)
+    assert main(["verify", str(out)]) == 0
+
+
+def test_library_start_needs_the_same_formulation():
+    from gaitopt import _core as C
+    from gaitopt import solve as S
+
+    spec = load_robot()
+    opts = S.make_options(C, spec, {"nodes": 12})
+    guess, direct, why = S.library_start(C, spec, opts, None, 0.5, 0.0)
+    assert guess is None and not direct and "other options (nodes)" in why
+    opts = S.make_options(C, spec, {"style": "torque"})
+    assert "other options" in S.library_start(C, spec, opts, None, 0.5, 0.0)[2]

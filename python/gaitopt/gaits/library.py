@@ -33,7 +33,16 @@ import numpy as np
 from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSIONS, LibraryError,
                                   attr_bool, attr_str, open_file, reference_shape)
 
-__all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256"]
+__all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256", "BUNDLED_LIBRARY", "bundled_library"]
+
+#: File name of a robot's bundled gait library, ``robots/<name>/library.h5``.
+BUNDLED_LIBRARY = "library.h5"
+
+
+def bundled_library(robot_dir: str | os.PathLike) -> str | None:
+    """Path of the gait library bundled with a robot directory, or None if it ships none."""
+    p = os.path.join(os.fspath(robot_dir), BUNDLED_LIBRARY)
+    return p if os.path.isfile(p) else None
 
 @dataclass(frozen=True)
 class Reference:
