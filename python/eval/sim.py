@@ -58,6 +58,7 @@ class RobotState:
         com, com_vel: (3,) whole-body CoM position / velocity, world (NaN if not computed).
         contact: (2,) bool, left / right foot touching the floor.
         foot_force: (2,) normal contact force of the left / right foot [N].
+        soles: (2, 3) left / right sole-frame origins, world [m] (NaN if not computed).
     """
 
     t: float
@@ -71,6 +72,7 @@ class RobotState:
     com_vel: np.ndarray = field(default_factory=lambda: np.full(3, np.nan))
     contact: np.ndarray = field(default_factory=lambda: np.zeros(2, bool))
     foot_force: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    soles: np.ndarray = field(default_factory=lambda: np.full((2, 3), np.nan))
 
     @property
     def yaw(self) -> float:
@@ -177,6 +179,7 @@ class PyBulletSim:
                      self.link_index[robot.sole_frames[1].replace("sole", "foot")])
         # links whose floor contact is a foot contact (foot + its fixed sole link)
         self._foot_links = [{self.feet[s], self.link_index.get(robot.sole_frames[s], self.feet[s])} for s in (0, 1)]
+        self._sole_links = [self.link_index.get(robot.sole_frames[s], self.feet[s]) for s in (0, 1)]
         self.torque_limit = np.asarray(robot.torque_limit, dtype=float)
         self.kp = np.asarray(robot.kp, dtype=float)
         self.kd = np.asarray(robot.kd, dtype=float)
@@ -323,6 +326,12 @@ class PyBulletSim:
                 other = True
         return force > 1.0, force, other
 
+    def sole_positions(self) -> np.ndarray:
+        """(2, 3) world positions of the left / right sole frames (the URDF link frames)."""
+        sts = self.p.getLinkStates(self.body, self._sole_links, computeForwardKinematics=1,
+                                   physicsClientId=self.cid)
+        return np.array([st[4] for st in sts], dtype=float)
+
     def state(self, with_com: bool = True) -> RobotState:
         """The current :class:`RobotState` (CoM and contacts included if ``with_com``)."""
         pos, quat, v, w = self.base()
@@ -331,6 +340,7 @@ class PyBulletSim:
         if with_com:
             st.com, st.com_vel = self.com_state()
             st.contact, st.foot_force, _ = self.contacts()
+            st.soles = self.sole_positions()
         return st
 
     def fallen(self, state: RobotState | None = None) -> str:

@@ -66,3 +66,48 @@ def test_stand_controller_pushes(sim, robot, J, survives):
     log = run_episode(sim, ctrl, lambda t: np.zeros(3), 2.5, on_control=on_control)
     assert done
     assert np.isfinite(log["fall_time"]) != survives
+
+
+def test_sole_positions_match_the_model(sim, robot):
+    """The harness's sole positions are the model's sole frames (Pinocchio FK of the same state)."""
+    import pinocchio
+
+    from gaitopt.robot.pinmodel import build_model, frame_id
+    from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
+
+    rng = np.random.default_rng(5)
+    quat = rng.normal(size=4)
+    quat /= np.linalg.norm(quat)
+    pos = np.array([0.4, 0.1, 1.2])
+    q = rng.uniform(robot.q_min, robot.q_max)
+    sim.set_state(pos, quat, q, np.zeros(robot.nu), np.zeros(3), np.zeros(3))
+    soles = sim.state().soles
+    model, data = build_model(robot)
+    ypr = matrix_to_euler_zyx(quat_to_matrix(quat))
+    pinocchio.framesForwardKinematics(model, data, np.concatenate([pos, ypr, q]))
+    for s, name in enumerate(robot.sole_frames):
+        assert np.allclose(soles[s], data.oMf[frame_id(model, name)].translation, atol=1e-6), name
+
+
+def test_walk_window_is_scored_against_human_walking(robot):
+    """A walk of the shipped gait3 policy in PyBullet, scored by gaitopt.gaits.naturalness through
+    the eval wrapper: finite figures, and a step length that matches speed x step time."""
+    import os
+
+    from eval.experiments.common import get_controller as make, get_sim
+    from eval.experiments.naturalness import human_figures
+
+    policy = os.path.join(os.path.dirname(robot.params_path), "policies", "gait3")
+    sim = get_sim(None)
+    ctrl = make(f"policy:{policy}", None, None, "weights")
+    log = run_episode(sim, ctrl, lambda t: np.array([0.5, 0.0, 0.0]), 6.0, stop_on_fall=True)
+    sim.close()
+    assert not np.isfinite(log["fall_time"])
+    w = log["t"] >= 2.0
+    h = human_figures(robot, {k: v[w] for k, v in log.items() if isinstance(v, np.ndarray) and len(v) == len(w)},
+                      ctrl.rate_hz, 0.5)
+    assert h["targets_judged"] == 11 and 0 <= h["targets_met"] <= 11
+    for k in ("pelvis_roll_p2p", "step_width", "cadence", "hip_rms"):
+        assert h[k] is not None and h[k] > 0, k
+    step_time = 60.0 / h["cadence"]
+    assert h["step_length"] == pytest.approx(0.5 * step_time, rel=0.3)

@@ -87,7 +87,7 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
     n = sim.n
     log = {k: np.full((K,) + s, np.nan) for k, s in {
         "t": (), "com": (3,), "com_vel": (3,), "v_heading": (2,), "yaw_rate": (), "base_pos": (3,),
-        "base_quat": (4,), "q": (n,), "dq": (n,), "contact": (2,), "foot_force": (2,), "phase": (),
+        "base_quat": (4,), "q": (n,), "dq": (n,), "contact": (2,), "foot_force": (2,), "soles": (2, 3), "phase": (),
         "command": (3,), "tau": (n,)}.items()}
     fall_time, reason = float("nan"), ""
     k_end = K
@@ -105,6 +105,7 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
         log["q"][k] = state.q
         log["dq"][k] = state.dq
         log["contact"][k] = state.contact
+        log["soles"][k] = state.soles
         log["foot_force"][k] = state.foot_force
         log["command"][k] = cmd
         why = sim.fallen(state)

@@ -13,8 +13,13 @@
   shoulder swing amplitude ``arm_swing_amp`` [rad];
 * ``sparc``: spectral arc length of the horizontal CoM speed (> -2 is smooth);
   ``ldlj``: log dimensionless jerk of the joint velocities;
-* ``cadence`` [steps/min] and ``step_length`` [m] from foot touchdowns
-  (rising edges of the contact flags); ``gait_period`` [s] = 2 / step rate.
+* ``steps`` (rising edges of the contact flags) and ``gait_period`` [s] = 2 / step rate;
+* the figures of :mod:`gaitopt.gaits.naturalness` (the same code and human data as the gait
+  library's): ``pelvis_roll_p2p``, ``pelvis_yaw_p2p``, ``pelvis_pitch_p2p``, ``torso_*``,
+  ``shoulder_abduction_max``, ``hip_yaw_max``, ``swing_knee_peak_flexion``, ``step_length``,
+  ``cadence``, ``walk_ratio``, ``step_width``, ``shoulder_hip_correlation``, ``hip_rms``,
+  ``knee_rms``, ``ankle_rms``, and ``targets_met`` / ``targets_judged`` (its ``TARGETS`` at
+  the walk's command).
 """
 
 from __future__ import annotations
@@ -22,12 +27,29 @@ from __future__ import annotations
 import numpy as np
 
 from eval import stats
+from gaitopt.gaits import naturalness as N
 
 
 def touchdowns(contact: np.ndarray) -> int:
     """Number of rising edges of (K, 2) contact flags (both feet)."""
     c = np.asarray(contact) > 0.5
     return int(np.sum(~c[:-1] & c[1:]))
+
+
+def human_figures(robot, log: dict, fs: float, vx: float) -> dict:
+    """The gaitopt.gaits.naturalness figures of a walk window (None where not measurable)."""
+    q = np.asarray(log["q"], float)
+    t = np.arange(len(q)) / fs if "t" not in log else np.asarray(log["t"], float)
+    soles = np.asarray(log.get("soles", np.full((len(q), 2, 3), np.nan)), float)
+    if not np.all(np.isfinite(soles)):
+        return {}
+    m = N.naturalness(t, q, list(robot.joint_names), np.asarray(log["base_quat"], float), soles,
+                      np.asarray(log["contact"], float) > 0.5)
+    res = [r for r in N.check_targets(m, vx, 0.0) if r.applies]
+    out = {k: (float(v) if np.isfinite(v) else None) for k, v in m.as_dict().items() if k not in ("steps", "cycles")}
+    out["targets_met"] = int(sum(r.passed for r in res))
+    out["targets_judged"] = len(res)
+    return out
 
 
 def metrics(robot, log: dict, ctrl, library: str | None, fs: float, distance: float, vx: float) -> dict:
@@ -40,8 +62,7 @@ def metrics(robot, log: dict, ctrl, library: str | None, fs: float, distance: fl
     out: dict = {}
     steps = touchdowns(log["contact"])
     out["steps"] = steps
-    out["cadence"] = steps / dur * 60.0 if steps else None
-    out["step_length"] = distance / steps if steps else None
+    out.update(human_figures(robot, log, fs, vx))
     freq = float(getattr(ctrl, "frequency", np.nan))
     if not np.isfinite(freq) and steps >= 2:
         freq = steps / dur / 2.0
