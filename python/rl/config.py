@@ -149,6 +149,9 @@ class RewardConfig:
     feet_lateral_range: tuple[float, float] = (0.14, 0.35)
     #: joints (name substrings) kept near the standing pose by ``joint_deviation``
     posture_joints: tuple[str, ...] = ("hip_roll", "torso", "shoulder_roll", "shoulder_yaw", "elbow")
+    #: joints (name substrings) left out of the joint imitation (Eq. 1): the library has no
+    #: turning gaits, so imitating its hip yaw penalises every turn (docs/rl.md "Recipes")
+    imitation_exclude: tuple[str, ...] = ()
 
     def weight_dict(self) -> dict[str, float]:
         return dict(self.weights)
@@ -295,7 +298,8 @@ def default_config(recipe: str = "fast") -> TrainConfig:
         num_envs=1024,
         control=replace(base.env.control, pd_hz=250.0),
         commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=0.5),
-        rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False, yaw_rate_filter=True),
+        rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False, yaw_rate_filter=True,
+                        imitation_exclude=("hip_yaw",)),
         randomization=replace(base.env.randomization, push_curriculum=True),
     )
     ppo = replace(base.ppo, actor_hidden_dims=(256, 128, 64), critic_hidden_dims=(256, 128, 64),

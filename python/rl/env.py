@@ -177,6 +177,8 @@ class HumanoidEnv:
         rc = cfg.rewards
         self.posture_joints = np.array([i for i, name in enumerate(rb.joint_names)
                                         if any(p in name for p in rc.posture_joints)], dtype=np.int64)
+        self.imitated_joints = np.array([i for i, name in enumerate(rb.joint_names)
+                                         if not any(p in name for p in rc.imitation_exclude)], dtype=np.int64)
         self.base_height_target = rc.base_height_fraction * rb.standing_base_height
         #: name -> (function, parameter names read from the step's quantities, constant kwargs)
         self._terms = {k: _bind_term(k, rc, self) for k in self.active_terms}
@@ -538,7 +540,13 @@ class _Quantities:
 
     @functools.cached_property
     def q_ref(self) -> np.ndarray:
-        return self._reference.q[:, self._env._lib_cols]
+        """(N, m) the library's joint reference of the imitated joints."""
+        return self._reference.q[:, self._env._lib_cols][:, self._env.imitated_joints]
+
+    @functools.cached_property
+    def q_imitated(self) -> np.ndarray:
+        """(N, m) the imitated joints' positions."""
+        return self.q[:, self._env.imitated_joints]
 
     @functools.cached_property
     def feet_ref(self) -> np.ndarray:

@@ -16,9 +16,10 @@ from typing import Callable, Mapping
 import numpy as np
 
 
-def imitation_joints(q: np.ndarray, q_ref: np.ndarray, sigma: float = 0.2) -> np.ndarray:
-    """Eq. 1: exp(-sum_i (q_i - q*_i)^2 / sigma); q, q_ref (N, n) [rad]."""
-    return np.exp(-np.sum(np.square(q - q_ref), axis=1) / sigma)
+def imitation_joints(q_imitated: np.ndarray, q_ref: np.ndarray, sigma: float = 0.2) -> np.ndarray:
+    """Eq. 1: exp(-sum_i (q_i - q*_i)^2 / sigma) over the imitated joints (all but
+    ``RewardConfig.imitation_exclude``); q_imitated, q_ref (N, m) [rad]."""
+    return np.exp(-np.sum(np.square(q_imitated - q_ref), axis=1) / sigma)
 
 
 def imitation_feet(feet_rel_com: np.ndarray, feet_ref: np.ndarray, sigma: float = 0.1) -> np.ndarray:

@@ -242,3 +242,23 @@ def test_relative_tracking_error_of_a_robot_standing_still(make_env_cfg):
     logs = [env.step(np.zeros((4, env.num_actions))).log for _ in range(100)]
     rel = [d["curriculum/relative_error"] for d in logs if "curriculum/relative_error" in d]
     assert rel and rel[-1] == pytest.approx(1.0, abs=0.05)
+
+
+def test_fast_recipe_leaves_hip_yaw_out_of_the_joint_imitation(make_env_cfg, robot):
+    """The library has no turning gaits: the fast recipe imitates every joint but hip yaw, so a
+    hip-yaw deviation (a turn) costs no imitation reward while a knee deviation does; the
+    paper recipe imitates all joints."""
+    from rl.rewards import imitation_joints
+
+    names = list(robot.joint_names)
+    fast = HumanoidEnv(make_env_cfg("gait2", num_envs=2, recipe="fast"), seed=0)
+    paper = HumanoidEnv(make_env_cfg("gait2", num_envs=2, recipe="paper"), seed=0)
+    assert len(paper.imitated_joints) == robot.nu
+    assert sorted(names[i] for i in set(range(robot.nu)) - set(fast.imitated_joints)) == \
+        ["left_hip_yaw", "right_hip_yaw"]
+    ref = np.tile(np.asarray(robot.standing_q, float), (2, 1))
+    q = ref.copy()
+    q[0, names.index("left_hip_yaw")] += 0.3
+    q[1, names.index("left_knee_pitch")] += 0.3
+    r = imitation_joints(q[:, fast.imitated_joints], ref[:, fast.imitated_joints])
+    assert r[0] == pytest.approx(1.0) and r[1] < 0.7
