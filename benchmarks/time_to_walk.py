@@ -233,7 +233,7 @@ def main(argv=None) -> int:
     print(f"env only {rates['env_steps_per_s']:.0f} policy steps/s; physics only {rates['physics_steps_per_s']:.0f}",
           flush=True)
     try:
-        summary = train(cfg, resume=a.resume, progress=True, stop_when_walks=not a.keep_going,
+        train(cfg, resume=a.resume, progress=True, stop_when_walks=not a.keep_going,
                         max_wall_s=a.minutes * 60.0,
                         confirm_walk=pybullet_confirm(out, cfg.env.robot_dir, a.library))
     except TrainError as exc:
@@ -243,7 +243,6 @@ def main(argv=None) -> int:
         with open(rates_path + ".tmp", "w", encoding="utf-8") as f:
             json.dump(rates, f)
         os.replace(rates_path + ".tmp", rates_path)
-    del summary
     return report(a, argv, out, cfg, rates, load)
 
 
