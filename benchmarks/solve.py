@@ -29,13 +29,25 @@ Measured in the same run, for the first N, against a baseline:
                        (the NLP expanded to one SX graph; GaitOptions derivatives = "vm",
                        the path before the kernels) instead of the compiled per-node kernels (ours; they
                        are compiled, or found in the kernel cache, before timing);
+  --baseline spral     the SPRAL sparse solver that the casadi wheel's Ipopt also ships
+                       (linear_solver=spral, OpenMP as SPRAL requires) instead of MUMPS with
+                       METIS (ours);
   --baseline none.
+
+``--whole-command`` measures what a user waits for instead: ``gaitopt solve`` as a
+subprocess at (0.5, 0) and (0.5, 0.1) (``--repeats`` times each, medians), split into
+build (NLP variants, derivatives, Ipopt instances), compile (derivative kernels), Ipopt and
+the rest (imports, library start, verify, writing), for: a fresh install (empty kernel
+cache, the kernels the package build compiled: ours); the same without them (the CasADi VM:
+what a fresh install did before); the first ``--derivatives compiled`` into an empty cache;
+the cache warm after it; and ``--cold`` from the heuristic guess with the package's kernels.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
 
 The output is also written to benchmarks/results/solve_<date>.log (--log PATH, --no-log).
 
     python benchmarks/solve.py [--nodes 12 16 20] [--quick] [--baseline threads]
+    python benchmarks/solve.py --whole-command [--repeats 3]
 """
 
 from __future__ import annotations
@@ -58,6 +70,8 @@ def run(nodes: int, commands, baseline: str | None, log=print):
     """Cold and warm results (with verify outcomes) for one N and solver setting."""
     if baseline == "ordering":
         os.environ["GAITOPT_IPOPT"] = "mumps_pivot_order=7"
+    elif baseline == "spral":
+        os.environ["GAITOPT_IPOPT"] = "linear_solver=spral"
     else:
         os.environ.pop("GAITOPT_IPOPT", None)
     from gaitopt import _core as C
@@ -146,11 +160,100 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20])
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
-    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "none"], default="vm")
-    results_log.add_arguments(p, "solve")
+    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "spral", "none"],
+                   default="vm")
+    p.add_argument("--whole-command", action="store_true",
+                   help="time `gaitopt solve` as a user runs it (fresh install, caches), split into its parts")
+    p.add_argument("--repeats", type=int, default=3, help="runs per setting of --whole-command (medians)")
+    results_log.add_arguments(p, "solve_command" if "--whole-command" in (argv or sys.argv) else "solve")
     args = p.parse_args(argv)
-    with results_log.tee(args, "solve"):
-        return run_benchmark(args)
+    if args.baseline == "spral":  # SPRAL refuses to run unless OpenMP is set so, before it starts
+        os.environ.setdefault("OMP_CANCELLATION", "TRUE")
+        os.environ.setdefault("OMP_PROC_BIND", "TRUE")
+    with results_log.tee(args, "solve_command" if args.whole_command else "solve"):
+        return run_whole_command(args) if args.whole_command else run_benchmark(args)
+
+
+#: (label, extra `gaitopt solve` flags, kernel setting) of --whole-command, in run order:
+#: "shipped" = empty cache + the package's kernels; "none" = empty cache, no kernel path;
+#: "fill" = the cache of the first compiled run, no kernel path.
+WHOLE_SETTINGS = (
+    ("fresh install (package kernels): ours", [], "shipped"),
+    ("fresh install without package kernels (VM): baseline", [], "none"),
+    ("first --derivatives compiled, empty cache", ["--derivatives", "compiled"], "fill"),
+    ("--derivatives compiled, cache warm", ["--derivatives", "compiled"], "fill"),
+    ("--cold, package kernels", ["--cold"], "shipped"),
+)
+
+
+def _parse_summary(text: str) -> dict:
+    import re
+
+    out = {}
+    for key, pat in (("ipopt", r"^wall time\s+([0-9.]+) s"), ("build", r"^build\s+([0-9.]+) s"),
+                     ("compile", r"^kernels\s+compiled .* in ([0-9.]+) s"),
+                     ("iterations", r"^iterations\s+(\d+)"), ("derivatives", r"derivatives (from compiled|in CasADi)")):
+        m = re.search(pat, text, re.M)
+        out[key] = (m.group(1) if key == "derivatives" else float(m.group(1))) if m else None
+    out["compile"] = out["compile"] or 0.0
+    return out
+
+
+def run_whole_command(args) -> int:
+    import subprocess
+    import tempfile
+
+    commands = [(0.5, 0.0), (0.5, 0.1)]
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="solve-bench-") as tmp:
+        fill_cache = os.path.join(tmp, "fill")
+        for label, flags, kern in WHOLE_SETTINGS:
+            for vx, vy in commands:
+                runs = []
+                reps = 1 if label.startswith("first") else args.repeats
+                for rep in range(reps):
+                    env = dict(os.environ)
+                    if kern == "fill":
+                        env["GAITOPT_KERNEL_CACHE"], env["GAITOPT_KERNEL_PATH"] = fill_cache, "none"
+                        if label.startswith("first"):
+                            subprocess.run(["rm", "-rf", fill_cache], check=True)
+                    else:
+                        env["GAITOPT_KERNEL_CACHE"] = tempfile.mkdtemp(dir=tmp)  # empty every run
+                        if kern == "none":
+                            env["GAITOPT_KERNEL_PATH"] = "none"
+                        else:
+                            env.pop("GAITOPT_KERNEL_PATH", None)
+                    cmd = ["gaitopt", "solve", "--vx", str(vx), "--vy", str(vy), "-o",
+                           os.path.join(tmp, "g.h5"), *flags]
+                    t0 = time.perf_counter()
+                    p = subprocess.run(cmd, env=env, capture_output=True, text=True)
+                    wall = time.perf_counter() - t0
+                    if p.returncode != 0:
+                        print(f"  {label} ({vx}, {vy}): exit {p.returncode}: {p.stderr.strip()[-300:]}", flush=True)
+                        continue
+                    r = _parse_summary(p.stdout)
+                    r["wall"] = wall
+                    r["rest"] = wall - r["ipopt"] - r["build"] - r["compile"]
+                    runs.append(r)
+                    print(f"  {label:<52} ({vx:.1f}, {vy:.1f}) run {rep + 1}: {wall:6.2f} s whole, build "
+                          f"{r['build']:.2f}, compile {r['compile']:.1f}, Ipopt {r['ipopt']:.2f} "
+                          f"({r['iterations']} it, {r['derivatives']}), rest {r['rest']:.2f}", flush=True)
+                if runs:
+                    med = {k: statistics.median(r[k] for r in runs)
+                           for k in ("wall", "build", "compile", "ipopt", "rest", "iterations")}
+                    rows.append((label, vx, vy, len(runs), med))
+    print("\n| setting | command | runs | whole command s | build s | compile s | Ipopt s | iterations | rest s |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for label, vx, vy, n, m in rows:
+        print(f"| {label} | ({vx}, {vy}) | {n} | **{m['wall']:.2f}** | {m['build']:.2f} | {m['compile']:.1f} | "
+              f"{m['ipopt']:.2f} | {m['iterations']:.0f} | {m['rest']:.2f} |")
+    by = {(label, vx, vy): m for label, vx, vy, _, m in rows}
+    for vx, vy in commands:
+        a, b = by.get((WHOLE_SETTINGS[0][0], vx, vy)), by.get((WHOLE_SETTINGS[1][0], vx, vy))
+        if a and b:
+            print(f"({vx}, {vy}): fresh install {a['wall']:.2f} s against {b['wall']:.2f} s without the "
+                  f"package's kernels: {b['wall'] / a['wall']:.2f}x (medians, this run)")
+    return 0
 
 
 def run_benchmark(args) -> int:

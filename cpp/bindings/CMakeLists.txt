@@ -13,7 +13,8 @@ python_add_library(_core MODULE WITH_SOABI
   mirror.cpp
   options.cpp
   variant.cpp
-  gait.cpp)
+  gait.cpp
+  kernels.cpp)
 target_link_libraries(_core PRIVATE gaitopt::hzd pybind11::headers gaitopt_warnings)
 target_compile_definitions(_core PRIVATE GAITOPT_VERSION="${PROJECT_VERSION}")
 set_target_properties(_core PROPERTIES
@@ -22,3 +23,28 @@ set_target_properties(_core PROPERTIES
 
 # Installed inside the gaitopt package: site-packages/gaitopt/{_core*.so, libhzd.so}.
 install(TARGETS _core hzd LIBRARY DESTINATION gaitopt RUNTIME DESTINATION gaitopt)
+
+# The bundled robot's derivative kernels, compiled once per build of the core with its
+# default options and shipped as site-packages/gaitopt/kernels (on the kernel search path,
+# python/gaitopt/kernels.py): `derivatives auto` finds them on a fresh install. Reruns when
+# the core or the robot changes; kernels whose key did not change are kept.
+option(GAITOPT_PRECOMPILE_KERNELS "Compile the bundled robot's derivative kernels at build time" ON)
+if(GAITOPT_PRECOMPILE_KERNELS)
+  set(GAITOPT_KERNEL_OUT "${PROJECT_BINARY_DIR}/kernels")
+  file(GLOB GAITOPT_ROBOT_FILES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/robots/humanoid23/*.yaml"
+       "${PROJECT_SOURCE_DIR}/robots/humanoid23/*.urdf")
+  file(GLOB GAITOPT_ROBOT_PY CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/python/gaitopt/robot/*.py")
+  add_custom_command(
+    OUTPUT "${GAITOPT_KERNEL_OUT}/stamp"
+    COMMAND "${Python_EXECUTABLE}" "${PROJECT_SOURCE_DIR}/cmake/compile_kernels.py" "$<TARGET_FILE:_core>"
+            "${PROJECT_SOURCE_DIR}/python" "${GAITOPT_KERNEL_OUT}" "${PROJECT_SOURCE_DIR}/robots/humanoid23"
+    COMMAND "${CMAKE_COMMAND}" -E touch "${GAITOPT_KERNEL_OUT}/stamp"
+    DEPENDS _core "${PROJECT_SOURCE_DIR}/cmake/compile_kernels.py"
+            "${PROJECT_SOURCE_DIR}/python/gaitopt/kernels.py" "${PROJECT_SOURCE_DIR}/python/gaitopt/problem.py"
+            ${GAITOPT_ROBOT_FILES} ${GAITOPT_ROBOT_PY}
+    COMMENT "Compiling the derivative kernels of robots/humanoid23 (minutes on a first build)"
+    USES_TERMINAL VERBATIM)
+  add_custom_target(gaitopt_kernels ALL DEPENDS "${GAITOPT_KERNEL_OUT}/stamp")
+  install(DIRECTORY "${GAITOPT_KERNEL_OUT}/" DESTINATION gaitopt/kernels
+          FILES_MATCHING PATTERN "node_*.so")
+endif()

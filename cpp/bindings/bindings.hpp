@@ -10,4 +10,5 @@ void bindMirror(pybind11::module_& m);
 void bindOptions(pybind11::module_& m);
 void bindVariant(pybind11::module_& m);
 void bindGait(pybind11::module_& m);
+void bindKernels(pybind11::module_& m);
 }  // namespace gaitopt_bindings

@@ -52,6 +52,8 @@ void bindGait(py::module_& m) {
       .def_readonly("retried", &hzd::GaitResult::retried)
       .def_readonly("solve_time", &hzd::GaitResult::solve_time)
       .def_readonly("eval_time", &hzd::GaitResult::eval_time)
+      .def_readonly("build_time", &hzd::GaitResult::build_time,
+                    "s, wall: building NLP variants, derivatives and Ipopt instances in this solve")
       .def_readonly("derivatives", &hzd::GaitResult::derivatives)
       .def_readonly("objective", &hzd::GaitResult::objective)
       .def_readonly("max_violation", &hzd::GaitResult::max_violation)
@@ -128,6 +130,13 @@ void bindGait(py::module_& m) {
          "(GaitOptions.derivatives = 'compiled' does it at the first solve); returns the number "
          "of node functions compiled. progress(line) gets a line before the compile and one per "
          "compiled unit.")
+      .def("kernel_keys", [](hzd::GaitProblem& p, double vx, double vy) {
+        py::gil_scoped_release release;
+        return p.kernelKeys(hzd::GaitCommand{vx, vy});
+      }, py::arg("vx"), py::arg("vy"),
+         "[(key, found)]: the cache keys of the derivative kernels that solves of (vx, vy) use, "
+         "each with whether it is in the kernel cache or on the kernel search path (building "
+         "the NLP variants, no compile).")
       .def("derivatives", [](hzd::GaitProblem& p, double vx, double vy, const std::vector<double>& x,
                              double lam_f, const std::vector<double>& lam_g) {
         const auto d = p.derivatives(hzd::GaitCommand{vx, vy}, x, lam_f, lam_g);

@@ -10,4 +10,5 @@ PYBIND11_MODULE(_core, m) {
   gaitopt_bindings::bindOptions(m);
   gaitopt_bindings::bindVariant(m);
   gaitopt_bindings::bindGait(m);
+  gaitopt_bindings::bindKernels(m);
 }

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BodyMass', 'DomainGuess', 'DomainTrajectory', 'GaitOptions', 'GaitProblem', 'GaitResult', 'ImpactResult', 'MirrorMap', 'ModelError', 'ModelSummary', 'OptionDescriptor', 'PhaseKind', 'RobotModel', 'StartKind', 'Variant', 'bezier', 'frame_jacobian', 'impact_map', 'inverse_dynamics', 'mass_matrix', 'option_descriptors', 'summarize', 'symbolic_center_of_mass', 'symbolic_frame_placement', 'symbolic_inverse_dynamics']
+__all__: list[str] = ['BodyMass', 'DomainGuess', 'DomainTrajectory', 'GaitOptions', 'GaitProblem', 'GaitResult', 'ImpactResult', 'MirrorMap', 'ModelError', 'ModelSummary', 'OptionDescriptor', 'PhaseKind', 'RobotModel', 'StartKind', 'Variant', 'add_kernel_dir', 'bezier', 'frame_jacobian', 'impact_map', 'inverse_dynamics', 'kernel_cache_dir', 'kernel_search_path', 'mass_matrix', 'option_descriptors', 'package_kernel_dir', 'summarize', 'symbolic_center_of_mass', 'symbolic_frame_placement', 'symbolic_inverse_dynamics']
 class ModelError(ValueError):
     pass
 class RobotModel:
@@ -875,6 +875,11 @@ class GaitResult:
     def __init__(self) -> None:
         ...
     @property
+    def build_time(self) -> float:
+        """
+        s, wall: building NLP variants, derivatives and Ipopt instances in this solve
+        """
+    @property
     def derivatives(self) -> str:
         ...
     @property
@@ -981,6 +986,10 @@ class GaitProblem:
         """
         g, the constraint Jacobian and the upper triangle of the Lagrangian Hessian at a scaled NLP point, as Ipopt gets them: {'g', 'jac': (rows, cols, values, shape), 'hess': (...), 'derivatives'}.
         """
+    def kernel_keys(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex) -> list[tuple[str, bool]]:
+        """
+        [(key, found)]: the cache keys of the derivative kernels that solves of (vx, vy) use, each with whether it is in the kernel cache or on the kernel search path (building the NLP variants, no compile).
+        """
     def size(self, vx: typing.SupportsFloat | typing.SupportsIndex, vy: typing.SupportsFloat | typing.SupportsIndex) -> tuple[int, int]:
         """
         (number of variables, number of constraints)
@@ -1000,6 +1009,10 @@ class GaitProblem:
     @property
     def options(self) -> GaitOptions:
         ...
+def add_kernel_dir(dir: str) -> None:
+    """
+    Add a read-only directory of compiled kernels to the search path.
+    """
 def bezier(alpha: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], tau: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float, float]:
     """
     (b, db/dtau, d2b/dtau2) of a Bezier polynomial.
@@ -1014,11 +1027,23 @@ def inverse_dynamics(robot: RobotModel, q: typing.Annotated[numpy.typing.ArrayLi
     """
     tau = RNEA(q, v, a) + armature * a, dim nv (numeric Pinocchio).
     """
+def kernel_cache_dir() -> str:
+    """
+    Directory that derivative kernels are compiled into: $GAITOPT_KERNEL_CACHE, else $XDG_CACHE_HOME/gaitopt/kernels, else ~/.cache/gaitopt/kernels.
+    """
+def kernel_search_path() -> list[str]:
+    """
+    Read-only kernel directories searched after the cache: the package's own (package_kernel_dir(), compiled at build time), those of add_kernel_dir, then $GAITOPT_KERNEL_PATH (':'-separated; 'none': no directory but the cache).
+    """
 def mass_matrix(robot: RobotModel, q: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     ...
 def option_descriptors() -> list[OptionDescriptor]:
     """
     Every field of GaitOptions once, in declaration order: name, type, default, group, help, choices, stored, flag.
+    """
+def package_kernel_dir() -> str:
+    """
+    <directory of this module>/kernels: the kernels compiled when the package was built (on the kernel search path).
     """
 def summarize(robot: RobotModel, top_frame: str, foot_frames: collections.abc.Sequence[str], joints: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> ModelSummary:
     """

@@ -13,6 +13,9 @@ bundled ``robots/humanoid23``, and writes its file with ``-o/--out``):
   some cells failed (the library is still written, with those cells marked failed).
 - ``inspect LIBRARY.h5 [--plot DIR] [--video FILE] [--html DIR]``: table, plots, animation
   of a library (:mod:`gaitopt.inspect_lib`).
+- ``kernels [--robot DIR] [options]``: compile the derivative kernels of every NLP variant of a
+  robot and options into the kernel cache (the bundled robot's default ones ship with the
+  package; :mod:`gaitopt.kernels`).
 
 Bad input (missing path, malformed URDF, a robot without the expected joints, unknown
 options) prints one line ``gaitopt <cmd>: error: ...`` (``gaitopt: error: ...`` before a
@@ -28,9 +31,11 @@ import os
 import re
 import sys
 import tempfile
+import time
 from collections.abc import Callable, Iterator, Sequence
 
 from gaitopt import _core, inspect_lib
+from gaitopt import kernels as K
 from gaitopt import libbuild as L
 from gaitopt import solve as S
 from gaitopt import verify
@@ -44,7 +49,7 @@ from gaitopt.robot.spec import load_robot
 
 EXIT_USAGE = 2
 #: The sub-commands (their names prefix error messages: ``gaitopt <cmd>: error: ...``).
-COMMANDS = ("model", "solve", "verify", "library", "inspect")
+COMMANDS = ("model", "solve", "verify", "library", "inspect", "kernels")
 
 
 class CliError(Exception):
@@ -190,13 +195,14 @@ def cmd_solve(args: argparse.Namespace) -> int:
         guess = cold_guess()
         start = start or "cold (heuristic guess, --cold)"
     if opts.derivatives == "compiled":
+        t0 = time.perf_counter()
         try:
             n = problem.compile_kernels(args.vx, args.vy,
                                         progress=lambda line: print(f"kernels      {line}", flush=True))
         except core.ModelError as e:
             raise CliError(str(e)) from e
-        if not n:
-            print("kernels      compiled derivative kernels found in the cache", flush=True)
+        print(f"kernels      compiled {n} node function(s) in {time.perf_counter() - t0:.1f} s" if n else
+              "kernels      compiled derivative kernels found in the cache", flush=True)
     if warm is not None and warm.variant != problem.variant_for(args.vx, args.vy):
         warm = None  # another NLP variant: its trajectories still make the initial guess
     print(f"start        {start}", flush=True)
@@ -234,6 +240,26 @@ def cmd_solve(args: argparse.Namespace) -> int:
         return 1
     write_gait(args.out, gait, spec, gait.pop("options"), created_by="gaitopt solve")
     print(f"written      {args.out}")
+    return 0
+
+
+def cmd_kernels(args: argparse.Namespace) -> int:
+    """Compile the derivative kernels of every NLP variant of a robot and options."""
+    core = _load_core()
+    spec, model = load_core_model(args.robot)
+    values = {k: getattr(args, k) for k in S.OPTION_FLAGS}
+    values["derivatives"] = "compiled"
+    try:
+        opts = S.make_options(core, spec, values)
+        problem = S.make_problem(core, model, spec, opts)
+        keys = K.kernel_keys(problem)
+        missing = sum(not found for found in keys.values())
+        print(f"kernels      {len(keys)} node function(s) for {spec.name}; {missing} to compile into "
+              f"{core.kernel_cache_dir()}", flush=True)
+        n = K.compile_kernels(problem, progress=lambda line: print(f"kernels      {line}", flush=True))
+    except core.ModelError as e:
+        raise CliError(str(e)) from e
+    print(f"kernels      {n} compiled, {len(keys) - n} found; solves with these options use them")
     return 0
 
 
@@ -338,6 +364,11 @@ def build_parser() -> argparse.ArgumentParser:
                         "command's step-time window)")
     _add_options(s)
     s.set_defaults(func=cmd_solve)
+
+    k = sub.add_parser("kernels", help="compile the derivative kernels of a robot and options (once)")
+    _add_robot(k)
+    _add_options(k)
+    k.set_defaults(func=cmd_kernels)
 
     v = sub.add_parser("verify", help="re-check a gait file with numeric Pinocchio")
     verify.add_arguments(v)

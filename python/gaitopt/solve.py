@@ -11,71 +11,23 @@ from __future__ import annotations
 
 import json
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
-from gaitopt import _core
 from gaitopt.gaits.library import bundled_library
 from gaitopt.gaits.reader import read_gait
 from gaitopt.guess import walking_guess
+from gaitopt.problem import (  # noqa: F401 - re-exported
+    FORMULATION_OPTIONS,
+    OPTION_DESCRIPTORS,
+    OPTION_FLAGS,
+    STORED_OPTIONS,
+    make_options,
+    make_problem,
+    options_dict,
+)
 from gaitopt.robot.spec import RobotSpec
-
-def _flag_bool(text: str) -> bool:
-    """A command-line boolean: true/false, yes/no, on/off or 1/0."""
-    t = str(text).strip().lower()
-    if t in ("1", "true", "yes", "on"):
-        return True
-    if t in ("0", "false", "no", "off"):
-        return False
-    raise ValueError(f"not a boolean: {text!r}")
-
-
-_flag_bool.__name__ = "bool"  # argparse names the type in its error message
-
-#: Python type of each descriptor type (command-line conversion).
-_FLAG_TYPES = {"int": int, "float": float, "str": str, "bool": _flag_bool}
-
-#: Every GaitOptions field, as the C++ core lists it (name, type, default, group, help,
-#: choices, stored, flag): the one list the flags and the stored dict are made from.
-OPTION_DESCRIPTORS = tuple(_core.option_descriptors())
-
-#: Option name -> (type, help) exposed on the command line (the descriptors with ``flag``;
-#: the sole geometry comes from the robot instead).
-OPTION_FLAGS = {d.name: (_FLAG_TYPES[d.type], d.help) for d in OPTION_DESCRIPTORS if d.flag}
-
-#: Options stored with every gait (the formulation, the sole geometry, tol and max_iter).
-STORED_OPTIONS = tuple(d.name for d in OPTION_DESCRIPTORS if d.stored)
-
-
-def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
-    """GaitOptions for `spec` with the given overrides; validated (ModelError if bad)."""
-    o = core.GaitOptions()
-    o.left_sole, o.right_sole = spec.sole_frames
-    o.sole_half_length = float(spec.sole_half_extents[0])
-    o.sole_half_width = float(spec.sole_half_extents[1])
-    for k, v in values.items():
-        if v is not None:
-            setattr(o, k, v)
-    o.validate()
-    return o
-
-
-def make_problem(core, model, spec: RobotSpec, opts):
-    """The GaitProblem of a robot model, with the robot's own mirror map (RobotSpec
-    mirror_perm / mirror_sign: the one definition, handed to the core)."""
-    mirror = core.MirrorMap([int(i) for i in spec.mirror_perm], [float(s) for s in spec.mirror_sign])
-    return core.GaitProblem(model, opts, mirror=mirror)
-
-
-def options_dict(o) -> dict:
-    """Plain dict of the stored options of a GaitOptions (written to the gait file and the
-    library manifest, read by verify): :data:`STORED_OPTIONS`."""
-    return {k: getattr(o, k) for k in STORED_OPTIONS}
-
-
-#: The options that define the NLP (stored with every gait): a library start needs them equal.
-FORMULATION_OPTIONS = tuple(d.name for d in OPTION_DESCRIPTORS if d.group in ("formulation", "contact"))
 
 
 def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float, path: str | None = None):
@@ -198,6 +150,7 @@ def summary_lines(res, metrics: Mapping | None, kernel_hint: bool = False) -> li
              f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%, derivatives "
              f"{DERIVATIVES.get(res.derivatives, res.derivatives)}"
              + ("; --derivatives compiled builds faster kernels once" if kernel_hint else "") + ")",
+             f"build        {res.build_time:.2f} s  (NLP variants, their derivatives and Ipopt instances)",
              f"objective    {res.objective:.6g}",
              f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})"]
     if metrics:

@@ -56,8 +56,9 @@ def test_warm_start_from_file_uses_the_primal_dual_point(solved, tmp_path, capsy
     assert main(["solve", "--vx", "0.25", "-o", str(same), "--warm-start", str(out), *SMALL]) == 0
     text = capsys.readouterr().out
     assert _iterations(text) <= 3
-    # default derivatives "auto", this test run's kernel cache empty: the VM, and the hint
-    assert "derivatives in CasADi's VM; --derivatives compiled builds faster kernels once" in text
+    # default derivatives "auto", this test run's kernel cache empty: the kernels the package
+    # build compiled (the node functions do not depend on the node count)
+    assert "derivatives from compiled node kernels)" in text
     assert read_gait(same)["objective"] == pytest.approx(read_gait(out)["objective"], rel=1e-5)
     # a neighbouring command converges from it (the library's continuation step)
     out2 = tmp_path / "warm.h5"
@@ -117,9 +118,10 @@ def test_summary_names_the_derivative_path(used, hint, expected):
 
     res = SimpleNamespace(vx=0.3, vy=0.0, variant="1d-state+", status="Solve_Succeeded", success=True,
                           iterations=9, retried=False, solve_time=2.0, eval_time=0.24, objective=1e-3,
-                          max_violation=1e-9, worst_constraint="none", derivatives=used)
-    line = next(x for x in summary_lines(res, None, kernel_hint=hint) if x.startswith("wall time"))
-    assert line.endswith(expected)
+                          max_violation=1e-9, worst_constraint="none", derivatives=used, build_time=1.25)
+    lines = summary_lines(res, None, kernel_hint=hint)
+    assert next(x for x in lines if x.startswith("wall time")).endswith(expected)
+    assert next(x for x in lines if x.startswith("build")).startswith("build        1.25 s")
 
 
 def test_single_solve_starts_from_the_bundled_library(tmp_path, capsys):

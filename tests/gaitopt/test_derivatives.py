@@ -147,6 +147,22 @@ def test_compiled_kernels_cached_equal_and_same_solve(rabbit, cache):
     assert not [x for x in Path(cache).iterdir() if x.name.startswith("tmp_")]  # no leftovers
     assert p.compile_kernels(0.3, 0.0) == 0  # cached now
     mtimes = [x.stat().st_mtime_ns for x in libs]
+    keys = p.kernel_keys(0.3, 0.0)
+    assert [k for k, _ in keys] == [libs[0].name.split("_")[1]] and all(found for _, found in keys)
+
+    # With another, empty cache they are found on the kernel search path (as the package's
+    # own are, compiled at build time); GAITOPT_KERNEL_PATH=none turns the path off.
+    empty = Path(cache) / "empty"
+    empty.mkdir()
+    for path, found, used in ((str(cache), True, "compiled"), ("none", False, "vm")):
+        os.environ["GAITOPT_KERNEL_CACHE"], os.environ["GAITOPT_KERNEL_PATH"] = str(empty), path
+        try:
+            assert problem(rabbit).kernel_keys(0.3, 0.0)[0][1] is found
+            assert evaluate(problem(rabbit), 0.3, 0.0)[0] == used
+        finally:
+            os.environ["GAITOPT_KERNEL_CACHE"] = str(cache)
+            os.environ.pop("GAITOPT_KERNEL_PATH", None)
+    assert not list(empty.iterdir())  # nothing compiled into it
 
     ref = evaluate(problem(rabbit, derivatives="vm"), 0.3, 0.0, seed=5)
     comp = evaluate(problem(rabbit), 0.3, 0.0, seed=5)  # "auto" finds them

@@ -136,8 +136,7 @@ std::map<std::string, casadi::Function> GaitProblem::constraintFunctions(const G
           {"stance_hold", d.stance_hold}};
 }
 
-int GaitProblem::compileKernels(const GaitCommand& c,
-                                const std::function<void(const std::string&)>& progress) {
+std::vector<Function> GaitProblem::kernelNodes(const GaitCommand& c) {
   Impl& I = *impl_;
   // The variants a solve of `c` may use: its own; for vy != 0 the straight gait's it starts
   // from; for a state phase the time-phase variant of the cold start. Only where the
@@ -154,6 +153,25 @@ int GaitProblem::compileKernels(const GaitCommand& c,
     Impl& T = *I.timeProblem().impl_;
     add(T.variant(T.keyFor(GaitCommand{c.vx, 0.0})));
   }
+  return nodes;
+}
+
+std::vector<std::pair<std::string, bool>> GaitProblem::kernelKeys(const GaitCommand& c) {
+  std::vector<std::pair<std::string, bool>> out;
+  for (const auto& f : kernelNodes(c)) {
+    const std::string k = kernelKey(f);
+    bool seen = false;
+    for (const auto& o : out) seen = seen || o.first == k;
+    if (seen) continue;
+    NodeKernels probe;
+    out.emplace_back(k, cachedKernels(f, probe));
+  }
+  return out;
+}
+
+int GaitProblem::compileKernels(const GaitCommand& c,
+                                const std::function<void(const std::string&)>& progress) {
+  const std::vector<Function> nodes = kernelNodes(c);
   std::vector<Function> missing;
   for (const auto& f : nodes) {
     NodeKernels k;
@@ -202,6 +220,7 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     r.iterations += pre.iterations;
     r.solve_time += pre.solve_time;
     r.eval_time += pre.eval_time;
+    r.build_time += pre.build_time;
     return r;
   };
   // Solve this variant starting from the trajectories of a pre-solve.
@@ -239,7 +258,9 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const Variant& 
                                      const GaitResult* warm, const Eigen::VectorXd& standing_q) {
   Impl& I = *impl_;
   const GaitOptions& opt = I.ctx.opt;
+  const auto t_build = std::chrono::steady_clock::now();
   VariantEntry& var = I.variant(key);
+  double build_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_build).count();
   const gait::VariantModel& model = *var.model;
   const NlpBuilder& nlp = model.nlp;
   const int nx = nlp.nx(), ng = nlp.ng();
@@ -290,9 +311,12 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const Variant& 
   r.variant = key;
   r.two_domain = key.twoDomain();
   r.start = kind;
+  r.build_time = build_time;
   // One attempt: adds its iterations and times to r, returns the solver's outputs.
   auto attempt = [&](StartKind k) {
+    const auto tb = std::chrono::steady_clock::now();
     Function& solver = I.instance(var, k);
+    r.build_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
     if (gait::guarded(opt, k)) var.data.stall_guards[static_cast<int>(k)]->reset();
     ++var.data.solves[static_cast<int>(k)];
     const auto t0 = std::chrono::steady_clock::now();

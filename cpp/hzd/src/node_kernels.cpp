@@ -1,5 +1,6 @@
 #include "hzd/node_kernels.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -31,7 +32,7 @@ namespace {
 /// -O2 compiles ~3x longer.
 constexpr const char* kJacFlags = "-O1 -shared -fPIC";
 constexpr const char* kHessFlags = "-Og -shared -fPIC";
-constexpr const char* kSalt = "gaitopt-node-kernels-v1";
+constexpr const char* kSalt = "gaitopt-node-kernels-v2";
 
 std::string hex64(std::uint64_t h) {
   char buf[17];
@@ -64,8 +65,18 @@ bool onPath(const std::string& exe) {
   return false;
 }
 
-std::string libraryPath(const std::string& key, const char* which) {
-  return kernelCacheDir() + "/node_" + key + "_" + which + ".so";
+std::string libraryPath(const std::string& dir, const std::string& key, const char* which) {
+  return dir + "/node_" + key + "_" + which + ".so";
+}
+
+std::mutex& dirsMutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::vector<std::string>& addedDirs() {
+  static std::vector<std::string> dirs;
+  return dirs;
 }
 
 }  // namespace
@@ -101,6 +112,29 @@ std::string kernelCacheDir() {
   return (fs::temp_directory_path() / "gaitopt-kernels").string();
 }
 
+std::vector<std::string> kernelSearchPath() {
+  const char* env = std::getenv("GAITOPT_KERNEL_PATH");
+  if (env && std::string(env) == "none") return {};
+  std::vector<std::string> out;
+  {
+    std::lock_guard<std::mutex> lock(dirsMutex());
+    out = addedDirs();
+  }
+  if (env) {
+    std::stringstream ss(env);
+    std::string dir;
+    while (std::getline(ss, dir, ':'))
+      if (!dir.empty() && std::find(out.begin(), out.end(), dir) == out.end()) out.push_back(dir);
+  }
+  return out;
+}
+
+void addKernelDir(const std::string& dir) {
+  std::lock_guard<std::mutex> lock(dirsMutex());
+  auto& dirs = addedDirs();
+  if (!dir.empty() && std::find(dirs.begin(), dirs.end(), dir) == dirs.end()) dirs.push_back(dir);
+}
+
 std::string kernelCompiler() {
   if (const char* cc = std::getenv("CC"); cc && *cc) return onPath(cc) ? cc : "";
   for (const char* c : {"cc", "gcc", "clang"})
@@ -112,14 +146,18 @@ std::string kernelKey(const Function& node) {
   std::uint64_t h = fnv1a(kSalt);
   h = fnv1a(node.serialize(), h);
   h = fnv1a(CASADI_VERSION_STRING, h);
-  h = fnv1a(kernelCompiler() + " " + kJacFlags + " / " + kHessFlags, h);
+  h = fnv1a(std::string(kJacFlags) + " / " + kHessFlags, h);
   return hex64(h);
 }
 
-bool cachedKernels(const Function& node, NodeKernels& kernels) {
-  const std::string key = kernelKey(node);
-  const std::string lj = libraryPath(key, "jac"), lh = libraryPath(key, "hess");
-  if (!fs::exists(lj) || !fs::exists(lh)) return false;
+namespace {
+
+/// The kernels of `node` (key `key`) in `dir`; false if absent, unreadable or not this
+/// function's.
+bool kernelsIn(const std::string& dir, const std::string& key, const Function& node, NodeKernels& kernels) {
+  const std::string lj = libraryPath(dir, key, "jac"), lh = libraryPath(dir, key, "hess");
+  std::error_code ec;
+  if (!fs::exists(lj, ec) || !fs::exists(lh, ec)) return false;
   NodeKernels k;
   try {
     k.jac = casadi::external("kjac", lj);
@@ -140,6 +178,16 @@ bool cachedKernels(const Function& node, NodeKernels& kernels) {
   return true;
 }
 
+}  // namespace
+
+bool cachedKernels(const Function& node, NodeKernels& kernels) {
+  const std::string key = kernelKey(node);
+  if (kernelsIn(kernelCacheDir(), key, node, kernels)) return true;
+  for (const auto& dir : kernelSearchPath())
+    if (kernelsIn(dir, key, node, kernels)) return true;
+  return false;
+}
+
 void compileKernels(const std::vector<Function>& nodes,
                     const std::function<void(const std::string&)>& progress) {
   struct Unit {
@@ -155,8 +203,9 @@ void compileKernels(const std::vector<Function>& nodes,
     for (const auto& u : units) seen = seen || u.key == key;
     if (seen) continue;
     const NodeKernels k = vmKernels(node);
-    units.push_back({k.jac, key, "jac", libraryPath(key, "jac")});
-    units.push_back({k.hess, key, "hess", libraryPath(key, "hess")});
+    const std::string dir = kernelCacheDir();
+    units.push_back({k.jac, key, "jac", libraryPath(dir, key, "jac")});
+    units.push_back({k.hess, key, "hess", libraryPath(dir, key, "hess")});
   }
   if (units.empty()) return;
   const std::string cc = kernelCompiler();

@@ -76,6 +76,7 @@ struct GaitResult {
   bool lifted = false;
   double solve_time = 0.0;       ///< s, wall, whole nlpsol call
   double eval_time = 0.0;        ///< s, wall, spent evaluating NLP functions
+  double build_time = 0.0;       ///< s, wall, building NLP variants, derivatives and Ipopt instances
   /// What evaluated the derivatives: "compiled" (node kernels), "vm" or "vm-split".
   std::string derivatives;
   double objective = 0.0;
@@ -143,6 +144,11 @@ class GaitProblem {
   int compileKernels(const GaitCommand& command,
                      const std::function<void(const std::string&)>& progress = {});
 
+  /// Cache keys (hzd::kernelKey) of the node kernels that solves of a command may use: its
+  /// variant's, the straight gait's for vy != 0, the time-phase cold start's for a state
+  /// phase; each with whether it is in the cache or on the kernel search path.
+  std::vector<std::pair<std::string, bool>> kernelKeys(const GaitCommand& command);
+
   /// The constraints and derivatives of a command's variant at a scaled NLP point x (dim nx)
   /// as Ipopt gets them (GaitOptions::derivatives): g (dim ng), the constraint Jacobian
   /// (ng x nx, sparse) and the upper triangle of the Hessian of lam_f f + lam_g' g (nx x nx).
@@ -159,6 +165,9 @@ class GaitProblem {
   const GaitOptions& options() const;
 
  private:
+  /// The node functions of the variants that solves of `command` may use (see kernelKeys).
+  std::vector<casadi::Function> kernelNodes(const GaitCommand& command);
+
   GaitResult solveVariant(const GaitCommand& command, const Variant& key,
                           const std::vector<DomainGuess>& guess, const GaitResult* warm,
                           const Eigen::VectorXd& standing_q);

@@ -25,17 +25,28 @@ struct NodeKernels {
 NodeKernels vmKernels(const casadi::Function& node);
 
 /// Directory of compiled kernels: $GAITOPT_KERNEL_CACHE, else $XDG_CACHE_HOME/gaitopt/kernels,
-/// else ~/.cache/gaitopt/kernels.
+/// else ~/.cache/gaitopt/kernels. Kernels are compiled into it.
 std::string kernelCacheDir();
+
+/// Read-only directories of kernels compiled ahead of time (the package ships the bundled
+/// robot's, compiled at build time, in `<package>/kernels`), searched after the cache:
+/// those added with addKernelDir, then the entries of $GAITOPT_KERNEL_PATH (':'-separated).
+/// $GAITOPT_KERNEL_PATH set to "none" searches none of them (the cache only).
+std::vector<std::string> kernelSearchPath();
+
+/// Add a read-only kernel directory to the search path (duplicates are ignored).
+void addKernelDir(const std::string& dir);
 
 /// The C compiler the kernels are built with ($CC, else cc), or "" if none is found.
 std::string kernelCompiler();
 
 /// Cache key of a node function's compiled kernels: a hash of its serialization, CasADi's
-/// version, the compiler and the flags (16 hex digits).
+/// version and the compiler flags (16 hex digits). Not the compiler: kernels are plain C,
+/// so those compiled by the build's compiler serve a runtime with another `cc`.
 std::string kernelKey(const casadi::Function& node);
 
-/// Compiled kernels of `node` from the cache. Returns false (kernels untouched) on a miss.
+/// Compiled kernels of `node` from the cache or a directory of kernelSearchPath(), the
+/// first that has them. Returns false (kernels untouched) on a miss.
 bool cachedKernels(const casadi::Function& node, NodeKernels& kernels);
 
 /// Generate, compile (cc; the Jacobian at -O1 and the Hessian at -Og, as two units built in
