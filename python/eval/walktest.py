@@ -30,7 +30,8 @@ def pybullet_walk_test(policy_dir: str, robot_dir: str | None = None, library: s
 
     cfg = replace(cfg, envs_per_command=1)
     sim = get_sim(robot_dir)
-    ctrl = get_controller(f"policy:{policy_dir}", robot_dir, library, backend)
+    # reloaded: a training run exports each candidate to the same directory
+    ctrl = get_controller(f"policy:{policy_dir}", robot_dir, library, backend, reload=True)
     commands = run_commands(cfg)
     fell = np.zeros(len(commands), dtype=bool)
     mean_vel = np.zeros((len(commands), 3))

@@ -91,6 +91,9 @@ class RandomizationConfig:
     added_base_mass: tuple[float, float] = (-3.0, 3.0)
     #: scale of every link mass, per env, uniform
     link_mass_scale: tuple[float, float] = (0.95, 1.05)
+    #: scale of every joint's armature (reflected rotor inertia), per env and joint, uniform;
+    #: (0, 1) spans the robot's value down to none, as PyBullet simulates it (docs/rl.md)
+    armature_scale: tuple[float, float] = (1.0, 1.0)
     #: mean interval between pushes [s] (each env is pushed at random times, Poisson)
     push_interval_s: float = 8.0
     #: push = instantaneous base velocity change, uniform in +-this [m/s] in x and y
@@ -300,7 +303,7 @@ def default_config(recipe: str = "fast") -> TrainConfig:
         commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=0.5),
         rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False, yaw_rate_filter=True,
                         imitation_exclude=("hip_yaw",)),
-        randomization=replace(base.env.randomization, push_curriculum=True),
+        randomization=replace(base.env.randomization, push_curriculum=True, armature_scale=(0.0, 1.0)),
     )
     ppo = replace(base.ppo, actor_hidden_dims=(256, 128, 64), critic_hidden_dims=(256, 128, 64),
                   init_noise_std=0.8, schedule="fixed", learning_rate=3.0e-4)

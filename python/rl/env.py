@@ -206,7 +206,7 @@ class HumanoidEnv:
 
     # ------------------------------------------------------------ randomisation
     def _randomize_model(self) -> None:
-        """Per-env friction and masses (once, at construction)."""
+        """Per-env friction, masses and armature (once, at construction)."""
         rc = self.cfg.randomization
         if not rc.enabled:
             return
@@ -226,6 +226,9 @@ class HumanoidEnv:
         inertia[:, root] *= (mass[:, root] / base_mass)[:, None]
         self.friction = mu
         self.added_base_mass = mass[:, root] - base_mass
+        if tuple(rc.armature_scale) != (1.0, 1.0):
+            arm = b.expand("dof_armature")
+            arm[:] = m.dof_armature[None, :] * self.rng.uniform(*rc.armature_scale, size=arm.shape)
         b.set_const()
 
     # ------------------------------------------------------------ commands & phase

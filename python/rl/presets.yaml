@@ -28,9 +28,11 @@ gait2:
     lin_vel_z: -1.5
     torques: -8.0e-6
   shaping:
-    # tracking and contact terms as gait3's fast recipe (measured there)
+    # tracking and contact terms as gait3's fast recipe (measured there), with the
+    # yaw-rate term doubled: against 5.0 of imitation, 1.0 left turning half learned
+    # after 1900 iterations (docs/rl.md "Recipes")
     tracking_lin_vel: 2.0
-    tracking_ang_vel: 1.0
+    tracking_ang_vel: 2.0
     no_fly: 0.0
     feet_air_time: 0.0
     alive: 1.5

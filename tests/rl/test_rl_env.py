@@ -180,6 +180,20 @@ def test_randomization_varies_friction_and_mass(make_env_cfg):
     assert off.batch.expanded("body_mass") is None
 
 
+def test_armature_randomization_spans_the_robot_value_down_to_none(make_env_cfg):
+    cfg = make_env_cfg("gait3", library=False, num_envs=16)
+    cfg = replace(cfg, randomization=replace(cfg.randomization, armature_scale=(0.0, 1.0)))
+    env = HumanoidEnv(cfg, seed=3)
+    arm = env.batch.expanded("dof_armature")
+    nominal = env.model.dof_armature
+    joints = nominal > 0  # the floating base has none
+    ratio = arm[:, joints] / nominal[joints]
+    assert ratio.min() >= 0.0 and ratio.max() <= 1.0 and ratio.std() > 0.2
+    assert np.all(arm[:, ~joints] == 0.0)
+    for _ in range(10):
+        assert np.all(np.isfinite(env.step(np.zeros((16, env.num_actions))).obs))
+
+
 def test_500hz_option(make_env_cfg):
     cfg = make_env_cfg("gait3", library=False, num_envs=4)
     env = HumanoidEnv(replace(cfg, control=replace(cfg.control, pd_hz=500.0)), seed=0)

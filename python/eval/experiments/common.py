@@ -41,12 +41,14 @@ def get_sim(robot_dir: str | None, record: bool = False) -> PyBulletSim:
     return sim
 
 
-def get_controller(spec: str, robot_dir: str | None, library: str | None, backend: str = "weights"):
-    """The process's controller for a spec (created once)."""
+def get_controller(spec: str, robot_dir: str | None, library: str | None, backend: str = "weights",
+                   reload: bool = False):
+    """The process's controller for a spec (created once; ``reload``: again from its files,
+    e.g. a policy directory that was exported anew)."""
     from eval.controllers import make_controller
 
     key = ("ctrl", spec, robot_dir, library, backend)
-    if key not in _CACHE:
+    if reload or key not in _CACHE:
         _CACHE[key] = make_controller(spec, _robot(robot_dir), library=library, backend=backend)
     return _CACHE[key]
 
