@@ -113,8 +113,7 @@ def load_core_model(robot_dir: str | None):
     native: list[str] = []
     try:
         with _native_stderr_to(native):
-            model = core.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names),
-                                              spec.armature)
+            model = K.robot_model(core, spec)
     except core.ModelError as e:
         raise CliError(_with_native_detail(str(e), "".join(native))) from e
     if native and native[0]:  # success: pass on any warnings unchanged
@@ -252,11 +251,7 @@ def cmd_kernels(args: argparse.Namespace) -> int:
     try:
         opts = S.make_options(core, spec, values)
         problem = S.make_problem(core, model, spec, opts)
-        keys = K.kernel_keys(problem)
-        missing = sum(not found for found in keys.values())
-        print(f"kernels      {len(keys)} node function(s) for {spec.name}; {missing} to compile into "
-              f"{core.kernel_cache_dir()}", flush=True)
-        n = K.compile_kernels(problem, progress=lambda line: print(f"kernels      {line}", flush=True))
+        keys, n = K.compile_covering(problem, lambda line: print(f"kernels      {spec.name}: {line}", flush=True))
     except core.ModelError as e:
         raise CliError(str(e)) from e
     print(f"kernels      {n} compiled, {len(keys) - n} found; solves with these options use them")

@@ -54,6 +54,15 @@ def compile_kernels(problem, commands: Iterable[tuple[float, float]] = COVERING_
     return sum(problem.compile_kernels(vx, vy, progress=progress) for vx, vy in commands)
 
 
+def compile_covering(problem, log: Callable[[str], None]) -> tuple[dict[str, bool], int]:
+    """Compile what :data:`COVERING_COMMANDS` need and nothing holds, into the kernel cache,
+    saying so through ``log``; returns (key -> found before, number compiled)."""
+    keys = kernel_keys(problem)
+    missing = sum(not found for found in keys.values())
+    log(f"{len(keys)} node function(s), {missing} to compile into {_core.kernel_cache_dir()}")
+    return keys, compile_kernels(problem, progress=log)
+
+
 def prune(directory: str, keep: Iterable[str]) -> list[str]:
     """Remove the kernel libraries in ``directory`` whose key is not in ``keep``; returns them."""
     keep = set(keep)
@@ -76,10 +85,7 @@ def build_step(robot_dir: str | None, out: str, log: Callable[[str], None] = pri
     opts = make_options(core, spec, {"derivatives": "compiled"})
     problem = make_problem(core, robot_model(core, spec), spec, opts)
     t0 = time.perf_counter()
-    keys = kernel_keys(problem)
-    missing = sum(not found for found in keys.values())
-    log(f"gaitopt kernels: {len(keys)} node function(s) for {spec.name}, {missing} to compile into {out}")
-    n = compile_kernels(problem, progress=lambda line: log(f"gaitopt kernels: {line}"))
+    keys, n = compile_covering(problem, lambda line: log(f"gaitopt kernels: {spec.name}: {line}"))
     removed = prune(out, keys)
     log(f"gaitopt kernels: {n} compiled, {len(keys) - n} kept, {len(removed)} stale removed, "
         f"{time.perf_counter() - t0:.0f} s")

@@ -69,7 +69,7 @@ def test_cli_kernels_compiles_every_variant_once(empty_cache, capsys):
     argv = ["kernels", "--robot", str(RABBIT), "--phase", "time", "--nodes", "6", "--foot-separation", "0.02"]
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "2 node function(s) for rabbit; 2 to compile" in out  # 1d-time and 2d-time
+    assert "rabbit: 2 node function(s), 2 to compile" in out  # 1d-time and 2d-time
     assert sorted(p.name.rsplit("_", 1)[1] for p in empty_cache.glob("node_*.so")) == ["hess.so"] * 2 + ["jac.so"] * 2
     assert main(argv) == 0
     assert "0 compiled, 2 found" in capsys.readouterr().out
