@@ -35,12 +35,14 @@ Measured in the same run, for the first N, against a baseline:
   --baseline none.
 
 ``--whole-command`` measures what a user waits for instead: ``gaitopt solve`` as a
-subprocess at (0.5, 0) and (0.5, 0.1) (``--repeats`` times each, medians), split into
-build (NLP variants, derivatives, Ipopt instances), compile (derivative kernels), Ipopt and
-the rest (imports, library start, verify, writing), for: a fresh install (empty kernel
-cache, the kernels the package build compiled: ours); the same without them (the CasADi VM:
-what a fresh install did before); the first ``--derivatives compiled`` into an empty cache;
-the cache warm after it; and ``--cold`` from the heuristic guess with the package's kernels.
+subprocess (``--repeats`` times each, medians), split into build (NLP variants, derivatives,
+Ipopt instances), compile (derivative kernels), Ipopt and the rest (imports, library start,
+verify, writing), for: a fresh install (empty kernel cache, the kernels the package build
+compiled, the bundled library's primal-dual points: ours) at :data:`WHOLE_COMMANDS`; the same
+from the library cells' trajectories only, vy < 0 solved itself (what a fresh install did
+before: baseline); and at (0.5, 0), (0.5, 0.1): without the package's kernels (the CasADi
+VM); the first ``--derivatives compiled`` into an empty cache; the cache warm after it; and
+``--cold`` from the heuristic guess with the package's kernels.
 Anchors from the literature (not measured here): RAPTOR 2.8 s median per Digit gait
 with HSL MA57; FROST 323 s per 23-DoF DURUS gait.
 
@@ -174,16 +176,42 @@ def main(argv=None) -> int:
         return run_whole_command(args) if args.whole_command else run_benchmark(args)
 
 
-#: (label, extra `gaitopt solve` flags, kernel setting) of --whole-command, in run order:
-#: "shipped" = empty cache + the package's kernels; "none" = empty cache, no kernel path;
-#: "fill" = the cache of the first compiled run, no kernel path.
+#: The commands of --whole-command: the README's two, on the library grid, then one between
+#: grid cells and one with vy < 0 (whose library cell is stored as a mirror).
+WHOLE_COMMANDS = ((0.5, 0.0), (0.5, 0.1), (0.45, 0.05), (0.5, -0.1))
+
+#: (label, extra `gaitopt solve` flags, kernel setting, commands) of --whole-command, in run
+#: order: "shipped" = empty cache + the package's kernels; "none" = empty cache, no kernel
+#: path; "fill" = the cache of the first compiled run, no kernel path. "{slim}" stands for a
+#: copy of the bundled library without its primal-dual points (the start from a cell's
+#: trajectories; vy < 0 then solved itself, --no-mirror).
 WHOLE_SETTINGS = (
-    ("fresh install (package kernels): ours", [], "shipped"),
-    ("fresh install without package kernels (VM): baseline", [], "none"),
-    ("first --derivatives compiled, empty cache", ["--derivatives", "compiled"], "fill"),
-    ("--derivatives compiled, cache warm", ["--derivatives", "compiled"], "fill"),
-    ("--cold, package kernels", ["--cold"], "shipped"),
+    ("fresh install (package kernels): ours", [], "shipped", WHOLE_COMMANDS),
+    ("fresh install, library trajectories only: baseline", ["--library", "{slim}", "--no-mirror"], "shipped",
+     WHOLE_COMMANDS),
+    ("fresh install without package kernels (VM): baseline", [], "none", WHOLE_COMMANDS[:2]),
+    ("first --derivatives compiled, empty cache", ["--derivatives", "compiled"], "fill", WHOLE_COMMANDS[:2]),
+    ("--derivatives compiled, cache warm", ["--derivatives", "compiled"], "fill", WHOLE_COMMANDS[:2]),
+    ("--cold, package kernels", ["--cold"], "shipped", WHOLE_COMMANDS[:2]),
 )
+
+
+def _slim_copy(src: str, dst: str) -> str:
+    """A copy of a gait library without the cells' primal-dual points (as ``--slim``)."""
+    import shutil
+
+    import h5py
+
+    from gaitopt.gaits.schema import SOLVER_POINTS
+
+    shutil.copyfile(src, dst)
+    with h5py.File(dst, "r+") as f:
+        for c in f["cells"].values():
+            for k in SOLVER_POINTS:
+                if "solver" in c and k in c["solver"]:
+                    del c["solver"][k]
+        f.attrs["solver_points"] = False
+    return dst
 
 
 def _parse_summary(text: str) -> dict:
@@ -203,11 +231,15 @@ def run_whole_command(args) -> int:
     import subprocess
     import tempfile
 
-    commands = [(0.5, 0.0), (0.5, 0.1)]
+    from gaitopt.gaits.library import bundled_library
+    from gaitopt.robot.spec import load_robot
+
     rows = []
     with tempfile.TemporaryDirectory(prefix="solve-bench-") as tmp:
         fill_cache = os.path.join(tmp, "fill")
-        for label, flags, kern in WHOLE_SETTINGS:
+        slim = _slim_copy(bundled_library(load_robot().robot_dir), os.path.join(tmp, "slim.h5"))
+        for label, flags, kern, commands in WHOLE_SETTINGS:
+            flags = [slim if f == "{slim}" else f for f in flags]
             for vx, vy in commands:
                 runs = []
                 reps = 1 if label.startswith("first") else args.repeats
@@ -235,7 +267,7 @@ def run_whole_command(args) -> int:
                     r["wall"] = wall
                     r["rest"] = wall - r["ipopt"] - r["build"] - r["compile"]
                     runs.append(r)
-                    print(f"  {label:<52} ({vx:.1f}, {vy:.1f}) run {rep + 1}: {wall:6.2f} s whole, build "
+                    print(f"  {label:<52} ({vx:.2f}, {vy:.2f}) run {rep + 1}: {wall:6.2f} s whole, build "
                           f"{r['build']:.2f}, compile {r['compile']:.1f}, Ipopt {r['ipopt']:.2f} "
                           f"({r['iterations']} it, {r['derivatives']}), rest {r['rest']:.2f}", flush=True)
                 if runs:
@@ -248,11 +280,14 @@ def run_whole_command(args) -> int:
         print(f"| {label} | ({vx}, {vy}) | {n} | **{m['wall']:.2f}** | {m['build']:.2f} | {m['compile']:.1f} | "
               f"{m['ipopt']:.2f} | {m['iterations']:.0f} | {m['rest']:.2f} |")
     by = {(label, vx, vy): m for label, vx, vy, _, m in rows}
-    for vx, vy in commands:
-        a, b = by.get((WHOLE_SETTINGS[0][0], vx, vy)), by.get((WHOLE_SETTINGS[1][0], vx, vy))
-        if a and b:
-            print(f"({vx}, {vy}): fresh install {a['wall']:.2f} s against {b['wall']:.2f} s without the "
-                  f"package's kernels: {b['wall'] / a['wall']:.2f}x (medians, this run)")
+    for vx, vy in WHOLE_COMMANDS:
+        a = by.get((WHOLE_SETTINGS[0][0], vx, vy))
+        for base, what in ((WHOLE_SETTINGS[1][0], "from the library cell's trajectories only"),
+                           (WHOLE_SETTINGS[2][0], "without the package's kernels")):
+            b = by.get((base, vx, vy))
+            if a and b:
+                print(f"({vx}, {vy}): fresh install {a['wall']:.2f} s against {b['wall']:.2f} s {what}: "
+                      f"{b['wall'] / a['wall']:.2f}x (medians, this run)")
     return 0
 
 

@@ -12,10 +12,11 @@ both simulators (``--keep-going``: trains on to ``--minutes``).
 
     python benchmarks/time_to_walk.py --preset gait3 [--minutes 120] [--out runs/ttw_gait3]
            [--resume] [--recipe fast|paper] [--seed 1] [--walk-test-every 25] [--envs N]
-           [--report-only]
+           [--report-only] [--weight TERM=W ...] [--learning-rate LR] [--name NAME]
 
 Writes the run under ``--out`` (resumable with ``--resume``), and
-``benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png}``.
+``benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png}`` (``--name`` replaces
+``<preset>`` there).
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 
 from rl.config import apply_preset, default_config, with_overrides  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
-from rl.train import TrainError, train  # noqa: E402
+from rl.train import TrainError, parse_weights, train  # noqa: E402
 
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
 
@@ -147,7 +148,7 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
     rows = _read_csv(os.path.join(out, "walktest.csv"))
     pb_rows = _read_csv(os.path.join(out, PB_CSV))
     day = datetime.date.today().isoformat()
-    stem = os.path.join(RESULTS, f"time_to_walk_{a.preset}_{day}")
+    stem = os.path.join(RESULTS, f"time_to_walk_{a.name or a.preset}_{day}")
     os.makedirs(RESULTS, exist_ok=True)
     last = rows[-1] if rows else None
     e2e = float(last["samples"]) / float(last["wall_s"]) if last else float("nan")
@@ -208,11 +209,22 @@ def main(argv=None) -> int:
     p.add_argument("--torch-threads", type=int, default=None)
     p.add_argument("--keep-going", action="store_true", help="train on after the first pass (to --minutes)")
     p.add_argument("--report-only", action="store_true", help="only write the report of the run in --out")
+    p.add_argument("--weight", action="append", default=None, metavar="TERM=W",
+                   help="set a reward term's weight (repeatable; as python -m rl.train --weight)")
+    p.add_argument("--learning-rate", type=float, default=None, help="PPO learning rate (as python -m rl.train)")
+    p.add_argument("--name", default=None,
+                   help="name of the report files, benchmarks/results/time_to_walk_<name>_<date>.* (default: the preset)")
     a = p.parse_args(argv)
     out = a.out or os.path.join("runs", f"ttw_{a.preset}")
+    try:
+        weights = parse_weights(a.weight)
+        if a.learning_rate is not None and not a.learning_rate > 0:
+            raise ValueError(f"--learning-rate must be > 0, got {a.learning_rate}")
+    except ValueError as exc:
+        p.error(str(exc))
     cfg = apply_preset(default_config(a.recipe), a.preset)
     cfg = with_overrides(cfg, num_envs=a.envs, seed=a.seed, out=out, library=a.library, iterations=100000,
-                         save_interval=10)
+                         save_interval=10, weights=weights, learning_rate=a.learning_rate)
     cfg = replace(cfg, walk_test_interval=a.walk_test_every,
                   torch_threads=a.torch_threads if a.torch_threads else cfg.torch_threads)
     rates_path = os.path.join(out, RATES)

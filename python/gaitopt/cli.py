@@ -169,6 +169,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     out_dir = os.path.dirname(os.path.abspath(args.out))
     if not os.path.isdir(out_dir):
         raise CliError(f"output directory {out_dir} does not exist")
+    if args.library is not None and not os.path.isfile(args.library):
+        raise CliError(f"no gait library {args.library}")
     warm = guess = None
     if args.warm_start:
         try:
@@ -179,14 +181,18 @@ def cmd_solve(args: argparse.Namespace) -> int:
             raise CliError(f"{args.warm_start} was made for another robot model")
         warm, guess = S.warm_from_gait(core, prev)
     problem = S.make_problem(core, model, spec, opts)
+    # The robot is left-right symmetric (its mirror map): the gait of (vx, vy < 0) is the
+    # mirror of the gait of (vx, -vy), which the library keeps as a solved cell.
+    mirrored = args.vy < 0 and not args.no_mirror and not args.warm_start
+    vx, vy = args.vx, (-args.vy if mirrored else args.vy)
+
     def cold_guess():
-        return S.guess_for(core, spec, args.vx, args.vy, opts.nodes,
-                           S.guess_step_time(opts, args.vx, args.step_time, args.vy))
+        return S.guess_for(core, spec, vx, vy, opts.nodes, S.guess_step_time(opts, vx, args.step_time, vy))
 
     direct, start = False, f"warm start from {args.warm_start}" if args.warm_start else ""
     from_library = False
     if not args.warm_start and not args.cold:
-        guess, direct, start = S.library_start(core, spec, opts, problem, args.vx, args.vy)
+        guess, warm, direct, start = S.library_start(core, spec, opts, problem, vx, vy, path=args.library)
         from_library = guess is not None
         if guess is None:
             start = f"cold (heuristic guess; no library start: {start})"
@@ -196,25 +202,27 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if opts.derivatives == "compiled":
         t0 = time.perf_counter()
         try:
-            n = problem.compile_kernels(args.vx, args.vy,
+            n = problem.compile_kernels(vx, vy,
                                         progress=lambda line: print(f"kernels      {line}", flush=True))
         except core.ModelError as e:
             raise CliError(str(e)) from e
         print(f"kernels      compiled {n} node function(s) in {time.perf_counter() - t0:.1f} s" if n else
               "kernels      compiled derivative kernels found in the cache", flush=True)
-    if warm is not None and warm.variant != problem.variant_for(args.vx, args.vy):
+    if warm is not None and warm.variant != problem.variant_for(vx, vy):
         warm = None  # another NLP variant: its trajectories still make the initial guess
     print(f"start        {start}", flush=True)
-    res = problem.solve(args.vx, args.vy, guess=guess, warm=warm, standing_q=spec.standing_q,
+    res = problem.solve(vx, vy, guess=guess, warm=warm, standing_q=spec.standing_q,
                         direct=direct and warm is None)
     if from_library and not res.success:
         print(f"start        the library start ended with {res.status}; again from the heuristic guess",
               flush=True)
-        res = problem.solve(args.vx, args.vy, guess=cold_guess(), standing_q=spec.standing_q)
+        res = problem.solve(vx, vy, guess=cold_guess(), standing_q=spec.standing_q)
     gait = S.result_to_gait(res, spec)
+    if mirrored and res.success:
+        gait = S.mirrored_result(gait, spec)
     metrics = gait_metrics(gait, spec, opts.mu) if res.success else None
     hint = (opts.derivatives == "auto" and res.derivatives == "vm" and opts.collocation == "trapezoidal")
-    print("\n".join(S.summary_lines(res, metrics, kernel_hint=hint)))
+    print("\n".join(S.summary_lines(res, metrics, kernel_hint=hint, mirrored=mirrored and res.success)))
     if not res.success:
         print(f"gaitopt solve: no gait: Ipopt ended with {res.status}; worst constraint "
               f"{res.worst_constraint} violated by {res.max_violation:.3g}; nothing written",
@@ -354,6 +362,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--cold", action="store_true",
                    help="start from the heuristic guess (default: the nearest cell of the robot's bundled "
                         "library when it was built with the same formulation)")
+    s.add_argument("--library", default=None, metavar="FILE",
+                   help="start from the nearest cell of this gait library (default: the robot's bundled one)")
+    s.add_argument("--no-mirror", action="store_true",
+                   help="solve a vy < 0 command itself (default: solve (vx, -vy) and mirror the gait, "
+                        "as the library does for its vy < 0 cells)")
     s.add_argument("--step-time", type=float, default=None,
                    help="step duration of the cold-start guess, s (default: the middle of the "
                         "command's step-time window)")

@@ -12,10 +12,12 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
+from typing import NamedTuple
 
 import numpy as np
 
 from gaitopt.gaits.library import bundled_library
+from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.reader import read_gait
 from gaitopt.guess import walking_guess
 from gaitopt.problem import (  # noqa: F401 - re-exported
@@ -30,46 +32,72 @@ from gaitopt.problem import (  # noqa: F401 - re-exported
 from gaitopt.robot.spec import RobotSpec
 
 
-def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float, path: str | None = None):
+class LibraryStart(NamedTuple):
+    """The start of a single solve from a library cell (:func:`library_start`).
+
+    ``guess``: the cell's trajectories (None: no usable cell; ``label`` says why);
+    ``warm``: the cell's primal-dual point when the library keeps it and the cell is of the
+    command's NLP variant (else None); ``direct``: the cell is of the same kind (one-step or
+    two-domain) as the command's variant, so its trajectories start that variant without
+    pre-solves; ``label``: which cell, for the summary's ``start`` line.
+    """
+
+    guess: list | None
+    warm: object | None
+    direct: bool
+    label: str
+
+
+def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
+                  path: str | None = None) -> LibraryStart:
     """The start of a single solve from the nearest valid cell of a gait library (default: the
     robot's bundled one) made for the same robot and formulation.
 
-    Returns ``(guess, direct, label)`` (the cell's trajectories as the initial guess; ``direct``:
-    the cell is of the same kind, one-step or two-domain, as the command's variant, so its
-    trajectories start that variant without pre-solves), or ``(None, False, reason)``.
+    Cells of the command's NLP variant (``problem.variant_for(vx, vy)``: one-step or
+    two-domain, phase, direction) come first; among them (or, if there is none, among all
+    valid cells) the nearest in (vx, vy).  A cell stored with its primal-dual point starts
+    Ipopt from that point (``warm``; the same command: a few iterations, a neighbour: the
+    library build's continuation step); a mirrored cell (stored by reference) or a slim
+    library gives its trajectories only.
     """
     import h5py
 
     path = path or bundled_library(spec.robot_dir)
     if path is None:
-        return None, False, "no bundled library"
+        return LibraryStart(None, None, False, "no bundled library")
     want = options_dict(opts)
+    variant = str(problem.variant_for(vx, vy)) if problem is not None else None
     try:
         with h5py.File(path, "r") as f:
             if f.attrs.get("robot_hash") != spec.model_hash:
-                return None, False, f"{path} was made for another robot model"
+                return LibraryStart(None, None, False, f"{path} was made for another robot model")
             built = json.loads(f.attrs.get("build_options", "{}"))
             diff = [k for k in FORMULATION_OPTIONS if k in want and str(built.get(k)) != str(want[k])]
             if diff:
-                return None, False, f"{path} was built with other options ({', '.join(diff[:3])})"
-            best, best_d = None, np.inf
+                return LibraryStart(None, None, False,
+                                    f"{path} was built with other options ({', '.join(diff[:3])})")
+            best, best_key = None, (True, np.inf)
             for key, c in f["cells"].items():
                 a = c.attrs
                 if not bool(a.get("valid", a.get("status") == "ok")):
                     continue
                 d = (float(a["vx"]) - vx) ** 2 + (float(a["vy"]) - vy) ** 2
-                if d < best_d:
-                    best, best_d = key, d
+                rank = (str(a.get("variant", "")) != variant, d)
+                if rank < best_key:
+                    best, best_key = key, rank
     except (OSError, KeyError, ValueError) as e:
-        return None, False, f"{path}: {e}"
+        return LibraryStart(None, None, False, f"{path}: {e}")
     if best is None:
-        return None, False, f"{path} has no valid cell"
+        return LibraryStart(None, None, False, f"{path} has no valid cell")
     gait = read_gait(path, cell=best, spec=spec)
-    _, guess = warm_from_gait(core, gait)
-    same_kind = bool(gait.get("variant")) and \
+    warm, guess = warm_from_gait(core, gait)
+    if warm is not None and (variant is None or str(warm.variant) != variant):
+        warm = None
+    same_kind = bool(gait.get("variant")) and problem is not None and \
         core.Variant(str(gait["variant"])).domains == problem.variant_for(vx, vy).domains
-    label = f"library cell ({float(gait['vx']):+.2f}, {float(gait['vy']):+.2f}) of {path}"
-    return guess, same_kind, label
+    what = "primal-dual point" if warm is not None else "trajectories"
+    label = f"library cell ({float(gait['vx']):+.2f}, {float(gait['vy']):+.2f}), its {what}, of {path}"
+    return LibraryStart(guess, warm, same_kind, label)
 
 
 def guess_step_time(opts, vx: float, step_time: float | None = None, vy: float = 0.0) -> float:
@@ -134,15 +162,33 @@ def result_to_gait(res, spec: RobotSpec) -> dict:
             **doms}
 
 
+def mirrored_result(gait: Mapping, spec: RobotSpec) -> dict:
+    """The gait of (vx, -vy) from a solved gait of (vx, vy), by the robot's mirror map
+    (:func:`gaitopt.gaits.mirror.mirror_gait`, as the library's vy < 0 cells), keeping the
+    solve's statistics.  The solver's primal-dual point (of the unmirrored NLP) is dropped."""
+    out = mirror_gait(gait, spec)
+    for k in ("status", "iterations", "solve_time", "eval_time", "objective", "max_violation",
+              "worst_constraint"):
+        out[k] = gait[k]
+    return out
+
+
 #: How the summary names GaitResult.derivatives.
 DERIVATIVES = {"compiled": "from compiled node kernels", "vm": "in CasADi's VM",
                "vm-split": "from node kernels in CasADi's VM"}
 
 
-def summary_lines(res, metrics: Mapping | None, kernel_hint: bool = False) -> list[str]:
-    """Human-readable summary of a solve (kernel_hint: say how to compile the kernels)."""
+def summary_lines(res, metrics: Mapping | None, kernel_hint: bool = False,
+                  mirrored: bool = False) -> list[str]:
+    """Human-readable summary of a solve (kernel_hint: say how to compile the kernels;
+    mirrored: the gait is the mirror of the solve, :func:`mirrored_result`)."""
     ev = res.eval_time / res.solve_time if res.solve_time > 0 else math.nan
-    lines = [f"command      vx = {res.vx:+.3f} m/s, vy = {res.vy:+.3f} m/s  (variant {res.variant})",
+    vy = -res.vy if mirrored else res.vy
+    lines = [f"command      vx = {res.vx:+.3f} m/s, vy = {vy + 0.0:+.3f} m/s  (variant {res.variant})"]
+    if mirrored:
+        lines.append(f"mirror       the gait of (vx, vy) = ({res.vx:+.3f}, {res.vy:+.3f}) mirrored left-right "
+                     "(as the library's vy < 0 cells; --no-mirror solves the command itself)")
+    lines += [
              f"status       {res.status}{'' if res.success else '  (FAILED)'}",
              f"iterations   {res.iterations}"
              + ("  (warm start stalled, retried with a larger barrier parameter; both counted)"

@@ -18,6 +18,7 @@ from typing import Any
 
 from rl.observation import ObservationScales
 from rl.presets import needs_library, preset_weights
+from rl.rewards import TERMS
 
 #: reference state initialisation of the fast recipe's imitation presets (gait1, gait2)
 FAST_RSI = 0.5
@@ -331,16 +332,25 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
 
     Accepted keys: num_envs, library, robot_dir, reference_state_init,
     sim_threads (EnvConfig); iterations, seed, out, save_interval (TrainConfig);
-    pd_hz (ControlConfig); randomization (bool: enabled); auto_balance (bool).
+    pd_hz (ControlConfig); randomization (bool: enabled); auto_balance (bool);
+    learning_rate (PPOConfig); weights (mapping reward term -> weight, replacing
+    those of the preset; ValueError for a name that is not a reward term).
     ``None`` values are ignored.
     """
     kw = {k: v for k, v in kw.items() if v is not None}
     env_keys = {"num_envs", "library", "robot_dir", "reference_state_init", "sim_threads"}
     top_keys = {"iterations", "seed", "out", "save_interval"}
-    unknown = set(kw) - env_keys - top_keys - {"pd_hz", "randomization", "auto_balance"}
+    unknown = set(kw) - env_keys - top_keys - {"pd_hz", "randomization", "auto_balance", "learning_rate", "weights"}
     if unknown:
         raise TypeError(f"unknown override(s): {sorted(unknown)}")
     env = replace(cfg.env, **{k: kw[k] for k in env_keys & set(kw)})
+    if "weights" in kw:
+        env = replace(env, rewards=replace(env.rewards, weights=replace_weights(env.rewards.weights, kw["weights"])))
+    if "learning_rate" in kw:
+        lr = float(kw["learning_rate"])
+        if not lr > 0.0:
+            raise ValueError(f"learning rate must be > 0, got {lr}")
+        cfg = replace(cfg, ppo=replace(cfg.ppo, learning_rate=lr))
     if "pd_hz" in kw:
         env = replace(env, control=replace(env.control, pd_hz=float(kw["pd_hz"])))
     if "randomization" in kw:
@@ -348,6 +358,19 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     if "auto_balance" in kw:
         env = replace(env, balance=replace(env.balance, enabled=bool(kw["auto_balance"])))
     return replace(cfg, env=env, **{k: kw[k] for k in top_keys & set(kw)})
+
+
+def replace_weights(weights: tuple[tuple[str, float], ...], new: dict[str, float]) -> tuple[tuple[str, float], ...]:
+    """``weights`` (the preset's (term, weight) pairs) with the terms of ``new`` set to its values.
+
+    Raises ValueError for a name that is not a reward term (``rl.rewards.TERMS``).
+    """
+    bad = sorted(k for k in new if k not in TERMS)
+    if bad:
+        raise ValueError(f"unknown reward term(s) {bad}; known: {', '.join(sorted(TERMS))}")
+    known = dict(weights)
+    out = tuple((k, float(new.get(k, w))) for k, w in weights)
+    return out + tuple((k, float(v)) for k, v in new.items() if k not in known)
 
 
 def to_dict(cfg: Any) -> dict:

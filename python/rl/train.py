@@ -26,7 +26,7 @@ import threading
 import time
 from dataclasses import replace
 
-from rl.config import TrainConfig, apply_preset, default_config, to_dict, with_overrides
+from rl.config import TrainConfig, apply_preset, default_config, replace_weights, to_dict, with_overrides
 from rl.presets import RECIPES, PresetError, preset_names
 
 CHECKPOINT = os.path.join("checkpoints", "last.pt")
@@ -176,6 +176,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
     if resume:
         ck = torch.load(ckpt_path, map_location="cpu", weights_only=True)
         alg.load(ck["alg"], None, strict=True)
+        if cfg.ppo.schedule == "fixed":  # the configured rate (--learning-rate), not the saved one
+            for group in alg.optimizer.param_groups:
+                group["lr"] = cfg.ppo.learning_rate
+            alg.learning_rate = cfg.ppo.learning_rate
         start = int(ck["iteration"]) + 1
         balancer.load_state_dict(ck["balancer"])
         env.rng.bit_generator.state = json.loads(ck["env_rng"])
@@ -368,6 +372,10 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="torch threads for the PPO update and inference (default: fast 2, paper 1)")
     p.add_argument("--symmetry", default=None, choices=("none", "augment", "loss"),
                    help="sagittal symmetry: mirrored samples (augment) or a mirror loss (default none)")
+    p.add_argument("--weight", action="append", default=None, metavar="TERM=W",
+                   help="set a reward term's weight (repeatable; on --resume the run continues with it)")
+    p.add_argument("--learning-rate", type=float, default=None,
+                   help="PPO learning rate (fixed schedule: also on --resume; default: the recipe's)")
     p.add_argument("--no-progress", action="store_true")
     a = p.parse_args(argv)
     for name in ("envs", "iterations", "save_interval", "torch_threads"):
@@ -382,7 +390,30 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--rsi must be in [0, 1], got {a.rsi}")
     if a.library is not None and not os.path.isfile(a.library):
         p.error(f"--library {a.library!r}: no such file")
+    if a.learning_rate is not None and not a.learning_rate > 0:
+        p.error(f"--learning-rate must be > 0, got {a.learning_rate}")
+    try:
+        a.weight = parse_weights(a.weight)
+    except ValueError as exc:
+        p.error(str(exc))
     return a
+
+
+def parse_weights(items: list[str] | None) -> dict[str, float] | None:
+    """``["tracking_ang_vel=3", ...]`` -> {"tracking_ang_vel": 3.0, ...} (None for none); ValueError if malformed."""
+    if not items:
+        return None
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            sep = ""
+        if not sep or not name.strip():
+            raise ValueError(f"--weight {item!r}: expected TERM=NUMBER")
+    replace_weights((), out)  # unknown term names raise here
+    return out
 
 
 def config_from_args(a: argparse.Namespace) -> TrainConfig:
@@ -397,7 +428,7 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
         cfg, num_envs=a.envs, iterations=a.iterations, out=a.out or os.path.join("runs", a.preset), seed=a.seed,
         library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,
         auto_balance=a.auto_balance, randomization=False if a.no_randomization else None,
-        save_interval=a.save_interval, sim_threads=a.threads,
+        save_interval=a.save_interval, sim_threads=a.threads, weights=a.weight, learning_rate=a.learning_rate,
     )
     return cfg
 

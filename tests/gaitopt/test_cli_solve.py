@@ -126,14 +126,61 @@ def test_summary_names_the_derivative_path(used, hint, expected):
 
 def test_single_solve_starts_from_the_bundled_library(tmp_path, capsys):
     """Without --warm-start / --cold, `gaitopt solve` starts from the nearest cell of the
-    robot's bundled library (same robot and formulation): the command of a cell converges in
-    a fraction of a cold start's iterations, to a verified gait."""
+    robot's bundled library (same robot and formulation). The library keeps its cells'
+    primal-dual points: at a cell's own command the solve is a re-solve of a converged point
+    (a few iterations), to a verified gait."""
     out = tmp_path / "lib_start.h5"
-    assert main(["solve", "--vx", "0.5", "--vy", "0.0", "-o", str(out)]) == 0
+    assert main(["solve", "--vx", "0.5", "--vy", "0.1", "-o", str(out)]) == 0
     text = capsys.readouterr().out
-    assert "start        library cell (+0.50, +0.00)" in text
-    assert _iterations(text) <= 35  # cold from the heuristic guess: 59 (docs/benchmarks.md)
+    assert "start        library cell (+0.50, +0.10), its primal-dual point" in text
+    assert _iterations(text) <= 5  # from the cell's trajectories only: 23; cold: 76 (docs/benchmarks.md)
     assert main(["verify", str(out)]) == 0
+    gait = read_gait(out)
+    assert gait["vx"] == pytest.approx(0.5) and gait["vy"] == pytest.approx(0.1)
+
+
+def test_negative_vy_is_the_mirror_of_the_positive_solve(tmp_path, capsys):
+    """vy < 0: the gait of (vx, -vy) mirrored (the library's vy < 0 cells are made so); it
+    walks the command (the verifier's average-velocity check), and its steps are the mirror
+    images of the (vx, -vy) gait's, left and right swapped."""
+    from gaitopt.gaits.mirror import mirror_gait
+
+    pos, neg = tmp_path / "pos.h5", tmp_path / "neg.h5"
+    assert main(["solve", "--vx", "0.5", "--vy", "0.1", "-o", str(pos)]) == 0
+    capsys.readouterr()
+    assert main(["solve", "--vx", "0.5", "--vy", "-0.1", "-o", str(neg)]) == 0
+    text = capsys.readouterr().out
+    assert "command      vx = +0.500 m/s, vy = -0.100 m/s" in text
+    assert "mirror       the gait of (vx, vy) = (+0.500, +0.100) mirrored" in text
+    assert main(["verify", str(neg)]) == 0
+    spec = load_robot()
+    g_pos, g_neg = read_gait(pos), read_gait(neg)
+    assert g_neg["vy"] == pytest.approx(-0.1)
+    # joints: the (vx, -vy) gait's right-stance domain is the mirror of the left-stance one
+    assert np.allclose(g_neg["domain0"]["q"][:, 6:], spec.mirror(g_pos["domain1"]["q"][:, 6:]), atol=1e-9)
+    m = mirror_gait(g_pos, spec)
+    for d in ("domain0", "domain1"):
+        for k in ("q", "v", "u", "wrench"):
+            assert np.allclose(g_neg[d][k], m[d][k], atol=1e-9), (d, k)
+
+
+def test_library_start_prefers_the_commands_variant():
+    """Between a one-step cell (vy = 0) and a two-domain cell at the same distance, a
+    two-domain command starts from the two-domain cell, with its primal-dual point."""
+    from gaitopt import _core as C
+    from gaitopt import solve as S
+    from gaitopt.kernels import robot_model
+
+    spec = load_robot()
+    opts = S.make_options(C, spec, {})
+    problem = S.make_problem(C, robot_model(C, spec), spec, opts)
+    start = S.library_start(C, spec, opts, problem, 0.45, 0.05)
+    assert start.guess is not None and start.direct
+    assert start.warm is not None and str(start.warm.variant) == str(problem.variant_for(0.45, 0.05))
+    assert "(+0.40, +0.10)" in start.label or "(+0.50, +0.10)" in start.label
+    # a vy < 0 cell is stored by reference to its mirror: trajectories only
+    neg = S.library_start(C, spec, opts, problem, 0.5, -0.1)
+    assert neg.warm is None and neg.direct and "its trajectories" in neg.label
 
 
 def test_library_start_needs_the_same_formulation():
@@ -142,7 +189,8 @@ def test_library_start_needs_the_same_formulation():
 
     spec = load_robot()
     opts = S.make_options(C, spec, {"nodes": 12})
-    guess, direct, why = S.library_start(C, spec, opts, None, 0.5, 0.0)
-    assert guess is None and not direct and "other options (nodes)" in why
+    start = S.library_start(C, spec, opts, None, 0.5, 0.0)
+    assert start.guess is None and start.warm is None and not start.direct
+    assert "other options (nodes)" in start.label
     opts = S.make_options(C, spec, {"style": "torque"})
-    assert "other options" in S.library_start(C, spec, opts, None, 0.5, 0.0)[2]
+    assert "other options" in S.library_start(C, spec, opts, None, 0.5, 0.0).label

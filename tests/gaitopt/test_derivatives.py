@@ -138,17 +138,19 @@ def test_compiled_kernels_cached_equal_and_same_solve(rabbit, cache):
     stale.write_text("/* left behind */")
     p = problem(rabbit, derivatives="compiled")
     lines = []
-    assert p.compile_kernels(0.3, 0.0, lines.append) == 1  # 1d-time: one node function
+    # 1d-time: two node functions (the per-node constraints and the stance hold)
+    assert p.compile_kernels(0.3, 0.0, lines.append) == 2
     assert not stale.exists()  # its process is gone: removed
     libs = sorted(Path(cache).glob("node_*.so"))
-    assert [x.name.rsplit("_", 1)[1] for x in libs] == ["hess.so", "jac.so"]
-    assert len(lines) == 3 and lines[0].startswith("compiling 1 node function(s) into ")
+    assert sorted(x.name.rsplit("_", 1)[1] for x in libs) == ["hess.so"] * 2 + ["jac.so"] * 2
+    assert len(lines) == 5 and lines[0].startswith("compiling 2 node function(s) into ")
     assert all(line.startswith("compiled the ") for line in lines[1:])
     assert not [x for x in Path(cache).iterdir() if x.name.startswith("tmp_")]  # no leftovers
     assert p.compile_kernels(0.3, 0.0) == 0  # cached now
     mtimes = [x.stat().st_mtime_ns for x in libs]
     keys = p.kernel_keys(0.3, 0.0)
-    assert [k for k, _ in keys] == [libs[0].name.split("_")[1]] and all(found for _, found in keys)
+    assert sorted(k for k, _ in keys) == sorted({x.name.split("_")[1] for x in libs})
+    assert all(found for _, found in keys)
 
     # With another, empty cache they are found on the kernel search path (as the package's
     # own are, compiled at build time); GAITOPT_KERNEL_PATH=none turns the path off.

@@ -69,7 +69,8 @@ def test_cli_kernels_compiles_every_variant_once(empty_cache, capsys):
     argv = ["kernels", "--robot", str(RABBIT), "--phase", "time", "--nodes", "6", "--foot-separation", "0.02"]
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "rabbit: 2 node function(s), 2 to compile" in out  # 1d-time and 2d-time
-    assert sorted(p.name.rsplit("_", 1)[1] for p in empty_cache.glob("node_*.so")) == ["hess.so"] * 2 + ["jac.so"] * 2
+    # 1d-time and 2d-time, each with its per-node constraints and its stance hold
+    assert "rabbit: 4 node function(s), 4 to compile" in out
+    assert sorted(p.name.rsplit("_", 1)[1] for p in empty_cache.glob("node_*.so")) == ["hess.so"] * 4 + ["jac.so"] * 4
     assert main(argv) == 0
-    assert "0 compiled, 2 found" in capsys.readouterr().out
+    assert "0 compiled, 4 found" in capsys.readouterr().out

@@ -14,7 +14,8 @@ from gaitopt.robot import load_robot
 from gaitopt.verify import verify_gait
 
 NODES = 12
-# A re-solve at the same command keeps the adaptive strategy: tests/gaitopt/test_cli_solve.py.
+# A re-solve at the same command takes the monotone strategy from min(warm_mu_init, 1e-9):
+# tests/gaitopt/test_cli_solve.py.
 
 
 def _problem(spec, **over):

@@ -43,6 +43,23 @@ def test_resume_continues(tiny_run, library_path, tiny_cfg, tmp_path):
         train(cfg, resume=True, progress=False)
 
 
+def test_resume_takes_the_new_rate_and_weights(tiny_run, library_path, tiny_cfg, tmp_path):
+    """A run continued with another learning rate and reward weight trains with them (the
+    optimiser's saved rate is replaced) and records them in config.json."""
+    import shutil
+
+    out = tmp_path / "run"
+    shutil.copytree(tiny_run[0], out)
+    cfg = with_overrides(tiny_cfg("gait2", out, library_path, iterations=3, auto_balance=True),
+                         learning_rate=1.25e-4, weights={"tracking_ang_vel": 3.5})
+    train(cfg, resume=True, progress=False)
+    ck = torch.load(out / "checkpoints" / "last.pt", weights_only=True)
+    assert [g["lr"] for g in ck["alg"]["optimizer_state_dict"]["param_groups"]] == [1.25e-4]
+    saved = json.loads((out / "config.json").read_text())
+    assert saved["ppo"]["learning_rate"] == 1.25e-4
+    assert dict(map(tuple, saved["env"]["rewards"]["weights"]))["tracking_ang_vel"] == 3.5
+
+
 def test_same_seed_same_training(tmp_path, tiny_cfg):
     tiny = tiny_cfg
     w = []
@@ -100,6 +117,9 @@ def test_a_pass_counts_only_when_confirmed(tmp_path, tiny_cfg, monkeypatch):
     (["--preset", "gait3", "--envs", "0"], "--envs must be >= 1"),
     (["--preset", "gait2", "--library", "/nonexistent.h5"], "no such file"),
     (["--preset", "gait3", "--iterations", "x"], "invalid int value"),
+    (["--preset", "gait3", "--weight", "tracking_yaw=2"], "unknown reward term"),
+    (["--preset", "gait3", "--weight", "tracking_ang_vel"], "expected TERM=NUMBER"),
+    (["--preset", "gait3", "--learning-rate", "-1"], "--learning-rate must be > 0"),
 ])
 def test_cli_bad_input_one_line_exit_2(args, msg, capsys):
     with pytest.raises(SystemExit) as e:

@@ -114,7 +114,8 @@ struct SolverOptions {
   /// McCormick, mu from warm_mu_init down) or "adaptive" (Ipopt's mu oracle, as cold
   /// starts). Measured (benchmarks/solve.py --baseline warm-adaptive): monotone avoids the
   /// long excursions of adaptive warm starts (up to 368 iterations). A warm start at its own
-  /// command (re-solve) and a lifted start keep the adaptive strategy.
+  /// command (re-solve, e.g. from a library cell) takes the same from min(warm_mu_init,
+  /// 1e-9); a lifted start keeps the adaptive strategy.
   std::string warm_mu_strategy = "monotone";
   /// 1e-7: with the watchdog below such starts take 5-13 iterations in most cases
   /// (benchmarks/warm_start.py, N = 16), where 1e-6 spends ~6 on the final drop of mu.

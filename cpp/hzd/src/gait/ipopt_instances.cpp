@@ -1,5 +1,6 @@
 #include "hzd/gait/ipopt_instances.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -31,14 +32,21 @@ const char* instancePrefix(StartKind k) {
   return names[static_cast<int>(k)];
 }
 
+/// Initial barrier of a re-solve (a warm start at the point's own command): it starts at the
+/// optimum, and the barrier's bias is what moves it. Measured: from 1e-7 the objective rose by
+/// 2e-4 (relative) in 3 iterations; from 1e-9 by 1.5e-6 in 1 ((0.25, 0), N = 12), and 5
+/// iterations at (0.5, 0.1) from its library cell (the adaptive oracle from 1e-4: 20).
+constexpr double kResolveMu = 1e-9;
+
 double warmMu(const GaitOptions& opt, StartKind kind) {
   if (kind == StartKind::Retry) return opt.warm_retry_mu_init;
+  if (kind == StartKind::Resolve) return std::min(opt.warm_mu_init, kResolveMu);
   if (kind == StartKind::Slower && opt.warm_mu_init_slower > 0.0) return opt.warm_mu_init_slower;
   return opt.warm_mu_init;
 }
 
 bool guarded(const GaitOptions& opt, StartKind kind) {
-  return (kind == StartKind::NewCommand || kind == StartKind::Slower) &&
+  return (kind == StartKind::NewCommand || kind == StartKind::Slower || kind == StartKind::Resolve) &&
          warmMu(opt, kind) < opt.warm_retry_mu_init;
 }
 
@@ -57,6 +65,11 @@ casadi::Dict ipoptOptions(const GaitOptions& opt, StartKind kind) {
   o["ipopt.mumps_pivot_order"] = 5;
   if (std::getenv("GAITOPT_DEBUG_STATS")) o["ipopt.print_timing_statistics"] = "yes";
   o["print_time"] = false;
+  // No multipliers of the parameters (the command), and so no "nlp_grad" function: the
+  // Lagrangian's gradient, made by reverse mode over the whole expanded NLP, was 17 % of a
+  // first solve's CPU time ((0.5, 0.1), perf). lam_g and lam_x still come from Ipopt.
+  o["calc_lam_p"] = false;
+  o["no_nlp_grad"] = true;
   // The MX graph (mapped SX node functions) is expanded into one SX graph before (see
   // VariantDerivatives::expanded): exact sparsity and a much faster Hessian than MX's
   // nested derivative calls.
@@ -66,7 +79,11 @@ casadi::Dict ipoptOptions(const GaitOptions& opt, StartKind kind) {
     o["ipopt.warm_start_mult_bound_push"] = 1e-6;
     o["ipopt.mu_init"] = 1e-4;
   }
-  if (kind == StartKind::NewCommand || kind == StartKind::Slower || kind == StartKind::Retry) {
+  // A re-solve from a converged point of the same command (a library cell's primal-dual
+  // point) takes the monotone strategy too, from kResolveMu: with the adaptive oracle from
+  // mu 1e-4 it wandered off the optimum and took 20 iterations back ((0.5, 0.1), N = 16).
+  if (kind == StartKind::NewCommand || kind == StartKind::Slower || kind == StartKind::Retry ||
+      kind == StartKind::Resolve) {
     o["ipopt.mu_strategy"] = opt.warm_mu_strategy;
     o["ipopt.mu_init"] = warmMu(opt, kind);
     if (opt.warm_watchdog_trigger > 0)

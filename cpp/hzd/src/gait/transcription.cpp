@@ -275,8 +275,12 @@ class Transcriber {
     if (N_ > 1) {
       const Slice rest(1, N_);
       const Function Hold = d.stance_hold.map(N_ - 1, "serial");
-      const auto hold = Hold(std::vector<MX>{w.Q(Slice(), rest), w.V(Slice(), rest),
-                                             MX::repmat(w.Q(Slice(), 0), 1, N_ - 1)});
+      const std::vector<MX> hold_in{w.Q(Slice(), rest), w.V(Slice(), rest),
+                                    MX::repmat(w.Q(Slice(), 0), 1, N_ - 1)};
+      const auto hold = Hold(hold_in);
+      // A node call too: its derivatives come from kernels (the stance kinematics at every
+      // node were most of the rest of the NLP that Ipopt's derivatives are made from).
+      m_.node_calls.push_back(NodeCall{d.stance_hold, MX::vertcat(hold_in), hold, N_ - 1});
       nlp_.equality("stance_pose" + s, hold[0], 0.001);
       nlp_.equality("stance_velocity" + s, hold[1], 0.01);
     }
