@@ -17,6 +17,8 @@ import os
 import sys
 import time
 
+from gaitopt.gaits.library import recorded_library
+
 from eval import EvalError
 
 EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
@@ -74,8 +76,8 @@ def _validate(a):
         from eval.controllers.policy import read_metadata
 
         for p in a.policy:
-            lp = (read_metadata(p).get("library") or {}).get("path")
-            if lp and os.path.isfile(lp):
+            lp = recorded_library(read_metadata(p).get("library"), a.robot)
+            if lp:
                 library = lp
                 break
     synthetic = False

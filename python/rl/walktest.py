@@ -19,6 +19,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from gaitopt.gaits.library import recorded_library
 from rl.config import WALK_COMMANDS, WalkTestConfig
 from rl.env import HumanoidEnv, heading_velocity
 
@@ -172,8 +173,8 @@ def env_config_for_policy(meta: dict, robot_dir: str | None = None, library: str
     c = meta["control"]
     control = replace(base.control, policy_hz=float(c["policy_hz"]), pd_hz=float(c["pd_hz"]),
                       action_scale=float(c["action_scale"]), action_clip=float(c["action_clip"]))
-    lib = library if library else ((meta.get("library") or {}).get("path") if meta.get("gait_frequency") == "library"
-                                   else None)
+    lib = library if library else (recorded_library(meta.get("library"), robot_dir)
+                                   if meta.get("gait_frequency") == "library" else None)
     commands = base.commands
     if meta.get("gait_frequency") not in (None, "library"):
         commands = replace(commands, default_gait_frequency=float(meta["gait_frequency"]))

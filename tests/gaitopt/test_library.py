@@ -208,3 +208,22 @@ def test_mirror_map():
     assert signs[JOINTS.index("left_hip_pitch")] == 1
     with pytest.raises(RobotError):
         synthetic_mirror(["left_x"])
+
+
+def test_recorded_library_found_by_path_or_by_the_bundled_hash(tmp_path):
+    """A policy's library record resolves to its path when that exists, else to a robot's bundled
+    library with the recorded SHA-256 (a shipped policy used from another checkout), else None."""
+    from gaitopt.gaits.library import file_sha256, recorded_library
+
+    robot = tmp_path / "robot"
+    robot.mkdir()
+    bundled = robot / "library.h5"
+    bundled.write_bytes(b"gait library bytes")
+    other = tmp_path / "other.h5"
+    other.write_bytes(b"another library")
+    sha = file_sha256(bundled)
+    assert recorded_library({"path": str(other), "sha256": sha}, robot) == str(other)
+    moved = {"path": "/nonexistent/checkout/robots/robot/library.h5", "sha256": sha}
+    assert recorded_library(moved, robot) == str(bundled)
+    assert recorded_library({**moved, "sha256": file_sha256(other)}, robot) is None  # another file
+    assert recorded_library(None, robot) is None and recorded_library({}, robot) is None

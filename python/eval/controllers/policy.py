@@ -126,11 +126,13 @@ class PolicyController:
         gf = meta.get("gait_frequency", 1.0)
         self._lib = None
         if gf == "library":
-            path = library or (meta.get("library") or {}).get("path")
+            from gaitopt.gaits.library import GaitLibrary, recorded_library
+
+            path = library or recorded_library(meta.get("library"), robot.robot_dir)
             if not path or not os.path.isfile(path):
+                named = (meta.get("library") or {}).get("path")
                 raise EvalError(f"policy {policy_dir!r} takes its gait frequency from a gait library; "
-                                f"pass it with --library (policy.json names {path!r})")
-            from gaitopt.gaits.library import GaitLibrary
+                                f"pass it with --library (policy.json names {named!r})")
 
             self._lib = GaitLibrary.open(path)
             self._const_freq = float("nan")

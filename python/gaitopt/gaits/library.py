@@ -30,10 +30,12 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from gaitopt.robot.spec import default_robot_dir
 from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSIONS, LibraryError,
                                   attr_bool, attr_str, open_file, reference_shape)
 
-__all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256", "BUNDLED_LIBRARY", "bundled_library"]
+__all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256", "BUNDLED_LIBRARY", "bundled_library",
+           "recorded_library"]
 
 #: File name of a robot's bundled gait library, ``robots/<name>/library.h5``.
 BUNDLED_LIBRARY = "library.h5"
@@ -73,6 +75,26 @@ class Reference:
     frequency: Any
     clamped: Any
     valid: Any
+
+
+def recorded_library(record: dict | None, robot_dir: str | os.PathLike | None = None) -> str | None:
+    """The file of a library recorded as ``{"path": ..., "sha256": ...}`` (a policy's metadata).
+
+    The recorded path when that file exists; else the bundled library of ``robot_dir`` (default:
+    the bundled robot) when its SHA-256 is the recorded one: a policy shipped with its robot and
+    used from another checkout; else None.
+    """
+    if not record:
+        return None
+    path = record.get("path")
+    if path and os.path.isfile(path):
+        return path
+    if robot_dir is None:
+        robot_dir = default_robot_dir()
+    bundled = bundled_library(robot_dir)
+    if bundled and record.get("sha256") and file_sha256(bundled) == record["sha256"]:
+        return bundled
+    return None
 
 
 def file_sha256(path: str | os.PathLike) -> str:
