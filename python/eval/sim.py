@@ -252,6 +252,10 @@ class PyBulletSim:
         dq = np.zeros(self.n) if dq is None else dq
         for j, qi, vi in zip(self.joints, q, dq):
             p.resetJointState(self.body, j, float(qi), float(vi), physicsClientId=cid)
+        # contact points are those of the last stepSimulation until the next one: recompute
+        # them for the new state (else a reset after a fall still reads the fallen robot's
+        # body contacts, and the next episode "falls" at t = 0)
+        p.performCollisionDetection(physicsClientId=cid)
 
     # ------------------------------------------------------------------ state
     @property

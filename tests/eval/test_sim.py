@@ -52,6 +52,18 @@ def test_state_roundtrip(sim, robot):
     assert np.allclose(st.q, q, atol=1e-9) and np.allclose(st.dq, dq, atol=1e-9)
 
 
+def test_reset_after_a_fall_reads_the_new_contacts(sim, robot):
+    """Contacts after a reset are those of the reset state, not of the fallen robot before it
+    (PyBullet keeps the last step's contact points until the next step)."""
+    s = np.sqrt(0.5)
+    sim.reset(base_pos=[0.0, 0.0, 0.15], base_quat=[s, 0.0, s, 0.0])  # lying on the floor
+    for _ in range(20):
+        sim.step(np.zeros(robot.nu))
+    assert sim.contacts()[2]  # the body touches the floor
+    sim.reset()
+    assert not sim.contacts()[2]  # standing (2 mm above the floor): no body contact
+
+
 @pytest.mark.parametrize("J,survives", [(8.0, True), (150.0, False)])
 def test_stand_controller_pushes(sim, robot, J, survives):
     """PD standing survives a small push on the torso and falls under a huge one."""
