@@ -216,15 +216,12 @@ def main(argv=None) -> int:
                    help="name of the report files, benchmarks/results/time_to_walk_<name>_<date>.* (default: the preset)")
     a = p.parse_args(argv)
     out = a.out or os.path.join("runs", f"ttw_{a.preset}")
+    cfg = apply_preset(default_config(a.recipe), a.preset)
     try:
-        weights = parse_weights(a.weight)
-        if a.learning_rate is not None and not a.learning_rate > 0:
-            raise ValueError(f"--learning-rate must be > 0, got {a.learning_rate}")
+        cfg = with_overrides(cfg, num_envs=a.envs, seed=a.seed, out=out, library=a.library, iterations=100000,
+                             save_interval=10, weights=parse_weights(a.weight), learning_rate=a.learning_rate)
     except ValueError as exc:
         p.error(str(exc))
-    cfg = apply_preset(default_config(a.recipe), a.preset)
-    cfg = with_overrides(cfg, num_envs=a.envs, seed=a.seed, out=out, library=a.library, iterations=100000,
-                         save_interval=10, weights=weights, learning_rate=a.learning_rate)
     cfg = replace(cfg, walk_test_interval=a.walk_test_every,
                   torch_threads=a.torch_threads if a.torch_threads else cfg.torch_threads)
     rates_path = os.path.join(out, RATES)

@@ -66,7 +66,8 @@ def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
     if path is None:
         return LibraryStart(None, None, False, "no bundled library")
     want = options_dict(opts)
-    variant = str(problem.variant_for(vx, vy)) if problem is not None else None
+    want_variant = problem.variant_for(vx, vy) if problem is not None else None
+    variant = str(want_variant) if want_variant is not None else None
     try:
         with h5py.File(path, "r") as f:
             if f.attrs.get("robot_hash") != spec.model_hash:
@@ -93,8 +94,8 @@ def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
     warm, guess = warm_from_gait(core, gait)
     if warm is not None and (variant is None or str(warm.variant) != variant):
         warm = None
-    same_kind = bool(gait.get("variant")) and problem is not None and \
-        core.Variant(str(gait["variant"])).domains == problem.variant_for(vx, vy).domains
+    same_kind = bool(gait.get("variant")) and want_variant is not None and \
+        core.Variant(str(gait["variant"])).domains == want_variant.domains
     what = "primal-dual point" if warm is not None else "trajectories"
     label = f"library cell ({float(gait['vx']):+.2f}, {float(gait['vy']):+.2f}), its {what}, of {path}"
     return LibraryStart(guess, warm, same_kind, label)

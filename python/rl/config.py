@@ -360,14 +360,19 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     return replace(cfg, env=env, **{k: kw[k] for k in top_keys & set(kw)})
 
 
+def check_terms(names) -> None:
+    """ValueError naming those of ``names`` that are not reward terms (``rl.rewards.TERMS``)."""
+    bad = sorted(k for k in names if k not in TERMS)
+    if bad:
+        raise ValueError(f"unknown reward term(s) {bad}; known: {', '.join(sorted(TERMS))}")
+
+
 def replace_weights(weights: tuple[tuple[str, float], ...], new: dict[str, float]) -> tuple[tuple[str, float], ...]:
     """``weights`` (the preset's (term, weight) pairs) with the terms of ``new`` set to its values.
 
     Raises ValueError for a name that is not a reward term (``rl.rewards.TERMS``).
     """
-    bad = sorted(k for k in new if k not in TERMS)
-    if bad:
-        raise ValueError(f"unknown reward term(s) {bad}; known: {', '.join(sorted(TERMS))}")
+    check_terms(new)
     known = dict(weights)
     out = tuple((k, float(new.get(k, w))) for k, w in weights)
     return out + tuple((k, float(v)) for k, v in new.items() if k not in known)

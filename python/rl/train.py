@@ -26,7 +26,7 @@ import threading
 import time
 from dataclasses import replace
 
-from rl.config import TrainConfig, apply_preset, default_config, replace_weights, to_dict, with_overrides
+from rl.config import TrainConfig, apply_preset, check_terms, default_config, to_dict, with_overrides
 from rl.presets import RECIPES, PresetError, preset_names
 
 CHECKPOINT = os.path.join("checkpoints", "last.pt")
@@ -412,7 +412,7 @@ def parse_weights(items: list[str] | None) -> dict[str, float] | None:
             sep = ""
         if not sep or not name.strip():
             raise ValueError(f"--weight {item!r}: expected TERM=NUMBER")
-    replace_weights((), out)  # unknown term names raise here
+    check_terms(out)
     return out
 
 
