@@ -12,8 +12,16 @@ Prints medians over repeats and the env/ceiling ratio (goal >= 0.8 and >= 3000
 policy steps/s at 1 kHz), and writes the section "## RL environment
 throughput" of docs/benchmarks.md (other sections are left as they are).
 
+``--backend warp [--device cuda|cpu]`` measures the same environment on MuJoCo Warp
+instead: *env* (the full step on torch tensors on the device), *physics only*
+(``mujoco_warp`` stepping alone, the ceiling of this backend) and *with PPO* (rollout
+plus rsl-rl update of the fast recipe, end to end, samples/s); section "## RL
+environment throughput on MuJoCo Warp".
+
     python benchmarks/env_throughput.py [--envs 512] [--steps 10] [--repeats 7]
            [--threads 0] [--pd-hz 1000 500] [--no-write]
+    python benchmarks/env_throughput.py --backend warp [--device cuda] [--envs 1024 4096 8192]
+           [--pd-hz 250]
 """
 
 from __future__ import annotations
@@ -42,6 +50,7 @@ from rl.config import apply_preset, default_config  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
 
 SECTION = "## RL environment throughput"
+WARP_SECTION = "## RL environment throughput on MuJoCo Warp"
 
 
 def _full_states(env) -> np.ndarray:
@@ -133,6 +142,132 @@ def pd_rate_speedup(robot, n: int, steps: int, repeats: int, threads: int, bar) 
     return float(np.median(np.asarray(times[1000.0]) / np.asarray(times[500.0])))
 
 
+def _synthetic_library(robot, path: str) -> None:
+    """A synthetic library of the robot on the training command grid (reference lookups cost the same)."""
+    write_synthetic_library(path, robot.joint_names, robot.standing_q, robot_hash=robot.model_hash,
+                            base_height=float(robot.standing_base_height), num_samples=100,
+                            grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3),
+                            grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3))
+
+
+def _sync(env) -> None:
+    """Wait for the device (CUDA kernels run asynchronously)."""
+    env.backend.wp.synchronize_device(env.backend.wp_device)
+
+
+def measure_warp(library: str, n: int, pd_hz: float, steps: int, repeats: int, device: str | None,
+                 ppo_iterations: int, bar) -> dict:
+    """Interleaved repeats of (env, mujoco_warp stepping alone) on the warp backend, then PPO end to end."""
+    import torch
+
+    cfg = apply_preset(default_config(), "gait2").env
+    cfg = replace(cfg, num_envs=n, library=library, reference_state_init=0.5, control=replace(cfg.control, pd_hz=pd_hz))
+    env = HumanoidEnv(cfg, seed=0, backend="warp", device=device)
+    gen = torch.Generator(device=env.device).manual_seed(0)
+    actions = [0.3 * torch.randn(n, env.num_actions, generator=gen, device=env.device) for _ in range(steps)]
+    for a in actions[:3]:  # compiles the kernels (and captures the CUDA graph)
+        env.step(a)
+    _sync(env)
+    t_env, t_phys = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for a in actions:
+            env.step(a)
+        _sync(env)
+        t_env.append(time.perf_counter() - t0)
+        bar.update(1)
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            env.backend.step(env.decimation)
+        _sync(env)
+        t_phys.append(time.perf_counter() - t0)
+        bar.update(1)
+    work = n * steps
+    t_env, t_phys = np.asarray(t_env), np.asarray(t_phys)
+    out = {"envs": n, "pd_hz": pd_hz, "device": env.device,
+           "env": work / float(np.median(t_env)), "physics": work / float(np.median(t_phys)),
+           "ratio": float(np.median(t_phys / t_env)), "ppo": float("nan")}
+    if ppo_iterations > 0:
+        out["ppo"] = ppo_throughput(env, ppo_iterations)
+    bar.update(1)
+    env.close()
+    return out
+
+
+def ppo_throughput(env, iterations: int) -> float:
+    """Samples/s of rsl-rl PPO (fast recipe) on ``env``: rollouts and updates, median over iterations."""
+    import contextlib
+    import io
+
+    import torch
+    from rsl_rl.algorithms import PPO
+
+    from rl.train import rsl_rl_config
+    from rl.vecenv import RslRlVecEnv
+
+    tcfg = default_config()
+    venv = RslRlVecEnv(env)
+    with contextlib.redirect_stdout(io.StringIO()):
+        alg = PPO.construct_algorithm(venv.get_observations(), venv, rsl_rl_config(tcfg), venv.device)
+    obs = venv.get_observations()
+    alg.train_mode()
+    times = []
+    for _ in range(iterations + 1):  # the first iteration warms up
+        t0 = time.perf_counter()
+        with torch.inference_mode():
+            for _ in range(tcfg.ppo.num_steps_per_env):
+                obs, rewards, dones, extras = venv.step(alg.act(obs))
+                alg.process_env_step(obs, rewards, dones, extras)
+            alg.compute_returns(obs)
+        alg.update()
+        _sync(env)
+        times.append(time.perf_counter() - t0)
+    return env.num_envs * tcfg.ppo.num_steps_per_env / float(np.median(times[1:]))
+
+
+def main_warp(a) -> int:
+    import warp as wp
+
+    results = []
+    load_before = os.getloadavg()[0]
+    robot = load_robot()
+    with tempfile.TemporaryDirectory() as tmp:
+        lib = os.path.join(tmp, "synthetic.h5")
+        _synthetic_library(robot, lib)
+        combos = [(n, h) for h in a.pd_hz for n in a.envs]
+        with tqdm(total=len(combos) * (a.repeats * 2 + 1), desc="warp env throughput", unit="run") as bar:
+            for n, h in combos:
+                results.append(measure_warp(lib, n, h, a.steps, a.repeats, a.device, a.ppo_iterations, bar))
+    load_after = os.getloadavg()[0]
+    dev = results[0]["device"]
+    card = wp.get_device(dev).name if dev.startswith("cuda") else f"{os.cpu_count()} CPUs ({cpu_name()})"
+    import mujoco_warp
+
+    lines = [
+        f"Device: `{dev}`, {card}; 1-min load average {load_before:.1f} before, {load_after:.1f} after the run; "
+        f"MuJoCo Warp {getattr(mujoco_warp, '__version__', '?')}, Warp {wp.__version__}; "
+        f"`python benchmarks/env_throughput.py --backend warp --device {dev} --envs {' '.join(map(str, a.envs))} "
+        f"--pd-hz {' '.join(f'{h:g}' for h in a.pd_hz)} --steps {a.steps} --repeats {a.repeats}`, "
+        f"{time.strftime('%Y-%m-%d')}. Medians over {a.repeats} repeats of {a.steps} policy steps (50 Hz).",
+        "*env*: the full `HumanoidEnv.step` on the warp backend (gait2 rewards, library references, pushes, "
+        "randomised friction/mass/armature), torch tensors on the device; *physics only*: its `mujoco_warp` "
+        "steps alone, the ceiling of this backend; *with PPO*: rollout + rsl-rl update of the fast recipe "
+        f"(networks 256-128-64, 24 steps per env), samples/s end to end, median over {a.ppo_iterations} iterations.",
+        "",
+        "| PD rate | worlds | env (steps/s) | physics only | env / physics | with PPO (samples/s) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in results:
+        lines.append(f"| {r['pd_hz']:.0f} Hz | {r['envs']} | {r['env']:.0f} | {r['physics']:.0f} | {r['ratio']:.2f} | "
+                     f"{r['ppo']:.0f} |")
+        print(f"warp {r['device']} pd {r['pd_hz']:.0f} Hz, {r['envs']} worlds: env {r['env']:.0f} steps/s, "
+              f"physics-only {r['physics']:.0f}, ratio {r['ratio']:.2f}, with PPO {r['ppo']:.0f} samples/s")
+    if not a.no_write:
+        write_section(os.path.join(ROOT, "docs", "benchmarks.md"), "\n".join(lines), WARP_SECTION)
+        print("updated docs/benchmarks.md")
+    return 0
+
+
 def cpu_name() -> str:
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as f:
@@ -144,10 +279,10 @@ def cpu_name() -> str:
     return platform.processor() or "unknown cpu"
 
 
-def write_section(path: str, text: str) -> None:
+def write_section(path: str, text: str, section: str = SECTION) -> None:
     old = open(path, encoding="utf-8").read() if os.path.isfile(path) else "# Benchmarks\n"
-    pattern = re.compile(rf"^{re.escape(SECTION)}\n.*?(?=^## |\Z)", re.S | re.M)
-    body = f"{SECTION}\n\n{text.strip()}\n\n"
+    pattern = re.compile(rf"^{re.escape(section)}\n.*?(?=^## |\Z)", re.S | re.M)
+    body = f"{section}\n\n{text.strip()}\n\n"
     new = pattern.sub(lambda _: body, old) if pattern.search(old) else old.rstrip() + "\n\n" + body
     tmp = f"{path}.tmp.{os.getpid()}"
     with open(tmp, "w", encoding="utf-8") as f:
@@ -158,12 +293,30 @@ def write_section(path: str, text: str) -> None:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--envs", type=int, nargs="+", default=[512])
-    p.add_argument("--pd-hz", type=float, nargs="+", default=[1000.0, 500.0])
+    p.add_argument("--pd-hz", type=float, nargs="+", default=None,
+                   help="physics rates [Hz] (default: 1000 500; warp: 250, the fast recipe's)")
     p.add_argument("--steps", type=int, default=10, help="policy steps per repeat")
     p.add_argument("--repeats", type=int, default=7)
     p.add_argument("--threads", type=int, default=0, help="MuJoCo threads (0: all CPUs)")
     p.add_argument("--no-write", action="store_true", help="do not update docs/benchmarks.md")
+    p.add_argument("--backend", default="mujoco", choices=("mujoco", "warp"))
+    p.add_argument("--device", default=None, help="warp device (default: a GPU if any, else cpu)")
+    p.add_argument("--ppo-iterations", type=int, default=3, help="warp: PPO iterations timed end to end (0: none)")
     a = p.parse_args(argv)
+    if a.pd_hz is None:
+        a.pd_hz = [250.0] if a.backend == "warp" else [1000.0, 500.0]
+    if a.backend == "warp":
+        if min(a.envs) < 1 or a.steps < 1 or a.repeats < 1 or a.ppo_iterations < 0 \
+                or any(h not in (1000.0, 500.0, 250.0) for h in a.pd_hz):
+            print("error: --envs/--steps/--repeats must be >= 1 and --pd-hz 1000, 500 or 250", file=sys.stderr)
+            return 2
+        from rl.backend import BackendError
+
+        try:
+            return main_warp(a)
+        except BackendError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
     if min(a.envs) < 1 or a.steps < 1 or a.repeats < 1 or any(h not in (1000.0, 500.0) for h in a.pd_hz):
         print("error: --envs/--steps/--repeats must be >= 1 and --pd-hz 1000 or 500", file=sys.stderr)
         return 2
@@ -172,10 +325,7 @@ def main(argv=None) -> int:
     load_before = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as tmp:
         lib = os.path.join(tmp, "synthetic.h5")
-        write_synthetic_library(lib, robot.joint_names, robot.standing_q, robot_hash=robot.model_hash,
-                                base_height=float(robot.standing_base_height), num_samples=100,
-                                grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3),
-                                grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3))
+        _synthetic_library(robot, lib)
         combos = [(n, h) for h in a.pd_hz for n in a.envs]
         with tqdm(total=len(combos) * a.repeats * 3 + a.repeats, desc="env throughput", unit="run") as bar:
             for n, h in combos:

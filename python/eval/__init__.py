@@ -9,7 +9,10 @@ Layout:
 * :mod:`eval.experiments` -- the trial types and their analyses;
 * :mod:`eval.stats` -- Wilson intervals, logistic fits, RMSE, DTW, SPARC, ...;
 * :mod:`eval.energy` -- the cost of transport (paper Eq. 3-5);
-* :mod:`eval.report` -- plots and the self-contained ``index.html``;
+* :mod:`eval.report` -- plots and the self-contained ``index.html``; ``python -m eval.report
+  RESULTS_JSON`` rebuilds the reports from a results.json;
+* :mod:`eval.results_md` -- ``results.md``: the paper's results next to ours and whether
+  the paper's orderings of the gaits hold;
 * :mod:`eval.benchmark` -- the command line (``python -m eval.benchmark``).
 """
 

@@ -3,9 +3,12 @@
     python -m eval.benchmark --policy runs/gait1 runs/gait2 runs/gait3 --out report/
     python -m eval.benchmark --controller stand --quick --out report/
 
-Writes ``OUT/results.json`` (configuration, seeds, the paper's numbers, the
-summaries and every trial's result), ``OUT/index.html`` (self-contained),
-the figures, GIFs and ``OUT/rating.html``.  Bad input: a one-line error on
+Writes ``OUT/results.json`` (configuration, seeds, the command line, the paper's
+numbers, the summaries and every trial's result), ``OUT/index.html``
+(self-contained), ``OUT/results.md`` (the paper next to ours, ``--results-md PATH``
+elsewhere: ``--results-md docs/results.md`` puts its images into docs/img/results/),
+the figures, GIFs and ``OUT/rating.html``.  ``python -m eval.report OUT/results.json``
+rebuilds the reports without re-running trials.  Bad input: a one-line error on
 stderr and exit status 2.
 """
 
@@ -14,10 +17,11 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shlex
 import sys
 import time
 
-from gaitopt.gaits.library import recorded_library
+from gaitopt.gaits.library import file_sha256, recorded_library
 
 from eval import EvalError
 
@@ -38,8 +42,13 @@ def parse_args(argv):
     ap.add_argument("--push-trials", type=int, default=None, help="trials per push test (default 300; quick 10)")
     ap.add_argument("--experiments", default=",".join(EXPS), help=f"comma list from {','.join(EXPS)}")
     ap.add_argument("--ratings", nargs="*", default=[], help="rating CSVs from rating.html")
+    ap.add_argument("--results-md", default=None, metavar="PATH",
+                    help="the markdown report (default OUT/results.md, images beside it; elsewhere images go to "
+                         "DIR(PATH)/img/results)")
     ap.add_argument("--no-progress", action="store_true")
-    return ap.parse_args(argv)
+    a = ap.parse_args(argv)
+    a.command = shlex.join(["python", "-m", "eval.benchmark", *(sys.argv[1:] if argv is None else argv)])
+    return a
 
 
 def _validate(a):
@@ -66,6 +75,8 @@ def _validate(a):
     for p in a.policy:
         if not os.path.isdir(p):
             raise EvalError(f"--policy {p!r}: not a directory")
+    if getattr(a, "results_md", None) and os.path.isdir(a.results_md):
+        raise EvalError(f"--results-md {a.results_md!r}: is a directory (give the markdown file's path)")
     for r in a.ratings:
         if not os.path.isfile(r):
             raise EvalError(f"--ratings {r!r}: no such file")
@@ -117,8 +128,10 @@ def run(a) -> dict:
     from eval.paper import paper_results
     from eval.rating import medians, read_ratings, write_rating_page
     from eval.report import build_html
+    from eval.results_md import build_markdown, default_image_dir, today
 
     t0 = time.time()
+    date = today()
     robot, specs, exps, library, synthetic, labels = _validate(a)
     os.makedirs(a.out, exist_ok=True)
     cfg = {"quick": a.quick, "seed": a.seed, "robot_dir": a.robot, "library": library, "backend": a.backend,
@@ -164,14 +177,17 @@ def run(a) -> dict:
             if r["experiment"] == "video" and "result" in r and r["result"]["frames"]}
     figures["videos"] = vids
     if vids:
-        write_rating_page(os.path.join(a.out, "rating.html"), {labels[c]: p for c, p in vids.items()})
+        figures["rating"] = write_rating_page(os.path.join(a.out, "rating.html"),
+                                              {labels[c]: p for c, p in vids.items()})
     paper, src = paper_results()
     res = {
         "meta": {"controllers": specs, "labels": labels, "quick": a.quick, "seed": a.seed, "jobs": a.jobs,
                  "experiments": exps, "config": cfg, "n_trials": len(trials), "errors": len(errors),
                  "wall_s": time.time() - t0, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
                  "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
-                 "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__},
+                 "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
+                 "command": getattr(a, "command", None), "date": date,
+                 "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None},
         "paper": paper,
         "summary": summary,
         "ratings": medians(read_ratings(a.ratings)) if a.ratings else None,
@@ -182,6 +198,9 @@ def run(a) -> dict:
     with open(os.path.join(a.out, "results.json"), "w", encoding="utf-8") as f:
         json.dump(res, f, indent=1, allow_nan=False, default=lambda o: None)
     build_html(res, figures, os.path.join(a.out, "index.html"))
+    md = getattr(a, "results_md", None) or os.path.join(a.out, "results.md")
+    build_markdown(res, figures, md, default_image_dir(md, a.out))
+    a.results_md = md
     return res
 
 
@@ -201,7 +220,7 @@ def main(argv=None) -> int:
         print(f"python -m eval.benchmark: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
         return 2
     m = res["meta"]
-    print(f"wrote {os.path.join(a.out, 'index.html')} and results.json: {m['n_trials']} trials "
+    print(f"wrote {os.path.join(a.out, 'index.html')}, {a.results_md} and results.json: {m['n_trials']} trials "
           f"({m['errors']} failed) in {m['wall_s']:.0f} s")
     return 0
 

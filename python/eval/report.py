@@ -1,13 +1,24 @@
 """The self-contained HTML report (``index.html``): the paper's tables and figures
 side by side with ours, each with its protocol.  Figures are PNGs (matplotlib,
 Agg) and GIFs inlined as base64, so the one file can be mailed around.
+
+``python -m eval.report RESULTS_JSON [--html OUT.html] [--results-md PATH]``
+rebuilds the HTML and/or the markdown report (:mod:`eval.results_md`) from an
+existing results.json without re-running trials: the figures are re-plotted from
+the trials in results.json (the experiments' plot functions); the GIFs, which
+need the simulator, are the ones beside results.json.  With neither option both
+are rebuilt beside results.json (index.html, results.md).  Bad input: one line
+on stderr, exit status 2.
 """
 
 from __future__ import annotations
 
+import argparse
 import base64
 import html
+import json
 import os
+import sys
 
 from eval.paper import paper_key
 
@@ -184,3 +195,150 @@ CoT implementation: {html.escape(res['meta']['cot_impl'])}. Failed trials: {res[
     with open(out_path, "w", encoding="utf-8") as f:
         f.write("\n".join(parts))
     return out_path
+
+
+# ----------------------------------------------------------------------------- rebuilding from results.json
+
+REQUIRED = ("meta", "summary", "paper")
+
+
+def load_results(path: str) -> dict:
+    """A results.json of ``python -m eval.benchmark`` as a dict; EvalError (one line) otherwise."""
+    from eval import EvalError
+
+    if not os.path.isfile(path):
+        raise EvalError(f"{path!r}: no such file")
+    try:
+        with open(path, encoding="utf-8") as f:
+            res = json.load(f)
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise EvalError(f"{path!r}: not a results.json (not JSON: {exc})") from None
+    missing = [k for k in REQUIRED if not isinstance(res, dict) or not isinstance(res.get(k), dict)]
+    if not missing and not isinstance(res["meta"].get("labels"), dict):
+        missing = ["meta.labels"]
+    if missing:
+        raise EvalError(f"{path!r}: not a results.json of python -m eval.benchmark (no {', '.join(missing)})")
+    return res
+
+
+def rebuild_figures(res: dict, run_dir: str, plot_dir: str) -> tuple[dict, dict]:
+    """Re-plot the figures of ``res`` into ``plot_dir`` from its trials; a figure that cannot be
+    re-plotted (no trials in results.json, plotting failed) is the file of that name in ``run_dir``
+    if there is one.  Returns ({name: path, "videos": {controller: GIF}}, {name: how it was obtained})."""
+    from eval.experiments import push
+    from eval.experiments.locomotion import VelocityStep, Walk
+    from eval.results_md import FIGURE_FILES
+
+    S, labels = res["summary"], res["meta"]["labels"]
+    trials = [t for t in res.get("trials") or [] if "result" in t]
+    has = {e: any(t["experiment"] == e for t in trials) for e in ("velocity_step", "push")}
+    plots = {"velocity_step": (has["velocity_step"], lambda p: VelocityStep.plot(trials, labels, p)),
+             "push": (has["push"], lambda p: push.plot(trials, _nan_fits(S["push"]), labels, p)),
+             "walk": (bool(S.get("walk")), lambda p: Walk.plot(S["walk"], labels, p))}
+    figures: dict = {}
+    how: dict = {}
+    for name, (possible, plot) in plots.items():
+        if name not in S:
+            continue
+        old = os.path.join(run_dir, FIGURE_FILES[name])
+        why = "no trials in results.json"
+        if possible:
+            try:
+                figures[name] = plot(os.path.join(plot_dir, FIGURE_FILES[name]))
+                how[name] = "re-plotted from results.json"
+                continue
+            except Exception as exc:  # noqa: BLE001 - fall back to the run's own file, and say so
+                why = f"re-plot failed: {type(exc).__name__}: {' '.join(str(exc).split())}"
+        if os.path.isfile(old):
+            figures[name], how[name] = old, f"reused {old} ({why})"
+        else:
+            how[name] = f"missing ({why}; no {FIGURE_FILES[name]} beside results.json)"
+    vids = {}
+    for t in trials:
+        if t["experiment"] != "video" or not t["result"].get("frames"):
+            continue
+        p = t["result"].get("path") or ""
+        beside = os.path.join(run_dir, os.path.basename(p))
+        if os.path.isfile(beside) or os.path.isfile(p):
+            vids[t["controller"]] = beside if os.path.isfile(beside) else p
+    figures["videos"] = vids
+    if vids:
+        how["videos"] = f"{len(vids)} GIF(s) reused (rendering needs the simulator)"
+    if os.path.isfile(os.path.join(run_dir, "rating.html")):
+        figures["rating"] = os.path.join(run_dir, "rating.html")
+    return figures, how
+
+
+def _nan_fits(push_summary: dict) -> dict:
+    """The push summary with the logistic fits' nulls (NaN in results.json) back as NaN, as push.plot expects."""
+    out = {}
+    for c, kinds in push_summary.items():
+        out[c] = {}
+        for kind, k in kinds.items():
+            fit = k.get("x50") if isinstance(k, dict) else None
+            if isinstance(fit, dict):
+                k = {**k, "x50": {f: (float("nan") if fit.get(f) is None else fit[f]) for f in ("x50", "a", "b")}
+                     | {f: v for f, v in fit.items() if f not in ("x50", "a", "b")}}
+            out[c][kind] = k
+    return out
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit status 2
+        self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
+
+
+def main(argv=None) -> int:
+    import datetime
+    import shlex
+    import tempfile
+
+    from eval import EvalError
+    from eval.results_md import build_markdown, default_image_dir
+
+    ap = _Parser(prog="python -m eval.report",
+                 description="Rebuild index.html and/or results.md from a results.json without re-running trials.")
+    ap.add_argument("results_json", help="results.json of python -m eval.benchmark")
+    ap.add_argument("--html", default=None, metavar="OUT.html", help="write the HTML report here")
+    ap.add_argument("--results-md", default=None, metavar="PATH",
+                    help="write the markdown report here (images: beside it when PATH is in the results.json "
+                         "directory, else DIR(PATH)/img/results)")
+    try:
+        a = ap.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code or 0)
+    try:
+        res = load_results(a.results_json)
+        run_dir = os.path.dirname(os.path.abspath(a.results_json))
+        html_out, md_out = a.html, a.results_md
+        if html_out is None and md_out is None:
+            html_out, md_out = os.path.join(run_dir, "index.html"), os.path.join(run_dir, "results.md")
+        for p in (html_out, md_out):
+            if p and os.path.isdir(p):
+                raise EvalError(f"{p!r}: is a directory (give a file path)")
+        if not res["meta"].get("date"):
+            mtime = datetime.datetime.fromtimestamp(os.path.getmtime(a.results_json), datetime.timezone.utc)
+            res["meta"]["date"] = f"{mtime.replace(microsecond=0).isoformat()} (results.json modification time)"
+        cmd = shlex.join(["python", "-m", "eval.report", *(sys.argv[1:] if argv is None else argv)])
+        with tempfile.TemporaryDirectory(prefix="eval-report-") as tmp:
+            figures, how = rebuild_figures(res, run_dir, tmp)
+            wrote = []
+            if html_out:
+                os.makedirs(os.path.dirname(os.path.abspath(html_out)), exist_ok=True)
+                wrote.append(build_html(res, figures, html_out))
+            if md_out:
+                img = default_image_dir(md_out, run_dir)
+                build_markdown(res, figures, md_out, img, regenerated_by=cmd)
+                wrote.append(f"{md_out} (images in {img})")
+    except (EvalError, OSError) as exc:
+        msg = " ".join(str(exc).split()) or type(exc).__name__
+        print(f"python -m eval.report: error: {msg}", file=sys.stderr)
+        return 2
+    print("wrote " + ", ".join(wrote))
+    for name, h in how.items():
+        print(f"  {name}: {h}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

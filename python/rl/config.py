@@ -274,6 +274,10 @@ class TrainConfig:
     #: "paper" (Table II weights, Table III PPO, the paper's kernels and command ranges) or
     #: "fast" (the default: see :func:`default_config`)
     recipe: str = "paper"
+    #: physics backend (rl.backend): "mujoco" (CPU, numpy) or "warp" (MuJoCo Warp, torch)
+    backend: str = "mujoco"
+    #: the warp backend's device, also PPO's ("cpu", "cuda", "cuda:K"; None: a GPU if any)
+    device: str | None = None
     #: run the walking test (rl.walktest) every this many iterations (0: never)
     walk_test_interval: int = 0
     walk_test: WalkTestConfig = field(default_factory=WalkTestConfig)
@@ -331,7 +335,7 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     """Copy of ``cfg`` with common fields replaced.
 
     Accepted keys: num_envs, library, robot_dir, reference_state_init,
-    sim_threads (EnvConfig); iterations, seed, out, save_interval (TrainConfig);
+    sim_threads (EnvConfig); iterations, seed, out, save_interval, backend, device (TrainConfig);
     pd_hz (ControlConfig); randomization (bool: enabled); auto_balance (bool);
     learning_rate (PPOConfig); weights (mapping reward term -> weight, replacing
     those of the preset; ValueError for a name that is not a reward term).
@@ -339,7 +343,7 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     """
     kw = {k: v for k, v in kw.items() if v is not None}
     env_keys = {"num_envs", "library", "robot_dir", "reference_state_init", "sim_threads"}
-    top_keys = {"iterations", "seed", "out", "save_interval"}
+    top_keys = {"iterations", "seed", "out", "save_interval", "backend", "device"}
     unknown = set(kw) - env_keys - top_keys - {"pd_hz", "randomization", "auto_balance", "learning_rate", "weights"}
     if unknown:
         raise TypeError(f"unknown override(s): {sorted(unknown)}")

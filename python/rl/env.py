@@ -1,10 +1,14 @@
-"""Batched humanoid walking environment on MuJoCo (numpy in, numpy out).
+"""Batched humanoid walking environment on MuJoCo or MuJoCo Warp.
 
-N humanoids are stepped together by ``mujoco.batch.Batch`` (MuJoCo 4): one C
-call per policy step advances every simulation by ``decimation`` physics
-substeps on a persistent thread pool; every other per-step computation
-(observations, references, rewards, terminations, resets) is vectorised numpy
-over the N environments — there is no Python loop over environments.
+N humanoids are stepped together by a physics backend (``rl.backend``): on
+"mujoco" (the default) ``mujoco.batch.Batch`` advances every simulation by
+``decimation`` physics substeps in one C call on a thread pool, and the arrays are
+numpy (float64); on "warp" MuJoCo Warp steps N worlds on a Warp device (a GPU, or
+the CPU) and the arrays are torch tensors on that device (float32).  Every other
+per-step computation (observations, references, rewards, terminations, resets) is
+this module's code, vectorised over the N environments in the backend's array
+namespace (``self.xp``, :mod:`gaitopt.arrays`) — the same code on both backends, no
+Python loop over environments.
 
 Control: the policy acts at ``policy_hz`` (50 Hz); an action a (N, n) sets the
 position targets ``standing_q + action_scale * clip(a)`` of the MJCF's position
@@ -16,17 +20,21 @@ See ``docs/rl.md`` for the observation layout, rewards and randomisation.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import inspect
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import mujoco
-import mujoco.batch
 import numpy as np
 
+from gaitopt.arrays import as_float
 from gaitopt.gaits.library import GaitLibrary, bundled_library
 from gaitopt.robot.rotations import quat_mul, quat_rotate, yaw_of_quat, yaw_rotate_inverse
 from rl import rewards as R
+from rl.backend import make_backend
 from rl.config import EnvConfig
 from rl.model import as_slice, build_model
 from rl.observation import (
@@ -38,24 +46,26 @@ from rl.observation import (
 )
 from rl.presets import needs_library
 
+#: resample_at of held commands: never
+_NEVER = int(np.iinfo(np.int64).max)
 
 
-def heading_velocity(quat_wxyz: np.ndarray, lin_vel_world: np.ndarray, ang_vel_body: np.ndarray) -> np.ndarray:
+def heading_velocity(quat_wxyz, lin_vel_world, ang_vel_body):
     """(N, 3): planar base velocity in the heading (yaw-only) frame and the world yaw rate.
 
-    What the walking test judges and the tracking errors are logged in.
+    What the walking test judges and the tracking errors are logged in.  Numpy arrays or
+    torch tensors (:mod:`gaitopt.arrays`).
 
     Args:
         quat_wxyz: (N, 4) base orientation, world <- body.
         lin_vel_world: (N, 3) base linear velocity, world frame [m/s].
         ang_vel_body: (N, 3) base angular velocity, body frame [rad/s].
     """
-    q = np.asarray(quat_wxyz, dtype=np.float64)
+    xp, q, v, w = as_float(quat_wxyz, lin_vel_world, ang_vel_body)
     yaw = yaw_of_quat(q)
-    c, s = np.cos(yaw), np.sin(yaw)
-    v = np.asarray(lin_vel_world, dtype=np.float64)
-    wz = quat_rotate(q, ang_vel_body)[:, 2]
-    return np.stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1], wz], axis=1)
+    c, s = xp.cos(yaw), xp.sin(yaw)
+    wz = quat_rotate(q, w)[:, 2]
+    return xp.stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1], wz], axis=1)
 
 
 class EnvConfigError(ValueError):
@@ -64,13 +74,14 @@ class EnvConfigError(ValueError):
 
 @dataclass
 class StepResult:
-    """What :meth:`HumanoidEnv.step` returns (numpy arrays over N envs).
+    """What :meth:`HumanoidEnv.step` returns (arrays over N envs, in the backend's namespace:
+    numpy on "mujoco", torch tensors on the device on "warp").
 
     obs: (N, D) float32 observation after the step (after resets of done envs).
     reward: (N,) float32.
     done: (N,) bool, episode ended (terminated or timed out) and was reset.
     time_out: (N,) bool, ended by the time limit (for value bootstrapping).
-    log: scalar diagnostics, incl. per-term per-episode means of the episodes
+    log: scalar diagnostics (Python floats), incl. per-term per-episode means of the episodes
         that ended in this step (keys ``episode/<term>``, ``episode/rmse_lin_vel_xy`` [m/s] and
         ``episode/rmse_yaw_rate`` [rad/s]: per-episode RMS tracking errors of the instantaneous
         heading-frame planar velocity and world yaw rate, oscillations and falls included; and
@@ -78,15 +89,34 @@ class StepResult:
         mean error, what the walking test judges).
     """
 
-    obs: np.ndarray
-    reward: np.ndarray
-    done: np.ndarray
-    time_out: np.ndarray
+    obs: Any
+    reward: Any
+    done: Any
+    time_out: Any
     log: dict
+
+
+def _in_backend_mode(method):
+    """Run an env method in its backend's mode (torch: inference mode, so that buffers replaced
+    inside it stay updatable by later calls)."""
+
+    @functools.wraps(method)
+    def wrapper(self, *args, **kwargs):
+        with self._mode():
+            return method(self, *args, **kwargs)
+
+    return wrapper
 
 
 class HumanoidEnv:
     """N humanoids walking on flat ground, commanded in (vx, vy, yaw rate).
+
+    Args:
+        cfg: the environment configuration.
+        seed: seeds the model randomisation and the per-step random numbers.
+        robot, library: a loaded robot / gait library (default: from ``cfg``).
+        backend: physics backend, "mujoco" (CPU, numpy) or "warp" (MuJoCo Warp, torch).
+        device: the warp backend's device ("cpu", "cuda", "cuda:K"; default: a GPU if any).
 
     Attributes (derived, never configured):
         num_envs: N.
@@ -94,9 +124,11 @@ class HumanoidEnv:
         observation_layout: list of (name, size) blocks; num_obs: D.
         weights: current reward weights (a copy of the preset's; the
             balancer may adapt the positive ones).
+        xp, device: the array namespace and device of every (N, ...) array.
     """
 
-    def __init__(self, cfg: EnvConfig, seed: int = 0, robot=None, library: GaitLibrary | None = None) -> None:
+    def __init__(self, cfg: EnvConfig, seed: int = 0, robot=None, library: GaitLibrary | None = None,
+                 backend: str = "mujoco", device: str | None = None) -> None:
         from gaitopt.robot import load_robot
 
         self.cfg = cfg
@@ -112,7 +144,7 @@ class HumanoidEnv:
         self.dt = cfg.control.policy_dt
         self.max_episode_length = int(round(cfg.termination.episode_length_s / self.dt))
         self.weights = dict(cfg.rewards.weights)
-        self.rng = np.random.default_rng(seed)
+        gen = np.random.default_rng(seed)
 
         # ---- gait library: --library FILE, else (presets that need one) the robot's bundled
         # library.h5 if it ships one
@@ -125,9 +157,7 @@ class HumanoidEnv:
         if library is not None:
             if set(library.joint_names) != set(rb.joint_names):
                 raise EnvConfigError("the gait library's joints differ from the robot's")
-            self._lib_cols = np.array([library.joint_names.index(n) for n in rb.joint_names])
-            if np.array_equal(self._lib_cols, np.arange(rb.nu)):
-                self._lib_cols = slice(None)
+            lib_cols = np.array([library.joint_names.index(n) for n in rb.joint_names])
         if needs_library(self.weights) and library is None:
             raise EnvConfigError(
                 f"preset {cfg.rewards.preset!r} has imitation rewards and needs a gait library (--library FILE; "
@@ -136,145 +166,177 @@ class HumanoidEnv:
         if cfg.reference_state_init > 0 and library is None:
             raise EnvConfigError("reference state initialisation needs a gait library (--library FILE)")
 
-        # ---- MuJoCo batch
+        # ---- physics
         self.model, self.index = build_model(
             rb, cfg.control.pd_hz, cfg.termination.contact_bodies, cfg.termination.contact_subtrees
         )
         ix = self.index
-        self.batch = mujoco.batch.Batch(self.model, nsim=self.num_envs, nthread=cfg.sim_threads)
-        b = self.batch
-        self._qpos, self._qvel, self._ctrl = b.bind("qpos"), b.bind("qvel"), b.bind("ctrl")
-        self._warm = b.bind("qacc_warmstart")
-        self._sensordata = b.bind("sensordata")
-        self._site_xpos = b.bind("site_xpos")
-        self._subtree_com = b.bind("subtree_com")
-        self._act_force = b.bind("actuator_force")
-        self._qj, self._dqj, self._cj = as_slice(ix.qpos_joint), as_slice(ix.qvel_joint), as_slice(ix.ctrl_joint)
-        self._ctrl_is_joint_order = isinstance(self._cj, slice) and self._cj == slice(0, rb.nu)
+        self.backend = make_backend(backend, self.model, self.num_envs, cfg.sim_threads, device)
+        be = self.backend
+        self.xp, self.device = be.xp, be.device
+        self._qpos, self._qvel, self._ctrl = be.qpos, be.qvel, be.ctrl
+        self._warm = be.qacc_warmstart
+        self._sensordata = be.sensordata
+        self._site_xpos = be.site_xpos
+        self._subtree_com = be.subtree_com
+        self._act_force = be.actuator_force
 
-        self.standing_q = np.asarray(rb.standing_q, dtype=np.float64)
-        self.q_min, self.q_max = np.asarray(rb.q_min), np.asarray(rb.q_max)
-        self.v_max = np.asarray(rb.v_max)
-        self.torque_limit = np.asarray(rb.torque_limit)
+        def index(idx):  # a slice where contiguous (views), else an index array on the device
+            sl = as_slice(idx)
+            return sl if isinstance(sl, slice) else be.asarray(sl, np.int64)
+
+        self._qj, self._dqj, self._cj = index(ix.qpos_joint), index(ix.qvel_joint), index(ix.ctrl_joint)
+        self._qj_ids, self._cj_ids = be.asarray(ix.qpos_joint, np.int64), be.asarray(ix.ctrl_joint, np.int64)
+        self._dqj_ids = be.asarray(ix.qvel_joint, np.int64)
+        self._sole_sites = be.asarray(ix.sole_sites, np.int64)
+        self._fall_adr = be.asarray(ix.fall_contact_adr, np.int64)
+        self._ctrl_is_joint_order = isinstance(self._cj, slice) and self._cj == slice(0, rb.nu)
+        if library is not None:
+            self._lib_cols = slice(None) if np.array_equal(lib_cols, np.arange(rb.nu)) else be.asarray(lib_cols, np.int64)
+
+        self.standing_q = be.asarray(rb.standing_q)
+        self.q_min, self.q_max = be.asarray(rb.q_min), be.asarray(rb.q_max)
+        self.v_max = be.asarray(rb.v_max)
+        self.torque_limit = be.asarray(rb.torque_limit)
         self.min_base_height = cfg.termination.min_base_height_fraction * rb.standing_base_height
         self.cos_max_tilt = float(np.cos(cfg.termination.max_tilt))
-        self._default_qpos = np.zeros(self.model.nq)
-        self._default_qpos[ix.base_qpos:ix.base_qpos + 7] = [0, 0, rb.standing_base_height, 1, 0, 0, 0]
-        self._default_qpos[ix.qpos_joint] = self.standing_q
+        default_qpos = np.zeros(self.model.nq)
+        default_qpos[ix.base_qpos:ix.base_qpos + 7] = [0, 0, rb.standing_base_height, 1, 0, 0, 0]
+        default_qpos[ix.qpos_joint] = rb.standing_q
+        self._default_qpos = be.asarray(default_qpos)
 
         # ---- buffers
         N, n = self.num_envs, rb.nu
-        self.actions = np.zeros((N, n))
-        self.prev_actions = np.zeros((N, n))
-        self.commands = np.zeros((N, 3))
-        self.phase = np.zeros(N)
-        self.gait_frequency = np.full(N, cfg.commands.default_gait_frequency)
-        self.episode_length = np.zeros(N, dtype=np.int64)
-        self.resample_at = np.zeros(N, dtype=np.int64)
-        self.feet_air_time = np.zeros((N, 2))
-        self.last_contact = np.zeros((N, 2), dtype=bool)
+        self.actions = self._zeros((N, n))
+        self.prev_actions = self._zeros((N, n))
+        self.commands = self._zeros((N, 3))
+        self.phase = self._zeros(N)
+        self.gait_frequency = be.asarray(np.full(N, cfg.commands.default_gait_frequency))
+        self.episode_length = self._zeros(N, np.int64)
+        self.resample_at = self._zeros(N, np.int64)
+        self.feet_air_time = self._zeros((N, 2))
+        self.last_contact = self._zeros((N, 2), np.bool_)
         self.active_terms = [k for k, w in self.weights.items() if w != 0.0]
         rc = cfg.rewards
-        self.posture_joints = np.array([i for i, name in enumerate(rb.joint_names)
-                                        if any(p in name for p in rc.posture_joints)], dtype=np.int64)
-        self.imitated_joints = np.array([i for i, name in enumerate(rb.joint_names)
-                                         if not any(p in name for p in rc.imitation_exclude)], dtype=np.int64)
+        posture = [i for i, name in enumerate(rb.joint_names) if any(p in name for p in rc.posture_joints)]
+        imitated = [i for i, name in enumerate(rb.joint_names) if not any(p in name for p in rc.imitation_exclude)]
+        self.posture_joints = be.asarray(np.array(posture, dtype=np.int64), np.int64)
+        self.imitated_joints = be.asarray(np.array(imitated, dtype=np.int64), np.int64)
         self.base_height_target = rc.base_height_fraction * rb.standing_base_height
         #: name -> (function, parameter names read from the step's quantities, constant kwargs)
         self._terms = {k: _bind_term(k, rc, self) for k in self.active_terms}
-        self._prev_sole = np.zeros((N, 2, 3))
+        self._prev_sole = self._zeros((N, 2, 3))
         #: command curriculum level: the sampling ranges are this fraction of the configured ones
         self.command_level = float(min(max(cfg.commands.curriculum_start, 0.0), 1.0))
         self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
         #: fixed commands (N, 3) set by :meth:`hold_commands` (no resampling), else None
         self._held = None
-        self.episode_sums = {k: np.zeros(N) for k in self.active_terms}
+        self.episode_sums = {k: self._zeros(N) for k in self.active_terms}
         #: per-episode sums of squared tracking errors (logged as RMS, not rewards)
-        self.episode_sq_err = {"lin_vel_xy": np.zeros(N), "yaw_rate": np.zeros(N)}
+        self.episode_sq_err = {"lin_vel_xy": self._zeros(N), "yaw_rate": self._zeros(N)}
         #: per-episode sums of the tracking errors (heading-frame vx, vy; world yaw rate)
-        self.episode_err_sum = np.zeros((N, 3))
+        self.episode_err_sum = self._zeros((N, 3))
         #: low-pass filtered heading-frame velocity and yaw rate (time constant 0.5 s) and the
         #: per-episode sums of its squared planar error and of the squared planar command: the
         #: curriculum's measure of tracking without the step-to-step jitter of exploration
-        self._vel_lp = np.zeros((N, 3))
-        self._lp_err_sq = np.zeros(N)
-        self._cmd_sq = np.zeros(N)
-        self.last_torques = np.zeros((N, n))
+        self._vel_lp = self._zeros((N, 3))
+        self._lp_err_sq = self._zeros(N)
+        self._cmd_sq = self._zeros(N)
+        self.last_torques = self._zeros((N, n))
 
-        self._randomize_model()
+        self._randomize_model(gen)
+        #: the per-step random numbers (numpy: the construction's stream continues; warp: a
+        #: torch generator on the device seeded from it)
+        self.rng = be.rng(gen)
         self.reset()
 
+    # ------------------------------------------------------------ backend helpers
+    def _zeros(self, shape, dtype=None):
+        """Zeros of the backend's kind: float (dtype None), np.int64 or np.bool_."""
+        return self.backend.asarray(np.zeros(shape, dtype=np.float64 if dtype is None else dtype), dtype)
+
+    def _arange(self, n: int):
+        return self.backend.asarray(np.arange(n), np.int64)
+
+    def _mode(self):
+        if self.backend.name == "mujoco":
+            return contextlib.nullcontext()
+        return self.backend.torch.inference_mode()
+
+    @property
+    def batch(self):
+        """The ``mujoco.batch.Batch`` of the mujoco backend (tests and benchmarks step it directly)."""
+        return self.backend.batch
+
+    def reseed(self, seed: int) -> None:
+        """Restart the per-step random numbers from ``seed`` (the walking test's fixed episodes)."""
+        self.rng = self.backend.rng(np.random.default_rng(seed))
+
     # ------------------------------------------------------------ randomisation
-    def _randomize_model(self) -> None:
-        """Per-env friction, masses and armature (once, at construction)."""
+    def _randomize_model(self, gen: np.random.Generator) -> None:
+        """Per-env friction, masses and armature (once, at construction, drawn on the host)."""
         rc = self.cfg.randomization
         if not rc.enabled:
             return
-        N, b, m = self.num_envs, self.batch, self.model
-        fr = b.expand("geom_friction")
-        mu = self.rng.uniform(*rc.friction, size=N)
-        fr[:, :, 0] = mu[:, None]  # contact friction = max of the pair: every geom gets mu
-        mass = b.expand("body_mass")
-        scale = self.rng.uniform(*rc.link_mass_scale, size=(N, 1))
-        mass[:] = m.body_mass[None, :] * scale
-        inertia = b.expand("body_inertia")
-        inertia[:] = m.body_inertia[None, :, :] * scale[:, :, None]
+        N, m = self.num_envs, self.model
+        mu = gen.uniform(*rc.friction, size=N)
+        scale = gen.uniform(*rc.link_mass_scale, size=(N, 1))
+        mass = m.body_mass[None, :] * scale
+        inertia = m.body_inertia[None, :, :] * scale[:, :, None]
         root = self.index.root_body
-        added = self.rng.uniform(*rc.added_base_mass, size=N)
+        added = gen.uniform(*rc.added_base_mass, size=N)
         base_mass = m.body_mass[root] * scale[:, 0]
         mass[:, root] = np.maximum(base_mass + added, 0.2 * base_mass)
         inertia[:, root] *= (mass[:, root] / base_mass)[:, None]
         self.friction = mu
         self.added_base_mass = mass[:, root] - base_mass
+        armature = None
         if tuple(rc.armature_scale) != (1.0, 1.0):
-            arm = b.expand("dof_armature")
-            arm[:] = m.dof_armature[None, :] * self.rng.uniform(*rc.armature_scale, size=arm.shape)
-        b.set_const()
+            armature = m.dof_armature[None, :] * gen.uniform(*rc.armature_scale, size=(N, m.nv))
+        self.backend.set_params(mu, mass, inertia, armature)
 
     # ------------------------------------------------------------ commands & phase
-    def _resample_commands(self, ids: np.ndarray) -> None:
-        if ids.size == 0:
+    def _gait_frequency(self, cmd):
+        if self.library is None:
+            return self.cfg.commands.default_gait_frequency
+        return self.backend.asarray(self.library.frequency(cmd[:, 0], cmd[:, 1]))
+
+    def _resample_commands(self, ids) -> None:
+        k = ids.shape[0]
+        if k == 0:
             return
-        cc = self.cfg.commands
-        k = ids.size
+        xp, cc = self.xp, self.cfg.commands
         if self._held is not None:
             cmd = self._held[ids]
-        else:
-            lv = self.command_level
-            cmd = np.stack([self.rng.uniform(lv * cc.vx[0], lv * cc.vx[1], k),
-                            self.rng.uniform(lv * cc.vy[0], lv * cc.vy[1], k),
-                            self.rng.uniform(lv * cc.yaw_rate[0], lv * cc.yaw_rate[1], k)], axis=1)
-            cmd[self.rng.random(k) < cc.zero_probability] = 0.0
+            self.commands[ids] = cmd
+            self.resample_at[ids] = _NEVER
+            self.gait_frequency[ids] = self._gait_frequency(cmd)
+            return
+        lv = self.command_level
+        cmd = xp.stack([self.rng.uniform(lv * cc.vx[0], lv * cc.vx[1], k),
+                        self.rng.uniform(lv * cc.vy[0], lv * cc.vy[1], k),
+                        self.rng.uniform(lv * cc.yaw_rate[0], lv * cc.yaw_rate[1], k)], axis=1)
+        cmd[self.rng.random(k) < cc.zero_probability] = 0.0
         self.commands[ids] = cmd
         lo, hi = cc.resample_interval_s
-        if self._held is not None:
-            self.resample_at[ids] = np.iinfo(np.int64).max
-            if self.library is not None:
-                self.gait_frequency[ids] = self.library.frequency(cmd[:, 0], cmd[:, 1])
-            else:
-                self.gait_frequency[ids] = cc.default_gait_frequency
-            return
-        self.resample_at[ids] = self.episode_length[ids] + np.round(
-            self.rng.uniform(lo, hi, k) / self.dt
-        ).astype(np.int64)
-        if self.library is not None:
-            self.gait_frequency[ids] = self.library.frequency(cmd[:, 0], cmd[:, 1])
-        else:
-            self.gait_frequency[ids] = cc.default_gait_frequency
+        self.resample_at[ids] = self.episode_length[ids] + xp.astype(xp.round(self.rng.uniform(lo, hi, k) / self.dt),
+                                                                     xp.int64)
+        self.gait_frequency[ids] = self._gait_frequency(cmd)
 
-    def hold_commands(self, commands: np.ndarray | None) -> None:
+    @_in_backend_mode
+    def hold_commands(self, commands) -> None:
         """Fix every env's command to the rows of ``commands`` (N, 3) (no resampling); None: sample again."""
         if commands is None:
             self._held = None
             return
-        cmd = np.asarray(commands, dtype=np.float64)
-        if cmd.shape != (self.num_envs, 3):
-            raise ValueError(f"commands must have shape {(self.num_envs, 3)}, got {cmd.shape}")
-        self._held = cmd.copy()
-        self._resample_commands(np.arange(self.num_envs))
-        self.resample_at[:] = np.iinfo(np.int64).max
+        cmd = self.backend.asarray(self.backend.to_numpy(commands))
+        if tuple(cmd.shape) != (self.num_envs, 3):
+            raise ValueError(f"commands must have shape {(self.num_envs, 3)}, got {tuple(cmd.shape)}")
+        self._held = cmd
+        self._resample_commands(self._arange(self.num_envs))
+        self.resample_at[:] = _NEVER
 
-    def _update_curriculum(self, relative_error: np.ndarray) -> None:
+    def _update_curriculum(self, relative_error) -> None:
         """Collect the relative tracking errors (k,) of episodes that ended; every
         ``curriculum_interval`` policy steps, widen the command ranges by one step if their mean
         is below ``curriculum_threshold``.
@@ -284,8 +346,9 @@ class HumanoidEnv:
         0 for perfect tracking.
         """
         cc = self.cfg.commands
-        self._curr_sum += float(np.sum(relative_error))
-        self._curr_count += int(relative_error.size)
+        if relative_error.shape[0]:
+            self._curr_sum += float(self.xp.sum(relative_error))
+            self._curr_count += int(relative_error.shape[0])
         self._curr_steps += 1
         if self._curr_steps < cc.curriculum_interval:
             return
@@ -295,46 +358,50 @@ class HumanoidEnv:
         self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
 
     # ------------------------------------------------------------ reset
-    def reset(self, ids: np.ndarray | None = None) -> np.ndarray:
+    @_in_backend_mode
+    def reset(self, ids=None):
         """Reset environments ``ids`` (all if None); returns the (N, D) observation."""
-        N = self.num_envs
-        ids = np.arange(N) if ids is None else np.asarray(ids, dtype=np.int64)
-        if ids.size:
+        ids = self._arange(self.num_envs) if ids is None else self.backend.asarray(ids, np.int64)
+        if ids.shape[0]:
             self._reset_ids(ids)
         return self.observe()
 
-    def _reset_ids(self, ids: np.ndarray) -> None:
-        k, ix, rc = ids.size, self.index, self.cfg.randomization
+    def _reset_ids(self, ids) -> None:
+        xp, ix, rc = self.xp, self.index, self.cfg.randomization
+        ids = self.backend.asarray(ids, np.int64)
+        k = ids.shape[0]
         self.episode_length[ids] = 0
         self._resample_commands(ids)
-        qpos = np.repeat(self._default_qpos[None], k, axis=0)
-        qvel = np.zeros((k, self.model.nv))
+        qpos = xp.tile(self._default_qpos[None], (k, 1))
+        qvel = self._zeros((k, self.model.nv))
         noise = rc.init_joint_noise if rc.enabled else 0.0
-        qpos[:, ix.qpos_joint] += self.rng.uniform(-noise, noise, (k, self.num_actions))
+        qpos[:, self._qj] += self.rng.uniform(-noise, noise, (k, self.num_actions))
         # random initial heading
-        yaw = self.rng.uniform(-np.pi, np.pi, k)
-        base_quat = np.stack([np.cos(yaw / 2), np.zeros(k), np.zeros(k), np.sin(yaw / 2)], axis=1)
-        phase = np.zeros(k)
+        yaw = self.rng.uniform(-math.pi, math.pi, k)
+        zero = xp.zeros_like(yaw)
+        base_quat = xp.stack([xp.cos(yaw / 2), zero, zero, xp.sin(yaw / 2)], axis=1)
+        phase = xp.zeros_like(yaw)
         rsi = self.rng.random(k) < self.cfg.reference_state_init
-        if rsi.any():
-            r_ids = np.flatnonzero(rsi)
-            phase[r_ids] = self.rng.random(r_ids.size)
+        if bool(xp.any(rsi)):
+            r_ids = xp.nonzero(rsi)[0]
+            phase[r_ids] = self.rng.random(r_ids.shape[0])
             cmd = self.commands[ids[r_ids]]
             ref = self.library.reference(phase[r_ids], cmd[:, 0], cmd[:, 1])
-            qpos[np.ix_(r_ids, ix.qpos_joint)] = ref.q[:, self._lib_cols]
-            qvel[np.ix_(r_ids, ix.qvel_joint)] = ref.dq[:, self._lib_cols]
-            qpos[r_ids, ix.base_qpos + 2] = ref.base_height
-            base_quat[r_ids] = quat_mul(base_quat[r_ids], ref.base_quat)
-            c, s = np.cos(yaw[r_ids]), np.sin(yaw[r_ids])
+            be = self.backend
+            qpos[r_ids[:, None], self._qj_ids[None, :]] = be.asarray(ref.q[:, self._lib_cols])
+            qvel[r_ids[:, None], self._dqj_ids[None, :]] = be.asarray(ref.dq[:, self._lib_cols])
+            qpos[r_ids, ix.base_qpos + 2] = be.asarray(ref.base_height)
+            base_quat[r_ids] = quat_mul(base_quat[r_ids], be.asarray(ref.base_quat))
+            c, s = xp.cos(yaw[r_ids]), xp.sin(yaw[r_ids])
             qvel[r_ids, ix.base_qvel] = c * cmd[:, 0] - s * cmd[:, 1]
             qvel[r_ids, ix.base_qvel + 1] = s * cmd[:, 0] + c * cmd[:, 1]
             qvel[r_ids, ix.base_qvel + 5] = cmd[:, 2]
         qpos[:, ix.base_qpos + 3:ix.base_qpos + 7] = base_quat
-        self._qpos[ids] = qpos
-        self._qvel[ids] = qvel
+        self._qpos[ids] = xp.astype(qpos, self._qpos.dtype)
+        self._qvel[ids] = xp.astype(qvel, self._qvel.dtype)
         self._warm[ids] = 0.0
-        targets = qpos[:, ix.qpos_joint]
-        self._ctrl[np.ix_(ids, ix.ctrl_joint)] = targets
+        targets = qpos[:, self._qj]
+        self._ctrl[ids[:, None], self._cj_ids[None, :]] = xp.astype(targets, self._ctrl.dtype)
         self.phase[ids] = phase
         self.actions[ids] = 0.0
         self.prev_actions[ids] = 0.0
@@ -348,20 +415,21 @@ class HumanoidEnv:
         self._vel_lp[ids] = 0.0
         self._lp_err_sq[ids] = 0.0
         self._cmd_sq[ids] = 0.0
-        self._prev_sole[ids] = np.nan  # no sole velocity on the first step after a reset
+        self._prev_sole[ids] = math.nan  # no sole velocity on the first step after a reset
 
     # ------------------------------------------------------------ state access
-    def base_quat(self) -> np.ndarray:
+    def base_quat(self):
         o = self.index.base_qpos
         return self._qpos[:, o + 3:o + 7]
 
-    def joint_q(self) -> np.ndarray:
+    def joint_q(self):
         return self._qpos[:, self._qj]
 
-    def joint_dq(self) -> np.ndarray:
+    def joint_dq(self):
         return self._qvel[:, self._dqj]
 
-    def observe(self) -> np.ndarray:
+    @_in_backend_mode
+    def observe(self):
         """(N, D) float32 observation of the current state (see rl.observation)."""
         o, v = self.index.base_qpos, self.index.base_qvel
         return build_observation(
@@ -378,22 +446,23 @@ class HumanoidEnv:
         )
 
     # ------------------------------------------------------------ step
-    def step(self, actions: np.ndarray) -> StepResult:
+    @_in_backend_mode
+    def step(self, actions) -> StepResult:
         """Apply (N, n) raw actions for one policy period; see :class:`StepResult`."""
-        cc = self.cfg.control
-        a = np.clip(np.asarray(actions, dtype=np.float64), -cc.action_clip, cc.action_clip)
-        if a.shape != (self.num_envs, self.num_actions):
-            raise ValueError(f"actions must have shape {(self.num_envs, self.num_actions)}, got {a.shape}")
+        xp, cc = self.xp, self.cfg.control
+        a = xp.clip(self.backend.asarray(actions), -cc.action_clip, cc.action_clip)
+        if tuple(a.shape) != (self.num_envs, self.num_actions):
+            raise ValueError(f"actions must have shape {(self.num_envs, self.num_actions)}, got {tuple(a.shape)}")
         self.prev_actions[:] = self.actions
         self.actions[:] = a
-        targets = self.standing_q + cc.action_scale * a
+        targets = xp.astype(self.standing_q + cc.action_scale * a, self._ctrl.dtype)
         if self._ctrl_is_joint_order:
             self._ctrl[:] = targets
         else:
-            self._ctrl[:, self.index.ctrl_joint] = targets
-        self.batch.step(nstep=self.decimation)
+            self._ctrl[:, self._cj] = targets
+        self.backend.step(self.decimation)
         self.episode_length += 1
-        self.phase = np.mod(self.phase + self.gait_frequency * self.dt, 1.0)
+        self.phase = xp.remainder(self.phase + self.gait_frequency * self.dt, 1.0)
 
         # ---- state
         ix = self.index
@@ -405,21 +474,20 @@ class HumanoidEnv:
         q, dq = self.joint_q(), self.joint_dq()
         sd = self._sensordata
         fa = ix.foot_force_adr
-        foot_force = np.stack(
-            [np.linalg.norm(sd[:, fa[0]:fa[0] + 3], axis=1), np.linalg.norm(sd[:, fa[1]:fa[1] + 3], axis=1)], axis=1
-        )
+        foot_force = xp.stack([xp.linalg.vector_norm(sd[:, fa[0]:fa[0] + 3], axis=1),
+                               xp.linalg.vector_norm(sd[:, fa[1]:fa[1] + 3], axis=1)], axis=1)
         contact = foot_force > self.cfg.rewards.contact_force_threshold
         contact_filt = contact | self.last_contact
         first_contact = (self.feet_air_time > 0.0) & contact_filt
-        self.feet_air_time += self.dt
-        air_time_at_contact = self.feet_air_time.copy()
-        self.feet_air_time *= ~contact_filt
+        air_time_at_contact = self.feet_air_time + self.dt
+        self.feet_air_time = air_time_at_contact * xp.astype(~contact_filt, air_time_at_contact.dtype)
         self.last_contact = contact
 
         # ---- terminations
         base_z = self._qpos[:, o + 2]
-        body_contact = (sd[:, ix.fall_contact_adr] > 0.5).any(axis=1) if ix.fall_contact_adr.size else False
-        fallen = body_contact | (base_z < self.min_base_height) | (grav[:, 2] > -self.cos_max_tilt)
+        fallen = (base_z < self.min_base_height) | (grav[:, 2] > -self.cos_max_tilt)
+        if ix.fall_contact_adr.size:
+            fallen = fallen | xp.any(sd[:, self._fall_adr] > 0.5, axis=1)
         time_out = self.episode_length >= self.max_episode_length
         terminated = fallen & ~time_out
         done = fallen | time_out
@@ -427,7 +495,7 @@ class HumanoidEnv:
         # heading-frame velocity and world yaw rate, and their 0.5 s low-pass (the curriculum's
         # measure, and the yaw rate that tracking_ang_vel rewards when yaw_rate_filter is on)
         hv = heading_velocity(quat, self._qvel[:, v:v + 3], ang_body)
-        self._vel_lp += (self.dt / 0.5) * (hv - self._vel_lp)
+        self._vel_lp += (self.dt / 0.5) * (xp.astype(hv, self._vel_lp.dtype) - self._vel_lp)
 
         # ---- rewards: every active term is its function in rl.rewards, called with the
         # quantities its parameters name (computed at most once per step, on demand)
@@ -437,68 +505,78 @@ class HumanoidEnv:
         terms = {k: fn(**{p: getattr(qs, p) for p in params}, **consts)
                  for k, (fn, params, consts) in self._terms.items()}
         reward, weighted = R.combine(terms, self.weights, self.dt, self.cfg.rewards.only_positive)
-        self._prev_sole[:] = self._site_xpos[:, ix.sole_sites]
+        self._prev_sole[:] = self._site_xpos[:, self._sole_sites]
         for k, val in weighted.items():
             self.episode_sums[k] += val
         err = hv - self.commands
-        self.episode_sq_err["lin_vel_xy"] += np.sum(err[:, :2] ** 2, axis=1)
+        self.episode_sq_err["lin_vel_xy"] += xp.sum(err[:, :2] ** 2, axis=1)
         self.episode_sq_err["yaw_rate"] += err[:, 2] ** 2
         self.episode_err_sum += err
-        self._lp_err_sq += np.sum((self._vel_lp[:, :2] - self.commands[:, :2]) ** 2, axis=1)
-        self._cmd_sq += np.sum(self.commands[:, :2] ** 2, axis=1)
+        self._lp_err_sq += xp.sum((self._vel_lp[:, :2] - self.commands[:, :2]) ** 2, axis=1)
+        self._cmd_sq += xp.sum(self.commands[:, :2] ** 2, axis=1)
 
         # ---- episode bookkeeping and resets
         log: dict = {}
-        done_ids = np.flatnonzero(done)
-        if done_ids.size:
-            steps = np.maximum(self.episode_length[done_ids], 1)
+        done_ids = xp.nonzero(done)[0]
+        lasted = self._zeros(0)
+        if done_ids.shape[0]:
+            steps = xp.clip(self.episode_length[done_ids], min=1)
+            stats = {}
             for k, s in self.episode_sums.items():
-                log[f"episode/{k}"] = float(np.mean(s[done_ids] / steps))
+                stats[f"episode/{k}"] = xp.mean(s[done_ids] / steps)
             for k, s in self.episode_sq_err.items():
-                log[f"episode/rmse_{k}"] = float(np.mean(np.sqrt(s[done_ids] / steps)))
+                stats[f"episode/rmse_{k}"] = xp.mean(xp.sqrt(s[done_ids] / steps))
             mean_err = self.episode_err_sum[done_ids] / steps[:, None]
-            log["episode/mean_err_lin_vel_xy"] = float(np.mean(np.linalg.norm(mean_err[:, :2], axis=1)))
-            log["episode/mean_err_yaw_rate"] = float(np.mean(np.abs(mean_err[:, 2])))
-            log["episode/length_s"] = float(np.mean(steps) * self.dt)
-            log["episode/num_done"] = int(done_ids.size)
-            log["episode/fall_fraction"] = float(np.mean(terminated[done_ids]))
+            stats["episode/mean_err_lin_vel_xy"] = xp.mean(xp.linalg.vector_norm(mean_err[:, :2], axis=1))
+            stats["episode/mean_err_yaw_rate"] = xp.mean(xp.abs(mean_err[:, 2]))
+            stats["episode/length_s"] = xp.mean(xp.astype(steps, mean_err.dtype)) * self.dt
+            stats["episode/fall_fraction"] = xp.mean(xp.astype(terminated[done_ids], mean_err.dtype))
+            log = self._to_floats(stats)
+            log["episode/num_done"] = int(done_ids.shape[0])
             # tracking relative to standing still (1), of the episodes that lasted (a fall in the
             # first seconds says nothing of tracking) and were commanded to move
             ok = (steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s) & (self._cmd_sq[done_ids] > 0)
-            lasted = np.sqrt(self._lp_err_sq[done_ids][ok] / self._cmd_sq[done_ids][ok])
-            if lasted.size:
-                log["curriculum/relative_error"] = float(np.mean(lasted))
+            lasted = xp.sqrt(self._lp_err_sq[done_ids][ok] / self._cmd_sq[done_ids][ok])
+            if lasted.shape[0]:
+                log["curriculum/relative_error"] = float(xp.mean(lasted))
             self._reset_ids(done_ids)
-        else:
-            lasted = np.zeros(0)
         self._update_curriculum(lasted)
-        if done_ids.size:
+        if done_ids.shape[0]:
             log["curriculum/command_level"] = self.command_level
-        resample = np.flatnonzero(self.episode_length >= self.resample_at)
+        resample = xp.nonzero(self.episode_length >= self.resample_at)[0]
         self._resample_commands(resample)
         self._push()
-        return StepResult(self.observe(), reward.astype(np.float32), done, time_out, log)
+        return StepResult(self.observe(), xp.astype(reward, xp.float32), done, time_out, log)
+
+    def _to_floats(self, stats: dict) -> dict:
+        """0-d arrays -> Python floats (torch: one device-to-host copy for all)."""
+        if self.backend.name == "mujoco":
+            return {k: float(v) for k, v in stats.items()}
+        vals = self.xp.stack([self.xp.astype(v, self.backend.dtype) for v in stats.values()]).tolist()
+        return dict(zip(stats, vals))
 
     def _push(self) -> None:
         rc = self.cfg.randomization
         if not rc.enabled or rc.push_interval_s <= 0:
             return
-        ids = np.flatnonzero(self.rng.random(self.num_envs) < self.dt / rc.push_interval_s)
-        if ids.size == 0:
+        xp = self.xp
+        ids = xp.nonzero(self.rng.random(self.num_envs) < self.dt / rc.push_interval_s)[0]
+        k = ids.shape[0]
+        if k == 0:
             return
         v = self.index.base_qvel
         scale = self.command_level if rc.push_curriculum else 1.0
-        dv = np.zeros((ids.size, 6))
-        dv[:, :2] = self.rng.uniform(-rc.push_lin_vel, rc.push_lin_vel, (ids.size, 2)) * scale
-        dv[:, 3:6] = self.rng.uniform(-rc.push_ang_vel, rc.push_ang_vel, (ids.size, 3)) * scale
-        self._qvel[ids, v:v + 6] += dv
+        dv = self._zeros((k, 6))
+        dv[:, :2] = self.rng.uniform(-rc.push_lin_vel, rc.push_lin_vel, (k, 2)) * scale
+        dv[:, 3:6] = self.rng.uniform(-rc.push_ang_vel, rc.push_ang_vel, (k, 3)) * scale
+        self._qvel[ids, v:v + 6] += xp.astype(dv, self._qvel.dtype)
 
-    def torques(self) -> np.ndarray:
-        """(N, n) actuator torques of the last physics substep, joint order [N m]."""
-        return np.array(self._act_force[:, self.index.ctrl_joint])
+    def torques(self):
+        """(N, n) actuator torques of the last physics substep, joint order [N m] (a copy)."""
+        return self._act_force[:, self._cj_ids]
 
     def close(self) -> None:
-        self.batch = None
+        self.backend.close()
 
 
 def _bind_term(name: str, rc, env: "HumanoidEnv"):
@@ -532,111 +610,109 @@ class _Quantities:
         self.__dict__.update(known)
 
     @functools.cached_property
-    def num_envs(self) -> int:
-        return self._env.num_envs
-
-    @functools.cached_property
     def _reference(self):
         e = self._env
         need = [f for t, f in (("imitation_joints", "q"), ("imitation_feet", "feet_rel_com")) if t in e._terms]
         return e.library.reference(e.phase, e.commands[:, 0], e.commands[:, 1], fields=need)
 
     @functools.cached_property
-    def q_ref(self) -> np.ndarray:
+    def q_ref(self):
         """(N, m) the library's joint reference of the imitated joints."""
-        return self._reference.q[:, self._env._lib_cols][:, self._env.imitated_joints]
+        e = self._env
+        return e.backend.asarray(self._reference.q[:, e._lib_cols][:, e.imitated_joints])
 
     @functools.cached_property
-    def q_imitated(self) -> np.ndarray:
+    def q_imitated(self):
         """(N, m) the imitated joints' positions."""
         return self.q[:, self._env.imitated_joints]
 
     @functools.cached_property
-    def feet_ref(self) -> np.ndarray:
-        return self._reference.feet_rel_com
+    def feet_ref(self):
+        return self._env.backend.asarray(self._reference.feet_rel_com)
 
     @functools.cached_property
-    def feet_rel_com(self) -> np.ndarray:
+    def feet_rel_com(self):
         e = self._env
-        feet = e._site_xpos[:, e.index.sole_sites] - e._subtree_com[:, e.index.root_body][:, None]
+        feet = e._site_xpos[:, e._sole_sites] - e._subtree_com[:, e.index.root_body][:, None]
         return yaw_rotate_inverse(e.base_quat(), feet)
 
     @functools.cached_property
-    def command_xy(self) -> np.ndarray:
+    def command_xy(self):
         return self._env.commands[:, :2]
 
     @functools.cached_property
-    def command_yaw(self) -> np.ndarray:
+    def command_yaw(self):
         return self._env.commands[:, 2]
 
     @functools.cached_property
-    def vel_xy(self) -> np.ndarray:
+    def vel_xy(self):
         return self.lin_body[:, :2]
 
     @functools.cached_property
-    def vel_z(self) -> np.ndarray:
+    def vel_z(self):
         return self.lin_body[:, 2]
 
     @functools.cached_property
-    def yaw_rate(self) -> np.ndarray:
+    def yaw_rate(self):
         if self._env.cfg.rewards.yaw_rate_filter:
             return self._env._vel_lp[:, 2]  # world yaw rate, 0.5 s low-pass
         return self.ang_vel_body[:, 2]
 
     @functools.cached_property
-    def action(self) -> np.ndarray:
+    def action(self):
         return self._env.actions
 
     @functools.cached_property
-    def prev_action(self) -> np.ndarray:
+    def prev_action(self):
         return self._env.prev_actions
 
     @functools.cached_property
-    def v_max(self) -> np.ndarray:
+    def v_max(self):
         return self._env.v_max
 
     @functools.cached_property
-    def q_min(self) -> np.ndarray:
+    def q_min(self):
         return self._env.q_min
 
     @functools.cached_property
-    def q_max(self) -> np.ndarray:
+    def q_max(self):
         return self._env.q_max
 
     @functools.cached_property
-    def tau(self) -> np.ndarray:
+    def tau(self):
         e = self._env
-        return e._act_force if e._ctrl_is_joint_order else e._act_force[:, e.index.ctrl_joint]
+        return e._act_force if e._ctrl_is_joint_order else e._act_force[:, e._cj]
 
     @functools.cached_property
-    def q_posture(self) -> np.ndarray:
+    def q_posture(self):
         return self.q[:, self._env.posture_joints]
 
     @functools.cached_property
-    def q_posture_default(self) -> np.ndarray:
+    def q_posture_default(self):
         return self._env.standing_q[self._env.posture_joints]
 
     @functools.cached_property
-    def stance(self) -> np.ndarray:
+    def stance(self):
         e = self._env
-        standing = (np.linalg.norm(e.commands[:, :2], axis=1) < 0.1) & (np.abs(e.commands[:, 2]) < 0.1)
+        xp = e.xp
+        standing = (xp.linalg.vector_norm(e.commands[:, :2], axis=1) < 0.1) & (xp.abs(e.commands[:, 2]) < 0.1)
         return R.stance_mask(e.phase, standing, e.cfg.rewards.double_support)
 
     @functools.cached_property
-    def _sole(self) -> np.ndarray:
-        return np.array(self._env._site_xpos[:, self._env.index.sole_sites])
+    def _sole(self):
+        return self._env._site_xpos[:, self._env._sole_sites]  # a copy (index array)
 
     @functools.cached_property
-    def sole_z(self) -> np.ndarray:
+    def sole_z(self):
         return self._sole[:, :, 2]
 
     @functools.cached_property
-    def sole_vel_xy(self) -> np.ndarray:
+    def sole_vel_xy(self):
         e = self._env
         vel = (self._sole[:, :, :2] - e._prev_sole[:, :, :2]) / e.dt
-        return np.nan_to_num(vel, nan=0.0)
+        return e.xp.where(e.xp.isnan(vel), 0.0, vel)
 
     @functools.cached_property
-    def lateral(self) -> np.ndarray:
+    def lateral(self):
         d = (self._sole[:, 0] - self._sole[:, 1])[:, None]
         return yaw_rotate_inverse(self._env.base_quat(), d)[:, 0, 1]

@@ -1,8 +1,8 @@
-"""Policy observation: layout and construction, engine-agnostic (plain numpy).
+"""Policy observation: layout and construction, engine-agnostic (numpy arrays or torch tensors).
 
 This module is shared by the MuJoCo training environment (``rl.env``) and the
 PyBullet sim-to-sim benchmark, so that both build bit-for-bit the same policy
-input from the same physical state.  It depends on numpy and the robot layer's
+input from the same physical state.  It depends on the array helpers and the robot layer's
 rotations (``gaitopt.robot.rotations``) only.
 
 Conventions (all arrays batched over N robots, float):
@@ -29,10 +29,10 @@ The observation is the concatenation of the blocks of
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 
-import numpy as np
-
+from gaitopt.arrays import as_float
 # the project's one copy of the rotation helpers (re-exported here for the observation's users)
 from gaitopt.robot.rotations import projected_gravity, quat_rotate, quat_rotate_inverse
 
@@ -97,26 +97,29 @@ def layout_slices(layout: list[tuple[str, int]]) -> dict[str, slice]:
     return out
 
 
-def clock(phase: np.ndarray) -> np.ndarray:
+def clock(phase):
     """(N, 3) clock input (phase, sin 2*pi*phase, cos 2*pi*phase) for phase (N,) in [0, 1)."""
-    ph = np.asarray(phase, dtype=np.float64)
-    ang = 2.0 * np.pi * ph
-    return np.stack([ph, np.sin(ang), np.cos(ang)], axis=1)
+    xp, ph = as_float(phase)
+    ang = 2.0 * math.pi * ph
+    return xp.stack([ph, xp.sin(ang), xp.cos(ang)], axis=1)
 
 
 def build_observation(
-    base_quat: np.ndarray,
-    base_lin_vel_world: np.ndarray,
-    base_ang_vel_body: np.ndarray,
-    joint_q: np.ndarray,
-    joint_dq: np.ndarray,
-    command: np.ndarray,
-    phase: np.ndarray,
-    prev_action: np.ndarray,
-    standing_q: np.ndarray,
+    base_quat,
+    base_lin_vel_world,
+    base_ang_vel_body,
+    joint_q,
+    joint_dq,
+    command,
+    phase,
+    prev_action,
+    standing_q,
     scales: ObservationScales = ObservationScales(),
-) -> np.ndarray:
+):
     """Build the (N, D) float32 policy observation; see the module docstring for conventions.
+
+    Numpy arrays in, a numpy array out; torch tensors in, a tensor on their device out
+    (:mod:`gaitopt.arrays`).
 
     Args:
         base_quat: (N, 4) wxyz.
@@ -132,22 +135,21 @@ def build_observation(
     Returns:
         (N, D) float32 with D = ``observation_size(observation_layout(n))``.
     """
-    q = np.asarray(base_quat, dtype=np.float64)
-    n = np.asarray(joint_q).shape[1]
-    lin_body = quat_rotate_inverse(q, base_lin_vel_world)
-    cmd = np.asarray(command, dtype=np.float64)
-    cmd_scale = np.array([scales.lin_vel, scales.lin_vel, scales.ang_vel])
+    xp, q, lin_w, ang_b, jq, jdq, cmd, prev, q0 = as_float(
+        base_quat, base_lin_vel_world, base_ang_vel_body, joint_q, joint_dq, command, prev_action, standing_q)
+    n = jq.shape[1]
+    lin_body = quat_rotate_inverse(q, lin_w)
     blocks = {
         "clock": clock(phase),
         "base_lin_vel": lin_body * scales.lin_vel,
-        "base_ang_vel": np.asarray(base_ang_vel_body, dtype=np.float64) * scales.ang_vel,
+        "base_ang_vel": ang_b * scales.ang_vel,
         "projected_gravity": projected_gravity(q),
-        "command": cmd * cmd_scale,
-        "joint_pos": (np.asarray(joint_q, dtype=np.float64) - np.asarray(standing_q)) * scales.joint_pos,
-        "joint_vel": np.asarray(joint_dq, dtype=np.float64) * scales.joint_vel,
-        "prev_action": np.asarray(prev_action, dtype=np.float64),
+        "command": xp.stack([cmd[:, 0] * scales.lin_vel, cmd[:, 1] * scales.lin_vel, cmd[:, 2] * scales.ang_vel],
+                            axis=1),
+        "joint_pos": (jq - q0) * scales.joint_pos,
+        "joint_vel": jdq * scales.joint_vel,
+        "prev_action": prev,
     }
     layout = observation_layout(n)
-    obs = np.concatenate([blocks[name] for name, _ in layout], axis=1)
-    np.clip(obs, -scales.clip, scales.clip, out=obs)
-    return obs.astype(np.float32)
+    obs = xp.concat([xp.astype(blocks[name], cmd.dtype) for name, _ in layout], axis=1)
+    return xp.astype(xp.clip(obs, -scales.clip, scales.clip), xp.float32)

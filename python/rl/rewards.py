@@ -1,7 +1,8 @@
 """Reward terms of the paper (Table II, Eq. 1-2), one small named function each.
 
-Every term returns the *unweighted* value, an (N,) float64 array over the N
-environments; the environment multiplies it by the preset's weight (and by the
+Every term returns the *unweighted* value, an (N,) floating array over the N
+environments (numpy arrays in, numpy out; torch tensors in, tensors on their device out:
+each function takes its array namespace from its inputs, :mod:`gaitopt.arrays`); the environment multiplies it by the preset's weight (and by the
 policy period dt, legged_gym style, see :func:`combine`).  Sign conventions:
 penalties are returned positive and get negative weights.
 
@@ -11,57 +12,61 @@ what ``presets.yaml`` must use.
 
 from __future__ import annotations
 
-from typing import Callable, Mapping
+from typing import Any, Callable, Mapping
 
 import numpy as np
 
+from gaitopt.arrays import float_dtype, namespace
 
-def imitation_joints(q_imitated: np.ndarray, q_ref: np.ndarray, sigma: float = 0.2) -> np.ndarray:
+
+def imitation_joints(q_imitated, q_ref, sigma: float = 0.2):
     """Eq. 1: exp(-sum_i (q_i - q*_i)^2 / sigma) over the imitated joints (all but
     ``RewardConfig.imitation_exclude``); q_imitated, q_ref (N, m) [rad]."""
-    return np.exp(-np.sum(np.square(q_imitated - q_ref), axis=1) / sigma)
+    xp = namespace(q_imitated, q_ref)
+    return xp.exp(-xp.sum(xp.square(q_imitated - q_ref), axis=1) / sigma)
 
 
-def imitation_feet(feet_rel_com: np.ndarray, feet_ref: np.ndarray, sigma: float = 0.1) -> np.ndarray:
+def imitation_feet(feet_rel_com, feet_ref, sigma: float = 0.1):
     """Eq. 2: exp(-sum_{i=0..1} |x_i - x*_i| / sigma); feet (N, 2, 3) sole positions relative to the CoM [m].
 
     |.| is the Euclidean distance of each foot's 3-vector.
     """
-    return np.exp(-np.sum(np.linalg.norm(feet_rel_com - feet_ref, axis=2), axis=1) / sigma)
+    xp = namespace(feet_rel_com, feet_ref)
+    return xp.exp(-xp.sum(xp.linalg.vector_norm(feet_rel_com - feet_ref, axis=2), axis=1) / sigma)
 
 
 #: Tracking kernels: "abs" is the paper's exp(-|e| / sigma), "square" legged_gym's exp(-e^2 / sigma).
 TRACKING_KERNELS = ("abs", "square")
 
 
-def _kernel(err: np.ndarray, sigma: float, kernel: str) -> np.ndarray:
+def _kernel(err, sigma: float, kernel: str):
+    xp = namespace(err)
     if kernel == "abs":
-        return np.exp(-err / sigma)
+        return xp.exp(-err / sigma)
     if kernel == "square":
-        return np.exp(-np.square(err) / sigma)
+        return xp.exp(-xp.square(err) / sigma)
     raise ValueError(f"unknown tracking kernel {kernel!r}; choose one of {TRACKING_KERNELS}")
 
 
-def tracking_lin_vel(command_xy: np.ndarray, vel_xy: np.ndarray, sigma: float = 0.25,
-                     kernel: str = "abs") -> np.ndarray:
+def tracking_lin_vel(command_xy, vel_xy, sigma: float = 0.25, kernel: str = "abs"):
     """exp(-||V*_xy - V_xy|| / sigma) ("abs") or exp(-||.||^2 / sigma) ("square"); (N, 2) [m/s]."""
-    return _kernel(np.linalg.norm(command_xy - vel_xy, axis=1), sigma, kernel)
+    xp = namespace(command_xy, vel_xy)
+    return _kernel(xp.linalg.vector_norm(command_xy - vel_xy, axis=1), sigma, kernel)
 
 
-def tracking_ang_vel(command_yaw: np.ndarray, yaw_rate: np.ndarray, sigma: float = 0.25,
-                     kernel: str = "abs") -> np.ndarray:
+def tracking_ang_vel(command_yaw, yaw_rate, sigma: float = 0.25, kernel: str = "abs"):
     """exp(-|w*_z - w_z| / sigma) ("abs") or exp(-|.|^2 / sigma) ("square"); (N,) yaw rates [rad/s]."""
-    return _kernel(np.abs(command_yaw - yaw_rate), sigma, kernel)
+    xp = namespace(command_yaw, yaw_rate)
+    return _kernel(xp.abs(command_yaw - yaw_rate), sigma, kernel)
 
 
-def no_fly(foot_force: np.ndarray, threshold: float = 0.1) -> np.ndarray:
+def no_fly(foot_force, threshold: float = 0.1):
     """[sum_i [F_i > threshold] == 1]: 1 when exactly one foot is loaded; foot_force (N, 2) [N]."""
-    return (np.sum(foot_force > threshold, axis=1) == 1).astype(np.float64)
+    xp = namespace(foot_force)
+    return xp.astype(xp.sum(xp.astype(foot_force > threshold, xp.int64), axis=1) == 1, float_dtype(xp, foot_force))
 
 
-def feet_air_time(
-    air_time: np.ndarray, first_contact: np.ndarray, command_xy: np.ndarray, target: float = 0.5
-) -> np.ndarray:
+def feet_air_time(air_time, first_contact, command_xy, target: float = 0.5):
     """sum_i (t_air,i - target) * [foot i touches down now], zero for |command_xy| < 0.1.
 
     The paper's "sum_i t_i [F_i < 0]" is read as legged_gym's ``feet_air_time``
@@ -73,62 +78,72 @@ def feet_air_time(
         command_xy: (N, 2) commanded planar velocity [m/s].
         target: air time that earns zero [s].
     """
-    rew = np.sum((air_time - target) * first_contact, axis=1)
-    return rew * (np.linalg.norm(command_xy, axis=1) > 0.1)
+    xp = namespace(air_time, command_xy)
+    dtype = float_dtype(xp, air_time)
+    rew = xp.sum((air_time - target) * xp.astype(first_contact, dtype), axis=1)
+    return rew * xp.astype(xp.linalg.vector_norm(command_xy, axis=1) > 0.1, dtype)
 
 
-def action_rate(action: np.ndarray, prev_action: np.ndarray) -> np.ndarray:
+def action_rate(action, prev_action):
     """||a_t - a_{t-1}||^2; (N, n) raw policy actions."""
-    return np.sum(np.square(action - prev_action), axis=1)
+    xp = namespace(action, prev_action)
+    return xp.sum(xp.square(action - prev_action), axis=1)
 
 
-def motor_velocity_limit(dq: np.ndarray, v_max: np.ndarray, soft: float = 0.9) -> np.ndarray:
+def motor_velocity_limit(dq, v_max, soft: float = 0.9):
     """sum_i max(|dq_i| - soft * dq_max,i, 0); dq (N, n), v_max (n,) [rad/s]."""
-    return np.sum(np.maximum(np.abs(dq) - soft * v_max, 0.0), axis=1)
+    xp = namespace(dq, v_max)
+    return xp.sum(xp.clip(xp.abs(dq) - soft * v_max, min=0.0), axis=1)
 
 
-def termination(terminated: np.ndarray) -> np.ndarray:
+def termination(terminated):
     """[t < t_max]: 1 where the episode ended by a fall (not by the time-out); (N,) bool."""
-    return terminated.astype(np.float64)
+    xp = namespace(terminated)
+    return xp.astype(terminated, float_dtype(xp))
 
 
-def motor_position_limit(q: np.ndarray, q_min: np.ndarray, q_max: np.ndarray, soft: float = 0.9) -> np.ndarray:
+def motor_position_limit(q, q_min, q_max, soft: float = 0.9):
     """sum_i distance of q_i outside the soft range (the central ``soft`` fraction of [q_min, q_max]) [rad]."""
+    xp = namespace(q, q_min, q_max)
     mid, half = 0.5 * (q_min + q_max), 0.5 * (q_max - q_min) * soft
-    return np.sum(np.maximum(q - (mid + half), 0.0) + np.maximum((mid - half) - q, 0.0), axis=1)
+    return xp.sum(xp.clip(q - (mid + half), min=0.0) + xp.clip((mid - half) - q, min=0.0), axis=1)
 
 
-def orientation(projected_gravity: np.ndarray) -> np.ndarray:
+def orientation(projected_gravity):
     """||g_xy||^2 of the body-frame gravity direction (N, 3): zero when upright."""
-    return np.sum(np.square(projected_gravity[:, :2]), axis=1)
+    xp = namespace(projected_gravity)
+    return xp.sum(xp.square(projected_gravity[:, :2]), axis=1)
 
 
-def lin_vel_z(vel_z: np.ndarray) -> np.ndarray:
+def lin_vel_z(vel_z):
     """V_z^2; (N,) base vertical velocity in the base frame [m/s]."""
-    return np.square(vel_z)
+    return namespace(vel_z).square(vel_z)
 
 
-def torques(tau: np.ndarray) -> np.ndarray:
+def torques(tau):
     """||tau||^2; (N, n) actuator torques [N m]."""
-    return np.sum(np.square(tau), axis=1)
+    xp = namespace(tau)
+    return xp.sum(xp.square(tau), axis=1)
 
 
-def alive(num_envs: int) -> np.ndarray:
-    """1 for every env (a constant per-step bonus; with the positive clip it keeps penalties active)."""
-    return np.ones(num_envs)
+def alive(height):
+    """1 for every env (a constant per-step bonus; with the positive clip it keeps penalties active);
+    ``height`` (N,) only gives the shape and kind of the result."""
+    return namespace(height).ones_like(height)
 
 
-def ang_vel_xy(ang_vel_body: np.ndarray) -> np.ndarray:
+def ang_vel_xy(ang_vel_body):
     """||w_xy||^2 of the base angular velocity (N, 3) in the body frame [rad/s]: roll and pitch rates."""
-    return np.sum(np.square(ang_vel_body[:, :2]), axis=1)
+    xp = namespace(ang_vel_body)
+    return xp.sum(xp.square(ang_vel_body[:, :2]), axis=1)
 
 
-def base_height(height: np.ndarray, target: float) -> np.ndarray:
+def base_height(height, target: float):
     """(z_base - target)^2; (N,) base height above the floor [m]."""
-    return np.square(height - target)
+    return namespace(height).square(height - target)
 
 
-def feet_contact_phase(contact: np.ndarray, stance: np.ndarray) -> np.ndarray:
+def feet_contact_phase(contact, stance):
     """Mean over the feet of +1 where the contact state matches the clock's stance mask, else -0.3.
 
     The clock-driven gait pattern of humanoid-gym (``feet_contact_number``).
@@ -137,50 +152,57 @@ def feet_contact_phase(contact: np.ndarray, stance: np.ndarray) -> np.ndarray:
         contact: (N, 2) bool, foot loaded (left, right).
         stance: (N, 2) bool, the foot should be in stance at this phase (:func:`stance_mask`).
     """
-    return np.mean(np.where(contact == stance, 1.0, -0.3), axis=1)
+    xp = namespace(contact, stance)
+    match = xp.astype(contact == stance, float_dtype(xp))
+    return xp.mean(1.3 * match - 0.3, axis=1)
 
 
-def stance_mask(phase: np.ndarray, standing: np.ndarray, double_support: float = 0.05) -> np.ndarray:
+def stance_mask(phase, standing, double_support: float = 0.05):
     """(N, 2) bool (left, right) stance schedule of the clock: right foot in [0, 0.5), left in [0.5, 1).
 
     The gait library's convention (phase 0 starts the right-stance domain).  Both feet
     are in stance within ``double_support`` (phase units) of each switch and when
     ``standing`` (N,) bool (a zero planar and yaw command).
     """
-    ph = np.mod(phase, 1.0)
+    xp = namespace(phase, standing)
+    ph = xp.remainder(phase, 1.0)
     right = ph < 0.5
-    near_switch = (np.abs(ph - 0.5) < double_support) | (ph < double_support) | (ph > 1.0 - double_support)
+    near_switch = (xp.abs(ph - 0.5) < double_support) | (ph < double_support) | (ph > 1.0 - double_support)
     both = near_switch | standing
-    return np.stack([~right | both, right | both], axis=1)
+    return xp.stack([~right | both, right | both], axis=1)
 
 
-def feet_swing_height(sole_z: np.ndarray, stance: np.ndarray, target: float) -> np.ndarray:
+def feet_swing_height(sole_z, stance, target: float):
     """sum over the feet the clock puts in swing of (z_sole - target)^2; sole_z (N, 2) [m], stance (N, 2) bool.
 
     The swing foot is asked to be at ``target`` above the floor during its swing half of
     the cycle (:func:`stance_mask`), so the term teaches when to lift a foot, not only how
     high (unitree_rl_gym's variant penalises the height of feet that happen to be in the air).
     """
-    return np.sum(np.square(sole_z - target) * ~stance, axis=1)
+    xp = namespace(sole_z, stance)
+    return xp.sum(xp.square(sole_z - target) * xp.astype(~stance, sole_z.dtype), axis=1)
 
 
-def feet_slip(sole_vel_xy: np.ndarray, contact: np.ndarray) -> np.ndarray:
+def feet_slip(sole_vel_xy, contact):
     """sum over loaded feet of ||v_xy||^2; sole_vel_xy (N, 2, 2) [m/s], contact (N, 2) bool."""
-    return np.sum(np.sum(np.square(sole_vel_xy), axis=2) * contact, axis=1)
+    xp = namespace(sole_vel_xy, contact)
+    return xp.sum(xp.sum(xp.square(sole_vel_xy), axis=2) * xp.astype(contact, sole_vel_xy.dtype), axis=1)
 
 
-def feet_distance(lateral: np.ndarray, min_dist: float, max_dist: float) -> np.ndarray:
+def feet_distance(lateral, min_dist: float, max_dist: float):
     """Distance of the feet's lateral separation (N,) [m] outside [min_dist, max_dist]."""
-    return np.maximum(min_dist - lateral, 0.0) + np.maximum(lateral - max_dist, 0.0)
+    xp = namespace(lateral)
+    return xp.clip(min_dist - lateral, min=0.0) + xp.clip(lateral - max_dist, min=0.0)
 
 
-def joint_deviation(q_posture: np.ndarray, q_posture_default: np.ndarray) -> np.ndarray:
+def joint_deviation(q_posture, q_posture_default):
     """sum_i |q_i - q0_i| over the posture joints (N, k) [rad] (hip yaw / roll, torso, arms)."""
-    return np.sum(np.abs(q_posture - q_posture_default), axis=1)
+    xp = namespace(q_posture, q_posture_default)
+    return xp.sum(xp.abs(q_posture - q_posture_default), axis=1)
 
 
 #: Weight names (as in presets.yaml) -> term function.
-TERMS: dict[str, Callable[..., np.ndarray]] = {
+TERMS: dict[str, Callable[..., Any]] = {
     "imitation_joints": imitation_joints,
     "imitation_feet": imitation_feet,
     "tracking_lin_vel": tracking_lin_vel,
@@ -232,13 +254,16 @@ def combine(
         (total (N,), weighted: name -> (N,) w_k * dt * term_k).
     """
     weighted = {k: weights.get(k, 0.0) * dt * v for k, v in terms.items()}
-    n = next(iter(terms.values())).shape[0] if terms else 0
-    total = np.zeros(n)
+    if not terms:
+        return np.zeros(0), weighted
+    first = next(iter(weighted.values()))
+    xp = namespace(first)
+    total = xp.zeros_like(first)
     for k, v in weighted.items():
         if k != "termination":
-            total += v
+            total = total + v
     if only_positive:
-        np.maximum(total, 0.0, out=total)
+        total = xp.clip(total, min=0.0)
     if "termination" in weighted:
-        total += weighted["termination"]
+        total = total + weighted["termination"]
     return total, weighted

@@ -3,6 +3,7 @@
     python -m rl.train --preset gait2 --library gaits.h5 [--envs N] [--iterations K]
                        [--out runs/NAME] [--resume] [--seed S] [--pd-hz 1000|500|250] [--recipe fast|paper]
                        [--rsi P] [--auto-balance] [--no-randomization]
+                       [--backend mujoco|warp] [--device cpu|cuda|cuda:K]
 
 Writes under ``--out``: ``config.json``, ``checkpoints/last.pt`` (atomic, every
 ``--save-interval`` iterations and at the end; plain tensors/numbers, loadable
@@ -117,8 +118,11 @@ def policy_metadata(env, cfg: TrainConfig, weights: dict, iteration: int, balanc
     }
 
 
-def _rng_state(env) -> str:
-    return json.dumps(env.rng.bit_generator.state)
+def _rng_state(env):
+    """The env's per-step random stream: numpy's bit-generator state as JSON, or a torch generator's
+    state tensor (the warp backend)."""
+    state = env.rng.state()
+    return json.dumps(state) if isinstance(state, dict) else state
 
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_when_walks: bool = False,
@@ -166,15 +170,15 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
 
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, cfg.torch_threads))
-    env = HumanoidEnv(cfg.env, seed=cfg.seed)
-    venv = RslRlVecEnv(env)
+    env = HumanoidEnv(cfg.env, seed=cfg.seed, backend=cfg.backend, device=cfg.device)
+    venv = RslRlVecEnv(env)  # on the env's device (warp: the simulation's), as PPO
     with contextlib.redirect_stdout(io.StringIO()):  # construct_algorithm prints the networks
-        alg = PPO.construct_algorithm(venv.get_observations(), venv, rsl_rl_config(cfg), "cpu")
+        alg = PPO.construct_algorithm(venv.get_observations(), venv, rsl_rl_config(cfg), venv.device)
     balancer = RewardBalancer(cfg.env.balance, dict(cfg.env.rewards.weights))
     start = 0
     wall_before = 0.0  # training wall-clock of earlier sittings [s]
     if resume:
-        ck = torch.load(ckpt_path, map_location="cpu", weights_only=True)
+        ck = torch.load(ckpt_path, map_location=venv.device, weights_only=True)
         alg.load(ck["alg"], None, strict=True)
         if cfg.ppo.schedule == "fixed":  # the configured rate (--learning-rate), not the saved one
             for group in alg.optimizer.param_groups:
@@ -182,8 +186,11 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
             alg.learning_rate = cfg.ppo.learning_rate
         start = int(ck["iteration"]) + 1
         balancer.load_state_dict(ck["balancer"])
-        env.rng.bit_generator.state = json.loads(ck["env_rng"])
-        torch.set_rng_state(ck["torch_rng"])
+        state = ck["env_rng"]
+        if isinstance(state, str) == (env.backend.name == "mujoco"):
+            env.rng.set_state(json.loads(state) if isinstance(state, str) else state.cpu())
+        # else the run moved to the other backend: its env stream starts afresh from the seed
+        torch.set_rng_state(ck["torch_rng"].cpu())
         env.weights.update(balancer.weights())
         # the curriculum never restarts below its configured start
         env.command_level = max(float(ck.get("command_level", 0.0)), env.command_level)
@@ -238,7 +245,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
                     actions = alg.act(obs)
                     obs, rewards, dones, extras = venv.step(actions)
                     alg.process_env_step(obs, rewards, dones, extras)
-                    rew_sum += float(rewards.mean())
+                    rew_sum += rewards.mean()  # a tensor: no device sync per step
                     if extras["log"]:
                         ep_logs.append(extras["log"])
                         balancer.observe(extras["log"])
@@ -246,7 +253,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
                 alg.compute_returns(obs)
             losses = alg.update()
             t_learn = time.perf_counter() - t0 - t_collect
-            mean_reward = rew_sum / cfg.ppo.num_steps_per_env
+            mean_reward = float(rew_sum) / cfg.ppo.num_steps_per_env
             if balancer.update(it):
                 env.weights.update(balancer.weights())
             # ---- logging
@@ -376,8 +383,14 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="set a reward term's weight (repeatable; on --resume the run continues with it)")
     p.add_argument("--learning-rate", type=float, default=None,
                    help="PPO learning rate (fixed schedule: also on --resume; default: the recipe's)")
+    p.add_argument("--backend", default=None, choices=("mujoco", "warp"),
+                   help="physics: mujoco (CPU, default) or warp (MuJoCo Warp on --device; pip install 'gaitopt[warp]')")
+    p.add_argument("--device", default=None,
+                   help="warp backend device, also PPO's: cpu, cuda, cuda:K (default: a GPU if any)")
     p.add_argument("--no-progress", action="store_true")
     a = p.parse_args(argv)
+    if a.device is not None and (a.backend or "mujoco") == "mujoco" and a.device != "cpu":
+        p.error(f"--device {a.device} needs --backend warp (the mujoco backend runs on the CPU)")
     for name in ("envs", "iterations", "save_interval", "torch_threads"):
         v = getattr(a, name)
         if v is not None and v < 1:
@@ -429,6 +442,7 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
         library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,
         auto_balance=a.auto_balance, randomization=False if a.no_randomization else None,
         save_interval=a.save_interval, sim_threads=a.threads, weights=a.weight, learning_rate=a.learning_rate,
+        backend=a.backend, device=a.device,
     )
     return cfg
 
@@ -437,6 +451,7 @@ def main(argv=None) -> int:
     from gaitopt.gaits.library import LibraryError
     from gaitopt.robot import RobotError
 
+    from rl.backend import BackendError
     from rl.env import EnvConfigError
 
     a = parse_args(argv)
@@ -446,7 +461,7 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:  # a second Ctrl-C, or one before training started
         print("interrupted; resume from the last saved checkpoint with --resume", file=sys.stderr)
         return 130
-    except (TrainError, PresetError, LibraryError, EnvConfigError, RobotError, OSError) as exc:
+    except (TrainError, PresetError, LibraryError, EnvConfigError, RobotError, BackendError, OSError) as exc:
         msg = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         print(f"python -m rl.train: error: {msg}", file=sys.stderr)
         return 2

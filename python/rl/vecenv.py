@@ -1,4 +1,8 @@
-"""rsl-rl ``VecEnv`` adapter around :class:`rl.env.HumanoidEnv` (numpy <-> torch, CPU).
+"""rsl-rl ``VecEnv`` adapter around :class:`rl.env.HumanoidEnv`.
+
+On the mujoco backend the env's numpy arrays are wrapped as CPU tensors without copies
+(``torch.from_numpy``); on the warp backend they already are tensors on the env's device,
+which is also the device of PPO.
 
 Shapes (N = num_envs, D = num_obs, n = num_actions):
 
@@ -27,13 +31,14 @@ OBS_GROUP = "policy"
 class RslRlVecEnv(VecEnv):
     """Exposes a HumanoidEnv to rsl-rl's PPO (``rsl_rl.env.VecEnv`` interface)."""
 
-    def __init__(self, env: HumanoidEnv, device: str = "cpu") -> None:
+    def __init__(self, env: HumanoidEnv, device: str | None = None) -> None:
         self.env = env
+        self._numpy = env.backend.name == "mujoco"
         self.num_envs = env.num_envs
         self.num_actions = env.num_actions
         self.num_obs = env.num_obs
         self.max_episode_length = env.max_episode_length
-        self.device = device
+        self.device = env.device if device is None else device
         self.cfg = to_dict(env.cfg)
         #: the sagittal mirror of observations and actions (rl.symmetry), for rsl-rl's symmetry extension
         self.mirror = for_env(env)
@@ -42,14 +47,20 @@ class RslRlVecEnv(VecEnv):
     @property
     def episode_length_buf(self) -> torch.Tensor:
         """(N,) int64 current episode lengths in policy steps (shares memory with the env)."""
-        return torch.from_numpy(self.env.episode_length)
+        return self._tensor(self.env.episode_length)
 
     @episode_length_buf.setter
     def episode_length_buf(self, value: torch.Tensor) -> None:
-        self.env.episode_length[:] = np.asarray(value.cpu().numpy(), dtype=np.int64)
+        if self._numpy:
+            self.env.episode_length[:] = np.asarray(value.cpu().numpy(), dtype=np.int64)
+        else:
+            self.env.episode_length[:] = value.to(self.env.episode_length)
 
-    def _wrap(self, obs: np.ndarray) -> TensorDict:
-        return TensorDict({OBS_GROUP: torch.from_numpy(obs).to(self.device)}, batch_size=[self.num_envs])
+    def _tensor(self, x) -> torch.Tensor:
+        return (torch.from_numpy(x) if self._numpy else x).to(self.device)
+
+    def _wrap(self, obs) -> TensorDict:
+        return TensorDict({OBS_GROUP: self._tensor(obs)}, batch_size=[self.num_envs])
 
     def get_observations(self) -> TensorDict:
         """TensorDict {"policy": (N, D)} of the current state."""
@@ -61,15 +72,7 @@ class RslRlVecEnv(VecEnv):
 
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         """Step all envs with (N, n) actions; see the module docstring for the returned shapes."""
-        res = self.env.step(actions.detach().cpu().numpy())
+        res = self.env.step(actions.detach().cpu().numpy() if self._numpy else actions.detach())
         self._obs = self._wrap(res.obs)
-        extras = {
-            "time_outs": torch.from_numpy(res.time_out).to(self.device),
-            "log": res.log,
-        }
-        return (
-            self._obs,
-            torch.from_numpy(res.reward).to(self.device),
-            torch.from_numpy(res.done).to(self.device),
-            extras,
-        )
+        extras = {"time_outs": self._tensor(res.time_out), "log": res.log}
+        return self._obs, self._tensor(res.reward), self._tensor(res.done), extras

@@ -121,7 +121,7 @@ class MujocoWalkTest:
     def run(self, act: Callable[[np.ndarray], np.ndarray]) -> WalkTestResult:
         """Run the test with ``act``: (R, D) float32 observations -> (R, n) actions (deterministic)."""
         env, cfg = self.env, self.cfg
-        env.rng = np.random.default_rng(0)
+        env.reseed(0)
         env.hold_commands(self.commands)
         obs = env.reset()
         steps = int(round(cfg.duration_s / env.dt))
@@ -151,10 +151,12 @@ def policy_actor(policy) -> Callable[[np.ndarray], np.ndarray]:
     from tensordict import TensorDict
 
     wants_dict = type(policy).__module__.startswith("rsl_rl")
+    params = list(policy.parameters()) if hasattr(policy, "parameters") else []
+    device = params[0].device if params else torch.device("cpu")  # a policy trained on a GPU stays there
 
     def act(obs: np.ndarray) -> np.ndarray:
         with torch.inference_mode():
-            t = torch.from_numpy(np.asarray(obs, dtype=np.float32))
+            t = torch.from_numpy(np.asarray(obs, dtype=np.float32)).to(device)
             out = policy(TensorDict({"policy": t}, batch_size=[t.shape[0]])) if wants_dict else policy(t)
             return out.detach().cpu().numpy()
 

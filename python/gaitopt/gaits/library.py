@@ -29,7 +29,9 @@ from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
+from array_api_compat import device as array_device
 
+from gaitopt.arrays import is_torch, namespace
 from gaitopt.robot.spec import default_robot_dir
 from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSIONS, LibraryError,
                                   attr_bool, attr_str, open_file, reference_shape)
@@ -168,6 +170,7 @@ class GaitLibrary:
             axis=1), dtype=np.float32)
         self._freq_flat = frequency.reshape(-1)
         self._packs: dict[frozenset, tuple[np.ndarray, dict]] = {}
+        self._device_tables: dict[tuple, Any] = {}
         self._step_vx, self._step_vy = self._uniform_step(grid_vx), self._uniform_step(grid_vy)
 
     # ------------------------------------------------------------------ I/O
@@ -275,47 +278,46 @@ class GaitLibrary:
         return float(step) if np.allclose(np.diff(grid), step, rtol=1e-9, atol=1e-12) else None
 
     @staticmethod
-    def _axis(grid: np.ndarray, step: float | None, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Lower index (N,), upper weight (N,) and clamped flag (N,) along one grid axis (vectorised)."""
+    def _axis(grid: np.ndarray, step: float | None, x):
+        """Lower index (N,), upper weight (N,) and clamped flag (N,) along one grid axis (vectorised;
+        numpy arrays or torch tensors, :mod:`gaitopt.arrays`)."""
+        xp = namespace(x)
         n = len(grid)
-        lo, hi = grid[0], grid[-1]
+        lo, hi = float(grid[0]), float(grid[-1])
         if n == 1:
-            return np.zeros(x.shape, np.int64), np.zeros(x.shape), (x < lo - 1e-9) | (x > hi + 1e-9)
+            return xp.astype(xp.zeros_like(x), xp.int64), xp.zeros_like(x), (x < lo - 1e-9) | (x > hi + 1e-9)
         if step is not None:  # uniform grid: arithmetic index
             u = (x - lo) * (1.0 / step)
             clamped = (u < -1e-9) | (u > n - 1 + 1e-9)
-            np.clip(u, 0.0, n - 1, out=u)
-            i = np.minimum(u.astype(np.int64), n - 2)
-            return i, u - i, clamped
+            u = xp.clip(u, 0.0, float(n - 1))
+            i = xp.clip(xp.astype(u, xp.int64), max=n - 2)
+            return i, u - xp.astype(i, u.dtype), clamped
         clamped = (x < lo - 1e-9) | (x > hi + 1e-9)
-        xc = np.clip(x, lo, hi)
-        i = np.searchsorted(grid, xc, side="right") - 1
-        np.clip(i, 0, n - 2, out=i)
-        return i, (xc - grid[i]) / (grid[i + 1] - grid[i]), clamped
+        xc = xp.clip(x, lo, hi)
+        g = xp.asarray(grid, dtype=x.dtype, device=array_device(x))
+        i = xp.clip(xp.searchsorted(g, xc, side="right") - 1, 0, n - 2)
+        return i, (xc - xp.take(g, i)) / (xp.take(g, i + 1) - xp.take(g, i)), clamped
 
-    def _command_corners(self, vx: np.ndarray, vy: np.ndarray):
-        """Lower-corner cell (N,), corner offsets (4,), bilinear weights (N, 4), clamped flags (N,)."""
+    def _command_corners(self, vx, vy):
+        """Lower-corner cell (N,), corner offsets (4,) as a list, bilinear weights (N, 4), clamped flags (N,)."""
+        xp = namespace(vx, vy)
         ix, wx, cx = self._axis(self.grid_vx, self._step_vx, vx)
         iy, wy, cy = self._axis(self.grid_vy, self._step_vy, vy)
         n_vy = len(self.grid_vy)
         dx = n_vy if len(self.grid_vx) > 1 else 0
         dy = 1 if n_vy > 1 else 0
-        offsets = np.array([0, dy, dx, dx + dy], dtype=np.int64)
-        weights = np.empty((vx.shape[0], 4))
         ax = 1.0 - wx
-        weights[:, 0] = ax * (1.0 - wy)
-        weights[:, 1] = ax * wy
-        weights[:, 2] = wx * (1.0 - wy)
-        weights[:, 3] = wx * wy
-        return ix * n_vy + iy, offsets, weights, cx | cy
+        weights = xp.stack([ax * (1.0 - wy), ax * wy, wx * (1.0 - wy), wx * wy], axis=1)
+        return ix * n_vy + iy, [0, dy, dx, dx + dy], weights, cx | cy
 
     def frequency(self, vx: Any, vy: Any) -> Any:
-        """Gait-cycle frequency [Hz] for commands (N,), bilinear in (vx, vy), clamped to the grid."""
-        conv, (vx_np, vy_np) = _to_numpy(vx, vy)
-        vx_np, vy_np = np.broadcast_arrays(vx_np.reshape(-1), vy_np.reshape(-1))
-        c00, offsets, weights, _ = self._command_corners(vx_np, vy_np)
-        out = (self._freq_flat[c00[:, None] + offsets[None, :]] * weights).sum(axis=1)
-        return conv(out.astype(np.float32))
+        """Gait-cycle frequency [Hz] for commands (N,), bilinear in (vx, vy), clamped to the grid
+        (numpy float32, or float32 tensors on the device of torch inputs)."""
+        xp, vx, vy = _query_arrays(vx, vy)
+        c00, offsets, weights, _ = self._command_corners(vx, vy)
+        freq = self._device_table("frequency", self._freq_flat, array_device(vx)) if is_torch(vx) else self._freq_flat
+        out = xp.sum(xp.stack([xp.take(freq, c00 + o) for o in offsets], axis=1) * weights, axis=1)
+        return xp.astype(out, xp.float32)
 
     def reference(self, phase: Any, vx: Any, vy: Any, fields: Sequence[str] | None = None) -> Reference:
         """Reference state for N environments.
@@ -331,34 +333,34 @@ class GaitLibrary:
 
         Returns:
             :class:`Reference`; torch tensors on the input's device if any input
-            was a torch tensor, else numpy arrays.
+            was a torch tensor (computed there: the tables are copied to the device
+            once), else numpy arrays.
         """
-        conv, (ph, vx_np, vy_np) = _to_numpy(phase, vx, vy)
-        ph, vx_np, vy_np = np.broadcast_arrays(ph.reshape(-1), vx_np.reshape(-1), vy_np.reshape(-1))
+        xp, ph, vx, vy = _query_arrays(phase, vx, vy)
         n = ph.shape[0]
         n_s = self.num_samples
-        c00, offsets, wc, clamped = self._command_corners(vx_np, vy_np)
-        s = np.mod(ph, 1.0) * n_s
-        k0 = s.astype(np.int64)  # floor, s >= 0
-        a = s - k0
-        k0 %= n_s  # s may round up to n_s
-        dk = np.where(k0 == n_s - 1, 1 - n_s, 1)  # k1 - k0 with wrap-around
-        rows = np.empty((n, 8), np.int32)
-        rows[:, :4] = (c00 * n_s + k0)[:, None] + offsets[None, :] * n_s
-        rows[:, 4:] = rows[:, :4] + dk[:, None]
-        w = np.empty((n, 8), np.float32)
-        w[:, :4] = wc * (1.0 - a)[:, None]
-        w[:, 4:] = wc * a[:, None]
-        weights = _SparseWeights(w, rows, self._cell_table.shape[0])
+        c00, offsets, wc, clamped = self._command_corners(vx, vy)
+        s = xp.remainder(ph, 1.0) * n_s
+        k0 = xp.astype(s, xp.int64)  # floor, s >= 0
+        a = s - xp.astype(k0, s.dtype)
+        k0 = xp.remainder(k0, n_s)  # s may round up to n_s
+        dk = xp.where(k0 == n_s - 1, 1 - n_s, 1)  # k1 - k0 with wrap-around
+        base = xp.stack([c00 * n_s + k0 + o * n_s for o in offsets], axis=1)
+        rows = xp.concat([base, base + dk[:, None]], axis=1)  # (N, 8)
+        w = xp.astype(xp.concat([wc * (1.0 - a)[:, None], wc * a[:, None]], axis=1), xp.float32)
         wanted = tuple(REFERENCE_FIELDS) if fields is None else tuple(fields)
         table, slices = self._pack(wanted)
-        packed = weights.apply(table)
+        if is_torch(ph):  # gather the 8 rows of each env from the table on the device
+            table = self._device_table(frozenset(wanted), table, array_device(ph))
+            packed = xp.sum(table[rows] * w[:, :, None], axis=1)
+        else:
+            packed = _SparseWeights(w, xp.astype(rows, np.int32), self._cell_table.shape[0]).apply(table)
         out: dict[str, Any] = {name: None for name in REFERENCE_FIELDS}
         for name, (sl, shape) in slices.items():
-            value = packed[:, sl].reshape((n,) + shape)
+            value = xp.reshape(packed[:, sl], (n,) + tuple(shape))
             if name == "base_quat":
-                value = value / np.maximum(np.sqrt(np.einsum("ij,ij->i", value, value))[:, None], 1e-9)
-            out[name] = conv(value)
+                value = value / xp.clip(xp.linalg.vector_norm(value, axis=1), min=1e-9)[:, None]
+            out[name] = value
         cell = packed[:, -2:]
         return Reference(
             q=out["q"],
@@ -366,10 +368,19 @@ class GaitLibrary:
             feet_rel_com=out["feet_rel_com"],
             base_height=out["base_height"],
             base_quat=out["base_quat"],
-            frequency=conv(np.ascontiguousarray(cell[:, 0])),
-            clamped=conv(clamped),
-            valid=conv(cell[:, 1] < 1e-6),
+            frequency=cell[:, 0],
+            clamped=clamped,
+            valid=cell[:, 1] < 1e-6,
         )
+
+    def _device_table(self, key, table: np.ndarray, device):
+        """``table`` as a torch tensor on ``device``, copied once and cached under (key, device)."""
+        import torch
+
+        k = (key, str(device))
+        if k not in self._device_tables:
+            self._device_tables[k] = torch.as_tensor(np.ascontiguousarray(table), device=device)
+        return self._device_tables[k]
 
     def _pack(self, wanted: tuple[str, ...]):
         """(rows, F) float32 table of the wanted fields + (frequency, invalid), cached per field set."""
@@ -432,21 +443,15 @@ def _torch():
     return torch
 
 
-def _to_numpy(*xs: Any):
-    """Convert inputs to float64 numpy; return a converter back to the input kind."""
-    torch_dev = None
-    out = []
-    for x in xs:
-        if type(x).__module__.startswith("torch"):
-            torch_dev = x.device
-            out.append(x.detach().cpu().double().numpy())
-        else:
-            out.append(np.asarray(x, dtype=np.float64))
-    if torch_dev is None:
-        return (lambda a: a), out
-    import torch
+def _query_arrays(*xs: Any):
+    """(xp, *flat arrays broadcast to one length): float64 numpy arrays, or, if any input is a
+    torch tensor, tensors on its device (float64 on the CPU, float32 elsewhere)."""
+    if any(is_torch(x) for x in xs):
+        import torch
 
-    def conv(a: np.ndarray):
-        return torch.from_numpy(np.ascontiguousarray(a)).to(torch_dev)  # numpy results may be views
-
-    return conv, out
+        dev = next(x.device for x in xs if is_torch(x))
+        dtype = torch.float64 if dev.type == "cpu" else torch.float32
+        ts = [torch.as_tensor(x, device=dev).detach().to(dtype).reshape(-1) for x in xs]
+        return (namespace(ts[0]), *torch.broadcast_tensors(*ts))
+    arrays = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64).reshape(-1) for x in xs))
+    return (namespace(arrays[0]), *arrays)

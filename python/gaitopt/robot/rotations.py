@@ -1,4 +1,9 @@
-"""Rotation helpers, one copy for the whole project (numpy, vectorised over leading axes).
+"""Rotation helpers, one copy for the whole project (vectorised over leading axes).
+
+The per-step ones (:func:`quat_mul`, :func:`quat_rotate`, :func:`quat_rotate_inverse`,
+:func:`projected_gravity`, :func:`yaw_of_quat`, :func:`yaw_rotate_inverse`) take numpy
+arrays or torch tensors and return the same kind (:mod:`gaitopt.arrays`); the others
+are numpy.
 
 Conventions: ZYX Euler angles ``[yaw, pitch, roll]`` with ``R = Rz(yaw) Ry(pitch) Rx(roll)``
 (the optimizer's floating base, :mod:`gaitopt.robot.pinmodel`); quaternions are ``wxyz``
@@ -11,6 +16,8 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+
+from gaitopt.arrays import as_float
 
 __all__ = ["axis_rotation", "euler_zyx_to_matrix", "matrix_to_euler_zyx", "euler_zyx_to_quat_wxyz",
            "quat_wxyz_to_xyzw", "quat_xyzw_to_wxyz", "quat_to_matrix", "matrix_to_quat_wxyz",
@@ -105,52 +112,51 @@ def matrix_to_quat_wxyz(R: Any) -> np.ndarray:
     return euler_zyx_to_quat_wxyz(matrix_to_euler_zyx(R))
 
 
-def quat_mul(a: Any, b: Any) -> np.ndarray:
-    """Hamilton product of (..., 4) wxyz quaternions."""
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+def quat_mul(a: Any, b: Any):
+    """Hamilton product of (..., 4) wxyz quaternions (numpy or torch: :mod:`gaitopt.arrays`)."""
+    xp, a, b = as_float(a, b)
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
     bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    return np.stack([aw * bw - ax * bx - ay * by - az * bz,
+    return xp.stack([aw * bw - ax * bx - ay * by - az * bz,
                      aw * bx + ax * bw + ay * bz - az * by,
                      aw * by - ax * bz + ay * bw + az * bx,
                      aw * bz + ax * by - ay * bx + az * bw], axis=-1)
 
 
-def quat_rotate(quat_wxyz: Any, v: Any) -> np.ndarray:
+def quat_rotate(quat_wxyz: Any, v: Any):
     """Rotate body-frame vectors into the world frame: R(q) v.  (N, 4), (N, 3) or (3,) -> (N, 3)."""
-    q = np.asarray(quat_wxyz, dtype=np.float64)
+    xp, q, v = as_float(quat_wxyz, v)
     w, u = q[:, 0:1], q[:, 1:4]
-    v = np.broadcast_to(np.asarray(v, dtype=np.float64), u.shape)
-    return v * (2.0 * w * w - 1.0) + 2.0 * w * np.cross(u, v) + 2.0 * u * np.sum(u * v, axis=1, keepdims=True)
+    v = xp.broadcast_to(v, u.shape)
+    return v * (2.0 * w * w - 1.0) + 2.0 * w * xp.linalg.cross(u, v) + 2.0 * u * xp.sum(u * v, axis=1, keepdims=True)
 
 
-def quat_rotate_inverse(quat_wxyz: Any, v: Any) -> np.ndarray:
+def quat_rotate_inverse(quat_wxyz: Any, v: Any):
     """Rotate world-frame vectors into the body frame: R(q)^T v.  Shapes as :func:`quat_rotate`."""
-    q = np.asarray(quat_wxyz, dtype=np.float64)
+    xp, q, v = as_float(quat_wxyz, v)
     w, u = q[:, 0:1], q[:, 1:4]
-    v = np.broadcast_to(np.asarray(v, dtype=np.float64), u.shape)
-    return v * (2.0 * w * w - 1.0) - 2.0 * w * np.cross(u, v) + 2.0 * u * np.sum(u * v, axis=1, keepdims=True)
+    v = xp.broadcast_to(v, u.shape)
+    return v * (2.0 * w * w - 1.0) - 2.0 * w * xp.linalg.cross(u, v) + 2.0 * u * xp.sum(u * v, axis=1, keepdims=True)
 
 
-def projected_gravity(quat_wxyz: Any) -> np.ndarray:
+def projected_gravity(quat_wxyz: Any):
     """(N, 3) unit gravity direction (0, 0, -1) expressed in the body frame."""
-    return quat_rotate_inverse(quat_wxyz, np.array([0.0, 0.0, -1.0]))
+    xp, q = as_float(quat_wxyz)
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    # R(q)^T (0, 0, -1) = -(third row of R(q))
+    return xp.stack([-2.0 * (x * z - w * y), -2.0 * (y * z + w * x), -(1.0 - 2.0 * (x * x + y * y))], axis=1)
 
 
-def yaw_of_quat(quat_wxyz: Any) -> np.ndarray:
+def yaw_of_quat(quat_wxyz: Any):
     """Heading (yaw about world z) [rad] of (..., 4) wxyz quaternions; (...,)."""
-    q = np.asarray(quat_wxyz, dtype=float)
+    xp, q = as_float(quat_wxyz)
     w, x, y, z = q[..., 0], q[..., 1], q[..., 2], q[..., 3]
-    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return xp.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
-def yaw_rotate_inverse(quat_wxyz: Any, v: Any) -> np.ndarray:
+def yaw_rotate_inverse(quat_wxyz: Any, v: Any):
     """Rotate (N, ..., 3) world vectors by minus the heading (yaw) of (N, 4) quaternions only."""
-    v = np.asarray(v, dtype=float)
-    yaw = yaw_of_quat(quat_wxyz).reshape((-1,) + (1,) * (v.ndim - 2))
-    c, s = np.cos(yaw), np.sin(yaw)
-    out = np.empty_like(v)
-    out[..., 0] = c * v[..., 0] + s * v[..., 1]
-    out[..., 1] = -s * v[..., 0] + c * v[..., 1]
-    out[..., 2] = v[..., 2]
-    return out
+    xp, q, v = as_float(quat_wxyz, v)
+    yaw = xp.reshape(yaw_of_quat(q), (-1,) + (1,) * (v.ndim - 2))
+    c, s = xp.cos(yaw), xp.sin(yaw)
+    return xp.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1], v[..., 2]], axis=-1)

@@ -1,0 +1,285 @@
+"""rl.sweep: grid and run names, run-state detection and commands, the Dask runner (failures,
+devices, locks), walking-test summary, a real two-run sweep end to end (skip and resume on
+re-runs), CLI errors."""
+
+import csv
+import fcntl
+import json
+import math
+import os
+import shutil
+import subprocess
+import sys
+
+import pytest
+import torch
+
+from rl import sweep as S
+from rl.sweep import Job, Point, RunState
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+#: pass-through args of a tiny training (as the rl.train tests: 8 envs, 1 thread, no walking test)
+TINY = ["--envs", "8", "--threads", "1", "--torch-threads", "1", "--walk-test-every", "0",
+        "--save-interval", "1", "--no-progress"]
+
+
+def sweep_cli(out, *args, timeout=240):
+    env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
+    return subprocess.run([sys.executable, "-m", "rl.sweep", "--preset", "gait3", "--out", str(out), "--no-progress",
+                           *args], capture_output=True, text=True, env=env, cwd=REPO, timeout=timeout)
+
+
+def read_summary(out):
+    with open(os.path.join(out, "summary.csv"), encoding="utf-8", newline="") as f:
+        return {r["run"]: r for r in csv.DictReader(f)}
+
+
+@pytest.fixture(scope="module")
+def swept(tmp_path_factory):
+    """A real sweep of seeds 1 and 2, 2 iterations each, on two workers; (out, process, summary)."""
+    out = tmp_path_factory.mktemp("sweep") / "s"
+    r = sweep_cli(out, "--seeds", "1", "2", "--iterations", "2", "--workers", "2", "--", *TINY)
+    return out, r, read_summary(out) if (out / "summary.csv").is_file() else {}
+
+
+# ------------------------------------------------------------------------------ grid and names
+
+
+def test_grid_is_the_product_with_deterministic_names():
+    pts = S.expand_grid([1, 2], ["imitation_joints=2.5,1", "tracking_ang_vel=3"])
+    assert [p.name for p in pts] == [
+        "seed1_imitation_joints=2.5_tracking_ang_vel=3", "seed1_imitation_joints=1_tracking_ang_vel=3",
+        "seed2_imitation_joints=2.5_tracking_ang_vel=3", "seed2_imitation_joints=1_tracking_ang_vel=3"]
+    assert pts[1] == Point(1, (("imitation_joints", 1.0), ("tracking_ang_vel", 3.0)))
+    assert [p.name for p in S.expand_grid([3, 3, 1], [])] == ["seed3", "seed1"]  # repeats count once
+    assert len(S.expand_grid([1], ["alive=1,1.0,1e-5"])) == 2
+    assert S.expand_grid([1], ["alive=1e-5"])[0].name == "seed1_alive=1e-05"
+    # the name spells the value exactly: distinct values, distinct run directories
+    assert Point(1, (("alive", 0.1234567),)).name != Point(1, (("alive", 0.1234568),)).name
+
+
+@pytest.mark.parametrize("specs, msg", [
+    (["tracking_yaw=1"], "unknown reward term"),
+    (["tracking_ang_vel=1,x"], "expected TERM=V1,V2"),
+    (["tracking_ang_vel="], "expected TERM=V1,V2"),
+    (["tracking_ang_vel=1,,2"], "expected TERM=V1,V2"),
+    (["tracking_ang_vel=1,nan"], "not a finite number"),
+    (["=1"], "expected TERM=V1,V2"),
+    (["tracking_ang_vel=1", "tracking_ang_vel=2"], "more than once"),
+])
+def test_bad_weight_specs(specs, msg):
+    with pytest.raises(S.SweepError, match=msg):
+        S.expand_grid([1], specs)
+
+
+# --------------------------------------------------------------------------------------- CLI
+
+
+@pytest.mark.parametrize("args, msg", [
+    (["--out", "X"], "required: --preset"),
+    (["--preset", "gait9", "--out", "X"], "invalid choice"),
+    (["--preset", "gait3", "--out", "X", "--weight", "tracking_yaw=1,2"], "unknown reward term"),
+    (["--preset", "gait3", "--out", "X", "--weight", "tracking_ang_vel"], "expected TERM=V1,V2"),
+    (["--preset", "gait3", "--out", "X", "--seeds", "one"], "invalid int value"),
+    (["--preset", "gait3", "--out", "X", "--workers", "0"], "--workers must be >= 1"),
+    (["--preset", "gait3", "--out", "X", "--devices", "gpu0"], "expected cpu, cuda or cuda:N"),
+    (["--preset", "gait3", "--out", "X", "--", "--envs", "0"], "rl.train arguments: --envs must be >= 1"),
+    (["--preset", "gait3", "--out", "X", "--", "--bogus"], "unrecognized arguments: --bogus"),
+    (["--preset", "gait3", "--out", "X", "--", "--seed", "4"], "--seed after --"),
+    (["--preset", "gait3", "--out", "X", "--", "--iter", "4"], "--iterations after --"),  # an abbreviation
+    (["--preset", "gait3", "--out", "X", "--", "--preset=gait2"], "--preset after --"),
+    (["--preset", "gait3", "--out", "X", "--weight", "alive=1,2", "--", "--weight", "alive=3"], "the term is swept"),
+])
+def test_cli_bad_input_one_line_exit_2(args, msg, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as e:
+        S.main(args)
+    assert e.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert msg in err and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert not (tmp_path / "X").exists()  # nothing was started
+
+
+def test_cli_error_from_a_shell_has_no_traceback(tmp_path):
+    r = sweep_cli(tmp_path / "o", "--weight", "tracking_ang_vel=2,oops")
+    assert r.returncode == 2 and r.stdout == ""
+    assert r.stderr.strip().splitlines() == [
+        "python -m rl.sweep: error: --weight 'tracking_ang_vel=2,oops': expected TERM=V1,V2,... (numbers)"]
+
+
+# -------------------------------------------------------------------- a real sweep end to end
+
+
+def test_sweep_end_to_end(swept):
+    out, r, rows = swept
+    assert r.returncode == 0, r.stderr
+    assert sorted(rows) == ["seed1", "seed2"]
+    for name, row in rows.items():
+        assert row["status"] == "done" and row["action"] == "fresh" and row["returncode"] == "0"
+        assert row["iterations"] == "2" and row["target_iterations"] == "2"
+        assert float(row["wall_s"]) > 0 and math.isfinite(float(row["mean_step_reward"]))
+        assert row["walk_pass_fraction"] == "" and row["walked_at_iteration"] == ""  # --walk-test-every 0
+        run = out / name
+        assert torch.load(run / "checkpoints" / "last.pt", weights_only=True)["iteration"] == 1
+        cfg = json.loads((run / "config.json").read_text())
+        assert cfg["seed"] == int(row["seed"]) == int(name[4:]) and cfg["env"]["num_envs"] == 8  # pass-through
+        log = (run / "sweep.log").read_text()
+        assert log.startswith("=== ") and f"--out {run} --seed {row['seed']} --iterations 2" in log
+        assert "done: 2 iterations" in log and "=== exit status 0" in log
+    # each training got its own seed
+    a1, a2 = (torch.load(out / n / "policy" / "actor.pt", weights_only=True)["mlp.0.weight"] for n in rows)
+    assert not torch.equal(a1, a2)
+    table = [ln for ln in r.stdout.splitlines() if ln.startswith("|")]
+    assert len(table) == 4 and table[0].startswith("| run | seed | this sweep | iterations |")
+    assert table[2].startswith("| seed1 | 1 | fresh | 2 |") and table[3].endswith("| done |")
+    assert not list(out.glob("*.tmp"))
+
+
+def test_rerun_skips_finished_runs(swept):
+    out, first, _ = swept
+    assert first.returncode == 0, first.stderr
+    files = [out / n / f for n in ("seed1", "seed2")
+             for f in ("checkpoints/last.pt", "policy/policy.json", "sweep.log", "config.json")]
+    before = {f: f.stat().st_mtime_ns for f in files}
+    r = sweep_cli(out, "--seeds", "1", "2", "--iterations", "2", "--workers", "2", "--", *TINY)
+    assert r.returncode == 0, r.stderr
+    assert {f: f.stat().st_mtime_ns for f in files} == before  # nothing retrained, nothing logged
+    rows = read_summary(out)
+    assert [(rows[n]["action"], rows[n]["status"], rows[n]["iterations"]) for n in ("seed1", "seed2")] == \
+        [("skip", "done", "2")] * 2
+
+
+def test_rerun_with_more_iterations_resumes(swept, tmp_path):
+    out = tmp_path / "s"
+    shutil.copytree(swept[0], out)
+    r = sweep_cli(out, "--seeds", "1", "--iterations", "3", "--", *TINY)
+    assert r.returncode == 0, r.stderr
+    row = read_summary(out)["seed1"]
+    assert (row["action"], row["status"], row["iterations"]) == ("resume", "done", "3")
+    assert float(row["wall_s"]) > float(read_summary(swept[0])["seed1"]["wall_s"])  # all sittings
+    assert torch.load(out / "seed1" / "checkpoints" / "last.pt", weights_only=True)["iteration"] == 2
+    headers = [ln for ln in (out / "seed1" / "sweep.log").read_text().splitlines() if ln.startswith("=== 20")]
+    assert len(headers) == 2 and "--resume" not in headers[0] and "--iterations 3 --resume" in headers[1]
+
+
+# ----------------------------------------------------------------- run state and commands
+
+
+def test_run_state_and_commands(swept, tmp_path):
+    d = str(tmp_path / "seed1")
+    shutil.copytree(swept[0] / "seed1", d)
+    p1 = Point(1)
+    st = S.run_state(d, "gait3", p1, 2)
+    assert (st.action, st.done, st.target) == ("skip", 2, 2) and st.wall_s > 0
+    assert S.train_command("gait3", p1, d, 2, TINY, st) is None
+    assert S.run_state(d, "gait3", p1, None).action == "skip"  # the target recorded in config.json
+    assert S.run_state(d, "gait3", p1, 1).action == "skip"  # past the target
+
+    st = S.run_state(d, "gait3", p1, 5)
+    cmd = S.train_command("gait3", p1, d, 5, ["--envs", "8"], st)
+    assert st.action == "resume" and cmd[:3] == [sys.executable, "-m", "rl.train"]
+    assert cmd[3:] == ["--preset", "gait3", "--out", d, "--seed", "1", "--iterations", "5", "--resume", "--envs", "8"]
+
+    pw = Point(1, (("tracking_ang_vel", 2.5),))
+    for preset, point, why in (("gait3", Point(2), "seed 1, not 2"), ("gait2", p1, "preset gait3, not gait2"),
+                               ("gait3", pw, "tracking_ang_vel=1, not 2.5")):
+        st = S.run_state(d, preset, point, 2)
+        assert st.action == "refuse" and why in st.reason and S.train_command(preset, point, d, 2, [], st) is None
+
+    os.remove(os.path.join(d, "policy", "policy.json"))  # killed between the last save and the export
+    st = S.run_state(d, "gait3", p1, 2)
+    assert st.action == "export" and "--resume" in S.train_command("gait3", p1, d, 2, [], st)
+
+    with open(os.path.join(d, S.LOCK), "a") as fh:  # a training (of another sweep) in there
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        st = S.run_state(d, "gait3", p1, 2)
+        assert st.action == "busy" and S.train_command("gait3", p1, d, 2, [], st) is None
+    assert S.run_state(d, "gait3", p1, 2).action == "export"  # released
+
+    ck = os.path.join(d, "checkpoints", "last.pt")
+    with open(ck, "wb") as f:
+        f.write(b"not a checkpoint")
+    st = S.run_state(d, "gait3", p1, 2)
+    assert st.action == "refuse" and "unreadable checkpoint" in st.reason
+
+    os.remove(ck)  # config.json, tb/ of a sitting killed before its first checkpoint
+    st = S.run_state(d, "gait3", p1, 2)
+    cmd = S.train_command("gait3", p1, d, 2, [], st)
+    assert st.action == "fresh" and "--resume" not in cmd and cmd[-2:] == ["--iterations", "2"]
+    assert S.run_state(str(tmp_path / "nothing"), "gait3", p1, None).action == "fresh"
+    assert "--iterations" not in S.train_command("gait3", p1, d, None, [], RunState("fresh"))
+
+
+# ------------------------------------------------------------------------------ the runner
+
+
+def _fake(run_dir, code, msg, sleep=0.0):
+    script = (f"import os, sys, time; print('CVD=' + os.environ.get('CUDA_VISIBLE_DEVICES', '-')); "
+              f"time.sleep({sleep}); print({msg!r}); sys.exit({code})")
+    return Job(os.path.basename(run_dir), str(run_dir), [sys.executable, "-c", script], str(run_dir))
+
+
+def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
+    """Two workers on cuda:0 and cuda:1: the first two jobs run at once, one per device; a
+    failure does not stop the others; a locked run directory is not trained in."""
+    jobs = [_fake(tmp_path / "seed1", 2, "python -m rl.train: error: boom", sleep=2.0),
+            _fake(tmp_path / "seed2", 0, "fine", sleep=2.0),
+            _fake(tmp_path / "seed3", 0, "fine too"),
+            _fake(tmp_path / "seed4", 0, "never printed")]
+    os.makedirs(tmp_path / "seed4")
+    seen = []
+    with open(tmp_path / "seed4" / S.LOCK, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        res = S.run_jobs(jobs, 2, ["cuda:0", "cuda:1"], on_done=lambda job, r: seen.append(job.name))
+    assert sorted(seen) == sorted(res) == ["seed1", "seed2", "seed3", "seed4"]
+    assert [res[n]["returncode"] for n in ("seed1", "seed2", "seed3", "seed4")] == [2, 0, 0, None]
+    assert "holds sweep.lock" in res["seed4"]["error"] and not (tmp_path / "seed4" / S.LOG).exists()
+    assert {res["seed1"]["device"], res["seed2"]["device"]} == {"cuda:0", "cuda:1"}
+    for n in ("seed1", "seed2", "seed3"):
+        log = (tmp_path / n / S.LOG).read_text()
+        assert f"rl.sweep on {res[n]['device']}:" in log
+        assert f"CVD={res[n]['device'][-1]}" in log
+    log1 = (tmp_path / "seed1" / S.LOG).read_text()
+    assert "boom" in log1 and log1.rstrip().splitlines()[-1].startswith("=== exit status 2")
+    assert res["seed1"]["elapsed_s"] >= 2.0
+
+    # the summary of those runs: the failure with its message, exit 0 without a checkpoint is not done
+    pts = [Point(i) for i in (1, 2, 3, 4)]
+    states = {p.name: RunState("fresh", target=2) for p in pts[:3]}
+    states["seed4"] = RunState("busy", reason="x")
+    rows = S.summary_rows(pts, {p.name: str(tmp_path / p.name) for p in pts}, states,
+                          {k: v for k, v in res.items() if k != "seed4"})
+    assert [(r["status"], r["returncode"]) for r in rows] == [("failed", 2), ("incomplete", 0), ("incomplete", 0),
+                                                                ("busy", None)]
+    assert rows[0]["note"] == "python -m rl.train: error: boom"
+    table = S.markdown_table(rows, [])
+    assert "| failed (rc 2): python -m rl.train: error: boom |" in table
+
+
+def test_walktest_columns_and_atomic_summary(swept, tmp_path):
+    run = tmp_path / "seed1"
+    shutil.copytree(swept[0] / "seed1", run)  # 2 iterations done
+    rows = [{"iteration": 1, "walks": False, "pass_fraction": 0.25},
+            {"iteration": 2, "walks": True, "pass_fraction": 0.5},  # later row of a resumed sitting wins:
+            {"iteration": 2, "walks": True, "pass_fraction": 1.0},
+            {"iteration": 3, "walks": False, "pass_fraction": 0.0}]  # past the checkpoint: ignored
+    with open(run / "walktest.csv", "w", encoding="utf-8", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    info = S.read_run(str(run))
+    assert info["iterations"] == 2 and info["walk_pass_fraction"] == 1.0 and info["walked_at_iteration"] == 2
+    assert S.read_walktest(str(run), 1) == (0.25, None)
+    out = tmp_path / "summary.csv"
+    out.write_text("old\n")
+    srows = S.summary_rows([Point(1)], {"seed1": str(run)}, {"seed1": RunState("skip", 2, 2)}, {})
+    S.write_summary(str(out), srows)
+    got = read_summary(tmp_path)["seed1"]
+    assert (got["status"], got["walk_pass_fraction"], got["walked_at_iteration"]) == ("done", "1", "2")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["seed1", "summary.csv"]  # no temp file left
+    table = S.markdown_table(srows, [])
+    assert "| seed1 | 1 | skip | 2 |" in table and "| 1.00 | 2 | done |" in table
+
+
+def test_format_wall():
+    assert [S.format_wall(s) for s in (None, 42.4, 750.0, 11520.0)] == ["", "42 s", "12.5 min", "3.2 h"]
