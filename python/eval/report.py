@@ -203,15 +203,18 @@ REQUIRED = ("meta", "summary", "paper")
 
 
 def load_results(path: str) -> dict:
-    """A results.json of ``python -m eval.benchmark`` as a dict; EvalError (one line) otherwise."""
+    """A results.json (or results.json.gz) of ``python -m eval.benchmark`` as a dict; EvalError (one
+    line) otherwise."""
+    import gzip
+
     from eval import EvalError
 
     if not os.path.isfile(path):
         raise EvalError(f"{path!r}: no such file")
     try:
-        with open(path, encoding="utf-8") as f:
+        with (gzip.open(path, "rt", encoding="utf-8") if path.endswith(".gz") else open(path, encoding="utf-8")) as f:
             res = json.load(f)
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError, EOFError) as exc:
         raise EvalError(f"{path!r}: not a results.json (not JSON: {exc})") from None
     missing = [k for k in REQUIRED if not isinstance(res, dict) or not isinstance(res.get(k), dict)]
     if not missing and not isinstance(res["meta"].get("labels"), dict):

@@ -87,14 +87,20 @@ def _show_path(p) -> str:
         return str(p)
 
 
+#: relative spread below which repeated trials count as one deterministic value
+SAME = 1e-3
+
+
 def t_interval(values, level: float = 0.95) -> tuple[float | None, tuple[float, float] | None]:
-    """(mean, Student-t ``level`` interval of the mean) of per-trial values; interval None for n < 2."""
+    """(mean, Student-t ``level`` interval of the mean) of per-trial values; interval None for n < 2
+    and for values that agree within :data:`SAME` of their mean (repeats of a deterministic trial
+    whose seed barely matters are one measurement, not n)."""
     v = np.asarray([x for x in values if x is not None], float)
     v = v[np.isfinite(v)]
     if len(v) == 0:
         return None, None
     m = float(v.mean())
-    if len(v) < 2:
+    if len(v) < 2 or np.ptp(v) <= SAME * abs(m):
         return m, None
     from scipy.stats import t
 
@@ -139,13 +145,14 @@ def _atomic_copy(src: str, dst: str) -> None:
 
 
 def copy_figures(figures: dict, image_dir: str, md_dir: str) -> dict:
-    """Copy the figure files (PNG/GIF) of ``figures`` ({name: path, "videos": {controller: path}})
+    """Copy the figure files (PNG/GIF, and the self-contained rating page) of ``figures``
+    ({name: path, "videos": {controller: path}})
     into ``image_dir``; returns the same shape with links relative to ``md_dir`` (missing files left out)."""
     os.makedirs(image_dir, exist_ok=True)
     used: dict[str, str] = {}
 
     def one(key: str, src) -> str | None:
-        if not src or not os.path.isfile(src) or not src.lower().endswith((".png", ".gif")):
+        if not src or not os.path.isfile(src) or not src.lower().endswith((".png", ".gif", ".html")):
             return None
         name = os.path.basename(src)
         if used.get(name, src) != src:  # two sources with one file name
@@ -178,8 +185,17 @@ def gait_controllers(res: dict) -> dict[str, str]:
     return out
 
 
-def _measure(value, ci, n, why="", fmt="{:.2f}", scale=1.0) -> dict:
-    return {"value": value, "ci": ci, "n": n, "why": why, "fmt": fmt, "scale": scale}
+def _measure(value, ci, n, why="", fmt="{:.2f}", scale=1.0, deterministic=False) -> dict:
+    return {"value": value, "ci": ci, "n": n, "why": why, "fmt": fmt, "scale": scale, "deterministic": deterministic}
+
+
+def _sample_measure(vals, fmt: str) -> dict:
+    """The measure of per-trial values: mean and t interval, or one deterministic value."""
+    m, ci = t_interval(vals)
+    if ci is None and len(vals) > 1:
+        return _measure(m, None, len(vals), f"its {len(vals)} trials agree within {SAME:.1%} (deterministic): one value",
+                        fmt=fmt, deterministic=True)
+    return _measure(m, ci, len(vals), "" if ci else f"n = {len(vals)}: no interval", fmt=fmt)
 
 
 def _trial_values(res: dict, ctrl: str, experiment: str, get) -> list | None:
@@ -212,10 +228,9 @@ def measure_walk(res: dict, ctrl: str, key: str, vx: float = 0.5) -> dict:
         if v is None:
             return _measure(None, None, 0, f"no {key} at {vx} m/s")
         return _measure(v, None, sp.get("n", 0) - sp.get("falls", 0), "point value only (no per-trial values)")
-    m, ci = t_interval(vals)
-    if m is None:
+    if not [x for x in vals if x is not None]:
         return _measure(None, None, 0, f"no {key} at {vx} m/s (every walk fell or did not walk)")
-    return _measure(m, ci, len(vals), "" if ci else f"n = {len(vals)}: no interval", fmt=NAT_FMT.get(key, "{:.2f}"))
+    return _sample_measure(vals, NAT_FMT.get(key, "{:.2f}"))
 
 
 def measure_oscillation(res: dict, ctrl: str) -> dict:
@@ -227,10 +242,9 @@ def measure_oscillation(res: dict, ctrl: str) -> dict:
         if v is None:
             return _measure(None, None, 0, "no oscillation amplitude")
         return _measure(v, None, 0, "point value only (no per-trial values)", fmt="{:.3f}")
-    m, ci = t_interval(vals)
-    if m is None:
+    if not [x for x in vals if x is not None]:
         return _measure(None, None, 0, "no velocity step without a fall", fmt="{:.3f}")
-    return _measure(m, ci, len(vals), "" if ci else f"n = {len(vals)}: no interval", fmt="{:.3f}")
+    return _sample_measure(vals, "{:.3f}")
 
 
 def _show(m: dict) -> str:
@@ -253,6 +267,14 @@ def pair_verdict(a: str, claim: str, b: str, ma: dict | None, mb: dict | None) -
     nodata = [f"{g}: {m['why']}" for g, m in ((a, ma), (b, mb)) if m["value"] is None]
     if nodata:
         return {**out, "verdict": NOT_MEASURED, "detail": "; ".join(nodata)}
+    if ma["deterministic"] and mb["deterministic"]:  # exact values of the same deterministic condition
+        a_v, b_v = ma["value"], mb["value"]
+        holds = a_v > b_v if claim == ">" else a_v >= b_v if claim == ">=" else a_v < b_v if claim == "<" else a_v <= b_v
+        note = (f"one deterministic value each (repeated trials agree within {SAME:.1%}): compared as values of "
+                "this condition, without an interval")
+        if a_v == b_v and claim in (">", "<"):
+            return {**out, "verdict": NOT_RESOLVED, "detail": "equal deterministic values"}
+        return {**out, "verdict": HOLDS if holds else CONTRADICTED, "detail": note}
     if ma["ci"] is None or mb["ci"] is None:
         why = "; ".join(f"{g}: {m['why'] or 'no interval'}" for g, m in ((a, ma), (b, mb)) if m["ci"] is None)
         return {**out, "verdict": NOT_RESOLVED, "detail": why}
@@ -371,6 +393,7 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
             ["trials", f"{meta.get('n_trials')} ({meta.get('errors', 0)} failed), {meta.get('jobs', '?')} processes"],
             ["wall time", f"{_f(meta.get('wall_s'), '{:.0f}')} s"],
             ["date", meta.get("date") or "not recorded"],
+            ["commit", f"`{meta['commit']}`" if meta.get("commit") else "not recorded"],
             ["robot", f"{meta.get('robot')} (model hash `{str(meta.get('robot_hash'))[:16]}`)"],
             ["gait library", lib_s],
             ["paper numbers", f"`{_show_path(meta.get('paper_source'))}` (shared/paper/paper.tex, section IV)"],
@@ -532,8 +555,7 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
                      rows), ""]
     if not ours:
         page = (figures or {}).get("rating")
-        rel = os.path.relpath(os.path.abspath(page), md_dir) if page and os.path.isfile(page) else None
-        where = (f"[rating.html]({Path(rel).as_posix()})" if rel and not rel.startswith("..")
+        where = (f"[rating.html]({links['rating']})" if links.get("rating")  # copied beside the images
                  else f"rating.html (`{_show_path(page)}`)" if page else "rating.html (in the run's output directory)")
         parts += [f"Ours: no ratings collected: see {where} and its instructions (raters watch the anonymised "
                   "videos, answer both questions and download a CSV; `python -m eval.rating *.csv`, or "

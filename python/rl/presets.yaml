@@ -12,6 +12,24 @@ gait1:
   weights:
     imitation_joints: 5.0
     imitation_feet: 5.0
+  shaping:
+    # the fast recipe's terms that keep a robot up and stepping on the clock (as gait2's),
+    # no velocity tracking: vx and vy come from imitating the library's gait for the
+    # command. The library has no turning gaits, so the yaw rate is the one command the
+    # imitation cannot carry: the yaw-rate term alone is kept (docs/rl.md "Recipes")
+    tracking_ang_vel: 1.0
+    termination: -30.0
+    orientation: -1.0
+    lin_vel_z: -1.5
+    alive: 1.5
+    ang_vel_xy: -0.05
+    base_height: -10.0
+    feet_contact_phase: 1.0
+    feet_swing_height: -20.0
+    feet_slip: -0.2
+    feet_distance: -1.0
+    action_rate: -0.005
+    motor_position_limit: -5.0
 gait2:
   description: balanced imitation (joints only) + command tracking + regularisation
   weights:

@@ -52,17 +52,28 @@ class ObservationMirror:
         self._clock = sl["clock"].start
         self.obs_index, self.obs_sign = torch.as_tensor(idx), torch.as_tensor(sgn, dtype=torch.float32)
         self.act_index, self.act_sign = torch.as_tensor(perm), torch.as_tensor(sign, dtype=torch.float32)
+        self._on_device: dict[str, tuple] = {}
+
+    def _maps(self, device) -> tuple:
+        """(obs_index, obs_sign, act_index, act_sign) on ``device`` (copied there once)."""
+        key = str(device)
+        if key not in self._on_device:
+            self._on_device[key] = tuple(t.to(device) for t in (self.obs_index, self.obs_sign, self.act_index,
+                                                                self.act_sign))
+        return self._on_device[key]
 
     def observation(self, obs: torch.Tensor) -> torch.Tensor:
         """(..., D) -> (..., D) mirrored observations."""
-        out = obs[..., self.obs_index] * self.obs_sign
+        index, sign, _, _ = self._maps(obs.device)
+        out = obs[..., index] * sign
         c = self._clock
         out[..., c] = torch.remainder(obs[..., c] + 0.5, 1.0)
         return out
 
     def action(self, act: torch.Tensor) -> torch.Tensor:
         """(..., n) -> (..., n) mirrored actions."""
-        return act[..., self.act_index] * self.act_sign
+        _, _, index, sign = self._maps(act.device)
+        return act[..., index] * sign
 
 
 def for_env(env) -> ObservationMirror:

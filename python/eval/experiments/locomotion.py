@@ -94,16 +94,17 @@ class VelocityStep:
         import matplotlib.pyplot as plt
 
         fig, ax = plt.subplots(figsize=(8, 4))
+        runs = [r for r in results if r["experiment"] == VelocityStep.NAME and "result" in r]
+        ctrls = list(dict.fromkeys(r["controller"] for r in runs))
+        colors = {c: f"C{i % 10}" for i, c in enumerate(ctrls)}  # one colour per controller, all its trials
         seen = set()
-        for r in results:
-            if r["experiment"] != VelocityStep.NAME or "result" not in r:
-                continue
-            c = r["controller"]
-            res = r["result"]
-            ax.plot(res["t"], res["vx"], label=None if c in seen else labels.get(c, c), alpha=0.8)
-            if not seen:
-                ax.plot(res["t"], res["cmd"], "k--", lw=1, label="command")
+        for r in runs:
+            c, res = r["controller"], r["result"]
+            ax.plot(res["t"], res["vx"], color=colors[c], label=None if c in seen else labels.get(c, c), alpha=0.7)
             seen.add(c)
+        if runs:  # the command of the longest trial (a fall ends a trial early)
+            longest = max(runs, key=lambda r: len(r["result"]["t"]))["result"]
+            ax.plot(longest["t"], longest["cmd"], "k--", lw=1, label="command")
         ax.set_xlabel("t [s]")
         ax.set_ylabel("CoM forward velocity [m/s]")
         ax.set_title("Velocity step 0 -> 1 m/s (paper Fig. 4)")
