@@ -47,10 +47,11 @@ gait2:
     torques: -8.0e-6
   shaping:
     # tracking and contact terms as gait3's fast recipe (measured there), with the
-    # yaw-rate term doubled: against 5.0 of imitation, 1.0 left turning half learned
-    # after 1900 iterations (docs/rl.md "Recipes")
+    # yaw-rate term tripled: against 5.0 of imitation, 1.0 left turning half learned
+    # after 1900 iterations, 2.0 turned at the edge of the tolerance once the armature
+    # was randomised, 3.0 passed (docs/rl.md "Recipes")
     tracking_lin_vel: 2.0
-    tracking_ang_vel: 2.0
+    tracking_ang_vel: 3.0
     no_fly: 0.0
     feet_air_time: 0.0
     alive: 1.5

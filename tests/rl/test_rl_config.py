@@ -35,14 +35,14 @@ def test_overrides_are_functional():
 
 def test_weight_and_learning_rate_overrides():
     base = default_config()
-    c = with_overrides(base, weights={"tracking_ang_vel": 3.0, "imitation_feet": 1.5}, learning_rate=1e-4)
+    c = with_overrides(base, weights={"tracking_ang_vel": 4.0, "imitation_feet": 1.5}, learning_rate=1e-4)
     w, w0 = dict(c.env.rewards.weights), dict(base.env.rewards.weights)
-    assert w["tracking_ang_vel"] == 3.0 and w["imitation_feet"] == 1.5 and c.ppo.learning_rate == 1e-4
+    assert w["tracking_ang_vel"] == 4.0 and w["imitation_feet"] == 1.5 and c.ppo.learning_rate == 1e-4
     # the other terms and their order are the preset's; the base is untouched
     assert [k for k, _ in c.env.rewards.weights] == [k for k, _ in base.env.rewards.weights]
     assert {k: v for k, v in w.items() if k not in ("tracking_ang_vel", "imitation_feet")} == {
         k: v for k, v in w0.items() if k not in ("tracking_ang_vel", "imitation_feet")}
-    assert w0["tracking_ang_vel"] == 2.0 and base.ppo.learning_rate == 3e-4
+    assert w0["tracking_ang_vel"] == 3.0 and base.ppo.learning_rate == 3e-4
     with pytest.raises(ValueError, match="unknown reward term"):
         with_overrides(base, weights={"tracking_yaw": 1.0})
     with pytest.raises(ValueError, match="> 0"):
