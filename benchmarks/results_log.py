@@ -14,9 +14,10 @@ import contextlib
 import datetime
 import os
 import shlex
-import subprocess
 import sys
 from pathlib import Path
+
+from gaitopt.provenance import git_commit
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -34,23 +35,11 @@ def add_arguments(parser: argparse.ArgumentParser, benchmark: str) -> None:
     parser.add_argument("--no-log", action="store_true", help="print only, write no log")
 
 
-def _commit() -> str:
-    root = Path(__file__).resolve().parent.parent
-    try:
-        sha = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
-                             text=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return (sha or "unknown") + (" (with uncommitted changes)" if dirty else "")
-
-
 def header() -> str:
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     cmd = " ".join(shlex.quote(a) for a in ["python", *sys.argv])
-    return (f"# {cmd}\n# {now}, commit {_commit()}, {os.cpu_count()} CPUs, "
+    return (f"# {cmd}\n# {now}, commit {git_commit() or 'unknown'}, {os.cpu_count()} CPUs, "
             f"1-min load average {load:.1f} at the start\n")
 
 

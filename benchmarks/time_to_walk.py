@@ -26,7 +26,6 @@ import csv
 import datetime
 import json
 import os
-import subprocess
 import sys
 import time
 from dataclasses import replace
@@ -39,6 +38,7 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 from rl.config import apply_preset, default_config, with_overrides  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
 from rl.train import TrainError, parse_weights, train  # noqa: E402
+from gaitopt.provenance import git_commit  # noqa: E402
 
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
 
@@ -63,14 +63,6 @@ def rates_fn(env_cfg, steps: int = 30, repeats: int = 3) -> dict:
     work = env.num_envs * steps
     env.close()
     return {"env_steps_per_s": work / float(np.median(t_env)), "physics_steps_per_s": work / float(np.median(t_phys))}
-
-
-def git_commit() -> str:
-    try:
-        return subprocess.run(["git", "-C", ROOT, "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
-                              check=True).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = None) -> None:
@@ -156,7 +148,7 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
     both = next((row for row in pb_rows if row["walks"] == "True"), None)
     lines = [
         f"# benchmarks/time_to_walk.py {' '.join(argv if argv is not None else sys.argv[1:])}",
-        f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {git_commit()}"
+        f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {git_commit() or 'unknown'}"
         + (f", load average at start {load:.2f}" if load is not None else ""),
         f"preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, {cfg.env.control.pd_hz:g} Hz PD",
         f"end-to-end {e2e:.0f} samples/s (training wall-clock incl. walking tests); env only "

@@ -4,7 +4,8 @@ Every module under ``python/`` is parsed with :mod:`ast` (nothing is imported); 
 statement anywhere in a module (function-local ones included) is an edge to the project
 module it names.  Layers, lowest first (``docs/architecture.md``):
 
-0. base: ``gaitopt`` (the package ``__init__``), ``gaitopt.atomic``, ``gaitopt.arrays``;
+0. base: ``gaitopt`` (the package ``__init__``), ``gaitopt.atomic``, ``gaitopt.arrays``,
+   ``gaitopt.provenance``;
 1. robot: ``gaitopt.robot.*``;
 2. gaits: ``gaitopt.gaits.*``;
 3. optimizer: every other ``gaitopt`` module (``gaitopt._core``, the compiled core, included);
@@ -46,7 +47,7 @@ KNOWN = set(MODULES) | set(COMPILED)
 
 
 def layer(name: str) -> str:
-    if name in ("gaitopt", "gaitopt.atomic", "gaitopt.arrays"):
+    if name in ("gaitopt", "gaitopt.atomic", "gaitopt.arrays", "gaitopt.provenance"):
         return "base"
     for pkg in ("robot", "gaits"):
         if name == f"gaitopt.{pkg}" or name.startswith(f"gaitopt.{pkg}."):

@@ -22,25 +22,11 @@ import sys
 import time
 
 from gaitopt.gaits.library import file_sha256, recorded_library
+from gaitopt.provenance import git_commit
 
 from eval import EvalError
 
 EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
-
-
-def _git_commit() -> str | None:
-    """The checkout's commit (short hash, "+changes" if the tree differs from it), None outside git."""
-    import subprocess
-
-    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    try:
-        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True,
-                              timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], cwd=root,
-                               capture_output=True, text=True, timeout=10, check=True).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return head + ("+changes" if dirty else "")
 
 
 def parse_args(argv):
@@ -201,7 +187,7 @@ def run(a) -> dict:
                  "wall_s": time.time() - t0, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
                  "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
                  "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
-                 "command": getattr(a, "command", None), "date": date, "commit": _git_commit(),
+                 "command": getattr(a, "command", None), "date": date, "commit": git_commit(),
                  "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None},
         "paper": paper,
         "summary": summary,

@@ -367,8 +367,8 @@ class HumanoidEnv:
         return self.observe()
 
     def _reset_ids(self, ids) -> None:
+        """Start new episodes in environments ``ids``: (k,) int64 indices in the backend's array type."""
         xp, ix, rc = self.xp, self.index, self.cfg.randomization
-        ids = self.backend.asarray(ids, np.int64)
         k = ids.shape[0]
         self.episode_length[ids] = 0
         self._resample_commands(ids)

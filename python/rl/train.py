@@ -210,6 +210,8 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
 
     walk_test = MujocoWalkTest(cfg.env, cfg.walk_test, robot=env.robot, library=env.library) if cfg.walk_test_interval > 0 else None
     walk_csv = os.path.join(out, "walktest.csv")
+    if resume:  # rows of iterations past the checkpoint, left by a killed sitting, are redone
+        _trim_csv(walk_csv, last_iteration=start)
     walk_results: list[dict] = []
     walked_at = None
 
@@ -346,6 +348,25 @@ def _append_csv(path: str, row: dict) -> None:
     w.writerow(row)
     with open(path, "a", encoding="utf-8") as f:
         f.write(buf.getvalue())
+
+
+def _trim_csv(path: str, last_iteration: int) -> None:
+    """Drop the rows of ``path`` whose ``iteration`` is above ``last_iteration`` (atomic; no-op if none)."""
+    if not os.path.isfile(path):
+        return
+    with open(path, encoding="utf-8") as f:
+        lines = f.read().splitlines(keepends=True)
+    if not lines:
+        return
+    col = lines[0].rstrip("\r\n").split(",").index("iteration")
+    keep = [lines[0]] + [ln for ln in lines[1:] if ln.strip() and int(ln.split(",")[col]) <= last_iteration]
+    if len(keep) == len(lines):
+        return
+    from gaitopt.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.writelines(keep)
 
 
 class _Parser(argparse.ArgumentParser):

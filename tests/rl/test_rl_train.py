@@ -35,8 +35,11 @@ def test_resume_continues(tiny_run, library_path, tiny_cfg, tmp_path):
     tiny = tiny_cfg
     with pytest.raises(TrainError, match="already holds a run"):
         train(tiny("gait2", out, library_path, auto_balance=True), progress=False)
+    # walking-test rows past the checkpoint (iteration 2 done), left by a killed sitting, are dropped
+    (out / "walktest.csv").write_text("iteration,samples,walks\n1,64,False\n2,128,False\n3,192,True\n")
     summary = train(tiny("gait2", out, library_path, iterations=3, auto_balance=True), resume=True, progress=False)
     assert summary["iterations"] == 3
+    assert (out / "walktest.csv").read_text() == "iteration,samples,walks\n1,64,False\n2,128,False\n"
     assert torch.load(out / "checkpoints" / "last.pt", weights_only=True)["iteration"] == 2
     with pytest.raises(TrainError, match="num_envs"):
         cfg = with_overrides(tiny("gait2", out, library_path, iterations=4), num_envs=16)

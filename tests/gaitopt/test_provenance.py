@@ -1,0 +1,38 @@
+"""gaitopt.provenance: the commit a result is recorded with."""
+
+import re
+import shutil
+import subprocess
+
+import pytest
+
+from gaitopt.provenance import REPO_ROOT, git_commit
+
+
+def test_outside_a_checkout_is_none(tmp_path):
+    assert git_commit(tmp_path) is None
+
+
+@pytest.mark.skipif(shutil.which("git") is None, reason="needs git")
+def test_a_checkout_gives_its_head_and_changes(tmp_path):
+    def git(*args):
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path, check=True,
+                       capture_output=True)
+
+    git("init", "-q")
+    (tmp_path / "a.txt").write_text("1\n")
+    git("add", "a.txt")
+    git("commit", "-qm", "one")
+    head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=tmp_path, capture_output=True, text=True,
+                          check=True).stdout.strip()
+    assert git_commit(tmp_path) == head
+    (tmp_path / "b.txt").write_text("untracked files do not count\n")
+    assert git_commit(tmp_path) == head
+    (tmp_path / "a.txt").write_text("2\n")
+    assert git_commit(tmp_path) == head + "+changes"
+
+
+def test_default_root_is_this_repository():
+    assert (REPO_ROOT / "python" / "gaitopt" / "provenance.py").is_file()
+    c = git_commit()
+    assert c is None or re.fullmatch(r"[0-9a-f]{4,40}(\+changes)?", c)
