@@ -181,6 +181,13 @@ def run(a) -> dict:
         figures["rating"] = write_rating_page(os.path.join(a.out, "rating.html"),
                                               {labels[c]: p for c, p in vids.items()})
     paper, src = paper_results()
+    from eval.controllers.policy import read_metadata
+
+    policies = {}
+    for c in specs:  # what each policy was trained with (eval.tradeoff reads the swept weight here)
+        if c.startswith("policy:"):
+            md = read_metadata(c[len("policy:"):])
+            policies[c] = {k: md.get(k) for k in ("preset", "iterations", "reward_weights", "preset_weights")}
     res = {
         "meta": {"controllers": specs, "labels": labels, "quick": a.quick, "seed": a.seed, "jobs": a.jobs,
                  "experiments": exps, "config": cfg, "n_trials": len(trials), "errors": len(errors),
@@ -188,7 +195,8 @@ def run(a) -> dict:
                  "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
                  "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
                  "command": getattr(a, "command", None), "date": date, "commit": git_commit(),
-                 "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None},
+                 "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None,
+                 "policies": policies},
         "paper": paper,
         "summary": summary,
         "ratings": medians(read_ratings(a.ratings)) if a.ratings else None,
