@@ -32,7 +32,14 @@ Measured in the same run, for the first N, against a baseline:
   --baseline spral     the SPRAL sparse solver that the casadi wheel's Ipopt also ships
                        (linear_solver=spral, OpenMP as SPRAL requires) instead of MUMPS with
                        METIS (ours);
+  --ipopt "NAME=VALUE,..."
+                       (repeatable; replaces --baseline) one baseline per value: the same
+                       solves with these Ipopt / MUMPS options added (GAITOPT_IPOPT), e.g.
+                       "mumps_mem_percent=50" or "mumps_pivtol=1e-8";
   --baseline none.
+
+``--cold-only`` skips the warm and lifted starts (and their source solves). Every setting
+also prints its cold median over all its commands (one-step and two-domain together).
 
 ``--whole-command`` measures what a user waits for instead: ``gaitopt solve`` as a
 subprocess (``--repeats`` times each, medians), split into build (NLP variants, derivatives,
@@ -68,9 +75,11 @@ COMMANDS = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (1.0, 0.0), (-0.6, 0.0),
 QUICK = [(0.3, 0.0), (1.0, 0.0), (0.3, 0.1)]
 
 
-def run(nodes: int, commands, baseline: str | None, log=print):
+def run(nodes: int, commands, baseline: str | None, log=print, cold_only: bool = False):
     """Cold and warm results (with verify outcomes) for one N and solver setting."""
-    if baseline == "ordering":
+    if baseline and baseline.startswith("ipopt:"):
+        os.environ["GAITOPT_IPOPT"] = baseline[len("ipopt:"):]
+    elif baseline == "ordering":
         os.environ["GAITOPT_IPOPT"] = "mumps_pivot_order=7"
     elif baseline == "spral":
         os.environ["GAITOPT_IPOPT"] = "linear_solver=spral"
@@ -122,14 +131,16 @@ def run(nodes: int, commands, baseline: str | None, log=print):
 
     cold, warm, lift = [], [], []
     for vx, vy in commands:
-        vs = round(vx - 0.1, 9)  # as the library grid (0.3 - 0.1 is 0.2, a state-phase command)
-        guess = S.guess_for(C, spec, vs, vy, nodes, 0.45)
-        src = problem.solve(vs, vy, guess=guess, standing_q=spec.standing_q)
         if baseline != "warm-adaptive":  # same cold solves as ours
             c = checked(problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45),
                                       standing_q=spec.standing_q))
             cold.append(c)
             report("cold", vx, vy, c)
+        if cold_only:
+            continue
+        vs = round(vx - 0.1, 9)  # as the library grid (0.3 - 0.1 is 0.2, a state-phase command)
+        guess = S.guess_for(C, spec, vs, vy, nodes, 0.45)
+        src = problem.solve(vs, vy, guess=guess, standing_q=spec.standing_q)
         if src.success:
             w = checked(problem.solve(vx, vy, warm=src))
             warm.append(w)
@@ -164,6 +175,9 @@ def main(argv=None) -> int:
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
     p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "spral", "none"],
                    default="vm")
+    p.add_argument("--ipopt", action="append", default=[], metavar="NAME=VALUE,...",
+                   help="a baseline with these Ipopt options added (repeatable; replaces --baseline)")
+    p.add_argument("--cold-only", action="store_true", help="cold solves only (no warm or lifted starts)")
     p.add_argument("--whole-command", action="store_true",
                    help="time `gaitopt solve` as a user runs it (fresh install, caches), split into its parts")
     p.add_argument("--repeats", type=int, default=3, help="runs per setting of --whole-command (medians)")
@@ -297,15 +311,18 @@ def run_benchmark(args) -> int:
         commands = [tuple(float(x) for x in c.split(",")) for c in args.commands.split(";")]
     print(f"commands (cold; warm from vx - 0.1): {commands}", flush=True)
     rows = []
+    baselines = [f"ipopt:{o}" for o in args.ipopt] or ([] if args.baseline == "none" else [args.baseline])
+    cold_all = {}  # (N, setting) -> cold solve times of every command that converged
     for i, n in enumerate(args.nodes):
-        settings = [None] + ([args.baseline] if i == 0 and args.baseline != "none" else [])
+        settings = [None] + (baselines if i == 0 else [])
         for b in settings:
+            name = "ours" if b is None else f"baseline: {b}"
             for kind, sel in (("1d", lambda c: c[1] == 0.0), ("2d", lambda c: c[1] != 0.0)):
                 cmds = [c for c in commands if sel(c)]
                 if not cmds:
                     continue
-                cold, warm, lift = run(n, cmds, b, log=lambda s: print(s, flush=True))
-                name = "ours" if b is None else f"baseline: {b}"
+                cold, warm, lift = run(n, cmds, b, log=lambda s: print(s, flush=True), cold_only=args.cold_only)
+                cold_all.setdefault((n, name), []).extend(r.solve_time for r, _, _ in cold if r.success)
                 rows.append((n, kind, name, stats(cold), stats(warm)))
                 if lift:
                     rows.append((n, "2d, warm = lifted (vx, 0)", name, None, stats(lift)))
@@ -326,17 +343,21 @@ def run_benchmark(args) -> int:
         evw = f"{w['eval'] * 100:.0f}%" if w else "-"
         pit = " / ".join(f"{s['per_it'] * 1e3:.0f}" if s else "-" for s in (c, w))
         print(f"| {n} | {kind} | {name} | {cell(c)} | {cell(w)} | {ev} | {evw} | {pit} |")
+    for (n, name), t in cold_all.items():
+        if t:
+            print(f"N={n} {name}: cold median over all {len(t)} converged commands {statistics.median(t):.2f} s")
     by = {(n, k, name): (c, w) for n, k, name, c, w in rows}
-    for n, k, name, c, w in rows:
-        if name == "ours" and (n, k, f"baseline: {args.baseline}") in by:
-            bc, bw = by[(n, k, f"baseline: {args.baseline}")]
-            parts = []
-            if c and bc:
-                parts.append(f"cold median {bc['median'] / c['median']:.2f}x")
-            if w and bw:
-                parts.append(f"warm median {bw['median'] / w['median']:.2f}x")
-            print(f"N={n} {k}: speed-up over the {args.baseline} baseline (measured in this run): "
-                  + ", ".join(parts))
+    for b in baselines:
+        for n, k, name, c, w in rows:
+            if name == "ours" and (n, k, f"baseline: {b}") in by:
+                bc, bw = by[(n, k, f"baseline: {b}")]
+                parts = []
+                if c and bc:
+                    parts.append(f"cold median {bc['median'] / c['median']:.2f}x")
+                if w and bw:
+                    parts.append(f"warm median {bw['median'] / w['median']:.2f}x")
+                if parts:
+                    print(f"N={n} {k}: speed-up over the {b} baseline (measured in this run): " + ", ".join(parts))
     return 0
 
 

@@ -194,3 +194,27 @@ def test_library_start_needs_the_same_formulation():
     assert "other options (nodes)" in start.label
     opts = S.make_options(C, spec, {"style": "torque"})
     assert "other options" in S.library_start(C, spec, opts, None, 0.5, 0.0).label
+
+
+@pytest.mark.skipif((__import__("os").cpu_count() or 1) < 2, reason="one CPU: the BLAS default is one thread too")
+def test_first_solve_of_a_process_runs_the_blas_on_one_thread(solved, tmp_path):
+    """GaitOptions.linear_solver_threads = 1 (the default) holds from the first solve of a
+    process on: the OpenBLAS under MUMPS is loaded with the Ipopt plugin, when the first
+    solver instance is made, so the thread count must be set after that (set before it, the
+    first solve ran on the BLAS default of all cores)."""
+    import os
+    import subprocess
+    import sys
+
+    _, out = solved
+    code = (
+        "import ctypes, os, casadi, sys\n"
+        "from gaitopt.cli import main\n"
+        f"rc = main(['solve', '--vx', '0.25', '-o', {str(tmp_path / 'g.h5')!r}, '--warm-start', {str(out)!r}, "
+        f"{', '.join(repr(a) for a in SMALL)}])\n"
+        "blas = ctypes.CDLL(os.path.join(os.path.dirname(casadi.__file__), 'libcasadi-tp-openblas.so.0'))\n"
+        "print('threads', blas.openblas_get_num_threads(), 'rc', rc)\n")
+    env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.strip().splitlines()[-1] == "threads 1 rc 0"

@@ -304,8 +304,6 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const Variant& 
   const StartKind kind = I.startKind(command, use_warm ? warm : nullptr);
   const bool guarded = gait::guarded(opt, kind);
 
-  if (opt.linear_solver_threads > 0) gait::setBlasThreads(opt.linear_solver_threads);
-
   GaitResult r;
   r.command = command;
   r.variant = key;
@@ -317,6 +315,10 @@ GaitResult GaitProblem::solveVariant(const GaitCommand& command, const Variant& 
     const auto tb = std::chrono::steady_clock::now();
     Function& solver = I.instance(var, k);
     r.build_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - tb).count();
+    // After the instance exists: the BLAS under MUMPS is loaded with the Ipopt plugin, on the
+    // first instance of the process (set before it, the first solve ran on the BLAS default
+    // of all cores).
+    if (opt.linear_solver_threads > 0) gait::setBlasThreads(opt.linear_solver_threads);
     if (gait::guarded(opt, k)) var.data.stall_guards[static_cast<int>(k)]->reset();
     ++var.data.solves[static_cast<int>(k)];
     const auto t0 = std::chrono::steady_clock::now();
