@@ -213,15 +213,22 @@ def measure_push(res: dict, ctrl: str, kind: str) -> dict:
     return _measure(s["rate"], tuple(s["wilson95"]), s["n"], fmt="{:.0f}", scale=100.0)
 
 
-def measure_walk(res: dict, ctrl: str, key: str, vx: float = 0.5) -> dict:
-    """C_et / C_mt (result keys) or a naturalness key of the walks at ``vx``: t interval over the trials."""
-    def get(t):
+def walk_values(res: dict, ctrl: str, vx: float, get) -> list | None:
+    """``get(result)`` of each walk of ``ctrl`` at ``vx`` that did not fall (None values skipped);
+    None when results.json has no walk trials of ``ctrl``."""
+    def one(t):
         r = t["result"]
         if abs(float(t["params"].get("vx", np.nan)) - vx) > 1e-9 or r.get("fell"):
             return None
-        return r.get(key) if key in ("C_et", "C_mt") else (r.get("naturalness") or {}).get(key)
+        return get(r)
 
-    vals = _trial_values(res, ctrl, "walk", get)
+    return _trial_values(res, ctrl, "walk", one)
+
+
+def measure_walk(res: dict, ctrl: str, key: str, vx: float = 0.5) -> dict:
+    """C_et / C_mt (result keys) or a naturalness key of the walks at ``vx``: t interval over the trials."""
+    vals = walk_values(res, ctrl, vx, lambda r: r.get(key) if key in ("C_et", "C_mt")
+                       else (r.get("naturalness") or {}).get(key))
     if vals is None:  # no per-trial data: the summary's point value
         sp = (((res["summary"].get("walk") or {}).get(ctrl) or {}).get("by_speed") or {}).get(f"{vx:.2f}") or {}
         v = sp.get(key) if key in ("C_et", "C_mt") else (sp.get("naturalness") or {}).get(key)

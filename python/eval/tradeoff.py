@@ -29,7 +29,7 @@ import sys
 import numpy as np
 
 from eval import EvalError
-from eval.results_md import KINDS, _f, _sample_measure, _table, _trial_values, measure_push, measure_walk
+from eval.results_md import KINDS, _f, _sample_measure, _table, measure_push, measure_walk, walk_values
 
 #: the three sagittal joints whose RMS from the human curves make the "human RMS" measure
 SAGITTAL = ("hip_rms", "knee_rms", "ankle_rms")
@@ -55,17 +55,14 @@ def controller_weights(res: dict, ctrl: str) -> dict | None:
 
 def measure_human_rms(res: dict, ctrl: str, vx: float = 0.5) -> dict:
     """Mean over the sagittal joints of the RMS difference from the human curves [deg], per walk at ``vx``."""
-    def get(t):
-        r = t["result"]
-        if abs(float(t["params"].get("vx", np.nan)) - vx) > 1e-9 or r.get("fell"):
-            return None
+    def get(r):
         nat = r.get("naturalness") or {}
         vals = [nat.get(k) for k in SAGITTAL]
         if any(v is None or not np.isfinite(v) for v in vals):
             return None
         return float(np.mean(vals))
 
-    vals = _trial_values(res, ctrl, "walk", get)
+    vals = walk_values(res, ctrl, vx, get)
     if not vals:
         return {"value": None, "ci": None, "n": 0, "why": f"no walk at {vx} m/s without a fall", "fmt": "{:.1f}",
                 "scale": 1.0, "deterministic": False}
