@@ -22,6 +22,8 @@ from rl.rewards import TERMS
 
 #: reference state initialisation of the fast recipe's imitation presets (gait1, gait2)
 FAST_RSI = 0.5
+#: command level at which the fast recipe's curriculum starts (presets that reward velocity tracking)
+FAST_CURRICULUM_START = 0.5
 
 
 @dataclass(frozen=True)
@@ -305,7 +307,7 @@ def default_config(recipe: str = "fast") -> TrainConfig:
         base.env,
         num_envs=1024,
         control=replace(base.env.control, pd_hz=250.0),
-        commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=0.5),
+        commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=FAST_CURRICULUM_START),
         rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False, yaw_rate_filter=True,
                         imitation_exclude=("hip_yaw",)),
         randomization=replace(base.env.randomization, push_curriculum=True, armature_scale=(0.0, 1.0)),
@@ -320,7 +322,10 @@ def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
     """Copy of ``cfg`` with the reward weights of preset ``name`` under ``cfg.recipe`` (PresetError if unknown).
 
     Under the fast recipe the imitation presets also start half their episodes on the
-    reference (``reference_state_init`` = :data:`FAST_RSI`).
+    reference (``reference_state_init`` = :data:`FAST_RSI`), and a preset without a
+    velocity-tracking reward (gait1) trains on the full command ranges from the start: the
+    curriculum widens them on velocity tracking, which such a preset is not rewarded for
+    (a gait1 run stayed at level 0.5 for 668 iterations, docs/rl.md "Recipes").
     """
     weights = preset_weights(name, recipe=cfg.recipe)
     rewards = replace(cfg.env.rewards, preset=name, weights=weights)
@@ -328,6 +333,9 @@ def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
     if cfg.recipe == "fast":
         # reference state initialisation for the presets that imitate the library, none otherwise
         env = replace(env, reference_state_init=FAST_RSI if needs_library(weights) else 0.0)
+        tracks = dict(weights).get("tracking_lin_vel", 0.0) > 0.0
+        env = replace(env, commands=replace(env.commands,
+                                            curriculum_start=FAST_CURRICULUM_START if tracks else 1.0))
     return replace(cfg, env=env)
 
 

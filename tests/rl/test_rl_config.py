@@ -71,5 +71,10 @@ def test_paper_recipe_is_the_paper_and_fast_adds_shaping():
     assert w_fast["feet_contact_phase"] > 0 and w_paper["feet_contact_phase"] == 0
     assert w_fast["termination"] == w_paper["termination"]
     assert fast.env.rewards.tracking_kernel == "square" and fast.env.commands.curriculum_start < 1.0
+    # the curriculum widens on velocity tracking: gait1 (no tracking reward) starts at full range,
+    # and going back to a tracking preset restores the curriculum
+    g1 = apply_preset(fast, "gait1")
+    assert dict(g1.env.rewards.weights)["tracking_lin_vel"] == 0.0 and g1.env.commands.curriculum_start == 1.0
+    assert apply_preset(g1, "gait2").env.commands.curriculum_start == fast.env.commands.curriculum_start
     with pytest.raises(ValueError, match="recipe"):
         default_config("slow")
