@@ -24,6 +24,8 @@ from rl.rewards import TERMS
 FAST_RSI = 0.5
 #: command level at which the fast recipe's curriculum starts (presets that reward velocity tracking)
 FAST_CURRICULUM_START = 0.5
+#: yaw rate [rad/s] at which the fast recipe's imitation terms keep half their weight (``rl.rewards.turn_fade``)
+FAST_IMITATION_TURN_RATE = 1.0
 
 
 @dataclass(frozen=True)
@@ -158,6 +160,9 @@ class RewardConfig:
     #: joints (name substrings) left out of the joint imitation (Eq. 1): the library has no
     #: turning gaits, so imitating its hip yaw penalises every turn (docs/rl.md "Recipes")
     imitation_exclude: tuple[str, ...] = ()
+    #: the imitation terms are scaled by 1 / (1 + (w*_z / this)^2) of the commanded yaw rate
+    #: [rad/s] (``rl.rewards.turn_fade``); None: not scaled (the paper)
+    imitation_turn_rate: float | None = None
 
     def weight_dict(self) -> dict[str, float]:
         return dict(self.weights)
@@ -165,8 +170,8 @@ class RewardConfig:
     def constants(self, term: str) -> dict[str, Any]:
         """The constant keyword arguments of reward term ``term`` (``rl.rewards.TERMS``)."""
         return {
-            "imitation_joints": {"sigma": self.joint_imitation_sigma},
-            "imitation_feet": {"sigma": self.feet_imitation_sigma},
+            "imitation_joints": {"sigma": self.joint_imitation_sigma, "turn_rate": self.imitation_turn_rate},
+            "imitation_feet": {"sigma": self.feet_imitation_sigma, "turn_rate": self.imitation_turn_rate},
             "tracking_lin_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
             "tracking_ang_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
             "no_fly": {"threshold": self.contact_force_threshold},
@@ -309,7 +314,7 @@ def default_config(recipe: str = "fast") -> TrainConfig:
         control=replace(base.env.control, pd_hz=250.0),
         commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=FAST_CURRICULUM_START),
         rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False, yaw_rate_filter=True,
-                        imitation_exclude=("hip_yaw",)),
+                        imitation_exclude=("hip_yaw",), imitation_turn_rate=FAST_IMITATION_TURN_RATE),
         randomization=replace(base.env.randomization, push_curriculum=True, armature_scale=(0.0, 1.0)),
     )
     ppo = replace(base.ppo, actor_hidden_dims=(256, 128, 64), critic_hidden_dims=(256, 128, 64),

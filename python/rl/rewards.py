@@ -19,20 +19,38 @@ import numpy as np
 from gaitopt.arrays import float_dtype, namespace
 
 
-def imitation_joints(q_imitated, q_ref, sigma: float = 0.2):
+def imitation_joints(q_imitated, q_ref, command_yaw, sigma: float = 0.2, turn_rate: float | None = None):
     """Eq. 1: exp(-sum_i (q_i - q*_i)^2 / sigma) over the imitated joints (all but
-    ``RewardConfig.imitation_exclude``); q_imitated, q_ref (N, m) [rad]."""
+    ``RewardConfig.imitation_exclude``); q_imitated, q_ref (N, m) [rad].
+
+    With ``turn_rate`` [rad/s] the value is scaled by :func:`turn_fade` of the commanded yaw
+    rate command_yaw (N,): the library has straight gaits only.  None: Eq. 1 as it stands.
+    """
     xp = namespace(q_imitated, q_ref)
-    return xp.exp(-xp.sum(xp.square(q_imitated - q_ref), axis=1) / sigma)
+    return xp.exp(-xp.sum(xp.square(q_imitated - q_ref), axis=1) / sigma) * turn_fade(command_yaw, turn_rate)
 
 
-def imitation_feet(feet_rel_com, feet_ref, sigma: float = 0.1):
+def imitation_feet(feet_rel_com, feet_ref, command_yaw, sigma: float = 0.1, turn_rate: float | None = None):
     """Eq. 2: exp(-sum_{i=0..1} |x_i - x*_i| / sigma); feet (N, 2, 3) sole positions relative to the CoM [m].
 
-    |.| is the Euclidean distance of each foot's 3-vector.
+    |.| is the Euclidean distance of each foot's 3-vector.  ``turn_rate``: as :func:`imitation_joints`.
     """
     xp = namespace(feet_rel_com, feet_ref)
-    return xp.exp(-xp.sum(xp.linalg.vector_norm(feet_rel_com - feet_ref, axis=2), axis=1) / sigma)
+    value = xp.exp(-xp.sum(xp.linalg.vector_norm(feet_rel_com - feet_ref, axis=2), axis=1) / sigma)
+    return value * turn_fade(command_yaw, turn_rate)
+
+
+def turn_fade(command_yaw, turn_rate: float | None):
+    """1 / (1 + (w*_z / turn_rate)^2) of the commanded yaw rate w*_z (N,) [rad/s]; 1 for ``turn_rate`` None.
+
+    The weight the imitation terms keep under a turning command: the gait library holds
+    straight gaits (vx, vy) only, and imitating them while turning fights the turn (a step of a
+    turn at 1 rad/s and 0.5 m/s has the inner foot at 0.4 m/s and the outer at 0.6 m/s).
+    """
+    if turn_rate is None:
+        return 1.0
+    xp = namespace(command_yaw)
+    return 1.0 / (1.0 + xp.square(command_yaw / turn_rate))
 
 
 #: Tracking kernels: "abs" is the paper's exp(-|e| / sigma), "square" legged_gym's exp(-e^2 / sigma).

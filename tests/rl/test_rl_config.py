@@ -71,6 +71,9 @@ def test_paper_recipe_is_the_paper_and_fast_adds_shaping():
     assert w_fast["feet_contact_phase"] > 0 and w_paper["feet_contact_phase"] == 0
     assert w_fast["termination"] == w_paper["termination"]
     assert fast.env.rewards.tracking_kernel == "square" and fast.env.commands.curriculum_start < 1.0
+    # Eq. 1-2 as they stand in the paper; the fast recipe fades them under turning commands
+    assert paper.env.rewards.imitation_turn_rate is None and paper.env.rewards.imitation_exclude == ()
+    assert fast.env.rewards.constants("imitation_joints")["turn_rate"] == 1.0
     # the curriculum widens on velocity tracking: gait1 (no tracking reward) starts at full range,
     # and going back to a tracking preset restores the curriculum
     g1 = apply_preset(fast, "gait1")

@@ -274,5 +274,5 @@ def test_fast_recipe_leaves_hip_yaw_out_of_the_joint_imitation(make_env_cfg, rob
     q = ref.copy()
     q[0, names.index("left_hip_yaw")] += 0.3
     q[1, names.index("left_knee_pitch")] += 0.3
-    r = imitation_joints(q[:, fast.imitated_joints], ref[:, fast.imitated_joints])
+    r = imitation_joints(q[:, fast.imitated_joints], ref[:, fast.imitated_joints], np.zeros(2))
     assert r[0] == pytest.approx(1.0) and r[1] < 0.7

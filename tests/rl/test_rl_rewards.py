@@ -12,13 +12,23 @@ def test_imitation_joints_eq1():
     q = np.array([[0.1, 0.2, -0.3], [0.0, 0.0, 0.0]])
     q_ref = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
     # sum of squares 0.01 + 0.04 + 0.09 = 0.14 ; exp(-0.14 / 0.2)
-    np.testing.assert_allclose(R.imitation_joints(q, q_ref), [math.exp(-0.7), 1.0])
+    np.testing.assert_allclose(R.imitation_joints(q, q_ref, np.array([0.7, -2.0])), [math.exp(-0.7), 1.0])
+
+
+def test_imitation_fades_with_the_commanded_yaw_rate():
+    q = np.array([[0.1, 0.2, -0.3]] * 3)
+    yaw = np.array([0.0, 1.0, -2.0])  # 1 / (1 + (w / 1)^2) = 1, 1/2, 1/5
+    np.testing.assert_allclose(R.imitation_joints(q, np.zeros_like(q), yaw, turn_rate=1.0),
+                               math.exp(-0.7) * np.array([1.0, 0.5, 0.2]))
+    feet, ref = np.zeros((3, 2, 3)), np.full((3, 2, 3), 0.01)
+    np.testing.assert_allclose(R.imitation_feet(feet, ref, yaw, turn_rate=2.0),
+                               math.exp(-2 * math.sqrt(3e-4) / 0.1) * np.array([1.0, 0.8, 0.5]))
 
 
 def test_imitation_feet_eq2_uses_euclidean_distance_per_foot():
     feet = np.zeros((1, 2, 3))
     ref = np.array([[[0.03, 0.04, 0.0], [0.0, 0.0, 0.01]]])  # distances 0.05 and 0.01
-    np.testing.assert_allclose(R.imitation_feet(feet, ref), [math.exp(-0.06 / 0.1)])
+    np.testing.assert_allclose(R.imitation_feet(feet, ref, np.zeros(1)), [math.exp(-0.06 / 0.1)])
 
 
 def test_tracking_terms():
