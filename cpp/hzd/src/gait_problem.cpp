@@ -212,27 +212,6 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
                               bool direct) {
   if (!std::isfinite(command.vx) || !std::isfinite(command.vy))
     throw ModelError("command velocities must be finite numbers");
-  GaitResult r = solveChain(command, guess, warm, standing_q, direct);
-  if (r.start != StartKind::Cold || !r.success) return r;
-  // A cold start runs Ipopt's inertia-free curvature test (gait::ipoptOptions), which can
-  // accept a stationary point whose KKT matrix has the wrong inertia. A re-solve from it
-  // with the inertia test returns the point the default start would accept: 3 iterations
-  // at (0, 0) and (0, 0.3) (N = 16); a warm start from the unpolished point of the test
-  // biped took 42 iterations to re-converge at its own command.
-  GaitResult p = solveVariant(command, r.variant, {}, &r, standing_q);
-  if (!p.success) return r;
-  p.start = r.start;
-  p.iterations += r.iterations;
-  p.solve_time += r.solve_time;
-  p.eval_time += r.eval_time;
-  p.build_time += r.build_time;
-  p.retried = p.retried || r.retried;
-  return p;
-}
-
-GaitResult GaitProblem::solveChain(const GaitCommand& command, const std::vector<DomainGuess>& guess,
-                                   const GaitResult* warm, const Eigen::VectorXd& standing_q,
-                                   bool direct) {
   Impl& I = *impl_;
   const Variant key = I.keyFor(command);
   const bool use_warm0 = warm && warm->variant == key;
@@ -261,7 +240,7 @@ GaitResult GaitProblem::solveChain(const GaitCommand& command, const std::vector
     // gait of the same phase first, lift it to a primal-dual point of the two-domain
     // problem at vy = 0 and warm-start from there (continuation in vy); if the straight
     // gait did not converge, start from its two steps' trajectories.
-    const GaitResult pre = solveChain(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q, false);
+    const GaitResult pre = solve(GaitCommand{command.vx, 0.0}, guess, nullptr, standing_q);
     if (!pre.success || pre.two_domain) return solveFrom(pre);
     const GaitResult lifted = I.twoDomainStart(pre, key);
     return withPre(solveVariant(command, key, {}, &lifted, standing_q), pre);
@@ -269,7 +248,7 @@ GaitResult GaitProblem::solveChain(const GaitCommand& command, const std::vector
   if (!use_warm0 && key.statePhase()) {
     // Cold start of a state-phase gait: solve the time-phase variant first (more robust
     // from a heuristic guess) and start from its trajectories. Both solves are counted.
-    return solveFrom(I.timeProblem().solveChain(command, guess, nullptr, standing_q, false));
+    return solveFrom(I.timeProblem().solve(command, guess, nullptr, standing_q));
   }
   return solveVariant(command, key, guess, warm, standing_q);
 }

@@ -168,9 +168,6 @@ class GaitProblem {
   /// The node functions of the variants that solves of `command` may use (see kernelKeys).
   std::vector<casadi::Function> kernelNodes(const GaitCommand& command);
 
-  /// solve() without the polish of a cold start's result (the pre-solves of a cold start).
-  GaitResult solveChain(const GaitCommand& command, const std::vector<DomainGuess>& guess,
-                        const GaitResult* warm, const Eigen::VectorXd& standing_q, bool direct);
   GaitResult solveVariant(const GaitCommand& command, const Variant& key,
                           const std::vector<DomainGuess>& guess, const GaitResult* warm,
                           const Eigen::VectorXd& standing_q);

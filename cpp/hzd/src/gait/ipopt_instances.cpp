@@ -73,17 +73,6 @@ casadi::Dict ipoptOptions(const GaitOptions& opt, StartKind kind) {
   // The MX graph (mapped SX node functions) is expanded into one SX graph before (see
   // VariantDerivatives::expanded): exact sparsity and a much faster Hessian than MX's
   // nested derivative calls.
-  if (kind == StartKind::Cold) {
-    // Cold starts from the heuristic guess: the reduced Hessian of the time-phase problem is
-    // indefinite in most iterations (58 of 77 at (0, 0), N = 16), and every inertia
-    // correction refactorises the KKT matrix. Ipopt's inertia-free curvature test perturbs
-    // only where a step shows negative curvature: 36 instead of 76 iterations at (0, 0).
-    // MUMPS without its permuting scaling goes with it (measured together: the cold median
-    // of benchmarks/solve.py's commands from 5.1 s to 3.7-4.0 s). GaitProblem::solve
-    // polishes the result with the inertia test.
-    o["ipopt.neg_curv_test_tol"] = 1e-11;
-    o["ipopt.mumps_permuting_scaling"] = 0;
-  }
   if (warm) {
     o["ipopt.warm_start_init_point"] = "yes";
     o["ipopt.warm_start_bound_push"] = 1e-6;
