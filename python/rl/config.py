@@ -172,6 +172,7 @@ class RewardConfig:
         return {
             "imitation_joints": {"sigma": self.joint_imitation_sigma, "turn_rate": self.imitation_turn_rate},
             "imitation_feet": {"sigma": self.feet_imitation_sigma, "turn_rate": self.imitation_turn_rate},
+            "imitation_com_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
             "tracking_lin_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
             "tracking_ang_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
             "no_fly": {"threshold": self.contact_force_threshold},

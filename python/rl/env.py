@@ -612,7 +612,8 @@ class _Quantities:
     @functools.cached_property
     def _reference(self):
         e = self._env
-        need = [f for t, f in (("imitation_joints", "q"), ("imitation_feet", "feet_rel_com")) if t in e._terms]
+        need = [f for t, f in (("imitation_joints", "q"), ("imitation_feet", "feet_rel_com"),
+                               ("imitation_com_vel", "com_vel")) if t in e._terms]
         return e.library.reference(e.phase, e.commands[:, 0], e.commands[:, 1], fields=need)
 
     @functools.cached_property
@@ -629,6 +630,11 @@ class _Quantities:
     @functools.cached_property
     def feet_ref(self):
         return self._env.backend.asarray(self._reference.feet_rel_com)
+
+    @functools.cached_property
+    def com_vel_ref(self):
+        """(N, 3) the library's CoM velocity at the phase and command, heading-frame axes."""
+        return self._env.backend.asarray(self._reference.com_vel)
 
     @functools.cached_property
     def feet_rel_com(self):

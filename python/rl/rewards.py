@@ -40,6 +40,20 @@ def imitation_feet(feet_rel_com, feet_ref, command_yaw, sigma: float = 0.1, turn
     return value * turn_fade(command_yaw, turn_rate)
 
 
+def imitation_com_vel(vel_xy, com_vel_ref, sigma: float = 0.25, kernel: str = "square"):
+    """The reference's CoM velocity: k(|V_xy - V*_xy|) with the tracking kernel k (:func:`_kernel`).
+
+    vel_xy (N, 2) the base velocity in the base frame [m/s]; com_vel_ref (N, 3) the library's
+    CoM velocity at the env's phase and command, heading-frame axes
+    (``gaitopt.gaits.library.com_velocity``: the stance sole's motion; its mean over a cycle
+    is the command).  DeepMimic's centre-of-mass term: what the imitation of joints and feet
+    relative to the CoM leaves free is how fast the body moves over the ground.  Not faded
+    under turning commands: the straight gait's velocity is the turn's too.
+    """
+    xp = namespace(vel_xy, com_vel_ref)
+    return _kernel(xp.linalg.vector_norm(vel_xy - com_vel_ref[:, :2], axis=1), sigma, kernel)
+
+
 def turn_fade(command_yaw, turn_rate: float | None):
     """1 / (1 + (w*_z / turn_rate)^2) of the commanded yaw rate w*_z (N,) [rad/s]; 1 for ``turn_rate`` None.
 
@@ -223,6 +237,7 @@ def joint_deviation(q_posture, q_posture_default):
 TERMS: dict[str, Callable[..., Any]] = {
     "imitation_joints": imitation_joints,
     "imitation_feet": imitation_feet,
+    "imitation_com_vel": imitation_com_vel,
     "tracking_lin_vel": tracking_lin_vel,
     "tracking_ang_vel": tracking_ang_vel,
     "no_fly": no_fly,
@@ -245,7 +260,7 @@ TERMS: dict[str, Callable[..., Any]] = {
 }
 
 #: Terms that read the gait library's reference.
-IMITATION_TERMS = ("imitation_joints", "imitation_feet")
+IMITATION_TERMS = ("imitation_joints", "imitation_feet", "imitation_com_vel")
 #: Terms of command-velocity tracking.
 TRACKING_TERMS = ("tracking_lin_vel", "tracking_ang_vel")
 

@@ -227,3 +227,34 @@ def test_recorded_library_found_by_path_or_by_the_bundled_hash(tmp_path):
     assert recorded_library(moved, robot) == str(bundled)
     assert recorded_library({**moved, "sha256": file_sha256(other)}, robot) is None  # another file
     assert recorded_library(None, robot) is None and recorded_library({}, robot) is None
+
+
+def test_com_velocity_is_the_stance_soles_motion():
+    from gaitopt.gaits.library import com_velocity
+    n, f, v, a = 100, 1.25, np.array([0.5, 0.1, 0.0]), 0.02
+    t = np.arange(n) / (n * f)
+    w = 2 * np.pi * f
+    com = v[None] * t[:, None] + np.stack([0 * t, a * np.sin(w * t), 0 * t], axis=1)  # lateral sway
+    vel = v[None] + np.stack([0 * t, a * w * np.cos(w * t), 0 * t], axis=1)
+    feet = np.zeros((n, 2, 3))
+    half = t < 0.5 / f
+    for k in range(n):
+        stance, swing = (0, 1) if half[k] else (1, 0)
+        feet[k, stance] = np.array([0.0, 0.1 * (1 - 2 * stance), -0.9]) - com[k] + (0 if half[k] else v * 0.5 / f)
+        feet[k, swing] = np.array([0.3 * np.sin(w * t[k]), 0.1 * (1 - 2 * swing), -0.8]) - com[k]
+    got = com_velocity(feet, np.float64(f))
+    np.testing.assert_allclose(got, vel, atol=2e-3)  # central differences, O(h^2); switches interpolated
+
+
+def test_bundled_library_com_velocity_averages_to_the_command():
+    import os
+    path = os.path.join(os.path.dirname(__file__), "..", "..", "robots", "humanoid23", "library.h5")
+    lib = GaitLibrary.open(path)
+    for ix, vx in enumerate(lib.grid_vx):
+        for iy, vy in enumerate(lib.grid_vy):
+            if lib.valid_grid[ix, iy]:
+                cv = lib.cell(ix, iy)["com_vel"]
+                np.testing.assert_allclose(cv[:, :2].mean(axis=0), [vx, vy], atol=0.01)
+                assert cv[:, 1].std() > 0.01  # it is the intra-step velocity, not the command
+    r = lib.reference(np.array([0.25]), np.array([0.5]), np.array([0.0]), fields=["com_vel"])
+    assert r.com_vel.shape == (1, 3) and r.q is None

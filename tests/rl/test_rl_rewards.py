@@ -94,8 +94,16 @@ def test_every_table_ii_row_has_a_term():
                 "feet_air_time", "action_rate", "motor_velocity_limit", "termination", "motor_position_limit",
                 "orientation", "lin_vel_z", "torques"}
     shaping = {"alive", "ang_vel_xy", "base_height", "feet_contact_phase", "feet_swing_height", "feet_slip",
-               "feet_distance", "joint_deviation"}
+               "feet_distance", "joint_deviation", "imitation_com_vel"}
     assert set(R.TERMS) == expected | shaping
+
+
+def test_com_velocity_imitation_kernel():
+    ref = np.array([[0.5, 0.1, 0.02], [0.5, 0.0, 0.0]])
+    vel = np.array([[0.5, 0.1], [0.2, 0.4]])
+    got = R.imitation_com_vel(vel, ref, sigma=0.25, kernel="square")
+    np.testing.assert_allclose(got, [1.0, math.exp(-(0.3 ** 2 + 0.4 ** 2) / 0.25)], rtol=1e-12)
+    assert "imitation_com_vel" in R.IMITATION_TERMS  # reads the library: needs_library
 
 
 def test_tracking_square_kernel():

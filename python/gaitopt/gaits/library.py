@@ -37,7 +37,7 @@ from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSI
                                   attr_bool, attr_str, open_file, reference_shape)
 
 __all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256", "BUNDLED_LIBRARY", "bundled_library",
-           "recorded_library"]
+           "recorded_library", "com_velocity", "DERIVED_FIELDS"]
 
 #: File name of a robot's bundled gait library, ``robots/<name>/library.h5``.
 BUNDLED_LIBRARY = "library.h5"
@@ -47,6 +47,47 @@ def bundled_library(robot_dir: str | os.PathLike) -> str | None:
     """Path of the gait library bundled with a robot directory, or None if it ships none."""
     p = os.path.join(os.fspath(robot_dir), BUNDLED_LIBRARY)
     return p if os.path.isfile(p) else None
+
+#: Fields computed from the stored ones when a library is opened (not in the file).
+DERIVED_FIELDS = ("com_vel",)
+_ALL_FIELDS = tuple(REFERENCE_FIELDS) + DERIVED_FIELDS
+
+
+def com_velocity(feet_rel_com: np.ndarray, frequency: np.ndarray) -> np.ndarray:
+    """The reference CoM velocity [m/s], world-aligned axes, from the stance sole's motion.
+
+    Args:
+        feet_rel_com: (..., n_s, 2, 3) sole positions relative to the CoM over one cycle
+            (uniform phase samples).
+        frequency: (...) cycle frequency [Hz].
+
+    Returns:
+        (..., n_s, 3): minus the time derivative (central difference in phase, periodic) of
+        the position of the stance sole (the lower one) relative to the CoM: a gait's stance
+        sole does not move, so this is the CoM's velocity, and its mean over a cycle is the
+        gait's average velocity (the command of a library cell). At the samples next to a
+        change of the lower sole (the difference would mix a sole in swing) it is
+        interpolated in phase from the samples around them.
+    """
+    x = np.asarray(feet_rel_com, np.float64)
+    lead, n_s = x.shape[:-3], x.shape[-3]
+    x = x.reshape((-1, n_s, 2, 3))
+    f = np.broadcast_to(np.asarray(frequency, np.float64), lead).reshape(-1)
+    out = np.empty((x.shape[0], n_s, 3))
+    k = np.arange(n_s)
+    for c in range(x.shape[0]):
+        stance = np.argmin(x[c, :, :, 2], axis=1)  # (n_s,) the lower sole
+        s_prev, s_next = np.roll(stance, 1), np.roll(stance, -1)
+        dx = x[c, (k + 1) % n_s, stance] - x[c, (k - 1) % n_s, stance]
+        v = -dx * (n_s / 2.0) * f[c]
+        ok = (s_prev == stance) & (s_next == stance)
+        if ok.any() and not ok.all():
+            kk = k[ok]
+            for j in range(3):
+                v[:, j] = np.interp(k, kk, v[ok, j], period=n_s)
+        out[c] = v
+    return out.reshape(lead + (n_s, 3)).astype(np.float32)
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -62,6 +103,8 @@ class Reference:
             positions relative to the CoM, world-aligned axes [m].
         base_height: (N,) base (pelvis) height above the ground [m].
         base_quat: (N, 4) base orientation, wxyz, normalised after interpolation.
+        com_vel: (N, 3) reference CoM velocity, world-aligned axes [m/s]
+            (derived, :func:`com_velocity`).
         frequency: (N,) gait-cycle frequency [Hz] = 1 / period, bilinear in command.
         clamped: (N,) bool, True where the command was outside the grid.
         valid: (N,) bool, False where an interpolation corner with non-zero
@@ -77,6 +120,7 @@ class Reference:
     frequency: Any
     clamped: Any
     valid: Any
+    com_vel: Any = None
 
 
 def recorded_library(record: dict | None, robot_dir: str | os.PathLike | None = None) -> str | None:
@@ -152,6 +196,7 @@ class GaitLibrary:
                 for v in fields.values():
                     v[ix, iy] = v[jx, jy]
                 frequency[ix, iy] = frequency[jx, jy]
+        fields["com_vel"] = com_velocity(fields["feet_rel_com"], frequency)
         self._fields = fields
         # Per field, a (n_vx * n_vy * n_s, width) float32 table with rows ordered
         # (ix, iy, k); plus a table of (frequency, "invalid cell" indicator).  A
@@ -160,7 +205,7 @@ class GaitLibrary:
         # tables of the requested fields, in C, without a gathered copy.
         rows_total = n_vx * n_vy * n_s
         self._tables: dict[str, tuple[np.ndarray, tuple]] = {}
-        for name in REFERENCE_FIELDS:
+        for name in _ALL_FIELDS:
             arr = fields[name]
             shape = arr.shape[3:]
             width = int(np.prod(shape)) if shape else 1
@@ -327,7 +372,7 @@ class GaitLibrary:
             vx: (N,) commanded forward CoM velocity [m/s].
             vy: (N,) commanded lateral CoM velocity [m/s].
             (numpy arrays, or torch tensors; scalars broadcast.)
-            fields: names of ``REFERENCE_FIELDS`` to compute (default all);
+            fields: names of ``REFERENCE_FIELDS`` or ``DERIVED_FIELDS`` to compute (default all);
                 the others are None in the result.  ``frequency``, ``clamped``
                 and ``valid`` are always computed.
 
@@ -348,14 +393,14 @@ class GaitLibrary:
         base = xp.stack([c00 * n_s + k0 + o * n_s for o in offsets], axis=1)
         rows = xp.concat([base, base + dk[:, None]], axis=1)  # (N, 8)
         w = xp.astype(xp.concat([wc * (1.0 - a)[:, None], wc * a[:, None]], axis=1), xp.float32)
-        wanted = tuple(REFERENCE_FIELDS) if fields is None else tuple(fields)
+        wanted = _ALL_FIELDS if fields is None else tuple(fields)
         table, slices = self._pack(wanted)
         if is_torch(ph):  # gather the 8 rows of each env from the table on the device
             table = self._device_table(frozenset(wanted), table, array_device(ph))
             packed = xp.sum(table[rows] * w[:, :, None], axis=1)
         else:
             packed = _SparseWeights(w, xp.astype(rows, np.int32), self._cell_table.shape[0]).apply(table)
-        out: dict[str, Any] = {name: None for name in REFERENCE_FIELDS}
+        out: dict[str, Any] = {name: None for name in _ALL_FIELDS}
         for name, (sl, shape) in slices.items():
             value = xp.reshape(packed[:, sl], (n,) + tuple(shape))
             if name == "base_quat":
@@ -368,6 +413,7 @@ class GaitLibrary:
             feet_rel_com=out["feet_rel_com"],
             base_height=out["base_height"],
             base_quat=out["base_quat"],
+            com_vel=out["com_vel"],
             frequency=cell[:, 0],
             clamped=clamped,
             valid=cell[:, 1] < 1e-6,
@@ -387,16 +433,16 @@ class GaitLibrary:
         key = frozenset(wanted)
         if key not in self._packs:
             cols, slices, start = [], {}, 0
-            for name in REFERENCE_FIELDS:  # fixed column order
+            for name in _ALL_FIELDS:  # fixed column order
                 if name not in key:
                     continue
                 table, shape = self._tables[name]
                 slices[name] = (slice(start, start + table.shape[1]), shape)
                 cols.append(table)
                 start += table.shape[1]
-            unknown = key - set(REFERENCE_FIELDS)
+            unknown = key - set(_ALL_FIELDS)
             if unknown:
-                raise KeyError(f"unknown reference field(s) {sorted(unknown)}; known: {list(REFERENCE_FIELDS)}")
+                raise KeyError(f"unknown reference field(s) {sorted(unknown)}; known: {list(_ALL_FIELDS)}")
             self._packs[key] = (np.ascontiguousarray(np.concatenate(cols + [self._cell_table], axis=1)), slices)
         return self._packs[key]
 
