@@ -50,8 +50,7 @@ def imitation_com_vel(vel_xy, com_vel_ref, sigma: float = 0.25, kernel: str = "s
     relative to the CoM leaves free is how fast the body moves over the ground.  Not faded
     under turning commands: the straight gait's velocity is the turn's too.
     """
-    xp = namespace(vel_xy, com_vel_ref)
-    return _kernel(xp.linalg.vector_norm(vel_xy - com_vel_ref[:, :2], axis=1), sigma, kernel)
+    return tracking_lin_vel(com_vel_ref[:, :2], vel_xy, sigma, kernel)  # the reference's velocity as the target
 
 
 def turn_fade(command_yaw, turn_rate: float | None):
