@@ -12,7 +12,7 @@ both simulators (``--keep-going``: trains on to ``--minutes``).
 
     python benchmarks/time_to_walk.py --preset gait3 [--minutes 120] [--out runs/ttw_gait3]
            [--resume] [--recipe fast|paper] [--seed 1] [--walk-test-every 25] [--envs N]
-           [--report-only] [--weight TERM=W ...] [--learning-rate LR] [--name NAME]
+           [--report-only] [--weight TERM=W ...] [--learning-rate LR] [--auto-balance] [--name NAME]
 
 Writes the run under ``--out`` (resumable with ``--resume``), and
 ``benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png}`` (``--name`` replaces
@@ -70,6 +70,7 @@ def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = N
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
 
     t = np.array([float(r["wall_s"]) for r in rows]) / 60.0
     s = np.array([float(r["samples"]) for r in rows]) / 1e6
@@ -97,6 +98,9 @@ def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = N
     ax.legend(loc="lower right", fontsize=8)
     top = ax.secondary_xaxis("top", functions=(lambda m: np.interp(m, t, s), lambda x: np.interp(x, s, t)))
     top.set_xlabel("samples [M]")
+    # only ticks within the run: np.interp clamps beyond it, which stacked the labels at the end
+    locs = [x for x in matplotlib.ticker.MaxNLocator(8).tick_values(s[0], s[-1]) if s[0] <= x <= s[-1]]
+    top.set_xticks(locs)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path + ".tmp.png", dpi=120)
@@ -182,7 +186,7 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
                 dst.write(src.read())
             os.replace(stem + suffix + ".tmp", stem + suffix)
     if rows:
-        plot(rows, stem + ".png", f"{a.preset} ({a.recipe}), seed {a.seed}, {cfg.env.num_envs} envs, "
+        plot(rows, stem + ".png", f"{a.preset} ({a.recipe}{', auto-balance' if a.auto_balance else ''}), seed {a.seed}, {cfg.env.num_envs} envs, "
                                   f"{cfg.env.control.pd_hz:g} Hz", pb_rows)
     return 0 if both else 1
 
@@ -204,6 +208,8 @@ def main(argv=None) -> int:
     p.add_argument("--weight", action="append", default=None, metavar="TERM=W",
                    help="set a reward term's weight (repeatable; as python -m rl.train --weight)")
     p.add_argument("--learning-rate", type=float, default=None, help="PPO learning rate (as python -m rl.train)")
+    p.add_argument("--auto-balance", action="store_true",
+                   help="balance imitation against velocity tracking during training (as python -m rl.train)")
     p.add_argument("--name", default=None,
                    help="name of the report files, benchmarks/results/time_to_walk_<name>_<date>.* (default: the preset)")
     a = p.parse_args(argv)
@@ -211,7 +217,8 @@ def main(argv=None) -> int:
     cfg = apply_preset(default_config(a.recipe), a.preset)
     try:
         cfg = with_overrides(cfg, num_envs=a.envs, seed=a.seed, out=out, library=a.library, iterations=100000,
-                             save_interval=10, weights=parse_weights(a.weight), learning_rate=a.learning_rate)
+                             save_interval=10, weights=parse_weights(a.weight), learning_rate=a.learning_rate,
+                             auto_balance=a.auto_balance or None)
     except ValueError as exc:
         p.error(str(exc))
     cfg = replace(cfg, walk_test_interval=a.walk_test_every,

@@ -17,9 +17,10 @@ gait1:
     # no velocity tracking: vx and vy come from imitating the library's gait for the
     # command (its joints, its feet and its CoM velocity). The library has no turning
     # gaits, so the yaw rate is the one command the imitation cannot carry: the yaw-rate
-    # term alone is kept, at gait2's 3.0 (with 1.0 a run did not turn at all under
-    # 1 rad/s in 650 iterations; docs/rl.md "Recipes")
-    tracking_ang_vel: 3.0
+    # term alone is kept, at 5.0 (with 1.0 a run did not turn at all under 1 rad/s in 650
+    # iterations; 3.0 turned until the CoM-velocity term below came in, then turned at
+    # 0.7 rad/s; docs/rl.md "Recipes")
+    tracking_ang_vel: 5.0
     # DeepMimic's centre-of-mass term: the library's CoM velocity at the phase (the stance
     # sole's motion). Without it a run walked at 0.58 of the command after 1500 iterations
     # (0.29 m/s under 0.5, 0.55 under 1.0; docs/rl.md "Recipes")

@@ -81,3 +81,35 @@ def test_policynet_round_trip_keeps_normalisation(tmp_path, robot):
     bad = dict(meta, num_obs=d + 1)
     with pytest.raises(PolicyError, match="observation_layout"):
         export_policy(net, str(tmp_path / "q"), bad)
+
+
+SHIPPED = os.path.join(os.path.dirname(__file__), "..", "..", "robots", "humanoid23", "policies")
+
+
+@pytest.mark.parametrize("name", sorted(os.listdir(SHIPPED)) if os.path.isdir(SHIPPED) else [])
+def test_shipped_policy_is_complete_and_walked(name, robot):
+    """Each policy shipped with the robot: hashes verify, the three exports agree, its records say it walks."""
+    d = os.path.join(SHIPPED, name)
+    pol = load_policy(d)  # verifies the sha256 of every file policy.json names
+    meta = pol.metadata
+    assert meta["robot"]["model_hash"] == robot.model_hash and meta["joint_names"] == list(robot.joint_names)
+    assert meta["preset"] == name.split("-")[0]
+    obs = np.random.default_rng(1).normal(size=(3, meta["num_obs"])).astype(np.float32)
+    a = pol(obs)
+    np.testing.assert_allclose(load_torchscript(d)(torch.from_numpy(obs)).detach().numpy(), a, atol=1e-5)
+    import onnx
+    from onnx.reference import ReferenceEvaluator
+
+    (out,) = ReferenceEvaluator(onnx.load(os.path.join(d, "policy.onnx"))).run(None, {"obs": obs})
+    np.testing.assert_allclose(out, a, atol=1e-4)
+    # the card's walking tests: MuJoCo at the exported iteration, PyBullet on the exported files
+    import csv
+
+    with open(os.path.join(d, "walktest_mujoco.csv"), encoding="utf-8") as f:
+        rows = list(csv.DictReader(f))
+    assert [int(r["iteration"]) for r in rows][-1] == meta["iterations"] and rows[-1]["walks"] == "True"
+    with open(os.path.join(d, "walktest_pybullet.json"), encoding="utf-8") as f:
+        pb = json.load(f)
+    assert pb["walks"] is True and len(pb["commands"]) == 6 and all(c["passed"] for c in pb["commands"])
+    for name_ in ("README.md", "config.json", "curves.png"):
+        assert os.path.getsize(os.path.join(d, name_)) > 0
