@@ -8,8 +8,10 @@ numbers, the summaries and every trial's result), ``OUT/index.html``
 (self-contained), ``OUT/results.md`` (the paper next to ours, ``--results-md PATH``
 elsewhere: ``--results-md docs/results.md`` puts its images into docs/img/results/),
 the figures, GIFs and ``OUT/rating.html``.  ``python -m eval.report OUT/results.json``
-rebuilds the reports without re-running trials.  Bad input: a one-line error on
-stderr and exit status 2.
+rebuilds the reports without re-running trials.  Every finished trial is recorded in
+``OUT/trials.jsonl`` as it finishes: a killed run continues with the same command plus
+``--resume`` (only the trials not recorded are run; the journal is removed once
+results.json is written).  Bad input: a one-line error on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -46,6 +48,8 @@ def parse_args(argv):
     ap.add_argument("--results-md", default=None, metavar="PATH",
                     help="the markdown report (default OUT/results.md, images beside it; elsewhere images go to "
                          "DIR(PATH)/img/results)")
+    ap.add_argument("--resume", action="store_true",
+                    help="continue the killed run in OUT (its trials.jsonl), running only the trials it lacks")
     ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     a.command = shlex.join(["python", "-m", "eval.benchmark", *(sys.argv[1:] if argv is None else argv)])
@@ -124,7 +128,7 @@ def run(a) -> dict:
 
     from eval.energy import implementation
     from eval.experiments import push
-    from eval.experiments.runner import _jsonable, run_trials
+    from eval.experiments.runner import JournalError, TrialJournal, _jsonable, run_trials
     from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
     from eval.paper import paper_results
     from eval.rating import medians, read_ratings, write_rating_page
@@ -154,7 +158,21 @@ def run(a) -> dict:
                                "robot_dir": a.robot, "library": library, "backend": a.backend})
         else:
             trials += makers[e](specs, cfg, start_id=len(trials))
-    results = run_trials(trials, jobs=a.jobs, progress=not a.no_progress, desc="benchmark")
+    journal = TrialJournal(os.path.join(a.out, JOURNAL), trials, extra=_plan_extra(specs, library))
+    if os.path.isfile(journal.path) and not a.resume:
+        raise EvalError(f"{a.out} holds an unfinished run ({JOURNAL}); continue it with --resume, or use another --out")
+    try:
+        done = journal.load() if a.resume else {}
+    except JournalError as exc:
+        raise EvalError(str(exc)) from None
+    if a.resume:
+        print(f"resuming: {len(done)} of {len(trials)} trials recorded in {journal.path}", file=sys.stderr)
+    journal.open(commit=git_commit())
+    try:
+        results = run_trials(trials, jobs=a.jobs, progress=not a.no_progress, desc="benchmark", journal=journal,
+                             done=done)
+    finally:
+        journal.close()
     errors = [r for r in results if "error" in r]
     for r in errors[:5]:
         print(f"warning: trial {r['id']} ({r['experiment']}, {r['controller']}) failed: {r['error']}", file=sys.stderr)
@@ -191,7 +209,8 @@ def run(a) -> dict:
     res = {
         "meta": {"controllers": specs, "labels": labels, "quick": a.quick, "seed": a.seed, "jobs": a.jobs,
                  "experiments": exps, "config": cfg, "n_trials": len(trials), "errors": len(errors),
-                 "wall_s": time.time() - t0, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
+                 "wall_s": journal.previous_wall_s + time.time() - t0, "resumed_trials": len(done),
+                 "sittings": journal.sittings, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
                  "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
                  "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
                  "command": getattr(a, "command", None), "date": date, "commit": git_commit(),
@@ -202,15 +221,31 @@ def run(a) -> dict:
         "ratings": medians(read_ratings(a.ratings)) if a.ratings else None,
         "trials": results,
     }
-    res["meta"]["wall_s"] = time.time() - t0
+    res["meta"]["wall_s"] = journal.previous_wall_s + time.time() - t0
     res = _jsonable(res)  # NaN -> null, numpy -> python
-    with open(os.path.join(a.out, "results.json"), "w", encoding="utf-8") as f:
+    path = os.path.join(a.out, "results.json")
+    with open(path + ".tmp", "w", encoding="utf-8") as f:
         json.dump(res, f, indent=1, allow_nan=False, default=lambda o: None)
+    os.replace(path + ".tmp", path)
+    os.remove(journal.path)  # results.json holds every trial now
     build_html(res, figures, os.path.join(a.out, "index.html"))
     md = getattr(a, "results_md", None) or os.path.join(a.out, "results.md")
     build_markdown(res, figures, md, default_image_dir(md, a.out))
     a.results_md = md
     return res
+
+
+JOURNAL = "trials.jsonl"  #: the finished trials of a run in progress (eval.experiments.runner.TrialJournal)
+
+
+def _plan_extra(specs: list[str], library: str | None) -> dict:
+    """What a resumed run must share with the killed one besides its trials: each policy's
+    policy.json (it names the SHA-256 of every policy file) and the library's SHA-256."""
+    out: dict = {"library": file_sha256(library) if library and os.path.isfile(library) else None}
+    for c in specs:
+        if c.startswith("policy:"):
+            out[c] = file_sha256(os.path.join(c[len("policy:"):], "policy.json"))
+    return out
 
 
 def _file_part(label: str) -> str:

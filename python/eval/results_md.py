@@ -401,6 +401,10 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
             ["wall time", f"{_f(meta.get('wall_s'), '{:.0f}')} s"],
             ["date", meta.get("date") or "not recorded"],
             ["commit", f"`{meta['commit']}`" if meta.get("commit") else "not recorded"],
+            *([["sittings", "; ".join(f"{x.get('start', '?')} on `{x.get('commit') or '?'}`"
+                                      for x in meta["sittings"]) + f" ({meta.get('resumed_trials', 0)} trials "
+                            "from earlier sittings; wall time: the sittings' up to their last trial)"]]
+              if len(meta.get("sittings") or []) > 1 else []),
             ["robot", f"{meta.get('robot')} (model hash `{str(meta.get('robot_hash'))[:16]}`)"],
             ["gait library", lib_s],
             ["paper numbers", f"`{_show_path(meta.get('paper_source'))}` (shared/paper/paper.tex, section IV)"],

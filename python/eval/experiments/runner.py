@@ -9,12 +9,16 @@ A trial is a JSON-able dict::
 cached per process, :mod:`eval.experiments.common`) and returns a JSON-able
 result dict; :func:`run_trials` runs a list of trials over ``jobs`` processes
 with a progress bar.  Results carry the trial's seed so that every trial can be
-re-run alone.
+re-run alone.  A :class:`TrialJournal` records every finished trial on disk as it
+finishes, so that a killed run resumes where it stopped.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
+import time
 import traceback
 
 import numpy as np
@@ -55,25 +59,140 @@ def _init_worker():
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # torch (policies) sets its threads to 1 when imported
 
 
-def run_trials(trials: list[dict], jobs: int = 1, progress: bool = True, desc: str = "trials") -> list[dict]:
-    """Run trials over ``jobs`` processes (1: in this process); results in trial order."""
+class JournalError(ValueError):
+    """A trial journal that belongs to another plan of trials (or is not a journal)."""
+
+
+class TrialJournal:
+    """The finished trials of one plan, one JSON line each, appended as they finish.
+
+    The first line is a header with the plan's fingerprint (:meth:`fingerprint`: the trials
+    and the extra data the caller names, e.g. the policies' metadata); each later line is
+    ``{"sitting": k, "t": s, "result": {...}}``, ``t`` the seconds since that sitting
+    started.  A line cut short by a kill is ignored.  Failed trials are not kept: a resumed
+    run tries them again.
+    """
+
+    def __init__(self, path: str, trials: list[dict], extra=None) -> None:
+        self.path = path
+        self.fingerprint = self.plan_fingerprint(trials, extra)
+        self.n = len(trials)
+        self.sitting = 0
+        self.previous_wall_s = 0.0  # earlier sittings, each up to its last finished trial
+        self.sittings: list[dict] = []  # what was recorded of each sitting (its start, commit, ...)
+        self._t0 = time.time()
+        self._f = None
+
+    @staticmethod
+    def plan_fingerprint(trials: list[dict], extra=None) -> str:
+        blob = json.dumps({"trials": _jsonable(trials), "extra": _jsonable(extra)}, sort_keys=True)
+        return hashlib.sha256(blob.encode()).hexdigest()
+
+    def load(self) -> dict[int, dict]:
+        """{trial id: result} of the successful trials recorded for this plan ({} without a file);
+        JournalError if the file holds another plan's trials."""
+        if not os.path.isfile(self.path):
+            return {}
+        done: dict[int, dict] = {}
+        walls: dict[int, float] = {}
+        with open(self.path, encoding="utf-8") as f:
+            lines = f.read().splitlines()
+        try:
+            head = json.loads(lines[0]) if lines else {}
+        except json.JSONDecodeError:
+            head = {}
+        if head.get("format") != "eval-trial-journal":
+            raise JournalError(f"{self.path} is not a trial journal")
+        if head.get("fingerprint") != self.fingerprint:
+            raise JournalError(f"{self.path} holds the trials of another plan (other controllers, options or "
+                               "policy files); use another --out")
+        self.sittings = []
+        for line in lines[1:]:
+            try:
+                rec = json.loads(line)
+                if "start" in rec and "result" not in rec:
+                    self.sittings.append(rec)
+                    walls.setdefault(int(rec["sitting"]), 0.0)
+                    continue
+                r = rec["result"]
+                k, t = int(rec["sitting"]), float(rec["t"])
+            except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+                continue  # the line a kill cut short
+            walls[k] = max(walls.get(k, 0.0), t)
+            if "error" not in r and 0 <= int(r["id"]) < self.n:
+                done[int(r["id"])] = r
+        self.sitting = max(walls, default=-1) + 1
+        self.previous_wall_s = sum(walls.values())
+        return done
+
+    def open(self, **about) -> "TrialJournal":
+        """Start this sitting (``about``: what to record of it, e.g. the commit): a new file gets
+        its header; an existing one is appended to."""
+        new = not os.path.isfile(self.path)
+        os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
+        cut = False  # a line cut short by a kill: end it, so that the next record starts a line
+        if not new and os.path.getsize(self.path):
+            with open(self.path, "rb") as f:
+                f.seek(-1, os.SEEK_END)
+                cut = f.read(1) != b"\n"
+        self._f = open(self.path, "a", encoding="utf-8")
+        if cut:
+            self._f.write("\n")
+        if new:
+            self._write({"format": "eval-trial-journal", "version": 1, "fingerprint": self.fingerprint,
+                         "trials": self.n})
+        self._t0 = time.time()
+        self.sittings.append({"sitting": self.sitting, "start": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+                              **about})
+        self._write(self.sittings[-1])
+        return self
+
+    def _write(self, obj: dict) -> None:
+        self._f.write(json.dumps(obj, allow_nan=False, default=lambda o: None) + "\n")
+        self._f.flush()
+        os.fsync(self._f.fileno())
+
+    def record(self, result: dict) -> None:
+        self._write({"sitting": self.sitting, "t": round(time.time() - self._t0, 3), "result": _jsonable(result)})
+
+    def close(self) -> None:
+        if self._f is not None:
+            self._f.close()
+            self._f = None
+
+
+def run_trials(trials: list[dict], jobs: int = 1, progress: bool = True, desc: str = "trials",
+               journal: TrialJournal | None = None, done: dict[int, dict] | None = None) -> list[dict]:
+    """Run trials over ``jobs`` processes (1: in this process); results in trial order.
+
+    ``done``: results already known by trial id (a resumed run's), not run again;
+    ``journal``: every new result is recorded there as it finishes.
+    """
     from tqdm import tqdm
 
-    results: list[dict | None] = [None] * len(trials)
-    bar = tqdm(total=len(trials), desc=desc, disable=not progress, unit="trial", dynamic_ncols=True)
-    if jobs <= 1 or len(trials) <= 1:
-        for i, tr in enumerate(trials):
-            results[i] = run_trial(tr)
-            bar.update(1)
+    done = done or {}
+    results: list[dict | None] = [done.get(tr["id"]) for tr in trials]
+    todo = [i for i, r in enumerate(results) if r is None]
+    bar = tqdm(total=len(trials), initial=len(trials) - len(todo), desc=desc, disable=not progress, unit="trial",
+               dynamic_ncols=True)
+
+    def finish(i: int, r: dict) -> None:
+        results[i] = r
+        if journal is not None:
+            journal.record(r)
+        bar.update(1)
+
+    if jobs <= 1 or len(todo) <= 1:
+        for i in todo:
+            finish(i, run_trial(trials[i]))
     else:
         import multiprocessing as mp
         from concurrent.futures import ProcessPoolExecutor, as_completed
 
         ctx = mp.get_context("spawn")
         with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker) as ex:
-            futs = {ex.submit(run_trial, tr): i for i, tr in enumerate(trials)}
+            futs = {ex.submit(run_trial, trials[i]): i for i in todo}
             for f in as_completed(futs):
-                results[futs[f]] = f.result()
-                bar.update(1)
+                finish(futs[f], f.result())
     bar.close()
     return results  # type: ignore[return-value]

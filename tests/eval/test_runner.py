@@ -1,0 +1,103 @@
+"""eval.experiments.runner: the trial journal, and a killed benchmark resumed."""
+
+import json
+
+import pytest
+
+from eval.experiments import runner
+from eval.experiments.runner import JournalError, TrialJournal, run_trials
+
+
+def _plan(n=5):
+    return [{"id": i, "experiment": "x", "controller": "c", "seed": i, "params": {"k": i}} for i in range(n)]
+
+
+def _fake(calls, fail=()):
+    def run(trial):
+        calls.append(trial["id"])
+        out = {k: trial[k] for k in ("id", "experiment", "controller", "seed", "params")}
+        if trial["id"] in fail:
+            out["error"] = "RuntimeError: boom"
+        else:
+            out["result"] = {"value": 10 * trial["id"]}
+        return out
+    return run
+
+
+def test_journal_resumes_only_the_missing_trials(tmp_path, monkeypatch):
+    trials, path = _plan(), str(tmp_path / "trials.jsonl")
+    calls: list[int] = []
+    monkeypatch.setattr(runner, "run_trial", _fake(calls, fail={3}))
+    j = TrialJournal(path, trials, extra={"policy": "abc"}).open(commit="c1")
+    first = run_trials(trials[:4], progress=False, journal=j)
+    j.close()
+    assert calls == [0, 1, 2, 3] and "error" in first[3]
+    with open(path, "a", encoding="utf-8") as f:
+        f.write('{"sitting": 0, "t": 1.0, "result": {"id": 4, "resu')  # a line cut short by a kill
+    j2 = TrialJournal(path, trials, extra={"policy": "abc"})
+    done = j2.load()
+    assert sorted(done) == [0, 1, 2]  # the failed trial and the cut line are not kept
+    assert j2.sitting == 1 and j2.previous_wall_s >= 0.0 and j2.sittings[0]["commit"] == "c1"
+    calls.clear()
+    monkeypatch.setattr(runner, "run_trial", _fake(calls))
+    j2.open(commit="c2")
+    res = run_trials(trials, progress=False, journal=j2, done=done)
+    j2.close()
+    assert calls == [3, 4]
+    assert [r["result"]["value"] for r in res] == [0, 10, 20, 30, 40]
+    j3 = TrialJournal(path, trials, extra={"policy": "abc"})
+    assert sorted(j3.load()) == [0, 1, 2, 3, 4] and [s["commit"] for s in j3.sittings] == ["c1", "c2"]
+
+
+def test_journal_of_another_plan_is_refused(tmp_path):
+    trials, path = _plan(), str(tmp_path / "trials.jsonl")
+    TrialJournal(path, trials, extra={"policy": "abc"}).open().close()
+    with pytest.raises(JournalError, match="another plan"):
+        TrialJournal(path, trials, extra={"policy": "other"}).load()
+    other = _plan()
+    other[2]["params"] = {"k": 99}
+    with pytest.raises(JournalError, match="another plan"):
+        TrialJournal(path, other, extra={"policy": "abc"}).load()
+    (tmp_path / "junk.jsonl").write_text("not json\n")
+    with pytest.raises(JournalError, match="not a trial journal"):
+        TrialJournal(str(tmp_path / "junk.jsonl"), trials).load()
+
+
+def test_killed_benchmark_resumes(tmp_path, monkeypatch, capsys):
+    """A benchmark killed after two trials continues with --resume: only the rest run."""
+    from eval import benchmark
+
+    out = tmp_path / "rep"
+    args = ["--controller", "stand", "--quick", "--experiments", "push,walk", "--push-trials", "1", "--jobs", "1",
+            "--no-progress", "--out", str(out)]
+    real = runner.run_trial
+    calls: list[int] = []
+
+    def killed_after_two(trial):
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        calls.append(trial["id"])
+        return real(trial)
+
+    monkeypatch.setattr(runner, "run_trial", killed_after_two)
+    with pytest.raises(KeyboardInterrupt):
+        benchmark.main(args)
+    journal = out / benchmark.JOURNAL
+    recorded = [json.loads(x)["result"] for x in journal.read_text().splitlines()[1:] if '"result"' in x]
+    assert [r["id"] for r in recorded] == calls == [0, 1]
+    # without --resume the unfinished run is not overwritten
+    assert benchmark.main(args) == 2 and "--resume" in capsys.readouterr().err
+
+    calls.clear()
+
+    def counting(trial):
+        calls.append(trial["id"])
+        return real(trial)
+
+    monkeypatch.setattr(runner, "run_trial", counting)
+    assert benchmark.main(args + ["--resume"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    n = res["meta"]["n_trials"]
+    assert n > 2 and calls == list(range(2, n)) and res["meta"]["resumed_trials"] == 2
+    assert [t["id"] for t in res["trials"]] == list(range(n)) and res["trials"][:2] == recorded
+    assert len(res["meta"]["sittings"]) == 2 and not journal.exists()
