@@ -32,6 +32,10 @@ Measured in the same run, for the first N, against a baseline:
   --baseline spral     the SPRAL sparse solver that the casadi wheel's Ipopt also ships
                        (linear_solver=spral, OpenMP as SPRAL requires) instead of MUMPS with
                        METIS (ours);
+  --baseline coarse-off
+                       cold starts from the guess on the N mesh itself (cold_coarse_nodes = 0)
+                       instead of the coarse-to-fine start (ours: the cold start on an
+                       8-node mesh first, the N problem from its trajectories);
   --ipopt "NAME=VALUE,..."
                        (repeatable; replaces --baseline) one baseline per value: the same
                        solves with these Ipopt / MUMPS options added (GAITOPT_IPOPT), e.g.
@@ -98,6 +102,8 @@ def run(nodes: int, commands, baseline: str | None, log=print, cold_only: bool =
         opts.linear_solver_threads = os.cpu_count() or 1
     if baseline == "uniform":
         opts.mesh_grading = 0.0
+    if baseline == "coarse-off":  # cold starts from the guess on the N mesh itself
+        opts.cold_coarse_nodes = 0
     if baseline == "warm-adaptive":
         opts.warm_mu_strategy, opts.warm_mu_init = "adaptive", 1e-4
         opts.warm_mu_init_slower, opts.warm_retry_mu_init = 0.0, 0.0
@@ -173,7 +179,8 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20])
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
-    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "spral", "none"],
+    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "spral", "coarse-off",
+                                                "none"],
                    default="vm")
     p.add_argument("--ipopt", action="append", default=[], metavar="NAME=VALUE,...",
                    help="a baseline with these Ipopt options added (repeatable; replaces --baseline)")

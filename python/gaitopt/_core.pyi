@@ -230,6 +230,14 @@ class GaitOptions:
     def clearance(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def cold_coarse_nodes(self) -> int:
+        """
+        cold starts of two-domain time-phase gaits solve a mesh of this many nodes first (default 8; 0: off) (solver)
+        """
+    @cold_coarse_nodes.setter
+    def cold_coarse_nodes(self, arg1: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def collocation(self) -> str:
         """
         trapezoidal | hermite-simpson (formulation, stored)

@@ -130,6 +130,8 @@ void SolverOptions::validate() const {
   check(linear_solver_threads >= 0 && linear_solver_threads <= 256,
         "linear_solver_threads must be in [0, 256], got " + std::to_string(linear_solver_threads));
   check(state_phase_min_speed >= 0.0, "state_phase_min_speed must be >= 0");
+  check(cold_coarse_nodes == 0 || cold_coarse_nodes >= 4,
+        "cold_coarse_nodes must be 0 (off) or >= 4, got " + std::to_string(cold_coarse_nodes));
 }
 
 std::vector<double> FormulationOptions::meshFractions() const {
@@ -297,6 +299,8 @@ std::vector<OptionDescriptor> makeDescriptors() {
             "Jacobian/Hessian evaluation: auto (compiled node kernels if cached, else vm; default) | "
             "compiled (compile missing kernels first, ~1 min once) | vm (CasADi's VM) | vm-split",
             {"auto", "compiled", "vm", "vm-split"}),
+      field(&S::cold_coarse_nodes, "cold_coarse_nodes", solver,
+            "cold starts of two-domain time-phase gaits solve a mesh of this many nodes first (default 8; 0: off)"),
       field(&S::max_iter, "max_iter", solver, "Ipopt iteration limit"),
       field(&S::tol, "tol", solver, "Ipopt tolerance"),
       field(&S::print_level, "print_level", solver, "Ipopt print level (0..12)"),

@@ -39,6 +39,7 @@ struct GaitProblem::Impl {
   gait::Context ctx;
   std::map<Variant, std::unique_ptr<VariantEntry>> variants;
   std::unique_ptr<GaitProblem> time_problem;  ///< cold starts of state-phase variants
+  std::unique_ptr<GaitProblem> coarse_problem;  ///< coarse-to-fine cold starts
 
   Impl(RobotModel r, GaitOptions o, MirrorMap m) : ctx(std::move(r), std::move(o), std::move(m)) {}
 
@@ -76,6 +77,24 @@ struct GaitProblem::Impl {
       time_problem = std::make_unique<GaitProblem>(ctx.robot, topt, ctx.mirror);
     }
     return *time_problem;
+  }
+
+  /// Whether cold starts of this problem's two-domain time-phase gaits solve a coarse mesh first.
+  bool coarseStarts() const {
+    return ctx.opt.cold_coarse_nodes >= 4 && ctx.opt.cold_coarse_nodes < ctx.opt.nodes;
+  }
+
+  /// The same problem on the mesh of GaitOptions::cold_coarse_nodes (derivatives "auto":
+  /// never compiles), without coarse starts of its own.
+  GaitProblem& coarseProblem() {
+    if (!coarse_problem) {
+      GaitOptions copt = ctx.opt;
+      copt.nodes = ctx.opt.cold_coarse_nodes;
+      copt.cold_coarse_nodes = 0;
+      if (copt.derivatives == "compiled") copt.derivatives = "auto";
+      coarse_problem = std::make_unique<GaitProblem>(ctx.robot, copt, ctx.mirror);
+    }
+    return *coarse_problem;
   }
 
   /// Whether r is a one-step result of this problem at its own command's vx (primal and
@@ -207,6 +226,26 @@ std::pair<int, int> GaitProblem::size(const GaitCommand& c) {
   return {nlp.nx(), nlp.ng()};
 }
 
+namespace {
+
+/// A solve that followed a pre-solve reports both.
+GaitResult withPre(GaitResult r, const GaitResult& pre) {
+  r.iterations += pre.iterations;
+  r.solve_time += pre.solve_time;
+  r.eval_time += pre.eval_time;
+  r.build_time += pre.build_time;
+  return r;
+}
+
+/// The trajectories of a result as the initial guess of another solve.
+std::vector<DomainGuess> trajectoriesOf(const GaitResult& r) {
+  std::vector<DomainGuess> g;
+  for (const auto& d : r.domains) g.push_back(DomainGuess{d.t, d.q, d.v, d.a});
+  return g;
+}
+
+}  // namespace
+
 GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<DomainGuess>& guess,
                               const GaitResult* warm, const Eigen::VectorXd& standing_q,
                               bool direct) {
@@ -214,20 +253,28 @@ GaitResult GaitProblem::solve(const GaitCommand& command, const std::vector<Doma
     throw ModelError("command velocities must be finite numbers");
   Impl& I = *impl_;
   const Variant key = I.keyFor(command);
+  if (!warm && !direct && key.twoDomain() && !key.statePhase() && I.coarseStarts()) {
+    // Coarse-to-fine cold start of a two-domain time-phase gait: the whole cold start (the
+    // straight gait, its lift, the continuation in vy) on the coarse mesh, then the
+    // command's own variant from the coarse gait's trajectories (both counted); if the
+    // coarse solve fails, the cold start on this mesh.
+    const GaitResult pre = I.coarseProblem().solve(command, guess, nullptr, standing_q);
+    if (pre.success)
+      return withPre(solveVariant(command, key, trajectoriesOf(pre), nullptr, standing_q), pre);
+    return withPre(solveChain(command, guess, nullptr, standing_q, false), pre);
+  }
+  return solveChain(command, guess, warm, standing_q, direct);
+}
+
+GaitResult GaitProblem::solveChain(const GaitCommand& command, const std::vector<DomainGuess>& guess,
+                                   const GaitResult* warm, const Eigen::VectorXd& standing_q,
+                                   bool direct) {
+  Impl& I = *impl_;
+  const Variant key = I.keyFor(command);
   const bool use_warm0 = warm && warm->variant == key;
-  // A solve that followed a pre-solve reports both.
-  auto withPre = [](GaitResult r, const GaitResult& pre) {
-    r.iterations += pre.iterations;
-    r.solve_time += pre.solve_time;
-    r.eval_time += pre.eval_time;
-    r.build_time += pre.build_time;
-    return r;
-  };
   // Solve this variant starting from the trajectories of a pre-solve.
   auto solveFrom = [&](const GaitResult& pre) {
-    std::vector<DomainGuess> g2;
-    for (const auto& d : pre.domains) g2.push_back(DomainGuess{d.t, d.q, d.v, d.a});
-    return withPre(solveVariant(command, key, g2, nullptr, standing_q), pre);
+    return withPre(solveVariant(command, key, trajectoriesOf(pre), nullptr, standing_q), pre);
   };
   if (direct && !use_warm0) return solveVariant(command, key, guess, nullptr, standing_q);
   if (!use_warm0 && warm && key.liftsFrom(warm->variant) && I.isOneStepResult(*warm)) {

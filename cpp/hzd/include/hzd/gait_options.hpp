@@ -148,6 +148,15 @@ struct SolverOptions {
   /// The kernels apply where every node input is an affine function of the variables
   /// (trapezoidal collocation); otherwise "vm" is used. GaitResult::derivatives says which.
   std::string derivatives = "auto";
+  /// Coarse-to-fine cold starts of two-domain time-phase gaits (vy != 0 at |vx| below
+  /// state_phase_min_speed): the whole cold start (the straight gait, its lift, the
+  /// continuation in vy) is first made on a mesh of this many nodes per domain (derivatives
+  /// "auto" there: compiled kernels only if cached), and the command's variant on `nodes`
+  /// starts from its trajectories; iterations and times add up. 0 or >= nodes: off.
+  /// Measured on humanoid23, N = 16, four guesses a 1e-12 perturbation apart
+  /// (docs/benchmarks.md "HZD gait solve"): (0, 0.3) in 5.4-7.5 s against 13-118 s; for the
+  /// other kinds of gait it was no better (one-step) or much worse (two-domain state phase).
+  int cold_coarse_nodes = 8;
   int max_iter = 1000;
   double tol = 1e-6;
   int print_level = 0;                 ///< Ipopt print level (0..12)

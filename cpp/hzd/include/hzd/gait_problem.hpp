@@ -103,7 +103,10 @@ class GaitProblem {
   /// the same variant: primal and dual), then `guess` trajectories, then a built-in
   /// standing-pose guess (`standing_q`, dim nu; empty = zero). Without a warm start, a
   /// two-domain (vy != 0) gait starts from the solved straight gait (vx, 0) of its phase,
-  /// and a state-phase one-step gait from the time-phase solution; iterations and times add up. With
+  /// and a state-phase one-step gait from the time-phase solution; with
+  /// GaitOptions::cold_coarse_nodes the whole cold start of a two-domain time-phase gait is
+  /// made on a coarse mesh first and the command's variant starts from its trajectories.
+  /// Iterations and times add up. With
   /// `direct`, the guess is used as the initial point of the command's own variant (no
   /// pre-solve): for guesses that already are gaits of that kind (e.g. a coarser solution).
   /// A one-step `warm` of the same phase for a two-domain command starts from its lift
@@ -168,6 +171,9 @@ class GaitProblem {
   /// The node functions of the variants that solves of `command` may use (see kernelKeys).
   std::vector<casadi::Function> kernelNodes(const GaitCommand& command);
 
+  /// solve() without its coarse-to-fine step: the pre-solves, then the command's variant.
+  GaitResult solveChain(const GaitCommand& command, const std::vector<DomainGuess>& guess,
+                        const GaitResult* warm, const Eigen::VectorXd& standing_q, bool direct);
   GaitResult solveVariant(const GaitCommand& command, const Variant& key,
                           const std::vector<DomainGuess>& guess, const GaitResult* warm,
                           const Eigen::VectorXd& standing_q);
