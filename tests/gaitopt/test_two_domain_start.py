@@ -101,3 +101,35 @@ def test_warm_from_a_gait_file_carries_its_command(setup, tmp_path):
     warm, _ = S.warm_from_gait(C, read_gait(path))
     assert warm is not None and warm.vx == pytest.approx(VX) and warm.vy == 0.0
     assert problem.two_domain_start(warm).max_violation <= 10 * problem.options.tol
+
+
+def test_coarse_to_fine_cold_start_is_the_coarse_solve_then_the_fine_one():
+    """A two-domain time-phase cold start with cold_coarse_nodes is exactly: the whole cold start
+    on the coarse mesh, then the fine variant from its trajectories; both solves' iterations count."""
+    spec = load_robot()
+    model = C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
+
+    def problem(nodes, coarse):
+        o = S.make_options(C, spec, {"nodes": nodes, "phase": "time"})
+        o.cold_coarse_nodes = coarse
+        return C.GaitProblem(model, o)
+
+    vx, vy = 0.0, 0.1
+    guess = S.guess_for(C, spec, vx, vy, 10, 0.45)
+    ours = problem(10, 6).solve(vx, vy, guess=guess, standing_q=spec.standing_q)
+    coarse = problem(6, 0).solve(vx, vy, guess=guess, standing_q=spec.standing_q)
+    assert coarse.success and coarse.two_domain and len(coarse.domains[0].t) == 6
+    traj = [C.DomainGuess(d.t, d.q, d.v, d.a) for d in coarse.domains]
+    fine = problem(10, 0).solve(vx, vy, guess=traj, standing_q=spec.standing_q, direct=True)
+    assert ours.success and ours.two_domain and len(ours.domains[0].t) == 10
+    assert ours.iterations == coarse.iterations + fine.iterations
+    assert ours.objective == pytest.approx(fine.objective, rel=1e-12)
+    assert ours.max_violation <= 10 * problem(10, 6).options.tol
+
+
+def test_cold_coarse_nodes_is_validated():
+    spec = load_robot()
+    o = S.make_options(C, spec, {"nodes": 8})
+    o.cold_coarse_nodes = 3
+    with pytest.raises(C.ModelError, match="cold_coarse_nodes"):
+        o.validate()
