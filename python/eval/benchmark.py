@@ -215,7 +215,7 @@ def run(a) -> dict:
                  "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
                  "command": getattr(a, "command", None), "date": date, "commit": git_commit(),
                  "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None,
-                 "policies": policies},
+                 "policies": policies, "plan_extra": journal.extra},
         "paper": paper,
         "summary": summary,
         "ratings": medians(read_ratings(a.ratings)) if a.ratings else None,

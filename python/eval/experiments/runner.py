@@ -75,6 +75,7 @@ class TrialJournal:
 
     def __init__(self, path: str, trials: list[dict], extra=None) -> None:
         self.path = path
+        self.extra = _jsonable(extra)  # what the plan shares besides its trials (recorded in results.json)
         self.fingerprint = self.plan_fingerprint(trials, extra)
         self.n = len(trials)
         self.sitting = 0
