@@ -11,7 +11,10 @@ the figures, GIFs and ``OUT/rating.html``.  ``python -m eval.report OUT/results.
 rebuilds the reports without re-running trials.  Every finished trial is recorded in
 ``OUT/trials.jsonl`` as it finishes: a killed run continues with the same command plus
 ``--resume`` (only the trials not recorded are run; the journal is removed once
-results.json is written).  Bad input: a one-line error on stderr and exit status 2.
+results.json is written).  ``--reuse OLD/results.json`` takes the trials an earlier run
+already made (matched by what decides them: experiment, parameters, seed, the policy files'
+hashes, library, robot, backend), so adding a controller to a finished run costs only its own
+trials.  Bad input: a one-line error on stderr and exit status 2.
 """
 
 from __future__ import annotations
@@ -50,6 +53,9 @@ def parse_args(argv):
                          "DIR(PATH)/img/results)")
     ap.add_argument("--resume", action="store_true",
                     help="continue the killed run in OUT (its trials.jsonl), running only the trials it lacks")
+    ap.add_argument("--reuse", nargs="+", default=[], metavar="RESULTS_JSON",
+                    help="earlier runs' results.json(.gz): this plan's trials found there (same experiment, parameters, "
+                         "seed, policy files, library, robot and backend) are taken from them instead of being run")
     ap.add_argument("--no-progress", action="store_true")
     a = ap.parse_args(argv)
     a.command = shlex.join(["python", "-m", "eval.benchmark", *(sys.argv[1:] if argv is None else argv)])
@@ -82,6 +88,9 @@ def _validate(a):
             raise EvalError(f"--policy {p!r}: not a directory")
     if getattr(a, "results_md", None) and os.path.isdir(a.results_md):
         raise EvalError(f"--results-md {a.results_md!r}: is a directory (give the markdown file's path)")
+    for r in a.reuse:
+        if not os.path.isfile(r):
+            raise EvalError(f"--reuse {r!r}: no such file")
     for r in a.ratings:
         if not os.path.isfile(r):
             raise EvalError(f"--ratings {r!r}: no such file")
@@ -159,6 +168,7 @@ def run(a) -> dict:
         else:
             trials += makers[e](specs, cfg, start_id=len(trials))
     journal = TrialJournal(os.path.join(a.out, JOURNAL), trials, extra=_plan_extra(specs, library))
+    reused, reuse_sources = _reused(a.reuse, trials, journal.extra, robot.model_hash)
     if os.path.isfile(journal.path) and not a.resume:
         raise EvalError(f"{a.out} holds an unfinished run ({JOURNAL}); continue it with --resume, or use another --out")
     try:
@@ -167,6 +177,11 @@ def run(a) -> dict:
         raise EvalError(str(exc)) from None
     if a.resume:
         print(f"resuming: {len(done)} of {len(trials)} trials recorded in {journal.path}", file=sys.stderr)
+    if a.reuse:
+        print(f"reusing: {len(reused)} of {len(trials)} trials from " + ", ".join(
+            f"{s['path']} ({s['trials']})" for s in reuse_sources), file=sys.stderr)
+    resumed = len(done)
+    done = {**reused, **done}
     journal.open(commit=git_commit())
     try:
         results = run_trials(trials, jobs=a.jobs, progress=not a.no_progress, desc="benchmark", journal=journal,
@@ -209,7 +224,8 @@ def run(a) -> dict:
     res = {
         "meta": {"controllers": specs, "labels": labels, "quick": a.quick, "seed": a.seed, "jobs": a.jobs,
                  "experiments": exps, "config": cfg, "n_trials": len(trials), "errors": len(errors),
-                 "wall_s": journal.previous_wall_s + time.time() - t0, "resumed_trials": len(done),
+                 "wall_s": journal.previous_wall_s + time.time() - t0, "resumed_trials": resumed,
+                 "reused_trials": len(reused), "reused_from": reuse_sources,
                  "sittings": journal.sittings, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
                  "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
                  "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
@@ -246,6 +262,48 @@ def _plan_extra(specs: list[str], library: str | None) -> dict:
         if c.startswith("policy:"):
             out[c] = file_sha256(os.path.join(c[len("policy:"):], "policy.json"))
     return out
+
+
+def _reused(paths: list[str], trials: list[dict], extra: dict, robot_hash: str) -> tuple[dict[int, dict], list[dict]]:
+    """The trials of this plan that earlier runs' results.json hold (``--reuse``), matched by
+    :func:`eval.experiments.runner.trial_key`: {trial id: its result, renumbered}, and per source
+    {"path", "commit", "date", "trials": how many it gave}.  A video is taken only if its GIF exists."""
+    from eval.experiments.runner import trial_key
+    from eval.report import load_results
+
+    def ident(spec: str, ex: dict):
+        return ex.get(spec) if spec.startswith("policy:") else spec
+
+    want: dict[str, list[dict]] = {}
+    for tr in trials:
+        want.setdefault(trial_key(tr, ident(tr["controller"], extra), extra.get("library"), robot_hash), []).append(tr)
+    done: dict[int, dict] = {}
+    sources: list[dict] = []
+    for p in paths:
+        res = load_results(p)
+        meta = res["meta"]
+        ex = meta.get("plan_extra")
+        if not isinstance(ex, dict):
+            raise EvalError(f"--reuse {p!r}: the run did not record its policies' and library's hashes, so its "
+                            "trials cannot be matched")
+        backend = (meta.get("config") or {}).get("backend")
+        n = 0
+        for r in res.get("trials") or []:
+            if not isinstance(r, dict) or "result" not in r or "error" in r:
+                continue
+            cid = ident(str(r.get("controller")), ex)
+            if cid is None:
+                continue
+            key = trial_key({**r, "backend": backend}, cid, ex.get("library"), meta.get("robot_hash"))
+            for tr in want.get(key, []):
+                if tr["id"] in done:
+                    continue
+                if tr["experiment"] == "video" and not os.path.isfile(str((r["result"] or {}).get("path"))):
+                    continue
+                done[tr["id"]] = {**r, "id": tr["id"], "controller": tr["controller"], "reused_from": len(sources)}
+                n += 1
+        sources.append({"path": p, "commit": meta.get("commit"), "date": meta.get("date"), "trials": n})
+    return done, sources
 
 
 def _file_part(label: str) -> str:

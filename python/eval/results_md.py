@@ -405,6 +405,12 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
                                       for x in meta["sittings"]) + f" ({meta.get('resumed_trials', 0)} trials "
                             "from earlier sittings; wall time: the sittings' up to their last trial)"]]
               if len(meta.get("sittings") or []) > 1 else []),
+            *([["reused", f"{meta['reused_trials']} trials taken from earlier runs (`--reuse`, matched by experiment, "
+                          "parameters, seed, policy files, library, robot and backend): " + "; ".join(
+                              f"{x.get('trials')} from `{_show_path(x.get('path'))}` (run of {x.get('date') or '?'} on "
+                              f"`{x.get('commit') or '?'}`)" for x in meta.get("reused_from") or [])
+                          + "; the command without `--reuse` runs them again"]]
+              if meta.get("reused_trials") else []),
             ["robot", f"{meta.get('robot')} (model hash `{str(meta.get('robot_hash'))[:16]}`)"],
             ["gait library", lib_s],
             ["paper numbers", f"`{_show_path(meta.get('paper_source'))}` (shared/paper/paper.tex, section IV)"],

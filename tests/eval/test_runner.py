@@ -1,4 +1,4 @@
-"""eval.experiments.runner: the trial journal, and a killed benchmark resumed."""
+"""eval.experiments.runner: the trial journal, a killed benchmark resumed, an earlier run's trials reused."""
 
 import json
 
@@ -101,3 +101,47 @@ def test_killed_benchmark_resumes(tmp_path, monkeypatch, capsys):
     assert n > 2 and calls == list(range(2, n)) and res["meta"]["resumed_trials"] == 2
     assert [t["id"] for t in res["trials"]] == list(range(n)) and res["trials"][:2] == recorded
     assert len(res["meta"]["sittings"]) == 2 and not journal.exists()
+
+
+def test_benchmark_reuses_the_trials_an_earlier_run_made(tmp_path, monkeypatch, capsys, zero_policy):
+    """--reuse: a run with one controller more takes the first run's trials (same results) and runs only the new
+    controller's; a plan with another seed matches none; a results.json without the plan's hashes is refused."""
+    from eval import benchmark
+
+    base = ["--quick", "--experiments", "push,walk", "--push-trials", "1", "--jobs", "1", "--no-progress"]
+    a = tmp_path / "a"
+    assert benchmark.main(["--controller", "stand", *base, "--out", str(a)]) == 0
+    first = json.loads((a / "results.json").read_text())
+    real = runner.run_trial
+    calls: list[str] = []
+
+    def counting(trial):
+        calls.append(trial["controller"])
+        return real(trial)
+
+    monkeypatch.setattr(runner, "run_trial", counting)
+    b = tmp_path / "b"
+    assert benchmark.main(["--controller", "stand", "--policy", zero_policy, *base, "--out", str(b),
+                           "--reuse", str(a / "results.json")]) == 0
+    second = json.loads((b / "results.json").read_text())
+    n = first["meta"]["n_trials"]
+    stand = [t for t in second["trials"] if t["controller"] == "stand"]
+    assert set(calls) == {f"policy:{zero_policy}"} and len(calls) == second["meta"]["n_trials"] - n
+    assert second["meta"]["reused_trials"] == len(stand) == n and second["meta"]["reused_from"][0]["trials"] == n
+    assert [(t["experiment"], t["seed"], t["params"], t["result"]) for t in stand] == \
+        [(t["experiment"], t["seed"], t["params"], t["result"]) for t in first["trials"]]
+    assert [t["id"] for t in second["trials"]] == list(range(second["meta"]["n_trials"]))
+    assert "reused" in (b / "results.md").read_text()
+
+    calls.clear()
+    assert benchmark.main(["--controller", "stand", *base, "--seed", "1", "--out", str(tmp_path / "c"),
+                           "--reuse", str(b / "results.json")]) == 0
+    assert len(calls) == n and json.loads((tmp_path / "c" / "results.json").read_text())["meta"]["reused_trials"] == 0
+
+    del first["meta"]["plan_extra"]
+    (tmp_path / "old.json").write_text(json.dumps(first))
+    capsys.readouterr()
+    assert benchmark.main(["--controller", "stand", *base, "--out", str(tmp_path / "d"),
+                           "--reuse", str(tmp_path / "old.json")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "hashes" in err

@@ -68,15 +68,18 @@ struct GaitProblem::Impl {
     return gait::instance(ctx.opt, *v.model, v.derivatives, v.data, k);
   }
 
+  /// The problem of this robot and mirror map on options o, made on first use into slot.
+  GaitProblem& sibling(std::unique_ptr<GaitProblem>& slot, const GaitOptions& o) {
+    if (!slot) slot = std::make_unique<GaitProblem>(ctx.robot, o, ctx.mirror);
+    return *slot;
+  }
+
   /// The time-phase problem of the same robot and options: cold starts of state-phase
   /// gaits solve it first.
   GaitProblem& timeProblem() {
-    if (!time_problem) {
-      GaitOptions topt = ctx.opt;
-      topt.phase = PhaseType::Time;
-      time_problem = std::make_unique<GaitProblem>(ctx.robot, topt, ctx.mirror);
-    }
-    return *time_problem;
+    GaitOptions o = ctx.opt;
+    o.phase = PhaseType::Time;
+    return sibling(time_problem, o);
   }
 
   /// Whether cold starts of this problem's two-domain time-phase gaits solve a coarse mesh first.
@@ -87,14 +90,11 @@ struct GaitProblem::Impl {
   /// The same problem on the mesh of GaitOptions::cold_coarse_nodes (derivatives "auto":
   /// never compiles), without coarse starts of its own.
   GaitProblem& coarseProblem() {
-    if (!coarse_problem) {
-      GaitOptions copt = ctx.opt;
-      copt.nodes = ctx.opt.cold_coarse_nodes;
-      copt.cold_coarse_nodes = 0;
-      if (copt.derivatives == "compiled") copt.derivatives = "auto";
-      coarse_problem = std::make_unique<GaitProblem>(ctx.robot, copt, ctx.mirror);
-    }
-    return *coarse_problem;
+    GaitOptions o = ctx.opt;
+    o.nodes = ctx.opt.cold_coarse_nodes;
+    o.cold_coarse_nodes = 0;
+    if (o.derivatives == "compiled") o.derivatives = "auto";
+    return sibling(coarse_problem, o);
   }
 
   /// Whether r is a one-step result of this problem at its own command's vx (primal and

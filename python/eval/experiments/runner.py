@@ -55,6 +55,21 @@ def run_trial(trial: dict) -> dict:
     return out
 
 
+def trial_key(trial: dict, controller: str, library_sha: str | None, robot_hash: str | None) -> str:
+    """What decides a trial's outcome, apart from its id and the plan around it, as a SHA-256.
+
+    ``controller``: what the controller is, not where it was found (a policy's policy.json
+    SHA-256, which names the SHA-256 of each of its files; a built-in's name); ``library_sha``
+    the gait library's SHA-256; ``robot_hash`` the robot model's.  The seed, the experiment, its
+    parameters and the backend complete it: seeds do not depend on the trial's id or on the
+    other controllers of a plan (eval.experiments), so one trial of two plans has one key.
+    """
+    blob = {"experiment": trial["experiment"], "controller": controller, "seed": int(trial["seed"]),
+            "params": _jsonable(trial["params"]), "backend": trial.get("backend"), "library": library_sha,
+            "robot": robot_hash}
+    return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
+
+
 def _init_worker():
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # torch (policies) sets its threads to 1 when imported
 
