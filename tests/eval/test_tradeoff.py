@@ -12,7 +12,7 @@ from eval import EvalError
 from eval.tradeoff import main, markdown, tradeoff_rows
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-COMMITTED = os.path.join(REPO, "benchmarks", "results", "eval_benchmark_2026-12-17.json.gz")
+COMMITTED = os.path.join(REPO, "benchmarks", "results", "eval_benchmark_2026-12-22.json.gz")
 
 
 def _walk(ctrl, vx, c_et, ref, rms, fell=False):
