@@ -48,9 +48,22 @@ class RewardBalancer:
             w[k] = self.base[k] * self.scale_tracking
         return w
 
-    def update(self, iteration: int) -> bool:
-        """Every ``interval`` iterations adapt the scales; returns True if the weights changed."""
-        if not self.active or (iteration + 1) % self.cfg.interval != 0 or self._acc[2] == 0:
+    def update(self, iteration: int, command_level: float = 1.0) -> bool:
+        """Every ``interval`` iterations adapt the scales; returns True if the weights changed.
+
+        ``command_level``: the command curriculum's level in [0, 1].  Below 1, with
+        ``cfg.after_curriculum``, the scales are held at 1 (the preset's weights) and the
+        episodes seen so far are forgotten.
+        """
+        if not self.active:
+            return False
+        if self.cfg.after_curriculum and command_level < 1.0:
+            self._acc = [0.0, 0.0, 0]
+            self.mean_imitation = self.mean_tracking = None
+            changed = (self.scale_imitation, self.scale_tracking) != (1.0, 1.0)
+            self.scale_imitation = self.scale_tracking = 1.0
+            return changed
+        if (iteration + 1) % self.cfg.interval != 0 or self._acc[2] == 0:
             return False
         imit, track = self._acc[0] / self._acc[2], self._acc[1] / self._acc[2]
         self._acc = [0.0, 0.0, 0]

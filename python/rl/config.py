@@ -194,9 +194,17 @@ class BalanceConfig:
     ratio = mean_imitation / mean_tracking; imitation weights *= ratio^(-rate/2),
     tracking weights *= ratio^(rate/2); each weight stays within
     [min_scale, max_scale] x its preset value.
+
+    With ``after_curriculum`` it balances only the task the policy is finally asked to do:
+    while the command curriculum has not widened the ranges to the full (level < 1) the
+    preset's weights hold.  Balanced from the start, a gait2 run lowered its tracking weights
+    to 0.72 x while the robots learned to imitate; its relative tracking error stayed above the
+    curriculum's threshold (0.56-0.70 against 0.5) and its level at 0.5 for 1500 iterations,
+    so it never trained the 1 m/s command (docs/rl.md "Automatic balancing").
     """
 
     enabled: bool = False
+    after_curriculum: bool = True
     interval: int = 5
     rate: float = 0.5
     min_scale: float = 0.2

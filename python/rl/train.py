@@ -256,7 +256,7 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
             losses = alg.update()
             t_learn = time.perf_counter() - t0 - t_collect
             mean_reward = float(rew_sum) / cfg.ppo.num_steps_per_env
-            if balancer.update(it):
+            if balancer.update(it, env.command_level):
                 env.weights.update(balancer.weights())
             # ---- logging
             steps = cfg.env.num_envs * cfg.ppo.num_steps_per_env

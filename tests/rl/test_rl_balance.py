@@ -38,3 +38,25 @@ def test_balancer_inactive_without_both_groups():
     assert not RewardBalancer(BalanceConfig(enabled=True), dict(preset_weights("gait3"))).active
     assert not RewardBalancer(BalanceConfig(enabled=True), dict(preset_weights("gait1"))).active
     assert not RewardBalancer(BalanceConfig(enabled=False), dict(preset_weights("gait2"))).active
+
+
+def test_balancer_holds_the_preset_weights_until_the_curriculum_is_complete():
+    base = dict(preset_weights("gait2"))
+    bal = RewardBalancer(BalanceConfig(enabled=True, interval=1), base)
+    # a resumed run whose balancer had moved the weights while the ranges were still narrow
+    bal.load_state_dict({"scale_imitation": 1.4, "scale_tracking": 0.7, "mean_imitation": 0.05, "mean_tracking": 0.06})
+    log = {"episode/num_done": 10, "episode/imitation_joints": 0.5, "episode/tracking_lin_vel": 0.01,
+           "episode/tracking_ang_vel": 0.01}
+    bal.observe(log)
+    assert bal.update(0, command_level=0.5)  # the weights changed back to the preset's
+    assert bal.weights() == base
+    bal.observe(log)
+    assert not bal.update(1, command_level=0.9)  # held, nothing to change
+    assert bal.weights() == base and bal.mean_imitation is None
+    bal.observe(log)  # at the full ranges it balances again: imitation dominates, so it is lowered
+    assert bal.update(2, command_level=1.0)
+    assert bal.weights()["imitation_joints"] < base["imitation_joints"]
+    # without after_curriculum it balances at any level
+    free = RewardBalancer(BalanceConfig(enabled=True, interval=1, after_curriculum=False), base)
+    free.observe(log)
+    assert free.update(0, command_level=0.5) and free.weights()["imitation_joints"] < base["imitation_joints"]
