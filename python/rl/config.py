@@ -206,11 +206,13 @@ class BalanceConfig:
     enabled: bool = False
     after_curriculum: bool = True
     interval: int = 5
-    rate: float = 0.5
+    #: 0.5 (with smoothing 0.5) swung gait2's imitation weight 5.5-11.5 within tens of
+    #: iterations at the full ranges; 0.1 needs about 35 updates (175 iterations) to double a weight
+    rate: float = 0.1
     min_scale: float = 0.2
     max_scale: float = 5.0
-    #: exponential smoothing of the group means between updates
-    smoothing: float = 0.5
+    #: exponential smoothing of the group means between updates (0.9: about 10 updates)
+    smoothing: float = 0.9
 
 
 @dataclass(frozen=True)
