@@ -137,6 +137,7 @@ def run(a) -> dict:
 
     from eval.energy import implementation
     from eval.experiments import push
+    from eval.experiments import result_version
     from eval.experiments.runner import JournalError, TrialJournal, _jsonable, run_trials
     from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
     from eval.paper import paper_results
@@ -167,6 +168,8 @@ def run(a) -> dict:
                                "robot_dir": a.robot, "library": library, "backend": a.backend})
         else:
             trials += makers[e](specs, cfg, start_id=len(trials))
+    for tr in trials:
+        tr["version"] = result_version(tr["experiment"])
     journal = TrialJournal(os.path.join(a.out, JOURNAL), trials, extra=_plan_extra(specs, library))
     reused, reuse_sources = _reused(a.reuse, trials, journal.extra, robot.model_hash)
     if os.path.isfile(journal.path) and not a.resume:

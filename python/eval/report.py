@@ -40,7 +40,8 @@ PROTOCOLS = {
             "C_mt = E_m+ / (m g D), D the CoM distance travelled (paper Eq. 3-5), averaged over samples.",
     "naturalness": "On the walk windows: joint RMSE and DTW to the gait-library reference, left/right symmetry "
                    "(q(t) vs mirrored q(t + T/2)), arm-leg phase (left shoulder pitch vs right hip pitch at the "
-                   "gait frequency; human ~0 deg), SPARC of the CoM speed, LDLJ of the joint velocities; and the "
+                   "gait frequency; human ~0 deg), SPARC of the CoM speed, LDLJ of the joint velocities, the share of "
+                   "their power at >= 10 Hz (chatter between control steps); and the "
                    "figures of gaitopt.gaits.naturalness against robots/human_walking.yaml (the gait library's "
                    "metrics: pelvis motion, swing knee, walk ratio, step width, arm-leg correlation, hip / knee "
                    "RMS from the human curves, targets met).",
@@ -154,23 +155,18 @@ CoT implementation: {html.escape(res['meta']['cot_impl'])}. Failed trials: {res[
                      + _table(["controller", "", "C_et ours", "C_mt ours", "C_et paper", "C_mt paper"], rows)
                      + _img(figures.get("walk")))
         # ---- naturalness
-        keys = ["ref_rmse", "ref_dtw", "symmetry_rmse", "arm_leg_phase_deg", "arm_swing_amp", "sparc", "ldlj",
-                "cadence", "step_length"]
-        human = [("pelvis_roll_p2p", "pelvis roll p2p [deg]"), ("pelvis_yaw_p2p", "pelvis yaw p2p [deg]"),
-                 ("swing_knee_peak_flexion", "swing knee [deg]"), ("walk_ratio", "walk ratio [m/(step/min)]"),
-                 ("step_width", "step width [m]"), ("shoulder_hip_correlation", "arm-leg corr"),
-                 ("hip_rms", "hip RMS [deg]"), ("knee_rms", "knee RMS [deg]"), ("targets_met", "targets met")]
+        from eval.results_md import HUMAN_KEYS, NAT_FMT, NAT_KEYS
+
+        human = HUMAN_KEYS + [("targets_met", "targets met")]
         rows, rows_h = [], []
         for c, s in S["walk"].items():
             for v, sp in sorted(s["by_speed"].items(), key=lambda kv: float(kv[0])):
                 nat = sp.get("naturalness") or {}
-                rows.append([L(c), v] + [_f(nat.get(k)) for k in keys])
-                rows_h.append([L(c), v] + [_f(nat.get(k)) for k, _ in human[:-1]]
+                rows.append([L(c), v] + [_f(nat.get(k), NAT_FMT.get(k, "{:.2f}")) for k, _ in NAT_KEYS])
+                rows_h.append([L(c), v] + [_f(nat.get(k), NAT_FMT.get(k, "{:.2f}")) for k, _ in human[:-1]]
                               + [_f(nat.get("targets_met")) + " / " + _f(nat.get("targets_judged"))])
         parts.append(f"<h2>6. Naturalness</h2><p class='proto'>{PROTOCOLS['naturalness']}</p>"
-                     + _table(["controller", "vx", "ref RMSE [rad]", "ref DTW [rad]", "symmetry RMSE [rad]",
-                               "arm-leg phase [deg]", "arm swing [rad]", "SPARC", "LDLJ", "cadence [1/min]",
-                               "step length [m]"], rows)
+                     + _table(["controller", "vx"] + [h for _, h in NAT_KEYS], rows)
                      + "<p>Against human walking (gaitopt.gaits.naturalness, docs/naturalness.md):</p>"
                      + _table(["controller", "vx"] + [h for _, h in human], rows_h))
     # ---- videos & user study

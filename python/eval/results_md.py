@@ -33,10 +33,12 @@ KINDS = ("linear", "angular", "both")
 NOT_RESOLVED, HOLDS, CONTRADICTED, NOT_MEASURED = "not resolved", "holds", "contradicted", "not measured"
 DASH = "–"
 NAT_FMT = {"ref_rmse": "{:.3f}", "symmetry_rmse": "{:.3f}", "arm_swing_amp": "{:.3f}", "step_length": "{:.3f}",
-           "walk_ratio": "{:.4f}", "step_width": "{:.3f}", "cadence": "{:.1f}", "arm_leg_phase_deg": "{:.1f}"}
+           "walk_ratio": "{:.4f}", "step_width": "{:.3f}", "cadence": "{:.1f}", "arm_leg_phase_deg": "{:.1f}",
+           "hf_share": "{:.1%}"}
 NAT_KEYS = [("ref_rmse", "ref RMSE [rad]"), ("ref_dtw", "ref DTW [rad]"), ("symmetry_rmse", "symmetry RMSE [rad]"),
             ("arm_leg_phase_deg", "arm-leg phase [deg]"), ("arm_swing_amp", "arm swing [rad]"), ("sparc", "SPARC"),
-            ("ldlj", "LDLJ"), ("cadence", "cadence [1/min]"), ("step_length", "step length [m]")]
+            ("ldlj", "LDLJ"), ("hf_share", "power >= 10 Hz"), ("cadence", "cadence [1/min]"),
+            ("step_length", "step length [m]")]
 HUMAN_KEYS = [("pelvis_roll_p2p", "pelvis roll p2p [deg]"), ("pelvis_yaw_p2p", "pelvis yaw p2p [deg]"),
               ("swing_knee_peak_flexion", "swing knee [deg]"), ("walk_ratio", "walk ratio [m/(step/min)]"),
               ("step_width", "step width [m]"), ("shoulder_hip_correlation", "arm-leg corr"),

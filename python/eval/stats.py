@@ -173,6 +173,27 @@ def log_dimensionless_jerk(vel, fs: float) -> float:
     return float(np.mean(vals)) if vals else float("nan")
 
 
+def high_frequency_share(x, fs: float, f_lo: float = 10.0) -> float:
+    """Share of the power of a record (T,) or (T, k) at frequencies >= ``f_lo`` [Hz], in [0, 1].
+
+    Each channel's mean is removed; the power spectra (Hann window) of all channels are
+    summed, so strong channels count more.  Walking moves joints below about 6 Hz; a
+    policy whose targets alternate between control steps puts its power near fs / 2.
+    NaN for a record shorter than 8 samples or without power.
+    """
+    v = np.asarray(x, float)
+    if v.ndim == 1:
+        v = v[:, None]
+    if len(v) < 8:
+        return float("nan")
+    v = (v - v.mean(axis=0)) * np.hanning(len(v))[:, None]
+    p = np.sum(np.abs(np.fft.rfft(v, axis=0)) ** 2, axis=1)
+    p[1:len(v) - len(v) // 2] *= 2.0  # one-sided: the negative frequencies, except DC and Nyquist
+    f = np.fft.rfftfreq(len(v), 1.0 / fs)
+    total = float(p[1:].sum())
+    return float(p[f >= f_lo].sum() / total) if total > 0 else float("nan")
+
+
 def step_response(t, v, t_step: float, target: float, settle_window: float = 3.0) -> dict:
     """Rise time, steady-state error and oscillation amplitude of a step response.
 

@@ -138,6 +138,19 @@ def test_benchmark_reuses_the_trials_an_earlier_run_made(tmp_path, monkeypatch, 
                            "--reuse", str(b / "results.json")]) == 0
     assert len(calls) == n and json.loads((tmp_path / "c" / "results.json").read_text())["meta"]["reused_trials"] == 0
 
+    # a new version of the walk's results: its trials are made again, the pushes reused
+    from eval.experiments.locomotion import Walk
+
+    monkeypatch.setattr(Walk, "VERSION", Walk.VERSION + 1)
+    made: list[str] = []
+    monkeypatch.setattr(runner, "run_trial", lambda trial: made.append(trial["experiment"]) or real(trial))
+    assert benchmark.main(["--controller", "stand", *base, "--out", str(tmp_path / "v"),
+                           "--reuse", str(a / "results.json")]) == 0
+    walks = [t for t in first["trials"] if t["experiment"] == "walk"]
+    assert walks and made == ["walk"] * len(walks)
+    assert {t["version"] for t in json.loads((tmp_path / "v" / "results.json").read_text())["trials"]
+            if t["experiment"] == "walk"} == {Walk.VERSION}
+
     del first["meta"]["plan_extra"]
     (tmp_path / "old.json").write_text(json.dumps(first))
     capsys.readouterr()

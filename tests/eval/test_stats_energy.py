@@ -66,3 +66,14 @@ def test_step_response_and_sustained_max():
     assert m["oscillation_amplitude"] == pytest.approx(0.05, abs=0.01)
     x = np.concatenate([np.linspace(0, 3, 300), np.full(150, 3.0), np.zeros(100)])
     assert stats.sustained_max(np.arange(len(x)) * 0.02, x, 2.0) == pytest.approx(3.0, abs=0.05)
+
+
+def test_high_frequency_share_is_the_power_fraction_above_the_cutoff():
+    fs, t = 50.0, np.arange(500) / 50.0
+    slow, fast = np.sin(2 * np.pi * 1.0 * t), np.sin(2 * np.pi * 20.0 * t)
+    assert stats.high_frequency_share(slow, fs) < 1e-3
+    assert stats.high_frequency_share(slow + 0.5 * fast, fs) == pytest.approx(0.25 / 1.25, abs=0.01)
+    # alternating targets (the Nyquist frequency) on one of two channels
+    chatter = np.column_stack([slow, 0.3 * (-1.0) ** np.arange(500)])
+    assert stats.high_frequency_share(chatter, fs) == pytest.approx(0.09 / (0.5 + 0.09), abs=0.01)
+    assert np.isnan(stats.high_frequency_share(np.ones(100), fs))

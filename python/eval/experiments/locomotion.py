@@ -236,6 +236,7 @@ class Walk:
     """Constant forward speed: cost of transport over the window, naturalness, steps."""
 
     NAME = "walk"
+    VERSION = 2  # 2: naturalness hf_share
 
     @staticmethod
     def speeds(quick):

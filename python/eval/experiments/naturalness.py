@@ -13,6 +13,8 @@
   shoulder swing amplitude ``arm_swing_amp`` [rad];
 * ``sparc``: spectral arc length of the horizontal CoM speed (> -2 is smooth);
   ``ldlj``: log dimensionless jerk of the joint velocities;
+* ``hf_share``: share of the joint velocities' power at >= 10 Hz (:func:`eval.stats.high_frequency_share`):
+  chatter, targets that alternate between control steps, which the smoothness figures above miss;
 * ``steps`` (rising edges of the contact flags) and ``gait_period`` [s] = 2 / step rate;
 * the figures of :mod:`gaitopt.gaits.naturalness` (the same code and human data as the gait
   library's): ``pelvis_roll_p2p``, ``pelvis_yaw_p2p``, ``pelvis_pitch_p2p``, ``torso_*``,
@@ -102,4 +104,5 @@ def metrics(robot, log: dict, ctrl, library: str | None, fs: float, distance: fl
     speed = np.linalg.norm(np.asarray(log["com_vel"])[:, :2], axis=1)
     out["sparc"] = stats.sparc(speed, fs)
     out["ldlj"] = stats.log_dimensionless_jerk(np.asarray(log["dq"]), fs)
+    out["hf_share"] = stats.high_frequency_share(np.asarray(log["dq"]), fs)
     return out

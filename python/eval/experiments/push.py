@@ -27,6 +27,7 @@ import numpy as np
 from eval import stats
 from eval.experiments.common import get_controller, get_sim, run_episode
 
+VERSION = 1  # of what run() returns (eval.experiments.result_version)
 NAME = "push"
 KINDS = ("linear", "angular", "both")
 J_MAX = 60.0  # N s

@@ -44,8 +44,9 @@ def _jsonable(x):
 
 def run_trial(trial: dict) -> dict:
     """Run one trial (any process); returns {"id", "experiment", "controller", "seed",
-    "params", "result" | "error"}.  Never raises."""
+    "params", "version", "result" | "error"}.  Never raises."""
     out = {k: trial[k] for k in ("id", "experiment", "controller", "seed", "params")}
+    out["version"] = int(trial.get("version", 1))
     try:
         exp = EXPERIMENTS[trial["experiment"]]
         out["result"] = _jsonable(exp.run(trial))
@@ -61,10 +62,12 @@ def trial_key(trial: dict, controller: str, library_sha: str | None, robot_hash:
     ``controller``: what the controller is, not where it was found (a policy's policy.json
     SHA-256, which names the SHA-256 of each of its files; a built-in's name); ``library_sha``
     the gait library's SHA-256; ``robot_hash`` the robot model's.  The seed, the experiment, its
-    parameters and the backend complete it: seeds do not depend on the trial's id or on the
+    parameters, the version of its results (eval.experiments.result_version; 1 where a record
+    has none) and the backend complete it: seeds do not depend on the trial's id or on the
     other controllers of a plan (eval.experiments), so one trial of two plans has one key.
     """
-    blob = {"experiment": trial["experiment"], "controller": controller, "seed": int(trial["seed"]),
+    blob = {"experiment": trial["experiment"], "version": int(trial.get("version", 1)),
+            "controller": controller, "seed": int(trial["seed"]),
             "params": _jsonable(trial["params"]), "backend": trial.get("backend"), "library": library_sha,
             "robot": robot_hash}
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
