@@ -209,6 +209,7 @@ class HumanoidEnv:
         N, n = self.num_envs, rb.nu
         self.actions = self._zeros((N, n))
         self.prev_actions = self._zeros((N, n))
+        self.prev_prev_actions = self._zeros((N, n))
         self.commands = self._zeros((N, 3))
         self.phase = self._zeros(N)
         self.gait_frequency = be.asarray(np.full(N, cfg.commands.default_gait_frequency))
@@ -405,6 +406,7 @@ class HumanoidEnv:
         self.phase[ids] = phase
         self.actions[ids] = 0.0
         self.prev_actions[ids] = 0.0
+        self.prev_prev_actions[ids] = 0.0
         self.feet_air_time[ids] = 0.0
         self.last_contact[ids] = False
         for v in self.episode_sums.values():
@@ -453,6 +455,7 @@ class HumanoidEnv:
         a = xp.clip(self.backend.asarray(actions), -cc.action_clip, cc.action_clip)
         if tuple(a.shape) != (self.num_envs, self.num_actions):
             raise ValueError(f"actions must have shape {(self.num_envs, self.num_actions)}, got {tuple(a.shape)}")
+        self.prev_prev_actions[:] = self.prev_actions
         self.prev_actions[:] = self.actions
         self.actions[:] = a
         targets = xp.astype(self.standing_q + cc.action_scale * a, self._ctrl.dtype)
@@ -671,6 +674,10 @@ class _Quantities:
     @functools.cached_property
     def prev_action(self):
         return self._env.prev_actions
+
+    @functools.cached_property
+    def prev_prev_action(self):
+        return self._env.prev_prev_actions
 
     @functools.cached_property
     def v_max(self):

@@ -121,6 +121,18 @@ def action_rate(action, prev_action):
     return xp.sum(xp.square(action - prev_action), axis=1)
 
 
+def action_smoothness(action, prev_action, prev_prev_action):
+    """||a_t - 2 a_{t-1} + a_{t-2}||^2; (N, n) raw policy actions.
+
+    The second difference: targets that alternate between control steps (chatter) cost
+    16 a^2 per joint, where a 1 Hz gait stride costs about (2 pi / 50)^4 of its amplitude^2,
+    so it damps chatter while leaving the gait's own motion nearly free (action_rate
+    charges that motion (2 pi / 50)^2).
+    """
+    xp = namespace(action, prev_action, prev_prev_action)
+    return xp.sum(xp.square(action - 2.0 * prev_action + prev_prev_action), axis=1)
+
+
 def motor_velocity_limit(dq, v_max, soft: float = 0.9):
     """sum_i max(|dq_i| - soft * dq_max,i, 0); dq (N, n), v_max (n,) [rad/s]."""
     xp = namespace(dq, v_max)
@@ -242,6 +254,7 @@ TERMS: dict[str, Callable[..., Any]] = {
     "no_fly": no_fly,
     "feet_air_time": feet_air_time,
     "action_rate": action_rate,
+    "action_smoothness": action_smoothness,
     "motor_velocity_limit": motor_velocity_limit,
     "termination": termination,
     "motor_position_limit": motor_position_limit,

@@ -57,6 +57,16 @@ def test_action_rate_and_torques():
     np.testing.assert_allclose(R.torques(np.array([[3.0, -4.0]])), [25.0])
 
 
+def test_action_smoothness_charges_chatter_not_steady_motion():
+    a = np.array([[1.0, 2.0]])
+    np.testing.assert_allclose(R.action_smoothness(a, np.array([[0.5, 0.0]]), np.array([[0.0, 1.0]])),
+                               [0.0 + 9.0])
+    t = np.arange(50) / 50.0
+    stride, chatter = np.sin(2 * np.pi * t)[:, None], 0.05 * (-1.0) ** np.arange(50)[:, None]
+    cost = [R.action_smoothness(x[2:], x[1:-1], x[:-2]).mean() for x in (stride, chatter)]
+    assert cost[1] > 100 * cost[0]  # 5 % of the stride's amplitude as chatter costs 100 x the stride
+
+
 def test_motor_velocity_limit():
     dq = np.array([[9.5, -12.0, 1.0]])
     vmax = np.array([10.0, 10.0, 10.0])  # soft 0.9 -> 9: excess 0.5, 3, 0
@@ -94,7 +104,7 @@ def test_every_table_ii_row_has_a_term():
                 "feet_air_time", "action_rate", "motor_velocity_limit", "termination", "motor_position_limit",
                 "orientation", "lin_vel_z", "torques"}
     shaping = {"alive", "ang_vel_xy", "base_height", "feet_contact_phase", "feet_swing_height", "feet_slip",
-               "feet_distance", "joint_deviation", "imitation_com_vel"}
+               "feet_distance", "joint_deviation", "imitation_com_vel", "action_smoothness"}
     assert set(R.TERMS) == expected | shaping
 
 
