@@ -36,6 +36,11 @@ gait1:
     feet_slip: -0.2
     feet_distance: -1.0
     action_rate: -0.005
+    # the second difference of the actions: without it every policy chattered (targets
+    # alternating between 50 Hz control steps, 85 % of gait1's joint-velocity power at
+    # >= 10 Hz); 300 iterations with it brought gait1 to 6 % and it still walked
+    # (docs/rl.md "Recipes")
+    action_smoothness: -0.02
     motor_position_limit: -5.0
 gait2:
   description: balanced imitation (joints only) + command tracking + regularisation
@@ -70,6 +75,11 @@ gait2:
     feet_distance: -1.0
     # no joint_deviation: the posture is the library's (imitation)
     action_rate: -0.005
+    # the second difference of the actions: without it every policy chattered (targets
+    # alternating between 50 Hz control steps, 85 % of gait1's joint-velocity power at
+    # >= 10 Hz); 300 iterations with it brought gait1 to 6 % and it still walked
+    # (docs/rl.md "Recipes")
+    action_smoothness: -0.02
     motor_position_limit: -5.0
 gait3:
   description: no imitation (no reference trajectories)
@@ -99,4 +109,9 @@ gait3:
     feet_distance: -1.0
     joint_deviation: -0.3
     action_rate: -0.005
+    # the second difference of the actions: without it every policy chattered (targets
+    # alternating between 50 Hz control steps, 85 % of gait1's joint-velocity power at
+    # >= 10 Hz); 300 iterations with it brought gait1 to 6 % and it still walked
+    # (docs/rl.md "Recipes")
+    action_smoothness: -0.02
     motor_position_limit: -5.0
