@@ -84,6 +84,26 @@ def test_step_length_cadence_width_walk_ratio():
     assert m2.step_length == pytest.approx(0.45, abs=1e-9) and m2.cadence == pytest.approx(100.0, rel=1e-6)
 
 
+def test_contact_flicker_is_not_a_step():
+    """A stance foot whose contact drops for one sample, and a swing foot that brushes the ground
+    for one, leave the events as they were (the eval's step counts came from such flags)."""
+    t, q, quat, soles, contact = walk(period=1.2, step=0.45, width=0.12)
+    clean = N.naturalness(t, q, NAMES, quat, soles, contact)
+    noisy = contact.copy()
+    stance = np.flatnonzero(contact[:, 0])
+    noisy[stance[5::40], 0] = False   # one-sample gaps in stance (every 0.2 s)
+    lift, land = np.flatnonzero(np.diff(contact[:, 1].astype(int)) == -1), N.touchdowns(contact, 1)
+    for a in lift:
+        b = land[land > a]
+        if len(b):
+            noisy[(a + b[0]) // 2, 1] = True  # a one-sample blip in the middle of each swing
+    assert sum(len(N.touchdowns(noisy, f)) for f in (0, 1)) > 2 * clean.steps  # raw edges: many more
+    m = N.naturalness(t, q, NAMES, quat, soles, noisy)
+    assert (m.steps, m.cycles) == (clean.steps, clean.cycles)
+    assert m.cadence == pytest.approx(clean.cadence) and m.step_length == pytest.approx(clean.step_length)
+    np.testing.assert_array_equal(N.debounce_contact(contact, t), contact)  # a clean walk is untouched
+
+
 def test_heading_from_pelvis_yaw():
     t, q, quat, soles, contact = walk(step=0.4, width=0.1, yaw0=0.6)
     m = N.naturalness(t, q, NAMES, quat, soles, contact)

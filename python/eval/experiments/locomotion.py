@@ -236,7 +236,7 @@ class Walk:
     """Constant forward speed: cost of transport over the window, naturalness, steps."""
 
     NAME = "walk"
-    VERSION = 2  # 2: naturalness hf_share
+    VERSION = 2  # 2: naturalness hf_share; touchdowns of debounced contacts
 
     @staticmethod
     def speeds(quick):

@@ -15,7 +15,8 @@
   ``ldlj``: log dimensionless jerk of the joint velocities;
 * ``hf_share``: share of the joint velocities' power at >= 10 Hz (:func:`eval.stats.high_frequency_share`):
   chatter, targets that alternate between control steps, which the smoothness figures above miss;
-* ``steps`` (rising edges of the contact flags) and ``gait_period`` [s] = 2 / step rate;
+* ``steps`` (touchdowns: rising edges of the contact flags without phases under 0.1 s) and
+  ``gait_period`` [s] = 2 / step rate;
 * the figures of :mod:`gaitopt.gaits.naturalness` (the same code and human data as the gait
   library's): ``pelvis_roll_p2p``, ``pelvis_yaw_p2p``, ``pelvis_pitch_p2p``, ``torso_*``,
   ``shoulder_abduction_max``, ``hip_yaw_max``, ``swing_knee_peak_flexion``, ``step_length``,
@@ -32,10 +33,11 @@ from eval import stats
 from gaitopt.gaits import naturalness as N
 
 
-def touchdowns(contact: np.ndarray) -> int:
-    """Number of rising edges of (K, 2) contact flags (both feet)."""
-    c = np.asarray(contact) > 0.5
-    return int(np.sum(~c[:-1] & c[1:]))
+def touchdowns(contact: np.ndarray, fs: float) -> int:
+    """Number of touchdowns of (K, 2) contact flags sampled at ``fs`` [Hz], both feet, on the
+    debounced flags of :func:`gaitopt.gaits.naturalness.debounce_contact` (the figures' events)."""
+    c = N.debounce_contact(np.asarray(contact) > 0.5, np.arange(len(contact)) / fs)
+    return int(sum(len(N.touchdowns(c, f)) for f in (0, 1)))
 
 
 def human_figures(robot, log: dict, fs: float, vx: float) -> dict:
@@ -62,7 +64,7 @@ def metrics(robot, log: dict, ctrl, library: str | None, fs: float, distance: fl
     K = len(q)
     dur = K / fs
     out: dict = {}
-    steps = touchdowns(log["contact"])
+    steps = touchdowns(log["contact"], fs)
     out["steps"] = steps
     out.update(human_figures(robot, log, fs, vx))
     freq = float(getattr(ctrl, "frequency", np.nan))

@@ -38,7 +38,7 @@ from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
 
 __all__ = ["HUMAN_DATA", "NaturalnessMetrics", "Target", "TargetResult", "TARGETS",
            "SAGITTAL", "load_human_data", "normative_curve",
-           "touchdowns", "infer_contact", "naturalness", "check_targets", "gait_naturalness",
+           "touchdowns", "debounce_contact", "infer_contact", "naturalness", "check_targets", "gait_naturalness",
            "library_naturalness", "is_forward", "ATTR_PREFIX", "naturalness_attrs", "summary_line"]
 
 _HERE = Path(__file__).resolve()
@@ -90,6 +90,31 @@ def infer_contact(soles: np.ndarray, t: np.ndarray | None = None, height: float 
     if t is not None and len(t) > 1:
         v = np.gradient(soles[:, :, :2], np.asarray(t, float), axis=0)
         c &= np.linalg.norm(v, axis=-1) < speed
+    return c
+
+
+def debounce_contact(contact: np.ndarray, t: np.ndarray, min_phase: float = 0.1) -> np.ndarray:
+    """Contact flags (T, 2) without phases shorter than ``min_phase`` [s].
+
+    First a gap in contact shorter than that between two contacts is filled (a foot that
+    chatters on the ground, or bounces at touchdown, stays in stance), then a contact
+    shorter than that between two swings is dropped (a swing foot that brushes the
+    ground).  Phases at the ends of the record are kept.  A walking step's swing and
+    stance each last 0.25 s or more, so real events are untouched.
+    """
+    c = np.array(contact, bool)
+    t = np.asarray(t, float)
+    if len(t) < 3:
+        return c
+    k = max(1, int(round(min_phase / float(np.median(np.diff(t))))))
+    for value in (False, True):  # fill short gaps, then drop short blips
+        for f in range(c.shape[1]):
+            x = c[:, f]
+            edges = np.flatnonzero(np.diff(x.astype(np.int8))) + 1
+            starts, ends = np.r_[0, edges], np.r_[edges, len(x)]
+            for a, b in zip(starts, ends):
+                if x[a] == value and a > 0 and b < len(x) and b - a < k:
+                    x[a:b] = not value
     return c
 
 
@@ -185,7 +210,8 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
             step length (forward) and step width (lateral). Default: the pelvis yaw averaged
             over one stride around each touchdown.
         human: the normative data (default :func:`load_human_data`).
-    Events: a touchdown is a swing -> contact change of a foot; a cycle runs from a
+    Events: a touchdown is a swing -> contact change of a foot (of the contact flags
+    without phases under 0.1 s, :func:`debounce_contact`); a cycle runs from a
     touchdown of a foot to its next one; the stride average of the pelvis yaw, the swings
     (lift-off to touchdown) and the per-cycle curves use these events.
     """
@@ -197,7 +223,7 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
         raise ValueError("t, q, base_quat and soles must have the same length")
     if q.shape[1] != len(joint_names):
         raise ValueError(f"q has {q.shape[1]} columns for {len(joint_names)} joint names")
-    contact = infer_contact(soles, t) if contact is None else np.asarray(contact, bool)
+    contact = debounce_contact(infer_contact(soles, t) if contact is None else np.asarray(contact, bool), t)
     human = human or load_human_data()
     names = list(joint_names)
     base_quat = np.asarray(base_quat, float)
