@@ -38,7 +38,7 @@ gait1:
     action_rate: -0.005
     # the second difference of the actions: without it every policy chattered (targets
     # alternating between 50 Hz control steps, 85 % of gait1's joint-velocity power at
-    # >= 10 Hz); 300 iterations with it brought gait1 to 6 % and it still walked
+    # >= 10 Hz); 200 iterations with it brought gait1 to 6 % and it still walked
     # (docs/rl.md "Recipes")
     action_smoothness: -0.02
     motor_position_limit: -5.0
@@ -75,10 +75,7 @@ gait2:
     feet_distance: -1.0
     # no joint_deviation: the posture is the library's (imitation)
     action_rate: -0.005
-    # the second difference of the actions: without it every policy chattered (targets
-    # alternating between 50 Hz control steps, 85 % of gait1's joint-velocity power at
-    # >= 10 Hz); 300 iterations with it brought gait1 to 6 % and it still walked
-    # (docs/rl.md "Recipes")
+    # as gait1's (against chatter)
     action_smoothness: -0.02
     motor_position_limit: -5.0
 gait3:
@@ -109,9 +106,6 @@ gait3:
     feet_distance: -1.0
     joint_deviation: -0.3
     action_rate: -0.005
-    # the second difference of the actions: without it every policy chattered (targets
-    # alternating between 50 Hz control steps, 85 % of gait1's joint-velocity power at
-    # >= 10 Hz); 300 iterations with it brought gait1 to 6 % and it still walked
-    # (docs/rl.md "Recipes")
+    # as gait1's (against chatter)
     action_smoothness: -0.02
     motor_position_limit: -5.0

@@ -24,7 +24,6 @@ EXPERIMENTS = {
 }
 
 
-
 def result_version(experiment: str) -> int:
     """The ``VERSION`` of an experiment's results (1 where none is set)."""
     return int(getattr(EXPERIMENTS.get(experiment), "VERSION", 1))
