@@ -11,7 +11,8 @@ Orderings: a pairwise claim "a > b" (or "<") *holds* when the 95 % intervals of 
 and b are separated in the claimed direction, is *contradicted* when they are
 separated the other way, *not resolved* when they overlap (or a value has no
 interval), and *not measured* when a gait is missing from the run or has no value.
-"<=" and ">=" are judged like "<" and ">".  Intervals: Wilson 95 % for push recovery
+"<=" and ">=" are judged like "<" and ">".  A deterministic value (repeated trials that agree within :data:`SAME`) is a point
+interval against a sampled one, and two of them are compared as values.  Intervals: Wilson 95 % for push recovery
 rates (from the summary); Student-t 95 % over the per-trial values for the cost of
 transport, the reference RMSE and the oscillation amplitude (``res["trials"]``).
 """
@@ -284,10 +285,12 @@ def pair_verdict(a: str, claim: str, b: str, ma: dict | None, mb: dict | None) -
         if a_v == b_v and claim in (">", "<"):
             return {**out, "verdict": NOT_RESOLVED, "detail": "equal deterministic values"}
         return {**out, "verdict": HOLDS if holds else CONTRADICTED, "detail": note}
-    if ma["ci"] is None or mb["ci"] is None:
-        why = "; ".join(f"{g}: {m['why'] or 'no interval'}" for g, m in ((a, ma), (b, mb)) if m["ci"] is None)
+    # a deterministic value (repeats that agree) is its own interval against a sampled one
+    ia, ib = (m["ci"] or ((m["value"], m["value"]) if m["deterministic"] else None) for m in (ma, mb))
+    if ia is None or ib is None:
+        why = "; ".join(f"{g}: {m['why'] or 'no interval'}" for g, m, i in ((a, ma, ia), (b, mb, ib)) if i is None)
         return {**out, "verdict": NOT_RESOLVED, "detail": why}
-    (alo, ahi), (blo, bhi) = ma["ci"], mb["ci"]
+    (alo, ahi), (blo, bhi) = ia, ib
     if claim.startswith(">"):
         holds, reversed_ = alo > bhi, blo > ahi
     else:
@@ -425,7 +428,8 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
         parts += ["## The paper's orderings: do they hold for us?", "",
                   "A pairwise claim *holds* when our 95 % intervals are separated in the claimed direction, is "
                   "*contradicted* when they are separated the other way, *not resolved* when they overlap (or a "
-                  "value has no interval, e.g. one sample), *not measured* when a gait is missing from the run or "
+                  "value has no interval, e.g. one sample; a deterministic value, repeats that agree, is a point "
+                  "interval), *not measured* when a gait is missing from the run or "
                   "has no value; `<=`/`>=` are judged like `<`/`>`. An ordering is contradicted if any pair is, "
                   "else not resolved, else not measured if any pair is, else it holds. Gaits are matched to the "
                   "paper's by their labels (eval.paper.paper_key).", "",

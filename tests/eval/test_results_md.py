@@ -279,5 +279,9 @@ def test_identical_repeats_are_one_deterministic_value():
     assert rm.pair_verdict("gait2", ">", "gait3", a, a)["verdict"] == rm.NOT_RESOLVED
     noisy = rm._sample_measure([0.2, 0.4, 0.3], "{:.2f}")
     assert not noisy["deterministic"] and noisy["ci"] is not None
-    # one deterministic side against a sampled one: no exact comparison, no interval either
-    assert rm.pair_verdict("gait2", "<", "gait3", a, noisy)["verdict"] == rm.NOT_RESOLVED
+    # one deterministic side against a sampled one ([0.05, 0.55]): the value is a point interval
+    assert rm.pair_verdict("gait2", "<", "gait3", a, noisy)["verdict"] == rm.NOT_RESOLVED  # 0.1 inside it
+    far = rm._sample_measure([0.8, 0.8, 0.8], "{:.2f}")
+    assert rm.pair_verdict("gait2", ">", "gait3", far, noisy)["verdict"] == rm.HOLDS
+    assert rm.pair_verdict("gait2", "<=", "gait3", far, noisy)["verdict"] == rm.CONTRADICTED
+    assert rm.pair_verdict("gait2", "<", "gait3", noisy, far)["verdict"] == rm.HOLDS
