@@ -12,7 +12,7 @@ both simulators (``--keep-going``: trains on to ``--minutes``).
 
     python benchmarks/time_to_walk.py --preset gait3 [--minutes 120] [--out runs/ttw_gait3]
            [--resume] [--recipe fast|paper] [--seed 1] [--walk-test-every 25] [--envs N]
-           [--report-only] [--weight TERM=W ...] [--learning-rate LR] [--auto-balance] [--name NAME]
+           [--report-only] [--weight TERM=W ...] [--learning-rate LR] [--auto-balance] [--balance-tracking TERMS] [--name NAME]
 
 Writes the run under ``--out`` (resumable with ``--resume``), and
 ``benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png}`` (``--name`` replaces
@@ -37,7 +37,7 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 
 from rl.config import apply_preset, default_config, with_overrides  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
-from rl.train import TrainError, parse_weights, train  # noqa: E402
+from rl.train import TrainError, parse_tracking_terms, parse_weights, train  # noqa: E402
 from gaitopt.provenance import git_commit  # noqa: E402
 
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
@@ -210,6 +210,8 @@ def main(argv=None) -> int:
     p.add_argument("--learning-rate", type=float, default=None, help="PPO learning rate (as python -m rl.train)")
     p.add_argument("--auto-balance", action="store_true",
                    help="balance imitation against velocity tracking during training (as python -m rl.train)")
+    p.add_argument("--balance-tracking", default=None, type=parse_tracking_terms, metavar="TERM[,TERM]",
+                   help="the tracking terms balanced against imitation (as python -m rl.train)")
     p.add_argument("--name", default=None,
                    help="name of the report files, benchmarks/results/time_to_walk_<name>_<date>.* (default: the preset)")
     a = p.parse_args(argv)
@@ -218,7 +220,7 @@ def main(argv=None) -> int:
     try:
         cfg = with_overrides(cfg, num_envs=a.envs, seed=a.seed, out=out, library=a.library, iterations=100000,
                              save_interval=10, weights=parse_weights(a.weight), learning_rate=a.learning_rate,
-                             auto_balance=a.auto_balance or None)
+                             auto_balance=a.auto_balance or None, balance_tracking=a.balance_tracking)
     except ValueError as exc:
         p.error(str(exc))
     cfg = replace(cfg, walk_test_interval=a.walk_test_every,

@@ -22,7 +22,7 @@ class RewardBalancer:
         self.cfg = cfg
         self.base = dict(base_weights)
         self.imitation = [k for k in IMITATION_TERMS if self.base.get(k, 0.0) > 0]
-        self.tracking = [k for k in TRACKING_TERMS if self.base.get(k, 0.0) > 0]
+        self.tracking = [k for k in TRACKING_TERMS if k in cfg.tracking and self.base.get(k, 0.0) > 0]
         self.active = bool(cfg.enabled and self.imitation and self.tracking)
         self.scale_imitation = 1.0
         self.scale_tracking = 1.0
@@ -89,6 +89,7 @@ class RewardBalancer:
             "scale_tracking": self.scale_tracking,
             "mean_imitation": -1.0 if self.mean_imitation is None else self.mean_imitation,
             "mean_tracking": -1.0 if self.mean_tracking is None else self.mean_tracking,
+            "tracking": list(self.tracking),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -97,3 +98,6 @@ class RewardBalancer:
         mi, mt = float(state["mean_imitation"]), float(state["mean_tracking"])
         self.mean_imitation = None if mi < 0 else mi
         self.mean_tracking = None if mt < 0 else mt
+        if list(state.get("tracking", TRACKING_TERMS)) != self.tracking:
+            # a run resumed with another tracking group: its mean was of other terms; the scales go on
+            self.mean_imitation = self.mean_tracking = None

@@ -18,7 +18,7 @@ from typing import Any
 
 from rl.observation import ObservationScales
 from rl.presets import needs_library, preset_weights
-from rl.rewards import TERMS
+from rl.rewards import TERMS, TRACKING_TERMS
 
 #: reference state initialisation of the fast recipe's imitation presets (gait1, gait2)
 FAST_RSI = 0.5
@@ -213,6 +213,10 @@ class BalanceConfig:
     max_scale: float = 5.0
     #: exponential smoothing of the group means between updates (0.9: about 10 updates)
     smoothing: float = 0.9
+    #: the tracking terms balanced against imitation; the others keep their preset weights.
+    #: Both (the default) is the paper's rule; ("tracking_lin_vel",) leaves the yaw-rate term,
+    #: which the fast recipe weighs up on purpose for turning, out of the balance
+    tracking: tuple[str, ...] = ("tracking_lin_vel", "tracking_ang_vel")
 
 
 @dataclass(frozen=True)
@@ -361,6 +365,7 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     Accepted keys: num_envs, library, robot_dir, reference_state_init,
     sim_threads (EnvConfig); iterations, seed, out, save_interval, backend, device (TrainConfig);
     pd_hz (ControlConfig); randomization (bool: enabled); auto_balance (bool);
+    balance_tracking (tracking terms balanced against imitation, BalanceConfig.tracking);
     learning_rate (PPOConfig); weights (mapping reward term -> weight, replacing
     those of the preset; ValueError for a name that is not a reward term).
     ``None`` values are ignored.
@@ -368,7 +373,8 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     kw = {k: v for k, v in kw.items() if v is not None}
     env_keys = {"num_envs", "library", "robot_dir", "reference_state_init", "sim_threads"}
     top_keys = {"iterations", "seed", "out", "save_interval", "backend", "device"}
-    unknown = set(kw) - env_keys - top_keys - {"pd_hz", "randomization", "auto_balance", "learning_rate", "weights"}
+    unknown = set(kw) - env_keys - top_keys - {"pd_hz", "randomization", "auto_balance", "balance_tracking",
+                                                  "learning_rate", "weights"}
     if unknown:
         raise TypeError(f"unknown override(s): {sorted(unknown)}")
     env = replace(cfg.env, **{k: kw[k] for k in env_keys & set(kw)})
@@ -385,6 +391,13 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
         env = replace(env, randomization=replace(env.randomization, enabled=bool(kw["randomization"])))
     if "auto_balance" in kw:
         env = replace(env, balance=replace(env.balance, enabled=bool(kw["auto_balance"])))
+    if "balance_tracking" in kw:
+        terms = tuple(kw["balance_tracking"])
+        bad = sorted(set(terms) - set(TRACKING_TERMS))
+        if bad or not terms:
+            raise ValueError(f"balance tracking terms must be among {', '.join(TRACKING_TERMS)}, got "
+                             f"{', '.join(terms) or 'none'}")
+        env = replace(env, balance=replace(env.balance, tracking=terms))
     return replace(cfg, env=env, **{k: kw[k] for k in top_keys & set(kw)})
 
 

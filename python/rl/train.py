@@ -2,7 +2,7 @@
 
     python -m rl.train --preset gait2 --library gaits.h5 [--envs N] [--iterations K]
                        [--out runs/NAME] [--resume] [--seed S] [--pd-hz 1000|500|250] [--recipe fast|paper]
-                       [--rsi P] [--auto-balance] [--no-randomization]
+                       [--rsi P] [--auto-balance [--balance-tracking TERMS]] [--no-randomization]
                        [--backend mujoco|warp] [--device cpu|cuda|cuda:K]
 
 Writes under ``--out``: ``config.json``, ``checkpoints/last.pt`` (atomic, every
@@ -393,6 +393,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--pd-hz", type=float, default=None, choices=[1000.0, 500.0, 250.0], help="PD/physics rate [Hz] (default: fast 250, paper 1000)")
     p.add_argument("--rsi", type=float, default=None, help="probability of reference state initialisation")
     p.add_argument("--auto-balance", action="store_true", default=None, help="adapt imitation/tracking weights")
+    p.add_argument("--balance-tracking", default=None, type=parse_tracking_terms, metavar="TERM[,TERM]",
+                   help="the tracking terms balanced against imitation (default both: "
+                        "tracking_lin_vel,tracking_ang_vel)")
     p.add_argument("--no-randomization", action="store_true", help="disable pushes and friction/mass randomisation")
     p.add_argument("--save-interval", type=int, default=None)
     p.add_argument("--threads", type=int, default=None, help="MuJoCo threads (default: all CPUs)")
@@ -433,6 +436,17 @@ def parse_args(argv=None) -> argparse.Namespace:
     return a
 
 
+def parse_tracking_terms(text: str) -> tuple[str, ...]:
+    """``--balance-tracking``: comma-separated tracking terms (argparse type; a one-line error if unknown)."""
+    from rl.rewards import TRACKING_TERMS
+
+    terms = tuple(t.strip() for t in text.split(",") if t.strip())
+    bad = [t for t in terms if t not in TRACKING_TERMS]
+    if bad or not terms:
+        raise argparse.ArgumentTypeError(f"{text!r}: choose among {', '.join(TRACKING_TERMS)}")
+    return terms
+
+
 def parse_weights(items: list[str] | None) -> dict[str, float] | None:
     """``["tracking_ang_vel=3", ...]`` -> {"tracking_ang_vel": 3.0, ...} (None for none); ValueError if malformed."""
     if not items:
@@ -461,8 +475,8 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
     cfg = with_overrides(
         cfg, num_envs=a.envs, iterations=a.iterations, out=a.out or os.path.join("runs", a.preset), seed=a.seed,
         library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,
-        auto_balance=a.auto_balance, randomization=False if a.no_randomization else None,
-        save_interval=a.save_interval, sim_threads=a.threads, weights=a.weight, learning_rate=a.learning_rate,
+        auto_balance=a.auto_balance, balance_tracking=a.balance_tracking,
+        randomization=False if a.no_randomization else None, save_interval=a.save_interval, sim_threads=a.threads, weights=a.weight, learning_rate=a.learning_rate,
         backend=a.backend, device=a.device,
     )
     return cfg

@@ -60,3 +60,29 @@ def test_balancer_holds_the_preset_weights_until_the_curriculum_is_complete():
     free = RewardBalancer(BalanceConfig(enabled=True, interval=1, after_curriculum=False), base)
     free.observe(log)
     assert free.update(0, command_level=0.5) and free.weights()["imitation_joints"] < base["imitation_joints"]
+
+
+def test_balancer_with_lin_vel_tracking_only_keeps_the_yaw_weight():
+    base = dict(preset_weights("gait2"))
+    bal = RewardBalancer(BalanceConfig(enabled=True, interval=1, rate=0.5, tracking=("tracking_lin_vel",)), base)
+    assert bal.tracking == ["tracking_lin_vel"]
+    for it in range(40):
+        w = bal.weights()
+        log = {"episode/num_done": 10, "episode/imitation_joints": w["imitation_joints"] * 0.02 * 0.1,
+               "episode/tracking_lin_vel": w["tracking_lin_vel"] * 0.02 * 0.8,
+               "episode/tracking_ang_vel": w["tracking_ang_vel"] * 0.02 * 0.8}
+        bal.observe(log)
+        bal.update(it)
+    w = bal.weights()
+    # imitation and lin-vel tracking equalised; the yaw-rate term is not in the balance
+    assert abs(w["imitation_joints"] * 0.1 / (w["tracking_lin_vel"] * 0.8) - 1.0) < 0.1
+    assert w["tracking_ang_vel"] == base["tracking_ang_vel"]
+    # a run balanced on both terms resumed with lin-vel only: the scales go on, the means restart
+    both = RewardBalancer(BalanceConfig(enabled=True), base)
+    both.load_state_dict({"scale_imitation": 1.6, "scale_tracking": 0.63, "mean_imitation": 0.05,
+                          "mean_tracking": 0.06})
+    lin = RewardBalancer(BalanceConfig(enabled=True, tracking=("tracking_lin_vel",)), base)
+    lin.load_state_dict(both.state_dict())
+    assert lin.mean_tracking is None and lin.scale_tracking == 0.63
+    assert lin.weights()["tracking_ang_vel"] == base["tracking_ang_vel"]
+    assert np.isclose(lin.weights()["tracking_lin_vel"], 0.63 * base["tracking_lin_vel"])

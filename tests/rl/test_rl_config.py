@@ -31,6 +31,10 @@ def test_overrides_are_functional():
     assert base.env.num_envs == 1024 and c.seed == base.seed
     with pytest.raises(TypeError):
         with_overrides(base, nonsense=1)
+    lin = with_overrides(base, balance_tracking=("tracking_lin_vel",))
+    assert lin.env.balance.tracking == ("tracking_lin_vel",) and len(base.env.balance.tracking) == 2
+    with pytest.raises(ValueError, match="balance tracking terms"):
+        with_overrides(base, balance_tracking=("imitation_joints",))
 
 
 def test_weight_and_learning_rate_overrides():
