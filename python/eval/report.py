@@ -263,8 +263,11 @@ def rebuild_figures(res: dict, run_dir: str, plot_dir: str) -> tuple[dict, dict]
     figures["videos"] = vids
     if vids:
         how["videos"] = f"{len(vids)} GIF(s) reused (rendering needs the simulator)"
-    if os.path.isfile(os.path.join(run_dir, "rating.html")):
-        figures["rating"] = os.path.join(run_dir, "rating.html")
+    # the rating page lies beside results.json, or where the run wrote its videos
+    for d in dict.fromkeys([run_dir] + [os.path.dirname(p) for p in vids.values()]):
+        if os.path.isfile(os.path.join(d, "rating.html")):
+            figures["rating"] = os.path.join(d, "rating.html")
+            break
     return figures, how
 
 

@@ -285,3 +285,25 @@ def test_identical_repeats_are_one_deterministic_value():
     assert rm.pair_verdict("gait2", ">", "gait3", far, noisy)["verdict"] == rm.HOLDS
     assert rm.pair_verdict("gait2", "<=", "gait3", far, noisy)["verdict"] == rm.CONTRADICTED
     assert rm.pair_verdict("gait2", "<", "gait3", noisy, far)["verdict"] == rm.HOLDS
+
+
+def test_rebuilt_report_finds_the_rating_page_where_the_videos_are(tmp_path):
+    from eval.report import rebuild_figures
+
+    res = quick()
+    rep, elsewhere = tmp_path / "report", tmp_path / "archive"
+    rep.mkdir()
+    elsewhere.mkdir()
+    for t in res["trials"]:
+        if t["experiment"] == "video":
+            t["result"]["path"] = str(rep / t["result"]["path"])
+            (rep / os.path.basename(t["result"]["path"])).write_bytes(b"GIF89a")
+    figs, _ = rebuild_figures(res, str(elsewhere), str(tmp_path / "plots"))
+    assert "rating" not in figs  # no page anywhere: none is linked
+    (rep / "rating.html").write_text("<html></html>")
+    figs, _ = rebuild_figures(res, str(elsewhere), str(tmp_path / "plots"))
+    assert figs["rating"] == str(rep / "rating.html") and len(figs["videos"]) == 3
+    md = tmp_path / "docs" / "results.md"
+    rm.build_markdown(res, figs, str(md), rm.default_image_dir(str(md), str(elsewhere)))
+    assert "[rating.html](img/results/rating.html)" in md.read_text()
+    assert (md.parent / "img" / "results" / "rating.html").read_text() == "<html></html>"
