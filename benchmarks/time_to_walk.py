@@ -174,6 +174,10 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
     if both:
         lines.append(f"WALKS in MuJoCo and PyBullet at iteration {both['iteration']}: "
                      f"{int(both['samples']) / 1e6:.1f} M samples, {float(both['wall_s']) / 60:.1f} min of training")
+        latest = [row for row in pb_rows if row["walks"] == "True"][-1]
+        if latest is not both:  # the run went on after its first pass (--keep-going, or --resume of a copy)
+            lines.append(f"latest pass in both: iteration {latest['iteration']}, {int(latest['samples']) / 1e6:.1f} M "
+                         f"samples, {float(latest['wall_s']) / 60:.1f} min of training")
     text = "\n".join(lines)
     print(text)
     with open(stem + ".log.tmp", "w", encoding="utf-8") as f:
