@@ -1,5 +1,6 @@
 """eval.tradeoff: the imitation-weight trade-off table and figure from a benchmark's results."""
 
+import glob
 import json
 import os
 import subprocess
@@ -12,7 +13,8 @@ from eval import EvalError
 from eval.tradeoff import main, markdown, tradeoff_rows
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-COMMITTED = os.path.join(REPO, "benchmarks", "results", "eval_benchmark_2026-12-22.json.gz")
+#: the newest committed full benchmark (benchmarks/results/eval_benchmark_<date>.json.gz; docs/results.md's)
+COMMITTED = max(glob.glob(os.path.join(REPO, "benchmarks", "results", "eval_benchmark_*.json.gz")), default=None)
 
 
 def _walk(ctrl, vx, c_et, ref, rms, fell=False):
@@ -73,10 +75,11 @@ def test_weights_from_policy_json_when_results_lack_them(tmp_path):
         tradeoff_rows(res, "imitation_joints")
 
 
-@pytest.mark.skipif(not os.path.isfile(COMMITTED), reason="needs the committed benchmark results")
 def test_committed_run_of_the_shipped_policies():
     """The shipped gait2 (imitation 5) and gait3 (none) against the summary of the same run."""
     from eval.report import load_results
+
+    assert COMMITTED, "no benchmarks/results/eval_benchmark_*.json.gz committed"
 
     old = os.getcwd()
     os.chdir(REPO)  # the run names its policies by repository-relative paths
