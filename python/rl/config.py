@@ -216,7 +216,7 @@ class BalanceConfig:
     #: the tracking terms balanced against imitation; the others keep their preset weights.
     #: Both (the default) is the paper's rule; ("tracking_lin_vel",) leaves the yaw-rate term,
     #: which the fast recipe weighs up on purpose for turning, out of the balance
-    tracking: tuple[str, ...] = ("tracking_lin_vel", "tracking_ang_vel")
+    tracking: tuple[str, ...] = TRACKING_TERMS
 
 
 @dataclass(frozen=True)
@@ -359,6 +359,15 @@ def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
     return replace(cfg, env=env)
 
 
+def check_tracking_terms(terms) -> tuple[str, ...]:
+    """``terms`` as a tuple if it is a non-empty group of tracking reward terms (BalanceConfig.tracking); else ValueError."""
+    terms = tuple(terms)
+    if not terms or set(terms) - set(TRACKING_TERMS):
+        raise ValueError(f"balance tracking terms must be among {', '.join(TRACKING_TERMS)}, got "
+                         f"{', '.join(terms) or 'none'}")
+    return terms
+
+
 def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     """Copy of ``cfg`` with common fields replaced.
 
@@ -392,12 +401,7 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     if "auto_balance" in kw:
         env = replace(env, balance=replace(env.balance, enabled=bool(kw["auto_balance"])))
     if "balance_tracking" in kw:
-        terms = tuple(kw["balance_tracking"])
-        bad = sorted(set(terms) - set(TRACKING_TERMS))
-        if bad or not terms:
-            raise ValueError(f"balance tracking terms must be among {', '.join(TRACKING_TERMS)}, got "
-                             f"{', '.join(terms) or 'none'}")
-        env = replace(env, balance=replace(env.balance, tracking=terms))
+        env = replace(env, balance=replace(env.balance, tracking=check_tracking_terms(kw["balance_tracking"])))
     return replace(cfg, env=env, **{k: kw[k] for k in top_keys & set(kw)})
 
 

@@ -27,7 +27,7 @@ import threading
 import time
 from dataclasses import replace
 
-from rl.config import TrainConfig, apply_preset, check_terms, default_config, to_dict, with_overrides
+from rl.config import TrainConfig, apply_preset, check_terms, check_tracking_terms, default_config, to_dict, with_overrides
 from rl.presets import RECIPES, PresetError, preset_names
 
 CHECKPOINT = os.path.join("checkpoints", "last.pt")
@@ -438,13 +438,10 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def parse_tracking_terms(text: str) -> tuple[str, ...]:
     """``--balance-tracking``: comma-separated tracking terms (argparse type; a one-line error if unknown)."""
-    from rl.rewards import TRACKING_TERMS
-
-    terms = tuple(t.strip() for t in text.split(",") if t.strip())
-    bad = [t for t in terms if t not in TRACKING_TERMS]
-    if bad or not terms:
-        raise argparse.ArgumentTypeError(f"{text!r}: choose among {', '.join(TRACKING_TERMS)}")
-    return terms
+    try:
+        return check_tracking_terms(t.strip() for t in text.split(",") if t.strip())
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def parse_weights(items: list[str] | None) -> dict[str, float] | None:
@@ -476,7 +473,8 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
         cfg, num_envs=a.envs, iterations=a.iterations, out=a.out or os.path.join("runs", a.preset), seed=a.seed,
         library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,
         auto_balance=a.auto_balance, balance_tracking=a.balance_tracking,
-        randomization=False if a.no_randomization else None, save_interval=a.save_interval, sim_threads=a.threads, weights=a.weight, learning_rate=a.learning_rate,
+        randomization=False if a.no_randomization else None, save_interval=a.save_interval, sim_threads=a.threads,
+        weights=a.weight, learning_rate=a.learning_rate,
         backend=a.backend, device=a.device,
     )
     return cfg
