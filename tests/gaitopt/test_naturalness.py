@@ -238,3 +238,45 @@ def test_gait_dict_without_reference_is_sampled_from_its_domains():
     sampled = N.gait_naturalness(bare, spec=spec).as_dict()
     for k, v in stored.items():
         assert sampled[k] == pytest.approx(v, rel=1e-2, abs=1e-3), k  # the stored reference differs by ~0.2 %
+
+
+@pytest.mark.skipif(not os.path.isfile(LIBRARY), reason="bundled library missing")
+def test_every_stored_cell_scores_as_it_was_built():
+    """The nat_ attributes of every valid cell were computed from the solver's gait at build
+    time; the same metrics read back from the library (float32 phase and frequency) agree.
+    A cell whose impact falls exactly on a phase sample (equal domain durations) is the case
+    that float32 rounding used to flip by one sample (knee RMS off by up to 6 %)."""
+    import h5py
+
+    from gaitopt.gaits.reader import read_gait
+    from gaitopt.robot import load_robot
+
+    spec = load_robot()
+    with h5py.File(LIBRARY, "r") as f:
+        attrs = {k: dict(c.attrs) for k, c in f["cells"].items() if bool(c.attrs.get("valid", False))}
+    checked = on_sample = 0
+    for key, a in attrs.items():
+        if N.ATTR_PREFIX + "knee_rms" not in a:
+            continue
+        g = read_gait(LIBRARY, cell=key, spec=spec)
+        d = [float(g[n]["t"][-1] - g[n]["t"][0]) for n in ("domain0", "domain1")]
+        on_sample += d[0] == d[1]
+        for k, v in N.gait_naturalness(g, spec=spec).as_dict().items():
+            if k not in ("steps", "cycles"):
+                assert a[N.ATTR_PREFIX + k] == pytest.approx(v, rel=1e-4, abs=1e-6), (key, k)
+        checked += 1
+    assert checked >= 100 and on_sample >= 10
+
+
+def test_boundary_sample_belongs_to_domain1_under_float32_rounding():
+    """The rule of gait_reference: the sample at the impact is in domain1, with either
+    rounding of the phase-times-period product."""
+    from gaitopt.gaits.reference import in_domain1
+
+    phase = np.arange(100) / 100
+    for d0 in (0.7071075777700201, 0.547723051458591, 0.5, 1.0 / 3.0):
+        m = in_domain1(phase, (d0, d0))
+        assert m.sum() == 50 and m[50] and not m[49]
+        m32 = in_domain1(np.float32(phase).astype(float), (d0, d0))
+        assert (m32 == m).all()
+    assert in_domain1(phase, (0.6, 0.4)).sum() == 40

@@ -32,7 +32,8 @@ import numpy as np
 import yaml
 
 from gaitopt.gaits.reader import read_gait
-from gaitopt.gaits.reference import gait_reference
+from gaitopt.gaits.reference import gait_reference, in_domain1
+from gaitopt.gaits.schema import DOMAINS
 from gaitopt.robot import load_robot
 from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
 
@@ -413,15 +414,19 @@ def _gait_arrays(gait: Mapping, spec=None, cycles: int = 3):
         names = list(spec.joint_names)
     else:
         names = list(gait.get("joint_names") or (spec.joint_names if spec is not None else ()))
-    d0 = gait["domain0"]["t"]
-    t0 = float(d0[-1] - d0[0])  # right stance, then left stance
+    durations = [float(gait[d]["t"][-1] - gait[d]["t"][0]) for d in DOMAINS]
     period = 1.0 / float(ref["frequency"])
     phase = np.asarray(ref["phase"], float)
     n_s = len(phase)
     k = np.arange(cycles * n_s)
     t = (k // n_s + phase[k % n_s]) * period
     tile = lambda a: np.concatenate([np.asarray(a, float)] * cycles)  # noqa: E731
-    left_stance = (t % period) >= t0 - 1e-12
+    # Stance follows the domain each sample was taken from. A library stores phase and frequency
+    # in float32, which can move a sample at the impact across it, so the rule is applied to the
+    # uniform phase the reference was sampled at, with the domains' own durations.
+    uniform = np.arange(n_s) / n_s
+    left_stance = tile(in_domain1(uniform if np.allclose(phase, uniform, rtol=0, atol=1e-6) else phase,
+                                  durations)).astype(bool)
     contact = np.stack([left_stance, ~left_stance], axis=1)
     return t, tile(ref["q"]), names, tile(ref["base_quat"]), tile(ref["feet_rel_com"]), contact
 

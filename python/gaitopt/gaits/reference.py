@@ -12,7 +12,7 @@ from gaitopt.robot.pinmodel import NB, build_model, frame_id
 from gaitopt.robot.rotations import euler_zyx_to_quat_wxyz
 from gaitopt.robot.spec import RobotSpec
 
-__all__ = ["gait_reference"]
+__all__ = ["gait_reference", "in_domain1"]
 
 def _hermite(t: np.ndarray, q: np.ndarray, v: np.ndarray, tau: np.ndarray
              ) -> tuple[np.ndarray, np.ndarray]:
@@ -26,6 +26,12 @@ def _hermite(t: np.ndarray, q: np.ndarray, v: np.ndarray, tau: np.ndarray
     qi = h00 * q0 + h10 * h * v0 + h01 * q1 + h11 * h * v1
     vi = (d00 * q0 + d01 * q1) / h + d10 * v0 + d11 * v1
     return qi, vi
+
+
+def in_domain1(phase: np.ndarray, durations) -> np.ndarray:
+    """Which samples of normalised ``phase (n,)`` lie in domain1 of a cycle whose domains last
+    ``durations`` = (domain0, domain1) s: bool (n,). A sample at the impact belongs to domain1."""
+    return np.asarray(phase, float) * sum(durations) >= durations[0]
 
 
 def gait_reference(gait: Mapping, spec: RobotSpec, num_samples: int = 100,
@@ -50,7 +56,7 @@ def gait_reference(gait: Mapping, spec: RobotSpec, num_samples: int = 100,
     tc = phase * period
     Q = np.empty((n_s, model.nq))
     V = np.empty((n_s, model.nv))
-    in0 = tc < durations[0]
+    in0 = ~in_domain1(phase, durations)
     for d, mask, offset in ((0, in0, 0.0), (1, ~in0, durations[0])):
         if mask.any():
             dom = doms[d]
