@@ -27,7 +27,7 @@ import sys
 import time
 
 from gaitopt.gaits.library import file_sha256, recorded_library
-from gaitopt.provenance import git_commit
+from gaitopt.provenance import git_commit, machine
 
 from eval import EvalError
 
@@ -232,7 +232,7 @@ def run(a) -> dict:
                  "sittings": journal.sittings, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
                  "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
                  "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
-                 "command": getattr(a, "command", None), "date": date, "commit": git_commit(),
+                 "command": getattr(a, "command", None), "date": date, "commit": git_commit(), "machine": machine(),
                  "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None,
                  "policies": policies, "plan_extra": journal.extra},
         "paper": paper,

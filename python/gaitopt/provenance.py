@@ -21,3 +21,24 @@ def git_commit(root: str | Path | None = None) -> str | None:
     except (OSError, subprocess.SubprocessError):
         return None
     return (head + ("+changes" if dirty else "")) if head else None
+
+
+def machine() -> str:
+    """The CPUs a result was measured on, e.g. ``"2 CPUs (AMD EPYC)"``: the model from
+    /proc/cpuinfo where there is one, else ``platform.processor()``. Throughput on a shared
+    host differs by model, so every timed result names it."""
+    import os
+    import platform
+
+    model = ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
+            for line in f:
+                if line.lower().startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    model = model or platform.processor() or platform.machine()
+    n = os.cpu_count() or 0
+    return f"{n} CPUs ({model})" if model else f"{n} CPUs"

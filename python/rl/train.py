@@ -27,6 +27,7 @@ import threading
 import time
 from dataclasses import replace
 
+from gaitopt.provenance import git_commit, machine
 from rl.config import TrainConfig, apply_preset, check_terms, check_tracking_terms, default_config, to_dict, with_overrides
 from rl.presets import RECIPES, PresetError, preset_names
 
@@ -216,6 +217,9 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
     walked_at = None
 
     writer = SummaryWriter(os.path.join(out, "tb"), purge_step=start if resume else None)
+    # one line per sitting: throughput differs between hosts, so say which one ran these iterations
+    writer.add_text("run/sitting", f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, commit "
+                    f"{git_commit() or 'unknown'}, {machine()}, from iteration {start}", start)
     obs = venv.get_observations()
     alg.train_mode()
     total = cfg.iterations

@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 
-from gaitopt.provenance import REPO_ROOT, git_commit
+from gaitopt.provenance import REPO_ROOT, git_commit, machine
 
 
 def test_outside_a_checkout_is_none(tmp_path):
@@ -36,3 +36,14 @@ def test_default_root_is_this_repository():
     assert (REPO_ROOT / "python" / "gaitopt" / "provenance.py").is_file()
     c = git_commit()
     assert c is None or re.fullmatch(r"[0-9a-f]{4,40}(\+changes)?", c)
+
+
+def test_machine_names_the_cpu_count_and_model():
+    import os
+
+    text = machine()
+    assert re.fullmatch(rf"{os.cpu_count()} CPUs( \(.+\))?", text)
+    if os.path.isfile("/proc/cpuinfo"):
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as f:
+            if "model name" in f.read():
+                assert "(" in text

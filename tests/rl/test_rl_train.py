@@ -44,6 +44,20 @@ def test_resume_continues(tiny_run, library_path, tiny_cfg, tmp_path):
     with pytest.raises(TrainError, match="num_envs"):
         cfg = with_overrides(tiny("gait2", out, library_path, iterations=4), num_envs=16)
         train(cfg, resume=True, progress=False)
+    # each sitting names its host and first iteration in the TensorBoard log
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    from gaitopt.provenance import machine
+
+    sittings = []
+    for f in sorted((out / "tb").glob("events.out.tfevents.*")):
+        acc = EventAccumulator(str(f), size_guidance={"tensors": 0})
+        acc.Reload()
+        if "run/sitting/text_summary" in acc.Tags().get("tensors", []):
+            sittings += [(e.step, e.tensor_proto.string_val[0].decode())
+                         for e in acc.Tensors("run/sitting/text_summary")]
+    assert [s for s, _ in sorted(sittings)] == [0, 2]
+    assert all(machine() in text for _, text in sittings) and sorted(sittings)[1][1].endswith("from iteration 2")
 
 
 def test_resume_takes_the_new_rate_and_weights(tiny_run, library_path, tiny_cfg, tmp_path):
