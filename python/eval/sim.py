@@ -35,7 +35,7 @@ from gaitopt.robot import RobotError, RobotSpec
 from gaitopt.robot.pybullet import load_body
 from gaitopt.robot.rotations import quat_to_matrix, quat_wxyz_to_xyzw, quat_xyzw_to_wxyz, yaw_of_quat
 
-__all__ = ["RobotState", "JointCommand", "Wrench", "PyBulletSim", "quat_xyzw_to_wxyz",
+__all__ = ["RobotState", "JointCommand", "Wrench", "SimSnapshot", "PyBulletSim", "quat_xyzw_to_wxyz",
            "quat_wxyz_to_xyzw", "quat_to_matrix", "yaw_of"]
 
 
@@ -103,6 +103,17 @@ class JointCommand:
     tau_ff: np.ndarray | None = None
     kp: np.ndarray | None = None
     kd: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class SimSnapshot:
+    """A saved harness state (:meth:`PyBulletSim.snapshot`): PyBullet's in-memory world state
+    (``saveState``) and the harness's clock and last torques. Restoring it continues the
+    episode bit for bit as if it had not been interrupted."""
+
+    state_id: int
+    step_count: int
+    last_tau: np.ndarray
 
 
 @dataclass
@@ -437,6 +448,26 @@ class PyBulletSim:
             p.stepSimulation(physicsClientId=cid)
             self.step_count += 1
         self.last_tau = tau
+
+    def snapshot(self) -> SimSnapshot:
+        """Save the current state (no impulse may be pending, nothing recorded): see
+        :meth:`restore`. PyBullet keeps the state in memory until the client closes."""
+        from eval import EvalError
+
+        if self.record or any(w.start_step + w.steps > self.step_count for w in self.wrenches):
+            raise EvalError("snapshot: only of a state without recording and without pending impulses")
+        sid = self.p.saveState(physicsClientId=self.cid)
+        return SimSnapshot(sid, self.step_count, self.last_tau.copy())
+
+    def restore(self, snap: SimSnapshot) -> RobotState:
+        """Put the harness back into a :meth:`snapshot` (time, state, contacts), clear wrenches
+        and records; the next steps are those that followed the snapshot."""
+        self.p.restoreState(stateId=snap.state_id, physicsClientId=self.cid)
+        self.step_count = snap.step_count
+        self.last_tau = snap.last_tau.copy()
+        self.wrenches = []
+        self._rec_tau, self._rec_dq = [], []
+        return self.state()
 
     def take_record(self) -> tuple[np.ndarray, np.ndarray]:
         """The recorded (T, n) torques and (T, n) joint velocities since the last call (then cleared).

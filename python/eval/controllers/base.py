@@ -38,6 +38,24 @@ class Controller(Protocol):
         """One control step at time ``t`` [s]: (n,) joint targets or a JointCommand."""
 
 
+def controller_state(ctrl) -> dict | None:
+    """A copy of what a controller changes while it runs, the attributes named by its
+    ``STATE`` tuple; None for a controller without one (its episodes cannot be resumed
+    from a snapshot). Everything else a controller holds must be fixed after ``reset``."""
+    import copy
+
+    names = getattr(ctrl, "STATE", None)
+    return None if names is None else {k: copy.deepcopy(getattr(ctrl, k)) for k in names}
+
+
+def set_controller_state(ctrl, state: dict) -> None:
+    """Put back a :func:`controller_state` copy (copied again: the snapshot is reused)."""
+    import copy
+
+    for k, v in state.items():
+        setattr(ctrl, k, copy.deepcopy(v))
+
+
 class StandController:
     """PD to the standing pose with the robot's gains (no stepping, no phase).
 
@@ -47,6 +65,7 @@ class StandController:
     """
 
     name = "stand"
+    STATE = ()  # nothing changes while it runs
 
     def __init__(self, robot, rate_hz: float = 50.0):
         self.robot = robot

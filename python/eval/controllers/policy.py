@@ -99,6 +99,9 @@ class PolicyController:
             'torchscript' (policy.ts) or 'onnx' (policy.onnx, needs onnxruntime).
     """
 
+    #: what changes while it runs (eval.controllers.base.controller_state)
+    STATE = ("phase", "prev_action", "frequency")
+
     def __init__(self, policy_dir: str, robot, library: str | None = None, backend: str = "weights"):
         from rl.observation import ObservationScales
 

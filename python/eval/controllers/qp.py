@@ -59,6 +59,9 @@ class QPController:
 
     name = "qp"
 
+    #: what changes while it runs (eval.controllers.base.controller_state); a QP is built anew each step
+    STATE = ("phase", "t0", "yaw_des", "frequency", "fail_count", "last_solve_ok")
+
     def __init__(self, robot, library: str, rate_hz: float = 200.0, t_stand: float = 0.5, ds: float = 0.04):
         import pinocchio as pin
         from proxsuite import proxqp  # noqa: F401 - fail early if missing

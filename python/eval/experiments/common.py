@@ -13,11 +13,13 @@ simulator, controllers and libraries, and :func:`run_episode`);
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
-from eval.sim import PyBulletSim, RobotState, yaw_of
+from eval.controllers.base import controller_state, set_controller_state
+from eval.sim import PyBulletSim, RobotState, SimSnapshot, yaw_of
 
 _CACHE: dict = {}
 
@@ -60,10 +62,41 @@ def heading_velocity(quat_wxyz, v_world) -> np.ndarray:
     return np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
 
 
+@dataclass(frozen=True)
+class Settled:
+    """An episode of a controller run from the standing pose to time ``t`` without a fall and
+    saved there (:func:`settled_start`): ``sim`` the harness, ``ctrl`` the controller's
+    :func:`~eval.controllers.base.controller_state`."""
+
+    t: float
+    sim: SimSnapshot
+    ctrl: dict
+
+
+def settled_start(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray], t: float) -> Settled | None:
+    """The process's saved episode of ``ctrl`` under ``command_fn`` from the standing pose up to
+    ``t`` s, run once and reused by every trial that starts the same way (the pushes: every
+    trial of a controller is the same episode until its push, at ``settle`` s or later).
+    None where the controller has no ``STATE`` or falls before ``t`` (those trials run whole).
+    ``command_fn`` must be the same for every caller of one (sim, ctrl, t)."""
+    key = ("settled", id(sim), id(ctrl), round(float(t) * 1e6))
+    hit = _CACHE.get(key)
+    if hit is not None and hit[0] is sim and hit[1] is ctrl:
+        return hit[2]
+    settled = None
+    if getattr(ctrl, "STATE", None) is not None and not sim.record:
+        log = run_episode(sim, ctrl, command_fn, t)
+        if not np.isfinite(log["fall_time"]):
+            settled = Settled(float(t), sim.snapshot(), controller_state(ctrl))
+    _CACHE[key] = (sim, ctrl, settled)
+    return settled
+
+
 def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray], duration: float,
                 on_control: Callable[[float, RobotState], None] | None = None,
-                stop_on_fall: bool = True, q0: np.ndarray | None = None) -> dict:
-    """Run one episode from the standing pose.
+                stop_on_fall: bool = True, q0: np.ndarray | None = None,
+                stop: Callable[[float], bool] | None = None, start: Settled | None = None) -> dict:
+    """Run one episode from the standing pose (or from a saved ``start``).
 
     Args:
         sim: the simulator (reset here).
@@ -73,6 +106,11 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
         on_control: called before every control step with (t, state) (to schedule pushes).
         stop_on_fall: end the episode at the first fall.
         q0: (n,) initial joint angles (default: the standing pose).
+        stop: t -> True ends the episode at that control step, after its fall test (an
+            experiment whose outcome is decided before ``duration``).
+        start: continue the episode saved by :func:`settled_start` (same ``command_fn``; no
+            ``q0``): the result is the one of the whole episode, but the log starts at
+            ``start.t`` and ``wall_s`` counts only the part run here.
     Returns:
         a log of (K,)-sample arrays at the control rate: t, com (K, 3), com_vel
         (K, 3), v_heading (K, 2) (CoM velocity in the heading frame), yaw_rate
@@ -83,8 +121,16 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
     """
     wall0 = time.perf_counter()
     sim.set_control_rate(ctrl.rate_hz)
-    state = sim.reset(q=q0)
-    ctrl.reset(state, command_fn(0.0))
+    k0 = 0
+    if start is None:
+        state = sim.reset(q=q0)
+        ctrl.reset(state, command_fn(0.0))
+    else:
+        if q0 is not None:
+            raise ValueError("run_episode: q0 and start exclude each other")
+        sim.restore(start.sim)
+        set_controller_state(ctrl, start.ctrl)
+        k0 = int(round(start.t * ctrl.rate_hz))
     K = int(round(duration * ctrl.rate_hz))
     n = sim.n
     log = {k: np.full((K,) + s, np.nan) for k, s in {
@@ -93,7 +139,7 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
         "command": (3,), "tau": (n,)}.items()}
     fall_time, reason = float("nan"), ""
     k_end = K
-    for k in range(K):
+    for k in range(k0, K):
         t = sim.t
         state = sim.state(with_com=True)
         cmd = np.asarray(command_fn(t), float)
@@ -116,13 +162,16 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
             if stop_on_fall:
                 k_end = k + 1
                 break
+        if stop is not None and stop(t):
+            k_end = k + 1
+            break
         if on_control is not None:
             on_control(t, state)
         log["phase"][k] = ctrl.phase  # the phase this control step acts at
         action = ctrl.act(state, cmd, t)
         sim.step(action)
         log["tau"][k] = sim.last_tau
-    log = {k: v[:k_end] for k, v in log.items()}
+    log = {k: v[k0:k_end] for k, v in log.items()}
     log["fall_time"] = fall_time
     log["fall_reason"] = reason
     log["wall_s"] = time.perf_counter() - wall0

@@ -14,7 +14,10 @@ Protocol (docs/benchmark-protocol.md, "Push recovery"):
   the torso gives the rigid body: the angular test matches the linear one in
   rotational severity; about 2.8 rad/s, L_max ~ 27 N m s in pitch);
 * both: one severity u ~ U(0, 1) scales both, |J| = u J_max, |L| = u L_max(d);
-* success: no fall (sim.fallen) until ``observe`` s (3 s) after the impulse ends.
+* success: no fall (sim.fallen) until ``observe`` s (3 s) after the impulse ends; the
+  trial ends there (or at the fall). The part before the push is the same episode in
+  every trial of a controller: a process runs it once and starts each trial from its saved
+  state (eval.experiments.common.settled_start), with the same result.
 
 Metrics: recovery % with Wilson 95 % intervals; the 50 %-recovery magnitude of
 a logistic fit (|J| in N s for linear and both, |L| in N m s for angular).
@@ -25,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from eval import stats
-from eval.experiments.common import get_controller, get_sim, run_episode
+from eval.experiments.common import get_controller, get_sim, run_episode, settled_start
 
 VERSION = 1  # of what run() returns (eval.experiments.result_version)
 NAME = "push"
@@ -107,7 +110,12 @@ def run(trial: dict) -> dict:
     def command(t):
         return np.zeros(3)
 
-    log = run_episode(sim, ctrl, command, horizon, on_control=on_control)
+    def decided(t):  # the outcome is known once the observation window has passed without a fall
+        return info["t_push"] is not None and t + 1e-9 >= info["t_push"] + pr["duration"] + pr["observe"]
+
+    # every trial of a controller is the same episode until its push: run that part once per process
+    start = settled_start(sim, ctrl, command, pr["settle"])
+    log = run_episode(sim, ctrl, command, horizon, on_control=on_control, stop=decided, start=start)
     t_push = info["t_push"]
     fell = np.isfinite(log["fall_time"])
     if t_push is None:  # fell before the push: counts as not recovered, flagged
@@ -119,7 +127,7 @@ def run(trial: dict) -> dict:
     return {"recovered": bool(recovered), "fell_before_push": pre_fall, "fall_time": log["fall_time"],
             "fall_reason": log["fall_reason"], "t_push": t_push, "phase_at_push": info["phase"],
             "J": pr["J"], "L": pr["L"], "J_mag": float(np.linalg.norm(pr["J"])),
-            "L_mag": float(np.linalg.norm(pr["L"])), "wall_s": log["wall_s"]}
+            "L_mag": float(np.linalg.norm(pr["L"])), "wall_s": log["wall_s"], "sim_steps": int(log["sim_steps"])}
 
 
 def _push_time(ctrl, pr) -> float:
