@@ -704,7 +704,24 @@ def run_sweep(sw: Sweep) -> int:
     if stopped is not None:
         print(f"{PROG}: stopped; run the same command again to continue", file=sys.stderr)
         return stopped
-    return 0 if all(r["status"] == "done" for r in rows) else 1
+    if all(r["status"] == "done" for r in rows):
+        print(f"{PROG}: every run is done; to benchmark them (docs/benchmark-protocol.md):\n  "
+              + "\n  ".join(next_commands(out, sw.points)))
+        return 0
+    return 1
+
+
+def next_commands(out: str, points) -> list[str]:
+    """The commands that benchmark a finished sweep in ``out``: the PyBullet pushes and walks
+    of every run's policy beside the QP tracker, and for a weight sweep its trade-off table
+    and figure (on the first swept term)."""
+    rep = os.path.normpath(out) + "_report"
+    cmds = [f"python -m eval.benchmark --policy {os.path.join(out, '*', 'policy')} --controller qp "
+            f"--experiments push,walk --jobs 2 --out {rep}"]
+    if points and points[0].weights:
+        cmds.append(f"python -m eval.tradeoff {os.path.join(rep, 'results.json')} "
+                    f"--term {points[0].weights[0][0]} --out docs/img/tradeoff")
+    return cmds
 
 
 def main(argv=None) -> int:

@@ -283,3 +283,17 @@ def test_walktest_columns_and_atomic_summary(swept, tmp_path):
 
 def test_format_wall():
     assert [S.format_wall(s) for s in (None, 42.4, 750.0, 11520.0)] == ["", "42 s", "12.5 min", "3.2 h"]
+
+
+def test_next_commands_benchmark_the_runs_and_a_weight_sweep_gets_its_tradeoff():
+    import shlex
+
+    from eval.benchmark import parse_args
+
+    cmds = S.next_commands("runs/sw", S.expand_grid([1], ["imitation_joints=0,1"]))
+    assert len(cmds) == 2
+    a = parse_args(shlex.split(cmds[0])[3:])  # the benchmark's own parser takes it
+    assert a.policy == ["runs/sw/*/policy"] and a.controller == ["qp"] and a.out == "runs/sw_report"
+    assert "push" in a.experiments and "walk" in a.experiments
+    assert shlex.split(cmds[1])[3:6] == ["runs/sw_report/results.json", "--term", "imitation_joints"]
+    assert S.next_commands("runs/sw", S.expand_grid([1, 2], [])) == cmds[:1]  # seeds only: no trade-off
