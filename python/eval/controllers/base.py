@@ -10,6 +10,7 @@ feed-forward torques, own gains).
 
 from __future__ import annotations
 
+import copy
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -42,16 +43,12 @@ def controller_state(ctrl) -> dict | None:
     """A copy of what a controller changes while it runs, the attributes named by its
     ``STATE`` tuple; None for a controller without one (its episodes cannot be resumed
     from a snapshot). Everything else a controller holds must be fixed after ``reset``."""
-    import copy
-
     names = getattr(ctrl, "STATE", None)
     return None if names is None else {k: copy.deepcopy(getattr(ctrl, k)) for k in names}
 
 
 def set_controller_state(ctrl, state: dict) -> None:
     """Put back a :func:`controller_state` copy (copied again: the snapshot is reused)."""
-    import copy
-
     for k, v in state.items():
         setattr(ctrl, k, copy.deepcopy(v))
 
