@@ -69,9 +69,17 @@ def measure_human_rms(res: dict, ctrl: str, vx: float = 0.5) -> dict:
     return _sample_measure(vals, "{:.1f}")
 
 
+def walks_kept(res: dict, ctrl: str) -> tuple[int, int]:
+    """(walks of ``ctrl`` without a fall, all its walks), over every commanded speed."""
+    walks = [t for t in res.get("trials") or [] if t.get("experiment") == "walk" and t.get("controller") == ctrl
+             and "result" in t]
+    return sum(not t["result"].get("fell") for t in walks), len(walks)
+
+
 def tradeoff_rows(res: dict, term: str, vx: float = 0.5) -> list[dict]:
     """One row per controller: ``label``, ``weight`` (of ``term``; None for a controller that is
-    not a policy), the measures ``push_<kind>``, ``C_et``, ``ref_rmse``, ``human_rms``.  Policies
+    not a policy), the measures ``push_<kind>``, ``C_et``, ``ref_rmse``, ``human_rms`` and
+    ``walks`` ((kept, all): walks without a fall, every speed).  Policies
     sorted by weight, then the others. EvalError when no policy of the run has ``term``."""
     rows = []
     for ctrl in res["meta"]["controllers"]:
@@ -85,6 +93,7 @@ def tradeoff_rows(res: dict, term: str, vx: float = 0.5) -> list[dict]:
         row["C_et"] = measure_walk(res, ctrl, "C_et", vx)
         row["ref_rmse"] = measure_walk(res, ctrl, "ref_rmse", vx)
         row["human_rms"] = measure_human_rms(res, ctrl, vx)
+        row["walks"] = walks_kept(res, ctrl)
         rows.append(row)
     if not any(r["weight"] is not None for r in rows):
         raise EvalError("the run has no policies: nothing was swept")
@@ -102,11 +111,13 @@ def _val(m: dict) -> str:
 
 
 def markdown(rows: list[dict], term: str, vx: float = 0.5) -> str:
-    """The table: one line per controller, 95 % intervals in brackets."""
+    """The table: one line per controller, 95 % intervals in brackets; the last column counts the
+    benchmark's walks (every commanded speed) that ended without a fall."""
     header = [f"{term}", "controller", *[f"push {k} [%]" for k in KINDS], f"C_et at {vx} m/s",
-              "ref RMSE [rad]", "human RMS [deg]"]
+              "ref RMSE [rad]", "human RMS [deg]", "walks without a fall"]
     body = [[_f(r["weight"], "{:g}") if r["weight"] is not None else "(not a policy)", r["label"],
-             *[_val(r[f"push_{k}"]) for k in KINDS], _val(r["C_et"]), _val(r["ref_rmse"]), _val(r["human_rms"])]
+             *[_val(r[f"push_{k}"]) for k in KINDS], _val(r["C_et"]), _val(r["ref_rmse"]), _val(r["human_rms"]),
+             "{}/{}".format(*r["walks"]) if r["walks"][1] else "–"]
             for r in rows]
     return _table(header, body) + "\n"
 

@@ -49,8 +49,10 @@ def test_rows_measures_and_order():
     # mean over hip, knee, ankle (2, 4, 6 + i) -> 4 + i / 3, averaged over i = 0, 1, 2
     assert a["human_rms"]["value"] == pytest.approx(np.mean([(2 + 4 + 6 + i) / 3 for i in range(3)]))
     assert a["human_rms"]["ci"] is not None and a["human_rms"]["n"] == 3
+    assert a["walks"] == (4, 5)  # every speed counted, the fall not kept
     md = markdown(rows, "imitation_joints")
     assert md.count("\n") == 2 + 3 and "(not a policy)" in md and "| 5 | b |" in md
+    assert all(line.rstrip().endswith("| 4/5 |") for line in md.splitlines()[2:])
 
 
 def test_term_missing_and_no_policies_are_errors():
