@@ -29,7 +29,8 @@ import sys
 import numpy as np
 
 from eval import EvalError
-from eval.results_md import KINDS, _f, _sample_measure, _table, measure_push, measure_walk, walk_values
+from eval.results_md import (KINDS, _f, _sample_measure, _table, _trial_values, measure_push, measure_walk,
+                             walk_values)
 
 #: the three sagittal joints whose RMS from the human curves make the "human RMS" measure
 SAGITTAL = ("hip_rms", "knee_rms", "ankle_rms")
@@ -71,9 +72,8 @@ def measure_human_rms(res: dict, ctrl: str, vx: float = 0.5) -> dict:
 
 def walks_kept(res: dict, ctrl: str) -> tuple[int, int]:
     """(walks of ``ctrl`` without a fall, all its walks), over every commanded speed."""
-    walks = [t for t in res.get("trials") or [] if t.get("experiment") == "walk" and t.get("controller") == ctrl
-             and "result" in t]
-    return sum(not t["result"].get("fell") for t in walks), len(walks)
+    fell = _trial_values(res, ctrl, "walk", lambda t: bool(t["result"].get("fell"))) or []
+    return len(fell) - sum(fell), len(fell)
 
 
 def tradeoff_rows(res: dict, term: str, vx: float = 0.5) -> list[dict]:
