@@ -63,6 +63,24 @@ def test_journal_of_another_plan_is_refused(tmp_path):
         TrialJournal(str(tmp_path / "junk.jsonl"), trials).load()
 
 
+def test_keys_ignore_the_last_bits_of_a_float_but_not_a_real_change():
+    # an angular impulse computed from the standing inertia on two hosts: one ULP apart
+    a, b = 0.330492860450536, 0.3304928604505359
+    assert a != b
+    far = a * (1 + 1e-6)
+
+    def trial(x):
+        return {"id": 0, "experiment": "push", "seed": 3, "params": {"kind": "angular", "L": [0.0, x, 0.0]}}
+
+    key = runner.trial_key(trial(a), "policy-sha", "lib", "robot")
+    assert runner.trial_key(trial(b), "policy-sha", "lib", "robot") == key
+    assert runner.trial_key(trial(far), "policy-sha", "lib", "robot") != key
+    fp = TrialJournal.plan_fingerprint([trial(a)], extra={"m": a})
+    assert TrialJournal.plan_fingerprint([trial(b)], extra={"m": b}) == fp
+    assert TrialJournal.plan_fingerprint([trial(far)], extra={"m": a}) != fp
+    assert TrialJournal.plan_fingerprint([trial(a)], extra={"m": far}) != fp
+
+
 def test_killed_benchmark_resumes(tmp_path, monkeypatch, capsys):
     """A benchmark killed after two trials continues with --resume: only the rest run."""
     from eval import benchmark

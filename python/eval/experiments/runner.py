@@ -42,6 +42,23 @@ def _jsonable(x):
     return x
 
 
+KEY_DIGITS = 12  #: significant digits of a float in a trial's key and a plan's fingerprint
+
+
+def _canonical(x):
+    """``x`` as JSON data with every float rounded to KEY_DIGITS significant digits: trial
+    parameters computed from physics (the angular pushes scale with the standing inertia)
+    differ in their last bits between hosts and builds, and must still name one trial."""
+    x = _jsonable(x)
+    if isinstance(x, dict):
+        return {k: _canonical(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_canonical(v) for v in x]
+    if isinstance(x, float):
+        return float(f"{x:.{KEY_DIGITS}g}")
+    return x
+
+
 def run_trial(trial: dict) -> dict:
     """Run one trial (any process); returns {"id", "experiment", "controller", "seed",
     "params", "version", "result" | "error"}.  Never raises."""
@@ -65,10 +82,12 @@ def trial_key(trial: dict, controller: str, library_sha: str | None, robot_hash:
     parameters, the version of its results (eval.experiments.result_version; 1 where a record
     has none) and the backend complete it: seeds do not depend on the trial's id or on the
     other controllers of a plan (eval.experiments), so one trial of two plans has one key.
+    Floats enter rounded to KEY_DIGITS significant digits, so a parameter computed from the
+    physics on another host (the angular pushes) still names the same trial.
     """
     blob = {"experiment": trial["experiment"], "version": int(trial.get("version", 1)),
             "controller": controller, "seed": int(trial["seed"]),
-            "params": _jsonable(trial["params"]), "backend": trial.get("backend"), "library": library_sha,
+            "params": _canonical(trial["params"]), "backend": trial.get("backend"), "library": library_sha,
             "robot": robot_hash}
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
 
@@ -104,7 +123,7 @@ class TrialJournal:
 
     @staticmethod
     def plan_fingerprint(trials: list[dict], extra=None) -> str:
-        blob = json.dumps({"trials": _jsonable(trials), "extra": _jsonable(extra)}, sort_keys=True)
+        blob = json.dumps({"trials": _canonical(trials), "extra": _canonical(extra)}, sort_keys=True)
         return hashlib.sha256(blob.encode()).hexdigest()
 
     def load(self) -> dict[int, dict]:
