@@ -49,14 +49,16 @@ def _canonical(x):
     """``x`` as JSON data with every float rounded to KEY_DIGITS significant digits: trial
     parameters computed from physics (the angular pushes scale with the standing inertia)
     differ in their last bits between hosts and builds, and must still name one trial."""
-    x = _jsonable(x)
-    if isinstance(x, dict):
-        return {k: _canonical(v) for k, v in x.items()}
-    if isinstance(x, list):
-        return [_canonical(v) for v in x]
-    if isinstance(x, float):
-        return float(f"{x:.{KEY_DIGITS}g}")
-    return x
+    def rounded(v):
+        if isinstance(v, dict):
+            return {k: rounded(w) for k, w in v.items()}
+        if isinstance(v, list):
+            return [rounded(w) for w in v]
+        if isinstance(v, float):
+            return float(f"{v:.{KEY_DIGITS}g}")
+        return v
+
+    return rounded(_jsonable(x))
 
 
 def run_trial(trial: dict) -> dict:
