@@ -28,7 +28,6 @@ Output also in benchmarks/results/codegen[_node]_<date>.log (--log PATH, --no-lo
 
 from __future__ import annotations
 
-import argparse
 import os
 import shutil
 import statistics
@@ -43,6 +42,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
 import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+from gaitopt.cliargs import Parser
 
 
 def kernels():
@@ -98,13 +98,13 @@ def time_calls(fun, args, repeats: int) -> float:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--repeats", type=int, default=300)
-    p.add_argument("--cc", default=os.environ.get("CC", "gcc"))
-    p.add_argument("--opt", default="-O1")
+    p = Parser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=300, help="timed evaluations per kernel")
+    p.add_argument("--cc", default=os.environ.get("CC", "gcc"), help="C compiler of the generated code")
+    p.add_argument("--opt", default="-O1", help="optimisation flag of the generated code")
     p.add_argument("--node", type=float, nargs=2, metavar=("VX", "VY"), default=None,
                    help="measure the gait NLP's per-node constraint function for this command instead")
-    p.add_argument("--nodes", type=int, default=16, help="N of that NLP (default 16)")
+    p.add_argument("--nodes", type=int, default=16, help="N of that NLP")
     results_log.add_arguments(p, "codegen")
     a = p.parse_args(argv)
     with results_log.tee(a, "codegen" if a.node is None else "codegen_node"):

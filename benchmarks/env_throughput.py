@@ -19,7 +19,7 @@ plus rsl-rl update of the fast recipe, end to end, samples/s); section "## RL
 environment throughput on MuJoCo Warp".
 
     python benchmarks/env_throughput.py [--envs 512] [--steps 10] [--repeats 7]
-           [--threads 0] [--pd-hz 1000 500] [--no-write]
+           [-j 0] [--pd-hz 1000 500] [--no-write]
     python benchmarks/env_throughput.py --backend warp [--device cuda] [--envs 1024 4096 8192]
            [--pd-hz 250]
 """
@@ -48,6 +48,7 @@ from gaitopt.robot import load_robot  # noqa: E402
 from gaitopt.gaits.synthetic import write_synthetic_library  # noqa: E402
 from rl.config import apply_preset, default_config  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
+from gaitopt.cliargs import Parser, add_jobs
 
 SECTION = "## RL environment throughput"
 WARP_SECTION = "## RL environment throughput on MuJoCo Warp"
@@ -291,15 +292,16 @@ def write_section(path: str, text: str, section: str = SECTION) -> None:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--envs", type=int, nargs="+", default=[512])
+    p = Parser(description=__doc__.splitlines()[0])
+    p.add_argument("--envs", type=int, nargs="+", default=[512], help="numbers of environments to time")
     p.add_argument("--pd-hz", type=float, nargs="+", default=None,
                    help="physics rates [Hz] (default: 1000 500; warp: 250, the fast recipe's)")
     p.add_argument("--steps", type=int, default=10, help="policy steps per repeat")
-    p.add_argument("--repeats", type=int, default=7)
-    p.add_argument("--threads", type=int, default=0, help="MuJoCo threads (0: all CPUs)")
+    p.add_argument("--repeats", type=int, default=7, help="timed repeats (medians)")
+    add_jobs(p, "MuJoCo threads (0: all CPUs)", default=0)
+    p.add_argument("--threads", dest="jobs", type=int, help=argparse.SUPPRESS)
     p.add_argument("--no-write", action="store_true", help="do not update docs/benchmarks.md")
-    p.add_argument("--backend", default="mujoco", choices=("mujoco", "warp"))
+    p.add_argument("--backend", default="mujoco", choices=("mujoco", "warp"), help="physics engine")
     p.add_argument("--device", default=None, help="warp device (default: a GPU if any, else cpu)")
     p.add_argument("--ppo-iterations", type=int, default=3, help="warp: PPO iterations timed end to end (0: none)")
     a = p.parse_args(argv)
@@ -329,7 +331,7 @@ def main(argv=None) -> int:
         combos = [(n, h) for h in a.pd_hz for n in a.envs]
         with tqdm(total=len(combos) * a.repeats * 3 + a.repeats, desc="env throughput", unit="run") as bar:
             for n, h in combos:
-                results.append(measure(robot, lib, n, h, a.steps, a.repeats, a.threads, bar))
+                results.append(measure(robot, lib, n, h, a.steps, a.repeats, a.jobs, bar))
             nthreads = results[0]["threads"]
             speedup = pd_rate_speedup(robot, max(a.envs), a.steps, a.repeats, nthreads, bar)
     load_after = os.getloadavg()[0]

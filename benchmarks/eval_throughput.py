@@ -22,7 +22,6 @@ Output also in benchmarks/results/eval_throughput_<date>.log (--log PATH, --no-l
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import time
@@ -36,13 +35,14 @@ import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 
 from eval.controllers import StandController  # noqa: E402
 from eval.sim import PyBulletSim  # noqa: E402
+from gaitopt.cliargs import Parser
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--steps", type=int, default=2000)
-    ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--burst", type=int, default=500)
+    ap = Parser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--steps", type=int, default=2000, help="simulation steps per repeat")
+    ap.add_argument("--repeats", type=int, default=5, help="timed repeats (medians)")
+    ap.add_argument("--burst", type=int, default=500, help="steps per burst")
     results_log.add_arguments(ap, "eval_throughput")
     a = ap.parse_args(argv)
     with results_log.tee(a, "eval_throughput"):

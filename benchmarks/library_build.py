@@ -14,7 +14,6 @@ Output also in benchmarks/results/library_build_<date>.log (--log PATH, --no-log
 
 from __future__ import annotations
 
-import argparse
 import os
 import re
 import statistics
@@ -24,6 +23,7 @@ import tempfile
 import time
 
 import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+from gaitopt.cliargs import Parser
 
 LINE = re.compile(r"^\[\d+/\d+\] (\S+) (\w+)\s+(\S+)\s+it\s+(\d+)\s+([\d.]+) s")
 
@@ -47,12 +47,12 @@ def build(jobs: int, args) -> tuple[float, list[tuple[str, str, str, int, float]
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--vx", default="0:0.4:0.1")
-    ap.add_argument("--vy", default="0:0.1:0.1")
-    ap.add_argument("--nodes", type=int, default=12)
-    ap.add_argument("--phase", default="time")
-    ap.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
+    ap = Parser(description=__doc__.splitlines()[0])
+    ap.add_argument("--vx", default="0:0.4:0.1", help="vx grid START:STOP:STEP")
+    ap.add_argument("--vy", default="0:0.1:0.1", help="vy grid START:STOP:STEP")
+    ap.add_argument("--nodes", type=int, default=12, help="collocation nodes per step")
+    ap.add_argument("--phase", default="time", help="phase variable of the NLP")
+    ap.add_argument("-j", "--jobs", type=int, nargs="+", default=[1, 2], help="worker counts to time")
     results_log.add_arguments(ap, "library_build")
     args = ap.parse_args(argv)
     with results_log.tee(args, "library_build"):

@@ -12,7 +12,6 @@ Output also in benchmarks/results/library_query_<date>.log (--log PATH, --no-log
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 import tempfile
@@ -25,6 +24,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 from gaitopt.gaits.library import GaitLibrary  # noqa: E402
 from gaitopt.gaits.synthetic import write_synthetic_library  # noqa: E402
 import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+from gaitopt.cliargs import Parser
 
 LEG = ["hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"]
 ARM = ["shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow_pitch"]
@@ -33,9 +33,9 @@ JOINTS = ([f"left_{j}" for j in LEG] + [f"right_{j}" for j in LEG] + ["torso_yaw
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--envs", type=int, default=4096)
-    p.add_argument("--repeats", type=int, default=200)
+    p = Parser(description=__doc__.splitlines()[0])
+    p.add_argument("--envs", type=int, default=4096, help="environments queried at once")
+    p.add_argument("--repeats", type=int, default=200, help="timed queries (medians)")
     p.add_argument("--samples", type=int, default=100, help="phase samples of the synthetic library")
     p.add_argument("--library", default=None, help="time this library instead of a synthetic one")
     results_log.add_arguments(p, "library_query")

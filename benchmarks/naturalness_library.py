@@ -11,7 +11,6 @@ benchmarks/results/naturalness_library_<date>.log (--log PATH, --no-log).
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
@@ -22,6 +21,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(
 from gaitopt.gaits import naturalness as N  # noqa: E402
 
 import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+from gaitopt.cliargs import Parser
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 #: metric -> (label, unit, format, human reference from robots/human_walking.yaml or text)
@@ -68,8 +68,8 @@ def _target(metric):
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--library", default=os.path.join(ROOT, "robots", "humanoid23", "library.h5"))
+    p = Parser(description=__doc__.splitlines()[0])
+    p.add_argument("--library", default=os.path.join(ROOT, "robots", "humanoid23", "library.h5"), help="gait library to score")
     p.add_argument("--baseline", default=None, metavar="OLD.h5",
                    help="another library of the same grid (e.g. the style-torque one): per-cell C_et / C_mt "
                         "and targets met, old next to new")

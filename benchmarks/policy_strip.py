@@ -8,22 +8,23 @@ last half of the run for the strip.
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 
+from gaitopt.cliargs import Parser  # noqa: E402 (after the path)
+
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python benchmarks/policy_strip.py", description=__doc__.splitlines()[0])
-    p.add_argument("--policy", required=True)
-    p.add_argument("--vx", type=float, default=0.5)
-    p.add_argument("--seconds", type=float, default=6.0)
-    p.add_argument("--frames", type=int, default=8)
+    p = Parser(prog="python benchmarks/policy_strip.py", description=__doc__.splitlines()[0])
+    p.add_argument("--policy", required=True, help="exported policy folder")
+    p.add_argument("--vx", type=float, default=0.5, help="forward command, m/s")
+    p.add_argument("--seconds", type=float, default=6.0, help="simulated time, s")
+    p.add_argument("--frames", type=int, default=8, help="frames of the strip")
     p.add_argument("-o", "--out", required=True, help="path stem: writes STEM.gif and STEM.png")
-    p.add_argument("--library", default=None)
+    p.add_argument("--library", default=None, help="gait library (default: the policy's)")
     a = p.parse_args(argv)
     from PIL import Image
 

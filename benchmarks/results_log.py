@@ -17,7 +17,7 @@ import shlex
 import sys
 from pathlib import Path
 
-from gaitopt.provenance import git_commit, machine
+from gaitopt.provenance import describe_commit, git_commit, machine
 
 RESULTS = Path(__file__).resolve().parent / "results"
 
@@ -39,7 +39,7 @@ def header() -> str:
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     cmd = " ".join(shlex.quote(a) for a in ["python", *sys.argv])
-    return (f"# {cmd}\n# {now}, commit {git_commit() or 'unknown'}, {machine()}, "
+    return (f"# {cmd}\n# {now}, commit {describe_commit(git_commit())}, {machine()}, "
             f"1-min load average {load:.1f} at the start\n")
 
 

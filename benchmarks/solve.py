@@ -65,13 +65,13 @@ The output is also written to benchmarks/results/solve_<date>.log (--log PATH, -
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import sys
 import time
 
 import results_log  # benchmarks/, the script's own folder
+from gaitopt.cliargs import Parser
 
 #: (vx, vy) of the cold starts; each is also reached warm from (vx - 0.1, vy).
 COMMANDS = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (1.0, 0.0), (-0.6, 0.0),
@@ -175,8 +175,8 @@ def stats(results):
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20])
+    p = Parser(description=__doc__.splitlines()[0])
+    p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20], help="collocation node counts to time")
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
     p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "spral", "coarse-off",

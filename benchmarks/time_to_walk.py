@@ -21,7 +21,6 @@ Writes the run under ``--out`` (resumable with ``--resume``), and
 
 from __future__ import annotations
 
-import argparse
 import csv
 import datetime
 import json
@@ -38,7 +37,8 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 from rl.config import apply_preset, default_config, with_overrides  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
 from rl.train import TrainError, parse_tracking_terms, parse_weights, train  # noqa: E402
-from gaitopt.provenance import git_commit  # noqa: E402
+from gaitopt.provenance import describe_commit, git_commit  # noqa: E402
+from gaitopt.cliargs import Parser
 
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
 
@@ -152,7 +152,7 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
     both = next((row for row in pb_rows if row["walks"] == "True"), None)
     lines = [
         f"# benchmarks/time_to_walk.py {' '.join(argv if argv is not None else sys.argv[1:])}",
-        f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {git_commit() or 'unknown'}"
+        f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {describe_commit(git_commit())}"
         + (f", load average at start {load:.2f}" if load is not None else ""),
         f"preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, {cfg.env.control.pd_hz:g} Hz PD",
         f"end-to-end {e2e:.0f} samples/s (training wall-clock incl. walking tests); env only "
@@ -196,17 +196,17 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python benchmarks/time_to_walk.py", description=__doc__.splitlines()[0])
-    p.add_argument("--preset", required=True, choices=("gait1", "gait2", "gait3"))
-    p.add_argument("--recipe", default="fast", choices=("fast", "paper"))
+    p = Parser(prog="python benchmarks/time_to_walk.py", description=__doc__.splitlines()[0])
+    p.add_argument("--preset", required=True, choices=("gait1", "gait2", "gait3"), help="training preset")
+    p.add_argument("--recipe", default="fast", choices=("fast", "paper"), help="training recipe")
     p.add_argument("--minutes", type=float, default=120.0, help="training wall-clock budget [min]")
-    p.add_argument("--out", default=None, help="run directory (default runs/ttw_<preset>)")
+    p.add_argument("-o", "--out", default=None, help="run directory (default runs/ttw_<preset>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out")
-    p.add_argument("--seed", type=int, default=1)
-    p.add_argument("--envs", type=int, default=None)
-    p.add_argument("--walk-test-every", type=int, default=25)
-    p.add_argument("--library", default=None)
-    p.add_argument("--torch-threads", type=int, default=None)
+    p.add_argument("--seed", type=int, default=1, help="random seed")
+    p.add_argument("--envs", type=int, default=None, help="parallel environments (default: the recipe's)")
+    p.add_argument("--walk-test-every", type=int, default=25, help="iterations between walking tests")
+    p.add_argument("--library", default=None, help="gait library (default: the robot's bundled one)")
+    p.add_argument("--torch-threads", type=int, default=None, help="torch threads (default: the recipe's)")
     p.add_argument("--keep-going", action="store_true", help="train on after the first pass (to --minutes)")
     p.add_argument("--report-only", action="store_true", help="only write the report of the run in --out")
     p.add_argument("--weight", action="append", default=None, metavar="TERM=W",

@@ -31,7 +31,6 @@ is also written to benchmarks/results/warm_start_<date>.log (--log PATH, --no-lo
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import sys
@@ -40,6 +39,7 @@ import time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
 import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+from gaitopt.cliargs import Parser
 
 #: (command, source) pairs: sources at vx - 0.1 (faster commands, but for vx < 0) and a few
 #: slower forward ones (vx + 0.1, vy - 0.1 towards 0).
@@ -63,10 +63,10 @@ BASELINES = {
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--nodes", type=int, default=16)
-    p.add_argument("--kind", nargs="+", choices=sorted(COMMANDS), default=["1d", "2d"])
-    p.add_argument("--baseline", choices=sorted(BASELINES), default="vm")
+    p = Parser(description=__doc__.splitlines()[0])
+    p.add_argument("--nodes", type=int, default=16, help="collocation nodes per step")
+    p.add_argument("--kind", nargs="+", choices=sorted(COMMANDS), default=["1d", "2d"], help="command sets")
+    p.add_argument("--baseline", choices=sorted(BASELINES), default="vm", help="baseline start")
     results_log.add_arguments(p, "warm_start")
     args = p.parse_args(argv)
     with results_log.tee(args, "warm_start"):

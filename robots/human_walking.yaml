@@ -6,6 +6,13 @@
 # They are good to a few degrees / a few per cent, which is the scale of the between-subject
 # SDs; they are not a substitute for the original data sets.  Written for this project.
 #
+# Licence and terms: this file is part of gaitopt and distributed under its BSD-3-Clause
+# licence (LICENSE).  The publications under `sources` stay under their authors' and
+# publishers' copyright and terms, which that licence does not cover; no text, figure, table
+# or data file of theirs is reproduced here, only numbers read off them (means, SDs, ranges,
+# curves rounded and resampled), with the source of each entry named so that it can be cited.
+# Cite those sources, not this file, for the human data; for exact values use the publications.
+#
 # Conventions (human, as in the clinical gait literature):
 #   * gait cycle 0-100 % from heel strike (initial contact) of the SAME leg to its next heel
 #     strike; toe-off at ~60 % at natural cadence (stance ~60 %, swing ~40 %);

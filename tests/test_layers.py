@@ -5,7 +5,8 @@ statement anywhere in a module (function-local ones included) is an edge to the 
 module it names.  Layers, lowest first (``docs/architecture.md``):
 
 0. base: ``gaitopt`` (the package ``__init__``), ``gaitopt.atomic``, ``gaitopt.arrays``,
-   ``gaitopt.provenance``;
+   ``gaitopt.provenance``, ``gaitopt.locks``, ``gaitopt.integrity``,
+   ``gaitopt.cliargs``;
 1. robot: ``gaitopt.robot.*``;
 2. gaits: ``gaitopt.gaits.*``;
 3. optimizer: every other ``gaitopt`` module (``gaitopt._core``, the compiled core, included);
@@ -47,7 +48,8 @@ KNOWN = set(MODULES) | set(COMPILED)
 
 
 def layer(name: str) -> str:
-    if name in ("gaitopt", "gaitopt.atomic", "gaitopt.arrays", "gaitopt.provenance"):
+    if name in ("gaitopt", "gaitopt.atomic", "gaitopt.arrays", "gaitopt.provenance", "gaitopt.locks",
+                "gaitopt.integrity", "gaitopt.cliargs"):
         return "base"
     for pkg in ("robot", "gaits"):
         if name == f"gaitopt.{pkg}" or name.startswith(f"gaitopt.{pkg}."):

@@ -14,13 +14,14 @@ CSV columns: ``rater,gait,question,score`` (score 1..5, question
 
 from __future__ import annotations
 
-import argparse
 import base64
 import csv
 import html
 import sys
 
 import numpy as np
+
+from gaitopt.cliargs import Parser
 
 QUESTIONS = {
     "naturalness": "How natural does the robot's motion look? (1 = not at all natural, 5 = completely natural)",
@@ -95,8 +96,8 @@ def medians(rows: list[dict]) -> dict:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m eval.rating", description="Medians of rating CSVs.")
-    ap.add_argument("csv", nargs="+")
+    ap = Parser(prog="python -m eval.rating", description="Medians of rating CSVs.")
+    ap.add_argument("csv", nargs="+", help="rating CSV files")
     a = ap.parse_args(argv)
     try:
         m = medians(read_ratings(a.csv))

@@ -27,7 +27,9 @@ from pathlib import Path
 
 import numpy as np
 
-from eval.paper import FALLBACK, GAITS, paper_key
+from eval.paper import GAITS, paper_key, paper_results
+from eval.paper import SOURCE as PAPER_SOURCE
+from gaitopt.provenance import DIRTY_SUFFIX
 
 REPO = Path(__file__).resolve().parents[2]
 KINDS = ("linear", "angular", "both")
@@ -88,6 +90,27 @@ def _show_path(p) -> str:
         return os.path.relpath(os.path.abspath(p), REPO) if Path(os.path.abspath(p)).is_relative_to(REPO) else str(p)
     except (TypeError, ValueError):
         return str(p)
+
+
+def _commit(c) -> str:
+    """The commit of a run as the report names it: only one that exists, followed by the words
+    "with uncommitted changes" where the tree was dirty (results.json keeps gaitopt.provenance's
+    short form, ``<commit>+changes``)."""
+    if not c:
+        return "not recorded"
+    if c.endswith(DIRTY_SUFFIX):
+        return f"`{c[: -len(DIRTY_SUFFIX)]}` with uncommitted changes"
+    return f"`{c}`"
+
+
+def _paper_source(src) -> str:
+    """Where the run read the paper's numbers (they are copied into results.json's ``paper``); a file
+    that has moved since is named with today's copy (eval.paper.SOURCE)."""
+    shown = _show_path(src)
+    text = f"`{shown}`"
+    if src and shown != PAPER_SOURCE and not (REPO / shown).is_file():
+        text += f" at the run's commit (today: `{PAPER_SOURCE}`)"
+    return text + " (shared/paper/paper.tex, section IV)"
 
 
 #: relative spread below which repeated trials count as one deterministic value
@@ -315,7 +338,7 @@ def orderings(res: dict) -> list[dict]:
     """The paper's orderings of the gaits, each judged from the data:
     [{"name", "claim", "paper", "measure", "pairs": [pair_verdict...], "verdict"}]."""
     G = gait_controllers(res)
-    P = res.get("paper") or FALLBACK
+    P = res.get("paper") or paper_results()[0]
     S = res["summary"]
     out = []
 
@@ -365,7 +388,7 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
     """Write ``out_path`` (markdown) from the results dict and {name: figure path, "videos": {controller: path}};
     the figures are copied into ``image_dir`` and linked relative to ``out_path``'s directory.
     ``regenerated_by``: the command that rebuilt the file from results.json (python -m eval.report), if any."""
-    meta, S, P = res["meta"], res["summary"], res.get("paper") or FALLBACK
+    meta, S, P = res["meta"], res["summary"], res.get("paper") or paper_results()[0]
     labels = meta.get("labels", {})
     ctrls = list(meta.get("controllers", labels))
     md_dir = os.path.dirname(os.path.abspath(out_path))
@@ -405,20 +428,20 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
             ["trials", f"{meta.get('n_trials')} ({meta.get('errors', 0)} failed), {meta.get('jobs', '?')} processes"],
             ["wall time", f"{_f(meta.get('wall_s'), '{:.0f}')} s"],
             ["date", meta.get("date") or "not recorded"],
-            ["commit", f"`{meta['commit']}`" if meta.get("commit") else "not recorded"],
-            *([["sittings", "; ".join(f"{x.get('start', '?')} on `{x.get('commit') or '?'}`"
+            ["commit", _commit(meta.get("commit"))],
+            *([["sittings", "; ".join(f"{x.get('start', '?')} on {_commit(x.get('commit'))}"
                                       for x in meta["sittings"]) + f" ({meta.get('resumed_trials', 0)} trials "
                             "from earlier sittings; wall time: the sittings' up to their last trial)"]]
               if len(meta.get("sittings") or []) > 1 else []),
             *([["reused", f"{meta['reused_trials']} trials taken from earlier runs (`--reuse`, matched by experiment, "
                           "parameters, seed, policy files, library, robot and backend): " + "; ".join(
                               f"{x.get('trials')} from `{_show_path(x.get('path'))}` (run of {x.get('date') or '?'} on "
-                              f"`{x.get('commit') or '?'}`)" for x in meta.get("reused_from") or [])
+                              f"{_commit(x.get('commit'))})" for x in meta.get("reused_from") or [])
                           + "; the command without `--reuse` runs them again"]]
               if meta.get("reused_trials") else []),
             ["robot", f"{meta.get('robot')} (model hash `{str(meta.get('robot_hash'))[:16]}`)"],
             ["gait library", lib_s],
-            ["paper numbers", f"`{_show_path(meta.get('paper_source'))}` (shared/paper/paper.tex, section IV)"],
+            ["paper numbers", _paper_source(meta.get("paper_source"))],
             ["command", f"`{cmd}`" if cmd else "not recorded by this run"]]
     parts += [_table(["", ""], rows), ""]
 

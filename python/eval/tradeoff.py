@@ -21,12 +21,13 @@ points.  Writes ``OUT.png`` (one figure: push recovery against each of the three
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
 
 import numpy as np
+
+from gaitopt.cliargs import Parser, add_out
 
 from eval import EvalError
 from eval.results_md import (KINDS, _f, _sample_measure, _table, _trial_values, measure_push, measure_walk,
@@ -180,10 +181,10 @@ def main(argv=None) -> int:
     from eval.report import load_results
     from gaitopt.atomic import atomic_path
 
-    ap = argparse.ArgumentParser(prog="python -m eval.tradeoff", description=__doc__.split("\n\n")[0])
+    ap = Parser(prog="python -m eval.tradeoff", description=__doc__.split("\n\n")[0])
     ap.add_argument("results", help="results.json (or .json.gz) of python -m eval.benchmark")
     ap.add_argument("--term", default="imitation_joints", help="the swept reward term")
-    ap.add_argument("--out", required=True, help="output prefix: OUT.png and OUT.md")
+    add_out(ap, "output prefix: OUT.png and OUT.md", required=True)
     ap.add_argument("--vx", type=float, default=0.5, help="walking speed of C_et and the naturalness measures")
     a = ap.parse_args(argv)
     try:

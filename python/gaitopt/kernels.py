@@ -94,10 +94,10 @@ def build_step(robot_dir: str | None, out: str, log: Callable[[str], None] = pri
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python cmake/compile_kernels.py``'s entry: ``--out DIR [--robot DIR]``."""
-    import argparse
+    from gaitopt.cliargs import Parser, add_out
 
-    p = argparse.ArgumentParser(prog="gaitopt.kernels", description="compile a robot's derivative kernels into a directory")
-    p.add_argument("--out", required=True, help="directory that will hold the kernels")
+    p = Parser(prog="gaitopt.kernels", description="compile a robot's derivative kernels into a directory")
+    add_out(p, "directory that will hold the kernels", required=True)
     p.add_argument("--robot", default=None, help="robot directory (default: the bundled robot)")
     a = p.parse_args(argv)
     try:

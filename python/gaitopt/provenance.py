@@ -20,7 +20,23 @@ def git_commit(root: str | Path | None = None) -> str | None:
                                capture_output=True, text=True, timeout=10, check=True).stdout.strip()
     except (OSError, subprocess.SubprocessError):
         return None
-    return (head + ("+changes" if dirty else "")) if head else None
+    return (head + (DIRTY_SUFFIX if dirty else "")) if head else None
+
+
+#: what :func:`git_commit` appends for a checkout whose tracked files differ from its commit
+DIRTY_SUFFIX = "+changes"
+
+
+def describe_commit(commit: str | None) -> str:
+    """How a log or report names the commit a result was produced on: only a commit that
+    exists, with the words ``with uncommitted changes`` where :func:`git_commit` recorded
+    ``<commit>+changes`` (results files keep that short form), e.g.
+    ``"cdb1e2a with uncommitted changes"``; ``"not recorded"`` for None or an empty string."""
+    if not commit:
+        return "not recorded"
+    if commit.endswith(DIRTY_SUFFIX):
+        return f"{commit[: -len(DIRTY_SUFFIX)]} with uncommitted changes"
+    return commit
 
 
 def machine() -> str:

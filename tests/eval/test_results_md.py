@@ -78,12 +78,12 @@ def make_res(push=None, cet=None, ref=None, osc=None):
         S["velocity_step"][c] = {"n": len((osc or {}).get(g, [])), "falls": 0, "oscillation_amplitude": None}
     S["walk"]["qp"] = {"by_speed": {"0.50": {"n": 1, "falls": 1, "C_et": None, "C_mt": None}}, "C_et": None}
     S["velocity_step"]["qp"] = {"n": 1, "falls": 1}
-    from eval.paper import FALLBACK
+    from eval.paper import paper_results
 
     return {"meta": {"controllers": ctrls, "labels": labels, "quick": False, "seed": 3, "n_trials": len(trials),
                      "errors": 0, "wall_s": 12.0, "jobs": 2, "robot": "humanoid23", "robot_hash": "ab" * 32,
                      "library": "lib.h5", "paper_source": "test", "command": "python -m eval.benchmark --seed 3"},
-            "paper": copy.deepcopy(FALLBACK), "summary": S, "ratings": None, "trials": trials}
+            "paper": paper_results()[0], "summary": S, "ratings": None, "trials": trials}
 
 
 def verdicts(res):
@@ -307,3 +307,23 @@ def test_rebuilt_report_finds_the_rating_page_where_the_videos_are(tmp_path):
     rm.build_markdown(res, figs, str(md), rm.default_image_dir(str(md), str(elsewhere)))
     assert "[rating.html](img/results/rating.html)" in md.read_text()
     assert (md.parent / "img" / "results" / "rating.html").read_text() == "<html></html>"
+
+
+def test_header_names_only_commits_that_exist(tmp_path):
+    # results.json keeps gaitopt.provenance's short form; the generated doc says it in words
+    res = make_res(push={"gait3": (95, 50, 5), "gait2": (50, 55, 95), "gait1": (5, 45, 50)})
+    res["meta"].update(commit="cdb1e2a+changes", paper_source="docs/paper/tables.yaml",
+                       sittings=[{"start": "2026-12-23T23:44:56Z", "commit": "cdb1e2a"},
+                                 {"start": "2026-12-24T00:01:00Z", "commit": "0a805f0+changes"}])
+    out = tmp_path / "results.md"
+    rm.build_markdown(res, {}, str(out), str(tmp_path))
+    head = out.read_text().split("\n## ", 1)[0]
+    assert "+changes" not in head
+    assert "| commit | `cdb1e2a` with uncommitted changes |" in head
+    assert "on `cdb1e2a`; 2026-12-24T00:01:00Z on `0a805f0` with uncommitted changes" in head
+    # a paper file that has moved since the run is named with today's copy
+    assert "`docs/paper/tables.yaml` at the run's commit (today: `python/eval/data/paper_tables.yaml`)" in head
+    res["meta"].update(commit="cdb1e2a", paper_source="python/eval/data/paper_tables.yaml")
+    rm.build_markdown(res, {}, str(out), str(tmp_path))
+    head = out.read_text().split("\n## ", 1)[0]
+    assert "| commit | `cdb1e2a` |" in head and "today:" not in head

@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 
-from gaitopt.provenance import REPO_ROOT, git_commit, machine
+from gaitopt.provenance import REPO_ROOT, describe_commit, git_commit, machine
 
 
 def test_outside_a_checkout_is_none(tmp_path):
@@ -30,6 +30,15 @@ def test_a_checkout_gives_its_head_and_changes(tmp_path):
     assert git_commit(tmp_path) == head
     (tmp_path / "a.txt").write_text("2\n")
     assert git_commit(tmp_path) == head + "+changes"
+    # what logs and reports print names a commit that exists, and says the tree differed from it
+    assert describe_commit(git_commit(tmp_path)) == f"{head} with uncommitted changes"
+    git("cat-file", "-e", describe_commit(git_commit(tmp_path)).split()[0] + "^{commit}")
+
+
+def test_describe_commit():
+    assert describe_commit("cdb1e2a+changes") == "cdb1e2a with uncommitted changes"
+    assert describe_commit("cdb1e2a") == "cdb1e2a"
+    assert describe_commit(None) == describe_commit("") == "not recorded"
 
 
 def test_default_root_is_this_repository():

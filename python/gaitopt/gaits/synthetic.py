@@ -15,11 +15,12 @@ roll/yaw negated).  To make that exact, the standing pose is symmetrised first.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from typing import Sequence
 
 import numpy as np
+
+from gaitopt.cliargs import Parser
 
 from gaitopt.gaits.writer import write_library
 from gaitopt.robot.errors import RobotError
@@ -264,12 +265,12 @@ def write_synthetic_library(
 
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI: ``python -m gaitopt.gaits.synthetic OUT.h5 [--robot DIR]`` (or ``-o/--out OUT.h5``)."""
-    p = argparse.ArgumentParser(prog=PROG, description=__doc__.splitlines()[0])
+    p = Parser(prog=PROG, description=__doc__.splitlines()[0])
     p.add_argument("out", nargs="?", default=None, help="library file to write (HDF5)")
     p.add_argument("-o", "--out", dest="out_flag", default=None, metavar="OUT",
                    help="library file to write (same as the positional)")
     p.add_argument("--robot", default="robots/humanoid23", help="robot directory (for joint names, pose, hash)")
-    p.add_argument("--samples", type=int, default=64)
+    p.add_argument("--samples", type=int, default=64, help="samples per gait cycle")
     args = p.parse_args(argv)
     out = args.out_flag or args.out
     if not out:

@@ -1,4 +1,7 @@
-# Verbatim copy of shared/paper/tables.yaml (the project's shared paper folder, next to this repo); keep it in sync.
+# The paper's tables as data: a copy of shared/paper/tables.yaml (the paper's source folder), shipped
+# with the eval package and read by eval.paper (the one copy in this repository).
+# Terms: the paper is its authors' copyright; this file holds only its numbers and short
+# descriptions, transcribed, as facts to compare with, under gaitopt's licence (LICENSE).
 # Facts and figures from the paper in shared/paper/paper.tex
 # ("Benchmarking the Full-Order Model Optimization Based Imitation in the
 #  Humanoid Robot Reinforcement Learning Walk"), transcribed as data.
