@@ -9,11 +9,14 @@ numbers, the summaries and every trial's result), ``OUT/index.html``
 elsewhere: ``--results-md docs/results.md`` puts its images into docs/img/results/),
 the figures, GIFs and ``OUT/rating.html``.  ``python -m eval.report OUT/results.json``
 rebuilds the reports without re-running trials.  Every finished trial is recorded in
-``OUT/trials.jsonl`` as it finishes: a killed run continues with the same command plus
-``--resume`` (only the trials not recorded are run; the journal is removed once
-results.json is written).  ``--reuse OLD/results.json`` takes the trials an earlier run
-already made (matched by what decides them: experiment, parameters, seed, the policy files'
-hashes, library, robot, backend), so adding a controller to a finished run costs only its own
+``OUT/trials.jsonl`` as it finishes (one sealed line each): a killed run continues with the
+same command plus ``--resume`` (only the trials not recorded are run; the journal is removed
+once results.json and the reports are written).  One benchmark per folder: it is locked while
+a run writes it (gaitopt.locks), a fresh run never writes over an earlier run's files, and
+``--force`` replaces them (the old run's files are removed first).  ``--reuse
+OLD/results.json`` takes the trials an earlier run already made (matched by what decides them:
+experiment, parameters, seed, the policy files' hashes, library, robot, backend), so adding a
+controller to a finished run costs only its own
 trials.  Bad input: a one-line error on stderr and exit status 2.
 """
 
@@ -26,10 +29,10 @@ import shlex
 import sys
 import time
 
+from eval import EvalError
+from eval.benchmark_folder import JOURNAL, RESULTS, SYNTHETIC, check_files, check_out, inspect, refusal, remove_stale
 from gaitopt.gaits.library import file_sha256, recorded_library
 from gaitopt.provenance import git_commit, machine
-
-from eval import EvalError
 
 EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
 
@@ -52,7 +55,11 @@ def parse_args(argv):
                     help="the markdown report (default OUT/results.md, images beside it; elsewhere images go to "
                          "DIR(PATH)/img/results)")
     ap.add_argument("--resume", action="store_true",
-                    help="continue the killed run in OUT (its trials.jsonl), running only the trials it lacks")
+                    help="continue the killed run in OUT (its trials.jsonl), running only the trials it lacks; "
+                         "a finished OUT of this plan is left as it is")
+    ap.add_argument("--force", action="store_true",
+                    help="run over the finished or unfinished benchmark in OUT (its files are removed first; with "
+                         "--resume, a journal of this plan is still continued)")
     ap.add_argument("--reuse", nargs="+", default=[], metavar="RESULTS_JSON",
                     help="earlier runs' results.json(.gz): this plan's trials found there (same experiment, parameters, "
                          "seed, policy files, library, robot and backend) are taken from them instead of being run")
@@ -62,10 +69,9 @@ def parse_args(argv):
     return a
 
 
-def _validate(a):
-    from gaitopt.robot import RobotError, load_robot
-
+def _validate(a, synthetic_dir: str):
     from eval.controllers import controller_label, make_controller
+    from gaitopt.robot import RobotError, load_robot
 
     try:
         robot = load_robot(a.robot)
@@ -86,8 +92,6 @@ def _validate(a):
     for p in a.policy:
         if not os.path.isdir(p):
             raise EvalError(f"--policy {p!r}: not a directory")
-    if getattr(a, "results_md", None) and os.path.isdir(a.results_md):
-        raise EvalError(f"--results-md {a.results_md!r}: is a directory (give the markdown file's path)")
     for r in a.reuse:
         if not os.path.isfile(r):
             raise EvalError(f"--reuse {r!r}: no such file")
@@ -109,11 +113,11 @@ def _validate(a):
     if library is None and "qp" in a.controller:
         from gaitopt.gaits.synthetic import write_synthetic_library
 
-        os.makedirs(a.out, exist_ok=True)
-        library = os.path.join(a.out, "synthetic_library.h5")
-        write_synthetic_library(library, robot.joint_names, robot.standing_q, robot_name=robot.name,
-                                robot_hash=robot.model_hash, base_height=float(robot.standing_base_height),
-                                grid_vx=tuple(x / 10 for x in range(-10, 11, 5)), grid_vy=(-0.4, 0.0, 0.4))
+        library = os.path.join(synthetic_dir, SYNTHETIC)
+        if not (a.resume and os.path.isfile(library)):  # a resumed run keeps the library of its trials
+            write_synthetic_library(library, robot.joint_names, robot.standing_q, robot_name=robot.name,
+                                    robot_hash=robot.model_hash, base_height=float(robot.standing_base_height),
+                                    grid_vx=tuple(x / 10 for x in range(-10, 11, 5)), grid_vy=(-0.4, 0.0, 0.4))
         print(f"note: no gait library given; the qp controller tracks a SYNTHETIC library ({library})",
               file=sys.stderr)
     if library is not None:
@@ -131,24 +135,29 @@ def _validate(a):
     return robot, specs, exps, library, synthetic, labels
 
 
-def run(a) -> dict:
-    """Run the benchmark for parsed args; returns the results dict (also written to OUT)."""
-    import numpy as np
+def run(a) -> dict | None:
+    """Run the benchmark for parsed args; returns the results dict (also written to OUT), or None
+    when ``--resume`` finds OUT finished with this plan (nothing is changed)."""
+    from gaitopt.locks import LockError, output_lock
 
-    from eval.energy import implementation
-    from eval.experiments import push
-    from eval.experiments import result_version
-    from eval.experiments.runner import JournalError, TrialJournal, _jsonable, run_trials
-    from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
-    from eval.paper import paper_results
-    from eval.rating import medians, read_ratings, write_rating_page
-    from eval.report import build_html
-    from eval.results_md import build_markdown, default_image_dir, today
-
-    t0 = time.time()
-    date = today()
-    robot, specs, exps, library, synthetic, labels = _validate(a)
+    check_out(a.out, getattr(a, "results_md", None))
     os.makedirs(a.out, exist_ok=True)
+    try:
+        with output_lock(a.out, "benchmark folder"):  # one benchmark per folder; a dead holder's lock is taken over
+            try:
+                return _run(a)
+            except EvalError as exc:  # a refusal releases the lock cleanly (the next run finds no stale holder)
+                refused = exc
+    except LockError as exc:
+        raise EvalError(str(exc)) from None
+    raise refused
+
+
+def _make_trials(a, robot, specs, exps, library, labels) -> tuple[list[dict], dict, dict | None]:
+    """The plan: every trial of every experiment for every controller; its config and push reference."""
+    from eval.experiments import push, result_version
+    from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
+
     cfg = {"quick": a.quick, "seed": a.seed, "robot_dir": a.robot, "library": library, "backend": a.backend,
            "push_trials": a.push_trials if a.push_trials is not None else (10 if a.quick else 300)}
     trials: list[dict] = []
@@ -163,27 +172,116 @@ def run(a) -> dict:
             for c in specs:
                 trials.append({"id": len(trials), "experiment": "video", "controller": c, "seed": a.seed,
                                "params": {"vx": 0.5, "duration": 3.0 if a.quick else 6.0, "fps": 12,
-                                          "path": os.path.abspath(os.path.join(
-                                              a.out, "video_" + _file_part(labels[c]) + ".gif"))},
+                                          "path": os.path.abspath(os.path.join(a.out, _video_name(labels[c])))},
                                "robot_dir": a.robot, "library": library, "backend": a.backend})
         else:
             trials += makers[e](specs, cfg, start_id=len(trials))
     for tr in trials:
         tr["version"] = result_version(tr["experiment"])
-    journal = TrialJournal(os.path.join(a.out, JOURNAL), trials, extra=_plan_extra(specs, library))
+    return trials, cfg, ref
+
+
+def _outputs(a, trials: list[dict]) -> dict[str, str]:
+    """{what: path} of every file the run writes (eval.benchmark_folder.check_files)."""
+    from eval.results_md import FIGURE_FILES
+
+    out = {name: os.path.join(a.out, name) for name in (RESULTS, JOURNAL, "index.html", "rating.html")}
+    out["markdown report"] = getattr(a, "results_md", None) or os.path.join(a.out, "results.md")
+    out.update({f"{k} figure": os.path.join(a.out, f) for k, f in FIGURE_FILES.items()})
+    for tr in trials:
+        if tr["experiment"] == "video":
+            out[f"video of {tr['controller']}"] = tr["params"]["path"]
+    return out
+
+
+def _run(a) -> dict | None:
+    import tempfile
+    from contextlib import ExitStack
+
+    import numpy as np
+
+    from eval.energy import implementation
+    from eval.experiments import plan as plans
+    from eval.experiments import push
+    from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
+    from eval.experiments.runner import JournalError, TrialJournal, _jsonable, run_trials
+    from eval.paper import paper_results
+    from eval.rating import medians, read_ratings, write_rating_page
+    from eval.report import build_html, load_results
+    from eval.results_md import build_markdown, default_image_dir, today
+    from gaitopt.integrity import write_sealed_json
+
+    t0 = time.time()
+    date = today()
+    force = bool(getattr(a, "force", False))
+    state = inspect(a.out)
+    why = None if force else refusal(a.out, state, a.resume)
+    if why:
+        raise EvalError(why)
+    finished = state.results and not state.journal  # --resume of a finished folder changes nothing
+    with ExitStack() as stack:
+        synthetic_dir = a.out
+        if finished and not force and not os.path.isfile(os.path.join(a.out, SYNTHETIC)):
+            synthetic_dir = stack.enter_context(tempfile.TemporaryDirectory(prefix="eval-benchmark-"))
+        synthetic_file = os.path.join(a.out, SYNTHETIC)
+        had_synthetic = os.path.exists(synthetic_file)
+        try:
+            robot, specs, exps, library, synthetic, labels = _validate(a, synthetic_dir)
+            trials, cfg, ref = _make_trials(a, robot, specs, exps, library, labels)
+            check_files(_outputs(a, trials))
+        except EvalError:  # refused before the work: leave no library of a run that never started
+            if not had_synthetic and os.path.isfile(synthetic_file):
+                os.remove(synthetic_file)
+            raise
+        options = {"quick": a.quick, "seed": a.seed, "push_trials": cfg["push_trials"], "backend": a.backend,
+                   "robot": a.robot}
+        journal = TrialJournal(os.path.join(a.out, JOURNAL), trials, extra=_plan_extra(specs, library), root=a.out,
+                               options=options)
+        if finished and not force:
+            old = load_results(os.path.join(a.out, RESULTS)).get("meta", {}).get("plan")
+            if old is not None and old.get("fingerprint") != journal.fingerprint:
+                raise EvalError(f"{a.out} holds a finished benchmark of another plan "
+                                f"({plans.changes(old, journal.plan)}); run this plan over it with --force, "
+                                "or use another --out")
+            what = (f"its {RESULTS} holds all {len(trials)} trials of this plan" if old is not None else
+                    f"its {RESULTS} predates recorded plans and cannot be compared with this one")
+            print(f"{a.out} is finished: {what}; nothing to resume, nothing changed (--force runs it again)",
+                  file=sys.stderr)
+            return None
     reused, reuse_sources = _reused(a.reuse, trials, journal.extra, robot.model_hash)
-    if os.path.isfile(journal.path) and not a.resume:
-        raise EvalError(f"{a.out} holds an unfinished run ({JOURNAL}); continue it with --resume, or use another --out")
-    try:
-        done = journal.load() if a.resume else {}
-    except JournalError as exc:
-        raise EvalError(str(exc)) from None
-    if a.resume:
-        print(f"resuming: {len(done)} of {len(trials)} trials recorded in {journal.path}", file=sys.stderr)
+    done: dict[int, dict] = {}
+    resumed = False
+    if a.resume and state.journal:
+        try:
+            done = journal.load()
+            resumed = True
+        except JournalError as exc:
+            if not force:
+                raise EvalError(f"{exc}; discard it with --force, or use another --out") from None
+            print(f"note: discarding {journal.path} (--force): {exc}", file=sys.stderr)
+        for note in journal.notes:
+            print(f"note: {note}", file=sys.stderr)
+        if resumed:
+            print(f"resuming: {len(done)} of {len(trials)} trials recorded in {journal.path}", file=sys.stderr)
+    elif a.resume:
+        print(f"nothing to resume in {a.out} (no {JOURNAL} there): running all {len(trials)} trials", file=sys.stderr)
+    if force and not resumed:
+        keep = {library} if library else set()
+        keep |= {str(r["result"]["path"]) for r in reused.values() if r["experiment"] == "video"}
+        gone = remove_stale(a.out, keep)
+        if gone:
+            print(f"note: --force: removed {len(gone)} file(s) of the earlier benchmark in {a.out} "
+                  f"({', '.join(gone[:6])}{', ...' if len(gone) > 6 else ''})", file=sys.stderr)
+    done = {i: _rebased(r, trials[i]) for i, r in done.items()}
+    for i in [i for i, r in done.items() if trials[i]["experiment"] == "video"
+              and not os.path.isfile(str((r.get("result") or {}).get("path")))]:
+        print(f"note: {trials[i]['params']['path']}: the video recorded in {journal.path} is missing; "
+              "it is made again", file=sys.stderr)
+        del done[i]
     if a.reuse:
         print(f"reusing: {len(reused)} of {len(trials)} trials from " + ", ".join(
             f"{s['path']} ({s['trials']})" for s in reuse_sources), file=sys.stderr)
-    resumed = len(done)
+    n_resumed = len(done)
     done = {**reused, **done}
     journal.open(commit=git_commit())
     try:
@@ -227,34 +325,28 @@ def run(a) -> dict:
     res = {
         "meta": {"controllers": specs, "labels": labels, "quick": a.quick, "seed": a.seed, "jobs": a.jobs,
                  "experiments": exps, "config": cfg, "n_trials": len(trials), "errors": len(errors),
-                 "wall_s": journal.previous_wall_s + time.time() - t0, "resumed_trials": resumed,
+                 "wall_s": journal.previous_wall_s + time.time() - t0, "resumed_trials": n_resumed,
                  "reused_trials": len(reused), "reused_from": reuse_sources,
                  "sittings": journal.sittings, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
                  "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
                  "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
                  "command": getattr(a, "command", None), "date": date, "commit": git_commit(), "machine": machine(),
                  "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None,
-                 "policies": policies, "plan_extra": journal.extra},
+                 "policies": policies, "plan_extra": journal.extra, "plan": journal.plan},
         "paper": paper,
         "summary": summary,
         "ratings": medians(read_ratings(a.ratings)) if a.ratings else None,
         "trials": results,
     }
     res["meta"]["wall_s"] = journal.previous_wall_s + time.time() - t0
-    res = _jsonable(res)  # NaN -> null, numpy -> python
-    path = os.path.join(a.out, "results.json")
-    with open(path + ".tmp", "w", encoding="utf-8") as f:
-        json.dump(res, f, indent=1, allow_nan=False, default=lambda o: None)
-    os.replace(path + ".tmp", path)
-    os.remove(journal.path)  # results.json holds every trial now
+    res = json.loads(json.dumps(_jsonable(res), allow_nan=False, default=lambda o: None))  # NaN -> null, numpy
+    write_sealed_json(os.path.join(a.out, RESULTS), res)  # with its content hash, checked by every reader
     build_html(res, figures, os.path.join(a.out, "index.html"))
     md = getattr(a, "results_md", None) or os.path.join(a.out, "results.md")
     build_markdown(res, figures, md, default_image_dir(md, a.out))
     a.results_md = md
+    os.remove(journal.path)  # last: a run killed before this point is resumed (and its reports rebuilt)
     return res
-
-
-JOURNAL = "trials.jsonl"  #: the finished trials of a run in progress (eval.experiments.runner.TrialJournal)
 
 
 def _plan_extra(specs: list[str], library: str | None) -> dict:
@@ -309,6 +401,20 @@ def _reused(paths: list[str], trials: list[dict], extra: dict, robot_hash: str) 
     return done, sources
 
 
+def _video_name(label: str) -> str:
+    return "video_" + _file_part(label) + ".gif"
+
+
+def _rebased(r: dict, trial: dict) -> dict:
+    """A journal's record of a video made in the folder before it was moved: its GIF where it lies now."""
+    if trial["experiment"] != "video" or not isinstance(r.get("result"), dict):
+        return r
+    old, new = str(r["result"].get("path")), trial["params"]["path"]
+    if old != new and os.path.basename(old) == os.path.basename(new) and os.path.isfile(new):
+        return {**r, "params": trial["params"], "result": {**r["result"], "path": new}}
+    return r
+
+
 def _file_part(label: str) -> str:
     """A label as one file-name component (path separators and odd characters -> '_')."""
     return "".join(ch if ch.isalnum() or ch in "-_." else "_" for ch in label).strip("._") or "controller"
@@ -324,6 +430,8 @@ def main(argv=None) -> int:
     except EvalError as exc:
         print(f"python -m eval.benchmark: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
         return 2
+    if res is None:  # --resume of a finished folder: nothing to do
+        return 0
     m = res["meta"]
     print(f"wrote {os.path.join(a.out, 'index.html')}, {a.results_md} and results.json: {m['n_trials']} trials "
           f"({m['errors']} failed) in {m['wall_s']:.0f} s")

@@ -157,7 +157,7 @@ CoT implementation: {html.escape(res['meta']['cot_impl'])}. Failed trials: {res[
         # ---- naturalness
         from eval.results_md import HUMAN_KEYS, NAT_FMT, NAT_KEYS
 
-        human = HUMAN_KEYS + [("targets_met", "targets met")]
+        human = HUMAN_KEYS + [("gps", "GPS [deg]"), ("targets_met", "targets met")]  # GPS: gaitopt.gaits.gps
         rows, rows_h = [], []
         for c, s in S["walk"].items():
             for v, sp in sorted(s["by_speed"].items(), key=lambda kv: float(kv[0])):
@@ -200,10 +200,16 @@ REQUIRED = ("meta", "summary", "paper")
 
 def load_results(path: str) -> dict:
     """A results.json (or results.json.gz) of ``python -m eval.benchmark`` as a dict; EvalError (one
-    line) otherwise."""
+    line) otherwise.
+
+    A results.json carries the SHA-256 of its content (``gaitopt.integrity``, top-level
+    ``"sha256"``): one whose content does not match is refused.  Files without it predate sealed
+    results (the runs committed under benchmarks/results/ until 2026-12-24) and are read as they
+    are, as legacy files."""
     import gzip
 
     from eval import EvalError
+    from gaitopt.integrity import HASH_KEY, IntegrityError, unseal
 
     if not os.path.isfile(path):
         raise EvalError(f"{path!r}: no such file")
@@ -212,6 +218,12 @@ def load_results(path: str) -> dict:
             res = json.load(f)
     except (OSError, UnicodeDecodeError, json.JSONDecodeError, EOFError) as exc:
         raise EvalError(f"{path!r}: not a results.json (not JSON: {exc})") from None
+    if isinstance(res, dict) and HASH_KEY in res:
+        try:
+            res = unseal(res, path)
+        except IntegrityError as exc:
+            raise EvalError(f"{exc}; it cannot be trusted as a results.json") from None
+    # else: a legacy (unsealed) results.json, accepted explicitly
     missing = [k for k in REQUIRED if not isinstance(res, dict) or not isinstance(res.get(k), dict)]
     if not missing and not isinstance(res["meta"].get("labels"), dict):
         missing = ["meta.labels"]

@@ -10,7 +10,10 @@ threads).
 from __future__ import annotations
 
 import argparse
+from importlib.metadata import PackageNotFoundError, version
 from typing import Any
+
+from gaitopt import __version__
 
 __all__ = ["HelpFormatter", "Parser", "add_jobs", "add_out", "version_string"]
 
@@ -18,11 +21,9 @@ __all__ = ["HelpFormatter", "Parser", "add_jobs", "add_out", "version_string"]
 def version_string(prog: str | None = None) -> str:
     """``"<prog> <version>"`` of the installed package (the source tree's when not installed)."""
     try:
-        from importlib.metadata import PackageNotFoundError, version
-
         v = version("gaitopt")
     except PackageNotFoundError:  # pragma: no cover - running from a bare source tree
-        from gaitopt import __version__ as v
+        v = __version__
     return f"{prog} {v}" if prog else v
 
 

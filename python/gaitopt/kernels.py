@@ -21,6 +21,7 @@ import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 
+from gaitopt.cliargs import Parser, add_out
 from gaitopt import _core
 from gaitopt.problem import make_options, make_problem
 from gaitopt.robot.spec import RobotSpec, load_robot
@@ -94,8 +95,6 @@ def build_step(robot_dir: str | None, out: str, log: Callable[[str], None] = pri
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python cmake/compile_kernels.py``'s entry: ``--out DIR [--robot DIR]``."""
-    from gaitopt.cliargs import Parser, add_out
-
     p = Parser(prog="gaitopt.kernels", description="compile a robot's derivative kernels into a directory")
     add_out(p, "directory that will hold the kernels", required=True)
     p.add_argument("--robot", default=None, help="robot directory (default: the bundled robot)")

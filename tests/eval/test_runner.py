@@ -34,9 +34,11 @@ def test_journal_resumes_only_the_missing_trials(tmp_path, monkeypatch):
     assert calls == [0, 1, 2, 3] and "error" in first[3]
     with open(path, "a", encoding="utf-8") as f:
         f.write('{"sitting": 0, "t": 1.0, "result": {"id": 4, "resu')  # a line cut short by a kill
+    size = len((tmp_path / "trials.jsonl").read_bytes().rsplit(b"\n", 1)[0]) + 1  # the file up to the cut line
     j2 = TrialJournal(path, trials, extra={"policy": "abc"})
     done = j2.load()
     assert sorted(done) == [0, 1, 2]  # the failed trial and the cut line are not kept
+    assert "dropped its last line (line 7)" in j2.notes[0] and (tmp_path / "trials.jsonl").stat().st_size == size
     assert j2.sitting == 1 and j2.previous_wall_s >= 0.0 and j2.sittings[0]["commit"] == "c1"
     calls.clear()
     monkeypatch.setattr(runner, "run_trial", _fake(calls))
@@ -49,18 +51,32 @@ def test_journal_resumes_only_the_missing_trials(tmp_path, monkeypatch):
     assert sorted(j3.load()) == [0, 1, 2, 3, 4] and [s["commit"] for s in j3.sittings] == ["c1", "c2"]
 
 
-def test_journal_of_another_plan_is_refused(tmp_path):
+def test_journal_of_another_plan_is_refused_saying_what_changed(tmp_path):
     trials, path = _plan(), str(tmp_path / "trials.jsonl")
     TrialJournal(path, trials, extra={"policy": "abc"}).open().close()
-    with pytest.raises(JournalError, match="another plan"):
+    with pytest.raises(JournalError, match="another plan of trials: changed: policy$"):
         TrialJournal(path, trials, extra={"policy": "other"}).load()
     other = _plan()
     other[2]["params"] = {"k": 99}
-    with pytest.raises(JournalError, match="another plan"):
+    with pytest.raises(JournalError, match=r"first differing trial: #2, x of c, seed 2 \(other parameters\)$"):
         TrialJournal(path, other, extra={"policy": "abc"}).load()
+    more = _plan(6)
+    for t in more[5:]:
+        t["controller"] = "policy:runs/new"
+    with pytest.raises(JournalError, match="controllers differ: added runs/new$"):
+        TrialJournal(path, more, extra={"policy": "abc"}).load()
+    opts = str(tmp_path / "opts.jsonl")
+    TrialJournal(opts, trials, options={"seed": 0}).open().close()
+    with pytest.raises(JournalError, match=r"options differ: seed 0 -> 1$"):
+        TrialJournal(opts, [{**t, "seed": t["seed"] + 1} for t in trials], options={"seed": 1}).load()
     (tmp_path / "junk.jsonl").write_text("not json\n")
     with pytest.raises(JournalError, match="not a trial journal"):
         TrialJournal(str(tmp_path / "junk.jsonl"), trials).load()
+    # a journal of the version before content hashes: refused, not trusted
+    (tmp_path / "v1.jsonl").write_text(json.dumps({"format": "eval-trial-journal", "version": 1,
+                                                   "fingerprint": "f", "trials": 5}) + "\n")
+    with pytest.raises(JournalError, match="older version .*no content hashes"):
+        TrialJournal(str(tmp_path / "v1.jsonl"), trials).load()
 
 
 def test_keys_ignore_the_last_bits_of_a_float_but_not_a_real_change():
@@ -169,7 +185,7 @@ def test_benchmark_reuses_the_trials_an_earlier_run_made(tmp_path, monkeypatch, 
     assert {t["version"] for t in json.loads((tmp_path / "v" / "results.json").read_text())["trials"]
             if t["experiment"] == "walk"} == {Walk.VERSION}
 
-    del first["meta"]["plan_extra"]
+    del first["meta"]["plan_extra"], first["sha256"]  # a results.json of before both (a legacy, unsealed file)
     (tmp_path / "old.json").write_text(json.dumps(first))
     capsys.readouterr()
     assert benchmark.main(["--controller", "stand", *base, "--out", str(tmp_path / "d"),

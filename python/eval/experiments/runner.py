@@ -94,93 +94,149 @@ def trial_key(trial: dict, controller: str, library_sha: str | None, robot_hash:
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
 
 
-def _init_worker():
-    os.environ.setdefault("OMP_NUM_THREADS", "1")  # torch (policies) sets its threads to 1 when imported
-
-
 class JournalError(ValueError):
-    """A trial journal that belongs to another plan of trials (or is not a journal)."""
+    """A trial journal that cannot be resumed: another plan's, corrupted, or not a journal (one line,
+    naming the file and, for a corrupted record, its line)."""
+
+
+JOURNAL_FORMAT = "eval-trial-journal"
+JOURNAL_VERSION = 2  #: 2: every line sealed (gaitopt.integrity), the plan's record in the header
 
 
 class TrialJournal:
-    """The finished trials of one plan, one JSON line each, appended as they finish.
+    """The finished trials of one plan, one sealed JSON line each, appended as they finish.
 
-    The first line is a header with the plan's fingerprint (:meth:`fingerprint`: the trials
-    and the extra data the caller names, e.g. the policies' metadata); each later line is
-    ``{"sitting": k, "t": s, "result": {...}}``, ``t`` the seconds since that sitting
-    started.  A line cut short by a kill is ignored.  Failed trials are not kept: a resumed
-    run tries them again.
+    The first line is a header with the plan's record (:mod:`eval.experiments.plan`: its
+    fingerprint, controllers, options, a digest per trial); each later line is a sitting's start
+    ``{"sitting": k, "start": ..., **about}`` or a result ``{"sitting": k, "t": s, "result":
+    {...}}``, ``t`` the seconds since that sitting started.  Every line carries the SHA-256 of its
+    content (``gaitopt.integrity.seal``), so that a record changed on disk is refused by
+    :meth:`load` naming the file and line; only the last line may be cut short (a kill while it
+    was written): it is dropped (and cut off the file), with a note in :attr:`notes`.  Failed
+    trials are recorded but not kept by :meth:`load`: a resumed run tries them again.
+
+    ``root``: the output folder; paths inside it enter the plan relative to it, so that a journal
+    moved with its folder resumes there.  ``options``: what the plan was made from (seed, ...),
+    only to say what changed when a plan differs.
     """
 
-    def __init__(self, path: str, trials: list[dict], extra=None) -> None:
+    def __init__(self, path: str, trials: list[dict], extra=None, root: str | None = None,
+                 options: dict | None = None) -> None:
+        from eval.experiments import plan
+
         self.path = path
         self.extra = _jsonable(extra)  # what the plan shares besides its trials (recorded in results.json)
-        self.fingerprint = self.plan_fingerprint(trials, extra)
+        self.plan = plan.describe(plan.rooted(_canonical(trials), root), plan.rooted(_canonical(extra), root),
+                                  _jsonable(options))
+        self.fingerprint = self.plan["fingerprint"]
         self.n = len(trials)
         self.sitting = 0
         self.previous_wall_s = 0.0  # earlier sittings, each up to its last finished trial
         self.sittings: list[dict] = []  # what was recorded of each sitting (its start, commit, ...)
+        self.notes: list[str] = []  # what load() did that the user should hear of (a dropped torn line)
+        self._loaded = False
+        self._torn: tuple[int, int] | None = None
         self._t0 = time.time()
         self._f = None
 
     @staticmethod
-    def plan_fingerprint(trials: list[dict], extra=None) -> str:
-        blob = json.dumps({"trials": _canonical(trials), "extra": _canonical(extra)}, sort_keys=True)
-        return hashlib.sha256(blob.encode()).hexdigest()
+    def plan_fingerprint(trials: list[dict], extra=None, root: str | None = None) -> str:
+        from eval.experiments import plan
+
+        return plan.fingerprint(plan.rooted(_canonical(trials), root), plan.rooted(_canonical(extra), root))
+
+    def _lines(self) -> list[tuple[int, dict]]:
+        """The checked records of the file, [(line number, record)], without a torn last line
+        (``self._torn``: its line number and the length of the file without it)."""
+        from gaitopt.integrity import HASH_KEY, IntegrityError, unseal
+
+        try:
+            with open(self.path, "rb") as f:
+                data = f.read()
+        except OSError as exc:
+            raise JournalError(f"{self.path}: unreadable ({exc.strerror or type(exc).__name__})") from None
+        lines = data.split(b"\n")
+        tail = lines.pop()  # b"" when the file ends with a newline
+        self._torn = (len(lines) + 1, len(data) - len(tail)) if tail else None
+        out = []
+        for i, raw in enumerate(lines, 1):
+            where = f"{self.path} line {i}"
+            try:
+                obj = json.loads(raw.decode("utf-8"))
+            except (UnicodeDecodeError, ValueError):
+                obj = None
+            if i == 1 and (not isinstance(obj, dict) or obj.get("format") != JOURNAL_FORMAT):
+                raise JournalError(f"{self.path} is not a trial journal (line 1 is not a journal's header)")
+            if i == 1 and HASH_KEY not in obj:
+                raise JournalError(f"{self.path} is a trial journal of an older version (version "
+                                   f"{obj.get('version')}, no content hashes), which cannot be checked")
+            if obj is None:
+                raise JournalError(f"{where}: not a JSON record (corrupted)")
+            try:
+                out.append((i, unseal(obj, where)))
+            except IntegrityError as exc:
+                raise JournalError(str(exc)) from None
+        return out
 
     def load(self) -> dict[int, dict]:
         """{trial id: result} of the successful trials recorded for this plan ({} without a file);
-        JournalError if the file holds another plan's trials."""
+        JournalError if the file holds another plan's trials (saying what changed) or a corrupted
+        record (naming its line)."""
+        self._loaded = True
         if not os.path.isfile(self.path):
             return {}
+        recs = self._lines()
+        if recs:
+            self._check_header(recs[0][1])
+        if self._torn:  # the file is this plan's, its records intact: cut off the line a kill cut short
+            line, size = self._torn
+            with open(self.path, "r+b") as f:
+                f.truncate(size)
+                os.fsync(f.fileno())
+            self.notes.append(f"{self.path}: dropped its last line (line {line}), cut short by a kill; "
+                              "its trial runs again")
         done: dict[int, dict] = {}
         walls: dict[int, float] = {}
-        with open(self.path, encoding="utf-8") as f:
-            lines = f.read().splitlines()
-        try:
-            head = json.loads(lines[0]) if lines else {}
-        except json.JSONDecodeError:
-            head = {}
-        if head.get("format") != "eval-trial-journal":
-            raise JournalError(f"{self.path} is not a trial journal")
-        if head.get("fingerprint") != self.fingerprint:
-            raise JournalError(f"{self.path} holds the trials of another plan (other controllers, options or "
-                               "policy files); use another --out")
         self.sittings = []
-        for line in lines[1:]:
+        for _, rec in recs[1:]:
             try:
-                rec = json.loads(line)
                 if "start" in rec and "result" not in rec:
                     self.sittings.append(rec)
                     walls.setdefault(int(rec["sitting"]), 0.0)
                     continue
                 r = rec["result"]
                 k, t = int(rec["sitting"]), float(rec["t"])
-            except (json.JSONDecodeError, KeyError, TypeError, ValueError):
-                continue  # the line a kill cut short
+            except (KeyError, TypeError, ValueError):
+                continue  # sealed, so written so: a record of another kind
             walls[k] = max(walls.get(k, 0.0), t)
-            if "error" not in r and 0 <= int(r["id"]) < self.n:
+            if isinstance(r, dict) and "error" not in r and 0 <= int(r["id"]) < self.n:
                 done[int(r["id"])] = r
         self.sitting = max(walls, default=-1) + 1
         self.previous_wall_s = sum(walls.values())
         return done
 
+    def _check_header(self, head: dict) -> None:
+        from eval.experiments import plan
+
+        if head.get("version") != JOURNAL_VERSION:
+            raise JournalError(f"{self.path} is a trial journal of version {head.get('version')}, "
+                               f"this is version {JOURNAL_VERSION}")
+        if head.get("fingerprint") != self.fingerprint:
+            raise JournalError(f"{self.path} was recorded for another plan of trials: "
+                               + plan.changes(head.get("plan"), self.plan))
+
     def open(self, **about) -> "TrialJournal":
         """Start this sitting (``about``: what to record of it, e.g. the commit): a new file gets
-        its header; an existing one is appended to."""
-        new = not os.path.isfile(self.path)
+        its header; an existing one (which :meth:`load` must have checked) is appended to."""
+        new = not os.path.isfile(self.path) or os.path.getsize(self.path) == 0
+        if not new and not self._loaded:
+            raise JournalError(f"{self.path} exists: load() it before appending to it")
         os.makedirs(os.path.dirname(os.path.abspath(self.path)), exist_ok=True)
-        cut = False  # a line cut short by a kill: end it, so that the next record starts a line
-        if not new and os.path.getsize(self.path):
-            with open(self.path, "rb") as f:
-                f.seek(-1, os.SEEK_END)
-                cut = f.read(1) != b"\n"
-        self._f = open(self.path, "a", encoding="utf-8")
-        if cut:
-            self._f.write("\n")
+        self._f = open(self.path, "ab")
         if new:
-            self._write({"format": "eval-trial-journal", "version": 1, "fingerprint": self.fingerprint,
-                         "trials": self.n})
+            self._f.truncate(0)
+            self._write({"format": JOURNAL_FORMAT, "version": JOURNAL_VERSION, "fingerprint": self.fingerprint,
+                         "trials": self.n, "plan": self.plan})
         self._t0 = time.time()
         self.sittings.append({"sitting": self.sitting, "start": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
                               **about})
@@ -188,7 +244,10 @@ class TrialJournal:
         return self
 
     def _write(self, obj: dict) -> None:
-        self._f.write(json.dumps(obj, allow_nan=False, default=lambda o: None) + "\n")
+        from gaitopt.integrity import canonical_json, seal
+
+        data = json.loads(json.dumps(obj, allow_nan=False, default=lambda o: None))
+        self._f.write(canonical_json(seal(data)) + b"\n")
         self._f.flush()
         os.fsync(self._f.fileno())
 
@@ -226,13 +285,17 @@ def run_trials(trials: list[dict], jobs: int = 1, progress: bool = True, desc: s
         for i in todo:
             finish(i, run_trial(trials[i]))
     else:
-        import multiprocessing as mp
-        from concurrent.futures import ProcessPoolExecutor, as_completed
+        from concurrent.futures import as_completed
 
-        ctx = mp.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=ctx, initializer=_init_worker) as ex:
+        from eval.experiments.workers import pool
+
+        # torch (policies) sets its threads to 1 when imported; the workers die with this process
+        ex = pool(jobs, env={"OMP_NUM_THREADS": "1"})
+        try:
             futs = {ex.submit(run_trial, trials[i]): i for i in todo}
             for f in as_completed(futs):
                 finish(futs[f], f.result())
+        finally:  # interrupted: the queued trials are dropped, not run first
+            ex.shutdown(wait=True, cancel_futures=True)
     bar.close()
     return results  # type: ignore[return-value]
