@@ -57,17 +57,21 @@ def main(argv=None) -> int:
     if not os.path.isdir(a.policy):
         print(f"python -m eval.walktest: error: --policy {a.policy!r}: no such directory", file=sys.stderr)
         return 2
-    try:
+    from gaitopt.atomic import OutputPathError, atomic_path, check_output_path
+    from rl.policy import PolicyError, read_policy_json, verify_files
+
+    try:  # the output path, policy.json and every file it lists, before PyBullet starts (its banner, its time)
+        if a.json:
+            check_output_path(a.json, "--json")
+        verify_files(a.policy, read_policy_json(a.policy))
         res = pybullet_walk_test(a.policy, a.robot, a.library)
-    except EvalError as exc:
+    except (EvalError, PolicyError, OutputPathError) as exc:
         print(f"python -m eval.walktest: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
     print(res.table())
     if a.json:
-        tmp = a.json + ".tmp"
-        with open(tmp, "w", encoding="utf-8") as f:
+        with atomic_path(a.json) as tmp, open(tmp, "w", encoding="utf-8") as f:
             json.dump(res.as_dict(), f, indent=1)
-        os.replace(tmp, a.json)
     return 0 if res.walks else 1
 
 

@@ -14,12 +14,13 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import os
 import sys
 from pathlib import Path
 
 import numpy as np
+
+from gaitopt.atomic import atomic_path
 
 #: (tag, title) of the panels in the order drawn; reward terms follow.
 MAIN_PANELS = [
@@ -66,12 +67,20 @@ def read_scalars(run: str | os.PathLike) -> dict[str, tuple[np.ndarray, np.ndarr
 
 
 def steps_per_iteration(run: str | os.PathLike) -> int | None:
-    """Environment steps per PPO iteration (envs x steps per env) from config.json."""
+    """Environment steps per PPO iteration (envs x steps per env) from config.json (None
+    without one; CurvesError if it does not match its hash; an unsealed older one is read)."""
+    from gaitopt.integrity import IntegrityError, read_sealed_json
+
+    path = Path(run) / "config.json"
+    if not path.is_file():
+        return None
     try:
-        with open(Path(run) / "config.json", encoding="utf-8") as f:
-            cfg = json.load(f)
+        cfg = read_sealed_json(path, require=False)
+    except IntegrityError as exc:
+        raise CurvesError(str(exc)) from None
+    try:
         return int(cfg["env"]["num_envs"]) * int(cfg["ppo"]["num_steps_per_env"])
-    except (OSError, KeyError, ValueError, TypeError):
+    except (KeyError, ValueError, TypeError):
         return None
 
 
@@ -132,10 +141,11 @@ def plot_run(run: str | os.PathLike, out_png: str | os.PathLike, series: dict | 
     fig.tight_layout()
     out_png = Path(out_png)
     out_png.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_png.with_name(out_png.name + ".tmp.png")
-    fig.savefig(tmp, dpi=90)
-    plt.close(fig)
-    os.replace(tmp, out_png)
+    try:
+        with atomic_path(out_png) as tmp:
+            fig.savefig(tmp, dpi=90, format="png")
+    finally:
+        plt.close(fig)
     return out_png
 
 
@@ -146,14 +156,30 @@ def write_csv(series: dict, out_csv: str | os.PathLike) -> Path:
     lookup = {t: dict(zip(series[t][0].tolist(), series[t][1].tolist())) for t in tags}
     out_csv = Path(out_csv)
     out_csv.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out_csv.with_name(out_csv.name + ".tmp")
-    with open(tmp, "w", newline="", encoding="utf-8") as f:
+    with atomic_path(out_csv) as tmp, open(tmp, "w", newline="", encoding="utf-8") as f:
         w = csv.writer(f)
         w.writerow(["iteration", *tags])
         for i in its:
             w.writerow([i, *[("" if i not in lookup[t] else f"{lookup[t][i]:.6g}") for t in tags]])
-    os.replace(tmp, out_csv)
     return out_csv
+
+
+def check_outputs(runs, out: str | os.PathLike, with_csv: bool) -> None:
+    """Refuse, before any work, outputs that cannot be written or that two runs would share
+    (CurvesError): ``-o`` not a folder, ``<run>.png`` / ``.csv`` a folder, two runs of one name."""
+    out = Path(out)
+    if os.path.lexists(out) and not out.is_dir():
+        raise CurvesError(f"-o {out}: exists and is not a folder")
+    seen: dict[str, str] = {}
+    for run in runs:
+        name = Path(run).resolve().name
+        if name in seen:
+            raise CurvesError(f"runs {seen[name]} and {run} are both named {name}: both would write "
+                              f"{out / (name + '.png')}; plot them into separate -o folders")
+        seen[name] = str(run)
+        for ext in ("png", "csv") if with_csv else ("png",):
+            if (out / f"{name}.{ext}").is_dir():
+                raise CurvesError(f"{out / f'{name}.{ext}'} is a folder, where the output of {run} goes")
 
 
 def main(argv=None) -> int:
@@ -163,6 +189,7 @@ def main(argv=None) -> int:
     p.add_argument("--csv", action="store_true", help="also write the scalars as CSV")
     a = p.parse_args(argv)
     try:
+        check_outputs(a.runs, a.out, a.csv)
         for run in a.runs:
             series = read_scalars(run)
             name = Path(run).resolve().name
@@ -175,8 +202,8 @@ def main(argv=None) -> int:
                 if s:
                     msg.append(f"{tag.split('/')[1]} {s[0]:.4g} -> {s[1]:.4g}")
             print("; ".join(msg))
-    except CurvesError as e:
-        print(f"python -m rl.curves: error: {e}", file=sys.stderr)
+    except (CurvesError, OSError) as e:  # OSError: e.g. -o not writable
+        print(f"python -m rl.curves: error: {str(e).splitlines()[0] if str(e) else type(e).__name__}", file=sys.stderr)
         return 2
     return 0
 

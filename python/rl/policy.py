@@ -5,20 +5,23 @@ An exported policy directory holds:
 * ``policy.json`` — metadata: observation layout and scales, joint order,
   standing pose, PD gains, torque limits, action scale and clip, control rates,
   preset and final reward weights, gait-library hash, robot model hash,
-  network architecture, and the SHA-256 of every file below;
+  network architecture, and the SHA-256 of every file below; sealed with its own
+  hash (``gaitopt.integrity``; the policies exported before sealing have none);
 * ``actor.pt`` — the actor's tensors only (``torch.load(weights_only=True)``);
 * ``policy.ts`` — TorchScript of the deterministic actor, (B, D) -> (B, n);
 * ``policy.onnx`` — the same network in ONNX (input ``obs``, output ``actions``).
 
 :func:`load_policy` rebuilds the network from ``policy.json`` and
 ``actor.pt`` with ``weights_only=True``: no code from the directory is run.
+Every loader (:func:`load_policy`, :func:`load_torchscript`, :func:`onnx_path`) reads
+the metadata with :func:`read_policy_json` and checks every file ``policy.json`` names
+against its SHA-256 (:func:`verify_files`) before it loads one: a directory with one corrupt
+export is refused whole, with a one-line :class:`PolicyError` naming the file.
 """
 
 from __future__ import annotations
 
-import hashlib
 import io
-import json
 import os
 import warnings
 from contextlib import contextmanager
@@ -29,6 +32,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from gaitopt.atomic import atomic_path
+from gaitopt.integrity import IntegrityError, check_file, read_sealed_json, sha256_file, write_sealed_json
+
 POLICY_FORMAT = "rl-policy"
 POLICY_VERSION = 1
 FILES = {"weights": "actor.pt", "torchscript": "policy.ts", "onnx": "policy.onnx"}
@@ -38,32 +44,18 @@ class PolicyError(ValueError):
     """A policy directory is missing files, has bad metadata or does not match its hashes."""
 
 
-def _sha256(path: str) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for chunk in iter(lambda: f.read(1 << 20), b""):
-            h.update(chunk)
-    return h.hexdigest()
-
-
 def atomic_write_bytes(path: str, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file and ``os.replace``."""
-    tmp = f"{path}.tmp.{os.getpid()}"
-    with open(tmp, "wb") as f:
+    """Write ``data`` to ``path`` via a temporary file and ``os.replace`` (gaitopt.atomic)."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
         f.write(data)
         f.flush()
         os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def atomic_torch_save(obj: Any, path: str) -> None:
     buf = io.BytesIO()
     torch.save(obj, buf)
     atomic_write_bytes(path, buf.getvalue())
-
-
-def atomic_write_json(obj: Any, path: str) -> None:
-    atomic_write_bytes(path, (json.dumps(obj, indent=2, sort_keys=False) + "\n").encode())
 
 
 @contextmanager
@@ -146,17 +138,28 @@ def export_policy(actor: nn.Module, out_dir: str, metadata: dict) -> dict:
         buf = io.BytesIO()
         torch.jit.save(scripted, buf)
         atomic_write_bytes(os.path.join(out_dir, FILES["torchscript"]), buf.getvalue())
-        onnx_path = os.path.join(out_dir, FILES["onnx"])
-        tmp = f"{onnx_path}.tmp.{os.getpid()}.onnx"
-        torch.onnx.export(net, (torch.zeros(1, num_obs),), tmp, input_names=["obs"], output_names=["actions"],
+        buf = io.BytesIO()
+        torch.onnx.export(net, (torch.zeros(1, num_obs),), buf, input_names=["obs"], output_names=["actions"],
                           dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, opset_version=18,
                           dynamo=False)
-        os.replace(tmp, onnx_path)
+        atomic_write_bytes(os.path.join(out_dir, FILES["onnx"]), buf.getvalue())
     meta["format"] = POLICY_FORMAT
     meta["version"] = POLICY_VERSION
-    meta["files"] = {k: {"name": v, "sha256": _sha256(os.path.join(out_dir, v))} for k, v in FILES.items()}
-    atomic_write_json(meta, os.path.join(out_dir, "policy.json"))
+    meta["files"] = {k: {"name": v, "sha256": sha256_file(os.path.join(out_dir, v))} for k, v in FILES.items()}
+    meta = _json_safe(meta)
+    write_sealed_json(os.path.join(out_dir, "policy.json"), meta, indent=2)
     return meta
+
+
+def _json_safe(obj: Any) -> Any:
+    """``obj`` with NaN / inf (e.g. the balancer's means of a diverged run) as None: strict JSON."""
+    if isinstance(obj, float):
+        return obj if np.isfinite(obj) else None
+    if isinstance(obj, dict):
+        return {k: _json_safe(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_json_safe(v) for v in obj]
+    return obj
 
 
 def _load_tensors(net: PolicyNet, tensors: dict[str, torch.Tensor]) -> None:
@@ -202,15 +205,66 @@ class Policy:
         return np.asarray(self.metadata["standing_q"]) + m["action_scale"] * a
 
 
+def read_policy_json(policy_dir: str) -> dict:
+    """The checked metadata of a policy directory (PolicyError, one line naming the file).
+
+    A sealed ``policy.json`` must match its own hash; one without a hash (exported before
+    sealing, e.g. the shipped policies) is accepted, its files being checked all the same.
+    """
+    path = os.path.join(policy_dir, "policy.json")
+    if not os.path.isfile(path):
+        raise PolicyError(f"{policy_dir!r} has no policy.json")
+    try:
+        meta = read_sealed_json(path, require=False)
+    except IntegrityError as exc:
+        raise PolicyError(str(exc)) from None
+    if meta.get("format") != POLICY_FORMAT or meta.get("version") != POLICY_VERSION:
+        raise PolicyError(f"{path}: not an {POLICY_FORMAT} v{POLICY_VERSION} policy")
+    files = meta.get("files")
+    if not isinstance(files, dict) or not all(isinstance(v, dict) and {"name", "sha256"} <= set(v)
+                                               for v in files.values()):
+        raise PolicyError(f"{path}: no file list with sha256 (files)")
+    return meta
+
+
+def verify_files(policy_dir: str, meta: dict, need: str | None = None) -> None:
+    """Check every file ``meta["files"]`` names against its sha256 (``need``: the kind that must
+    be listed, e.g. "torchscript").  PolicyError naming the file."""
+    meta_path = os.path.join(policy_dir, "policy.json")
+    if need is not None and need not in meta["files"]:
+        raise PolicyError(f"{meta_path}: lists no {need} file")
+    for entry in meta["files"].values():
+        name = str(entry["name"])
+        if os.path.basename(name) != name:
+            raise PolicyError(f"{meta_path}: file name {name!r} is not in the policy directory")
+        try:
+            check_file(os.path.join(policy_dir, name), str(entry["sha256"]), meta_path)
+        except IntegrityError as exc:
+            raise PolicyError(str(exc)) from None
+
+
+def _checked(policy_dir: str, kind: str, verify: bool = True) -> tuple[dict, str]:
+    meta = read_policy_json(policy_dir)
+    if verify:
+        verify_files(policy_dir, meta, need=kind)
+    elif kind not in meta["files"]:
+        raise PolicyError(f"{os.path.join(policy_dir, 'policy.json')}: lists no {kind} file")
+    return meta, os.path.join(policy_dir, meta["files"][kind]["name"])
+
+
 def load_torchscript(policy_dir: str) -> torch.jit.ScriptModule:
-    """The exported TorchScript actor, after checking its sha256 against policy.json."""
-    with open(os.path.join(policy_dir, "policy.json"), encoding="utf-8") as f:
-        meta = json.load(f)
-    path = os.path.join(policy_dir, meta["files"]["torchscript"]["name"])
-    if _sha256(path) != meta["files"]["torchscript"]["sha256"]:
-        raise PolicyError(f"{path} does not match the sha256 in policy.json")
-    with _quiet_legacy_export():
-        return torch.jit.load(path, map_location="cpu")
+    """The exported TorchScript actor, after checking the directory's files against policy.json."""
+    _, path = _checked(policy_dir, "torchscript")
+    try:
+        with _quiet_legacy_export():
+            return torch.jit.load(path, map_location="cpu")
+    except Exception as exc:  # noqa: BLE001 - a listed file that does not load is refused
+        raise PolicyError(f"{path}: cannot be loaded as TorchScript ({type(exc).__name__})") from None
+
+
+def onnx_path(policy_dir: str) -> str:
+    """The exported ONNX file, after checking the directory's files against policy.json."""
+    return _checked(policy_dir, "onnx")[1]
 
 
 def load_policy(policy_dir: str, verify_hashes: bool = True) -> Policy:
@@ -218,23 +272,13 @@ def load_policy(policy_dir: str, verify_hashes: bool = True) -> Policy:
 
     Raises:
         PolicyError: missing ``policy.json`` / weights, unknown format or
-            version, hash mismatch, or weights that do not fit the metadata.
+            version, hash mismatch (of policy.json or of any file it lists), or weights
+            that do not fit the metadata.
     """
+    meta, wfile = _checked(policy_dir, "weights", verify_hashes)
     meta_path = os.path.join(policy_dir, "policy.json")
-    if not os.path.isfile(meta_path):
-        raise PolicyError(f"{policy_dir!r} has no policy.json")
-    try:
-        with open(meta_path, encoding="utf-8") as f:
-            meta = json.load(f)
-    except json.JSONDecodeError as exc:
-        raise PolicyError(f"{meta_path}: invalid JSON ({exc})") from None
-    if meta.get("format") != POLICY_FORMAT or meta.get("version") != POLICY_VERSION:
-        raise PolicyError(f"{meta_path}: not an {POLICY_FORMAT} v{POLICY_VERSION} policy")
-    wfile = os.path.join(policy_dir, meta["files"]["weights"]["name"])
     if not os.path.isfile(wfile):
         raise PolicyError(f"{wfile} is missing")
-    if verify_hashes and _sha256(wfile) != meta["files"]["weights"]["sha256"]:
-        raise PolicyError(f"{wfile} does not match the sha256 in policy.json")
     try:
         tensors = torch.load(wfile, map_location="cpu", weights_only=True)
     except Exception as exc:  # noqa: BLE001 - anything unsafe or corrupt is refused

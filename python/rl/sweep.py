@@ -14,12 +14,15 @@ swept term may not also be set there.  All arguments are checked with rl.train's
 before anything starts: bad input is a one-line error and exit status 2.
 
 Re-running the same command continues the sweep: a run whose checkpoint
-(``checkpoints/last.pt``) has reached ``--iterations`` (default: the target recorded in its
-``config.json``) and whose exported policy is of that iteration is skipped; one with a
-checkpoint short of it is continued with ``--resume`` (also when only the export is missing);
-one without a checkpoint starts fresh.  A run directory that holds a different run (preset,
-seed or swept weight in its ``config.json`` differ) is refused, not overwritten.  A training
-holds ``<run>/sweep.lock`` while it lives, so two sweeps never train in one directory.
+(``checkpoints/last.pt``, verified: rl.checkpoint) has reached ``--iterations`` (default: the
+target recorded in the checkpoint's config) and whose exported policy is of that iteration is
+skipped; one with a checkpoint short of it is continued with ``--resume`` (also when only the
+export is missing); one without a checkpoint starts fresh.  A run directory that holds a
+different run (preset, seed or swept weight in its checkpoint's config differ) or a corrupt
+checkpoint is refused, not overwritten.  The sweep holds the lock of ``--out`` while it runs
+(a second sweep into it is refused), and each training the lock of its run directory
+(gaitopt.locks, taken by rl.train itself): a run directory in which another process trains
+(a hand-started rl.train, another sweep) is reported busy and not trained in.
 
 The trainings run on a Dask ``distributed`` LocalCluster, one single-threaded worker process
 per concurrent training: ``--workers`` (default 1 on ``--devices cpu``, one per listed GPU).
@@ -44,10 +47,8 @@ from __future__ import annotations
 import argparse
 import contextlib
 import csv
-import fcntl
 import io
 import itertools
-import json
 import math
 import os
 import re
@@ -59,10 +60,10 @@ import threading
 import time
 from dataclasses import dataclass, field
 
+from rl.checkpoint import RunFolderError, busy_reason, check_out_dir, read_checkpoint
+
 PROG = "python -m rl.sweep"
-CHECKPOINT = os.path.join("checkpoints", "last.pt")  # rl.train.CHECKPOINT
 LOG = "sweep.log"
-LOCK = "sweep.lock"
 SUMMARY = "summary.csv"
 #: rl.train options the sweep sets itself (not allowed after ``--``)
 OWNED = ("--preset", "--out", "--seed", "--iterations", "--resume")
@@ -158,51 +159,14 @@ class RunState:
     reason: str = ""
 
 
-def _read_json(path: str) -> dict | None:
-    try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
-    except (OSError, ValueError):
-        return None
-
-
-def read_checkpoint(run_dir: str) -> dict | None:
-    """``{"done": iterations, "wall_s": s}`` from ``checkpoints/last.pt``; None without one.
-    ValueError if it cannot be read."""
-    path = os.path.join(run_dir, CHECKPOINT)
-    if not os.path.isfile(path):
-        return None
-    import torch
-
-    try:
-        ck = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
-        return {"done": int(ck["iteration"]) + 1, "wall_s": float(ck.get("wall_s", float("nan")))}
-    except Exception as exc:  # noqa: BLE001 - any unreadable file is refused with its reason
-        raise ValueError(f"unreadable checkpoint {path}: {type(exc).__name__}: {exc}".splitlines()[0]) from None
-
-
-def lock_is_held(run_dir: str) -> bool:
-    """True if a training (of any sweep) holds ``<run>/sweep.lock`` now."""
-    path = os.path.join(run_dir, LOCK)
-    if not os.path.isfile(path):
-        return False
-    with open(path, "a") as fh:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            return True
-        fcntl.flock(fh, fcntl.LOCK_UN)
-    return False
-
-
 def config_conflict(saved: dict, preset: str, point: Point) -> str:
-    """Why the run recorded in ``config.json`` is not ``point`` of this sweep ("" if it is)."""
+    """Why the run whose checkpoint holds config ``saved`` is not ``point`` of this sweep ("" if it is)."""
     try:
         was_preset = saved["env"]["rewards"]["preset"]
         was_seed = int(saved["seed"])
         was_w = {k: float(v) for k, v in saved["env"]["rewards"]["weights"]}
     except (KeyError, TypeError, ValueError):
-        return "config.json is not an rl.train config"
+        return "its checkpoint's config is not an rl.train config"
     if was_preset != preset:
         return f"it holds a run of preset {was_preset}, not {preset}"
     if was_seed != point.seed:
@@ -215,25 +179,30 @@ def config_conflict(saved: dict, preset: str, point: Point) -> str:
 
 def run_state(run_dir: str, preset: str, point: Point, iterations: int | None) -> RunState:
     """Decide fresh / resume / export / skip (or refuse / busy) from the run directory's files."""
-    if lock_is_held(run_dir):
-        return RunState("busy", reason=f"another process is training in {run_dir} (holds {LOCK})")
-    saved = _read_json(os.path.join(run_dir, "config.json"))
+    busy = busy_reason(run_dir)
+    if busy:
+        return RunState("busy", reason=busy)
     try:
         ck = read_checkpoint(run_dir)
     except ValueError as exc:
         return RunState("refuse", reason=str(exc))
     if ck is None:
         return RunState("fresh", target=iterations)
-    if saved is None:
-        return RunState("refuse", done=ck["done"], wall_s=ck["wall_s"],
-                        reason=f"{run_dir} has a checkpoint but no readable config.json")
+    saved = ck["config"]  # config.json is a copy: rl.train --resume rewrites a broken one
     why = config_conflict(saved, preset, point)
     if why:
         return RunState("refuse", done=ck["done"], wall_s=ck["wall_s"], reason=f"{run_dir}: {why}")
     target = iterations if iterations is not None else int(saved.get("iterations", 0)) or None
     state = RunState("resume", done=ck["done"], target=target, wall_s=ck["wall_s"])
     if target is not None and ck["done"] >= target:
-        meta = _read_json(os.path.join(run_dir, "policy", "policy.json")) or {}
+        from rl.policy import PolicyError, read_policy_json, verify_files
+
+        pdir = os.path.join(run_dir, "policy")
+        try:  # a missing, corrupt or older export is exported again
+            meta = read_policy_json(pdir)
+            verify_files(pdir, meta)
+        except PolicyError:
+            meta = {}
         state.action = "skip" if meta.get("iterations") == ck["done"] else "export"
     return state
 
@@ -316,7 +285,8 @@ def device_env(device: str, base: dict | None = None) -> dict:
 
 
 def run_job(job: Job, devices: list[str]) -> dict:
-    """Run one training (in a Dask worker): holds ``sweep.lock``, appends output to ``sweep.log``.
+    """Run one training (in a Dask worker), not where another process trains (rl.train holds
+    the run directory's lock itself); appends its output to ``sweep.log``.
 
     Returns ``{"name", "returncode" (None: not started), "device", "elapsed_s", "error"}``.
     """
@@ -329,28 +299,42 @@ def run_job(job: Job, devices: list[str]) -> dict:
     device = devices[index % len(devices)]
     res = {"name": job.name, "returncode": None, "device": device, "elapsed_s": 0.0, "error": ""}
     os.makedirs(job.run_dir, exist_ok=True)
-    with open(os.path.join(job.run_dir, LOCK), "a") as lock:
+    busy = busy_reason(job.run_dir)
+    if busy:  # (one that starts after this check is refused by the training's own lock)
+        res["error"] = busy
+        return res
+    with open(os.path.join(job.run_dir, LOG), "a", encoding="utf-8") as log:
+        log.write(f"=== {time.strftime('%Y-%m-%d %H:%M:%S')} rl.sweep on {device}: "
+                  f"{shlex.join(job.command)}\n")
+        log.flush()
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(job.command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                cwd=job.cwd, env=device_env(device), preexec_fn=die_with_parent())
+        _CHILDREN[proc.pid] = proc
         try:
-            fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            res["error"] = f"another process is training in {job.run_dir} (holds {LOCK})"
-            return res
-        with open(os.path.join(job.run_dir, LOG), "a", encoding="utf-8") as log:
-            log.write(f"=== {time.strftime('%Y-%m-%d %H:%M:%S')} rl.sweep on {device}: "
-                      f"{shlex.join(job.command)}\n")
-            log.flush()
-            t0 = time.perf_counter()
-            # the child inherits the locked descriptor: the lock lives as long as the training
-            proc = subprocess.Popen(job.command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                    cwd=job.cwd, env=device_env(device), pass_fds=(lock.fileno(),))
-            _CHILDREN[proc.pid] = proc
-            try:
-                rc = proc.wait()
-            finally:
-                _CHILDREN.pop(proc.pid, None)
-            res.update(returncode=rc, elapsed_s=time.perf_counter() - t0)
-            log.write(f"=== exit status {rc} after {res['elapsed_s']:.1f} s\n")
+            rc = proc.wait()
+        finally:
+            _CHILDREN.pop(proc.pid, None)
+        res.update(returncode=rc, elapsed_s=time.perf_counter() - t0)
+        log.write(f"=== exit status {rc} after {res['elapsed_s']:.1f} s\n")
     return res
+
+
+def die_with_parent():
+    """A ``preexec_fn`` that makes the child get SIGTERM (rl.train: checkpoint, exit 143) when
+    the process that started it dies, however (SIGKILL of the sweep, hence of its Dask workers,
+    included): Linux ``PR_SET_PDEATHSIG``; None (no such guard) elsewhere."""
+    if not sys.platform.startswith("linux"):
+        return None
+    import ctypes
+
+    prctl, parent = ctypes.CDLL(None, use_errno=True).prctl, os.getpid()
+
+    def arm() -> None:
+        prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
+        if os.getppid() != parent:  # the parent died before the guard was set
+            os.kill(os.getpid(), signal.SIGTERM)
+    return arm
 
 
 def _stop_children() -> int:
@@ -647,10 +631,27 @@ def parse_sweep(argv: list[str]) -> Sweep:
 
 
 def run_sweep(sw: Sweep) -> int:
-    """Plan, run, summarise; the exit status (0 all done, 1 otherwise, 130/143 stopped)."""
-    from tqdm import tqdm
+    """Plan, run, summarise, holding the lock of the sweep folder (not for a dry run); the exit
+    status (0 all done, 1 otherwise, 130/143 stopped).  RunFolderError, OutputPathError: a bad
+    ``--out`` or path in it; LockError: another sweep runs in it."""
+    from gaitopt.atomic import check_output_path
+    from gaitopt.locks import output_lock
 
     out = os.path.abspath(sw.out)
+    if sw.dry_run:
+        return _plan_and_run(sw, out)
+    check_out_dir(out)  # every path the sweep and its trainings write, before anything starts
+    for p in sw.points if os.path.isdir(out) else ():  # (a new --out holds nothing to check)
+        check_out_dir(os.path.join(out, p.name), "run folder", run=True, also=(LOG,))
+    os.makedirs(out, exist_ok=True)
+    check_output_path(os.path.join(out, SUMMARY), "summary")
+    with output_lock(out, "sweep"):
+        return _plan_and_run(sw, out)
+
+
+def _plan_and_run(sw: Sweep, out: str) -> int:
+    from tqdm import tqdm
+
     run_dirs = {p.name: os.path.join(out, p.name) for p in sw.points}
     states = {p.name: run_state(run_dirs[p.name], sw.preset, p, sw.iterations) for p in sw.points}
     jobs = []
@@ -665,7 +666,6 @@ def run_sweep(sw: Sweep) -> int:
             what = shlex.join(cmds[p.name]) if p.name in cmds else st.reason or f"{st.done} iterations done"
             print(f"{p.name}: {st.action}: {what}")
         return 0
-    os.makedirs(out, exist_ok=True)
     bar = tqdm(total=len(sw.points), initial=len(sw.points) - len(jobs), desc="sweep", unit="run",
                disable=not sw.progress, dynamic_ncols=True, file=sys.stderr)
     failed = []
@@ -725,10 +725,13 @@ def next_commands(out: str, points) -> list[str]:
 
 
 def main(argv=None) -> int:
+    from gaitopt.atomic import OutputPathError
+    from gaitopt.locks import LockError
+
     sw = parse_sweep(sys.argv[1:] if argv is None else argv)
     try:
         return run_sweep(sw)
-    except OSError as exc:
+    except (LockError, RunFolderError, OutputPathError, OSError) as exc:
         print(f"{PROG}: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
         return 2
 

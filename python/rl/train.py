@@ -5,13 +5,15 @@
                        [--rsi P] [--auto-balance [--balance-tracking TERMS]] [--no-randomization]
                        [--backend mujoco|warp] [--device cpu|cuda|cuda:K]
 
-Writes under ``--out``: ``config.json``, ``checkpoints/last.pt`` (atomic, every
-``--save-interval`` iterations and at the end; plain tensors/numbers, loadable
-with ``weights_only=True``), TensorBoard logs in ``tb/``, and the exported
+Writes under ``--out``: ``config.json`` (sealed), ``checkpoints/last.pt`` (atomic, every
+``--save-interval`` iterations and at the end; self-checking, holding the run config, see
+``rl.checkpoint``), TensorBoard logs in ``tb/``, and the exported
 policy in ``policy/`` (see ``rl.policy``).  ``--resume`` continues from
 ``checkpoints/last.pt`` after a kill; SIGTERM makes it finish the iteration, save, export
 and exit 143 (the environments restart from fresh
 episodes; networks, optimiser, iteration, balancer and RNG streams are restored).
+A training holds the lock of ``--out`` (``gaitopt.locks``) for its whole life: a second one
+into the same folder is refused, naming the first.
 """
 
 from __future__ import annotations
@@ -28,10 +30,10 @@ import time
 from dataclasses import replace
 
 from gaitopt.provenance import git_commit, machine
+from rl.checkpoint import (CHECKPOINT, RUN_CONFIG, RunFolderError, check_out_dir, check_resume, load_checkpoint,
+                           save_checkpoint)
 from rl.config import TrainConfig, apply_preset, check_terms, check_tracking_terms, default_config, to_dict, with_overrides
 from rl.presets import RECIPES, PresetError, preset_names
-
-CHECKPOINT = os.path.join("checkpoints", "last.pt")
 
 
 class TrainError(RuntimeError):
@@ -128,6 +130,21 @@ def _rng_state(env):
 
 def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_when_walks: bool = False,
           max_wall_s: float | None = None, confirm_walk=None) -> dict:
+    """:func:`_train` holding the lock of ``cfg.out`` (TrainError: bad folder, held, corrupt files)."""
+    from gaitopt.integrity import IntegrityError
+    from gaitopt.locks import LockError, output_lock
+
+    try:
+        check_out_dir(cfg.out, run=True)  # every path the run writes, before any work
+        os.makedirs(cfg.out, exist_ok=True)
+        with output_lock(cfg.out, "training run"):
+            return _train(cfg, resume, progress, stop_when_walks, max_wall_s, confirm_walk)
+    except (LockError, IntegrityError, RunFolderError) as exc:
+        raise TrainError(str(exc)) from None
+
+
+def _train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_when_walks: bool = False,
+           max_wall_s: float | None = None, confirm_walk=None) -> dict:
     """Run PPO; returns a summary dict (iterations, mean reward, out dir, policy dir, walking tests).
 
     Every ``cfg.walk_test_interval`` iterations the walking test (rl.walktest) runs on the
@@ -144,9 +161,10 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
     from torch.utils.tensorboard import SummaryWriter
     from tqdm import tqdm
 
+    from gaitopt.integrity import write_sealed_json
     from rl.balance import RewardBalancer
     from rl.env import HumanoidEnv
-    from rl.policy import atomic_torch_save, atomic_write_json, export_policy
+    from rl.policy import export_policy
     from rl.vecenv import RslRlVecEnv
     from rl.walktest import MujocoWalkTest, policy_actor
 
@@ -154,20 +172,16 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
     ckpt_path = os.path.join(out, CHECKPOINT)
     if resume and not os.path.isfile(ckpt_path):
         raise TrainError(f"--resume: no checkpoint at {ckpt_path}")
-    if not resume and os.path.isfile(ckpt_path):
+    if not resume and os.path.lexists(ckpt_path):
         raise TrainError(f"{out} already holds a run (checkpoint {ckpt_path}); use --resume or another --out")
+    ck = None
+    if resume:  # verified (IntegrityError naming the file) and compared before any work
+        ck, header = load_checkpoint(ckpt_path, map_location="cpu")
+        note = check_resume(out, header["config"], to_dict(cfg))
+        if note:
+            print(f"python -m rl.train: {note}", file=sys.stderr)
     os.makedirs(os.path.join(out, "checkpoints"), exist_ok=True)
-    cfg_path = os.path.join(out, "config.json")
-    if resume and os.path.isfile(cfg_path):
-        with open(cfg_path, encoding="utf-8") as f:
-            saved = json.load(f)
-        for key, now, was in (("preset", cfg.env.rewards.preset, saved["env"]["rewards"]["preset"]),
-                              ("num_envs", cfg.env.num_envs, saved["env"]["num_envs"]),
-                              ("pd_hz", cfg.env.control.pd_hz, saved["env"]["control"]["pd_hz"]),
-                              ("recipe", cfg.recipe, saved.get("recipe", "paper"))):
-            if was != now:
-                raise TrainError(f"--resume: the run in {out} used {key}={was}, not {now}")
-    atomic_write_json(to_dict(cfg), cfg_path)
+    write_sealed_json(os.path.join(out, RUN_CONFIG), to_dict(cfg))
 
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, cfg.torch_threads))
@@ -178,9 +192,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
     balancer = RewardBalancer(cfg.env.balance, dict(cfg.env.rewards.weights))
     start = 0
     wall_before = 0.0  # training wall-clock of earlier sittings [s]
-    if resume:
-        ck = torch.load(ckpt_path, map_location=venv.device, weights_only=True)
-        alg.load(ck["alg"], None, strict=True)
+    if ck is not None:
+        try:
+            alg.load(ck["alg"], None, strict=True)
+        except (RuntimeError, KeyError, ValueError) as exc:  # e.g. another robot's joints
+            msg = f"--resume: the networks in {ckpt_path} do not fit this run ({exc})"
+            raise TrainError(msg.splitlines()[0]) from None
         if cfg.ppo.schedule == "fixed":  # the configured rate (--learning-rate), not the saved one
             for group in alg.optimizer.param_groups:
                 group["lr"] = cfg.ppo.learning_rate
@@ -203,11 +220,12 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
         return wall_before + time.perf_counter() - t_start
 
     def save(it: int) -> None:
-        atomic_torch_save({
+        w = wall()
+        save_checkpoint(ckpt_path, {
             "alg": alg.save(), "iteration": it, "balancer": balancer.state_dict(),
             "weights": dict(env.weights), "env_rng": _rng_state(env), "torch_rng": torch.get_rng_state(),
-            "command_level": env.command_level, "wall_s": wall(),
-        }, ckpt_path)
+            "command_level": env.command_level, "wall_s": w,
+        }, to_dict(cfg), iteration=it, wall_s=w)
 
     walk_test = MujocoWalkTest(cfg.env, cfg.walk_test, robot=env.robot, library=env.library) if cfg.walk_test_interval > 0 else None
     walk_csv = os.path.join(out, "walktest.csv")
@@ -431,8 +449,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--rsi must be in [0, 1], got {a.rsi}")
     if a.library is not None and not os.path.isfile(a.library):
         p.error(f"--library {a.library!r}: no such file")
-    if a.learning_rate is not None and not a.learning_rate > 0:
-        p.error(f"--learning-rate must be > 0, got {a.learning_rate}")
+    if a.learning_rate is not None and not 0 < a.learning_rate < float("inf"):
+        p.error(f"--learning-rate must be > 0 and finite, got {a.learning_rate}")
     try:
         a.weight = parse_weights(a.weight)
     except ValueError as exc:
@@ -461,6 +479,8 @@ def parse_weights(items: list[str] | None) -> dict[str, float] | None:
             sep = ""
         if not sep or not name.strip():
             raise ValueError(f"--weight {item!r}: expected TERM=NUMBER")
+        if out[name.strip()] != out[name.strip()] or abs(out[name.strip()]) == float("inf"):
+            raise ValueError(f"--weight {item!r}: not a finite number")
     check_terms(out)
     return out
 
@@ -494,6 +514,8 @@ def main(argv=None) -> int:
     a = parse_args(argv)
     try:
         cfg = config_from_args(a)
+        if a.out is None:  # the default runs/<preset>: its parent is the toolkit's own
+            os.makedirs(os.path.dirname(cfg.out), exist_ok=True)
         summary = train(cfg, resume=a.resume, progress=not a.no_progress)
     except KeyboardInterrupt:  # a second Ctrl-C, or one before training started
         print("interrupted; resume from the last saved checkpoint with --resume", file=sys.stderr)

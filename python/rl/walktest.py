@@ -189,7 +189,6 @@ def main(argv=None) -> int:
     """``python -m rl.walktest --policy DIR``: the walking test in MuJoCo (exit 0 walks, 1 not, 2 bad input)."""
     import argparse
     import json
-    import os
     import sys
 
     p = argparse.ArgumentParser(prog="python -m rl.walktest", description="The walking test in MuJoCo.")
@@ -198,20 +197,22 @@ def main(argv=None) -> int:
     p.add_argument("--library", default=None, help="gait library for the clock (default: policy.json's)")
     p.add_argument("--json", default=None, help="write the result as JSON here")
     a = p.parse_args(argv)
+    from gaitopt.atomic import OutputPathError, atomic_path, check_output_path
     from rl.policy import PolicyError, load_policy
 
-    try:
+    try:  # the output path, policy.json and every file it lists (load_policy), before the test runs
+        if a.json:
+            check_output_path(a.json, "--json")
         pol = load_policy(a.policy)
         wt = MujocoWalkTest(env_config_for_policy(pol.metadata, a.robot, a.library))
-    except (PolicyError, OSError, ValueError) as exc:
+    except (PolicyError, OutputPathError, OSError, ValueError) as exc:
         print(f"python -m rl.walktest: error: {str(exc).splitlines()[0]}", file=sys.stderr)
         return 2
     res = wt.run(policy_actor(pol))
     print(res.table())
     if a.json:
-        with open(a.json + ".tmp", "w", encoding="utf-8") as f:
+        with atomic_path(a.json) as tmp, open(tmp, "w", encoding="utf-8") as f:
             json.dump(res.as_dict(), f, indent=1)
-        os.replace(a.json + ".tmp", a.json)
     return 0 if res.walks else 1
 
 

@@ -12,6 +12,7 @@ import pytest
 from eval import EvalError
 from eval.controllers.policy import PolicyController, observation_from_state
 from eval.sim import RobotState
+from gaitopt.integrity import write_sealed_json
 
 
 def test_observation_pybullet_equals_mujoco(sim, robot):
@@ -54,7 +55,7 @@ def _mutated(src, tmp_path, name, fn):
     shutil.copytree(src, dst)
     meta = json.loads((dst / "policy.json").read_text())
     fn(meta)
-    (dst / "policy.json").write_text(json.dumps(meta))
+    write_sealed_json(dst / "policy.json", meta)  # a policy made so, not a corrupted one
     return str(dst)
 
 
@@ -151,3 +152,64 @@ def test_labels_and_video_file_names(tmp_path):
     assert controller_label("stand") == "stand"
     assert _file_part("runs/gait1/policy") == "runs_gait1_policy"
     assert "/" not in _file_part("../a b/c") and _file_part("") == "controller"
+
+
+def _flipped(src, tmp_path, name):
+    """A copy of the policy directory ``src`` with 64 bytes of ``name`` flipped."""
+    dst = tmp_path / f"flip_{name}"
+    shutil.copytree(src, dst)
+    data = bytearray((dst / name).read_bytes())
+    for i in range(len(data) // 2, min(len(data) // 2 + 64, len(data))):
+        data[i] ^= 0x5A
+    (dst / name).write_bytes(bytes(data))
+    return dst
+
+
+@pytest.mark.parametrize("name", ["policy.ts", "policy.onnx", "actor.pt"])
+def test_corrupt_policy_file_is_refused_by_every_backend(zero_policy, robot, tmp_path, name):
+    """One corrupt file in a policy directory: every backend refuses it, naming the file (the
+    walking tests and the benchmark's torchscript / onnx trials never run on it)."""
+    d = _flipped(zero_policy, tmp_path, name)
+    want = f"policy {str(d)!r}: {d / name}: sha256 differs from the one in {d / 'policy.json'} (corrupted or replaced)"
+    for backend in ("weights", "torchscript", "onnx"):
+        with pytest.raises(EvalError) as ei:
+            PolicyController(str(d), robot, backend=backend)
+        assert str(ei.value) == want
+
+
+def test_corrupt_policy_ts_refused_by_eval_walktest_and_benchmark(zero_policy, tmp_path):
+    d = _flipped(zero_policy, tmp_path, "policy.ts")
+    env = dict(os.environ, PYTHONPATH=os.path.join(os.path.dirname(__file__), "..", "..", "python"))
+    r = subprocess.run([sys.executable, "-m", "eval.walktest", "--policy", str(d)], capture_output=True, text=True,
+                       env=env, timeout=120)
+    assert r.returncode == 2 and r.stdout == "" and len(r.stderr.strip().splitlines()) == 1
+    assert f"{d / 'policy.ts'}: sha256 differs from the one in {d / 'policy.json'}" in r.stderr
+    r = _cli("--policy", str(d), "--runtime", "torchscript", "--quick", "--experiments", "walk", "--no-progress",
+             "--out", str(tmp_path / "rep"))
+    assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert f"{d / 'policy.ts'}: sha256 differs" in r.stderr
+    assert not (tmp_path / "rep" / "results.json").exists()
+
+
+def test_edited_policy_json_is_refused(zero_policy, robot, tmp_path):
+    from eval.controllers.policy import read_metadata
+
+    dst = tmp_path / "edited"
+    shutil.copytree(zero_policy, dst)
+    meta = json.loads((dst / "policy.json").read_text())
+    meta["control"]["action_scale"] = 2.5  # by hand, without resealing
+    (dst / "policy.json").write_text(json.dumps(meta))
+    for load in (read_metadata, lambda d: PolicyController(d, robot)):
+        with pytest.raises(EvalError) as ei:
+            load(str(dst))
+        assert str(ei.value) == f"policy {str(dst)!r}: {dst / 'policy.json'}: content does not match its hash " \
+                                "(edited or corrupted)"
+
+
+def test_eval_walktest_output_is_checked_before_the_test_runs(zero_policy, tmp_path, capsys):
+    from eval.walktest import main as walktest_main
+
+    assert walktest_main(["--policy", zero_policy, "--json", str(tmp_path)]) == 2
+    cap = capsys.readouterr()
+    assert cap.out == "" and cap.err.strip() == f"python -m eval.walktest: error: --json {tmp_path} is a directory; " \
+                                                "give a file name"

@@ -55,3 +55,41 @@ def test_missing_run_is_a_clear_error(tmp_path, capsys):
     assert "no TensorBoard logs" in err and "Traceback" not in err
     with pytest.raises(curves.CurvesError):
         curves.read_scalars(tmp_path)
+
+
+def test_steps_per_iteration_checks_a_sealed_config(tmp_path):
+    from gaitopt.integrity import write_sealed_json
+
+    assert curves.steps_per_iteration(tmp_path) is None  # no config.json: iterations only
+    cfg = tmp_path / "config.json"
+    write_sealed_json(cfg, {"env": {"num_envs": 8}, "ppo": {"num_steps_per_env": 24}})
+    assert curves.steps_per_iteration(tmp_path) == 192
+    cfg.write_text(cfg.read_text().replace('"num_envs": 8', '"num_envs": 80'))  # edited by hand
+    with pytest.raises(curves.CurvesError) as ei:
+        curves.steps_per_iteration(tmp_path)
+    assert str(ei.value) == f"{cfg}: content does not match its hash (edited or corrupted)"
+
+
+def test_outputs_that_two_runs_share_or_that_are_folders_are_refused_first(tmp_path, capsys):
+    """Two runs of one name would write one figure (the second silently replacing the first):
+    refused before anything is written, as a figure path that is a folder and an -o that is a file."""
+    a, b = tmp_path / "a" / "seed1", tmp_path / "b" / "seed1"
+    for run in (a, b):
+        _write(str(run), range(3), float)
+    out = tmp_path / "out"
+    assert curves.main([str(a), str(b), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == f"python -m rl.curves: error: runs {a} and {b} are both named seed1: both would write " \
+                  f"{out / 'seed1.png'}; plot them into separate -o folders"
+    assert not out.exists()
+    (out / "seed1.csv").mkdir(parents=True)
+    assert curves.main([str(a), "--out", str(out), "--csv"]) == 2
+    assert capsys.readouterr().err.strip() == f"python -m rl.curves: error: {out / 'seed1.csv'} is a folder, " \
+                                              f"where the output of {a} goes"
+    assert sorted(p.name for p in out.iterdir()) == ["seed1.csv"]  # no figure written before the refusal
+    (tmp_path / "file").write_text("x")
+    assert curves.main([str(a), "--out", str(tmp_path / "file")]) == 2
+    assert capsys.readouterr().err.strip() == \
+        f"python -m rl.curves: error: -o {tmp_path / 'file'}: exists and is not a folder"
+    assert curves.main([str(a), "--out", str(out)]) == 0 and (out / "seed1.png").read_bytes()[:4] == b"\x89PNG"
+    assert sorted(p.name for p in out.iterdir()) == ["seed1.csv", "seed1.png"]  # no temporary file left

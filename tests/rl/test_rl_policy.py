@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import torch
 
+from gaitopt.integrity import write_sealed_json
 from rl.policy import PolicyError, load_policy, load_torchscript
 
 
@@ -50,9 +51,13 @@ def test_loader_refuses_tampered_weights(tiny_run, tmp_path):
         f.write(b"junk")
     with pytest.raises(PolicyError, match="sha256"):
         load_policy(str(dst))
+    shutil.copy2(os.path.join(src, "actor.pt"), dst / "actor.pt")
     meta = json.loads((dst / "policy.json").read_text())
     meta["version"] = 99
-    (dst / "policy.json").write_text(json.dumps(meta))
+    (dst / "policy.json").write_text(json.dumps(meta))  # edited: no longer matches its own hash
+    with pytest.raises(PolicyError, match="policy.json: content does not match its hash"):
+        load_policy(str(dst))
+    write_sealed_json(dst / "policy.json", meta)  # sealed again: a policy of another version
     with pytest.raises(PolicyError, match="not an rl-policy"):
         load_policy(str(dst))
 
@@ -113,3 +118,29 @@ def test_shipped_policy_is_complete_and_walked(name, robot):
     assert pb["walks"] is True and len(pb["commands"]) == 6 and all(c["passed"] for c in pb["commands"])
     for name_ in ("README.md", "config.json", "curves.png"):
         assert os.path.getsize(os.path.join(d, name_)) > 0
+
+
+SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                       "robots", "humanoid23", "policies")
+
+
+@pytest.mark.parametrize("name", ["gait1", "gait2", "gait2-auto", "gait3"])
+def test_shipped_policies_pass_every_loader(name, tmp_path):
+    """The committed policies (exported before policy.json was sealed) still load: their files
+    match the sha256 in policy.json; one flipped byte in a copy is refused all the same."""
+    from rl.policy import onnx_path, read_policy_json
+
+    d = os.path.join(SHIPPED, name)
+    with open(os.path.join(d, "policy.json"), encoding="utf-8") as f:
+        assert "sha256" not in json.load(f)  # unsealed
+    pol = load_policy(d)
+    obs = np.zeros((1, pol.metadata["num_obs"]), np.float32)
+    np.testing.assert_allclose(load_torchscript(d)(torch.from_numpy(obs)).detach().numpy(), pol(obs), atol=1e-5)
+    assert onnx_path(d) == os.path.join(d, "policy.onnx") and read_policy_json(d)["preset"] == name.split("-")[0]
+    bad = tmp_path / name
+    shutil.copytree(d, bad)
+    data = bytearray((bad / "policy.onnx").read_bytes())
+    data[len(data) // 2] ^= 0x01
+    (bad / "policy.onnx").write_bytes(bytes(data))
+    with pytest.raises(PolicyError, match=f"^{bad / 'policy.onnx'}: sha256 differs from the one in "):
+        load_policy(str(bad))

@@ -8,9 +8,8 @@ import yaml
 from rl.presets import PresetError, needs_library, preset_names, preset_weights
 
 _REPO = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
-# the paper's numbers: the copy in the repo, else shared/ beside the checkout
-TABLES = next((p for p in (os.path.join(_REPO, "docs", "paper", "tables.yaml"),
-                           os.path.join(_REPO, "..", "shared", "paper", "tables.yaml")) if os.path.isfile(p)), "")
+# the paper's numbers: the repository's one copy, package data of eval (eval.paper)
+TABLES = os.path.join(_REPO, "python", "eval", "data", "paper_tables.yaml")
 
 
 def test_unknown_preset():
@@ -23,7 +22,6 @@ def test_presets_need_library():
     assert not needs_library(preset_weights("gait3"))
 
 
-@pytest.mark.skipif(not os.path.isfile(TABLES), reason="paper tables.yaml not present")
 def test_presets_match_paper_table_ii():
     with open(TABLES) as f:
         table = yaml.safe_load(f)["rewards"]

@@ -3,18 +3,21 @@ devices, locks), walking-test summary, a real two-run sweep end to end (skip and
 re-runs), CLI errors."""
 
 import csv
-import fcntl
 import json
 import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
+import time
 
 import pytest
 import torch
 
+from gaitopt.locks import output_lock
 from rl import sweep as S
+from rl.checkpoint import load_checkpoint
 from rl.sweep import Job, Point, RunState
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -120,7 +123,7 @@ def test_sweep_end_to_end(swept):
         assert float(row["wall_s"]) > 0 and math.isfinite(float(row["mean_step_reward"]))
         assert row["walk_pass_fraction"] == "" and row["walked_at_iteration"] == ""  # --walk-test-every 0
         run = out / name
-        assert torch.load(run / "checkpoints" / "last.pt", weights_only=True)["iteration"] == 1
+        assert load_checkpoint(run / "checkpoints" / "last.pt")[0]["iteration"] == 1
         cfg = json.loads((run / "config.json").read_text())
         assert cfg["seed"] == int(row["seed"]) == int(name[4:]) and cfg["env"]["num_envs"] == 8  # pass-through
         log = (run / "sweep.log").read_text()
@@ -157,7 +160,7 @@ def test_rerun_with_more_iterations_resumes(swept, tmp_path):
     row = read_summary(out)["seed1"]
     assert (row["action"], row["status"], row["iterations"]) == ("resume", "done", "3")
     assert float(row["wall_s"]) > float(read_summary(swept[0])["seed1"]["wall_s"])  # all sittings
-    assert torch.load(out / "seed1" / "checkpoints" / "last.pt", weights_only=True)["iteration"] == 2
+    assert load_checkpoint(out / "seed1" / "checkpoints" / "last.pt")[0]["iteration"] == 2
     headers = [ln for ln in (out / "seed1" / "sweep.log").read_text().splitlines() if ln.startswith("=== 20")]
     assert len(headers) == 2 and "--resume" not in headers[0] and "--iterations 3 --resume" in headers[1]
 
@@ -190,17 +193,28 @@ def test_run_state_and_commands(swept, tmp_path):
     st = S.run_state(d, "gait3", p1, 2)
     assert st.action == "export" and "--resume" in S.train_command("gait3", p1, d, 2, [], st)
 
-    with open(os.path.join(d, S.LOCK), "a") as fh:  # a training (of another sweep) in there
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    with output_lock(d, "training run"):  # a training (a hand-started rl.train, another sweep's) in there
         st = S.run_state(d, "gait3", p1, 2)
         assert st.action == "busy" and S.train_command("gait3", p1, d, 2, [], st) is None
+        assert f"another process is training in {d} (pid {os.getpid()} on " in st.reason
     assert S.run_state(d, "gait3", p1, 2).action == "export"  # released
 
+    os.remove(os.path.join(d, "config.json"))  # the run's config comes from its checkpoint
+    assert S.run_state(d, "gait3", p1, 2).action == "export"
+    assert S.run_state(d, "gait3", Point(2), 2).action == "refuse"
+
     ck = os.path.join(d, "checkpoints", "last.pt")
+    with open(ck, "rb") as f:
+        data = bytearray(f.read())
+    data[-200] ^= 0xFF  # one flipped byte in the training state
+    with open(ck, "wb") as f:
+        f.write(bytes(data))
+    st = S.run_state(d, "gait3", p1, 2)
+    assert st.action == "refuse" and st.reason == f"{ck}: checkpoint payload does not match its sha256 (corrupted)"
     with open(ck, "wb") as f:
         f.write(b"not a checkpoint")
     st = S.run_state(d, "gait3", p1, 2)
-    assert st.action == "refuse" and "unreadable checkpoint" in st.reason
+    assert st.action == "refuse" and st.reason == f"{ck}: not an rl.train checkpoint"
 
     os.remove(ck)  # config.json, tb/ of a sitting killed before its first checkpoint
     st = S.run_state(d, "gait3", p1, 2)
@@ -228,12 +242,12 @@ def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
             _fake(tmp_path / "seed4", 0, "never printed")]
     os.makedirs(tmp_path / "seed4")
     seen = []
-    with open(tmp_path / "seed4" / S.LOCK, "a") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    with output_lock(tmp_path / "seed4", "training run"):
         res = S.run_jobs(jobs, 2, ["cuda:0", "cuda:1"], on_done=lambda job, r: seen.append(job.name))
     assert sorted(seen) == sorted(res) == ["seed1", "seed2", "seed3", "seed4"]
     assert [res[n]["returncode"] for n in ("seed1", "seed2", "seed3", "seed4")] == [2, 0, 0, None]
-    assert "holds sweep.lock" in res["seed4"]["error"] and not (tmp_path / "seed4" / S.LOG).exists()
+    assert f"is training in {tmp_path / 'seed4'} (pid {os.getpid()} on " in res["seed4"]["error"]
+    assert not (tmp_path / "seed4" / S.LOG).exists()
     assert {res["seed1"]["device"], res["seed2"]["device"]} == {"cuda:0", "cuda:1"}
     for n in ("seed1", "seed2", "seed3"):
         log = (tmp_path / n / S.LOG).read_text()
@@ -281,6 +295,87 @@ def test_walktest_columns_and_atomic_summary(swept, tmp_path):
     assert "| seed1 | 1 | skip | 2 |" in table and "| 1.00 | 2 | done |" in table
 
 
+def test_second_sweep_into_one_folder_is_refused(tmp_path):
+    """A sweep holds the lock of its folder: another one is refused before anything, naming it;
+    a bad --out is refused before anything too."""
+    out = tmp_path / "s"
+    out.mkdir()
+    with output_lock(out, "sweep"):
+        r = sweep_cli(out, "--iterations", "1", "--", *TINY)
+    assert r.returncode == 2 and r.stdout == "" and "Traceback" not in r.stderr
+    assert r.stderr.strip().splitlines() == [r.stderr.strip()]
+    assert f"sweep {out} is in use by pid {os.getpid()} on " in r.stderr
+    assert sorted(p.name for p in out.iterdir()) == [".lock"]  # nothing planned, nothing written
+    (tmp_path / "file").write_text("x")
+    for bad, msg in ((tmp_path / "file", "exists and is not a folder"),
+                     (tmp_path / "no" / "s", "does not exist")):
+        r = sweep_cli(bad, "--iterations", "1", "--", *TINY)
+        assert r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "no").exists() and (tmp_path / "file").read_text() == "x"
+
+
+@pytest.mark.parametrize("case", ["run folder is a file", "policy is a file", "summary is a folder"])
+def test_bad_paths_in_the_sweep_folder_are_refused_before_anything(tmp_path, capsys, case):
+    """Every path the sweep and its trainings write is checked first: no training fails at its
+    export, no sweep at its summary, after the work."""
+    out = tmp_path / "s"
+    bad = {"run folder is a file": out / "seed2", "policy is a file": out / "seed1" / "policy",
+           "summary is a folder": out / "summary.csv"}[case]
+    bad.parent.mkdir(parents=True, exist_ok=True)
+    bad.mkdir() if case == "summary is a folder" else bad.write_text("mine")
+    rc = S.main(["--preset", "gait3", "--out", str(out), "--seeds", "1", "2", "--iterations", "1", "--no-progress",
+                 "--", *TINY])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and len(err.splitlines()) == 1 and "Traceback" not in err
+    assert err == "python -m rl.sweep: error: " + {
+        "run folder is a file": f"run folder {bad}: exists and is not a folder",
+        "policy is a file": f"run folder {out / 'seed1'}: {bad} exists and is not a folder",
+        "summary is a folder": f"summary {bad} is a directory; give a file name"}[case]
+    assert not (out / ".lock").exists() and not (out / "seed1" / "checkpoints").exists()
+
+
+def test_trainings_die_with_a_killed_sweep(tmp_path):
+    """kill -9 of the sweep: its Dask workers go, and their trainings get SIGTERM (they save a
+    whole checkpoint and exit) instead of training on, unowned; the sweep's lock is left stale."""
+    from gaitopt.locks import holder, is_locked, lock_file_of
+
+    out = tmp_path / "k"
+    env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
+    sweep = subprocess.Popen([sys.executable, "-m", "rl.sweep", "--preset", "gait3", "--out", str(out), "--no-progress",
+                              "--iterations", "100000", "--", *TINY], stdout=subprocess.DEVNULL,
+                             stderr=subprocess.DEVNULL, env=env, cwd=REPO)
+    run, training = out / "seed1", None
+    try:
+        deadline = time.monotonic() + 120
+        while not (run / "checkpoints" / "last.pt").is_file() or not is_locked(run):  # it trains
+            assert time.monotonic() < deadline and sweep.poll() is None
+            time.sleep(0.2)
+        training = holder(lock_file_of(run))["pid"]
+        assert training != sweep.pid and f"--out {run}" in holder(lock_file_of(run))["command"]
+        sweep.kill()
+        sweep.wait(timeout=30)
+        deadline = time.monotonic() + 60
+        while is_locked(run):  # the training has ended (its lock is released with its last descriptor)
+            assert time.monotonic() < deadline, f"training {training} outlived its sweep"
+            time.sleep(0.2)
+    finally:
+        if sweep.poll() is None:
+            sweep.kill()
+            sweep.wait()
+        if training is not None and is_locked(run):  # a failed test leaves no orphan training behind
+            os.kill(training, signal.SIGKILL)
+    log = (run / S.LOG).read_text()
+    assert "python -m rl.train: stopped by SIGTERM after " in log  # the guard's signal: it checkpointed
+    assert "=== exit status" not in log  # its worker was gone: nobody waited for it
+    done = load_checkpoint(run / "checkpoints" / "last.pt")[0]["iteration"] + 1
+    assert S.run_state(str(run), "gait3", Point(1), done + 1).action == "resume"
+    assert holder(lock_file_of(out))["pid"] == sweep.pid and not is_locked(out)  # stale: the next sweep takes it
+    said = []
+    with output_lock(out, "sweep", on_stale=said.append):
+        pass
+    assert len(said) == 1 and said[0].startswith(f"taking over the stale lock of {out} left by pid {sweep.pid} on ")
+
+
 def test_format_wall():
     assert [S.format_wall(s) for s in (None, 42.4, 750.0, 11520.0)] == ["", "42 s", "12.5 min", "3.2 h"]
 
@@ -294,6 +389,7 @@ def test_next_commands_benchmark_the_runs_and_a_weight_sweep_gets_its_tradeoff()
     assert len(cmds) == 2
     a = parse_args(shlex.split(cmds[0])[3:])  # the benchmark's own parser takes it
     assert a.policy == ["runs/sw/*/policy"] and a.controller == ["qp"] and a.out == "runs/sw_report"
-    assert "push" in a.experiments and "walk" in a.experiments
+    exps = [e for item in a.experiments for e in item.split(",")]  # "push,walk" or "push walk": both are taken
+    assert "push" in exps and "walk" in exps
     assert shlex.split(cmds[1])[3:6] == ["runs/sw_report/results.json", "--term", "imitation_joints"]
     assert S.next_commands("runs/sw", S.expand_grid([1, 2], [])) == cmds[:1]  # seeds only: no trade-off

@@ -1,6 +1,5 @@
 """Training: a tiny PPO run end to end, resume, determinism, CLI errors."""
 
-import json
 import os
 import subprocess
 import sys
@@ -9,6 +8,8 @@ import numpy as np
 import pytest
 import torch
 
+from gaitopt.integrity import read_sealed_json
+from rl.checkpoint import load_checkpoint
 from rl.config import with_overrides
 from rl.policy import load_policy
 from rl.train import TrainError, main, train
@@ -20,10 +21,11 @@ def test_tiny_run_end_to_end(tiny_run):
     out, summary = tiny_run
     assert summary["iterations"] == 2 and np.isfinite(summary["mean_step_reward"])
     assert (out / "checkpoints" / "last.pt").is_file() and any((out / "tb").iterdir())
-    assert json.loads((out / "config.json").read_text())["env"]["rewards"]["preset"] == "gait2"
-    # checkpoints hold plain data only
-    ck = torch.load(out / "checkpoints" / "last.pt", weights_only=True)
+    assert read_sealed_json(out / "config.json")["env"]["rewards"]["preset"] == "gait2"
+    # checkpoints hold plain data only (loaded with weights_only=True), and the run config
+    ck, header = load_checkpoint(out / "checkpoints" / "last.pt")
     assert ck["iteration"] == 1 and "alg" in ck and ck["weights"]["imitation_joints"] > 0
+    assert header["iteration"] == 1 and header["config"] == read_sealed_json(out / "config.json")
     assert load_policy(summary["policy"]).metadata["iterations"] == 2
 
 
@@ -40,7 +42,7 @@ def test_resume_continues(tiny_run, library_path, tiny_cfg, tmp_path):
     summary = train(tiny("gait2", out, library_path, iterations=3, auto_balance=True), resume=True, progress=False)
     assert summary["iterations"] == 3
     assert (out / "walktest.csv").read_text() == "iteration,samples,walks\n1,64,False\n2,128,False\n"
-    assert torch.load(out / "checkpoints" / "last.pt", weights_only=True)["iteration"] == 2
+    assert load_checkpoint(out / "checkpoints" / "last.pt")[0]["iteration"] == 2
     with pytest.raises(TrainError, match="num_envs"):
         cfg = with_overrides(tiny("gait2", out, library_path, iterations=4), num_envs=16)
         train(cfg, resume=True, progress=False)
@@ -70,9 +72,10 @@ def test_resume_takes_the_new_rate_and_weights(tiny_run, library_path, tiny_cfg,
     cfg = with_overrides(tiny_cfg("gait2", out, library_path, iterations=3, auto_balance=True),
                          learning_rate=1.25e-4, weights={"tracking_ang_vel": 3.5})
     train(cfg, resume=True, progress=False)
-    ck = torch.load(out / "checkpoints" / "last.pt", weights_only=True)
+    ck, header = load_checkpoint(out / "checkpoints" / "last.pt")
     assert [g["lr"] for g in ck["alg"]["optimizer_state_dict"]["param_groups"]] == [1.25e-4]
-    saved = json.loads((out / "config.json").read_text())
+    saved = read_sealed_json(out / "config.json")
+    assert header["config"] == saved  # the checkpoint holds the config of its sitting
     assert saved["ppo"]["learning_rate"] == 1.25e-4
     assert dict(map(tuple, saved["env"]["rewards"]["weights"]))["tracking_ang_vel"] == 3.5
 
@@ -137,6 +140,8 @@ def test_a_pass_counts_only_when_confirmed(tmp_path, tiny_cfg, monkeypatch):
     (["--preset", "gait3", "--weight", "tracking_yaw=2"], "unknown reward term"),
     (["--preset", "gait3", "--weight", "tracking_ang_vel"], "expected TERM=NUMBER"),
     (["--preset", "gait3", "--learning-rate", "-1"], "--learning-rate must be > 0"),
+    (["--preset", "gait3", "--learning-rate", "inf"], "--learning-rate must be > 0 and finite"),
+    (["--preset", "gait3", "--weight", "alive=nan"], "not a finite number"),  # the run config is strict JSON
 ])
 def test_cli_bad_input_one_line_exit_2(args, msg, capsys):
     with pytest.raises(SystemExit) as e:
@@ -184,13 +189,13 @@ def test_signal_checkpoints_exports_and_resumes(tmp_path, sig, rc):
     _, err = p.communicate(timeout=60)
     assert p.returncode == rc, err
     assert f"stopped by {sig}" in err and len(err.strip().splitlines()) == 1
-    done = torch.load(ck, weights_only=True)["iteration"] + 1
+    done = load_checkpoint(ck)[0]["iteration"] + 1
     assert done >= 1 and load_policy(str(out / "policy")).metadata["iterations"] == done
     again = [str(done + 1) if a == "100000" else a for a in cmd] + ["--resume"]
     r = subprocess.run(again, capture_output=True, text=True,
                        env=env, cwd=REPO, timeout=120)
     assert r.returncode == 0, r.stderr
-    assert torch.load(ck, weights_only=True)["iteration"] == done
+    assert load_checkpoint(ck)[0]["iteration"] == done
 
 
 @pytest.mark.parametrize("mode", ["augment", "loss"])

@@ -8,6 +8,9 @@ velocity body, joints relative to the standing pose).  The phase advances by
 (from the gait library when the policy was trained with one, else the
 constant in ``policy.json``), as in ``rl.env``.
 
+Every backend loads only what ``rl.policy`` has checked: ``policy.json`` (its own hash when
+sealed) and the SHA-256 of every file it lists, whichever file the backend runs; a corrupt
+file is refused with a one-line :class:`~eval.EvalError` naming it.
 Before anything runs, the metadata is checked against the robot and the
 harness; a mismatch is refused with a one-line :class:`~eval.EvalError`:
 robot model hash, joint names / order, number of actions, observation layout
@@ -21,7 +24,6 @@ policy that stands with the 1 kHz loop falls within 3 s).
 
 from __future__ import annotations
 
-import json
 import os
 
 import numpy as np
@@ -33,15 +35,16 @@ BACKENDS = ("weights", "torchscript", "onnx")
 
 
 def read_metadata(policy_dir: str) -> dict:
-    """``policy.json`` of a policy directory (EvalError if absent or not JSON)."""
-    path = os.path.join(policy_dir, "policy.json")
-    if not os.path.isfile(path):
+    """``policy.json`` of a policy directory, checked (rl.policy.read_policy_json; EvalError if
+    absent, not JSON, not matching its hash, or not a policy)."""
+    from rl.policy import PolicyError, read_policy_json
+
+    if not os.path.isfile(os.path.join(policy_dir, "policy.json")):
         raise EvalError(f"policy {policy_dir!r}: no policy.json")
     try:
-        with open(path, encoding="utf-8") as f:
-            return json.load(f)
-    except (OSError, json.JSONDecodeError) as exc:
-        raise EvalError(f"policy {policy_dir!r}: unreadable policy.json ({exc})") from None
+        return read_policy_json(policy_dir)
+    except PolicyError as exc:
+        raise EvalError(f"policy {policy_dir!r}: {exc}") from None
 
 
 def check_metadata(meta: dict, robot, physics_hz: float, where: str = "policy") -> None:
@@ -148,33 +151,30 @@ class PolicyController:
     def _load(self, backend):
         if backend not in BACKENDS:
             raise EvalError(f"unknown policy backend {backend!r} (one of {', '.join(BACKENDS)})")
-        if backend == "weights":
-            from rl.policy import PolicyError, load_policy
+        from rl.policy import PolicyError, load_policy, load_torchscript, onnx_path
 
-            try:
+        try:  # each checks policy.json and every file it lists first
+            if backend == "weights":
                 pol = load_policy(self.dir)
-            except PolicyError as exc:
-                raise EvalError(f"policy {self.dir!r}: {exc}") from None
-            return lambda obs: pol(obs[None])[0]
-        if backend == "torchscript":
-            import warnings
+                return lambda obs: pol(obs[None])[0]
+            if backend == "torchscript":
+                import torch
 
-            import torch
+                mod = load_torchscript(self.dir)
+                mod.eval()
 
-            with warnings.catch_warnings():  # torch 2.13 deprecates jit.load; the file is ours
-                warnings.simplefilter("ignore", DeprecationWarning)
-                mod = torch.jit.load(os.path.join(self.dir, "policy.ts"), map_location="cpu")
-            mod.eval()
-
-            def run(obs):
-                with torch.no_grad():
-                    return mod(torch.as_tensor(obs[None])).numpy()[0]
-            return run
+                def run(obs):
+                    with torch.no_grad():
+                        return mod(torch.as_tensor(obs[None])).numpy()[0]
+                return run
+            path = onnx_path(self.dir)
+        except PolicyError as exc:
+            raise EvalError(f"policy {self.dir!r}: {exc}") from None
         try:
             import onnxruntime as ort  # type: ignore
         except ImportError:
             raise EvalError("the onnx backend needs onnxruntime (pip install onnxruntime)") from None
-        sess = ort.InferenceSession(os.path.join(self.dir, "policy.onnx"), providers=["CPUExecutionProvider"])
+        sess = ort.InferenceSession(path, providers=["CPUExecutionProvider"])
         return lambda obs: sess.run(None, {"obs": obs[None].astype(np.float32)})[0][0]
 
     def _freq(self, command) -> float:

@@ -1,0 +1,245 @@
+"""The files of a training run that a later sitting trusts: the checkpoint, the run config, the folder.
+
+A **checkpoint** (``<run>/checkpoints/last.pt``) is one self-checking file::
+
+    GAITOPT-RL-CHECKPOINT\\n          magic line
+    <8 bytes, big endian>              length of the header
+    <header>                           sealed JSON (gaitopt.integrity.seal): format, version,
+                                       payload_bytes, payload_sha256, iteration, wall_s,
+                                       config (the rl.config.TrainConfig it was made with, as a dict)
+    <payload>                          torch.save of the training state (tensors and numbers only)
+
+:func:`load_checkpoint` checks the header's own hash, the payload's length and sha256 before it
+unpickles anything (``weights_only=True``), and refuses a flipped byte, a truncated, empty or
+foreign file (an unsealed ``torch.save`` of an older rl.train included) with an
+:class:`~gaitopt.integrity.IntegrityError` whose one-line message names the file.
+:func:`read_checkpoint_header` checks the same and returns the header only (what rl.sweep needs).
+
+The **run config** ``<run>/config.json`` is a sealed JSON copy of the config of the latest
+sitting, for people and tools; ``--resume`` compares the command line with the checkpoint's
+config (:func:`config_differences`), never with config.json.
+
+:func:`check_out_dir` validates an output folder before any work starts.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+import struct
+import tempfile
+from typing import Any
+
+from gaitopt.atomic import atomic_path
+from gaitopt.integrity import IntegrityError, canonical_json, seal, sha256_bytes, unseal
+
+__all__ = ["CHECKPOINT", "RUN_CONFIG", "FORMAT", "VERSION", "IDENTITY", "RunFolderError", "save_checkpoint",
+           "load_checkpoint", "read_checkpoint_header", "config_differences", "check_resume", "check_out_dir",
+           "RUN_FOLDERS", "RUN_FILES", "read_checkpoint", "busy_reason"]
+
+CHECKPOINT = os.path.join("checkpoints", "last.pt")
+RUN_CONFIG = "config.json"
+MAGIC = b"GAITOPT-RL-CHECKPOINT\n"
+FORMAT = "rl-checkpoint"
+VERSION = 1
+_LEN = struct.Struct(">Q")
+
+
+class RunFolderError(ValueError):
+    """An output folder cannot be written, or a ``--resume`` contradicts its run (one line)."""
+
+#: fields of the run config that a ``--resume`` may not change (dotted paths into the config dict),
+#: with the option that sets each; everything else (weights, learning rate, iterations, threads,
+#: device, backend, output folder, ...) may change between sittings.
+IDENTITY = {
+    "env.rewards.preset": "--preset", "recipe": "--recipe", "env.num_envs": "--envs", "seed": "--seed",
+    "env.control.pd_hz": "--pd-hz", "env.control.policy_hz": "policy rate",
+    "ppo.actor_hidden_dims": "actor network", "ppo.critic_hidden_dims": "critic network",
+    "ppo.activation": "activation", "ppo.symmetry": "--symmetry",
+    "env.library": "--library", "env.robot_dir": "--robot",  # another gait library / robot model: another run
+}
+
+
+def save_checkpoint(path: str | os.PathLike, state: dict, config: dict, *, iteration: int, wall_s: float) -> None:
+    """Write ``state`` (tensors, numbers, strings) with ``config`` as one sealed checkpoint, atomically."""
+    import torch
+
+    buf = io.BytesIO()
+    torch.save(state, buf)
+    payload = buf.getvalue()
+    header = canonical_json(seal({
+        "format": FORMAT, "version": VERSION, "payload_bytes": len(payload),
+        "payload_sha256": sha256_bytes(payload), "iteration": int(iteration), "wall_s": float(wall_s),
+        "config": config}))
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        f.write(MAGIC + _LEN.pack(len(header)) + header + payload)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def _read(path: str | os.PathLike, with_payload: bool) -> tuple[dict, bytes | None]:
+    p = os.fspath(path)
+    try:
+        with open(p, "rb") as f:
+            head = f.read(len(MAGIC) + _LEN.size)
+            if not head:
+                raise IntegrityError(f"{p}: empty file (0 bytes), not a checkpoint")
+            if not head.startswith(MAGIC):
+                if head.startswith(b"PK"):  # torch.save's zip: a checkpoint of rl.train before sealing
+                    raise IntegrityError(f"{p}: an unsealed checkpoint of an older rl.train (no content hash); "
+                                         "it cannot be verified: start a new run")
+                raise IntegrityError(f"{p}: not an rl.train checkpoint")
+            if len(head) < len(MAGIC) + _LEN.size:
+                raise IntegrityError(f"{p}: truncated checkpoint")
+            (n,) = _LEN.unpack(head[len(MAGIC):])
+            raw = f.read(n) if n < (1 << 26) else b""
+            if len(raw) != n:
+                raise IntegrityError(f"{p}: truncated checkpoint (header incomplete)")
+            try:
+                obj = json.loads(raw.decode("utf-8"))
+            except (ValueError, UnicodeDecodeError):
+                raise IntegrityError(f"{p}: checkpoint header is not valid JSON (corrupted)") from None
+            header = unseal(obj, p)  # IntegrityError naming the file if its hash does not match
+            if header.get("format") != FORMAT or header.get("version") != VERSION:
+                raise IntegrityError(f"{p}: not an {FORMAT} v{VERSION} checkpoint")
+            if not with_payload:  # still check the payload's length and hash: nothing unverified is reported
+                h, size = hashlib.sha256(), 0
+                for chunk in iter(lambda: f.read(1 << 20), b""):
+                    h.update(chunk)
+                    size += len(chunk)
+                payload, digest = None, h.hexdigest()
+            else:
+                payload = f.read()
+                size, digest = len(payload), sha256_bytes(payload)
+    except FileNotFoundError:
+        raise IntegrityError(f"{p}: missing") from None
+    except IsADirectoryError:
+        raise IntegrityError(f"{p}: a folder, not a checkpoint") from None
+    except OSError as exc:
+        raise IntegrityError(f"{p}: unreadable ({exc.strerror or type(exc).__name__})") from None
+    if size != header["payload_bytes"]:
+        raise IntegrityError(f"{p}: truncated checkpoint ({size} of {header['payload_bytes']} payload bytes)"
+                             if size < header["payload_bytes"] else f"{p}: checkpoint has trailing bytes (corrupted)")
+    if digest != header["payload_sha256"]:
+        raise IntegrityError(f"{p}: checkpoint payload does not match its sha256 (corrupted)")
+    return header, payload
+
+
+def read_checkpoint_header(path: str | os.PathLike) -> dict:
+    """The verified header of a checkpoint: ``iteration``, ``wall_s``, ``config`` (IntegrityError if bad)."""
+    return _read(path, with_payload=False)[0]
+
+
+def load_checkpoint(path: str | os.PathLike, map_location: Any = "cpu") -> tuple[dict, dict]:
+    """``(state, header)`` of a verified checkpoint (IntegrityError, one line naming the file, if bad)."""
+    import torch
+
+    header, payload = _read(path, with_payload=True)
+    try:
+        state = torch.load(io.BytesIO(payload), map_location=map_location, weights_only=True)
+    except Exception as exc:  # noqa: BLE001 - a sealed payload that does not load is foreign
+        raise IntegrityError(f"{os.fspath(path)}: checkpoint payload cannot be loaded ({type(exc).__name__})") from None
+    if not isinstance(state, dict):
+        raise IntegrityError(f"{os.fspath(path)}: checkpoint payload is not a training state")
+    return state, header
+
+
+def _get(d: Any, dotted: str) -> Any:
+    for k in dotted.split("."):
+        d = d.get(k) if isinstance(d, dict) else None
+    return d
+
+
+def config_differences(saved: dict, now: dict) -> list[str]:
+    """``"--envs: the run used 8, this command 16"`` for each :data:`IDENTITY` field that differs."""
+    saved, now = json.loads(canonical_json(saved)), json.loads(canonical_json(now))  # tuples -> lists
+    return [f"{opt} ({key}): the run used {_get(saved, key)!r}, this command {_get(now, key)!r}"
+            for key, opt in IDENTITY.items() if _get(saved, key) != _get(now, key)]
+
+
+def check_resume(out: str, saved: dict, now: dict) -> str | None:
+    """Check a ``--resume`` of the run in ``out``, whose checkpoint holds the config ``saved``,
+    with the config ``now`` of the command line.
+
+    The checkpoint decides: an :data:`IDENTITY` field of ``now`` that differs, or a sealed
+    config.json that is another run's, is refused (:class:`RunFolderError`).  A config.json
+    that is missing, edited, corrupt or unsealed is not trusted: the returned note says so, and
+    the caller rewrites it (from ``now``, which agrees with the checkpoint).  None if all agree.
+    """
+    from gaitopt.integrity import read_sealed_json
+
+    diffs = config_differences(saved, now)
+    if diffs:
+        raise RunFolderError(f"--resume: the checkpoint in {out} differs from this command: {'; '.join(diffs)}")
+    path = os.path.join(out, RUN_CONFIG)
+    try:
+        copy = read_sealed_json(path)
+    except IntegrityError as exc:
+        return f"{exc}; not trusted: the run's config comes from its checkpoint, {RUN_CONFIG} is rewritten"
+    foreign = config_differences(saved, copy)
+    if foreign:
+        raise RunFolderError(f"{path} is not the config of the run in {os.path.join(out, CHECKPOINT)} "
+                             f"({foreign[0]}); remove it to resume from the checkpoint")
+    return None
+
+
+#: what a training writes in its folder: sub-folders, and files (each in a folder of the first list or at the top)
+RUN_FOLDERS = ("checkpoints", "tb", "policy", "policy_check")
+RUN_FILES = (RUN_CONFIG, CHECKPOINT, "walktest.csv",
+             *(os.path.join(d, f) for d in ("policy", "policy_check")
+               for f in ("policy.json", "actor.pt", "policy.ts", "policy.onnx")))
+
+
+def check_out_dir(out: str | os.PathLike, option: str = "--out", *, run: bool = False, also: tuple = ()) -> None:
+    """Refuse an output folder that cannot be one (RunFolderError, one line): a file, a missing
+    parent folder, no write permission; with ``run``, also a training's paths inside it that
+    cannot be written (:data:`RUN_FOLDERS` that are not folders, :data:`RUN_FILES` and the
+    files ``also`` that are folders or not regular files, folders without write permission)."""
+    p = os.fspath(out)
+    if not p:
+        raise RunFolderError(f"{option}: empty path")
+    if os.path.lexists(p) and not os.path.isdir(p):
+        raise RunFolderError(f"{option} {p}: exists and is not a folder")
+    parent = os.path.dirname(os.path.abspath(p))
+    if not os.path.isdir(p) and not os.path.isdir(parent):
+        raise RunFolderError(f"{option} {p}: its parent folder {parent} does not exist")
+    where = p if os.path.isdir(p) else parent
+    try:  # a real probe, as the run writes (os.access says yes to root on /proc, say)
+        os.rmdir(tempfile.mkdtemp(prefix=".probe.", dir=where))
+    except OSError as exc:
+        raise RunFolderError(f"{option} {p}: {where} is not writable ({exc.strerror or type(exc).__name__})") from None
+    if not run or not os.path.isdir(p):
+        return
+    for d in (os.path.join(p, d) for d in RUN_FOLDERS):
+        if os.path.lexists(d) and not os.path.isdir(d):
+            raise RunFolderError(f"{option} {p}: {d} exists and is not a folder")
+        if os.path.isdir(d) and not os.access(d, os.W_OK | os.X_OK):
+            raise RunFolderError(f"{option} {p}: {d} is not writable")
+    for f in (os.path.join(p, f) for f in (*RUN_FILES, *also)):
+        if os.path.isdir(f):
+            raise RunFolderError(f"{option} {p}: {f} is a folder, where the run writes a file")
+        if os.path.lexists(f) and not os.path.isfile(f):
+            raise RunFolderError(f"{option} {p}: {f} exists and is not a regular file")
+
+
+def read_checkpoint(run_dir: str) -> dict | None:
+    """(rl.sweep) ``{"done": iterations, "wall_s": s, "config": the run config}`` from the verified
+    ``checkpoints/last.pt``; None without one.  ValueError (naming the file) if it is corrupt."""
+    path = os.path.join(run_dir, CHECKPOINT)
+    if not os.path.lexists(path):
+        return None
+    h = read_checkpoint_header(path)  # IntegrityError (a ValueError): flipped, truncated, foreign
+    return {"done": int(h["iteration"]) + 1, "wall_s": float(h["wall_s"]), "config": h["config"]}
+
+
+def busy_reason(run_dir: str) -> str:
+    """Who trains in ``run_dir`` now (its lock's holder), "" if nobody (rl.sweep)."""
+    from gaitopt.locks import holder, is_locked, lock_file_of
+
+    if not os.path.isdir(run_dir) or not is_locked(run_dir):
+        return ""
+    h = holder(lock_file_of(run_dir)) or {}
+    return f"another process is training in {run_dir} (pid {h.get('pid', '?')} on {h.get('host', '?')}: " \
+           f"{h.get('command', '?')})"
