@@ -22,7 +22,6 @@ trials.  Bad input: a one-line error on stderr and exit status 2.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import shlex
@@ -31,25 +30,29 @@ import time
 
 from eval import EvalError
 from eval.benchmark_folder import JOURNAL, RESULTS, SYNTHETIC, check_files, check_out, inspect, refusal, remove_stale
+from gaitopt.cliargs import Parser, add_jobs, add_out
 from gaitopt.gaits.library import file_sha256, recorded_library
 from gaitopt.provenance import git_commit, machine
+from rl.policy import policy_dir_of
 
 EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
 
 
 def parse_args(argv):
-    ap = argparse.ArgumentParser(prog="python -m eval.benchmark", description=__doc__.split("\n\n")[0])
+    ap = Parser(prog="python -m eval.benchmark", description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", nargs="*", default=[], help="exported policy directories")
     ap.add_argument("--controller", nargs="*", default=[], choices=["stand", "qp"], help="built-in controllers")
-    ap.add_argument("-o", "--out", required=True, help="report directory")
+    add_out(ap, "report directory", required=True)
     ap.add_argument("--quick", action="store_true", help="reduced trial counts")
-    ap.add_argument("--jobs", type=int, default=max(1, (os.cpu_count() or 2) - 0), help="worker processes")
-    ap.add_argument("--seed", type=int, default=0)
+    add_jobs(ap, "worker processes", default=max(1, os.cpu_count() or 2))
+    ap.add_argument("--seed", type=int, default=0, help="random seed of the trials")
     ap.add_argument("--library", default=None, help="gait library (QP reference, naturalness; default: the policies')")
     ap.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
-    ap.add_argument("--backend", default="weights", choices=["weights", "torchscript", "onnx"])
+    ap.add_argument("--runtime", dest="backend", default="weights", choices=["weights", "torchscript", "onnx"],
+                    help="how a policy runs: its weights in torch, its TorchScript or its ONNX file")
     ap.add_argument("--push-trials", type=int, default=None, help="trials per push test (default 300; quick 10)")
-    ap.add_argument("--experiments", default=",".join(EXPS), help=f"comma list from {','.join(EXPS)}")
+    ap.add_argument("--experiments", nargs="+", default=list(EXPS), metavar="EXP",
+                    help=f"experiments to run, from {' '.join(EXPS)}")
     ap.add_argument("--ratings", nargs="*", default=[], help="rating CSVs from rating.html")
     ap.add_argument("--results-md", default=None, metavar="PATH",
                     help="the markdown report (default OUT/results.md, images beside it; elsewhere images go to "
@@ -63,7 +66,7 @@ def parse_args(argv):
     ap.add_argument("--reuse", nargs="+", default=[], metavar="RESULTS_JSON",
                     help="earlier runs' results.json(.gz): this plan's trials found there (same experiment, parameters, "
                          "seed, policy files, library, robot and backend) are taken from them instead of being run")
-    ap.add_argument("--no-progress", action="store_true")
+    ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = ap.parse_args(argv)
     a.command = shlex.join(["python", "-m", "eval.benchmark", *(sys.argv[1:] if argv is None else argv)])
     return a
@@ -78,12 +81,11 @@ def _validate(a, synthetic_dir: str):
     except RobotError as exc:
         raise EvalError(f"robot: {exc}") from None
     # a training run directory (rl.train --out) holds its exported policy in policy/
-    a.policy = [os.path.join(p, "policy") if not os.path.isfile(os.path.join(p, "policy.json"))
-                and os.path.isfile(os.path.join(p, "policy", "policy.json")) else p for p in a.policy]
+    a.policy = [policy_dir_of(p) for p in a.policy]
     specs = list(a.controller) + [f"policy:{p}" for p in a.policy]
     if not specs:
         raise EvalError("nothing to run: give --policy DIR... and/or --controller stand|qp")
-    exps = [e.strip() for e in a.experiments.split(",") if e.strip()]
+    exps = [e.strip() for item in a.experiments for e in item.split(",") if e.strip()]
     bad = [e for e in exps if e not in EXPS]
     if bad:
         raise EvalError(f"unknown experiment(s) {bad}; choose from {','.join(EXPS)}")

@@ -13,7 +13,6 @@ on stderr, exit status 2.
 
 from __future__ import annotations
 
-import argparse
 import base64
 import html
 import json
@@ -297,11 +296,6 @@ def _nan_fits(push_summary: dict) -> dict:
     return out
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit status 2
-        self.exit(2, f"{self.prog}: error: {' '.join(message.split())}\n")
-
-
 def main(argv=None) -> int:
     import datetime
     import shlex
@@ -309,8 +303,9 @@ def main(argv=None) -> int:
 
     from eval import EvalError
     from eval.results_md import build_markdown, default_image_dir
+    from gaitopt.cliargs import Parser
 
-    ap = _Parser(prog="python -m eval.report",
+    ap = Parser(prog="python -m eval.report",
                  description="Rebuild index.html and/or results.md from a results.json without re-running trials.")
     ap.add_argument("results_json", help="results.json of python -m eval.benchmark")
     ap.add_argument("--html", default=None, metavar="OUT.html", help="write the HTML report here")

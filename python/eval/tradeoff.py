@@ -4,7 +4,7 @@ sweep of one reward weight, from one benchmark run of the sweep's policies.
 ```
 python -m rl.sweep --preset gait2 --weight imitation_joints=0,1,2.5,5,10 --out runs/imitation
 python -m eval.benchmark --policy runs/imitation/*/policy --controller qp \\
-    --experiments push,walk --jobs 2 --out report_imitation/
+    --experiments push walk --jobs 2 --out report_imitation/
 python -m eval.tradeoff report_imitation/results.json --term imitation_joints --out docs/img/tradeoff
 ```
 

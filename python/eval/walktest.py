@@ -12,7 +12,6 @@ it does not, 2 on bad input.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import sys
@@ -20,6 +19,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from gaitopt.cliargs import Parser
 from rl.walktest import WalkTestConfig, WalkTestResult, judge, run_commands
 
 
@@ -46,14 +46,17 @@ def pybullet_walk_test(policy_dir: str, robot_dir: str | None = None, library: s
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m eval.walktest", description=__doc__.splitlines()[0])
-    p.add_argument("--policy", required=True, help="exported policy directory (policy.json, actor.pt, ...)")
+    p = Parser(prog="python -m eval.walktest", description=__doc__.splitlines()[0])
+    p.add_argument("--policy", required=True, help="exported policy directory (policy.json, actor.pt, ...) or a "
+                   "training run's directory (its policy/)")
     p.add_argument("--library", default=None, help="gait library for the gait frequency (default: policy.json's)")
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
     p.add_argument("--json", default=None, help="write the result as JSON here")
     a = p.parse_args(argv)
     from eval import EvalError
+    from rl.policy import policy_dir_of
 
+    a.policy = policy_dir_of(a.policy)
     if not os.path.isdir(a.policy):
         print(f"python -m eval.walktest: error: --policy {a.policy!r}: no such directory", file=sys.stderr)
         return 2

@@ -12,7 +12,6 @@ per run compares the first and last 5 % of the iterations.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import os
 import sys
@@ -20,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from gaitopt.cliargs import Parser, add_out
 from gaitopt.atomic import atomic_path
 
 #: (tag, title) of the panels in the order drawn; reward terms follow.
@@ -183,9 +183,9 @@ def check_outputs(runs, out: str | os.PathLike, with_csv: bool) -> None:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m rl.curves", description=__doc__.split("\n\n")[0])
+    p = Parser(prog="python -m rl.curves", description=__doc__.split("\n\n")[0])
     p.add_argument("runs", nargs="+", help="run directories (written by rl.train)")
-    p.add_argument("-o", "--out", required=True, help="folder for <run>.png (and <run>.csv)")
+    add_out(p, "folder for <run>.png (and <run>.csv)", required=True)
     p.add_argument("--csv", action="store_true", help="also write the scalars as CSV")
     a = p.parse_args(argv)
     try:

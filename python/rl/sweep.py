@@ -1,14 +1,14 @@
 """Sweeps: several independent ``rl.train`` runs (seeds x reward weights), resumable, one table.
 
     python -m rl.sweep --preset gait3 --out runs/sweep [--seeds 1 2 3]
-                       [--weight TERM=V1,V2,...]... [--iterations N] [--workers K]
+                       [--weight TERM=V1,V2,...]... [--iterations N] [-j K]
                        [--devices cpu | cuda:0,cuda:1 ...] [--dry-run] [--no-progress]
                        [-- EXTRA rl.train ARGS ...]
 
 The grid is the product of ``--seeds`` (default 1, rl.train's default) and the values of every
 ``--weight`` (repeatable, one reward term each).  Every grid point is one ``python -m rl.train``
 process with its own run directory ``<out>/<name>``, e.g. ``seed1_imitation_joints=2.5``.
-Everything after ``--`` goes unchanged to every rl.train call (``-- --envs 512 --threads 1``);
+Everything after ``--`` goes unchanged to every rl.train call (``-- --envs 512 -j 1``);
 the sweep owns ``--preset``, ``--out``, ``--seed``, ``--iterations`` and ``--resume``, and a
 swept term may not also be set there.  All arguments are checked with rl.train's own parser
 before anything starts: bad input is a one-line error and exit status 2.
@@ -25,11 +25,11 @@ checkpoint is refused, not overwritten.  The sweep holds the lock of ``--out`` w
 (a hand-started rl.train, another sweep) is reported busy and not trained in.
 
 The trainings run on a Dask ``distributed`` LocalCluster, one single-threaded worker process
-per concurrent training: ``--workers`` (default 1 on ``--devices cpu``, one per listed GPU).
+per concurrent training: ``-j/--jobs`` (default 1 on ``--devices cpu``, one per listed GPU).
 Worker i trains on device i (round robin when there are more workers than devices); a
 ``cuda:N`` device reaches its trainings as ``CUDA_VISIBLE_DEVICES=N`` (pass rl.train's own
 device flag, if it has one, after ``--``).  On the CPU nothing is set: rl.train's defaults use
-all cores for MuJoCo, so with ``--workers 2`` or more pass ``-- --threads N``.  A training's
+all cores for MuJoCo, so with ``-j 2`` or more pass ``-- -j N``.  A training's
 stdout and stderr are appended to ``<run>/sweep.log``.  SIGTERM or Ctrl-C stops the sweep: the
 running trainings get SIGTERM, checkpoint and exit, and the next sweep resumes them.
 
@@ -60,13 +60,14 @@ import threading
 import time
 from dataclasses import dataclass, field
 
+from gaitopt.cliargs import Parser, add_jobs, add_out
 from rl.checkpoint import RunFolderError, busy_reason, check_out_dir, read_checkpoint
 
 PROG = "python -m rl.sweep"
 LOG = "sweep.log"
 SUMMARY = "summary.csv"
 #: rl.train options the sweep sets itself (not allowed after ``--``)
-OWNED = ("--preset", "--out", "--seed", "--iterations", "--resume")
+OWNED = ("--preset", "--out", "-o", "--seed", "--iterations", "--resume")
 #: seconds the running trainings get to checkpoint after a stop
 STOP_GRACE_S = 600.0
 _PYTHON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # holds the rl package
@@ -561,12 +562,6 @@ def markdown_table(rows: list[dict], terms: list[str]) -> str:
 # ------------------------------------------------------------------------------------------- CLI
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2 (as rl.train)
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        raise SystemExit(2)
-
-
 @dataclass
 class Sweep:
     preset: str
@@ -601,15 +596,15 @@ def parse_sweep(argv: list[str]) -> Sweep:
     if "--" in argv:
         i = argv.index("--")
         argv, extra = argv[:i], argv[i + 1:]
-    p = _Parser(prog=PROG, description="Several rl.train runs (seeds x reward weights), resumable, one summary.")
+    p = Parser(prog=PROG, description="Several rl.train runs (seeds x reward weights), resumable, one summary.")
     p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (as rl.train)")
-    p.add_argument("--out", required=True, help="sweep directory: one run directory per grid point, summary.csv")
+    add_out(p, "sweep directory: one run directory per grid point, summary.csv", required=True)
     p.add_argument("--seeds", type=int, nargs="+", default=[1], help="seeds (default 1)")
     p.add_argument("--weight", action="append", default=[], metavar="TERM=V1,V2,...",
                    help="values of a reward term's weight (repeatable; the grid is the product)")
     p.add_argument("--iterations", type=int, default=None, help="PPO iterations of every run (default rl.train's)")
-    p.add_argument("--workers", type=int, default=None,
-                   help="concurrent trainings (default 1 on cpu, one per listed GPU)")
+    add_jobs(p, "concurrent trainings (default 1 on cpu, one per listed GPU)")
+    p.add_argument("--workers", dest="jobs", type=int, default=None, help=argparse.SUPPRESS)  # old spelling
     p.add_argument("--devices", nargs="+", default=["cpu"], help="cpu (default) or GPUs: cuda:0,cuda:1 ...")
     p.add_argument("--dry-run", action="store_true", help="print what each run would do, run nothing")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -617,8 +612,8 @@ def parse_sweep(argv: list[str]) -> Sweep:
     try:
         if a.iterations is not None and a.iterations < 1:
             raise SweepError(f"--iterations must be >= 1, got {a.iterations}")
-        if a.workers is not None and a.workers < 1:
-            raise SweepError(f"--workers must be >= 1, got {a.workers}")
+        if a.jobs is not None and a.jobs < 1:
+            raise SweepError(f"--jobs must be >= 1, got {a.jobs}")
         devices = parse_devices(a.devices)
         points = expand_grid(a.seeds, a.weight)
         check_extra(a.preset, extra, [t for t, _ in points[0].weights])
@@ -626,7 +621,7 @@ def parse_sweep(argv: list[str]) -> Sweep:
             _train_parse(train_args(a.preset, pt, os.path.join(a.out, pt.name), a.iterations, extra, False))
     except SweepError as exc:
         p.error(str(exc))
-    workers = a.workers if a.workers is not None else (1 if devices == ["cpu"] else len(devices))
+    workers = a.jobs if a.jobs is not None else (1 if devices == ["cpu"] else len(devices))
     return Sweep(a.preset, a.out, points, a.iterations, workers, devices, extra, a.dry_run, not a.no_progress)
 
 
@@ -717,7 +712,7 @@ def next_commands(out: str, points) -> list[str]:
     and figure (on the first swept term)."""
     rep = os.path.normpath(out) + "_report"
     cmds = [f"python -m eval.benchmark --policy {os.path.join(out, '*', 'policy')} --controller qp "
-            f"--experiments push,walk --jobs 2 --out {rep}"]
+            f"--experiments push walk --jobs 2 --out {rep}"]
     if points and points[0].weights:
         cmds.append(f"python -m eval.tradeoff {os.path.join(rep, 'results.json')} "
                     f"--term {points[0].weights[0][0]} --out docs/img/tradeoff")

@@ -29,6 +29,7 @@ import threading
 import time
 from dataclasses import replace
 
+from gaitopt.cliargs import Parser, add_jobs, add_out
 from gaitopt.provenance import git_commit, machine
 from rl.checkpoint import (CHECKPOINT, RUN_CONFIG, RunFolderError, check_out_dir, check_resume, load_checkpoint,
                            save_checkpoint)
@@ -391,24 +392,18 @@ def _trim_csv(path: str, last_iteration: int) -> None:
             f.writelines(keep)
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> None:  # one line, exit 2 (argparse prints usage + error)
-        print(f"{self.prog}: error: {message}", file=sys.stderr)
-        raise SystemExit(2)
-
-
 def parse_args(argv=None) -> argparse.Namespace:
-    p = _Parser(prog="python -m rl.train", description="PPO training of a humanoid walking policy.")
+    p = Parser(prog="python -m rl.train", description="PPO training of a humanoid walking policy.")
     p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (presets.yaml)")
     p.add_argument("--recipe", default="fast", choices=RECIPES,
-                   help="fast (default: shaping terms, curriculum, 500 Hz, docs/rl.md) or paper (Tables II and III)")
+                   help="fast (shaping terms, curriculum, 250 Hz, docs/rl.md) or paper (Tables II and III)")
     p.add_argument("--walk-test-every", type=int, default=None,
                    help="run the walking test every K iterations (default 50 for fast, 0 = never for paper)")
     p.add_argument("--envs", type=int, default=None, help="number of parallel envs (default: fast 1024, paper 512)")
     p.add_argument("--iterations", type=int, default=None, help="PPO iterations (default 1500)")
-    p.add_argument("--out", default=None, help="run directory (default runs/<preset>)")
+    add_out(p, "run directory (default runs/<preset>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
-    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--seed", type=int, default=None, help="random seed (default 1; on --resume: the run's)")
     p.add_argument("--library", default=None,
                    help="gait library (HDF5) for gait1/gait2 (default: the robot's bundled library.h5)")
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
@@ -419,8 +414,9 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="the tracking terms balanced against imitation (default both: "
                         "tracking_lin_vel,tracking_ang_vel)")
     p.add_argument("--no-randomization", action="store_true", help="disable pushes and friction/mass randomisation")
-    p.add_argument("--save-interval", type=int, default=None)
-    p.add_argument("--threads", type=int, default=None, help="MuJoCo threads (default: all CPUs)")
+    p.add_argument("--save-interval", type=int, default=None, help="iterations between checkpoints (default: the recipe's)")
+    add_jobs(p, "MuJoCo threads (default: all CPUs)")
+    p.add_argument("--threads", dest="jobs", type=int, default=None, help=argparse.SUPPRESS)  # old spelling
     p.add_argument("--torch-threads", type=int, default=None,
                    help="torch threads for the PPO update and inference (default: fast 2, paper 1)")
     p.add_argument("--symmetry", default=None, choices=("none", "augment", "loss"),
@@ -433,7 +429,7 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="physics: mujoco (CPU, default) or warp (MuJoCo Warp on --device; pip install 'gaitopt[warp]')")
     p.add_argument("--device", default=None,
                    help="warp backend device, also PPO's: cpu, cuda, cuda:K (default: a GPU if any)")
-    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = p.parse_args(argv)
     if a.device is not None and (a.backend or "mujoco") == "mujoco" and a.device != "cpu":
         p.error(f"--device {a.device} needs --backend warp (the mujoco backend runs on the CPU)")
@@ -443,8 +439,8 @@ def parse_args(argv=None) -> argparse.Namespace:
             p.error(f"--{name.replace('_', '-')} must be >= 1, got {v}")
     if a.walk_test_every is not None and a.walk_test_every < 0:
         p.error("--walk-test-every must be >= 0")
-    if a.threads is not None and a.threads < 0:
-        p.error("--threads must be >= 0")
+    if a.jobs is not None and a.jobs < 0:
+        p.error("--jobs must be >= 0")
     if a.rsi is not None and not 0.0 <= a.rsi <= 1.0:
         p.error(f"--rsi must be in [0, 1], got {a.rsi}")
     if a.library is not None and not os.path.isfile(a.library):
@@ -497,7 +493,7 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
         cfg, num_envs=a.envs, iterations=a.iterations, out=a.out or os.path.join("runs", a.preset), seed=a.seed,
         library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,
         auto_balance=a.auto_balance, balance_tracking=a.balance_tracking,
-        randomization=False if a.no_randomization else None, save_interval=a.save_interval, sim_threads=a.threads,
+        randomization=False if a.no_randomization else None, save_interval=a.save_interval, sim_threads=a.jobs,
         weights=a.weight, learning_rate=a.learning_rate,
         backend=a.backend, device=a.device,
     )

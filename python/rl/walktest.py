@@ -187,19 +187,22 @@ def env_config_for_policy(meta: dict, robot_dir: str | None = None, library: str
 
 def main(argv=None) -> int:
     """``python -m rl.walktest --policy DIR``: the walking test in MuJoCo (exit 0 walks, 1 not, 2 bad input)."""
-    import argparse
     import json
     import sys
 
-    p = argparse.ArgumentParser(prog="python -m rl.walktest", description="The walking test in MuJoCo.")
-    p.add_argument("--policy", required=True, help="exported policy directory (policy.json, actor.pt)")
+    from gaitopt.cliargs import Parser
+
+    p = Parser(prog="python -m rl.walktest", description="The walking test in MuJoCo.")
+    p.add_argument("--policy", required=True, help="exported policy directory (policy.json, actor.pt) or a "
+                   "training run's directory (its policy/)")
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
     p.add_argument("--library", default=None, help="gait library for the clock (default: policy.json's)")
     p.add_argument("--json", default=None, help="write the result as JSON here")
     a = p.parse_args(argv)
     from gaitopt.atomic import OutputPathError, atomic_path, check_output_path
-    from rl.policy import PolicyError, load_policy
+    from rl.policy import PolicyError, load_policy, policy_dir_of
 
+    a.policy = policy_dir_of(a.policy)
     try:  # the output path, policy.json and every file it lists (load_policy), before the test runs
         if a.json:
             check_output_path(a.json, "--json")

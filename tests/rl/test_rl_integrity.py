@@ -22,7 +22,7 @@ from rl.train import main
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 #: a tiny gait3 run (no library): 4 envs, 1 thread, a checkpoint every iteration
-ARGS = ["--preset", "gait3", "--envs", "4", "--threads", "1", "--torch-threads", "1", "--walk-test-every", "0",
+ARGS = ["--preset", "gait3", "--envs", "4", "-j", "1", "--torch-threads", "1", "--walk-test-every", "0",
         "--save-interval", "1", "--no-progress"]
 
 

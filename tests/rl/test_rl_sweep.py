@@ -22,7 +22,7 @@ from rl.sweep import Job, Point, RunState
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 #: pass-through args of a tiny training (as the rl.train tests: 8 envs, 1 thread, no walking test)
-TINY = ["--envs", "8", "--threads", "1", "--torch-threads", "1", "--walk-test-every", "0",
+TINY = ["--envs", "8", "-j", "1", "--torch-threads", "1", "--walk-test-every", "0",
         "--save-interval", "1", "--no-progress"]
 
 
@@ -41,7 +41,7 @@ def read_summary(out):
 def swept(tmp_path_factory):
     """A real sweep of seeds 1 and 2, 2 iterations each, on two workers; (out, process, summary)."""
     out = tmp_path_factory.mktemp("sweep") / "s"
-    r = sweep_cli(out, "--seeds", "1", "2", "--iterations", "2", "--workers", "2", "--", *TINY)
+    r = sweep_cli(out, "--seeds", "1", "2", "--iterations", "2", "-j", "2", "--", *TINY)
     return out, r, read_summary(out) if (out / "summary.csv").is_file() else {}
 
 
@@ -84,7 +84,7 @@ def test_bad_weight_specs(specs, msg):
     (["--preset", "gait3", "--out", "X", "--weight", "tracking_yaw=1,2"], "unknown reward term"),
     (["--preset", "gait3", "--out", "X", "--weight", "tracking_ang_vel"], "expected TERM=V1,V2"),
     (["--preset", "gait3", "--out", "X", "--seeds", "one"], "invalid int value"),
-    (["--preset", "gait3", "--out", "X", "--workers", "0"], "--workers must be >= 1"),
+    (["--preset", "gait3", "--out", "X", "-j", "0"], "--jobs must be >= 1"),
     (["--preset", "gait3", "--out", "X", "--devices", "gpu0"], "expected cpu, cuda or cuda:N"),
     (["--preset", "gait3", "--out", "X", "--", "--envs", "0"], "rl.train arguments: --envs must be >= 1"),
     (["--preset", "gait3", "--out", "X", "--", "--bogus"], "unrecognized arguments: --bogus"),
@@ -144,7 +144,7 @@ def test_rerun_skips_finished_runs(swept):
     files = [out / n / f for n in ("seed1", "seed2")
              for f in ("checkpoints/last.pt", "policy/policy.json", "sweep.log", "config.json")]
     before = {f: f.stat().st_mtime_ns for f in files}
-    r = sweep_cli(out, "--seeds", "1", "2", "--iterations", "2", "--workers", "2", "--", *TINY)
+    r = sweep_cli(out, "--seeds", "1", "2", "--iterations", "2", "-j", "2", "--", *TINY)
     assert r.returncode == 0, r.stderr
     assert {f: f.stat().st_mtime_ns for f in files} == before  # nothing retrained, nothing logged
     rows = read_summary(out)

@@ -177,7 +177,7 @@ def test_signal_checkpoints_exports_and_resumes(tmp_path, sig, rc):
     env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
     out = tmp_path / "g3"
     cmd = [sys.executable, "-m", "rl.train", "--preset", "gait3", "--envs", "4", "--iterations", "100000",
-           "--threads", "1", "--save-interval", "1000", "--walk-test-every", "0", "--out", str(out), "--no-progress"]
+           "-j", "1", "--save-interval", "1000", "--walk-test-every", "0", "--out", str(out), "--no-progress"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=REPO)
     ck = out / "checkpoints" / "last.pt"
     deadline = time.monotonic() + 90
