@@ -34,17 +34,23 @@ import tempfile
 import time
 from collections.abc import Callable, Iterator, Sequence
 
-from gaitopt import _core, inspect_lib
+import h5py
+
+from gaitopt.cliargs import Parser, add_jobs, add_out
+from gaitopt import _core, inspect_lib, verify
 from gaitopt import kernels as K
 from gaitopt import libbuild as L
 from gaitopt import solve as S
-from gaitopt import verify
+from gaitopt.atomic import OutputPathError, check_output_dir, check_output_path
+from gaitopt.gaits.content import check_content
 from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs, summary_line
 from gaitopt.gaits.reader import read_gait
-from gaitopt.gaits.schema import GaitFileError
+from gaitopt.gaits.schema import GaitFileError, LibraryError
 from gaitopt.gaits.writer import write_gait
+from gaitopt.integrity import IntegrityError
 from gaitopt.robot.errors import RobotError
+from gaitopt.robot.resolve import robot_for_file
 from gaitopt.robot.spec import load_robot
 
 EXIT_USAGE = 2
@@ -56,8 +62,8 @@ class CliError(Exception):
     """A user-facing error: printed as one line, exit code 2."""
 
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str):  # argparse prints usage + message; keep it one line
+class _Parser(Parser):
+    def error(self, message: str):  # one line, printed by main() with the sub-command's name
         raise CliError(message)
 
 
@@ -154,8 +160,22 @@ def cmd_model(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_out(path: str, what: str, inputs: Sequence[str | None] = (), folder: bool = False) -> None:
+    """The output-path rule (:func:`gaitopt.atomic.check_output_path`, a ``folder``:
+    :func:`~gaitopt.atomic.check_output_dir`), before any work; the name must not be one of
+    the command's ``inputs`` either (it would be replaced by the output)."""
+    try:
+        (check_output_dir if folder else check_output_path)(path, what)
+    except OutputPathError as e:
+        raise CliError(str(e)) from None
+    for src in inputs:
+        if src is not None and os.path.exists(src) and os.path.exists(path) and os.path.samefile(src, path):
+            raise CliError(f"{what} {path} is also an input ({src}); choose another output name")
+
+
 def cmd_solve(args: argparse.Namespace) -> int:
     """Solve one gait; print the summary; verify; write the file only if it converged."""
+    _check_out(args.out, "gait file", inputs=(None if args.cold else args.library,))
     core = _load_core()
     spec, model = load_core_model(args.robot)
     if not (abs(args.vx) <= 6.0 and abs(args.vy) <= 2.0):
@@ -166,17 +186,18 @@ def cmd_solve(args: argparse.Namespace) -> int:
         opts = S.make_options(core, spec, values)
     except core.ModelError as e:
         raise CliError(str(e)) from e
-    out_dir = os.path.dirname(os.path.abspath(args.out))
-    if not os.path.isdir(out_dir):
-        raise CliError(f"output directory {out_dir} does not exist")
-    if args.library is not None and not os.path.isfile(args.library):
-        raise CliError(f"no gait library {args.library}")
+    if args.library is not None and not args.cold:  # --cold ignores the library
+        try:
+            S.check_library(args.library, spec)
+        except LibraryError as e:
+            raise CliError(f"--library: {e}") from None
     warm = guess = None
     if args.warm_start:
         try:
             prev = read_gait(args.warm_start, spec=spec)
-        except GaitFileError as e:
-            raise CliError(str(e)) from e
+            check_content(args.warm_start)  # a hashless (legacy) file passes
+        except (GaitFileError, IntegrityError) as e:
+            raise CliError(f"--warm-start: {e}" if isinstance(e, IntegrityError) else str(e)) from None
         if prev.get("attrs", {}).get("robot_hash") not in (None, spec.model_hash):
             raise CliError(f"{args.warm_start} was made for another robot model")
         warm, guess = S.warm_from_gait(core, prev)
@@ -192,7 +213,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
     direct, start = False, f"warm start from {args.warm_start}" if args.warm_start else ""
     from_library = False
     if not args.warm_start and not args.cold:
-        guess, warm, direct, start = S.library_start(core, spec, opts, problem, vx, vy, path=args.library)
+        try:
+            guess, warm, direct, start = S.library_start(core, spec, opts, problem, vx, vy, path=args.library,
+                                                         strict=args.library is not None)
+        except LibraryError as e:
+            raise CliError(f"--library: {e}") from None
         from_library = guess is not None
         if guess is None:
             start = f"cold (heuristic guess; no library start: {start})"
@@ -245,7 +270,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(f"gaitopt solve: the solution fails independent verification ({', '.join(failed)}); "
               "nothing written", file=sys.stderr)
         return 1
-    write_gait(args.out, gait, spec, gait.pop("options"), created_by="gaitopt solve")
+    try:
+        write_gait(args.out, gait, spec, gait.pop("options"), created_by="gaitopt solve")
+    except OSError as e:  # checked before the solve; e.g. the disk filled up meanwhile
+        raise CliError(f"cannot write {args.out}: {e.strerror or e}; nothing written") from None
     print(f"written      {args.out}")
     return 0
 
@@ -259,6 +287,8 @@ def cmd_kernels(args: argparse.Namespace) -> int:
     try:
         opts = S.make_options(core, spec, values)
         problem = S.make_problem(core, model, spec, opts)
+        if not all(K.kernel_keys(problem).values()):  # something to write: the cache must take it
+            _check_out(core.kernel_cache_dir(), "kernel cache", folder=True)
         keys, n = K.compile_covering(problem, lambda line: print(f"kernels      {spec.name}: {line}", flush=True))
     except core.ModelError as e:
         raise CliError(str(e)) from e
@@ -268,6 +298,10 @@ def cmd_kernels(args: argparse.Namespace) -> int:
 
 def cmd_library(args: argparse.Namespace) -> int:
     """Build (or resume) a gait library over a grid of commands."""
+    _check_out(args.out, "library file")
+    store = L.store_dir(args.out)  # the resumable cell store next to it: a folder, or a free name
+    if os.path.lexists(store):
+        _check_out(os.fspath(store), "the cell store", folder=True)
     core = _load_core()
     spec, _ = load_core_model(args.robot)
     try:
@@ -307,6 +341,9 @@ def cmd_library(args: argparse.Namespace) -> int:
 
 def cmd_verify(args: argparse.Namespace) -> int:
     """Re-check a gait file; exit 1 on a violation."""
+    args.robot = robot_for_file(args.gait, args.robot)  # no --robot: the file's bundled robot
+    if args.seal and os.path.isfile(args.gait):  # --seal replaces the file: writable, before the checks
+        _check_out(args.gait, "--seal: gait file")
     try:
         return verify.run(args)
     except verify.VerifyError as e:
@@ -314,6 +351,20 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 
 def cmd_inspect(args: argparse.Namespace) -> int:
+    """Table, plots, video, HTML of a library: its content hash and every output checked first."""
+    args.robot = robot_for_file(args.library, args.robot)  # no --robot: the file's bundled robot
+    inputs = (args.library,)
+    for flag in ("video", "strip"):
+        if getattr(args, flag) is not None:
+            _check_out(getattr(args, flag), f"--{flag}", inputs=inputs)
+    for flag in ("plot", "html"):
+        if getattr(args, flag) is not None:
+            _check_out(getattr(args, flag), f"--{flag}", folder=True)
+    if os.path.isfile(args.library) and h5py.is_hdf5(args.library):  # else inspect says what it is
+        try:
+            check_content(args.library)  # a hashless (legacy) library passes
+        except IntegrityError as e:
+            raise CliError(str(e)) from None
     try:
         return inspect_lib.run(args)
     except inspect_lib.InspectError as e:
@@ -322,13 +373,13 @@ def cmd_inspect(args: argparse.Namespace) -> int:
 
 def _add_out(p: argparse.ArgumentParser, default: str, help: str) -> None:
     """``-o/--out`` (and the old spelling ``--output``, hidden)."""
-    p.add_argument("-o", "--out", dest="out", default=default, help=help)
+    add_out(p, help, default=default)
     p.add_argument("--output", dest="out", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
 
 
 def _add_robot(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--robot", default=None, help="robot directory with params.yaml and the URDF "
-                   "(default: the bundled robots/humanoid23)")
+    p.add_argument("--robot", default=None, help="robot directory (params.yaml, or robot.yaml naming a "
+                   "URDF) or a bundled robot's name: humanoid23 (default), g1, talos")
 
 
 def _add_options(p: argparse.ArgumentParser) -> None:
@@ -340,8 +391,11 @@ def _add_options(p: argparse.ArgumentParser) -> None:
         if d.group not in groups:
             groups[d.group] = p.add_argument_group(d.group.replace("_", " ") + " options")
         typ, hlp = S.OPTION_FLAGS[d.name]
+        if "default" not in hlp:  # the core's default (None below: a robot.yaml may set its own)
+            hlp += f" (default: {d.default})"
         groups[d.group].add_argument("--" + d.name.replace("_", "-"), dest=d.name, type=typ,
-                                     default=None, help=hlp.replace("%", "%%"))  # argparse formats help
+                                     choices=list(d.choices) or None, default=None,
+                                     help=hlp.replace("%", "%%"))  # argparse formats help
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -389,7 +443,7 @@ def build_parser() -> argparse.ArgumentParser:
                     f"(default {L.DEFAULT_VX})")
     lb.add_argument("--vy", default=L.DEFAULT_VY, help=f"vy grid (default {L.DEFAULT_VY}); vy < 0 "
                     "cells are mirrored from +vy")
-    lb.add_argument("--jobs", "-j", type=int, default=None, help="parallel workers (default: all cores)")
+    add_jobs(lb)
     lb.add_argument("--engine", default="auto", choices=["auto", "local", "process", "dask", "ray"],
                     help="auto: local for --jobs 1, else process")
     lb.add_argument("--scheduler", default=None, help="dask/ray scheduler address (default: a local cluster)")

@@ -42,12 +42,36 @@ OPTION_FLAGS = {d.name: (_FLAG_TYPES[d.type], d.help) for d in OPTION_DESCRIPTOR
 STORED_OPTIONS = tuple(d.name for d in OPTION_DESCRIPTORS if d.stored)
 
 
+#: Froude similarity of the dimensional formulation options (docs/naturalness.md): an option
+#: of this table scales with ``RobotSpec.gait_scale ** exponent`` (lengths 1, times and speeds
+#: 1/2, the walk ratio = step length / cadence 3/2, forces ~ m g 3, the output gain -1/2).
+FROUDE_EXPONENTS = {"clearance": 1.0, "foot_separation": 1.0, "yaw_friction": 1.0, "step_width": 1.0,
+                    "step_width_max": 1.0, "min_step_time": 0.5, "max_step_time": 0.5,
+                    "walk_ratio_min": 1.5, "walk_ratio_max": 1.5, "walk_ratio_speed": 0.5,
+                    "walk_ratio_lateral": 0.5, "min_normal_force": 3.0, "output_gain": -0.5}
+
+
+def robot_defaults(core, spec: RobotSpec) -> dict[str, Any]:
+    """The option defaults of a robot: the core's, Froude-scaled by ``spec.gait_scale`` (none
+    for scale 1: our generator's human-sized robots), then robot.yaml's ``options``."""
+    out: dict[str, Any] = {}
+    scale = float(getattr(spec, "gait_scale", 1.0))
+    if scale != 1.0:
+        o = core.GaitOptions()
+        out = {k: float(f"{getattr(o, k) * scale ** e:.4g}") for k, e in FROUDE_EXPONENTS.items()}
+    out.update(getattr(spec, "gait_options", None) or {})
+    return out
+
+
 def make_options(core, spec: RobotSpec, values: Mapping[str, Any]):
-    """GaitOptions for `spec` with the given overrides; validated (ModelError if bad)."""
+    """GaitOptions for `spec` (:func:`robot_defaults`) with the given overrides; validated
+    (ModelError if bad)."""
     o = core.GaitOptions()
     o.left_sole, o.right_sole = spec.sole_frames
     o.sole_half_length = float(spec.sole_half_extents[0])
     o.sole_half_width = float(spec.sole_half_extents[1])
+    for k, v in robot_defaults(core, spec).items():
+        setattr(o, k, v)
     for k, v in values.items():
         if v is not None:
             setattr(o, k, v)

@@ -14,12 +14,16 @@ import math
 from collections.abc import Mapping
 from typing import NamedTuple
 
+import h5py
 import numpy as np
 
-from gaitopt.gaits.library import bundled_library
+from gaitopt.gaits.content import check_content
+from gaitopt.gaits.library import GaitLibrary, bundled_library
 from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.reader import read_gait
+from gaitopt.gaits.schema import GaitFileError, LibraryError
 from gaitopt.guess import walking_guess
+from gaitopt.integrity import IntegrityError
 from gaitopt.problem import (  # noqa: F401 - re-exported
     FORMULATION_OPTIONS,
     OPTION_DESCRIPTORS,
@@ -48,8 +52,27 @@ class LibraryStart(NamedTuple):
     label: str
 
 
+def check_library(path: str, spec: RobotSpec) -> None:
+    """Refuse, before a solve, a ``--library`` file that cannot start it: missing, not HDF5
+    (e.g. truncated), not a gait library, made for another robot model, a malformed
+    ``/reference`` (:meth:`GaitLibrary.open`), content that does not match its hash
+    (:func:`gaitopt.gaits.content.check_content`), or no ``/cells``.  Raises :class:`LibraryError`
+    (one line)."""
+    GaitLibrary.open(path, robot_hash=spec.model_hash)
+    try:
+        check_content(path)  # a hashless (legacy) library passes
+    except IntegrityError as e:
+        raise LibraryError(str(e)) from None
+    try:
+        with h5py.File(path, "r") as f:
+            if "cells" not in f or not len(f["cells"]):
+                raise LibraryError(f"{path!r} has no /cells (nothing to start a solve from)")
+    except OSError as e:
+        raise LibraryError(f"{path!r} is unreadable: {e}") from None
+
+
 def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
-                  path: str | None = None) -> LibraryStart:
+                  path: str | None = None, strict: bool = False) -> LibraryStart:
     """The start of a single solve from the nearest valid cell of a gait library (default: the
     robot's bundled one) made for the same robot and formulation.
 
@@ -59,12 +82,21 @@ def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
     Ipopt from that point (``warm``; the same command: a few iterations, a neighbour: the
     library build's continuation step); a mirrored cell (stored by reference) or a slim
     library gives its trajectories only.
-    """
-    import h5py
 
+    ``strict`` (an explicit ``--library``, whose content hash :func:`check_library` has
+    checked): a file that cannot be read is an error (:class:`LibraryError`, one line), not a
+    fall-back to the cold start; a library made with other formulation options still falls
+    back (the label says why).  Not strict (the bundled library): a file whose content does
+    not match its hash falls back too, the label naming it.
+    """
     path = path or bundled_library(spec.robot_dir)
     if path is None:
         return LibraryStart(None, None, False, "no bundled library")
+    if not strict:
+        try:
+            check_content(path)  # a hashless (legacy) library passes
+        except IntegrityError as e:
+            return LibraryStart(None, None, False, str(e))
     want = options_dict(opts)
     want_variant = problem.variant_for(vx, vy) if problem is not None else None
     variant = str(want_variant) if want_variant is not None else None
@@ -87,10 +119,17 @@ def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
                 if rank < best_key:
                     best, best_key = key, rank
     except (OSError, KeyError, ValueError) as e:
+        if strict:
+            raise LibraryError(f"{path!r} is unreadable: {type(e).__name__}: {' '.join(str(e).split())}") from None
         return LibraryStart(None, None, False, f"{path}: {e}")
     if best is None:
         return LibraryStart(None, None, False, f"{path} has no valid cell")
-    gait = read_gait(path, cell=best, spec=spec)
+    try:
+        gait = read_gait(path, cell=best, spec=spec)
+    except GaitFileError as e:
+        if strict:
+            raise
+        return LibraryStart(None, None, False, str(e))
     warm, guess = warm_from_gait(core, gait)
     if warm is not None and (variant is None or str(warm.variant) != variant):
         warm = None

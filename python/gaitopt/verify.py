@@ -42,6 +42,14 @@ check functions of :data:`CHECKS` (each returns its :class:`Check` list), which 
 (g) ``average base velocity``: cycle displacement of the base x, y / period
     equals the command (vx, vy).
 
+(h)-(k) the derived data, :mod:`gaitopt.verify_derived`: collocation defects between the
+    nodes, the virtual constraints (Bezier coefficients against the trajectories they
+    generate), the stored ``/reference`` row rebuilt from the cell, and (a file) the grid
+    against the cells' commands and ``/reference/valid`` against the cells' ``valid``.  A
+    file also has its content hash checked (:mod:`gaitopt.gaits.content`; n/a for a legacy
+    file without one).  A library is checked cell by cell (``gaitopt verify LIB.h5``, or
+    ``--cell IX_IY``).
+
 Each check reports its worst value, the tolerance and pass/fail; limit checks
 report the worst *violation* (negative = margin).
 """
@@ -51,17 +59,24 @@ from __future__ import annotations
 import argparse
 import os
 from dataclasses import dataclass, field, fields, replace
-from typing import Any, Mapping, Sequence
+from typing import Any, Mapping
 
 import numpy as np
 import pinocchio
 
+from gaitopt.gaits.content import CONTENT_HASH, check_content, seal_file
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.schema import DOMAINS, GaitFileError, attr_bool, check_array
-from gaitopt.robot.pinmodel import NB, actuation_matrix, build_model, frame_id
+from gaitopt.integrity import IntegrityError
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.mirror import mirror_state
+from gaitopt.robot.pinmodel import NB, actuation_matrix, build_model, frame_id
 from gaitopt.robot.spec import RobotSpec, load_robot
+from gaitopt.verify_derived import DERIVED_CHECKS, cells_of, check_grid, check_valid_flags
+from gaitopt.verify_types import Check, Report, Tolerances
+from gaitopt.verify_types import make_check as _check
+from gaitopt.verify_types import optional_check as _optional
+from gaitopt.verify_types import worst as _worst
 
 __all__ = ["Tolerances", "Check", "Report", "VerifyError", "GaitData", "CHECKS", "load_gait_data", "verify_gait",
            "check_impact", "check_dynamics", "check_stance", "check_impacts", "check_periodicity",
@@ -75,79 +90,6 @@ class VerifyError(ValueError):
 
     def __init__(self, message: str):
         super().__init__(" ".join(str(message).split()))
-
-
-@dataclass(frozen=True)
-class Tolerances:
-    """Tolerances of :func:`verify_gait` (SI units; ``*_rtol`` relative to m g)."""
-
-    dyn_rtol: float = 1e-5  # node inverse dynamics, x m g [N]
-    mid_rtol: float = 2e-2  # mid-point inverse dynamics (discretisation error), x m g
-    position: float = 1e-5  # m: stance drift, ground contact, touchdown, periodicity of q
-    angle: float = 1e-5  # rad
-    velocity: float = 1e-4  # m/s, rad/s: J v, periodicity of v, continuity
-    impulse_rtol: float = 1e-5  # impact momentum residual, x m (1 m/s) [N s]
-    limit: float = 1e-6  # rad, rad/s, and relative to the torque limits
-    force: float = 1e-3  # N, N m: friction, normal force, CoP, yaw torque
-    height: float = 1e-5  # m: swing sole height and clearance
-    command: float = 1e-4  # m/s: average base velocity vs command
-
-
-@dataclass
-class Check:
-    """One verification result."""
-
-    name: str
-    value: float
-    tol: float
-    unit: str = ""
-    where: str = ""
-    applicable: bool = True  # False: skipped (e.g. its option is absent); counts as passed
-
-    @property
-    def passed(self) -> bool:
-        if not self.applicable:
-            return True
-        return bool(np.isfinite(self.value) and self.value <= self.tol)
-
-
-@dataclass
-class Report:
-    """All checks of one gait."""
-
-    checks: list[Check] = field(default_factory=list)
-    source: str = ""
-
-    @property
-    def ok(self) -> bool:
-        return all(c.passed for c in self.checks)
-
-    def failed(self) -> list[str]:
-        """Names of the failed checks."""
-        return [c.name for c in self.checks if not c.passed]
-
-    def __getitem__(self, name: str) -> Check:
-        for c in self.checks:
-            if c.name == name:
-                return c
-        raise KeyError(name)
-
-    def names(self) -> list[str]:
-        return [c.name for c in self.checks]
-
-    def table(self) -> str:
-        """Printable table: check, worst value, tolerance, unit, PASS/FAIL, where."""
-        w = max([len(c.name) for c in self.checks] + [5])
-        lines = [f"{'check':<{w}}  {'worst':>12}  {'tol':>10}  {'unit':<9} {'':4}  where",
-                 "-" * (w + 50)]
-        for c in self.checks:
-            flag = "n/a" if not c.applicable else ("PASS" if c.passed else "FAIL")
-            value = f"{'-':>12}" if not c.applicable else f"{c.value:>12.4g}"
-            lines.append(f"{c.name:<{w}}  {value}  {c.tol:>10.3g}  {c.unit:<9} {flag:4}  {c.where}")
-        n_fail = len(self.failed())
-        lines.append(f"{len(self.checks) - n_fail}/{len(self.checks)} checks passed"
-                     + (f"; FAILED: {', '.join(self.failed())}" if n_fail else ""))
-        return "\n".join(lines)
 
 
 # ------------------------------------------------------------------- helpers
@@ -185,24 +127,29 @@ def _hermite_mid(t, q, v):
     return qm, vm
 
 
-def _worst(values: np.ndarray, label: str) -> tuple[float, str]:
-    """Max of a (N, ...) array and 'label node k' of where it occurs."""
-    values = np.asarray(values, dtype=float)
-    if values.size == 0:
-        return -np.inf, ""
-    flat = values.reshape(values.shape[0], -1).max(axis=1)
-    k = int(np.argmax(flat))
-    return float(flat[k]), f"{label} node {k}"
-
-
-def _merge(parts: Sequence[tuple[float, str]]) -> tuple[float, str]:
-    best = max(parts, key=lambda p: p[0])
-    return best
-
-
 def _as_array(dom: Mapping, key: str, shape: tuple, where: str) -> np.ndarray:
     # Non-finite values are not bad input here: the checks report them as failures.
     return check_array(dom, key, shape, where, error=VerifyError, finite=False)
+
+
+def _load_outputs(dom: Mapping, d: dict, name: str, n: int) -> None:
+    """The virtual-constraint data of a domain, if stored: ``bezier`` (n_out, M+1),
+    ``output_joints``, ``phase_type``, ``phase_min``, ``phase_max`` (else ``bezier`` None)."""
+    d["bezier"] = None
+    if dom.get("bezier") is None:
+        return
+    b = np.asarray(dom["bezier"], dtype=float)
+    if b.ndim != 2 or b.shape[1] < 2:
+        raise VerifyError(f"{name}.bezier: expected an (n_out, M+1) array, got shape {b.shape}")
+    oj = np.asarray(dom.get("output_joints", np.arange(b.shape[0])))
+    if oj.shape != (b.shape[0],) or not np.issubdtype(oj.dtype, np.integer) or np.any(oj < 0) or np.any(oj >= n):
+        raise VerifyError(f"{name}.output_joints: expected {b.shape[0]} joint indices in [0, {n})")
+    d["bezier"], d["output_joints"] = b, oj.astype(np.int64)
+    d["phase_type"] = str(dom.get("phase_type", "time"))
+    try:
+        d["phase_min"], d["phase_max"] = float(dom.get("phase_min", 0.0)), float(dom.get("phase_max", 1.0))
+    except (TypeError, ValueError):
+        raise VerifyError(f"{name}: phase_min / phase_max are not numbers") from None
 
 
 def _load_domains(gait: Mapping, nq: int, n: int) -> list[dict]:
@@ -232,6 +179,7 @@ def _load_domains(gait: Mapping, nq: int, n: int) -> list[dict]:
         d["stance"] = str(dom.get("stance", "right" if name == "domain0" else "left"))
         if d["stance"] not in ("left", "right"):
             raise VerifyError(f"{name}.stance: expected 'left' or 'right'")
+        _load_outputs(dom, d, name, n)
         doms.append(d)
     if doms[0]["stance"] == doms[1]["stance"]:
         raise VerifyError("domain0 and domain1 have the same stance foot")
@@ -251,6 +199,8 @@ class GaitData:
     vx: float
     vy: float
     two_domain: Any = None  # the cell attribute, if the gait has one
+    reference: dict | None = None  # the cell's stored /reference row (a gait read from a file)
+    valid: Any = None  # the cell attribute, if the gait has one
     B: np.ndarray = field(init=False)
     mg: float = field(init=False)
     sole: dict = field(init=False)
@@ -268,18 +218,6 @@ class GaitData:
         self.hw = float(self.opts.get("sole_half_width", self.spec.sole_half_extents[1]))
         self.mu = float(self.opts.get("mu", self.spec.friction))
         self.fmin = float(self.opts.get("min_normal_force", 0.0))
-
-
-def _check(name: str, parts: Sequence[tuple[float, str]], tol: float, unit: str, suffix: str = "") -> Check:
-    value, where = _merge(parts)
-    return Check(name, value, tol, unit, where + suffix)
-
-
-def _optional(name: str, parts: Sequence[tuple[float, str]], tol: float, unit: str) -> Check:
-    """A check of an option that may be absent (no parts: not applicable)."""
-    if parts:
-        return _check(name, parts, tol, unit)
-    return Check(name, float("nan"), tol, unit, "option absent", applicable=False)
 
 
 def check_dynamics(g: GaitData, tol: Tolerances) -> list[Check]:
@@ -462,12 +400,13 @@ def check_velocity(g: GaitData, tol: Tolerances) -> list[Check]:
 
 #: The checks of :func:`verify_gait`, in report order.
 CHECKS = (check_dynamics, check_stance, check_impacts, check_periodicity, check_joint_limits,
-          check_contact_wrench, check_swing, check_velocity)
+          check_contact_wrench, check_swing, check_velocity, *DERIVED_CHECKS)
 
 
 # -------------------------------------------------------------------- verify
-def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None) -> tuple[GaitData, str]:
-    """The checks' input from a gait file or dict; (data, source path or "")."""
+def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None,
+                   cell: str = "0_0") -> tuple[GaitData, str]:
+    """The checks' input from a gait file (its ``cell``) or dict; (data, source path or "")."""
     source = ""
     if spec is None:
         try:
@@ -477,7 +416,7 @@ def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = N
     if not isinstance(gait, Mapping):
         source = os.fspath(gait)
         try:
-            gait = read_gait(source, spec=spec)
+            gait = read_gait(source, cell=cell, spec=spec)
         except GaitFileError as exc:
             raise VerifyError(str(exc)) from None
     file_hash = (gait.get("attrs") or {}).get("robot_hash")
@@ -494,11 +433,12 @@ def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = N
     except (KeyError, TypeError, ValueError):
         raise VerifyError("gait: missing numeric command 'vx'/'vy'") from None
     return GaitData(spec, model, data, doms, dict(gait.get("options") or {}), vx, vy,
-                    gait.get("two_domain")), source
+                    gait.get("two_domain"), dict(gait.get("reference") or {}) or None,
+                    gait.get("valid")), source
 
 
 def verify_gait(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None,
-                tol: Tolerances | None = None, **overrides: float) -> Report:
+                tol: Tolerances | None = None, cell: str = "0_0", **overrides: float) -> Report:
     """Re-check a gait independently of the optimizer (see the module docstring).
 
     Args:
@@ -507,31 +447,65 @@ def verify_gait(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None
         spec: the robot; default: the bundled robot.  A gait file made for
             another robot model (``robot_hash``) is refused.
         tol: tolerances; keyword ``overrides`` replace single fields.
+        cell: the cell of a gait file / library (``"ix_iy"``).
     Returns:
         :class:`Report` of the :data:`CHECKS`.
     Raises:
         VerifyError: unreadable / malformed input (one line).
     """
     tol = replace(tol or Tolerances(), **overrides)
-    g, source = load_gait_data(gait, spec)
+    g, source = load_gait_data(gait, spec, cell)
     return Report(checks=[c for check in CHECKS for c in check(g, tol)], source=source)
 
 
 # ------------------------------------------------------------------------- CLI
 def add_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments of ``gaitopt verify`` (:mod:`gaitopt.cli`)."""
-    p.add_argument("gait", help="gait file (.h5) written by gaitopt")
+    p.add_argument("gait", help="gait file or gait library (.h5) written by gaitopt (a library: every valid cell)")
+    p.add_argument("--cell", default=None, metavar="IX_IY", help="check only this cell of a library (full table)")
+    p.add_argument("--seal", action="store_true",
+                   help=f"after every check of every cell passes, store the file's content hash ({CONTENT_HASH}; "
+                        "for a file written before it existed); the file is replaced atomically")
     p.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
     for f in fields(Tolerances):
         p.add_argument(f"--{f.name.replace('_', '-')}", dest=f"tol_{f.name}", type=float, default=None,
                        help=f"tolerance {f.name} (default {f.default})")
 
 
-def run(args: argparse.Namespace) -> int:
-    """``gaitopt verify GAIT.h5 [--robot DIR] [--TOL VALUE ...]``: print the check table.
+def _file_cells(path: str) -> tuple[list[tuple[str, bool]], list[Check]]:
+    """(cells, file checks: grid, content hash) of a gait file or library; VerifyError if it
+    cannot be read."""
+    if not os.path.isfile(path):
+        raise VerifyError(f"gait file {path!r} does not exist")
+    try:
+        cells, grid, flags = cells_of(path), check_grid(path), check_valid_flags(path)
+    except (OSError, KeyError, ValueError, TypeError) as exc:
+        raise VerifyError(f"{path!r} is not a readable gait file or library: {type(exc).__name__}: {exc}") from None
+    try:
+        sealed = check_content(path)
+        content = Check("content hash", 0.0, 0.5, "", f"{CONTENT_HASH} matches", applicable=sealed)
+        if not sealed:
+            content.where = "legacy file without a content hash (gaitopt verify --seal adds one)"
+    except IntegrityError as exc:
+        content = Check("content hash", 1.0, 0.5, "", str(exc).split(": ", 1)[-1])
+    return cells, [grid, flags, content]
 
-    Returns 0 if every check passes, 1 on a violation.  Raises VerifyError (bad input: missing /
-    corrupt file, wrong robot), which the CLI prints as one line, exit 2.
+
+def _seal(path: str, ok: bool) -> None:
+    if not ok:
+        print(f"not sealed: {path} fails verification")
+        return
+    print(f"sealed       {path}: {CONTENT_HASH} = {seal_file(path)}")
+
+
+def run(args: argparse.Namespace) -> int:
+    """``gaitopt verify GAIT.h5 [--cell IX_IY] [--robot DIR] [--TOL VALUE ...]``: print the check table.
+
+    A gait file (one cell): the table of every check, the file's grid check included.  A
+    library: the grid check, then one line per valid cell (its failed checks, if any), or
+    the whole table of ``--cell``.  Returns 0 if every check of every checked cell passes, 1
+    on a violation.  Raises VerifyError (bad input: missing / corrupt file, wrong robot, an
+    unknown cell), which the CLI prints as one line, exit 2.
     """
     try:
         spec = load_robot(args.robot)
@@ -539,7 +513,37 @@ def run(args: argparse.Namespace) -> int:
         raise VerifyError(str(exc)) from None
     over = {f.name: getattr(args, f"tol_{f.name}") for f in fields(Tolerances)
             if getattr(args, f"tol_{f.name}") is not None}
-    report = verify_gait(args.gait, spec, **over)
-    print(f"gait {args.gait}")
-    print(report.table())
-    return EXIT_OK if report.ok else EXIT_VIOLATION
+    cells, file_checks = _file_cells(args.gait)
+    if args.seal and args.cell is not None and len(cells) > 1:
+        raise VerifyError("--seal checks every cell of the library: leave out --cell")
+    if args.cell is not None and args.cell not in dict(cells):
+        raise VerifyError(f"{args.gait!r} has no cell {args.cell!r} (cells are named IX_IY)")
+    if args.cell is not None or len(cells) == 1:
+        report = verify_gait(args.gait, spec, cell=args.cell or cells[0][0], **over)
+        report.checks += file_checks
+        print(f"gait {args.gait}" + (f", cell {args.cell}" if args.cell else ""))
+        print(report.table())
+        if args.seal:
+            _seal(args.gait, report.ok and len(cells) == 1)
+        return EXIT_OK if report.ok else EXIT_VIOLATION
+    print(f"library {args.gait}: {len(cells)} cells")
+    for c in file_checks:
+        print(f"{c.name}: {'n/a' if not c.applicable else 'PASS' if c.passed else 'FAIL'} ({c.where})")
+    file_failed = [c.name for c in file_checks if not c.passed]
+    n_ok, bad = 0, []
+    for name, valid in cells:
+        if not valid:
+            continue
+        report = verify_gait(args.gait, spec, cell=name, **over)
+        if report.ok:
+            n_ok += 1
+            continue
+        bad.append(name)
+        worst = [c for c in report.checks if not c.passed]
+        print(f"cell {name}: FAILED " + "; ".join(f"{c.name} {c.value:.4g} > {c.tol:.3g} ({c.where})" for c in worst))
+    n_valid = sum(v for _, v in cells)
+    failed = bad + file_failed
+    print(f"{n_ok}/{n_valid} valid cells pass every check" + (f"; FAILED: {', '.join(failed)}" if failed else ""))
+    if args.seal:
+        _seal(args.gait, not failed)
+    return EXIT_OK if not failed else EXIT_VIOLATION

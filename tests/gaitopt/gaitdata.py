@@ -71,6 +71,9 @@ def arm_swing_gait(spec, nodes=11, step_time=0.4, amplitude=0.3, with_mid=False)
     w_ = 2 * np.pi / step_time
     gait = static_gait(spec, nodes, step_time)
     gait["options"]["yaw_friction"] = 0.1  # the counter-swinging arms twist the stance foot (~30 N m)
+    # exact samples of a smooth motion, not a collocation solution: the trapezoidal defects
+    # are O(h^3) (~1e-3 rad at 11 nodes), so the gait names no collocation scheme
+    del gait["options"]["collocation"]
 
     def state(t):
         q, v, a = q_st.copy(), np.zeros(model.nv), np.zeros(model.nv)

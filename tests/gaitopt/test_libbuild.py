@@ -4,10 +4,13 @@ verified, and read back through GaitLibrary; bad input is refused (exit 2, one l
 from __future__ import annotations
 
 import dataclasses
-import fcntl
 import importlib.util
+import json
 import os
 import shutil
+import socket
+import subprocess
+import sys
 
 import h5py
 import numpy as np
@@ -15,12 +18,14 @@ import pytest
 
 from gaitopt import libbuild as L
 from gaitopt.cli import main
+from gaitopt.gaits.library import GaitLibrary
 from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.schema import GaitFileError
 from gaitopt.gaits.writer import COMPRESS_MIN_BYTES
 from gaitopt.libbuild.plan import liftable, neighbours
-from gaitopt.gaits.library import GaitLibrary
+from gaitopt.libbuild.store import locked
+from gaitopt.locks import output_lock
 from gaitopt.robot import load_robot
 from gaitopt.verify import VerifyError, verify_gait
 
@@ -407,13 +412,13 @@ def test_store_with_other_options_or_in_use_is_refused(built, tmp_path, capfd):
     assert main(["library", "-o", str(src), *GRID, "--nodes", "9", "--phase", "time", "--jobs", "1"]) == 2
     err = capfd.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "nodes differ" in err[0]
-    # a store locked by a running build
+    # a store locked by a running build (gaitopt.locks.output_lock): the refusal names the holder
     store = L.store_dir(src)
-    with open(store / L.LOCK, "w") as fh:
-        fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    with output_lock(store, "the library cell store"):
         assert main(["library", "-o", str(src), *GRID, *SMALL, "--jobs", "1"]) == 2
         err = capfd.readouterr().err.strip().splitlines()
-        assert len(err) == 1 and "another build" in err[0]
+        assert len(err) == 1 and "the library cell store" in err[0] and "is in use by" in err[0], err
+        assert f"pid {os.getpid()} on {socket.gethostname()}" in err[0], err
     if importlib.util.find_spec("ray") is None:
         assert main(["library", "-o", str(tmp_path / "r.h5"), "--vx", "0", "--vy", "0", "--engine", "ray"]) == 2
         assert "not installed" in capfd.readouterr().err
@@ -434,3 +439,24 @@ def test_discretisation_failure_is_refined(tmp_path, spec):
     assert rep.ok, rep.failed()
     # the coarse solution really failed that check (recorded in the cell's attempts)
     assert gait["attempts"] == 2
+
+
+def test_store_lock_refuses_a_live_holder_and_takes_over_a_dead_ones(tmp_path, capfd):
+    """The cell store's lock is gaitopt.locks.output_lock: a live holder is named in the
+    refusal; the lock file of a build that died is taken over with a message naming it."""
+    store = tmp_path / "lib.h5.cells"
+    store.mkdir()
+    with locked(store):
+        with pytest.raises(L.BuildError, match=f"is in use by pid {os.getpid()} on "):
+            with locked(store):
+                pass
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True, check=True)
+    pid = int(dead.stdout)  # a process that has exited: its flock is gone, its record stays
+    (store / L.LOCK).write_text(json.dumps({"pid": pid, "host": "elsewhere", "command": "gaitopt library",
+                                            "since": 0}))
+    capfd.readouterr()
+    with locked(store):
+        err = capfd.readouterr().err
+        assert "taking over the stale lock" in err and f"pid {pid} on elsewhere" in err, err
+        assert json.loads((store / L.LOCK).read_text())["pid"] == os.getpid()

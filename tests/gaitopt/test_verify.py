@@ -15,8 +15,8 @@ from gaitdata import arm_swing_gait, static_gait  # noqa: E402
 from gaitopt.cli import main  # noqa: E402
 from gaitopt.gaits.writer import write_gait  # noqa: E402
 from gaitopt.guess import contact_wrench_and_torque, walking_guess  # noqa: E402
-from gaitopt.robot.pinmodel import NB, build_model, frame_id  # noqa: E402
 from gaitopt.robot import load_robot  # noqa: E402
+from gaitopt.robot.pinmodel import NB, build_model, frame_id  # noqa: E402
 from gaitopt.verify import VerifyError, check_impact, verify_gait  # noqa: E402
 
 
@@ -115,8 +115,11 @@ def test_each_perturbation_fails_its_check(spec, static, what, check):
         g["options"]["foot_separation"] = 0.09  # the static feet are 0.08 apart
     rep = verify_gait(g, spec)
     assert check in rep.failed(), rep.table()
+    # the edited last node (q, or v) breaks the collocation of its interval too
+    also = {"periodicity": ["collocation defects q"],
+            "v_plus": ["collocation defects q", "collocation defects v"]}
     if what in ("periodicity", "v_plus", "command", "min_normal_force", "clearance", "separation"):
-        assert rep.failed() == [check], rep.table()  # nothing else is affected
+        assert rep.failed() == [check, *also.get(what, [])], rep.table()  # nothing else is affected
 
 
 @pytest.mark.parametrize("field, scale, check", [

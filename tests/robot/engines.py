@@ -1,9 +1,10 @@
-"""Thin adapters that load the humanoid model into Pinocchio, MuJoCo and
+"""Thin adapters that load a robot model into Pinocchio, MuJoCo and
 PyBullet and express one configuration / frame query in each.
 
 A configuration is given engine-neutrally as
     base_pos (3,), base_quat_xyzw (4,) unit, q (n,) joint angles
-with the base pose being the pose of the URDF/MJCF ``pelvis`` link frame.
+with the base pose being the pose of the URDF/MJCF base link frame (``spec.base_link``:
+humanoid23's and the G1's ``pelvis``).
 Conventions handled here:
 
 * Pinocchio free-flyer: q = [x y z, qx qy qz qw, joints], v = [v_lin, w] in
@@ -194,7 +195,7 @@ class PbEngine:
                          physicsClientId=self.cid)
         self.body = p.loadURDF(str(self.spec.urdf_path), flags=p.URDF_USE_INERTIA_FROM_FILE,
                                physicsClientId=self.cid)
-        self.link_index = {"pelvis": -1}
+        self.link_index = {self.spec.base_link: -1}
         self.revolute: list[int] = []
         names = []
         for i in range(p.getNumJoints(self.body, physicsClientId=self.cid)):

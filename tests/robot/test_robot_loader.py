@@ -21,12 +21,9 @@ CANONICAL = (
 
 
 def _paper_tables():
-    root = Path(__file__).resolve().parents[2]
-    for cand in (root / "docs/paper/tables.yaml", root / "shared/paper/tables.yaml",
-                 root.parent / "shared/paper/tables.yaml"):
-        if cand.is_file():
-            return yaml.safe_load(cand.read_text())
-    return None
+    # the repository's one copy, package data of eval (eval.paper)
+    path = Path(__file__).resolve().parents[2] / "python/eval/data/paper_tables.yaml"
+    return yaml.safe_load(path.read_text()) if path.is_file() else None
 
 
 def test_spec_tables(spec):
@@ -52,7 +49,7 @@ def test_spec_tables(spec):
 def test_torque_limits_are_table_one(spec):
     tables = _paper_tables()
     if tables is None:
-        pytest.skip("shared/paper/tables.yaml not available")
+        pytest.fail("python/eval/data/paper_tables.yaml is missing")
     table = tables["robot"]["max_torque_Nm"]
     assert len(spec.joint_names) == tables["robot"]["dof_actuated"]
     for name, tau in zip(spec.joint_names, spec.torque_limit):

@@ -19,6 +19,13 @@ from gaitopt.robot.spec import RobotSpec
 __all__ = ["mirror_gait"]
 
 
+def _shift_phase(dom: dict, dx: float) -> None:
+    """A state-phase domain's phase range is the pelvis x at its ends: it moves with x."""
+    if dom.get("phase_type") == "state":
+        dom["phase_min"] += float(dx)
+        dom["phase_max"] += float(dx)
+
+
 def _mirror_domain(spec: RobotSpec, dom: Mapping, shift_xy: np.ndarray, stance: str) -> dict:
     t0 = float(np.asarray(dom["t"])[0])
     out: dict[str, Any] = {"t": np.asarray(dom["t"], float) - t0, "stance": stance,
@@ -34,6 +41,7 @@ def _mirror_domain(spec: RobotSpec, dom: Mapping, shift_xy: np.ndarray, stance: 
         out["q" + sfx][:, :2] += shift_xy
         out["u" + sfx] = spec.mirror(np.asarray(dom["u" + sfx], float))
         out["wrench" + sfx] = mirror_wrench(dom["wrench" + sfx])
+    _shift_phase(out, shift_xy[0])
     if dom.get("bezier") is not None:
         b = np.asarray(dom["bezier"], float)
         oj = np.asarray(dom.get("output_joints", np.arange(b.shape[0])), dtype=np.int64)
@@ -58,7 +66,8 @@ def mirror_gait(gait: Mapping, spec: RobotSpec) -> dict:
     cycle is then translated so that the domain0 stance sole starts at x = y = 0.  Positions,
     velocities and accelerations: base y, yaw, roll negated, joints by ``spec.mirror``;
     torques by ``spec.mirror``; sole-LOCAL wrenches and impulses ``(fx, -fy, fz, -mx, my,
-    -mz)``; times start at 0 in each domain.  The solver's primal-dual point is not mirrored
+    -mz)``; times start at 0 in each domain; a state-phase domain's phase range (the pelvis x
+    at its ends) translated with x.  The solver's primal-dual point is not mirrored
     (it is not needed: mirrored cells are never warm-start sources).  Deterministic: the
     library stores a mirrored cell by reference and :func:`gaitopt.gaits.reader.read_gait`
     rebuilds it with this function.
@@ -75,6 +84,7 @@ def mirror_gait(gait: Mapping, spec: RobotSpec) -> dict:
         dom["q"][:, :2] -= anchor
         if "q_mid" in dom:
             dom["q_mid"][:, :2] -= anchor
+        _shift_phase(dom, -anchor[0])
     out = {k: gait[k] for k in ("period", "objective", "max_violation", "two_domain", "variant",
                                 "worst_constraint") if k in gait}
     out.update({"vx": float(gait["vx"]), "vy": -float(gait["vy"]) + 0.0, "status": "ok",

@@ -5,7 +5,8 @@ Every file of the format is written through this module: a single solved gait
 e.g. :mod:`gaitopt.gaits.synthetic`), and a library assembled from stored cell files
 (:mod:`gaitopt.libbuild.assembly`, through :func:`write_root`, :func:`copy_cell`,
 :func:`write_failed_cell` and :func:`write_reference`).  Files are written atomically
-(temporary file, then ``os.replace``).
+(temporary file, then ``os.replace``); their last step stores the content hash
+(:mod:`gaitopt.gaits.content`).
 """
 
 from __future__ import annotations
@@ -18,11 +19,25 @@ import h5py
 import numpy as np
 
 from gaitopt.atomic import atomic_path
+from gaitopt.gaits.content import seal_open_file
 from gaitopt.gaits.reference import gait_reference
-from gaitopt.gaits.schema import (CELL, CELL_SCALARS, CONFIGURATION, DOMAIN_ATTRS, DOMAINS,
-                                  FORMAT_NAME, FORMAT_VERSION, MID_FIELDS, NODE_FIELDS,
-                                  REFERENCE_FIELDS, STANCE, SUCCESS_STATUS, GaitFileError,
-                                  check_array, encode_attr)
+from gaitopt.gaits.schema import (
+    CELL,
+    CELL_SCALARS,
+    CONFIGURATION,
+    DOMAIN_ATTRS,
+    DOMAINS,
+    FORMAT_NAME,
+    FORMAT_VERSION,
+    MID_FIELDS,
+    NODE_FIELDS,
+    REFERENCE_FIELDS,
+    STANCE,
+    SUCCESS_STATUS,
+    GaitFileError,
+    check_array,
+    encode_attr,
+)
 from gaitopt.robot.pinmodel import NB
 from gaitopt.robot.spec import RobotSpec
 
@@ -189,6 +204,7 @@ def write_library(
                         for d, dom in enumerate(cell.get("domains", []))]
                 write_cell(f, f"cells/{ix}_{iy}", {a: cell[a] for a in CELL_ATTRS if a in cell}, doms)
             write_reference(f, reference)
+            seal_open_file(f)
 
 
 # -------------------------------------------------------------------- gaits
@@ -298,3 +314,4 @@ def write_gait(path: str | os.PathLike, gait: Mapping, spec: RobotSpec, options:
                        joint_names=spec.joint_names, grid_vx=[cell_attrs["vx"]], grid_vy=[cell_attrs["vy"]])
             write_cell(f, CELL, cell_attrs, doms, opts, gait.get("solver"))
             write_reference(f, reference)
+            seal_open_file(f)

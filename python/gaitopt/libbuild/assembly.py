@@ -12,10 +12,21 @@ import h5py
 import numpy as np
 
 from gaitopt.atomic import atomic_path
+from gaitopt.gaits.content import seal_open_file
 from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.reader import read_gait
-from gaitopt.gaits.schema import (CELL, DOMAINS, MID_FIELDS, NODE_FIELDS, REFERENCE_FIELDS, SOLVER_POINTS,
-                                  GaitFileError, cell_group, decode_attr, reference_shape)
+from gaitopt.gaits.schema import (
+    CELL,
+    DOMAINS,
+    MID_FIELDS,
+    NODE_FIELDS,
+    REFERENCE_FIELDS,
+    SOLVER_POINTS,
+    GaitFileError,
+    cell_group,
+    decode_attr,
+    reference_shape,
+)
 from gaitopt.gaits.writer import copy_cell, libver, write_failed_cell, write_reference, write_root
 from gaitopt.libbuild.grid import cell_name
 
@@ -151,4 +162,5 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
                 ref = {k: np.full(reference_shape(k, nx, ny, 100, n), np.nan, np.float32) for k in REFERENCE_FIELDS}
             write_reference(f, {"phase": phase, "frequency": freq, "valid": valid, **ref}, compress=True)
             f.attrs["coverage"] = f"{int(valid.sum())}/{nx * ny}"
+            seal_open_file(f)  # the content hash, last (gaitopt.gaits.content)
     return counts

@@ -2,13 +2,12 @@
 
 Every finished cell is written atomically to ``<name>.h5`` (a gait file) or
 ``<name>.failed.json``; ``manifest.json`` pins the robot hash and the solver options; a
-lock file keeps two builds off one store.
+lock (:func:`gaitopt.locks.output_lock`, ``<store>/.lock``) keeps two builds off one store.
 """
 
 from __future__ import annotations
 
 import contextlib
-import fcntl
 import json
 import os
 from pathlib import Path
@@ -17,13 +16,15 @@ from typing import Any, Mapping
 import h5py
 
 from gaitopt.atomic import atomic_path
+from gaitopt.gaits.content import check_content
 from gaitopt.gaits.schema import CELL
+from gaitopt.locks import LOCK_NAME, LockError, output_lock
 
 __all__ = ["MANIFEST", "LOCK", "BUILD_VERSION", "BuildError", "store_dir", "locked", "manifest",
            "prepare_store", "clean_temps", "valid_cell_file", "write_json_atomic"]
 
 MANIFEST = "manifest.json"
-LOCK = "build.lock"
+LOCK = LOCK_NAME  #: the lock file in the store, ``.lock`` (gaitopt.locks)
 BUILD_VERSION = 1
 
 
@@ -42,17 +43,15 @@ def store_dir(output: str | os.PathLike) -> Path:
 
 @contextlib.contextmanager
 def locked(store: Path):
-    fh = open(store / LOCK, "w")
+    """Hold the cell store's lock (:func:`gaitopt.locks.output_lock` on ``<store>/.lock``) for
+    the block: a second build of the same store is refused with :class:`BuildError` naming the
+    holder (pid, host, command, since); the lock of a build that died is taken over with a
+    message."""
     try:
-        try:
-            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except OSError:
-            raise BuildError(f"another build is using the cell store {store}") from None
-        fh.write(f"{os.getpid()}\n")
-        fh.flush()
-        yield
-    finally:
-        fh.close()
+        with output_lock(store, "the library cell store"):
+            yield
+    except LockError as e:
+        raise BuildError(str(e)) from None
 
 
 def manifest(spec, opts_dict: Mapping, step_time: float, num_samples: int) -> dict:
@@ -68,7 +67,12 @@ def prepare_store(output: str | os.PathLike, spec, opts_dict: Mapping, step_time
     out_dir = store.parent
     if not out_dir.is_dir():
         raise BuildError(f"output directory {out_dir} does not exist")
-    store.mkdir(exist_ok=True)
+    if store.exists() and not store.is_dir():
+        raise BuildError(f"the cell store {store} exists and is not a directory; use another --output or remove it")
+    try:
+        store.mkdir(exist_ok=True)
+    except OSError as e:
+        raise BuildError(f"cannot create the cell store {store}: {e.strerror or e}") from None
     want = json.loads(json.dumps(manifest(spec, opts_dict, step_time, num_samples), default=str))
     mpath = store / MANIFEST
     if mpath.exists():
@@ -100,8 +104,11 @@ def clean_temps(store: Path) -> int:
 
 
 def valid_cell_file(path: Path) -> bool:
+    """True for a readable, valid store cell whose content matches its hash (a hashless
+    cell of an older build is accepted); anything else is solved again."""
     try:
         with h5py.File(path, "r") as f:
-            return bool(f[CELL].attrs.get("valid", False)) and "reference/q" in f
-    except Exception:  # noqa: BLE001
+            ok = bool(f[CELL].attrs.get("valid", False)) and "reference/q" in f
+        return ok and (check_content(path) or True)
+    except Exception:  # noqa: BLE001 - unreadable, or IntegrityError: edited / corrupted
         return False

@@ -9,10 +9,10 @@ The loader (:mod:`gaitopt.robot.spec`) and the model generator
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping, Sequence
-import os
 
 import numpy as np
 import yaml

@@ -12,13 +12,15 @@ from __future__ import annotations
 
 import hashlib
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from gaitopt.robot.describe import DESCRIPTION_FILE
 from gaitopt.robot.errors import RobotError
+from gaitopt.robot.importer import import_robot
 from gaitopt.robot.mirror import joint_mirror, mirror_states
 from gaitopt.robot.params import PARAMS_FILE, expand_params, read_params, standing_base_height
 
@@ -66,7 +68,14 @@ class RobotSpec:
     head_top_frame: str
     frame_names: tuple[str, ...]  # all named frames
     link_names: tuple[str, ...]  # all bodies, depth-first
-    model_hash: str  # sha256 hex of params.yaml + URDF + MJCF bytes
+    model_hash: str  # sha256 hex of params.yaml + URDF + MJCF bytes (robot.yaml: + source URDF)
+    # Froude scaling of the gait option defaults and naturalness targets (docs/naturalness.md):
+    # 1 for our generator's human-sized robots; imported: leg length / 0.87 m (robot.yaml
+    # gait_scale overrides); gait_options: robot.yaml's GaitOptions defaults.
+    gait_scale: float = 1.0
+    gait_options: Mapping[str, Any] = field(default_factory=dict)
+    leg_length: float = float("nan")  # m, hip joint over the sole, zero configuration (imported)
+    height: float = float("nan")  # m, head_top over the sole, zero configuration (imported)
 
     @property
     def nu(self) -> int:
@@ -122,6 +131,9 @@ def _resolve_dir(path: str | os.PathLike | None) -> Path:
             if (base / p).exists():
                 p = base / p
                 break
+        else:
+            if len(p.parts) == 1 and default_robot_dir(p.name).is_dir():  # a bundled robot's name: "g1"
+                p = default_robot_dir(p.name)
     return p.resolve()
 
 
@@ -134,8 +146,12 @@ def _ro(x: Sequence[float], dtype=float) -> np.ndarray:
 def load_robot(path: str | os.PathLike | None = None) -> RobotSpec:
     """Load a robot directory (default: the bundled ``robots/humanoid23``).
 
+    A directory with ``robot.yaml`` is imported from its URDF (:mod:`gaitopt.robot.importer`),
+    one with ``params.yaml`` is our generator's.
+
     Args:
-        path: robot directory.  ``None`` -> :func:`default_robot_dir`.  A
+        path: robot directory, or the name of a bundled robot (``"g1"``).  ``None`` ->
+            :func:`default_robot_dir`.  A
             relative path is taken relative to the working directory, or
             to the repository root if it does not exist there (so
             ``load_robot("robots/humanoid23")`` works from anywhere).
@@ -146,6 +162,11 @@ def load_robot(path: str | os.PathLike | None = None) -> RobotSpec:
             missing generated URDF/MJCF (one-line message).
     """
     d = _resolve_dir(path)
+    if (d / DESCRIPTION_FILE).is_file():  # a robot imported from its own URDF (robot.yaml)
+        fields = import_robot(d)
+        ro = {k: _ro(v, np.int64 if k == "mirror_perm" else float)
+              for k, v in fields.items() if isinstance(v, np.ndarray)}
+        return RobotSpec(**{**fields, **ro})
     params = read_params(d)
     desc = expand_params(params)
     params_path = d / PARAMS_FILE
