@@ -44,6 +44,7 @@ import mujoco  # noqa: E402
 import mujoco.rollout  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
+from gaitopt.atomic import atomic_write_text  # noqa: E402
 from gaitopt.robot import load_robot  # noqa: E402
 from gaitopt.gaits.synthetic import write_synthetic_library  # noqa: E402
 from rl.config import apply_preset, default_config  # noqa: E402
@@ -285,10 +286,7 @@ def write_section(path: str, text: str, section: str = SECTION) -> None:
     pattern = re.compile(rf"^{re.escape(section)}\n.*?(?=^## |\Z)", re.S | re.M)
     body = f"{section}\n\n{text.strip()}\n\n"
     new = pattern.sub(lambda _: body, old) if pattern.search(old) else old.rstrip() + "\n\n" + body
-    tmp = f"{path}.tmp.{os.getpid()}"
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(new.rstrip() + "\n")
-    os.replace(tmp, path)
+    atomic_write_text(path, new.rstrip() + "\n")
 
 
 def main(argv=None) -> int:

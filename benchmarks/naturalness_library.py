@@ -19,6 +19,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
 from gaitopt.gaits import naturalness as N  # noqa: E402
+from gaitopt.gaits.schema import cell_is_valid  # noqa: E402
 
 import results_log  # noqa: E402  (benchmarks/, the script's own folder)
 from gaitopt.cliargs import Parser
@@ -125,7 +126,7 @@ def _cell_attrs(path) -> dict:
     with h5py.File(path, "r") as f:
         for c in f["cells"].values():
             a = dict(c.attrs)
-            if bool(a.get("valid", a.get("status") == "ok")):
+            if cell_is_valid(a):
                 out[(round(float(a["vx"]), 6), round(float(a["vy"]), 6))] = a
     return out
 

@@ -37,6 +37,7 @@ sys.path.insert(0, os.path.join(ROOT, "python"))
 from rl.config import apply_preset, default_config, with_overrides  # noqa: E402
 from rl.env import HumanoidEnv  # noqa: E402
 from rl.train import TrainError, parse_tracking_terms, parse_weights, train  # noqa: E402
+from gaitopt.atomic import atomic_copy, atomic_path, atomic_write_text  # noqa: E402
 from gaitopt.provenance import describe_commit, git_commit  # noqa: E402
 from gaitopt.cliargs import Parser
 
@@ -103,9 +104,9 @@ def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = N
     top.set_xticks(locs)
     ax.set_title(title, fontsize=9)
     fig.tight_layout()
-    fig.savefig(path + ".tmp.png", dpi=120)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120, format="png")
     plt.close(fig)
-    os.replace(path + ".tmp.png", path)
 
 
 PB_CSV = "pybullet.csv"   #: the PyBullet confirmations of a run (one row per MuJoCo pass)
@@ -180,15 +181,11 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
                          f"samples, {float(latest['wall_s']) / 60:.1f} min of training")
     text = "\n".join(lines)
     print(text)
-    with open(stem + ".log.tmp", "w", encoding="utf-8") as f:
-        f.write(text + "\n")
-    os.replace(stem + ".log.tmp", stem + ".log")
+    atomic_write_text(stem + ".log", text + "\n")
     for name, suffix in (("walktest.csv", ".csv"), (PB_CSV, "_pybullet.csv")):
         src_path = os.path.join(out, name)
         if os.path.isfile(src_path):
-            with open(src_path, encoding="utf-8") as src, open(stem + suffix + ".tmp", "w") as dst:
-                dst.write(src.read())
-            os.replace(stem + suffix + ".tmp", stem + suffix)
+            atomic_copy(src_path, stem + suffix)
     if rows:
         plot(rows, stem + ".png", f"{a.preset} ({a.recipe}{', auto-balance' if a.auto_balance else ''}), seed {a.seed}, {cfg.env.num_envs} envs, "
                                   f"{cfg.env.control.pd_hz:g} Hz", pb_rows)
@@ -254,9 +251,7 @@ def main(argv=None) -> int:
         print(f"python benchmarks/time_to_walk.py: error: {exc}", file=sys.stderr)
         return 2
     if not os.path.isfile(rates_path):
-        with open(rates_path + ".tmp", "w", encoding="utf-8") as f:
-            json.dump(rates, f)
-        os.replace(rates_path + ".tmp", rates_path)
+        atomic_write_text(rates_path, json.dumps(rates))
     return report(a, argv, out, cfg, rates, load)
 
 

@@ -21,15 +21,14 @@ from __future__ import annotations
 
 import datetime
 import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from eval.paper import GAITS, paper_key, paper_results
 from eval.paper import SOURCE as PAPER_SOURCE
-from gaitopt.provenance import DIRTY_SUFFIX
+from gaitopt.atomic import atomic_copy, atomic_write_text
+from gaitopt.provenance import describe_commit
 
 REPO = Path(__file__).resolve().parents[2]
 KINDS = ("linear", "angular", "both")
@@ -93,14 +92,9 @@ def _show_path(p) -> str:
 
 
 def _commit(c) -> str:
-    """The commit of a run as the report names it: only one that exists, followed by the words
-    "with uncommitted changes" where the tree was dirty (results.json keeps gaitopt.provenance's
-    short form, ``<commit>+changes``)."""
-    if not c:
-        return "not recorded"
-    if c.endswith(DIRTY_SUFFIX):
-        return f"`{c[: -len(DIRTY_SUFFIX)]}` with uncommitted changes"
-    return f"`{c}`"
+    """The commit of a run as the report names it (:func:`gaitopt.provenance.describe_commit`,
+    the hash as code)."""
+    return describe_commit(c, quote="`")
 
 
 def _paper_source(src) -> str:
@@ -134,42 +128,6 @@ def t_interval(values, level: float = 0.95) -> tuple[float | None, tuple[float, 
     return m, (m - half, m + half)
 
 
-def _umask_mode() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return 0o666 & ~mask
-
-
-def _atomic_write(path: str, text: str) -> None:
-    d = os.path.dirname(os.path.abspath(path))
-    os.makedirs(d, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=d)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, _umask_mode())  # mkstemp makes 0600; the report is an ordinary file
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def _atomic_copy(src: str, dst: str) -> None:
-    if os.path.exists(dst) and os.path.samefile(src, dst):
-        return
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(dst) + ".", suffix=".tmp", dir=os.path.dirname(dst))
-    os.close(fd)
-    try:
-        shutil.copyfile(src, tmp)
-        os.chmod(tmp, _umask_mode())
-        os.replace(tmp, dst)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def copy_figures(figures: dict, image_dir: str, md_dir: str) -> dict:
     """Copy the figure files (PNG/GIF, and the self-contained rating page) of ``figures``
     ({name: path, "videos": {controller: path}})
@@ -185,7 +143,7 @@ def copy_figures(figures: dict, image_dir: str, md_dir: str) -> dict:
             name = f"{key}_{name}"
         used[name] = src
         dst = os.path.join(image_dir, name)
-        _atomic_copy(src, dst)
+        atomic_copy(src, dst)
         return Path(os.path.relpath(dst, md_dir)).as_posix()
 
     links: dict = {}
@@ -610,7 +568,8 @@ def build_markdown(res: dict, figures: dict, out_path: str, image_dir: str, rege
     if vids:
         parts += ["Videos at 0.5 m/s (the ones on the rating page):", "",
                   " ".join(f"![{L(c)}]({p})" for c, p in vids.items()), ""]
-    _atomic_write(out_path, "\n".join(parts))
+    os.makedirs(os.path.dirname(os.path.abspath(out_path)), exist_ok=True)
+    atomic_write_text(out_path, "\n".join(parts))
     return out_path
 
 

@@ -60,7 +60,7 @@ def main(argv=None) -> int:
     if not os.path.isdir(a.policy):
         print(f"python -m eval.walktest: error: --policy {a.policy!r}: no such directory", file=sys.stderr)
         return 2
-    from gaitopt.atomic import OutputPathError, atomic_path, check_output_path
+    from gaitopt.atomic import OutputPathError, atomic_write_text, check_output_path
     from rl.policy import PolicyError, read_policy_json, verify_files
 
     try:  # the output path, policy.json and every file it lists, before PyBullet starts (its banner, its time)
@@ -73,8 +73,7 @@ def main(argv=None) -> int:
         return 2
     print(res.table())
     if a.json:
-        with atomic_path(a.json) as tmp, open(tmp, "w", encoding="utf-8") as f:
-            json.dump(res.as_dict(), f, indent=1)
+        atomic_write_text(a.json, json.dumps(res.as_dict(), indent=1))
     return 0 if res.walks else 1
 
 

@@ -4,12 +4,14 @@ every command runs on an output path BEFORE its work starts (:func:`check_output
 from __future__ import annotations
 
 import os
+import shutil
 import stat
 import tempfile
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["atomic_path", "check_output_path", "check_output_dir", "OutputPathError"]
+__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "atomic_copy", "check_output_path",
+           "check_output_dir", "OutputPathError"]
 
 
 class OutputPathError(ValueError):
@@ -104,3 +106,27 @@ def atomic_path(path: str | os.PathLike) -> Iterator[str]:
     finally:
         if os.path.exists(tmp):
             os.remove(tmp)
+
+
+def atomic_write_bytes(path: str | os.PathLike, data: bytes) -> None:
+    """Write ``data`` to ``path`` through :func:`atomic_path`, flushed to disk (``fsync``)
+    before it replaces ``path``."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+def atomic_write_text(path: str | os.PathLike, text: str, encoding: str = "utf-8") -> None:
+    """Write ``text`` to ``path`` through :func:`atomic_path` (encoded with ``encoding``, no
+    newline translation: what ``text`` holds is what the file holds)."""
+    atomic_write_bytes(path, text.encode(encoding))
+
+
+def atomic_copy(src: str | os.PathLike, dst: str | os.PathLike) -> None:
+    """Copy the file ``src`` to ``dst`` through :func:`atomic_path` (``dst`` gets the usual
+    permissions, not those of ``src``); nothing to do when both name the same file."""
+    if os.path.exists(dst) and os.path.samefile(src, dst):
+        return
+    with atomic_path(dst) as tmp:
+        shutil.copyfile(src, tmp)

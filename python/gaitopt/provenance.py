@@ -27,16 +27,17 @@ def git_commit(root: str | Path | None = None) -> str | None:
 DIRTY_SUFFIX = "+changes"
 
 
-def describe_commit(commit: str | None) -> str:
+def describe_commit(commit: str | None, quote: str = "") -> str:
     """How a log or report names the commit a result was produced on: only a commit that
     exists, with the words ``with uncommitted changes`` where :func:`git_commit` recorded
     ``<commit>+changes`` (results files keep that short form), e.g.
-    ``"cdb1e2a with uncommitted changes"``; ``"not recorded"`` for None or an empty string."""
+    ``"cdb1e2a with uncommitted changes"``; ``"not recorded"`` for None or an empty string.
+    ``quote`` goes either side of the hash (a Markdown report: ``"`"``)."""
     if not commit:
         return "not recorded"
     if commit.endswith(DIRTY_SUFFIX):
-        return f"{commit[: -len(DIRTY_SUFFIX)]} with uncommitted changes"
-    return commit
+        return f"{quote}{commit[: -len(DIRTY_SUFFIX)]}{quote} with uncommitted changes"
+    return f"{quote}{commit}{quote}"
 
 
 def machine() -> str:

@@ -21,7 +21,7 @@ from gaitopt.gaits.content import check_content
 from gaitopt.gaits.library import GaitLibrary, bundled_library
 from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.reader import read_gait
-from gaitopt.gaits.schema import GaitFileError, LibraryError
+from gaitopt.gaits.schema import GaitFileError, LibraryError, cell_is_valid
 from gaitopt.guess import walking_guess
 from gaitopt.integrity import IntegrityError
 from gaitopt.problem import (  # noqa: F401 - re-exported
@@ -112,7 +112,7 @@ def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
             best, best_key = None, (True, np.inf)
             for key, c in f["cells"].items():
                 a = c.attrs
-                if not bool(a.get("valid", a.get("status") == "ok")):
+                if not cell_is_valid(a):
                     continue
                 d = (float(a["vx"]) - vx) ** 2 + (float(a["vy"]) - vy) ** 2
                 rank = (str(a.get("variant", "")) != variant, d)

@@ -30,9 +30,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from gaitopt.arrays import as_float
 from gaitopt.gaits.library import GaitLibrary, bundled_library
-from gaitopt.robot.rotations import quat_mul, quat_rotate, yaw_of_quat, yaw_rotate_inverse
+from gaitopt.robot.rotations import heading_velocity, quat_mul, yaw_rotate_inverse
 from rl import rewards as R
 from rl.backend import make_backend
 from rl.config import EnvConfig
@@ -48,24 +47,6 @@ from rl.presets import needs_library
 
 #: resample_at of held commands: never
 _NEVER = int(np.iinfo(np.int64).max)
-
-
-def heading_velocity(quat_wxyz, lin_vel_world, ang_vel_body):
-    """(N, 3): planar base velocity in the heading (yaw-only) frame and the world yaw rate.
-
-    What the walking test judges and the tracking errors are logged in.  Numpy arrays or
-    torch tensors (:mod:`gaitopt.arrays`).
-
-    Args:
-        quat_wxyz: (N, 4) base orientation, world <- body.
-        lin_vel_world: (N, 3) base linear velocity, world frame [m/s].
-        ang_vel_body: (N, 3) base angular velocity, body frame [rad/s].
-    """
-    xp, q, v, w = as_float(quat_wxyz, lin_vel_world, ang_vel_body)
-    yaw = yaw_of_quat(q)
-    c, s = xp.cos(yaw), xp.sin(yaw)
-    wz = quat_rotate(q, w)[:, 2]
-    return xp.stack([c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1], wz], axis=1)
 
 
 class EnvConfigError(ValueError):

@@ -32,8 +32,9 @@ import numpy as np
 import torch
 from torch import nn
 
-from gaitopt.atomic import atomic_path
+from gaitopt.atomic import atomic_write_bytes
 from gaitopt.integrity import IntegrityError, check_file, read_sealed_json, sha256_file, write_sealed_json
+from rl.clock import clock_spec
 
 POLICY_FORMAT = "rl-policy"
 POLICY_VERSION = 1
@@ -42,14 +43,6 @@ FILES = {"weights": "actor.pt", "torchscript": "policy.ts", "onnx": "policy.onnx
 
 class PolicyError(ValueError):
     """A policy directory is missing files, has bad metadata or does not match its hashes."""
-
-
-def atomic_write_bytes(path: str, data: bytes) -> None:
-    """Write ``data`` to ``path`` via a temporary file and ``os.replace`` (gaitopt.atomic)."""
-    with atomic_path(path) as tmp, open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
 
 
 def atomic_torch_save(obj: Any, path: str) -> None:
@@ -128,6 +121,10 @@ def export_policy(actor: nn.Module, out_dir: str, metadata: dict) -> dict:
     num_obs, num_actions = int(meta["num_obs"]), int(meta["num_actions"])
     if sum(s for _, s in meta["observation_layout"]) != num_obs:
         raise PolicyError("observation_layout does not add up to num_obs")
+    if "clock" not in meta:  # the gait clock's frequency as data: no library needed at run time
+        clock = clock_spec(meta)
+        if clock is not None:
+            meta["clock"] = clock
     tensors = actor_tensors(actor)
     net = PolicyNet(num_obs, num_actions, meta["network"]["hidden_dims"], meta["network"]["activation"])
     _load_tensors(net, tensors)

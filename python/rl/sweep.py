@@ -60,6 +60,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 
+from gaitopt.atomic import atomic_path
 from gaitopt.cliargs import Parser, add_jobs, add_out
 from rl.checkpoint import RunFolderError, busy_reason, check_out_dir, read_checkpoint
 
@@ -522,18 +523,12 @@ def _cell(v, fmt: str = "{}") -> str:
 
 
 def write_summary(path: str, rows: list[dict]) -> None:
-    """``summary.csv`` atomically (a temporary file, then os.replace)."""
-    tmp = f"{path}.{os.getpid()}.tmp"
-    try:
-        with open(tmp, "w", encoding="utf-8", newline="") as f:
-            w = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["run"])
-            w.writeheader()
-            for r in rows:
-                w.writerow({k: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.remove(tmp)
+    """``summary.csv`` atomically (gaitopt.atomic)."""
+    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["run"])
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
 
 
 def format_wall(s: float | None) -> str:

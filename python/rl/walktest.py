@@ -20,8 +20,9 @@ from typing import Callable, Sequence
 import numpy as np
 
 from gaitopt.gaits.library import recorded_library
+from gaitopt.robot.rotations import heading_velocity
 from rl.config import WALK_COMMANDS, WalkTestConfig
-from rl.env import HumanoidEnv, heading_velocity
+from rl.env import HumanoidEnv
 
 __all__ = ["WALK_COMMANDS", "WalkTestConfig", "CommandResult", "WalkTestResult", "heading_velocity", "judge",
            "run_commands", "MujocoWalkTest", "policy_actor"]
@@ -199,7 +200,7 @@ def main(argv=None) -> int:
     p.add_argument("--library", default=None, help="gait library for the clock (default: policy.json's)")
     p.add_argument("--json", default=None, help="write the result as JSON here")
     a = p.parse_args(argv)
-    from gaitopt.atomic import OutputPathError, atomic_path, check_output_path
+    from gaitopt.atomic import OutputPathError, atomic_write_text, check_output_path
     from rl.policy import PolicyError, load_policy, policy_dir_of
 
     a.policy = policy_dir_of(a.policy)
@@ -214,8 +215,7 @@ def main(argv=None) -> int:
     res = wt.run(policy_actor(pol))
     print(res.table())
     if a.json:
-        with atomic_path(a.json) as tmp, open(tmp, "w", encoding="utf-8") as f:
-            json.dump(res.as_dict(), f, indent=1)
+        atomic_write_text(a.json, json.dumps(res.as_dict(), indent=1))
     return 0 if res.walks else 1
 
 

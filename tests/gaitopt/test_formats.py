@@ -83,3 +83,22 @@ def test_a_version_1_library_reads(tmp_path):
     assert lib.joint_names == tuple(names) and lib.valid_grid.all()
     with h5py.File(p, "r") as f:
         assert f["cells/0_0/domain1"].attrs["phase_min"] == 0.5
+
+
+def test_cell_validity_rule(tmp_path, spec):
+    """The one rule (gaitopt.gaits.schema.cell_is_valid) agrees with what the writers record in
+    /reference/valid, and reads the older attribute codings (text flags, byte-string status)."""
+    from gaitopt.gaits.schema import cell_is_valid
+    from gaitopt.gaits.synthetic import write_synthetic_library
+
+    p = tmp_path / "lib.h5"
+    write_synthetic_library(str(p), spec.joint_names, spec.standing_q, grid_vx=(0.0, 0.5), grid_vy=(0.0,),
+                            num_samples=8, failed_cells=[(1, 0)])
+    with h5py.File(p, "r") as f:
+        valid = f["reference/valid"][()]
+        seen = {tuple(int(x) for x in k.split("_")): cell_is_valid(dict(g.attrs)) for k, g in f["cells"].items()}
+    assert seen == {(0, 0): True, (1, 0): False} and seen == {k: bool(valid[k]) for k in seen}
+    assert cell_is_valid({"valid": np.bool_(False), "status": "ok"}) is False  # the flag decides where present
+    assert cell_is_valid({"valid": "true"}) and not cell_is_valid({"valid": b"0"})
+    assert cell_is_valid({"status": np.bytes_(b"ok")}) and not cell_is_valid({"status": "failed"})
+    assert not cell_is_valid({})

@@ -39,6 +39,8 @@ def test_describe_commit():
     assert describe_commit("cdb1e2a+changes") == "cdb1e2a with uncommitted changes"
     assert describe_commit("cdb1e2a") == "cdb1e2a"
     assert describe_commit(None) == describe_commit("") == "not recorded"
+    assert describe_commit("cdb1e2a+changes", quote="`") == "`cdb1e2a` with uncommitted changes"
+    assert describe_commit("cdb1e2a", quote="`") == "`cdb1e2a`" and describe_commit(None, quote="`") == "not recorded"
 
 
 def test_default_root_is_this_repository():

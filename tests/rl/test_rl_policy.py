@@ -126,13 +126,13 @@ SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.a
 
 @pytest.mark.parametrize("name", ["gait1", "gait2", "gait2-auto", "gait3"])
 def test_shipped_policies_pass_every_loader(name, tmp_path):
-    """The committed policies (exported before policy.json was sealed) still load: their files
-    match the sha256 in policy.json; one flipped byte in a copy is refused all the same."""
+    """The committed policies (exported before policy.json was sealed, sealed since with their clock
+    table) load: their files match the sha256 in policy.json; one flipped byte in a copy is refused."""
     from rl.policy import onnx_path, read_policy_json
 
     d = os.path.join(SHIPPED, name)
     with open(os.path.join(d, "policy.json"), encoding="utf-8") as f:
-        assert "sha256" not in json.load(f)  # unsealed
+        assert "sha256" in json.load(f)  # sealed (python -m rl.policy_meta add-clock)
     pol = load_policy(d)
     obs = np.zeros((1, pol.metadata["num_obs"]), np.float32)
     np.testing.assert_allclose(load_torchscript(d)(torch.from_numpy(obs)).detach().numpy(), pol(obs), atol=1e-5)

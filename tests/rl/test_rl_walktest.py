@@ -40,6 +40,8 @@ def test_heading_velocity_removes_yaw_only():
     v_world = np.array([[np.cos(yaw) * 0.5, np.sin(yaw) * 0.5, 0.1]])  # 0.5 m/s straight ahead
     out = heading_velocity(q, v_world, np.array([[0.0, 0.0, 0.3]]))
     np.testing.assert_allclose(out, [[0.5, 0.0, 0.3]], atol=1e-12)
+    # without the angular velocity: the planar part alone (what eval.experiments logs for the CoM)
+    assert np.array_equal(heading_velocity(q, v_world), out[:, :2])
     # pitched 90 deg nose down: the body z axis points forward (world x), so a body-z rate is a world roll rate
     qp = np.array([[np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0]])
     np.testing.assert_allclose(heading_velocity(qp, np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))[0, 2], 0.0,

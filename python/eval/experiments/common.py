@@ -19,7 +19,8 @@ from typing import Callable
 import numpy as np
 
 from eval.controllers.base import controller_state, set_controller_state
-from eval.sim import PyBulletSim, RobotState, SimSnapshot, yaw_of
+from eval.sim import PyBulletSim, RobotState, SimSnapshot
+from gaitopt.robot.rotations import heading_velocity
 
 _CACHE: dict = {}
 
@@ -53,13 +54,6 @@ def get_controller(spec: str, robot_dir: str | None, library: str | None, backen
     if reload or key not in _CACHE:
         _CACHE[key] = make_controller(spec, _robot(robot_dir), library=library, backend=backend)
     return _CACHE[key]
-
-
-def heading_velocity(quat_wxyz, v_world) -> np.ndarray:
-    """(2,) horizontal velocity in the heading (yaw) frame: (forward, left)."""
-    yaw = yaw_of(quat_wxyz)
-    c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1]])
 
 
 @dataclass(frozen=True)
@@ -146,7 +140,7 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
         log["t"][k] = t
         log["com"][k] = state.com
         log["com_vel"][k] = state.com_vel
-        log["v_heading"][k] = heading_velocity(state.base_quat, state.com_vel)
+        log["v_heading"][k] = heading_velocity(state.base_quat[None], state.com_vel[None])[0]  # (forward, left)
         log["yaw_rate"][k] = (state.rotation @ state.base_ang_vel)[2]
         log["base_pos"][k] = state.base_pos
         log["base_quat"][k] = state.base_quat

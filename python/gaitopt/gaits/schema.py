@@ -16,7 +16,8 @@ import numpy as np
 __all__ = ["FORMAT_NAME", "FORMAT_VERSION", "SUPPORTED_VERSIONS", "CONFIGURATION", "REFERENCE_FIELDS",
            "CELL", "DOMAINS", "STANCE", "CELL_SCALARS", "NODE_FIELDS", "MID_FIELDS", "DOMAIN_ATTRS",
            "SOLVER_POINTS", "SUCCESS_STATUS", "LibraryError", "GaitFileError", "decode_attr",
-           "attr_str", "attr_bool", "encode_attr", "check_array", "cell_group", "reference_shape", "open_file"]
+           "attr_str", "attr_bool", "cell_is_valid", "encode_attr", "check_array", "cell_group", "reference_shape",
+           "open_file"]
 
 FORMAT_NAME = "gaitopt-gait-library"
 FORMAT_VERSION = 2
@@ -113,6 +114,16 @@ def attr_bool(v: Any) -> bool:
 def attr_str(v: Any) -> str:
     """An attribute as text."""
     return str(decode_attr(v))
+
+
+def cell_is_valid(attrs: Mapping[str, Any]) -> bool:
+    """Whether a library cell (the attributes of its ``/cells/<ix>_<iy>`` group) holds a usable
+    gait: its ``valid`` flag where it has one (the writer sets it on every cell), else whether
+    its ``status`` is ``"ok"``. The one statement of the rule; a reader that also has the
+    ``/reference/valid`` grid requires both."""
+    if "valid" in attrs:
+        return attr_bool(attrs["valid"])
+    return attr_str(attrs.get("status", "")) == "ok"
 
 
 def encode_attr(v: Any, where: str, error: type[Exception] = GaitFileError) -> Any:

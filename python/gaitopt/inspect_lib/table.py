@@ -11,7 +11,7 @@ import numpy as np
 from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.gaits.naturalness import ATTR_PREFIX, gait_naturalness, naturalness_attrs
 from gaitopt.gaits.reader import read_gait
-from gaitopt.gaits.schema import GaitFileError, decode_attr
+from gaitopt.gaits.schema import GaitFileError, cell_is_valid, decode_attr
 
 __all__ = ["InspectError", "CellRow", "read_cells", "table_lines", "choose_cell", "cell_domains", "format_value"]
 
@@ -55,7 +55,7 @@ def read_cells(path: str, spec) -> list[CellRow]:
             ix, iy = (int(x) for x in key.split("_"))
             g = cells[key]
             a = {k: decode_attr(v) for k, v in g.attrs.items()}
-            ok = bool(valid[ix, iy]) and a.get("status", "ok") == "ok"
+            ok = bool(valid[ix, iy]) and cell_is_valid(a)
             row = CellRow(ix, iy, float(a.get("vx", gx[ix])), float(a.get("vy", gy[iy])),
                           "failed" if not ok else ("mirror" if a.get("source") == "mirror" else "solved"),
                           reason=str(a.get("reason", "")), period=float(a.get("period", math.nan)),

@@ -160,3 +160,32 @@ def yaw_rotate_inverse(quat_wxyz: Any, v: Any):
     yaw = xp.reshape(yaw_of_quat(q), (-1,) + (1,) * (v.ndim - 2))
     c, s = xp.cos(yaw), xp.sin(yaw)
     return xp.stack([c * v[..., 0] + s * v[..., 1], -s * v[..., 0] + c * v[..., 1], v[..., 2]], axis=-1)
+
+
+def heading_velocity(quat_wxyz: Any, lin_vel_world: Any, ang_vel_body: Any = None):
+    """Planar base velocity in the heading (yaw-only) frame, (forward, left), and the world yaw rate.
+
+    What the walking tests judge and the tracking errors are logged in (rl.env, rl.walktest,
+    eval.experiments). Numpy arrays or torch tensors (:mod:`gaitopt.arrays`).
+
+    Args:
+        quat_wxyz: (N, 4) base orientation, world <- body.
+        lin_vel_world: (N, 3) linear velocity, world frame [m/s] (of the base, or of the CoM).
+        ang_vel_body: (N, 3) base angular velocity, body frame [rad/s]; None: no yaw rate.
+
+    Returns:
+        (N, 3) (forward, left, yaw rate); (N, 2) (forward, left) where ``ang_vel_body`` is None.
+    """
+    if ang_vel_body is None:
+        xp, q, v = as_float(quat_wxyz, lin_vel_world)
+    else:
+        xp, q, v, w = as_float(quat_wxyz, lin_vel_world, ang_vel_body)
+    yaw = yaw_of_quat(q)
+    c, s = xp.cos(yaw), xp.sin(yaw)
+    planar = [c * v[:, 0] + s * v[:, 1], -s * v[:, 0] + c * v[:, 1]]
+    if ang_vel_body is None:
+        return xp.stack(planar, axis=1)
+    return xp.stack(planar + [quat_rotate(q, w)[:, 2]], axis=1)
+
+
+__all__ += ["heading_velocity"]
