@@ -41,7 +41,9 @@ EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
 def parse_args(argv):
     ap = Parser(prog="python -m eval.benchmark", description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", nargs="*", default=[], help="exported policy directories")
-    ap.add_argument("--controller", nargs="*", default=[], choices=["stand", "qp"], help="built-in controllers")
+    ap.add_argument("--controller", nargs="*", default=[], choices=["stand", "qp", "step"],
+                    help="built-in controllers: stand, qp (the library's gait on a clock), step (the library's gait "
+                         "with step-placement feedback, eval.controllers.step)")
     add_out(ap, "report directory", required=True)
     ap.add_argument("--quick", action="store_true", help="reduced trial counts")
     add_jobs(ap, "worker processes", default=max(1, os.cpu_count() or 2))
@@ -112,7 +114,7 @@ def _validate(a, synthetic_dir: str):
                 library = lp
                 break
     synthetic = False
-    if library is None and "qp" in a.controller:
+    if library is None and {"qp", "step"} & set(a.controller):
         from gaitopt.gaits.synthetic import write_synthetic_library
 
         library = os.path.join(synthetic_dir, SYNTHETIC)
@@ -120,7 +122,7 @@ def _validate(a, synthetic_dir: str):
             write_synthetic_library(library, robot.joint_names, robot.standing_q, robot_name=robot.name,
                                     robot_hash=robot.model_hash, base_height=float(robot.standing_base_height),
                                     grid_vx=tuple(x / 10 for x in range(-10, 11, 5)), grid_vy=(-0.4, 0.0, 0.4))
-        print(f"note: no gait library given; the qp controller tracks a SYNTHETIC library ({library})",
+        print(f"note: no gait library given; the model-based controllers track a SYNTHETIC library ({library})",
               file=sys.stderr)
     if library is not None:
         from gaitopt.gaits.library import GaitLibrary, LibraryError

@@ -156,7 +156,7 @@ CoT implementation: {html.escape(res['meta']['cot_impl'])}. Failed trials: {res[
         # ---- naturalness
         from eval.results_md import HUMAN_KEYS, NAT_FMT, NAT_KEYS
 
-        human = HUMAN_KEYS + [("gps", "GPS [deg]"), ("targets_met", "targets met")]  # GPS: gaitopt.gaits.gps
+        human = HUMAN_KEYS + [("targets_met", "targets met")]
         rows, rows_h = [], []
         for c, s in S["walk"].items():
             for v, sp in sorted(s["by_speed"].items(), key=lambda kv: float(kv[0])):

@@ -4,6 +4,8 @@ Specs (strings, so that they travel to worker processes):
 
 * ``"stand"`` -- PD to the standing pose (:class:`StandController`);
 * ``"qp"`` -- the gait library tracked by a whole-body QP (:mod:`eval.controllers.qp`);
+* ``"step"`` -- the same QP walking with ALIP foot placement and stance switched on measured
+  touchdown (:mod:`eval.controllers.step`);
 * ``"policy:DIR"`` (or a directory) -- an exported RL policy (:mod:`eval.controllers.policy`).
 """
 
@@ -14,12 +16,15 @@ import os
 from eval import EvalError
 from eval.controllers.base import Controller, StandController
 
-__all__ = ["Controller", "StandController", "make_controller", "controller_label"]
+__all__ = ["Controller", "StandController", "make_controller", "controller_label", "MODEL_BASED"]
+
+#: The specs of the controllers that are not policies.
+MODEL_BASED = ("stand", "qp", "step")
 
 
 def controller_label(spec: str) -> str:
-    """Short name for a controller spec ('stand', 'qp', or the policy directory's name)."""
-    if spec in ("stand", "qp"):
+    """Short name for a controller spec ('stand', 'qp', 'step', or the policy directory's name)."""
+    if spec in MODEL_BASED:
         return spec
     path = os.path.normpath(spec[len("policy:"):] if spec.startswith("policy:") else spec)
     name = os.path.basename(path)
@@ -32,7 +37,7 @@ def make_controller(spec: str, robot, library: str | None = None, backend: str =
     """Build the controller named by ``spec`` (see the module docstring).
 
     Args:
-        spec: 'stand', 'qp' or 'policy:DIR'.
+        spec: 'stand', 'qp', 'step' or 'policy:DIR'.
         robot: :class:`gaitopt.robot.RobotSpec`.
         library: gait library file (the QP's reference; the policy's gait frequency).
         backend: policy inference backend: 'weights' (rl.policy.load_policy), 'torchscript' or 'onnx'.
@@ -47,9 +52,15 @@ def make_controller(spec: str, robot, library: str | None = None, backend: str =
         if library is None:
             raise EvalError("the qp controller needs a gait library (--library FILE)")
         return QPController(robot, library)
+    if spec == "step":
+        from eval.controllers.step import StepController
+
+        if library is None:
+            raise EvalError("the step controller needs a gait library (--library FILE)")
+        return StepController(robot, library)
     path = spec[len("policy:"):] if spec.startswith("policy:") else spec
     if not os.path.isdir(path):
-        raise EvalError(f"unknown controller {spec!r}: not 'stand', 'qp' or a policy directory")
+        raise EvalError(f"unknown controller {spec!r}: not 'stand', 'qp', 'step' or a policy directory")
     from eval.controllers.policy import PolicyController
 
     return PolicyController(path, robot, library=library, backend=backend)

@@ -236,7 +236,7 @@ class Walk:
     """Constant forward speed: cost of transport over the window, naturalness, steps."""
 
     NAME = "walk"
-    VERSION = 2  # 2: naturalness hf_share; touchdowns of debounced contacts
+    VERSION = 3  # 2: naturalness hf_share; touchdowns of debounced contacts; 3: GPS
 
     @staticmethod
     def speeds(quick):

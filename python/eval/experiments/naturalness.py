@@ -21,8 +21,10 @@
   library's): ``pelvis_roll_p2p``, ``pelvis_yaw_p2p``, ``pelvis_pitch_p2p``, ``torso_*``,
   ``shoulder_abduction_max``, ``hip_yaw_max``, ``swing_knee_peak_flexion``, ``step_length``,
   ``cadence``, ``walk_ratio``, ``step_width``, ``shoulder_hip_correlation``, ``hip_rms``,
-  ``knee_rms``, ``ankle_rms``, and ``targets_met`` / ``targets_judged`` (its ``TARGETS`` at
-  the walk's command).
+  ``knee_rms``, ``ankle_rms``, the Gait Profile Score ``gps`` with ``gps_left`` /
+  ``gps_right`` and the per-variable ``gvs_<side>_<variable>`` [deg] (:mod:`gaitopt.gaits.gps`;
+  MCID 1.6 deg), and ``targets_met`` / ``targets_judged`` (its ``TARGETS`` at the walk's
+  command).
 """
 
 from __future__ import annotations
@@ -50,7 +52,8 @@ def human_figures(robot, log: dict, fs: float, vx: float) -> dict:
     m = N.naturalness(t, q, list(robot.joint_names), np.asarray(log["base_quat"], float), soles,
                       np.asarray(log["contact"], float) > 0.5)
     res = [r for r in N.check_targets(m, vx, 0.0) if r.applies]
-    out = {k: (float(v) if np.isfinite(v) else None) for k, v in m.as_dict().items() if k not in ("steps", "cycles")}
+    figures = {**m.as_dict(), **m.gps_dict()}
+    out = {k: (float(v) if np.isfinite(v) else None) for k, v in figures.items() if k not in ("steps", "cycles")}
     out["targets_met"] = int(sum(r.passed for r in res))
     out["targets_judged"] = len(res)
     return out

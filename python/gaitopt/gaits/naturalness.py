@@ -31,6 +31,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import yaml
 
+from gaitopt.gaits import gps as G
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.reference import gait_reference, in_domain1
 from gaitopt.gaits.schema import DOMAINS
@@ -40,7 +41,9 @@ from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
 __all__ = ["HUMAN_DATA", "NaturalnessMetrics", "Target", "TargetResult", "TARGETS",
            "SAGITTAL", "load_human_data", "normative_curve",
            "touchdowns", "debounce_contact", "infer_contact", "naturalness", "check_targets", "gait_naturalness",
-           "library_naturalness", "is_forward", "ATTR_PREFIX", "naturalness_attrs", "summary_line"]
+           "library_naturalness", "is_forward", "ATTR_PREFIX", "naturalness_attrs", "summary_line",
+           "GaitProfile", "MCID_DEG", "gait_profile_score"]
+GaitProfile, MCID_DEG, gait_profile_score = G.GaitProfile, G.MCID_DEG, G.gait_profile_score
 
 _HERE = Path(__file__).resolve()
 #: The bundled human data file (next to the bundled robots: in the repository, or in the
@@ -151,12 +154,6 @@ def _p2p(x: np.ndarray | None, cycles: list[tuple[int, int]], detrend: bool = Fa
     return float(np.degrees(np.median(out)))
 
 
-def _cycle_curve(t: np.ndarray, x: np.ndarray, a: int, b: int, percent: np.ndarray) -> np.ndarray:
-    """x over the cycle [t[a], t[b]] resampled at ``percent`` of it (linear)."""
-    tt = t[a] + (t[b] - t[a]) * percent / 100.0
-    return np.interp(tt, t[a:b + 1], x[a:b + 1])
-
-
 def _corr(a: np.ndarray | None, b: np.ndarray | None) -> float:
     if a is None or b is None or np.std(a) < 1e-9 or np.std(b) < 1e-9:
         return float("nan")
@@ -195,11 +192,24 @@ class NaturalnessMetrics:
     curves: dict = field(default_factory=dict, compare=False, repr=False)
     """Mean robot curves per cycle in human conventions at the norm's percent points:
     ``{"percent": ..., "hip_flexion": ..., "knee_flexion": ..., "ankle_dorsiflexion": ...}``."""
+    profile: G.GaitProfile | None = field(default=None, compare=False, repr=False)
+    """The Gait Profile Score of the walk (:mod:`gaitopt.gaits.gps`); None when not computed."""
+
+    @property
+    def gps(self) -> float:
+        """Gait Profile Score [deg] (Baker et al. 2009; :mod:`gaitopt.gaits.gps`), NaN if none."""
+        return float(self.profile.gps) if self.profile is not None else float("nan")
 
     def as_dict(self) -> dict:
-        d = asdict(self)
-        d.pop("curves")
+        """The figures (not the curves, nor the GPS: :meth:`gps_dict`)."""
+        d = {k: v for k, v in asdict(self).items() if k not in ("curves", "profile")}
         return d
+
+    def gps_dict(self) -> dict:
+        """``gps``, ``gps_left``, ``gps_right`` and ``gvs_<side>_<variable>`` [deg] (NaN if none)."""
+        if self.profile is None:
+            return {"gps": float("nan"), "gps_left": float("nan"), "gps_right": float("nan")}
+        return self.profile.as_dict()
 
 
 def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None, *,
@@ -287,24 +297,23 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
 
     # sagittal curves against the norms: each leg's cycles from its own touchdown
     rms, curves = {}, {}
-    for key, (joint, sgn) in SAGITTAL.items():
-        pct, mean, _ = normative_curve(key, human)
-        keep = pct < 100.0  # 100 % is 0 % of the next cycle
-        per_cycle = []
-        for f, s in enumerate(SIDES):
-            x = _joint(q, names, f"{s}_{joint}")
-            if x is None:
-                continue
-            for a, b in cycles[f]:
-                per_cycle.append(sgn * np.degrees(_cycle_curve(t, x, a, b, pct)))
+    pct = normative_curve("knee_flexion", human)[0]
+    keep = pct < 100.0  # 100 % is 0 % of the next cycle
+    norms = {key: normative_curve(key, human)[1][keep] for key in SAGITTAL}
+    signals = {s: {key: sgn * np.degrees(x) for key, (joint, sgn) in SAGITTAL.items()
+                   if (x := _joint(q, names, f"{s}_{joint}")) is not None} for s in SIDES}
+    side_curves = G.cycle_curves(t, signals, {s: cycles[f] for f, s in enumerate(SIDES)}, pct)
+    for key in SAGITTAL:
+        per_cycle = [c for s in SIDES if key in side_curves[s] for c in side_curves[s][key]]
         if per_cycle:
             c = np.asarray(per_cycle)
-            rms[key] = float(np.sqrt(np.mean((c[:, keep] - mean[keep]) ** 2)))
+            rms[key] = G.gait_variable_score(c[:, keep], norms[key])
             curves[key] = c.mean(axis=0)
         else:
             rms[key] = float("nan")
     if curves:
-        curves["percent"] = normative_curve("knee_flexion", human)[0]
+        curves["percent"] = pct
+    profile = G.gait_profile_score({s: {k: c[:, keep] for k, c in side_curves[s].items()} for s in SIDES}, norms)
 
     return NaturalnessMetrics(
         pelvis_roll_p2p=pelvis[0], pelvis_yaw_p2p=pelvis[1], pelvis_pitch_p2p=pelvis[2],
@@ -313,7 +322,7 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
         cadence=cadence, walk_ratio=walk_ratio, step_width=step_width,
         shoulder_hip_correlation=corr, hip_rms=rms["hip_flexion"], knee_rms=rms["knee_flexion"],
         ankle_rms=rms["ankle_dorsiflexion"], steps=len(events),
-        cycles=len(cycles[0]) + len(cycles[1]), curves=curves)
+        cycles=len(cycles[0]) + len(cycles[1]), curves=curves, profile=profile)
 
 
 # ------------------------------------------------------------------------------ targets
@@ -380,9 +389,11 @@ ATTR_PREFIX = "nat_"
 def naturalness_attrs(metrics: NaturalnessMetrics, vx: float | None = None,
                       vy: float | None = None) -> dict:
     """Cell attributes of a gait's naturalness: ``nat_<metric>`` (every figure of
-    :class:`NaturalnessMetrics` but the counts and curves) and ``nat_targets_met`` /
-    ``nat_targets_judged`` (the :data:`TARGETS` that apply to the command)."""
+    :class:`NaturalnessMetrics` but the counts and curves), ``nat_gps`` (the Gait Profile
+    Score, :mod:`gaitopt.gaits.gps`) and ``nat_targets_met`` / ``nat_targets_judged`` (the
+    :data:`TARGETS` that apply to the command)."""
     out = {ATTR_PREFIX + k: float(v) for k, v in metrics.as_dict().items() if k not in ("steps", "cycles")}
+    out[ATTR_PREFIX + "gps"] = float(metrics.gps)
     res = [r for r in check_targets(metrics, vx, vy) if r.applies]
     out[ATTR_PREFIX + "targets_met"] = int(sum(r.passed for r in res))
     out[ATTR_PREFIX + "targets_judged"] = len(res)
@@ -399,7 +410,7 @@ def summary_line(metrics: NaturalnessMetrics, vx: float | None = None, vy: float
             f"|hip yaw| {m.hip_yaw_max:.0f}, swing knee {m.swing_knee_peak_flexion:.0f} deg; "
             f"walk ratio {m.walk_ratio:.4f} m/(step/min), cadence {m.cadence:.0f}/min, "
             f"arm-leg corr {m.shoulder_hip_correlation:+.2f}; hip/knee RMS from the human norm "
-            f"{m.hip_rms:.1f}/{m.knee_rms:.1f} deg; targets {len(res) - len(failed)}/{len(res)} met"
+            f"{m.hip_rms:.1f}/{m.knee_rms:.1f} deg, GPS {m.gps:.1f} deg (MCID {G.MCID_DEG}); targets {len(res) - len(failed)}/{len(res)} met"
             + (f" (not: {', '.join(failed)})" if failed else ""))
 
 
