@@ -44,7 +44,7 @@ from gaitopt import solve as S
 from gaitopt.atomic import OutputPathError, check_output_dir, check_output_path
 from gaitopt.gaits.content import check_content
 from gaitopt.gaits.metrics import gait_metrics
-from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs, summary_line
+from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs, robot_targets, summary_line
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.schema import GaitFileError, LibraryError
 from gaitopt.gaits.writer import write_gait
@@ -255,8 +255,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
         return 1
     try:
         nat = gait_naturalness(gait, spec=spec)
-        print(f"natural      {summary_line(nat, args.vx, args.vy)}")
-        gait["extra"] = naturalness_attrs(nat, args.vx, args.vy)
+        targets = robot_targets(spec)
+        print(f"natural      {summary_line(nat, args.vx, args.vy, targets)}")
+        gait["extra"] = naturalness_attrs(nat, args.vx, args.vy, targets)
     except Exception as e:  # noqa: BLE001 - informative only (a robot without the named joints)
         print(f"natural      not measured ({type(e).__name__}: {e})")
     gait["options"] = S.options_dict(opts)

@@ -280,3 +280,24 @@ def test_boundary_sample_belongs_to_domain1_under_float32_rounding():
         m32 = in_domain1(np.float32(phase).astype(float), (d0, d0))
         assert (m32 == m).all()
     assert in_domain1(phase, (0.6, 0.4)).sum() == 40
+
+
+def test_robot_targets_scale_by_froude_and_drop_what_the_robot_lacks():
+    """Lengths scale with s, the walk ratio (a length over a cadence, cadence ~ 1/sqrt(s)) with
+    s^1.5, angles not at all; a target whose joints the robot lacks is not judged."""
+    from types import SimpleNamespace
+
+    from gaitopt.gaits.naturalness import TARGETS, robot_targets
+
+    full = SimpleNamespace(gait_scale=0.64, joint_names=[f"{s}_{j}" for s in ("left", "right") for j in (
+        "hip_yaw", "hip_pitch", "knee_pitch", "shoulder_roll", "shoulder_pitch")] + ["torso_roll", "torso_yaw"])
+    got = {t.metric: t for t in robot_targets(full)}
+    ref = {t.metric: t for t in TARGETS}
+    assert set(got) == set(ref)
+    assert got["step_width"].lo == pytest.approx(ref["step_width"].lo * 0.64)
+    assert got["walk_ratio"].hi == pytest.approx(ref["walk_ratio"].hi * 0.64 ** 1.5)
+    assert got["pelvis_roll_p2p"].hi == ref["pelvis_roll_p2p"].hi
+    no_torso_roll = SimpleNamespace(gait_scale=1.0, joint_names=[n for n in full.joint_names if n != "torso_roll"
+                                                                 and "shoulder_pitch" not in n])
+    assert {t.metric for t in robot_targets(no_torso_roll)} == set(ref) - {"torso_roll_p2p", "shoulder_hip_correlation"}
+    assert robot_targets(None) == TARGETS

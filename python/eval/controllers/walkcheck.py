@@ -14,50 +14,37 @@ Exit status 0 when every command passes, 1 otherwise, 2 on bad input.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
-import time
 from dataclasses import replace
 
 import numpy as np
 
+from gaitopt.atomic import atomic_write_text
+from gaitopt.cliargs import Parser
+
 
 def walk_check(spec: str, library: str | None, commands, duration: float, window: float,
                robot_dir: str | None = None, verbose: bool = True):
-    """(WalkTestResult, per-run details) of ``commands`` (R, 3) with the controller ``spec``."""
-    from eval.experiments.common import get_controller, get_sim, run_episode
-    from rl.walktest import WalkTestConfig, judge
+    """(WalkTestResult, per-run details) of ``commands`` (R, 3) with the controller ``spec``
+    (:func:`eval.walktest.controller_walk_test` with these commands, duration and window)."""
+    from eval.walktest import controller_walk_test
+    from rl.walktest import WalkTestConfig
 
     cfg = replace(WalkTestConfig(), commands=tuple(tuple(float(x) for x in c) for c in commands),
                   duration_s=float(duration), window_s=float(window), envs_per_command=1)
-    sim = get_sim(robot_dir)
-    ctrl = get_controller(spec, robot_dir, library)
-    cmds = np.asarray(cfg.commands, float)
-    fell = np.zeros(len(cmds), bool)
-    mean_vel = np.zeros((len(cmds), 3))
-    details = []
-    for i, c in enumerate(cmds):
-        t0 = time.perf_counter()
-        log = run_episode(sim, ctrl, lambda t, c=c: c, cfg.duration_s, stop_on_fall=True)
-        fell[i] = bool(np.isfinite(log["fall_time"]))
-        win = log["t"] >= cfg.duration_s - cfg.window_s - 1e-9
-        if win.any() and not fell[i]:
-            mean_vel[i, :2] = np.mean(log["v_heading"][win], axis=0)
-            mean_vel[i, 2] = np.mean(log["yaw_rate"][win])
-        d = {"command": c.tolist(), "fell": bool(fell[i]), "fall_time": float(log["fall_time"]),
-             "fall_reason": log.get("fall_reason", ""), "mean_velocity": mean_vel[i].tolist(),
-             "touchdowns": int(getattr(ctrl, "touchdowns", -1)), "wall_s": time.perf_counter() - t0}
-        details.append(d)
+
+    def show(d):
         if verbose:
-            print(f"  {c.tolist()}: {'FELL at %.2f s (%s)' % (d['fall_time'], d['fall_reason']) if fell[i] else 'no fall'}"
-                  f", mean v {np.round(mean_vel[i], 3).tolist()}, touchdowns {d['touchdowns']}, "
+            state = f"FELL at {d['fall_time']:.2f} s ({d['fall_reason']})" if d["fell"] else "no fall"
+            print(f"  {d['command']}: {state}, mean v {np.round(d['mean_velocity'], 3).tolist()}, "
                   f"{d['wall_s']:.0f} s wall", flush=True)
-    return judge(cfg, cmds, fell, mean_vel), details
+
+    return controller_walk_test(spec, robot_dir, library, cfg, on_command=show)
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(prog="python -m eval.controllers.walkcheck", description=__doc__.splitlines()[0])
+    p = Parser(prog="python -m eval.controllers.walkcheck", description=__doc__.splitlines()[0])
     p.add_argument("--controller", default="step", help="controller spec (step, qp, stand, policy:DIR)")
     p.add_argument("--library", default=None, help="gait library (default: the robot's bundled one)")
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
@@ -93,9 +80,8 @@ def main(argv=None) -> int:
         return 2
     print(res.table())
     if a.json:
-        with open(a.json, "w", encoding="utf-8") as f:
-            json.dump({**res.as_dict(), "controller": a.controller, "duration_s": a.duration,
-                       "window_s": window, "runs": details}, f, indent=1)
+        atomic_write_text(a.json, json.dumps({**res.as_dict(), "controller": a.controller, "duration_s": a.duration,
+                                              "window_s": window, "runs": details}, indent=1))
     return 0 if res.walks else 1
 
 

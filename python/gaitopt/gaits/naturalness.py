@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Mapping, Sequence
 
@@ -34,11 +34,11 @@ import yaml
 from gaitopt.gaits import gps as G
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.reference import gait_reference, in_domain1
-from gaitopt.gaits.schema import DOMAINS
+from gaitopt.gaits.schema import DOMAINS, cell_is_valid
 from gaitopt.robot import load_robot
 from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
 
-__all__ = ["HUMAN_DATA", "NaturalnessMetrics", "Target", "TargetResult", "TARGETS",
+__all__ = ["HUMAN_DATA", "NaturalnessMetrics", "Target", "TargetResult", "TARGETS", "robot_targets",
            "SAGITTAL", "load_human_data", "normative_curve",
            "touchdowns", "debounce_contact", "infer_contact", "naturalness", "check_targets", "gait_naturalness",
            "library_naturalness", "is_forward", "ATTR_PREFIX", "naturalness_attrs", "summary_line",
@@ -335,6 +335,12 @@ class Target:
     hi: float | None
     forward_only: bool = False  #: judged only on forward cells (vy = 0, |vx| >= 0.3)
     unit: str = "deg"
+    #: the joints (canonical names, ``{side}`` for both sides) the metric reads: a robot
+    #: without them is not judged on it (:func:`robot_targets`)
+    needs: tuple[str, ...] = ()
+    #: Froude exponent of the limits: they scale with ``s ** froude`` for a robot of Froude length
+    #: scale s (lengths 1, the walk ratio 1.5 = length / cadence, angles 0; :func:`robot_targets`)
+    froude: float = 0.0
 
 
 #: The targets of issue 16 (every solved cell; ``forward_only`` ones on forward cells).
@@ -342,16 +348,36 @@ TARGETS: tuple[Target, ...] = (
     Target("pelvis_roll_p2p", None, 12.0),
     Target("pelvis_yaw_p2p", None, 15.0),
     Target("pelvis_pitch_p2p", None, 8.0),
-    Target("torso_roll_p2p", None, 10.0),
-    Target("torso_yaw_p2p", None, 20.0),
-    Target("shoulder_abduction_max", None, 20.0),
-    Target("hip_yaw_max", None, 12.0),
-    Target("swing_knee_peak_flexion", 35.0, None, forward_only=True),
-    Target("step_width", 0.09, 0.22, forward_only=True, unit="m"),
-    Target("walk_ratio", 0.0045, 0.0085, forward_only=True, unit="m per step/min"),
-    Target("shoulder_hip_correlation", None, -0.3, forward_only=True, unit=""),
+    Target("torso_roll_p2p", None, 10.0, needs=("torso_roll",)),
+    Target("torso_yaw_p2p", None, 20.0, needs=("torso_yaw",)),
+    Target("shoulder_abduction_max", None, 20.0, needs=("{side}_shoulder_roll",)),
+    Target("hip_yaw_max", None, 12.0, needs=("{side}_hip_yaw",)),
+    Target("swing_knee_peak_flexion", 35.0, None, forward_only=True, needs=("{side}_knee_pitch",)),
+    Target("step_width", 0.09, 0.22, forward_only=True, unit="m", froude=1.0),
+    Target("walk_ratio", 0.0045, 0.0085, forward_only=True, unit="m per step/min", froude=1.5),
+    Target("shoulder_hip_correlation", None, -0.3, forward_only=True, unit="",
+           needs=("{side}_shoulder_pitch", "{side}_hip_pitch")),
 )
 FORWARD_MIN_SPEED = 0.3
+
+
+def robot_targets(spec=None) -> tuple[Target, ...]:
+    """:data:`TARGETS` for a robot (a :class:`~gaitopt.robot.spec.RobotSpec`; None: the human-sized
+    bundled robot, the targets as they are): limits scaled by Froude similarity with the robot's
+    length scale ``spec.gait_scale`` (``s ** Target.froude``: step width with s, the walk ratio,
+    a length over a cadence, with s^1.5), and without the targets whose joints the robot lacks
+    (e.g. Talos has no torso roll and no shoulder pitch).  docs/naturalness.md "Other robots"."""
+    if spec is None:
+        return TARGETS
+    s = float(getattr(spec, "gait_scale", 1.0))
+    names = set(spec.joint_names)
+    out = []
+    for tg in TARGETS:
+        if not all(n.format(side=side) in names for n in tg.needs for side in SIDES):
+            continue
+        k = s ** tg.froude
+        out.append(replace(tg, lo=None if tg.lo is None else tg.lo * k, hi=None if tg.hi is None else tg.hi * k))
+    return tuple(out)
 
 
 def is_forward(vx: float | None, vy: float | None) -> bool:
@@ -387,23 +413,24 @@ ATTR_PREFIX = "nat_"
 
 
 def naturalness_attrs(metrics: NaturalnessMetrics, vx: float | None = None,
-                      vy: float | None = None) -> dict:
+                      vy: float | None = None, targets: Sequence[Target] = TARGETS) -> dict:
     """Cell attributes of a gait's naturalness: ``nat_<metric>`` (every figure of
     :class:`NaturalnessMetrics` but the counts and curves), ``nat_gps`` (the Gait Profile
     Score, :mod:`gaitopt.gaits.gps`) and ``nat_targets_met`` / ``nat_targets_judged`` (the
     :data:`TARGETS` that apply to the command)."""
     out = {ATTR_PREFIX + k: float(v) for k, v in metrics.as_dict().items() if k not in ("steps", "cycles")}
     out[ATTR_PREFIX + "gps"] = float(metrics.gps)
-    res = [r for r in check_targets(metrics, vx, vy) if r.applies]
+    res = [r for r in check_targets(metrics, vx, vy, targets) if r.applies]
     out[ATTR_PREFIX + "targets_met"] = int(sum(r.passed for r in res))
     out[ATTR_PREFIX + "targets_judged"] = len(res)
     return out
 
 
-def summary_line(metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None) -> str:
+def summary_line(metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None,
+                 targets: Sequence[Target] = TARGETS) -> str:
     """One line of the naturalness figures (as ``gaitopt solve`` prints them)."""
     m = metrics
-    res = [r for r in check_targets(m, vx, vy) if r.applies]
+    res = [r for r in check_targets(m, vx, vy, targets) if r.applies]
     failed = [r.metric for r in res if not r.passed]
     return (f"pelvis roll/yaw/pitch {m.pelvis_roll_p2p:.0f}/{m.pelvis_yaw_p2p:.0f}/{m.pelvis_pitch_p2p:.0f} deg p-p, "
             f"torso roll/yaw {m.torso_roll_p2p:.0f}/{m.torso_yaw_p2p:.0f}, shoulder abd. {m.shoulder_abduction_max:.0f}, "
@@ -465,8 +492,7 @@ def library_naturalness(path: str | os.PathLike, spec=None, human: Mapping | Non
 
     with h5py.File(path, "r") as f:
         cells = sorted(f["cells"].keys(), key=lambda c: tuple(int(x) for x in c.split("_")))
-        valid = {c: bool(f["cells"][c].attrs.get("valid", f["cells"][c].attrs.get("status") == "ok"))
-                 for c in cells}
+        valid = {c: cell_is_valid(f["cells"][c].attrs) for c in cells}
     human = human or load_human_data()
     out = []
     for c in cells:

@@ -9,7 +9,7 @@ import h5py
 import numpy as np
 
 from gaitopt.gaits.metrics import gait_metrics
-from gaitopt.gaits.naturalness import ATTR_PREFIX, gait_naturalness, naturalness_attrs
+from gaitopt.gaits.naturalness import ATTR_PREFIX, gait_naturalness, naturalness_attrs, robot_targets
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.schema import GaitFileError, cell_is_valid, decode_attr
 
@@ -78,7 +78,7 @@ def read_cells(path: str, spec) -> list[CellRow]:
 def _fill_naturalness(row: CellRow, path: str, spec) -> None:
     try:
         g = read_gait(path, cell=f"{row.ix}_{row.iy}", spec=spec)
-        a = naturalness_attrs(gait_naturalness(g, spec=spec), row.vx, row.vy)
+        a = naturalness_attrs(gait_naturalness(g, spec=spec), row.vx, row.vy, robot_targets(spec))
     except Exception:  # noqa: BLE001 - e.g. a robot without the named joints
         return
     row.nat_met, row.nat_judged = a[f"{ATTR_PREFIX}targets_met"], a[f"{ATTR_PREFIX}targets_judged"]

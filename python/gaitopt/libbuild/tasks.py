@@ -20,7 +20,7 @@ from gaitopt import _core as core
 from gaitopt import solve as S
 from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.gaits.mirror import mirror_gait
-from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs
+from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs, robot_targets
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.writer import write_gait
 from gaitopt.libbuild.plan import as_variant, liftable as is_liftable
@@ -85,7 +85,8 @@ def _metrics_attrs(gait: Mapping, spec, mu: float) -> dict:
         out[f"peak_torque_{g}"] = float(v)
     out["peak_torque_ratio"] = float(max(m["peak_torque_ratio"].values()))
     try:
-        out.update(naturalness_attrs(gait_naturalness(gait, spec=spec), gait.get("vx"), gait.get("vy")))
+        out.update(naturalness_attrs(gait_naturalness(gait, spec=spec), gait.get("vx"), gait.get("vy"),
+                                     robot_targets(spec)))
     except Exception:  # noqa: BLE001 - informative only (e.g. a robot without the named joints)
         pass
     return out
