@@ -41,7 +41,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
-import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+import results_log  # benchmarks/, the script's own folder
 from gaitopt.cliargs import Parser
 
 
@@ -63,8 +63,11 @@ def with_derivatives(name: str, xs: list, y, triu: bool = False) -> list:
     z = ca.vertcat(*[ca.vec(x) for x in xs])
     lam = ca.SX.sym("lam", y.sparsity())
     hess = ca.hessian(ca.dot(lam, y), z)[0]
-    return [ca.Function(name, xs, [y]), ca.Function(name + "_jac", xs, [ca.jacobian(y, z)]),
-            ca.Function(name + "_hess", xs + [lam], [ca.triu(hess) if triu else hess])]
+    return [
+        ca.Function(name, xs, [y]),
+        ca.Function(name + "_jac", xs, [ca.jacobian(y, z)]),
+        ca.Function(name + "_hess", xs + [lam], [ca.triu(hess) if triu else hess]),
+    ]
 
 
 def node_kernels(vx: float, vy: float, nodes: int):
@@ -102,8 +105,14 @@ def main(argv=None) -> int:
     p.add_argument("--repeats", type=int, default=300, help="timed evaluations per kernel")
     p.add_argument("--cc", default=os.environ.get("CC", "gcc"), help="C compiler of the generated code")
     p.add_argument("--opt", default="-O1", help="optimisation flag of the generated code")
-    p.add_argument("--node", type=float, nargs=2, metavar=("VX", "VY"), default=None,
-                   help="measure the gait NLP's per-node constraint function for this command instead")
+    p.add_argument(
+        "--node",
+        type=float,
+        nargs=2,
+        metavar=("VX", "VY"),
+        default=None,
+        help="measure the gait NLP's per-node constraint function for this command instead",
+    )
     p.add_argument("--nodes", type=int, default=16, help="N of that NLP")
     results_log.add_arguments(p, "codegen")
     a = p.parse_args(argv)
@@ -139,8 +148,10 @@ def run_benchmark(a) -> int:
         subprocess.run([a.cc, a.opt, "-shared", "-fPIC", src, "-o", so, "-lm"], check=True)
         t_cc = time.perf_counter() - t0
         size_mb = os.path.getsize(src) / 1e6
-        print(f"robot {spec.name}, {label}; generated C {size_mb:.1f} MB in {t_gen * 1e3:.0f} ms, "
-              f"compiled ({a.cc} {a.opt}) in {t_cc:.1f} s")
+        print(
+            f"robot {spec.name}, {label}; generated C {size_mb:.1f} MB in {t_gen * 1e3:.0f} ms, "
+            f"compiled ({a.cc} {a.opt}) in {t_cc:.1f} s"
+        )
         print("| kernel | SX nodes | instructions | CasADi VM (us) | compiled C (us) | VM / C |")
         print("|---|---|---|---|---|---|")
         ratios, totals = [], []
@@ -155,14 +166,20 @@ def run_benchmark(a) -> int:
             t_vm, t_c = time_calls(f, args, a.repeats), time_calls(ext, args, a.repeats)
             ratios.append(t_vm / t_c)
             totals.append((f.name(), t_vm, t_c))
-            print(f"| {f.name()} | {f.n_nodes()} | {f.n_instructions()} | {t_vm * 1e6:.1f} | {t_c * 1e6:.1f} | "
-                  f"{t_vm / t_c:.2f}x |")
-    print(f"median speed-up of compiled code on these kernels: {statistics.median(ratios):.2f}x "
-          f"(Python call overhead included on both sides)")
+            print(
+                f"| {f.name()} | {f.n_nodes()} | {f.n_instructions()} | {t_vm * 1e6:.1f} | {t_c * 1e6:.1f} | "
+                f"{t_vm / t_c:.2f}x |"
+            )
+    print(
+        f"median speed-up of compiled code on these kernels: {statistics.median(ratios):.2f}x "
+        f"(Python call overhead included on both sides)"
+    )
     if count:
         for name, t_vm, t_c in totals[1:]:
-            print(f"{name} over the {count} node calls of one NLP evaluation: VM {t_vm * count * 1e3:.1f} ms, "
-                  f"compiled {t_c * count * 1e3:.1f} ms")
+            print(
+                f"{name} over the {count} node calls of one NLP evaluation: VM {t_vm * count * 1e3:.1f} ms, "
+                f"compiled {t_c * count * 1e3:.1f} ms"
+            )
     return 0
 
 

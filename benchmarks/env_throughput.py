@@ -40,16 +40,16 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 
-import mujoco  # noqa: E402
-import mujoco.rollout  # noqa: E402
-from tqdm import tqdm  # noqa: E402
+import mujoco
+import mujoco.rollout
+from tqdm import tqdm
 
-from gaitopt.atomic import atomic_write_text  # noqa: E402
-from gaitopt.robot import load_robot  # noqa: E402
-from gaitopt.gaits.synthetic import write_synthetic_library  # noqa: E402
-from rl.config import apply_preset, default_config  # noqa: E402
-from rl.env import HumanoidEnv  # noqa: E402
+from gaitopt.atomic import atomic_write_text
 from gaitopt.cliargs import Parser, add_jobs
+from gaitopt.gaits.synthetic import write_synthetic_library
+from gaitopt.robot import load_robot
+from rl.config import apply_preset, default_config
+from rl.env import HumanoidEnv
 
 SECTION = "## RL environment throughput"
 WARP_SECTION = "## RL environment throughput on MuJoCo Warp"
@@ -70,8 +70,14 @@ def _full_states(env) -> np.ndarray:
 def measure(robot, library: str, n: int, pd_hz: float, steps: int, repeats: int, threads: int, bar) -> dict:
     """Interleaved repeats of (env, physics only, rollout ceiling) from the same states; medians."""
     cfg = apply_preset(default_config(), "gait2").env
-    cfg = replace(cfg, num_envs=n, library=library, sim_threads=threads, reference_state_init=0.5,
-                  control=replace(cfg.control, pd_hz=pd_hz))
+    cfg = replace(
+        cfg,
+        num_envs=n,
+        library=library,
+        sim_threads=threads,
+        reference_state_init=0.5,
+        control=replace(cfg.control, pd_hz=pd_hz),
+    )
     env = HumanoidEnv(cfg, seed=0)
     rng = np.random.default_rng(0)
     actions = [rng.normal(scale=0.3, size=(n, env.num_actions)) for _ in range(steps)]
@@ -106,7 +112,9 @@ def measure(robot, library: str, n: int, pd_hz: float, steps: int, repeats: int,
     work = n * steps
     t_env, t_phys, t_roll = map(np.asarray, (t_env, t_phys, t_roll))
     out = {
-        "envs": n, "pd_hz": pd_hz, "threads": nthread,
+        "envs": n,
+        "pd_hz": pd_hz,
+        "threads": nthread,
         "env": work / float(np.median(t_env)),
         "physics": work / float(np.median(t_phys)),
         "ceiling": work / float(np.median(t_roll)),
@@ -146,10 +154,16 @@ def pd_rate_speedup(robot, n: int, steps: int, repeats: int, threads: int, bar) 
 
 def _synthetic_library(robot, path: str) -> None:
     """A synthetic library of the robot on the training command grid (reference lookups cost the same)."""
-    write_synthetic_library(path, robot.joint_names, robot.standing_q, robot_hash=robot.model_hash,
-                            base_height=float(robot.standing_base_height), num_samples=100,
-                            grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3),
-                            grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3))
+    write_synthetic_library(
+        path,
+        robot.joint_names,
+        robot.standing_q,
+        robot_hash=robot.model_hash,
+        base_height=float(robot.standing_base_height),
+        num_samples=100,
+        grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3),
+        grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3),
+    )
 
 
 def _sync(env) -> None:
@@ -157,8 +171,9 @@ def _sync(env) -> None:
     env.backend.wp.synchronize_device(env.backend.wp_device)
 
 
-def measure_warp(library: str, n: int, pd_hz: float, steps: int, repeats: int, device: str | None,
-                 ppo_iterations: int, bar) -> dict:
+def measure_warp(
+    library: str, n: int, pd_hz: float, steps: int, repeats: int, device: str | None, ppo_iterations: int, bar
+) -> dict:
     """Interleaved repeats of (env, mujoco_warp stepping alone) on the warp backend, then PPO end to end."""
     import torch
 
@@ -186,9 +201,15 @@ def measure_warp(library: str, n: int, pd_hz: float, steps: int, repeats: int, d
         bar.update(1)
     work = n * steps
     t_env, t_phys = np.asarray(t_env), np.asarray(t_phys)
-    out = {"envs": n, "pd_hz": pd_hz, "device": env.device,
-           "env": work / float(np.median(t_env)), "physics": work / float(np.median(t_phys)),
-           "ratio": float(np.median(t_phys / t_env)), "ppo": float("nan")}
+    out = {
+        "envs": n,
+        "pd_hz": pd_hz,
+        "device": env.device,
+        "env": work / float(np.median(t_env)),
+        "physics": work / float(np.median(t_phys)),
+        "ratio": float(np.median(t_phys / t_env)),
+        "ppo": float("nan"),
+    }
     if ppo_iterations > 0:
         out["ppo"] = ppo_throughput(env, ppo_iterations)
     bar.update(1)
@@ -260,10 +281,14 @@ def main_warp(a) -> int:
         "|---|---|---|---|---|---|",
     ]
     for r in results:
-        lines.append(f"| {r['pd_hz']:.0f} Hz | {r['envs']} | {r['env']:.0f} | {r['physics']:.0f} | {r['ratio']:.2f} | "
-                     f"{r['ppo']:.0f} |")
-        print(f"warp {r['device']} pd {r['pd_hz']:.0f} Hz, {r['envs']} worlds: env {r['env']:.0f} steps/s, "
-              f"physics-only {r['physics']:.0f}, ratio {r['ratio']:.2f}, with PPO {r['ppo']:.0f} samples/s")
+        lines.append(
+            f"| {r['pd_hz']:.0f} Hz | {r['envs']} | {r['env']:.0f} | {r['physics']:.0f} | {r['ratio']:.2f} | "
+            f"{r['ppo']:.0f} |"
+        )
+        print(
+            f"warp {r['device']} pd {r['pd_hz']:.0f} Hz, {r['envs']} worlds: env {r['env']:.0f} steps/s, "
+            f"physics-only {r['physics']:.0f}, ratio {r['ratio']:.2f}, with PPO {r['ppo']:.0f} samples/s"
+        )
     if not a.no_write:
         write_section(os.path.join(ROOT, "docs", "benchmarks.md"), "\n".join(lines), WARP_SECTION)
         print("updated docs/benchmarks.md")
@@ -292,8 +317,13 @@ def write_section(path: str, text: str, section: str = SECTION) -> None:
 def main(argv=None) -> int:
     p = Parser(description=__doc__.splitlines()[0])
     p.add_argument("--envs", type=int, nargs="+", default=[512], help="numbers of environments to time")
-    p.add_argument("--pd-hz", type=float, nargs="+", default=None,
-                   help="physics rates [Hz] (default: 1000 500; warp: 250, the fast recipe's)")
+    p.add_argument(
+        "--pd-hz",
+        type=float,
+        nargs="+",
+        default=None,
+        help="physics rates [Hz] (default: 1000 500; warp: 250, the fast recipe's)",
+    )
     p.add_argument("--steps", type=int, default=10, help="policy steps per repeat")
     p.add_argument("--repeats", type=int, default=7, help="timed repeats (medians)")
     add_jobs(p, "MuJoCo threads (0: all CPUs)", default=0)
@@ -306,8 +336,13 @@ def main(argv=None) -> int:
     if a.pd_hz is None:
         a.pd_hz = [250.0] if a.backend == "warp" else [1000.0, 500.0]
     if a.backend == "warp":
-        if min(a.envs) < 1 or a.steps < 1 or a.repeats < 1 or a.ppo_iterations < 0 \
-                or any(h not in (1000.0, 500.0, 250.0) for h in a.pd_hz):
+        if (
+            min(a.envs) < 1
+            or a.steps < 1
+            or a.repeats < 1
+            or a.ppo_iterations < 0
+            or any(h not in (1000.0, 500.0, 250.0) for h in a.pd_hz)
+        ):
             print("error: --envs/--steps/--repeats must be >= 1 and --pd-hz 1000, 500 or 250", file=sys.stderr)
             return 2
         from rl.backend import BackendError
@@ -349,18 +384,28 @@ def main(argv=None) -> int:
         "|---|---|---|---|---|---|---|",
     ]
     for r in results:
-        lines.append(f"| {r['pd_hz']:.0f} Hz | {r['envs']} | {r['threads']} | {r['env']:.0f} | {r['physics']:.0f} | "
-                     f"{r['ceiling']:.0f} | {r['ratio']:.2f} |")
-        print(f"pd {r['pd_hz']:.0f} Hz, {r['envs']} envs, {r['threads']} threads: env {r['env']:.0f} steps/s, "
-              f"physics-only {r['physics']:.0f}, ceiling {r['ceiling']:.0f}, ratio {r['ratio']:.2f}")
+        lines.append(
+            f"| {r['pd_hz']:.0f} Hz | {r['envs']} | {r['threads']} | {r['env']:.0f} | {r['physics']:.0f} | "
+            f"{r['ceiling']:.0f} | {r['ratio']:.2f} |"
+        )
+        print(
+            f"pd {r['pd_hz']:.0f} Hz, {r['envs']} envs, {r['threads']} threads: env {r['env']:.0f} steps/s, "
+            f"physics-only {r['physics']:.0f}, ceiling {r['ceiling']:.0f}, ratio {r['ratio']:.2f}"
+        )
     k1 = [r for r in results if r["pd_hz"] == 1000.0]
     if k1:
         best = max(k1, key=lambda r: r["env"])
         ok = best["ratio"] >= 0.8 and best["env"] >= 3000
-        lines += ["", f"Goal at 1 kHz (>= 0.8 of ceiling and >= 3000 steps/s): "
-                      f"{'met' if ok else 'NOT met'} ({best['env']:.0f} steps/s, ratio {best['ratio']:.2f})."]
-    lines += ["", f"500 Hz vs 1 kHz physics ({max(a.envs)} robots standing on their PD targets, rollouts back to back): "
-                  f"1 kHz takes {speedup:.2f}x the wall time of 500 Hz for the same simulated time."]
+        lines += [
+            "",
+            f"Goal at 1 kHz (>= 0.8 of ceiling and >= 3000 steps/s): "
+            f"{'met' if ok else 'NOT met'} ({best['env']:.0f} steps/s, ratio {best['ratio']:.2f}).",
+        ]
+    lines += [
+        "",
+        f"500 Hz vs 1 kHz physics ({max(a.envs)} robots standing on their PD targets, rollouts back to back): "
+        f"1 kHz takes {speedup:.2f}x the wall time of 500 Hz for the same simulated time.",
+    ]
     print(f"1 kHz / 500 Hz physics wall time: {speedup:.2f}")
     text = "\n".join(lines)
     if not a.no_write:

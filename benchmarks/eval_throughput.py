@@ -30,12 +30,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
-from gaitopt.robot import load_robot  # noqa: E402
-import results_log  # noqa: E402  (benchmarks/, the script's own folder)
-
-from eval.controllers import StandController  # noqa: E402
-from eval.sim import PyBulletSim  # noqa: E402
+import results_log  # benchmarks/, the script's own folder
+from eval.controllers import StandController
+from eval.sim import PyBulletSim
 from gaitopt.cliargs import Parser
+from gaitopt.robot import load_robot
 
 
 def main(argv=None) -> int:
@@ -61,8 +60,9 @@ def run_benchmark(a) -> int:
 
     def from_settled():
         sim.reset()
-        sim.set_state(settled.base_pos, settled.base_quat, settled.q, settled.dq, settled.base_lin_vel,
-                      settled.base_ang_vel)
+        sim.set_state(
+            settled.base_pos, settled.base_quat, settled.q, settled.dq, settled.base_lin_vel, settled.base_ang_vel
+        )
 
     plain, harness, z_plain = [], [], []
     bursts = max(1, a.steps // a.burst)
@@ -90,8 +90,10 @@ def run_benchmark(a) -> int:
         plain.append(bursts * a.burst / tp)
         harness.append(bursts * a.burst / th)
     mp, mh = float(np.median(plain)), float(np.median(harness))
-    print(f"plain stepSimulation (torque replay): {mp:8.0f} steps/s (median of {a.repeats}; "
-          f"max |z_plain - z_harness| at burst ends {max(z_plain):.1e} m)")
+    print(
+        f"plain stepSimulation (torque replay): {mp:8.0f} steps/s (median of {a.repeats}; "
+        f"max |z_plain - z_harness| at burst ends {max(z_plain):.1e} m)"
+    )
     print(f"harness (PD 1 kHz, stand 50 Hz, full state): {mh:8.0f} steps/s")
     print(f"ratio harness/plain: {mh / mp:.2f} (goal >= 0.7)")
     sim.close()

@@ -22,7 +22,7 @@ import sys
 import tempfile
 import time
 
-import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+import results_log  # benchmarks/, the script's own folder
 from gaitopt.cliargs import Parser
 
 LINE = re.compile(r"^\[\d+/\d+\] (\S+) (\w+)\s+(\S+)\s+it\s+(\d+)\s+([\d.]+) s")
@@ -30,8 +30,21 @@ LINE = re.compile(r"^\[\d+/\d+\] (\S+) (\w+)\s+(\S+)\s+it\s+(\d+)\s+([\d.]+) s")
 
 def build(jobs: int, args) -> tuple[float, list[tuple[str, str, str, int, float]], str]:
     with tempfile.TemporaryDirectory() as d:
-        cmd = ["gaitopt", "library", "-o", os.path.join(d, "lib.h5"), f"--vx={args.vx}", f"--vy={args.vy}",
-               "--nodes", str(args.nodes), "--phase", args.phase, "--jobs", str(jobs), "--no-progress"]
+        cmd = [
+            "gaitopt",
+            "library",
+            "-o",
+            os.path.join(d, "lib.h5"),
+            f"--vx={args.vx}",
+            f"--vy={args.vy}",
+            "--nodes",
+            str(args.nodes),
+            "--phase",
+            args.phase,
+            "--jobs",
+            str(jobs),
+            "--no-progress",
+        ]
         t = time.perf_counter()
         p = subprocess.run(cmd, capture_output=True, text=True)
         wall = time.perf_counter() - t
@@ -86,9 +99,11 @@ def run_benchmark(args) -> int:
         cold = statistics.median(kinds.get("cold", [guess]))
         mirror = statistics.median(kinds.get("mirror", [0.0]))
         serial = cold + 5 * guess + 99 * warm + 84 * mirror
-        print(f"extrapolated serial solve time for 21 x 9 at these settings: {serial / 60:.1f} min "
-              f"(+ variant construction, ~1 min per worker); with J workers roughly / min(J, ~6) "
-              "(the continuation tree is ~14 cells deep)")
+        print(
+            f"extrapolated serial solve time for 21 x 9 at these settings: {serial / 60:.1f} min "
+            f"(+ variant construction, ~1 min per worker); with J workers roughly / min(J, ~6) "
+            "(the continuation tree is ~14 cells deep)"
+        )
     return 0
 
 

@@ -21,15 +21,20 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
-from gaitopt.gaits.library import GaitLibrary  # noqa: E402
-from gaitopt.gaits.synthetic import write_synthetic_library  # noqa: E402
-import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+import results_log  # benchmarks/, the script's own folder
 from gaitopt.cliargs import Parser
+from gaitopt.gaits.library import GaitLibrary
+from gaitopt.gaits.synthetic import write_synthetic_library
 
 LEG = ["hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"]
 ARM = ["shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow_pitch"]
-JOINTS = ([f"left_{j}" for j in LEG] + [f"right_{j}" for j in LEG] + ["torso_yaw", "torso_pitch", "torso_roll"]
-          + [f"left_{j}" for j in ARM] + [f"right_{j}" for j in ARM])
+JOINTS = (
+    [f"left_{j}" for j in LEG]
+    + [f"right_{j}" for j in LEG]
+    + ["torso_yaw", "torso_pitch", "torso_roll"]
+    + [f"left_{j}" for j in ARM]
+    + [f"right_{j}" for j in ARM]
+)
 
 
 def main(argv=None) -> int:
@@ -53,8 +58,12 @@ def run_benchmark(args) -> int:
         if path is None:
             path = os.path.join(tmp, "synthetic.h5")
             write_synthetic_library(
-                path, JOINTS, np.zeros(23), num_samples=args.samples,
-                grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3), grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3),
+                path,
+                JOINTS,
+                np.zeros(23),
+                num_samples=args.samples,
+                grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3),
+                grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3),
             )
         lib = GaitLibrary.open(path)
     rng = np.random.default_rng(0)
@@ -70,9 +79,11 @@ def run_benchmark(args) -> int:
             lib.reference(ph, vx, vy, fields=fields)
             times.append(time.perf_counter() - t0)
         med = float(np.median(times)) * 1e3
-        print(f"library query, {label}: {n} envs, {grid}: median {med:.3f} ms per call "
-              f"(p10 {np.percentile(times, 10) * 1e3:.3f}, p90 {np.percentile(times, 90) * 1e3:.3f}) "
-              f"over {args.repeats} calls; goal <= 1 ms: {'met' if med <= 1.0 else 'NOT met'}")
+        print(
+            f"library query, {label}: {n} envs, {grid}: median {med:.3f} ms per call "
+            f"(p10 {np.percentile(times, 10) * 1e3:.3f}, p90 {np.percentile(times, 90) * 1e3:.3f}) "
+            f"over {args.repeats} calls; goal <= 1 ms: {'met' if med <= 1.0 else 'NOT met'}"
+        )
     return 0
 
 

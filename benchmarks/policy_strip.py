@@ -14,7 +14,7 @@ import sys
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 
-from gaitopt.cliargs import Parser  # noqa: E402 (after the path)
+from gaitopt.cliargs import Parser  # after the path
 
 
 def main(argv=None) -> int:
@@ -30,9 +30,14 @@ def main(argv=None) -> int:
 
     from eval.video import render_walk
 
-    trial = {"controller": f"policy:{a.policy}", "robot_dir": None, "library": a.library, "backend": "weights",
-             "seed": 0, "params": {"vx": a.vx, "duration": a.seconds, "fps": 10, "width": 480, "height": 360,
-                                   "path": a.out + ".gif"}}
+    trial = {
+        "controller": f"policy:{a.policy}",
+        "robot_dir": None,
+        "library": a.library,
+        "backend": "weights",
+        "seed": 0,
+        "params": {"vx": a.vx, "duration": a.seconds, "fps": 10, "width": 480, "height": 360, "path": a.out + ".gif"},
+    }
     res = render_walk(trial)
     gif = Image.open(res["path"])
     frames = []
@@ -42,7 +47,7 @@ def main(argv=None) -> int:
             gif.seek(gif.tell() + 1)
     except EOFError:
         pass
-    half = frames[len(frames) // 2:]
+    half = frames[len(frames) // 2 :]
     pick = [half[round(i * (len(half) - 1) / max(a.frames - 1, 1))] for i in range(a.frames)] if half else []
     if pick:
         W, H = pick[0].size  # the camera follows the pelvis: the robot is in the middle

@@ -30,8 +30,12 @@ def default_path(benchmark: str, date: datetime.date | None = None) -> Path:
 
 def add_arguments(parser: argparse.ArgumentParser, benchmark: str) -> None:
     """--log / --no-log for a script whose log is named after ``benchmark``."""
-    parser.add_argument("--log", default=None, metavar="PATH",
-                        help=f"copy the output to PATH (default benchmarks/results/{benchmark}_<date>.log)")
+    parser.add_argument(
+        "--log",
+        default=None,
+        metavar="PATH",
+        help=f"copy the output to PATH (default benchmarks/results/{benchmark}_<date>.log)",
+    )
     parser.add_argument("--no-log", action="store_true", help="print only, write no log")
 
 
@@ -39,8 +43,10 @@ def header() -> str:
     now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     cmd = " ".join(shlex.quote(a) for a in ["python", *sys.argv])
-    return (f"# {cmd}\n# {now}, commit {describe_commit(git_commit())}, {machine()}, "
-            f"1-min load average {load:.1f} at the start\n")
+    return (
+        f"# {cmd}\n# {now}, commit {describe_commit(git_commit())}, {machine()}, "
+        f"1-min load average {load:.1f} at the start\n"
+    )
 
 
 class _Tee:

@@ -74,15 +74,14 @@ import results_log  # benchmarks/, the script's own folder
 from gaitopt.cliargs import Parser
 
 #: (vx, vy) of the cold starts; each is also reached warm from (vx - 0.1, vy).
-COMMANDS = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (1.0, 0.0), (-0.6, 0.0),
-            (0.3, 0.1), (0.0, 0.3), (0.6, 0.2)]
+COMMANDS = [(0.0, 0.0), (0.3, 0.0), (0.6, 0.0), (1.0, 0.0), (-0.6, 0.0), (0.3, 0.1), (0.0, 0.3), (0.6, 0.2)]
 QUICK = [(0.3, 0.0), (1.0, 0.0), (0.3, 0.1)]
 
 
 def run(nodes: int, commands, baseline: str | None, log=print, cold_only: bool = False):
     """Cold and warm results (with verify outcomes) for one N and solver setting."""
     if baseline and baseline.startswith("ipopt:"):
-        os.environ["GAITOPT_IPOPT"] = baseline[len("ipopt:"):]
+        os.environ["GAITOPT_IPOPT"] = baseline[len("ipopt:") :]
     elif baseline == "ordering":
         os.environ["GAITOPT_IPOPT"] = "mumps_pivot_order=7"
     elif baseline == "spral":
@@ -131,15 +130,18 @@ def run(nodes: int, commands, baseline: str | None, log=print, cold_only: bool =
 
     def report(kind, vx, vy, c):
         r, ok, mid = c
-        log(f"  N={nodes:>2} {tag:<14} {kind} ({vx:+.1f},{vy:+.1f}) {r.variant:<9} {r.status:<26} it {r.iterations:>4} "
+        log(
+            f"  N={nodes:>2} {tag:<14} {kind} ({vx:+.1f},{vy:+.1f}) {r.variant:<9} {r.status:<26} it {r.iterations:>4} "
             f"{r.solve_time:7.2f} s  eval {r.eval_time / max(r.solve_time, 1e-9) * 100:3.0f}% ({r.derivatives})  "
-            f"verify {'ok ' if ok else 'FAIL'} mid {mid:.4f} mg")
+            f"verify {'ok ' if ok else 'FAIL'} mid {mid:.4f} mg"
+        )
 
     cold, warm, lift = [], [], []
     for vx, vy in commands:
         if baseline != "warm-adaptive":  # same cold solves as ours
-            c = checked(problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45),
-                                      standing_q=spec.standing_q))
+            c = checked(
+                problem.solve(vx, vy, guess=S.guess_for(C, spec, vx, vy, nodes, 0.45), standing_q=spec.standing_q)
+            )
             cold.append(c)
             report("cold", vx, vy, c)
         if cold_only:
@@ -152,8 +154,7 @@ def run(nodes: int, commands, baseline: str | None, log=print, cold_only: bool =
             warm.append(w)
             report("warm", vx, vy, w)
         if vy != 0.0:  # warm from the straight gait (vx, 0): its lift (GaitProblem.two_domain_start)
-            one = problem.solve(vx, 0.0, guess=S.guess_for(C, spec, vx, 0.0, nodes, 0.45),
-                                standing_q=spec.standing_q)
+            one = problem.solve(vx, 0.0, guess=S.guess_for(C, spec, vx, 0.0, nodes, 0.45), standing_q=spec.standing_q)
             if one.success:
                 w = checked(problem.solve(vx, vy, warm=one))
                 lift.append(w)
@@ -166,12 +167,17 @@ def stats(results):
     if not ok:
         return None
     t = [r.solve_time for r in ok]
-    return {"n": len(ok), "of": len(results), "median": statistics.median(t), "max": max(t),
-            "iters": statistics.median(r.iterations for r in ok),
-            "eval": statistics.median(r.eval_time / r.solve_time for r in ok),
-            "per_it": statistics.median(r.solve_time / max(r.iterations, 1) for r in ok),
-            "verified": sum(v for _, v, _ in results),
-            "mid": max((m for r, _, m in results if r.success), default=float("nan"))}
+    return {
+        "n": len(ok),
+        "of": len(results),
+        "median": statistics.median(t),
+        "max": max(t),
+        "iters": statistics.median(r.iterations for r in ok),
+        "eval": statistics.median(r.eval_time / r.solve_time for r in ok),
+        "per_it": statistics.median(r.solve_time / max(r.iterations, 1) for r in ok),
+        "verified": sum(v for _, v, _ in results),
+        "mid": max((m for r, _, m in results if r.success), default=float("nan")),
+    }
 
 
 def main(argv=None) -> int:
@@ -179,14 +185,24 @@ def main(argv=None) -> int:
     p.add_argument("--nodes", type=int, nargs="+", default=[16, 12, 20], help="collocation node counts to time")
     p.add_argument("--quick", action="store_true", help=f"three commands only: {QUICK}")
     p.add_argument("--commands", default=None, help='e.g. "0.3,0;0.3,0.1" (replaces the default set)')
-    p.add_argument("--baseline", choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "spral", "coarse-off",
-                                                "none"],
-                   default="vm")
-    p.add_argument("--ipopt", action="append", default=[], metavar="NAME=VALUE,...",
-                   help="a baseline with these Ipopt options added (repeatable; replaces --baseline)")
+    p.add_argument(
+        "--baseline",
+        choices=["threads", "ordering", "uniform", "warm-adaptive", "vm", "spral", "coarse-off", "none"],
+        default="vm",
+    )
+    p.add_argument(
+        "--ipopt",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE,...",
+        help="a baseline with these Ipopt options added (repeatable; replaces --baseline)",
+    )
     p.add_argument("--cold-only", action="store_true", help="cold solves only (no warm or lifted starts)")
-    p.add_argument("--whole-command", action="store_true",
-                   help="time `gaitopt solve` as a user runs it (fresh install, caches), split into its parts")
+    p.add_argument(
+        "--whole-command",
+        action="store_true",
+        help="time `gaitopt solve` as a user runs it (fresh install, caches), split into its parts",
+    )
     p.add_argument("--repeats", type=int, default=3, help="runs per setting of --whole-command (medians)")
     results_log.add_arguments(p, "solve_command" if "--whole-command" in (argv or sys.argv) else "solve")
     args = p.parse_args(argv)
@@ -208,8 +224,12 @@ WHOLE_COMMANDS = ((0.5, 0.0), (0.5, 0.1), (0.45, 0.05), (0.5, -0.1))
 #: trajectories; vy < 0 then solved itself, --no-mirror).
 WHOLE_SETTINGS = (
     ("fresh install (package kernels): ours", [], "shipped", WHOLE_COMMANDS),
-    ("fresh install, library trajectories only: baseline", ["--library", "{slim}", "--no-mirror"], "shipped",
-     WHOLE_COMMANDS),
+    (
+        "fresh install, library trajectories only: baseline",
+        ["--library", "{slim}", "--no-mirror"],
+        "shipped",
+        WHOLE_COMMANDS,
+    ),
     ("fresh install without package kernels (VM): baseline", [], "none", WHOLE_COMMANDS[:2]),
     ("first --derivatives compiled, empty cache", ["--derivatives", "compiled"], "fill", WHOLE_COMMANDS[:2]),
     ("--derivatives compiled, cache warm", ["--derivatives", "compiled"], "fill", WHOLE_COMMANDS[:2]),
@@ -239,9 +259,13 @@ def _parse_summary(text: str) -> dict:
     import re
 
     out = {}
-    for key, pat in (("ipopt", r"^wall time\s+([0-9.]+) s"), ("build", r"^build\s+([0-9.]+) s"),
-                     ("compile", r"^kernels\s+compiled .* in ([0-9.]+) s"),
-                     ("iterations", r"^iterations\s+(\d+)"), ("derivatives", r"derivatives (from compiled|in CasADi)")):
+    for key, pat in (
+        ("ipopt", r"^wall time\s+([0-9.]+) s"),
+        ("build", r"^build\s+([0-9.]+) s"),
+        ("compile", r"^kernels\s+compiled .* in ([0-9.]+) s"),
+        ("iterations", r"^iterations\s+(\d+)"),
+        ("derivatives", r"derivatives (from compiled|in CasADi)"),
+    ):
         m = re.search(pat, text, re.M)
         out[key] = (m.group(1) if key == "derivatives" else float(m.group(1))) if m else None
     out["compile"] = out["compile"] or 0.0
@@ -276,8 +300,17 @@ def run_whole_command(args) -> int:
                             env["GAITOPT_KERNEL_PATH"] = "none"
                         else:
                             env.pop("GAITOPT_KERNEL_PATH", None)
-                    cmd = ["gaitopt", "solve", "--vx", str(vx), "--vy", str(vy), "-o",
-                           os.path.join(tmp, "g.h5"), *flags]
+                    cmd = [
+                        "gaitopt",
+                        "solve",
+                        "--vx",
+                        str(vx),
+                        "--vy",
+                        str(vy),
+                        "-o",
+                        os.path.join(tmp, "g.h5"),
+                        *flags,
+                    ]
                     t0 = time.perf_counter()
                     p = subprocess.run(cmd, env=env, capture_output=True, text=True)
                     wall = time.perf_counter() - t0
@@ -288,27 +321,38 @@ def run_whole_command(args) -> int:
                     r["wall"] = wall
                     r["rest"] = wall - r["ipopt"] - r["build"] - r["compile"]
                     runs.append(r)
-                    print(f"  {label:<52} ({vx:.2f}, {vy:.2f}) run {rep + 1}: {wall:6.2f} s whole, build "
-                          f"{r['build']:.2f}, compile {r['compile']:.1f}, Ipopt {r['ipopt']:.2f} "
-                          f"({r['iterations']} it, {r['derivatives']}), rest {r['rest']:.2f}", flush=True)
+                    print(
+                        f"  {label:<52} ({vx:.2f}, {vy:.2f}) run {rep + 1}: {wall:6.2f} s whole, build "
+                        f"{r['build']:.2f}, compile {r['compile']:.1f}, Ipopt {r['ipopt']:.2f} "
+                        f"({r['iterations']} it, {r['derivatives']}), rest {r['rest']:.2f}",
+                        flush=True,
+                    )
                 if runs:
-                    med = {k: statistics.median(r[k] for r in runs)
-                           for k in ("wall", "build", "compile", "ipopt", "rest", "iterations")}
+                    med = {
+                        k: statistics.median(r[k] for r in runs)
+                        for k in ("wall", "build", "compile", "ipopt", "rest", "iterations")
+                    }
                     rows.append((label, vx, vy, len(runs), med))
     print("\n| setting | command | runs | whole command s | build s | compile s | Ipopt s | iterations | rest s |")
     print("|---|---|---|---|---|---|---|---|---|")
     for label, vx, vy, n, m in rows:
-        print(f"| {label} | ({vx}, {vy}) | {n} | **{m['wall']:.2f}** | {m['build']:.2f} | {m['compile']:.1f} | "
-              f"{m['ipopt']:.2f} | {m['iterations']:.0f} | {m['rest']:.2f} |")
+        print(
+            f"| {label} | ({vx}, {vy}) | {n} | **{m['wall']:.2f}** | {m['build']:.2f} | {m['compile']:.1f} | "
+            f"{m['ipopt']:.2f} | {m['iterations']:.0f} | {m['rest']:.2f} |"
+        )
     by = {(label, vx, vy): m for label, vx, vy, _, m in rows}
     for vx, vy in WHOLE_COMMANDS:
         a = by.get((WHOLE_SETTINGS[0][0], vx, vy))
-        for base, what in ((WHOLE_SETTINGS[1][0], "from the library cell's trajectories only"),
-                           (WHOLE_SETTINGS[2][0], "without the package's kernels")):
+        for base, what in (
+            (WHOLE_SETTINGS[1][0], "from the library cell's trajectories only"),
+            (WHOLE_SETTINGS[2][0], "without the package's kernels"),
+        ):
             b = by.get((base, vx, vy))
             if a and b:
-                print(f"({vx}, {vy}): fresh install {a['wall']:.2f} s against {b['wall']:.2f} s {what}: "
-                      f"{b['wall'] / a['wall']:.2f}x (medians, this run)")
+                print(
+                    f"({vx}, {vy}): fresh install {a['wall']:.2f} s against {b['wall']:.2f} s {what}: "
+                    f"{b['wall'] / a['wall']:.2f}x (medians, this run)"
+                )
     return 0
 
 
@@ -337,13 +381,17 @@ def run_benchmark(args) -> int:
     def cell(s):
         if not s:
             return "0 | - | - | - | - | -"
-        return (f"{s['n']}/{s['of']} | {s['median']:.2f} | {s['max']:.2f} | {s['iters']:.0f} | "
-                f"{s['verified']}/{s['of']} | {s['mid'] * 100:.2f}%")
+        return (
+            f"{s['n']}/{s['of']} | {s['median']:.2f} | {s['max']:.2f} | {s['iters']:.0f} | "
+            f"{s['verified']}/{s['of']} | {s['mid'] * 100:.2f}%"
+        )
 
-    print("\n| N | gaits | solver | cold ok | cold median s | cold max s | cold iters | cold verified | "
-          "cold worst mid-point residual / mg | warm ok | warm median s | warm max s | warm iters | "
-          "warm verified | warm worst mid / mg | eval share (cold) | eval share (warm) | "
-          "median ms / iteration (cold / warm) |")
+    print(
+        "\n| N | gaits | solver | cold ok | cold median s | cold max s | cold iters | cold verified | "
+        "cold worst mid-point residual / mg | warm ok | warm median s | warm max s | warm iters | "
+        "warm verified | warm worst mid / mg | eval share (cold) | eval share (warm) | "
+        "median ms / iteration (cold / warm) |"
+    )
     print("|" + "---|" * 18)
     for n, kind, name, c, w in rows:
         ev = f"{c['eval'] * 100:.0f}%" if c else "-"

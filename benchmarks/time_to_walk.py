@@ -12,7 +12,8 @@ both simulators (``--keep-going``: trains on to ``--minutes``).
 
     python benchmarks/time_to_walk.py --preset gait3 [--minutes 120] [--out runs/ttw_gait3]
            [--resume] [--recipe fast|paper] [--seed 1] [--walk-test-every 25] [--envs N]
-           [--report-only] [--weight TERM=W ...] [--learning-rate LR] [--auto-balance] [--balance-tracking TERMS] [--name NAME]
+           [--report-only] [--weight TERM=W ...] [--learning-rate LR] [--auto-balance]
+           [--balance-tracking TERMS] [--name NAME]
 
 Writes the run under ``--out`` (resumable with ``--resume``), and
 ``benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png}`` (``--name`` replaces
@@ -34,12 +35,12 @@ import numpy as np
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(ROOT, "python"))
 
-from rl.config import apply_preset, default_config, with_overrides  # noqa: E402
-from rl.env import HumanoidEnv  # noqa: E402
-from rl.train import TrainError, parse_tracking_terms, parse_weights, train  # noqa: E402
-from gaitopt.atomic import atomic_copy, atomic_path, atomic_write_text  # noqa: E402
-from gaitopt.provenance import describe_commit, git_commit  # noqa: E402
+from gaitopt.atomic import atomic_copy, atomic_path, atomic_write_text
 from gaitopt.cliargs import Parser
+from gaitopt.provenance import describe_commit, git_commit
+from rl.config import apply_preset, default_config, with_overrides
+from rl.env import HumanoidEnv
+from rl.train import TrainError, parse_tracking_terms, parse_weights, train
 
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
 
@@ -94,8 +95,12 @@ def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = N
         both = [i for i, r in enumerate(pb_rows) if str(r["walks"]) == "True"]
         if both:
             i = both[0]
-            ax.axvline(tp[i], color="tab:green", ls="--",
-                       label=f"walks in both: {tp[i]:.0f} min, {float(pb_rows[i]['samples']) / 1e6:.1f} M")
+            ax.axvline(
+                tp[i],
+                color="tab:green",
+                ls="--",
+                label=f"walks in both: {tp[i]:.0f} min, {float(pb_rows[i]['samples']) / 1e6:.1f} M",
+            )
     ax.legend(loc="lower right", fontsize=8)
     top = ax.secondary_xaxis("top", functions=(lambda m: np.interp(m, t, s), lambda x: np.interp(x, s, t)))
     top.set_xlabel("samples [M]")
@@ -109,8 +114,8 @@ def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = N
     plt.close(fig)
 
 
-PB_CSV = "pybullet.csv"   #: the PyBullet confirmations of a run (one row per MuJoCo pass)
-RATES = "rates.json"      #: env-only / physics-only rates measured at the run's start
+PB_CSV = "pybullet.csv"  #: the PyBullet confirmations of a run (one row per MuJoCo pass)
+RATES = "rates.json"  #: env-only / physics-only rates measured at the run's start
 
 
 def _read_csv(path: str) -> list[dict]:
@@ -129,13 +134,21 @@ def pybullet_confirm(out: str, robot_dir, library):
     def confirm(policy_dir: str, row: dict) -> bool:
         pb = pybullet_walk_test(policy_dir, robot_dir, library)
         print(pb.table(), flush=True)
-        _append_csv(os.path.join(out, PB_CSV), {
-            "iteration": row["iteration"], "samples": row["samples"], "wall_s": row["wall_s"],
-            "pass_fraction": pb.pass_fraction, "walks": pb.walks,
-            **{f"pass_{i}": int(c.passed) for i, c in enumerate(pb.results)},
-            **{f"lin_err_{i}": round(c.lin_error, 3) for i, c in enumerate(pb.results)},
-            **{f"yaw_err_{i}": round(c.yaw_error, 3) for i, c in enumerate(pb.results)}})
+        _append_csv(
+            os.path.join(out, PB_CSV),
+            {
+                "iteration": row["iteration"],
+                "samples": row["samples"],
+                "wall_s": row["wall_s"],
+                "pass_fraction": pb.pass_fraction,
+                "walks": pb.walks,
+                **{f"pass_{i}": int(c.passed) for i, c in enumerate(pb.results)},
+                **{f"lin_err_{i}": round(c.lin_error, 3) for i, c in enumerate(pb.results)},
+                **{f"yaw_err_{i}": round(c.yaw_error, 3) for i, c in enumerate(pb.results)},
+            },
+        )
         return pb.walks
+
     return confirm
 
 
@@ -155,30 +168,43 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
         f"# benchmarks/time_to_walk.py {' '.join(argv if argv is not None else sys.argv[1:])}",
         f"# {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, commit {describe_commit(git_commit())}"
         + (f", load average at start {load:.2f}" if load is not None else ""),
-        f"preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, {cfg.env.control.pd_hz:g} Hz PD",
+        f"preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, "
+        f"{cfg.env.control.pd_hz:g} Hz PD",
         f"end-to-end {e2e:.0f} samples/s (training wall-clock incl. walking tests); env only "
         f"{rates.get('env_steps_per_s', float('nan')):.0f}; physics only "
         f"{rates.get('physics_steps_per_s', float('nan')):.0f} policy steps/s (measured {rates.get('measured', '?')})",
         "iteration  samples     wall[min]  pass (MuJoCo)",
     ]
-    lines += [f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
-              f"{float(row['pass_fraction']):.2f}" for row in rows]
+    lines += [
+        f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
+        f"{float(row['pass_fraction']):.2f}"
+        for row in rows
+    ]
     if first:
-        lines.append(f"WALKS in MuJoCo at iteration {first['iteration']}: {int(first['samples']) / 1e6:.1f} M samples, "
-                     f"{float(first['wall_s']) / 60:.1f} min of training")
+        lines.append(
+            f"WALKS in MuJoCo at iteration {first['iteration']}: {int(first['samples']) / 1e6:.1f} M samples, "
+            f"{float(first['wall_s']) / 60:.1f} min of training"
+        )
     else:
         lines.append(f"does not walk within {float(last['wall_s']) / 60 if last else 0:.1f} min")
     if pb_rows:
         lines.append("PyBullet walking test of the exported policy at each MuJoCo pass:")
-        lines += [f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
-                  f"{float(row['pass_fraction']):.2f}" for row in pb_rows]
+        lines += [
+            f"{int(row['iteration']):9d}  {int(row['samples']):10d}  {float(row['wall_s']) / 60:9.1f}  "
+            f"{float(row['pass_fraction']):.2f}"
+            for row in pb_rows
+        ]
     if both:
-        lines.append(f"WALKS in MuJoCo and PyBullet at iteration {both['iteration']}: "
-                     f"{int(both['samples']) / 1e6:.1f} M samples, {float(both['wall_s']) / 60:.1f} min of training")
+        lines.append(
+            f"WALKS in MuJoCo and PyBullet at iteration {both['iteration']}: "
+            f"{int(both['samples']) / 1e6:.1f} M samples, {float(both['wall_s']) / 60:.1f} min of training"
+        )
         latest = [row for row in pb_rows if row["walks"] == "True"][-1]
         if latest is not both:  # the run went on after its first pass (--keep-going, or --resume of a copy)
-            lines.append(f"latest pass in both: iteration {latest['iteration']}, {int(latest['samples']) / 1e6:.1f} M "
-                         f"samples, {float(latest['wall_s']) / 60:.1f} min of training")
+            lines.append(
+                f"latest pass in both: iteration {latest['iteration']}, {int(latest['samples']) / 1e6:.1f} M "
+                f"samples, {float(latest['wall_s']) / 60:.1f} min of training"
+            )
     text = "\n".join(lines)
     print(text)
     atomic_write_text(stem + ".log", text + "\n")
@@ -187,8 +213,14 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
         if os.path.isfile(src_path):
             atomic_copy(src_path, stem + suffix)
     if rows:
-        plot(rows, stem + ".png", f"{a.preset} ({a.recipe}{', auto-balance' if a.auto_balance else ''}), seed {a.seed}, {cfg.env.num_envs} envs, "
-                                  f"{cfg.env.control.pd_hz:g} Hz", pb_rows)
+        plot(
+            rows,
+            stem + ".png",
+            f"{a.preset} ({a.recipe}{', auto-balance' if a.auto_balance else ''}), seed {a.seed}, "
+            f"{cfg.env.num_envs} envs, "
+            f"{cfg.env.control.pd_hz:g} Hz",
+            pb_rows,
+        )
     return 0 if both else 1
 
 
@@ -206,26 +238,55 @@ def main(argv=None) -> int:
     p.add_argument("--torch-threads", type=int, default=None, help="torch threads (default: the recipe's)")
     p.add_argument("--keep-going", action="store_true", help="train on after the first pass (to --minutes)")
     p.add_argument("--report-only", action="store_true", help="only write the report of the run in --out")
-    p.add_argument("--weight", action="append", default=None, metavar="TERM=W",
-                   help="set a reward term's weight (repeatable; as python -m rl.train --weight)")
+    p.add_argument(
+        "--weight",
+        action="append",
+        default=None,
+        metavar="TERM=W",
+        help="set a reward term's weight (repeatable; as python -m rl.train --weight)",
+    )
     p.add_argument("--learning-rate", type=float, default=None, help="PPO learning rate (as python -m rl.train)")
-    p.add_argument("--auto-balance", action="store_true",
-                   help="balance imitation against velocity tracking during training (as python -m rl.train)")
-    p.add_argument("--balance-tracking", default=None, type=parse_tracking_terms, metavar="TERM[,TERM]",
-                   help="the tracking terms balanced against imitation (as python -m rl.train)")
-    p.add_argument("--name", default=None,
-                   help="name of the report files, benchmarks/results/time_to_walk_<name>_<date>.* (default: the preset)")
+    p.add_argument(
+        "--auto-balance",
+        action="store_true",
+        help="balance imitation against velocity tracking during training (as python -m rl.train)",
+    )
+    p.add_argument(
+        "--balance-tracking",
+        default=None,
+        type=parse_tracking_terms,
+        metavar="TERM[,TERM]",
+        help="the tracking terms balanced against imitation (as python -m rl.train)",
+    )
+    p.add_argument(
+        "--name",
+        default=None,
+        help="name of the report files, benchmarks/results/time_to_walk_<name>_<date>.* (default: the preset)",
+    )
     a = p.parse_args(argv)
     out = a.out or os.path.join("runs", f"ttw_{a.preset}")
     cfg = apply_preset(default_config(a.recipe), a.preset)
     try:
-        cfg = with_overrides(cfg, num_envs=a.envs, seed=a.seed, out=out, library=a.library, iterations=100000,
-                             save_interval=10, weights=parse_weights(a.weight), learning_rate=a.learning_rate,
-                             auto_balance=a.auto_balance or None, balance_tracking=a.balance_tracking)
+        cfg = with_overrides(
+            cfg,
+            num_envs=a.envs,
+            seed=a.seed,
+            out=out,
+            library=a.library,
+            iterations=100000,
+            save_interval=10,
+            weights=parse_weights(a.weight),
+            learning_rate=a.learning_rate,
+            auto_balance=a.auto_balance or None,
+            balance_tracking=a.balance_tracking,
+        )
     except ValueError as exc:
         p.error(str(exc))
-    cfg = replace(cfg, walk_test_interval=a.walk_test_every,
-                  torch_threads=a.torch_threads if a.torch_threads else cfg.torch_threads)
+    cfg = replace(
+        cfg,
+        walk_test_interval=a.walk_test_every,
+        torch_threads=a.torch_threads if a.torch_threads else cfg.torch_threads,
+    )
     rates_path = os.path.join(out, RATES)
     if a.report_only:
         if not os.path.isfile(os.path.join(out, "walktest.csv")):
@@ -234,19 +295,31 @@ def main(argv=None) -> int:
         rates = json.load(open(rates_path, encoding="utf-8")) if os.path.isfile(rates_path) else {}
         return report(a, argv, out, cfg, rates, None)
     load = os.getloadavg()[0]
-    print(f"time to walk: preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, "
-          f"{cfg.env.control.pd_hz:g} Hz PD, budget {a.minutes:g} min; load average {load:.2f}", flush=True)
+    print(
+        f"time to walk: preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, "
+        f"{cfg.env.control.pd_hz:g} Hz PD, budget {a.minutes:g} min; load average {load:.2f}",
+        flush=True,
+    )
     if a.resume and os.path.isfile(rates_path):
         rates = json.load(open(rates_path, encoding="utf-8"))
     else:
-        rates = {**rates_fn(cfg.env), "measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, "
-                                                  f"load average {load:.2f}"}
-    print(f"env only {rates['env_steps_per_s']:.0f} policy steps/s; physics only {rates['physics_steps_per_s']:.0f}",
-          flush=True)
+        rates = {
+            **rates_fn(cfg.env),
+            "measured": f"{datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC, load average {load:.2f}",
+        }
+    print(
+        f"env only {rates['env_steps_per_s']:.0f} policy steps/s; physics only {rates['physics_steps_per_s']:.0f}",
+        flush=True,
+    )
     try:
-        train(cfg, resume=a.resume, progress=True, stop_when_walks=not a.keep_going,
-                        max_wall_s=a.minutes * 60.0,
-                        confirm_walk=pybullet_confirm(out, cfg.env.robot_dir, a.library))
+        train(
+            cfg,
+            resume=a.resume,
+            progress=True,
+            stop_when_walks=not a.keep_going,
+            max_wall_s=a.minutes * 60.0,
+            confirm_walk=pybullet_confirm(out, cfg.env.robot_dir, a.library),
+        )
     except TrainError as exc:
         print(f"python benchmarks/time_to_walk.py: error: {exc}", file=sys.stderr)
         return 2

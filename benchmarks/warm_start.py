@@ -38,27 +38,52 @@ import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
 
-import results_log  # noqa: E402  (benchmarks/, the script's own folder)
+import results_log  # benchmarks/, the script's own folder
 from gaitopt.cliargs import Parser
 
 #: (command, source) pairs: sources at vx - 0.1 (faster commands, but for vx < 0) and a few
 #: slower forward ones (vx + 0.1, vy - 0.1 towards 0).
 COMMANDS = {
-    "1d": [((0.3, 0.0), (0.2, 0.0)), ((0.6, 0.0), (0.5, 0.0)), ((1.0, 0.0), (0.9, 0.0)),
-           ((-0.6, 0.0), (-0.7, 0.0)), ((0.5, 0.0), (0.4, 0.0)), ((0.8, 0.0), (0.7, 0.0)),
-           ((-0.4, 0.0), (-0.5, 0.0)), ((1.2, 0.0), (1.1, 0.0)), ((-0.9, 0.0), (-1.0, 0.0)),
-           ((0.5, 0.0), (0.6, 0.0)), ((0.9, 0.0), (1.0, 0.0))],
-    "2d": [((0.3, 0.1), (0.2, 0.1)), ((0.6, 0.2), (0.5, 0.2)), ((0.0, 0.3), (-0.1, 0.3)),
-           ((0.4, 0.2), (0.3, 0.2)), ((-0.3, 0.1), (-0.4, 0.1)), ((0.8, 0.1), (0.7, 0.1)),
-           ((-0.5, 0.2), (-0.6, 0.2)), ((0.5, -0.1), (0.4, -0.1)), ((0.7, -0.3), (0.6, -0.3)),
-           ((0.5, 0.2), (0.6, 0.2)), ((0.4, 0.1), (0.4, 0.2))],
+    "1d": [
+        ((0.3, 0.0), (0.2, 0.0)),
+        ((0.6, 0.0), (0.5, 0.0)),
+        ((1.0, 0.0), (0.9, 0.0)),
+        ((-0.6, 0.0), (-0.7, 0.0)),
+        ((0.5, 0.0), (0.4, 0.0)),
+        ((0.8, 0.0), (0.7, 0.0)),
+        ((-0.4, 0.0), (-0.5, 0.0)),
+        ((1.2, 0.0), (1.1, 0.0)),
+        ((-0.9, 0.0), (-1.0, 0.0)),
+        ((0.5, 0.0), (0.6, 0.0)),
+        ((0.9, 0.0), (1.0, 0.0)),
+    ],
+    "2d": [
+        ((0.3, 0.1), (0.2, 0.1)),
+        ((0.6, 0.2), (0.5, 0.2)),
+        ((0.0, 0.3), (-0.1, 0.3)),
+        ((0.4, 0.2), (0.3, 0.2)),
+        ((-0.3, 0.1), (-0.4, 0.1)),
+        ((0.8, 0.1), (0.7, 0.1)),
+        ((-0.5, 0.2), (-0.6, 0.2)),
+        ((0.5, -0.1), (0.4, -0.1)),
+        ((0.7, -0.3), (0.6, -0.3)),
+        ((0.5, 0.2), (0.6, 0.2)),
+        ((0.4, 0.1), (0.4, 0.2)),
+    ],
 }
 OURS = ("ours (mu 1e-7, watchdog 2/6, stall guard, compiled kernels)", {"derivatives": "compiled"})
 BASELINES = {
     "vm": ("baseline: derivatives in CasADi's VM", {"derivatives": "vm"}),
-    "mu1e-6-ipopt-watchdog": ("baseline (mu 1e-6 faster, 1e-7 slower, Ipopt's watchdog)",
-                              {"derivatives": "compiled", "warm_mu_init": 1e-6, "warm_mu_init_slower": 1e-7,
-                               "warm_watchdog_trigger": 0, "warm_watchdog_trials": 0}),
+    "mu1e-6-ipopt-watchdog": (
+        "baseline (mu 1e-6 faster, 1e-7 slower, Ipopt's watchdog)",
+        {
+            "derivatives": "compiled",
+            "warm_mu_init": 1e-6,
+            "warm_mu_init_slower": 1e-7,
+            "warm_watchdog_trigger": 0,
+            "warm_watchdog_trials": 0,
+        },
+    ),
 }
 
 
@@ -96,15 +121,17 @@ def run_benchmark(args) -> int:
         t0 = time.time()
         sources = []
         for _, (sx, sy) in COMMANDS[kind]:
-            src = base.solve(sx, sy, guess=S.guess_for(C, spec, sx, sy, args.nodes, 0.45),
-                             standing_q=spec.standing_q)
+            src = base.solve(sx, sy, guess=S.guess_for(C, spec, sx, sy, args.nodes, 0.45), standing_q=spec.standing_q)
             sources.append(src)
-        print(f"{kind}: {len(cmds)} sources solved cold in {time.time() - t0:.0f} s "
-              f"({sum(s.success for s in sources)} converged)", flush=True)
+        print(
+            f"{kind}: {len(cmds)} sources solved cold in {time.time() - t0:.0f} s "
+            f"({sum(s.success for s in sources)} converged)",
+            flush=True,
+        )
         results = {}
         for name, over in (("ours", OURS[1]), ("baseline", BASELINES[args.baseline][1])):
             prob, opts = problem(over)
-            for (vx, vy), src in zip(cmds, sources):
+            for (vx, vy), _src in zip(cmds, sources):
                 prob.size(vx, vy)  # build the variant outside the timing
                 if opts.derivatives == "compiled":
                     prob.compile_kernels(vx, vy)
@@ -114,8 +141,9 @@ def run_benchmark(args) -> int:
             results[name] = (rows, opts)
         ours, oopts = results["ours"]
         base_rows, _ = results["baseline"]
-        print(f"  {'command':<13} {'from':<13} {'ours: it   s    cost     retried verify':<42} "
-              "baseline: it   s    cost")
+        print(
+            f"  {'command':<13} {'from':<13} {'ours: it   s    cost     retried verify':<42} baseline: it   s    cost"
+        )
         for ((vx, vy), (sx, sy)), r, b in zip(COMMANDS[kind], ours, base_rows):
             slower = "slower" if (vx * vx + vy * vy) < (sx * sx + sy * sy) else "faster"
             if r is None:
@@ -124,37 +152,57 @@ def run_benchmark(args) -> int:
             gait = S.result_to_gait(r, spec)
             gait["options"] = S.options_dict(oopts)
             ok = r.success and verify_gait(gait, spec).ok
-            print(f"  ({vx:+.1f},{vy:+.1f})   ({sx:+.1f},{sy:+.1f}) {slower}  {r.iterations:>4} {r.solve_time:5.2f} {r.objective * 1e3:7.4f}e-3 "
-                  f"{'yes' if r.retried else 'no ':<7} {'ok' if ok else 'FAIL':<6}"
-                  f"{b.iterations:>13} {b.solve_time:5.2f} {b.objective * 1e3:7.4f}e-3  "
-                  f"eval {100 * r.eval_time / r.solve_time:.0f}% / {100 * b.eval_time / b.solve_time:.0f}%", flush=True)
+            print(
+                f"  ({vx:+.1f},{vy:+.1f})   ({sx:+.1f},{sy:+.1f}) {slower}  {r.iterations:>4} "
+                f"{r.solve_time:5.2f} {r.objective * 1e3:7.4f}e-3 "
+                f"{'yes' if r.retried else 'no ':<7} {'ok' if ok else 'FAIL':<6}"
+                f"{b.iterations:>13} {b.solve_time:5.2f} {b.objective * 1e3:7.4f}e-3  "
+                f"eval {100 * r.eval_time / r.solve_time:.0f}% / {100 * b.eval_time / b.solve_time:.0f}%",
+                flush=True,
+            )
 
         def stats(rows):
             ok = [r for r in rows if r is not None and r.success]
             t = [r.solve_time for r in ok]
             it = [r.iterations for r in ok]
-            return {"n": len(ok), "t_med": statistics.median(t), "t_mean": statistics.mean(t),
-                    "t_max": max(t), "it_med": statistics.median(it), "it_mean": statistics.mean(it),
-                    "it_max": max(it), "eval": statistics.median(r.eval_time / r.solve_time for r in ok),
-                    "retried": sum(r.retried for r in ok)}
+            return {
+                "n": len(ok),
+                "t_med": statistics.median(t),
+                "t_mean": statistics.mean(t),
+                "t_max": max(t),
+                "it_med": statistics.median(it),
+                "it_mean": statistics.mean(it),
+                "it_max": max(it),
+                "eval": statistics.median(r.eval_time / r.solve_time for r in ok),
+                "retried": sum(r.retried for r in ok),
+            }
+
         slower = [(vx * vx + vy * vy) < (sx * sx + sy * sy) for (vx, vy), (sx, sy) in COMMANDS[kind]]
-        for label, keep in (("all", lambda i: True), ("slower", lambda i: slower[i]),
-                            ("faster", lambda i: not slower[i])):
+        for label, keep in (
+            ("all", lambda i: True),
+            ("slower", lambda i, slower=slower: slower[i]),
+            ("faster", lambda i, slower=slower: not slower[i]),
+        ):
             idx = [i for i in range(len(cmds)) if keep(i)]
             if idx:
-                summary.append((f"{kind} {label}", stats([ours[i] for i in idx]),
-                                stats([base_rows[i] for i in idx])))
+                summary.append((f"{kind} {label}", stats([ours[i] for i in idx]), stats([base_rows[i] for i in idx])))
 
-    print("\n| gaits (commands) | setting | converged | median s | mean s | max s | median its | mean its | max its "
-          "| eval share | retried |")
+    print(
+        "\n| gaits (commands) | setting | converged | median s | mean s | max s | median its | mean its | max its "
+        "| eval share | retried |"
+    )
     print("|" + "---|" * 11)
     for kind, o, b in summary:
         for name, s in ((OURS[0], o), (BASELINES[args.baseline][0], b)):
-            print(f"| {kind} | {name} | {s['n']} | {s['t_med']:.2f} | {s['t_mean']:.2f} | {s['t_max']:.2f} | "
-                  f"{s['it_med']:.0f} | {s['it_mean']:.1f} | {s['it_max']} | {s['eval'] * 100:.0f}% | {s['retried']} |")
+            print(
+                f"| {kind} | {name} | {s['n']} | {s['t_med']:.2f} | {s['t_mean']:.2f} | {s['t_max']:.2f} | "
+                f"{s['it_med']:.0f} | {s['it_mean']:.1f} | {s['it_max']} | {s['eval'] * 100:.0f}% | {s['retried']} |"
+            )
     for kind, o, b in summary:
-        print(f"{kind}: baseline / ours (measured in this run): median time {b['t_med'] / o['t_med']:.2f}x, "
-              f"mean time {b['t_mean'] / o['t_mean']:.2f}x, mean iterations {b['it_mean'] / o['it_mean']:.2f}x")
+        print(
+            f"{kind}: baseline / ours (measured in this run): median time {b['t_med'] / o['t_med']:.2f}x, "
+            f"mean time {b['t_mean'] / o['t_mean']:.2f}x, mean iterations {b['it_mean'] / o['it_mean']:.2f}x"
+        )
     return 0
 
 

@@ -75,8 +75,12 @@ def clock_frequency(clock: dict, vx: float, vy: float) -> float:
 
     i0, i1, wx = axis(clock["grid_vx"], vx)
     j0, j1, wy = axis(clock["grid_vy"], vy)
-    f = ((1 - wx) * (1 - wy) * table[i0, j0] + (1 - wx) * wy * table[i0, j1]
-         + wx * (1 - wy) * table[i1, j0] + wx * wy * table[i1, j1])
+    f = (
+        (1 - wx) * (1 - wy) * table[i0, j0]
+        + (1 - wx) * wy * table[i0, j1]
+        + wx * (1 - wy) * table[i1, j0]
+        + wx * wy * table[i1, j1]
+    )
     return float(np.float32(f)) if clock.get("rounding") == "float32" else float(f)
 
 
@@ -134,8 +138,9 @@ class OnnxPolicy:
                 raise ValueError(f"observation block {name!r} is not known to this example")
             b = np.asarray(blocks[name], np.float64).reshape(-1)
             if b.shape[0] != size:
-                raise ValueError(f"observation block {name!r} has {b.shape[0]} values, policy.json says {size} "
-                                 f"({n} joints)")
+                raise ValueError(
+                    f"observation block {name!r} has {b.shape[0]} values, policy.json says {size} ({n} joints)"
+                )
             parts.append(b)
         return np.clip(np.concatenate(parts), -s["clip"], s["clip"]).astype(np.float32)
 
@@ -157,8 +162,13 @@ class OnnxPolicy:
 def standing_state(policy: OnnxPolicy) -> dict:
     """The state of the robot standing still upright in its standing pose."""
     n = len(policy.joint_names)
-    return {"base_quat": np.array([1.0, 0.0, 0.0, 0.0]), "base_lin_vel": np.zeros(3), "base_ang_vel": np.zeros(3),
-            "joint_pos": policy.standing_q.copy(), "joint_vel": np.zeros(n)}
+    return {
+        "base_quat": np.array([1.0, 0.0, 0.0, 0.0]),
+        "base_lin_vel": np.zeros(3),
+        "base_ang_vel": np.zeros(3),
+        "joint_pos": policy.standing_q.copy(),
+        "joint_vel": np.zeros(n),
+    }
 
 
 def main(argv=None) -> int:

@@ -11,22 +11,35 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import tomllib
 from pathlib import Path
 
 import pytest
+import tomllib
 
 from gaitopt.cliargs import Parser, version_string
 
 REPO = Path(__file__).resolve().parents[1]
 SCRIPTS = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["scripts"]
 #: modules run as ``python -m`` that are not console scripts
-MODULES = ["eval.rating", "eval.tradeoff", "eval.controllers.walkcheck", "gaitopt.gaits.synthetic", "gaitopt.kernels", "gaitopt.robot.modelgen",
-           "gaitopt.robot.regenerate", "rl.policy_meta"]
+MODULES = [
+    "eval.rating",
+    "eval.tradeoff",
+    "eval.controllers.walkcheck",
+    "gaitopt.gaits.synthetic",
+    "gaitopt.kernels",
+    "gaitopt.robot.modelgen",
+    "gaitopt.robot.regenerate",
+    "rl.policy_meta",
+]
 ENTRY = sorted({v.split(":")[0] for v in SCRIPTS.values()} | set(MODULES))
 #: options that name the same idea as -o/--out or -j/--jobs under another spelling
-FORBIDDEN = {"--output": "-o/--out", "--workers": "-j/--jobs", "--threads": "-j/--jobs",
-             "--n-jobs": "-j/--jobs", "--procs": "-j/--jobs"}
+FORBIDDEN = {
+    "--output": "-o/--out",
+    "--workers": "-j/--jobs",
+    "--threads": "-j/--jobs",
+    "--n-jobs": "-j/--jobs",
+    "--procs": "-j/--jobs",
+}
 
 
 def _parsers(module: str, monkeypatch) -> list[argparse.ArgumentParser]:

@@ -28,7 +28,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 _FENCE = re.compile(r"^\s{0,3}(`{3,}|~{3,})")
 _CODE_SPAN = re.compile(r"(`+)(?:(?!\1).)+?\1")
-_INLINE = re.compile(r"!?\[(?:[^\[\]]|\[[^\[\]]*\])*\]\(\s*(<[^>]*>|[^\s()]*(?:\([^\s()]*\)[^\s()]*)*)(?:\s+[\"'(][^)]*)?\s*\)")
+_INLINE = re.compile(
+    r"!?\[(?:[^\[\]]|\[[^\[\]]*\])*\]\(\s*(<[^>]*>|[^\s()]*(?:\([^\s()]*\)[^\s()]*)*)(?:\s+[\"'(][^)]*)?\s*\)"
+)
 _REFDEF = re.compile(r"^\s{0,3}\[[^\]]+\]:\s*(<[^>]*>|\S+)")
 _HTML = re.compile(r"<(?:img|a|source)\b[^>]*?\b(?:src|href)\s*=\s*[\"']([^\"']*)[\"']", re.I)
 _SCHEME = re.compile(r"^[a-zA-Z][a-zA-Z0-9+.-]*:")
@@ -36,8 +38,9 @@ _HEADING = re.compile(r"^\s{0,3}(#{1,6})\s+(.*?)\s*#*\s*$")
 
 
 def tracked_markdown() -> list[Path]:
-    out = subprocess.run(["git", "ls-files", "-z", "--", "*.md"], cwd=REPO, capture_output=True,
-                         check=True).stdout.decode()
+    out = subprocess.run(
+        ["git", "ls-files", "-z", "--", "*.md"], cwd=REPO, capture_output=True, check=True
+    ).stdout.decode()
     return [REPO / p for p in out.split("\0") if p and (REPO / p).is_file()]
 
 
@@ -141,13 +144,16 @@ def broken(path: Path) -> list[str]:
     return bad
 
 
-needs_git = pytest.mark.skipif(shutil.which("git") is None or not (REPO / ".git").exists(),
-                               reason="needs a git checkout")
+needs_git = pytest.mark.skipif(
+    shutil.which("git") is None or not (REPO / ".git").exists(), reason="needs a git checkout"
+)
 
 
 def test_slug_is_githubs():
     assert slug("`gaitopt solve` as a user runs it (whole command)") == "gaitopt-solve-as-a-user-runs-it-whole-command"
-    assert slug("The imitation trade-off (`python -m eval.tradeoff`)") == "the-imitation-trade-off-python--m-evaltradeoff"
+    assert (
+        slug("The imitation trade-off (`python -m eval.tradeoff`)") == "the-imitation-trade-off-python--m-evaltradeoff"
+    )
     assert slug("Sweeps: [rl.sweep](x.md) & more") == "sweeps-rlsweep--more"
 
 
@@ -156,20 +162,27 @@ def test_the_checker_finds_broken_links(tmp_path, monkeypatch):
     (tmp_path / "img").mkdir()
     (tmp_path / "img" / "a.png").write_bytes(b"")
     doc = tmp_path / "doc.md"
-    doc.write_text("# Top\n\n## A `b` c\n\n[ok](img/a.png) ![ok](./img/a.png) [ok](#a-b-c) [ok](doc.md#top)\n"
-                   "[ext](https://example.org/x.png) `[not a link](nowhere.png)`\n"
-                   "```\n![in code](nowhere.png)\n```\n"
-                   "![bad](img/b.png) [bad](#nope) <img src=\"img/c.png\"> [bad](doc.md#nope)\n"
-                   "[ref]: missing.md\n"
-                   "`docs/doc.md` `docs/gone.py:3` `robots/<name>/x.h5` `docs/old.yaml` at the run's commit\n",
-                   encoding="utf-8")
+    doc.write_text(
+        "# Top\n\n## A `b` c\n\n[ok](img/a.png) ![ok](./img/a.png) [ok](#a-b-c) [ok](doc.md#top)\n"
+        "[ext](https://example.org/x.png) `[not a link](nowhere.png)`\n"
+        "```\n![in code](nowhere.png)\n```\n"
+        '![bad](img/b.png) [bad](#nope) <img src="img/c.png"> [bad](doc.md#nope)\n'
+        "[ref]: missing.md\n"
+        "`docs/doc.md` `docs/gone.py:3` `robots/<name>/x.h5` `docs/old.yaml` at the run's commit\n",
+        encoding="utf-8",
+    )
     (tmp_path / "docs").mkdir()
     (tmp_path / "docs" / "doc.md").write_text("", encoding="utf-8")
     anchors.cache_clear()
     found = broken(doc)
     assert [b.split(": ", 1)[1] for b in found] == [
-        "img/b.png (no such file)", "#nope (no heading #nope in doc.md)", "doc.md#nope (no heading #nope in doc.md)",
-        "img/c.png (no such file)", "missing.md (no such file)", "`docs/gone.py` (cited, no such file)"]
+        "img/b.png (no such file)",
+        "#nope (no heading #nope in doc.md)",
+        "doc.md#nope (no heading #nope in doc.md)",
+        "img/c.png (no such file)",
+        "missing.md (no such file)",
+        "`docs/gone.py` (cited, no such file)",
+    ]
 
 
 @needs_git

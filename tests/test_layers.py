@@ -48,8 +48,15 @@ KNOWN = set(MODULES) | set(COMPILED)
 
 
 def layer(name: str) -> str:
-    if name in ("gaitopt", "gaitopt.atomic", "gaitopt.arrays", "gaitopt.provenance", "gaitopt.locks",
-                "gaitopt.integrity", "gaitopt.cliargs"):
+    if name in (
+        "gaitopt",
+        "gaitopt.atomic",
+        "gaitopt.arrays",
+        "gaitopt.provenance",
+        "gaitopt.locks",
+        "gaitopt.integrity",
+        "gaitopt.cliargs",
+    ):
         return "base"
     for pkg in ("robot", "gaits"):
         if name == f"gaitopt.{pkg}" or name.startswith(f"gaitopt.{pkg}."):
@@ -71,8 +78,13 @@ def _imports(name: str, path: Path) -> list[tuple[str, int, bool]]:
     """(imported project module, line, function-local) of every import in module ``name``."""
     tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
     package = name if path.name == "__init__.py" else name.rpartition(".")[0]
-    local_lines = {n.lineno for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
-                   for n in ast.walk(f) if isinstance(n, (ast.Import, ast.ImportFrom))}
+    local_lines = {
+        n.lineno
+        for f in ast.walk(tree)
+        if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
+        for n in ast.walk(f)
+        if isinstance(n, (ast.Import, ast.ImportFrom))
+    }
     out = []
     for node in ast.walk(tree):
         targets: list[str] = []
@@ -81,7 +93,7 @@ def _imports(name: str, path: Path) -> list[tuple[str, int, bool]]:
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base_parts = package.split(".")
-                base_parts = base_parts[:len(base_parts) - (node.level - 1)]
+                base_parts = base_parts[: len(base_parts) - (node.level - 1)]
                 base = ".".join(base_parts + ([node.module] if node.module else []))
             else:
                 base = node.module or ""
@@ -110,8 +122,12 @@ def test_the_layers_are_found():
 
 
 def test_no_layer_imports_upward():
-    bad = [f"{src} (layer {layer(src)}) imports {dst} (layer {layer(dst)}) at line {line}"
-           for src, edges in GRAPH.items() for dst, line, _ in edges if not _allowed(src, dst)]
+    bad = [
+        f"{src} (layer {layer(src)}) imports {dst} (layer {layer(dst)}) at line {line}"
+        for src, edges in GRAPH.items()
+        for dst, line, _ in edges
+        if not _allowed(src, dst)
+    ]
     assert not bad, "\n".join(bad)
 
 
@@ -173,8 +189,13 @@ def test_the_checker_finds_a_cycle_and_an_upward_import():
 def test_gaitopt_has_no_function_local_project_imports():
     """Function-local imports hid the old cycles; inside gaitopt only optional third-party
     dependencies (matplotlib, pybullet, torch, dask, ...) may be imported inside a function."""
-    bad = [f"{src}:{line} imports {dst} inside a function" for src, edges in GRAPH.items()
-           if src.split(".")[0] == "gaitopt" for dst, line, local in edges if local]
+    bad = [
+        f"{src}:{line} imports {dst} inside a function"
+        for src, edges in GRAPH.items()
+        if src.split(".")[0] == "gaitopt"
+        for dst, line, local in edges
+        if local
+    ]
     assert not bad, "\n".join(bad)
 
 

@@ -29,8 +29,7 @@ def _blocks() -> list[str]:
 
 
 def _command_lines(block: str) -> list[str]:
-    return [ln.strip() for ln in block.splitlines()
-            if ln.strip() and not ln.lstrip().startswith("#")]
+    return [ln.strip() for ln in block.splitlines() if ln.strip() and not ln.lstrip().startswith("#")]
 
 
 def _subcommands() -> dict[str, argparse.ArgumentParser]:
@@ -80,8 +79,7 @@ def test_readme_mentions_real_subcommands():
     assert ["model", "robots/humanoid23"] in invocations  # the parser found the examples
     known = _subcommands()
     for argv in invocations:
-        assert argv and argv[0] in known, f"README mentions `gaitopt {' '.join(argv)}`; " \
-                                          f"subcommands are {sorted(known)}"
+        assert argv and argv[0] in known, f"README mentions `gaitopt {' '.join(argv)}`; subcommands are {sorted(known)}"
         try:
             build_parser().parse_args(argv)
         except CliError as e:  # pragma: no cover - message for the failure report

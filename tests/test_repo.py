@@ -29,8 +29,9 @@ CHECKPOINT_SUFFIXES = (".pt", ".pth", ".ckpt")
 #: `eval.benchmark --policy DIR` loads to reproduce a committed evaluation
 POLICY_WEIGHTS = "policy/actor.pt"
 
-pytestmark = pytest.mark.skipif(shutil.which("git") is None or not (REPO / ".git").exists(),
-                                reason="needs a git checkout")
+pytestmark = pytest.mark.skipif(
+    shutil.which("git") is None or not (REPO / ".git").exists(), reason="needs a git checkout"
+)
 
 
 def tracked() -> list[str]:
@@ -52,8 +53,9 @@ def run_data(path: str) -> str | None:
 
 def tree_bytes(paths: list[str]) -> int:
     """Bytes of the tracked files present in the work tree, robots/*/library.h5 not counted."""
-    return sum((REPO / p).stat().st_size for p in paths
-               if not fnmatch(p, "robots/*/library.h5") and (REPO / p).is_file())
+    return sum(
+        (REPO / p).stat().st_size for p in paths if not fnmatch(p, "robots/*/library.h5") and (REPO / p).is_file()
+    )
 
 
 def test_run_data_is_recognised():
@@ -61,10 +63,13 @@ def test_run_data_is_recognised():
     assert run_data("benchmarks/results/x_run/checkpoints/last.pt")
     assert run_data("benchmarks/results/x_run/model_1300.pt") == "training checkpoint"
     assert run_data("benchmarks/results/x_run/tb/notes.txt")
-    for kept in ("benchmarks/results/x_run/walktest.csv", "benchmarks/results/x_run/config.json",
-                 "benchmarks/results/time_to_walk_gait3_2026-12-24.png",
-                 "benchmarks/results/sweep_run/seed1_w=5/policy/actor.pt",
-                 "benchmarks/results/sweep_run/seed1_w=5/policy/policy.json"):
+    for kept in (
+        "benchmarks/results/x_run/walktest.csv",
+        "benchmarks/results/x_run/config.json",
+        "benchmarks/results/time_to_walk_gait3_2026-12-24.png",
+        "benchmarks/results/sweep_run/seed1_w=5/policy/actor.pt",
+        "benchmarks/results/sweep_run/seed1_w=5/policy/policy.json",
+    ):
         assert run_data(kept) is None, kept
 
 
@@ -91,15 +96,20 @@ def test_kept_policy_exports_are_whole():
 
 
 def test_gitignore_keeps_run_data_out():
-    samples = ["benchmarks/results/new_run/tb/events.out.tfevents.1.host.1.0",
-               "benchmarks/results/new_run/checkpoints/last.pt",
-               "benchmarks/results/new_run/model_100.pt",
-               "runs/gait3/tb/events.out.tfevents.1.host.1.0"]
+    samples = [
+        "benchmarks/results/new_run/tb/events.out.tfevents.1.host.1.0",
+        "benchmarks/results/new_run/checkpoints/last.pt",
+        "benchmarks/results/new_run/model_100.pt",
+        "runs/gait3/tb/events.out.tfevents.1.host.1.0",
+    ]
     res = subprocess.run(["git", "check-ignore", "--no-index", *samples], cwd=REPO, capture_output=True, text=True)
     assert sorted(res.stdout.split()) == sorted(samples), res.stdout
-    kept = ["benchmarks/results/new_run/walktest.csv", "benchmarks/results/solve_2099-01-01.log",
-            "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/actor.pt",
-            "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/policy.ts"]
+    kept = [
+        "benchmarks/results/new_run/walktest.csv",
+        "benchmarks/results/solve_2099-01-01.log",
+        "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/actor.pt",
+        "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/policy.ts",
+    ]
     res = subprocess.run(["git", "check-ignore", "--no-index", *kept], cwd=REPO, capture_output=True, text=True)
     assert res.stdout.split() == [], res.stdout
 
@@ -108,10 +118,13 @@ def test_tracked_tree_is_small():
     paths = tracked()
     assert "pyproject.toml" in paths
     mb = tree_bytes(paths) / 1e6
-    largest = sorted(((REPO / p).stat().st_size, p) for p in paths
-                     if (REPO / p).is_file() and not fnmatch(p, "robots/*/library.h5"))[-5:]
-    assert mb <= MAX_TREE_MB, (f"tracked tree {mb:.1f} MB (library.h5 not counted) > {MAX_TREE_MB} MB; largest: "
-                               + ", ".join(f"{p} {s / 1e6:.1f} MB" for s, p in reversed(largest)))
+    largest = sorted(
+        ((REPO / p).stat().st_size, p) for p in paths if (REPO / p).is_file() and not fnmatch(p, "robots/*/library.h5")
+    )[-5:]
+    assert mb <= MAX_TREE_MB, (
+        f"tracked tree {mb:.1f} MB (library.h5 not counted) > {MAX_TREE_MB} MB; largest: "
+        + ", ".join(f"{p} {s / 1e6:.1f} MB" for s, p in reversed(largest))
+    )
 
 
 def test_license_file_is_the_declared_one():

@@ -16,6 +16,7 @@ Layout:
 * :mod:`eval.benchmark` -- the command line (``python -m eval.benchmark``).
 """
 
+
 class EvalError(Exception):
     """Bad input to the benchmark (unknown controller, bad policy dir, mismatch ...).
 

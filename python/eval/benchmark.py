@@ -41,33 +41,59 @@ EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
 def parse_args(argv):
     ap = Parser(prog="python -m eval.benchmark", description=__doc__.split("\n\n")[0])
     ap.add_argument("--policy", nargs="*", default=[], help="exported policy directories")
-    ap.add_argument("--controller", nargs="*", default=[], choices=["stand", "qp", "step"],
-                    help="built-in controllers: stand, qp (the library's gait on a clock), step (the library's gait "
-                         "with step-placement feedback, eval.controllers.step)")
+    ap.add_argument(
+        "--controller",
+        nargs="*",
+        default=[],
+        choices=["stand", "qp", "step"],
+        help="built-in controllers: stand, qp (the library's gait on a clock), step (the library's gait "
+        "with step-placement feedback, eval.controllers.step)",
+    )
     add_out(ap, "report directory", required=True)
     ap.add_argument("--quick", action="store_true", help="reduced trial counts")
     add_jobs(ap, "worker processes", default=max(1, os.cpu_count() or 2))
     ap.add_argument("--seed", type=int, default=0, help="random seed of the trials")
     ap.add_argument("--library", default=None, help="gait library (QP reference, naturalness; default: the policies')")
     ap.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
-    ap.add_argument("--runtime", dest="backend", default="weights", choices=["weights", "torchscript", "onnx"],
-                    help="how a policy runs: its weights in torch, its TorchScript or its ONNX file")
+    ap.add_argument(
+        "--runtime",
+        dest="backend",
+        default="weights",
+        choices=["weights", "torchscript", "onnx"],
+        help="how a policy runs: its weights in torch, its TorchScript or its ONNX file",
+    )
     ap.add_argument("--push-trials", type=int, default=None, help="trials per push test (default 300; quick 10)")
-    ap.add_argument("--experiments", nargs="+", default=list(EXPS), metavar="EXP",
-                    help=f"experiments to run, from {' '.join(EXPS)}")
+    ap.add_argument(
+        "--experiments", nargs="+", default=list(EXPS), metavar="EXP", help=f"experiments to run, from {' '.join(EXPS)}"
+    )
     ap.add_argument("--ratings", nargs="*", default=[], help="rating CSVs from rating.html")
-    ap.add_argument("--results-md", default=None, metavar="PATH",
-                    help="the markdown report (default OUT/results.md, images beside it; elsewhere images go to "
-                         "DIR(PATH)/img/results)")
-    ap.add_argument("--resume", action="store_true",
-                    help="continue the killed run in OUT (its trials.jsonl), running only the trials it lacks; "
-                         "a finished OUT of this plan is left as it is")
-    ap.add_argument("--force", action="store_true",
-                    help="run over the finished or unfinished benchmark in OUT (its files are removed first; with "
-                         "--resume, a journal of this plan is still continued)")
-    ap.add_argument("--reuse", nargs="+", default=[], metavar="RESULTS_JSON",
-                    help="earlier runs' results.json(.gz): this plan's trials found there (same experiment, parameters, "
-                         "seed, policy files, library, robot and backend) are taken from them instead of being run")
+    ap.add_argument(
+        "--results-md",
+        default=None,
+        metavar="PATH",
+        help="the markdown report (default OUT/results.md, images beside it; elsewhere images go to "
+        "DIR(PATH)/img/results)",
+    )
+    ap.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the killed run in OUT (its trials.jsonl), running only the trials it lacks; "
+        "a finished OUT of this plan is left as it is",
+    )
+    ap.add_argument(
+        "--force",
+        action="store_true",
+        help="run over the finished or unfinished benchmark in OUT (its files are removed first; with "
+        "--resume, a journal of this plan is still continued)",
+    )
+    ap.add_argument(
+        "--reuse",
+        nargs="+",
+        default=[],
+        metavar="RESULTS_JSON",
+        help="earlier runs' results.json(.gz): this plan's trials found there (same experiment, parameters, "
+        "seed, policy files, library, robot and backend) are taken from them instead of being run",
+    )
     ap.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = ap.parse_args(argv)
     a.command = shlex.join(["python", "-m", "eval.benchmark", *(sys.argv[1:] if argv is None else argv)])
@@ -119,11 +145,20 @@ def _validate(a, synthetic_dir: str):
 
         library = os.path.join(synthetic_dir, SYNTHETIC)
         if not (a.resume and os.path.isfile(library)):  # a resumed run keeps the library of its trials
-            write_synthetic_library(library, robot.joint_names, robot.standing_q, robot_name=robot.name,
-                                    robot_hash=robot.model_hash, base_height=float(robot.standing_base_height),
-                                    grid_vx=tuple(x / 10 for x in range(-10, 11, 5)), grid_vy=(-0.4, 0.0, 0.4))
-        print(f"note: no gait library given; the model-based controllers track a SYNTHETIC library ({library})",
-              file=sys.stderr)
+            write_synthetic_library(
+                library,
+                robot.joint_names,
+                robot.standing_q,
+                robot_name=robot.name,
+                robot_hash=robot.model_hash,
+                base_height=float(robot.standing_base_height),
+                grid_vx=tuple(x / 10 for x in range(-10, 11, 5)),
+                grid_vy=(-0.4, 0.0, 0.4),
+            )
+        print(
+            f"note: no gait library given; the model-based controllers track a SYNTHETIC library ({library})",
+            file=sys.stderr,
+        )
     if library is not None:
         from gaitopt.gaits.library import GaitLibrary, LibraryError
 
@@ -162,22 +197,45 @@ def _make_trials(a, robot, specs, exps, library, labels) -> tuple[list[dict], di
     from eval.experiments import push, result_version
     from eval.experiments.locomotion import Tracking, VelocityStep, Walk, YawRate
 
-    cfg = {"quick": a.quick, "seed": a.seed, "robot_dir": a.robot, "library": library, "backend": a.backend,
-           "push_trials": a.push_trials if a.push_trials is not None else (10 if a.quick else 300)}
+    cfg = {
+        "quick": a.quick,
+        "seed": a.seed,
+        "robot_dir": a.robot,
+        "library": library,
+        "backend": a.backend,
+        "push_trials": a.push_trials if a.push_trials is not None else (10 if a.quick else 300),
+    }
     trials: list[dict] = []
     ref = None
-    makers = {"velocity_step": VelocityStep.make_trials, "tracking": Tracking.make_trials,
-              "yaw": YawRate.make_trials, "walk": Walk.make_trials}
+    makers = {
+        "velocity_step": VelocityStep.make_trials,
+        "tracking": Tracking.make_trials,
+        "yaw": YawRate.make_trials,
+        "walk": Walk.make_trials,
+    }
     for e in exps:
         if e == "push":
             ref = push.reference_inertia(robot)
             trials += push.make_trials(specs, cfg, ref, start_id=len(trials))
         elif e == "video":
             for c in specs:
-                trials.append({"id": len(trials), "experiment": "video", "controller": c, "seed": a.seed,
-                               "params": {"vx": 0.5, "duration": 3.0 if a.quick else 6.0, "fps": 12,
-                                          "path": os.path.abspath(os.path.join(a.out, _video_name(labels[c])))},
-                               "robot_dir": a.robot, "library": library, "backend": a.backend})
+                trials.append(
+                    {
+                        "id": len(trials),
+                        "experiment": "video",
+                        "controller": c,
+                        "seed": a.seed,
+                        "params": {
+                            "vx": 0.5,
+                            "duration": 3.0 if a.quick else 6.0,
+                            "fps": 12,
+                            "path": os.path.abspath(os.path.join(a.out, _video_name(labels[c]))),
+                        },
+                        "robot_dir": a.robot,
+                        "library": library,
+                        "backend": a.backend,
+                    }
+                )
         else:
             trials += makers[e](specs, cfg, start_id=len(trials))
     for tr in trials:
@@ -237,20 +295,33 @@ def _run(a) -> dict | None:
             if not had_synthetic and os.path.isfile(synthetic_file):
                 os.remove(synthetic_file)
             raise
-        options = {"quick": a.quick, "seed": a.seed, "push_trials": cfg["push_trials"], "backend": a.backend,
-                   "robot": a.robot}
-        journal = TrialJournal(os.path.join(a.out, JOURNAL), trials, extra=_plan_extra(specs, library), root=a.out,
-                               options=options)
+        options = {
+            "quick": a.quick,
+            "seed": a.seed,
+            "push_trials": cfg["push_trials"],
+            "backend": a.backend,
+            "robot": a.robot,
+        }
+        journal = TrialJournal(
+            os.path.join(a.out, JOURNAL), trials, extra=_plan_extra(specs, library), root=a.out, options=options
+        )
         if finished and not force:
             old = load_results(os.path.join(a.out, RESULTS)).get("meta", {}).get("plan")
             if old is not None and old.get("fingerprint") != journal.fingerprint:
-                raise EvalError(f"{a.out} holds a finished benchmark of another plan "
-                                f"({plans.changes(old, journal.plan)}); run this plan over it with --force, "
-                                "or use another --out")
-            what = (f"its {RESULTS} holds all {len(trials)} trials of this plan" if old is not None else
-                    f"its {RESULTS} predates recorded plans and cannot be compared with this one")
-            print(f"{a.out} is finished: {what}; nothing to resume, nothing changed (--force runs it again)",
-                  file=sys.stderr)
+                raise EvalError(
+                    f"{a.out} holds a finished benchmark of another plan "
+                    f"({plans.changes(old, journal.plan)}); run this plan over it with --force, "
+                    "or use another --out"
+                )
+            what = (
+                f"its {RESULTS} holds all {len(trials)} trials of this plan"
+                if old is not None
+                else f"its {RESULTS} predates recorded plans and cannot be compared with this one"
+            )
+            print(
+                f"{a.out} is finished: {what}; nothing to resume, nothing changed (--force runs it again)",
+                file=sys.stderr,
+            )
             return None
     reused, reuse_sources = _reused(a.reuse, trials, journal.extra, robot.model_hash)
     done: dict[int, dict] = {}
@@ -274,23 +345,35 @@ def _run(a) -> dict | None:
         keep |= {str(r["result"]["path"]) for r in reused.values() if r["experiment"] == "video"}
         gone = remove_stale(a.out, keep)
         if gone:
-            print(f"note: --force: removed {len(gone)} file(s) of the earlier benchmark in {a.out} "
-                  f"({', '.join(gone[:6])}{', ...' if len(gone) > 6 else ''})", file=sys.stderr)
+            print(
+                f"note: --force: removed {len(gone)} file(s) of the earlier benchmark in {a.out} "
+                f"({', '.join(gone[:6])}{', ...' if len(gone) > 6 else ''})",
+                file=sys.stderr,
+            )
     done = {i: _rebased(r, trials[i]) for i, r in done.items()}
-    for i in [i for i, r in done.items() if trials[i]["experiment"] == "video"
-              and not os.path.isfile(str((r.get("result") or {}).get("path")))]:
-        print(f"note: {trials[i]['params']['path']}: the video recorded in {journal.path} is missing; "
-              "it is made again", file=sys.stderr)
+    for i in [
+        i
+        for i, r in done.items()
+        if trials[i]["experiment"] == "video" and not os.path.isfile(str((r.get("result") or {}).get("path")))
+    ]:
+        print(
+            f"note: {trials[i]['params']['path']}: the video recorded in {journal.path} is missing; it is made again",
+            file=sys.stderr,
+        )
         del done[i]
     if a.reuse:
-        print(f"reusing: {len(reused)} of {len(trials)} trials from " + ", ".join(
-            f"{s['path']} ({s['trials']})" for s in reuse_sources), file=sys.stderr)
+        print(
+            f"reusing: {len(reused)} of {len(trials)} trials from "
+            + ", ".join(f"{s['path']} ({s['trials']})" for s in reuse_sources),
+            file=sys.stderr,
+        )
     n_resumed = len(done)
     done = {**reused, **done}
     journal.open(commit=git_commit())
     try:
-        results = run_trials(trials, jobs=a.jobs, progress=not a.no_progress, desc="benchmark", journal=journal,
-                             done=done)
+        results = run_trials(
+            trials, jobs=a.jobs, progress=not a.no_progress, desc="benchmark", journal=journal, done=done
+        )
     finally:
         journal.close()
     errors = [r for r in results if "error" in r]
@@ -312,31 +395,57 @@ def _run(a) -> dict | None:
     if "walk" in exps:
         summary["walk"] = Walk.analyze(results)
         figures["walk"] = Walk.plot(summary["walk"], labels, os.path.join(a.out, "cot_speed.png"))
-    vids = {r["controller"]: r["result"]["path"] for r in results
-            if r["experiment"] == "video" and "result" in r and r["result"]["frames"]}
+    vids = {
+        r["controller"]: r["result"]["path"]
+        for r in results
+        if r["experiment"] == "video" and "result" in r and r["result"]["frames"]
+    }
     figures["videos"] = vids
     if vids:
-        figures["rating"] = write_rating_page(os.path.join(a.out, "rating.html"),
-                                              {labels[c]: p for c, p in vids.items()})
+        figures["rating"] = write_rating_page(
+            os.path.join(a.out, "rating.html"), {labels[c]: p for c, p in vids.items()}
+        )
     paper, src = paper_results()
     from eval.controllers.policy import read_metadata
 
     policies = {}
     for c in specs:  # what each policy was trained with (eval.tradeoff reads the swept weight here)
         if c.startswith("policy:"):
-            md = read_metadata(c[len("policy:"):])
+            md = read_metadata(c[len("policy:") :])
             policies[c] = {k: md.get(k) for k in ("preset", "iterations", "reward_weights", "preset_weights")}
     res = {
-        "meta": {"controllers": specs, "labels": labels, "quick": a.quick, "seed": a.seed, "jobs": a.jobs,
-                 "experiments": exps, "config": cfg, "n_trials": len(trials), "errors": len(errors),
-                 "wall_s": journal.previous_wall_s + time.time() - t0, "resumed_trials": n_resumed,
-                 "reused_trials": len(reused), "reused_from": reuse_sources,
-                 "sittings": journal.sittings, "paper_source": src, "robot": robot.name, "robot_hash": robot.model_hash,
-                 "library": library, "library_synthetic": synthetic, "cot_impl": implementation(),
-                 "physics_hz": 1.0 / robot.timestep, "numpy": np.__version__,
-                 "command": getattr(a, "command", None), "date": date, "commit": git_commit(), "machine": machine(),
-                 "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None,
-                 "policies": policies, "plan_extra": journal.extra, "plan": journal.plan},
+        "meta": {
+            "controllers": specs,
+            "labels": labels,
+            "quick": a.quick,
+            "seed": a.seed,
+            "jobs": a.jobs,
+            "experiments": exps,
+            "config": cfg,
+            "n_trials": len(trials),
+            "errors": len(errors),
+            "wall_s": journal.previous_wall_s + time.time() - t0,
+            "resumed_trials": n_resumed,
+            "reused_trials": len(reused),
+            "reused_from": reuse_sources,
+            "sittings": journal.sittings,
+            "paper_source": src,
+            "robot": robot.name,
+            "robot_hash": robot.model_hash,
+            "library": library,
+            "library_synthetic": synthetic,
+            "cot_impl": implementation(),
+            "physics_hz": 1.0 / robot.timestep,
+            "numpy": np.__version__,
+            "command": getattr(a, "command", None),
+            "date": date,
+            "commit": git_commit(),
+            "machine": machine(),
+            "library_sha256": file_sha256(library) if library and os.path.isfile(library) else None,
+            "policies": policies,
+            "plan_extra": journal.extra,
+            "plan": journal.plan,
+        },
         "paper": paper,
         "summary": summary,
         "ratings": medians(read_ratings(a.ratings)) if a.ratings else None,
@@ -359,7 +468,7 @@ def _plan_extra(specs: list[str], library: str | None) -> dict:
     out: dict = {"library": file_sha256(library) if library and os.path.isfile(library) else None}
     for c in specs:
         if c.startswith("policy:"):
-            out[c] = file_sha256(os.path.join(c[len("policy:"):], "policy.json"))
+            out[c] = file_sha256(os.path.join(c[len("policy:") :], "policy.json"))
     return out
 
 
@@ -383,8 +492,10 @@ def _reused(paths: list[str], trials: list[dict], extra: dict, robot_hash: str) 
         meta = res["meta"]
         ex = meta.get("plan_extra")
         if not isinstance(ex, dict):
-            raise EvalError(f"--reuse {p!r}: the run did not record its policies' and library's hashes, so its "
-                            "trials cannot be matched")
+            raise EvalError(
+                f"--reuse {p!r}: the run did not record its policies' and library's hashes, so its "
+                "trials cannot be matched"
+            )
         backend = (meta.get("config") or {}).get("backend")
         n = 0
         for r in res.get("trials") or []:
@@ -432,13 +543,18 @@ def main(argv=None) -> int:
     try:
         res = run(a)
     except EvalError as exc:
-        print(f"python -m eval.benchmark: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}", file=sys.stderr)
+        print(
+            f"python -m eval.benchmark: error: {str(exc).splitlines()[0] if str(exc) else type(exc).__name__}",
+            file=sys.stderr,
+        )
         return 2
     if res is None:  # --resume of a finished folder: nothing to do
         return 0
     m = res["meta"]
-    print(f"wrote {os.path.join(a.out, 'index.html')}, {a.results_md} and results.json: {m['n_trials']} trials "
-          f"({m['errors']} failed) in {m['wall_s']:.0f} s")
+    print(
+        f"wrote {os.path.join(a.out, 'index.html')}, {a.results_md} and results.json: {m['n_trials']} trials "
+        f"({m['errors']} failed) in {m['wall_s']:.0f} s"
+    )
     return 0
 
 

@@ -59,13 +59,27 @@ def refusal(out: str, st: FolderState, resume: bool) -> str | None:
     if st.clean:
         return None
     if st.journal:
-        return None if resume else (f"{out} holds an unfinished benchmark ({JOURNAL}); continue it with --resume, "
-                                    "discard it and start over with --force, or use another --out")
+        return (
+            None
+            if resume
+            else (
+                f"{out} holds an unfinished benchmark ({JOURNAL}); continue it with --resume, "
+                "discard it and start over with --force, or use another --out"
+            )
+        )
     if st.results:
-        return None if resume else (f"{out} holds a finished benchmark ({RESULTS}); run again over it with --force "
-                                    "(its files are replaced), or use another --out")
-    return (f"{out} holds files of an earlier benchmark ({_listing(st.files)}) but no {RESULTS} or {JOURNAL}; "
-            "replace them with --force, or use another --out")
+        return (
+            None
+            if resume
+            else (
+                f"{out} holds a finished benchmark ({RESULTS}); run again over it with --force "
+                "(its files are replaced), or use another --out"
+            )
+        )
+    return (
+        f"{out} holds files of an earlier benchmark ({_listing(st.files)}) but no {RESULTS} or {JOURNAL}; "
+        "replace them with --force, or use another --out"
+    )
 
 
 def check_dir(path: str, what: str) -> None:
@@ -107,8 +121,10 @@ def check_files(paths: dict[str, str]) -> None:
             raise EvalError(f"{what} and {seen[key]} would both be written to {p}")
         seen[key] = what
         if os.path.lexists(p) and not os.path.isfile(p):
-            raise EvalError(f"{p}: {'is a directory' if os.path.isdir(p) else 'is not a regular file'}; "
-                            f"the benchmark writes its {what} there")
+            raise EvalError(
+                f"{p}: {'is a directory' if os.path.isdir(p) else 'is not a regular file'}; "
+                f"the benchmark writes its {what} there"
+            )
 
 
 def remove_stale(out: str, keep: set[str]) -> list[str]:

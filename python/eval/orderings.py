@@ -4,7 +4,8 @@ Orderings: a pairwise claim "a > b" (or "<") *holds* when the 95 % intervals of 
 and b are separated in the claimed direction, is *contradicted* when they are
 separated the other way, *not resolved* when they overlap (or a value has no
 interval), and *not measured* when a gait is missing from the run or has no value.
-"<=" and ">=" are judged like "<" and ">".  A deterministic value (repeated trials that agree within :data:`SAME`) is a point
+"<=" and ">=" are judged like "<" and ">".  A deterministic value (repeated trials that agree within :data:`SAME`) is
+a point
 interval against a sampled one, and two of them are compared as values.  Intervals: Wilson 95 % for push recovery
 rates (from the summary); Student-t 95 % over the per-trial values for the cost of
 transport, the reference RMSE and the oscillation amplitude (``res["trials"]``).
@@ -19,9 +20,17 @@ from eval.paper import GAITS, paper_key, paper_results
 KINDS = ("linear", "angular", "both")
 NOT_RESOLVED, HOLDS, CONTRADICTED, NOT_MEASURED = "not resolved", "holds", "contradicted", "not measured"
 DASH = "–"
-NAT_FMT = {"ref_rmse": "{:.3f}", "symmetry_rmse": "{:.3f}", "arm_swing_amp": "{:.3f}", "step_length": "{:.3f}",
-           "walk_ratio": "{:.4f}", "step_width": "{:.3f}", "cadence": "{:.1f}", "arm_leg_phase_deg": "{:.1f}",
-           "hf_share": "{:.1%}"}
+NAT_FMT = {
+    "ref_rmse": "{:.3f}",
+    "symmetry_rmse": "{:.3f}",
+    "arm_swing_amp": "{:.3f}",
+    "step_length": "{:.3f}",
+    "walk_ratio": "{:.4f}",
+    "step_width": "{:.3f}",
+    "cadence": "{:.1f}",
+    "arm_leg_phase_deg": "{:.1f}",
+    "hf_share": "{:.1%}",
+}
 
 
 def _f(x, fmt="{:.2f}") -> str:
@@ -75,8 +84,14 @@ def _sample_measure(vals, fmt: str) -> dict:
     """The measure of per-trial values: mean and t interval, or one deterministic value."""
     m, ci = t_interval(vals)
     if ci is None and len(vals) > 1:
-        return _measure(m, None, len(vals), f"its {len(vals)} trials agree within {SAME:.1%} (deterministic): one value",
-                        fmt=fmt, deterministic=True)
+        return _measure(
+            m,
+            None,
+            len(vals),
+            f"its {len(vals)} trials agree within {SAME:.1%} (deterministic): one value",
+            fmt=fmt,
+            deterministic=True,
+        )
     return _measure(m, ci, len(vals), "" if ci else f"n = {len(vals)}: no interval", fmt=fmt)
 
 
@@ -98,6 +113,7 @@ def measure_push(res: dict, ctrl: str, kind: str) -> dict:
 def walk_values(res: dict, ctrl: str, vx: float, get) -> list | None:
     """``get(result)`` of each walk of ``ctrl`` at ``vx`` that did not fall (None values skipped);
     None when results.json has no walk trials of ``ctrl``."""
+
     def one(t):
         r = t["result"]
         if abs(float(t["params"].get("vx", np.nan)) - vx) > 1e-9 or r.get("fell"):
@@ -109,8 +125,9 @@ def walk_values(res: dict, ctrl: str, vx: float, get) -> list | None:
 
 def measure_walk(res: dict, ctrl: str, key: str, vx: float = 0.5) -> dict:
     """C_et / C_mt (result keys) or a naturalness key of the walks at ``vx``: t interval over the trials."""
-    vals = walk_values(res, ctrl, vx, lambda r: r.get(key) if key in ("C_et", "C_mt")
-                       else (r.get("naturalness") or {}).get(key))
+    vals = walk_values(
+        res, ctrl, vx, lambda r: r.get(key) if key in ("C_et", "C_mt") else (r.get("naturalness") or {}).get(key)
+    )
     if vals is None:  # no per-trial data: the summary's point value
         sp = (((res["summary"].get("walk") or {}).get(ctrl) or {}).get("by_speed") or {}).get(f"{vx:.2f}") or {}
         v = sp.get(key) if key in ("C_et", "C_mt") else (sp.get("naturalness") or {}).get(key)
@@ -123,9 +140,12 @@ def measure_walk(res: dict, ctrl: str, key: str, vx: float = 0.5) -> dict:
 
 
 def measure_oscillation(res: dict, ctrl: str) -> dict:
-    vals = _trial_values(res, ctrl, "velocity_step",
-                         lambda t: None if t["result"].get("fell") else (t["result"].get("metrics") or {}).get(
-                             "oscillation_amplitude"))
+    vals = _trial_values(
+        res,
+        ctrl,
+        "velocity_step",
+        lambda t: None if t["result"].get("fell") else (t["result"].get("metrics") or {}).get("oscillation_amplitude"),
+    )
     if vals is None:
         v = ((res["summary"].get("velocity_step") or {}).get(ctrl) or {}).get("oscillation_amplitude")
         if v is None:
@@ -150,17 +170,24 @@ def pair_verdict(a: str, claim: str, b: str, ma: dict | None, mb: dict | None) -
     out = {"pair": f"{a} {claim} {b}", "ours": ""}
     missing = [g for g, m in ((a, ma), (b, mb)) if m is None]
     if missing:
-        return {**out, "verdict": NOT_MEASURED,
-                "detail": f"{' and '.join(missing)} {'was' if len(missing) == 1 else 'were'} not in this run"}
+        return {
+            **out,
+            "verdict": NOT_MEASURED,
+            "detail": f"{' and '.join(missing)} {'was' if len(missing) == 1 else 'were'} not in this run",
+        }
     out["ours"] = f"{a} {_show(ma)} vs {b} {_show(mb)}" if ma["value"] is not None and mb["value"] is not None else ""
     nodata = [f"{g}: {m['why']}" for g, m in ((a, ma), (b, mb)) if m["value"] is None]
     if nodata:
         return {**out, "verdict": NOT_MEASURED, "detail": "; ".join(nodata)}
     if ma["deterministic"] and mb["deterministic"]:  # exact values of the same deterministic condition
         a_v, b_v = ma["value"], mb["value"]
-        holds = a_v > b_v if claim == ">" else a_v >= b_v if claim == ">=" else a_v < b_v if claim == "<" else a_v <= b_v
-        note = (f"one deterministic value each (repeated trials agree within {SAME:.1%}): compared as values of "
-                "this condition, without an interval")
+        holds = (
+            a_v > b_v if claim == ">" else a_v >= b_v if claim == ">=" else a_v < b_v if claim == "<" else a_v <= b_v
+        )
+        note = (
+            f"one deterministic value each (repeated trials agree within {SAME:.1%}): compared as values of "
+            "this condition, without an interval"
+        )
         if a_v == b_v and claim in (">", "<"):
             return {**out, "verdict": NOT_RESOLVED, "detail": "equal deterministic values"}
         return {**out, "verdict": HOLDS if holds else CONTRADICTED, "detail": note}
@@ -201,33 +228,58 @@ def orderings(res: dict) -> list[dict]:
     def add(name, claim, paper, measure, chain, fn):
         ms = {g: (fn(G[g]) if g in G else None) for g in GAITS}
         pairs = [pair_verdict(a, rel, b, ms[a], ms[b]) for a, rel, b in chain]
-        out.append({"name": name, "claim": claim, "paper": paper, "measure": measure, "pairs": pairs,
-                    "verdict": overall_verdict(pairs)})
+        out.append(
+            {
+                "name": name,
+                "claim": claim,
+                "paper": paper,
+                "measure": measure,
+                "pairs": pairs,
+                "verdict": overall_verdict(pairs),
+            }
+        )
 
     if "push" in S:
         pp = P.get("push_recovery_percent", {})
         for i, kind in enumerate(KINDS):
             paper = " > ".join(f"{pp[g][i]} %" for g in ("gait3", "gait2", "gait1") if g in pp)
-            add(f"robustness ({kind} push)", "gait3 > gait2 > gait1", paper,
-                "recovery % with Wilson 95 % interval", [("gait3", ">", "gait2"), ("gait2", ">", "gait1")],
-                lambda c, k=kind: measure_push(res, c, k))
+            add(
+                f"robustness ({kind} push)",
+                "gait3 > gait2 > gait1",
+                paper,
+                "recovery % with Wilson 95 % interval",
+                [("gait3", ">", "gait2"), ("gait2", ">", "gait1")],
+                lambda c, k=kind: measure_push(res, c, k),
+            )
     if "walk" in S:
         cet = P.get("cost_of_transport_J_per_kg_m", {}).get("C_et", {})
-        add("cost of transport", "gait2 <= gait1 < gait3",
+        add(
+            "cost of transport",
+            "gait2 <= gait1 < gait3",
             f"C_et {_f(cet.get('gait2'))} <= {_f(cet.get('gait1'))} < {_f(cet.get('gait3'))}",
-            "C_et at 0.5 m/s, mean with t 95 % interval over the walks", [("gait2", "<=", "gait1"),
-                                                                          ("gait1", "<", "gait3")],
-            lambda c: measure_walk(res, c, "C_et"))
+            "C_et at 0.5 m/s, mean with t 95 % interval over the walks",
+            [("gait2", "<=", "gait1"), ("gait1", "<", "gait3")],
+            lambda c: measure_walk(res, c, "C_et"),
+        )
         us = P.get("user_study_median_likert_1to5", {}).get("naturalness", {})
-        add("naturalness", "gait1 >= gait2 > gait3",
+        add(
+            "naturalness",
+            "gait1 >= gait2 > gait3",
             f"user-study median {_f(us.get('gait1'), '{:.1f}')} >= {_f(us.get('gait2'), '{:.1f}')} > "
             f"{_f(us.get('gait3'), '{:.1f}')}",
             "joint RMSE to the gait-library reference at 0.5 m/s (ref RMSE, rad; lower = closer to the optimised "
             "gait = more natural), mean with t 95 % interval over the walks: the claim reads "
-            "ref RMSE gait1 <= gait2 < gait3", [("gait1", "<=", "gait2"), ("gait2", "<", "gait3")],
-            lambda c: measure_walk(res, c, "ref_rmse"))
+            "ref RMSE gait1 <= gait2 < gait3",
+            [("gait1", "<=", "gait2"), ("gait2", "<", "gait3")],
+            lambda c: measure_walk(res, c, "ref_rmse"),
+        )
     if "velocity_step" in S:
-        add("velocity-step oscillation", "gait2 > gait3", "text: gait2 oscillates more around the target than gait3",
+        add(
+            "velocity-step oscillation",
+            "gait2 > gait3",
+            "text: gait2 oscillates more around the target than gait3",
             "oscillation amplitude over the last 3 s [m/s], mean with t 95 % interval over the trials",
-            [("gait2", ">", "gait3")], lambda c: measure_oscillation(res, c))
+            [("gait2", ">", "gait3")],
+            lambda c: measure_oscillation(res, c),
+        )
     return out

@@ -42,17 +42,21 @@ def write_rating_page(path: str, videos: dict[str, str]) -> str:
         qs = []
         for q, text in QUESTIONS.items():
             radios = " ".join(
-                f'<label><input type="radio" name="{html.escape(g)}|{q}" value="{s}"> {s}</label>' for s in range(1, 6))
+                f'<label><input type="radio" name="{html.escape(g)}|{q}" value="{s}"> {s}</label>' for s in range(1, 6)
+            )
             qs.append(f"<p>{html.escape(text)}<br>{radios}</p>")
-        blocks.append(f'<div class="g"><h2>Gait {chr(65 + pos)}</h2><img src="data:image/gif;base64,{b64}">'
-                      f'<input type="hidden" class="gid" value="{html.escape(g)}">{"".join(qs)}</div>')
+        blocks.append(
+            f'<div class="g"><h2>Gait {chr(65 + pos)}</h2><img src="data:image/gif;base64,{b64}">'
+            f'<input type="hidden" class="gid" value="{html.escape(g)}">{"".join(qs)}</div>'
+        )
     page = f"""<!doctype html><html><head><meta charset="utf-8"><title>Gait rating</title>
-<style>body{{font-family:sans-serif;max-width:900px;margin:auto}} .g{{border:1px solid #ccc;padding:8px;margin:8px}}</style>
+<style>body{{font-family:sans-serif;max-width:900px;margin:auto}} .g{{border:1px solid
+#ccc;padding:8px;margin:8px}}</style>
 </head><body><h1>Rate the robot gaits</h1>
 <p>Watch each video, then answer both questions on the 1-5 scale. Finally press <b>Download CSV</b>
 and send the file. Nothing is uploaded.</p>
 <p>Your name or an alias: <input id="rater" value="anonymous"></p>
-{''.join(blocks)}
+{"".join(blocks)}
 <button onclick="dl()">Download CSV</button>
 <script>
 function dl(){{

@@ -35,8 +35,17 @@ from gaitopt.robot import RobotError, RobotSpec
 from gaitopt.robot.pybullet import load_body
 from gaitopt.robot.rotations import quat_to_matrix, quat_wxyz_to_xyzw, quat_xyzw_to_wxyz, yaw_of_quat
 
-__all__ = ["RobotState", "JointCommand", "Wrench", "SimSnapshot", "PyBulletSim", "quat_xyzw_to_wxyz",
-           "quat_wxyz_to_xyzw", "quat_to_matrix", "yaw_of"]
+__all__ = [
+    "RobotState",
+    "JointCommand",
+    "Wrench",
+    "SimSnapshot",
+    "PyBulletSim",
+    "quat_xyzw_to_wxyz",
+    "quat_wxyz_to_xyzw",
+    "quat_to_matrix",
+    "yaw_of",
+]
 
 
 def yaw_of(quat_wxyz) -> float:
@@ -164,6 +173,7 @@ class PyBulletSim:
             loaded = load_body(p, robot, cid)
         except RobotError as exc:
             from eval import EvalError
+
             raise EvalError(str(exc)) from None
         self.body = loaded.body
         self.link_index: dict[str, int] = dict(loaded.link_index)
@@ -174,20 +184,33 @@ class PyBulletSim:
             jd = 0.0
             if link >= 0:
                 jd = damping.get(p.getJointInfo(self.body, link, physicsClientId=cid)[1].decode(), 0.0)
-            p.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0, jointDamping=float(jd),
-                             lateralFriction=robot.friction, restitution=0.0, physicsClientId=cid)
-        p.setJointMotorControlArray(self.body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * self.n,
-                                    physicsClientId=cid)
+            p.changeDynamics(
+                self.body,
+                link,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                jointDamping=float(jd),
+                lateralFriction=robot.friction,
+                restitution=0.0,
+                physicsClientId=cid,
+            )
+        p.setJointMotorControlArray(
+            self.body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * self.n, physicsClientId=cid
+        )
         self._base_inertial = tuple(list(x) for x in loaded.base_inertial)
         self._base_inertial_inv = p.invertTransform(*self._base_inertial)
         self.num_links = p.getNumJoints(self.body, physicsClientId=cid)
-        self.link_masses = np.array([p.getDynamicsInfo(self.body, i, physicsClientId=cid)[0]
-                                     for i in range(-1, self.num_links)])
-        self.link_inertia_diag = np.array([p.getDynamicsInfo(self.body, i, physicsClientId=cid)[2]
-                                           for i in range(-1, self.num_links)])
+        self.link_masses = np.array(
+            [p.getDynamicsInfo(self.body, i, physicsClientId=cid)[0] for i in range(-1, self.num_links)]
+        )
+        self.link_inertia_diag = np.array(
+            [p.getDynamicsInfo(self.body, i, physicsClientId=cid)[2] for i in range(-1, self.num_links)]
+        )
         self.total_mass = float(self.link_masses.sum())
-        self.feet = (self.link_index[robot.sole_frames[0].replace("sole", "foot")],
-                     self.link_index[robot.sole_frames[1].replace("sole", "foot")])
+        self.feet = (
+            self.link_index[robot.sole_frames[0].replace("sole", "foot")],
+            self.link_index[robot.sole_frames[1].replace("sole", "foot")],
+        )
         # links whose floor contact is a foot contact (foot + its fixed sole link)
         self._foot_links = [{self.feet[s], self.link_index.get(robot.sole_frames[s], self.feet[s])} for s in (0, 1)]
         self._sole_links = [self.link_index.get(robot.sole_frames[s], self.feet[s]) for s in (0, 1)]
@@ -208,6 +231,7 @@ class PyBulletSim:
         dec = self.physics_hz / float(control_hz)
         if abs(dec - round(dec)) > 1e-9 or round(dec) < 1:
             from eval import EvalError
+
             raise EvalError(f"control rate {control_hz} Hz does not divide the physics rate {self.physics_hz:g} Hz")
         self.control_hz = float(control_hz)
         self.decimation = int(round(dec))
@@ -215,11 +239,12 @@ class PyBulletSim:
     def close(self) -> None:
         try:
             self.p.disconnect(physicsClientId=self.cid)
-        except Exception:  # noqa: BLE001 - already disconnected
+        except Exception:  # already disconnected
             pass
 
-    def reset(self, q=None, base_pos=None, base_quat=None, dq=None, base_lin_vel=None,
-              base_ang_vel=None, drop: float = 0.002) -> RobotState:
+    def reset(
+        self, q=None, base_pos=None, base_quat=None, dq=None, base_lin_vel=None, base_ang_vel=None, drop: float = 0.002
+    ) -> RobotState:
         """Put the robot in a state and clear time, wrenches and records.
 
         Args:
@@ -235,8 +260,7 @@ class PyBulletSim:
         q = rb.standing_q if q is None else q
         if base_pos is None:
             base_pos = [0.0, 0.0, rb.standing_base_height + drop]
-        self.set_state(base_pos, [1.0, 0, 0, 0] if base_quat is None else base_quat, q, dq,
-                       base_lin_vel, base_ang_vel)
+        self.set_state(base_pos, [1.0, 0, 0, 0] if base_quat is None else base_quat, q, dq, base_lin_vel, base_ang_vel)
         self.step_count = 0
         self.wrenches = []
         self._rec_tau, self._rec_dq = [], []
@@ -298,8 +322,7 @@ class PyBulletSim:
         p, cid = self.p, self.cid
         pos, orn = p.getBasePositionAndOrientation(self.body, physicsClientId=cid)
         v, w = p.getBaseVelocity(self.body, physicsClientId=cid)
-        sts = p.getLinkStates(self.body, list(range(self.num_links)), computeLinkVelocity=1,
-                              physicsClientId=cid)
+        sts = p.getLinkStates(self.body, list(range(self.num_links)), computeLinkVelocity=1, physicsClientId=cid)
         P = np.array([pos] + [s[0] for s in sts])
         V = np.array([v] + [s[6] for s in sts])
         W = np.array([w] + [s[7] for s in sts])
@@ -343,8 +366,7 @@ class PyBulletSim:
 
     def sole_positions(self) -> np.ndarray:
         """(2, 3) world positions of the left / right sole frames (the URDF link frames)."""
-        sts = self.p.getLinkStates(self.body, self._sole_links, computeForwardKinematics=1,
-                                   physicsClientId=self.cid)
+        sts = self.p.getLinkStates(self.body, self._sole_links, computeForwardKinematics=1, physicsClientId=self.cid)
         return np.array([st[4] for st in sts], dtype=float)
 
     def state(self, with_com: bool = True) -> RobotState:
@@ -375,8 +397,14 @@ class PyBulletSim:
         return ""
 
     # ------------------------------------------------------------------ wrenches
-    def schedule_impulse(self, link: str | int, linear_impulse=None, angular_impulse=None,
-                         duration: float = 0.1, start_time: float | None = None) -> Wrench:
+    def schedule_impulse(
+        self,
+        link: str | int,
+        linear_impulse=None,
+        angular_impulse=None,
+        duration: float = 0.1,
+        start_time: float | None = None,
+    ) -> Wrench:
         """Apply a linear (N s) and/or angular (N m s) impulse, world frame, spread over ``duration``.
 
         The force J / T and torque L / T act on each of the N = round(T / dt)
@@ -402,11 +430,11 @@ class PyBulletSim:
                 else:
                     pos = p.getLinkState(self.body, w.link, computeForwardKinematics=1, physicsClientId=cid)[0]
                 if np.any(w.force):
-                    p.applyExternalForce(self.body, w.link, w.force.tolist(), list(pos), p.WORLD_FRAME,
-                                         physicsClientId=cid)
+                    p.applyExternalForce(
+                        self.body, w.link, w.force.tolist(), list(pos), p.WORLD_FRAME, physicsClientId=cid
+                    )
                 if np.any(w.torque):
-                    p.applyExternalTorque(self.body, w.link, w.torque.tolist(), p.WORLD_FRAME,
-                                          physicsClientId=cid)
+                    p.applyExternalTorque(self.body, w.link, w.torque.tolist(), p.WORLD_FRAME, physicsClientId=cid)
 
     # ------------------------------------------------------------------ stepping
     def step(self, cmd: JointCommand | np.ndarray | None, steps: int | None = None) -> None:

@@ -146,9 +146,9 @@ def sparc(speed, fs: float, fc: float = 10.0, amp_th: float = 0.05, padlevel: in
     sel = f <= fc
     f, Mf = f[sel], Mf[sel]
     idx = np.nonzero(Mf >= amp_th)[0]
-    f, Mf = f[idx[0]:idx[-1] + 1], Mf[idx[0]:idx[-1] + 1]
+    f, Mf = f[idx[0] : idx[-1] + 1], Mf[idx[0] : idx[-1] + 1]
     df = np.diff(f) / (f[-1] - f[0]) if f[-1] > f[0] else np.zeros(len(f) - 1)
-    return float(-np.sum(np.sqrt(df ** 2 + np.diff(Mf) ** 2)))
+    return float(-np.sum(np.sqrt(df**2 + np.diff(Mf) ** 2)))
 
 
 def log_dimensionless_jerk(vel, fs: float) -> float:
@@ -169,7 +169,7 @@ def log_dimensionless_jerk(vel, fs: float) -> float:
         vp = np.abs(v[:, c]).max()
         if vp <= 1e-9:
             continue
-        vals.append(-np.log(T ** 3 / vp ** 2 * np.sum(jerk[:, c] ** 2) * dt))
+        vals.append(-np.log(T**3 / vp**2 * np.sum(jerk[:, c] ** 2) * dt))
     return float(np.mean(vals)) if vals else float("nan")
 
 
@@ -188,7 +188,7 @@ def high_frequency_share(x, fs: float, f_lo: float = 10.0) -> float:
         return float("nan")
     v = (v - v.mean(axis=0)) * np.hanning(len(v))[:, None]
     p = np.sum(np.abs(np.fft.rfft(v, axis=0)) ** 2, axis=1)
-    p[1:len(v) - len(v) // 2] *= 2.0  # one-sided: the negative frequencies, except DC and Nyquist
+    p[1 : len(v) - len(v) // 2] *= 2.0  # one-sided: the negative frequencies, except DC and Nyquist
     f = np.fft.rfftfreq(len(v), 1.0 / fs)
     total = float(p[1:].sum())
     return float(p[f >= f_lo].sum() / total) if total > 0 else float("nan")

@@ -27,11 +27,9 @@ import sys
 
 import numpy as np
 
-from gaitopt.cliargs import Parser, add_out
-
 from eval import EvalError
-from eval.results_md import (KINDS, _f, _sample_measure, _table, _trial_values, measure_push, measure_walk,
-                             walk_values)
+from eval.results_md import KINDS, _f, _sample_measure, _table, _trial_values, measure_push, measure_walk, walk_values
+from gaitopt.cliargs import Parser, add_out
 
 #: the three sagittal joints whose RMS from the human curves make the "human RMS" measure
 SAGITTAL = ("hip_rms", "knee_rms", "ankle_rms")
@@ -46,17 +44,17 @@ def controller_weights(res: dict, ctrl: str) -> dict | None:
     rec = ((res["meta"].get("policies") or {}).get(ctrl) or {}).get("reward_weights")
     if rec is not None:
         return dict(rec)
-    path = os.path.join(ctrl[len("policy:"):], "policy.json")
+    path = os.path.join(ctrl[len("policy:") :], "policy.json")
     try:
         with open(path, encoding="utf-8") as f:
             return dict(json.load(f)["reward_weights"])
     except (OSError, ValueError, KeyError, TypeError):
-        raise EvalError(f"{ctrl}: results.json does not record its reward weights and {path} is not readable") \
-            from None
+        raise EvalError(f"{ctrl}: results.json does not record its reward weights and {path} is not readable") from None
 
 
 def measure_human_rms(res: dict, ctrl: str, vx: float = 0.5) -> dict:
     """Mean over the sagittal joints of the RMS difference from the human curves [deg], per walk at ``vx``."""
+
     def get(r):
         nat = r.get("naturalness") or {}
         vals = [nat.get(k) for k in SAGITTAL]
@@ -66,8 +64,15 @@ def measure_human_rms(res: dict, ctrl: str, vx: float = 0.5) -> dict:
 
     vals = walk_values(res, ctrl, vx, get)
     if not vals:
-        return {"value": None, "ci": None, "n": 0, "why": f"no walk at {vx} m/s without a fall", "fmt": "{:.1f}",
-                "scale": 1.0, "deterministic": False}
+        return {
+            "value": None,
+            "ci": None,
+            "n": 0,
+            "why": f"no walk at {vx} m/s without a fall",
+            "fmt": "{:.1f}",
+            "scale": 1.0,
+            "deterministic": False,
+        }
     return _sample_measure(vals, "{:.1f}")
 
 
@@ -87,8 +92,11 @@ def tradeoff_rows(res: dict, term: str, vx: float = 0.5) -> list[dict]:
         w = controller_weights(res, ctrl)
         if w is not None and term not in w:
             raise EvalError(f"{ctrl}: no reward term {term!r} in its weights ({', '.join(sorted(w))})")
-        row = {"controller": ctrl, "label": res["meta"]["labels"].get(ctrl, ctrl),
-               "weight": None if w is None else float(w[term])}
+        row = {
+            "controller": ctrl,
+            "label": res["meta"]["labels"].get(ctrl, ctrl),
+            "weight": None if w is None else float(w[term]),
+        }
         for kind in KINDS:
             row[f"push_{kind}"] = measure_push(res, ctrl, kind)
         row["C_et"] = measure_walk(res, ctrl, "C_et", vx)
@@ -114,12 +122,27 @@ def _val(m: dict) -> str:
 def markdown(rows: list[dict], term: str, vx: float = 0.5) -> str:
     """The table: one line per controller, 95 % intervals in brackets; the last column counts the
     benchmark's walks (every commanded speed) that ended without a fall."""
-    header = [f"{term}", "controller", *[f"push {k} [%]" for k in KINDS], f"C_et at {vx} m/s",
-              "ref RMSE [rad]", "human RMS [deg]", "walks without a fall"]
-    body = [[_f(r["weight"], "{:g}") if r["weight"] is not None else "(not a policy)", r["label"],
-             *[_val(r[f"push_{k}"]) for k in KINDS], _val(r["C_et"]), _val(r["ref_rmse"]), _val(r["human_rms"]),
-             "{}/{}".format(*r["walks"]) if r["walks"][1] else "–"]
-            for r in rows]
+    header = [
+        f"{term}",
+        "controller",
+        *[f"push {k} [%]" for k in KINDS],
+        f"C_et at {vx} m/s",
+        "ref RMSE [rad]",
+        "human RMS [deg]",
+        "walks without a fall",
+    ]
+    body = [
+        [
+            _f(r["weight"], "{:g}") if r["weight"] is not None else "(not a policy)",
+            r["label"],
+            *[_val(r[f"push_{k}"]) for k in KINDS],
+            _val(r["C_et"]),
+            _val(r["ref_rmse"]),
+            _val(r["human_rms"]),
+            "{}/{}".format(*r["walks"]) if r["walks"][1] else "–",
+        ]
+        for r in rows
+    ]
     return _table(header, body) + "\n"
 
 
@@ -131,9 +154,11 @@ def plot(rows: list[dict], term: str, path: str, vx: float = 0.5) -> str:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    xs = [("human_rms", "RMS from human hip/knee/ankle curves [deg]\n(lower: more human)"),
-          ("ref_rmse", "joint RMSE to the library reference [rad]\n(lower: closer to the optimised gait)"),
-          ("C_et", f"cost of transport C_et at {vx} m/s\n(lower: cheaper)")]
+    xs = [
+        ("human_rms", "RMS from human hip/knee/ankle curves [deg]\n(lower: more human)"),
+        ("ref_rmse", "joint RMSE to the library reference [rad]\n(lower: closer to the optimised gait)"),
+        ("C_et", f"cost of transport C_et at {vx} m/s\n(lower: cheaper)"),
+    ]
     fig, axes = plt.subplots(1, 3, figsize=(14, 4.4), sharey=True)
 
     def err(m, scale=1.0):
@@ -152,10 +177,24 @@ def plot(rows: list[dict], term: str, path: str, vx: float = 0.5) -> str:
             x, y = mx["value"] * mx["scale"], my["value"] * 100.0
             ex, ey = err(mx, mx["scale"]), err(my, 100.0)
             policy = r["weight"] is not None
-            ax.errorbar([x], [y], xerr=np.array([ex]).T, yerr=np.array([ey]).T, fmt="o" if policy else "s",
-                        color="C0" if policy else "C3", ms=6, capsize=3, lw=1)
-            ax.annotate(f"{r['weight']:g}" if policy else r["label"], (x, y), textcoords="offset points",
-                        xytext=(6, 4), fontsize=9)
+            ax.errorbar(
+                [x],
+                [y],
+                xerr=np.array([ex]).T,
+                yerr=np.array([ey]).T,
+                fmt="o" if policy else "s",
+                color="C0" if policy else "C3",
+                ms=6,
+                capsize=3,
+                lw=1,
+            )
+            ax.annotate(
+                f"{r['weight']:g}" if policy else r["label"],
+                (x, y),
+                textcoords="offset points",
+                xytext=(6, 4),
+                fontsize=9,
+            )
             if policy:
                 line.append((x, y))
         if len(line) > 1:
@@ -163,11 +202,14 @@ def plot(rows: list[dict], term: str, path: str, vx: float = 0.5) -> str:
         ax.set_xlabel(xlabel)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("push recovery, linear + angular [%]")
-    fig.suptitle(f"{term}: robustness against naturalness and cost (points labelled by weight; "
-                 f"bars: 95 % intervals)", fontsize=11)
+    fig.suptitle(
+        f"{term}: robustness against naturalness and cost (points labelled by weight; bars: 95 % intervals)",
+        fontsize=11,
+    )
     if missing:  # say what is not drawn, and why
-        fig.text(0.01, 0.01, "not drawn: " + "; ".join(f"{k} ({v})" for k, v in missing.items()), fontsize=8,
-                 color="0.35")
+        fig.text(
+            0.01, 0.01, "not drawn: " + "; ".join(f"{k} ({v})" for k, v in missing.items()), fontsize=8, color="0.35"
+        )
     fig.tight_layout(rect=(0, 0.04 if missing else 0, 1, 1))
     from gaitopt.atomic import atomic_path
 

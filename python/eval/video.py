@@ -42,6 +42,12 @@ def render_walk(trial: dict) -> dict:
             break
         sim.step(ctrl.act(state, cmd, sim.t))
     if frames:
-        frames[0].save(pr["path"], save_all=True, append_images=frames[1:], loop=0,
-                       duration=int(1000 / pr.get("fps", 15)), optimize=True)
+        frames[0].save(
+            pr["path"],
+            save_all=True,
+            append_images=frames[1:],
+            loop=0,
+            duration=int(1000 / pr.get("fps", 15)),
+            optimize=True,
+        )
     return {"path": pr["path"], "frames": len(frames), "fell": fell}

@@ -24,9 +24,15 @@ from gaitopt.cliargs import Parser
 from rl.walktest import WalkTestConfig, WalkTestResult, judge, run_commands
 
 
-def controller_walk_test(spec: str, robot_dir: str | None = None, library: str | None = None,
-                         cfg: WalkTestConfig = WalkTestConfig(), backend: str = "weights", reload: bool = False,
-                         on_command=None) -> tuple[WalkTestResult, list[dict]]:
+def controller_walk_test(
+    spec: str,
+    robot_dir: str | None = None,
+    library: str | None = None,
+    cfg: WalkTestConfig = WalkTestConfig(),
+    backend: str = "weights",
+    reload: bool = False,
+    on_command=None,
+) -> tuple[WalkTestResult, list[dict]]:
     """Run the walking test in PyBullet (one run per command) with the controller ``spec``
     (``policy:DIR``, ``step``, ``qp``, ``stand``; :func:`eval.controllers.make_controller`) and
     judge it; also one dict per command (command, fell, fall time and reason, mean velocity,
@@ -50,17 +56,27 @@ def controller_walk_test(spec: str, robot_dir: str | None = None, library: str |
         if window.any() and not fell[i]:
             mean_vel[i, :2] = np.mean(log["v_heading"][window], axis=0)
             mean_vel[i, 2] = np.mean(log["yaw_rate"][window])
-        d = {"command": np.asarray(c, float).tolist(), "fell": bool(fell[i]), "fall_time": float(log["fall_time"]),
-             "fall_reason": log.get("fall_reason", ""), "mean_velocity": mean_vel[i].tolist(),
-             "wall_s": time.perf_counter() - t0}
+        d = {
+            "command": np.asarray(c, float).tolist(),
+            "fell": bool(fell[i]),
+            "fall_time": float(log["fall_time"]),
+            "fall_reason": log.get("fall_reason", ""),
+            "mean_velocity": mean_vel[i].tolist(),
+            "wall_s": time.perf_counter() - t0,
+        }
         details.append(d)
         if on_command is not None:
             on_command(d)
     return judge(cfg, commands, fell, mean_vel), details
 
 
-def pybullet_walk_test(policy_dir: str, robot_dir: str | None = None, library: str | None = None,
-                       cfg: WalkTestConfig = WalkTestConfig(), backend: str = "weights") -> WalkTestResult:
+def pybullet_walk_test(
+    policy_dir: str,
+    robot_dir: str | None = None,
+    library: str | None = None,
+    cfg: WalkTestConfig = WalkTestConfig(),
+    backend: str = "weights",
+) -> WalkTestResult:
     """Run the walking test in PyBullet on an exported policy and judge it."""
     # reloaded: a training run exports each candidate to the same directory
     return controller_walk_test(f"policy:{policy_dir}", robot_dir, library, cfg, backend, reload=True)[0]
@@ -69,12 +85,20 @@ def pybullet_walk_test(policy_dir: str, robot_dir: str | None = None, library: s
 def main(argv=None) -> int:
     p = Parser(prog="python -m eval.walktest", description=__doc__.splitlines()[0])
     who = p.add_mutually_exclusive_group(required=True)
-    who.add_argument("--policy", help="exported policy directory (policy.json, actor.pt, ...) or a "
-                     "training run's directory (its policy/)")
-    who.add_argument("--controller", choices=["step", "qp", "stand"],
-                     help="a model-based controller instead (eval.controllers; it tracks --library)")
-    p.add_argument("--library", default=None, help="gait library (default: policy.json's; for --controller "
-                   "the robot's bundled one)")
+    who.add_argument(
+        "--policy",
+        help="exported policy directory (policy.json, actor.pt, ...) or a training run's directory (its policy/)",
+    )
+    who.add_argument(
+        "--controller",
+        choices=["step", "qp", "stand"],
+        help="a model-based controller instead (eval.controllers; it tracks --library)",
+    )
+    p.add_argument(
+        "--library",
+        default=None,
+        help="gait library (default: policy.json's; for --controller the robot's bundled one)",
+    )
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
     p.add_argument("--json", default=None, help="write the result as JSON here")
     a = p.parse_args(argv)

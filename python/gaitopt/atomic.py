@@ -10,8 +10,15 @@ import tempfile
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_bytes", "atomic_write_text", "atomic_copy", "check_output_path",
-           "check_output_dir", "OutputPathError"]
+__all__ = [
+    "atomic_path",
+    "atomic_write_bytes",
+    "atomic_write_text",
+    "atomic_copy",
+    "check_output_path",
+    "check_output_dir",
+    "OutputPathError",
+]
 
 
 class OutputPathError(ValueError):

@@ -36,12 +36,12 @@ from collections.abc import Callable, Iterator, Sequence
 
 import h5py
 
-from gaitopt.cliargs import Parser, add_jobs, add_out
 from gaitopt import _core, inspect_lib, verify
 from gaitopt import kernels as K
 from gaitopt import libbuild as L
 from gaitopt import solve as S
 from gaitopt.atomic import OutputPathError, check_output_dir, check_output_path
+from gaitopt.cliargs import Parser, add_jobs, add_out
 from gaitopt.gaits.content import check_content
 from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs, robot_targets, summary_line
@@ -101,7 +101,7 @@ def _with_native_detail(message: str, native: str, limit: int = 200) -> str:
     first = next((ln for ln in native.splitlines() if ln.strip()), "")
     detail = " ".join(first.split()).removeprefix("Error:").strip()
     if len(detail) > limit:
-        detail = detail[:limit - 3] + "..."
+        detail = detail[: limit - 3] + "..."
     return f"{message}: {detail}" if detail else message
 
 
@@ -135,25 +135,26 @@ def cmd_model(args: argparse.Namespace) -> int:
     spec, model = load_core_model(args.robot if args.robot is not None else args.robot_dir)
     try:
         zero = core.summarize(model, spec.head_top_frame, list(spec.sole_frames))
-        stand = core.summarize(model, spec.head_top_frame, list(spec.sole_frames),
-                               spec.standing_q)
+        stand = core.summarize(model, spec.head_top_frame, list(spec.sole_frames), spec.standing_q)
     except core.ModelError as e:
         raise CliError(str(e)) from e
-    out = [f"robot      {spec.name}  ({spec.urdf_path})",
-           f"dofs       nq = {model.nq}, nv = {model.nv} (6 floating base: xyz + ZYX Euler),"
-           f" {model.nu} actuated joints",
-           f"mass       {zero.total_mass:.3f} kg",
-           f"height     {zero.height:.4f} m ({spec.head_top_frame} over the soles, zero pose)",
-           f"CoM height {zero.com_height:.4f} m zero pose ({zero.com_height / zero.height:.3f}"
-           f" of height), {stand.com_height:.4f} m standing pose",
-           "",
-           f"{'#':>2}  {'joint':<22}{'lower':>8}{'upper':>8}{'vel':>7}{'torque':>8}"
-           f"{'armature':>10}{'stand':>8}",
-           f"{'':>2}  {'':<22}{'rad':>8}{'rad':>8}{'rad/s':>7}{'N m':>8}{'kg m2':>10}{'rad':>8}"]
+    out = [
+        f"robot      {spec.name}  ({spec.urdf_path})",
+        f"dofs       nq = {model.nq}, nv = {model.nv} (6 floating base: xyz + ZYX Euler), {model.nu} actuated joints",
+        f"mass       {zero.total_mass:.3f} kg",
+        f"height     {zero.height:.4f} m ({spec.head_top_frame} over the soles, zero pose)",
+        f"CoM height {zero.com_height:.4f} m zero pose ({zero.com_height / zero.height:.3f}"
+        f" of height), {stand.com_height:.4f} m standing pose",
+        "",
+        f"{'#':>2}  {'joint':<22}{'lower':>8}{'upper':>8}{'vel':>7}{'torque':>8}{'armature':>10}{'stand':>8}",
+        f"{'':>2}  {'':<22}{'rad':>8}{'rad':>8}{'rad/s':>7}{'N m':>8}{'kg m2':>10}{'rad':>8}",
+    ]
     for i, name in enumerate(zero.joint_names):
-        out.append(f"{i:>2}  {name:<22}{zero.lower[i]:>8.3f}{zero.upper[i]:>8.3f}"
-                   f"{zero.velocity[i]:>7.1f}{zero.effort[i]:>8.1f}{zero.armature[i]:>10.4f}"
-                   f"{spec.standing_q[i]:>8.3f}")
+        out.append(
+            f"{i:>2}  {name:<22}{zero.lower[i]:>8.3f}{zero.upper[i]:>8.3f}"
+            f"{zero.velocity[i]:>7.1f}{zero.effort[i]:>8.1f}{zero.armature[i]:>10.4f}"
+            f"{spec.standing_q[i]:>8.3f}"
+        )
     out += ["", f"{'body':<24}{'mass kg':>9}"]
     out += [f"{b.name:<24}{b.mass:>9.3f}" for b in zero.bodies]
     print("\n".join(out))
@@ -179,8 +180,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     core = _load_core()
     spec, model = load_core_model(args.robot)
     if not (abs(args.vx) <= 6.0 and abs(args.vy) <= 2.0):
-        raise CliError(f"command out of range: need |vx| <= 6 and |vy| <= 2 m/s, "
-                       f"got vx={args.vx}, vy={args.vy}")
+        raise CliError(f"command out of range: need |vx| <= 6 and |vy| <= 2 m/s, got vx={args.vx}, vy={args.vy}")
     values = {k: getattr(args, k) for k in S.OPTION_FLAGS}
     try:
         opts = S.make_options(core, spec, values)
@@ -214,8 +214,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
     from_library = False
     if not args.warm_start and not args.cold:
         try:
-            guess, warm, direct, start = S.library_start(core, spec, opts, problem, vx, vy, path=args.library,
-                                                         strict=args.library is not None)
+            guess, warm, direct, start = S.library_start(
+                core, spec, opts, problem, vx, vy, path=args.library, strict=args.library is not None
+            )
         except LibraryError as e:
             raise CliError(f"--library: {e}") from None
         from_library = guess is not None
@@ -227,38 +228,41 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if opts.derivatives == "compiled":
         t0 = time.perf_counter()
         try:
-            n = problem.compile_kernels(vx, vy,
-                                        progress=lambda line: print(f"kernels      {line}", flush=True))
+            n = problem.compile_kernels(vx, vy, progress=lambda line: print(f"kernels      {line}", flush=True))
         except core.ModelError as e:
             raise CliError(str(e)) from e
-        print(f"kernels      compiled {n} node function(s) in {time.perf_counter() - t0:.1f} s" if n else
-              "kernels      compiled derivative kernels found in the cache", flush=True)
+        print(
+            f"kernels      compiled {n} node function(s) in {time.perf_counter() - t0:.1f} s"
+            if n
+            else "kernels      compiled derivative kernels found in the cache",
+            flush=True,
+        )
     if warm is not None and warm.variant != problem.variant_for(vx, vy):
         warm = None  # another NLP variant: its trajectories still make the initial guess
     print(f"start        {start}", flush=True)
-    res = problem.solve(vx, vy, guess=guess, warm=warm, standing_q=spec.standing_q,
-                        direct=direct and warm is None)
+    res = problem.solve(vx, vy, guess=guess, warm=warm, standing_q=spec.standing_q, direct=direct and warm is None)
     if from_library and not res.success:
-        print(f"start        the library start ended with {res.status}; again from the heuristic guess",
-              flush=True)
+        print(f"start        the library start ended with {res.status}; again from the heuristic guess", flush=True)
         res = problem.solve(vx, vy, guess=cold_guess(), standing_q=spec.standing_q)
     gait = S.result_to_gait(res, spec)
     if mirrored and res.success:
         gait = S.mirrored_result(gait, spec)
     metrics = gait_metrics(gait, spec, opts.mu) if res.success else None
-    hint = (opts.derivatives == "auto" and res.derivatives == "vm" and opts.collocation == "trapezoidal")
+    hint = opts.derivatives == "auto" and res.derivatives == "vm" and opts.collocation == "trapezoidal"
     print("\n".join(S.summary_lines(res, metrics, kernel_hint=hint, mirrored=mirrored and res.success)))
     if not res.success:
-        print(f"gaitopt solve: no gait: Ipopt ended with {res.status}; worst constraint "
-              f"{res.worst_constraint} violated by {res.max_violation:.3g}; nothing written",
-              file=sys.stderr)
+        print(
+            f"gaitopt solve: no gait: Ipopt ended with {res.status}; worst constraint "
+            f"{res.worst_constraint} violated by {res.max_violation:.3g}; nothing written",
+            file=sys.stderr,
+        )
         return 1
     try:
         nat = gait_naturalness(gait, spec=spec)
         targets = robot_targets(spec)
         print(f"natural      {summary_line(nat, args.vx, args.vy, targets)}")
         gait["extra"] = naturalness_attrs(nat, args.vx, args.vy, targets)
-    except Exception as e:  # noqa: BLE001 - informative only (a robot without the named joints)
+    except Exception as e:  # informative only (a robot without the named joints)
         print(f"natural      not measured ({type(e).__name__}: {e})")
     gait["options"] = S.options_dict(opts)
     try:
@@ -268,8 +272,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
     failed = report.failed()
     print(f"verify       {'all checks pass' if not failed else 'FAILED: ' + ', '.join(failed)}")
     if failed:
-        print(f"gaitopt solve: the solution fails independent verification ({', '.join(failed)}); "
-              "nothing written", file=sys.stderr)
+        print(
+            f"gaitopt solve: the solution fails independent verification ({', '.join(failed)}); nothing written",
+            file=sys.stderr,
+        )
         return 1
     try:
         write_gait(args.out, gait, spec, gait.pop("options"), created_by="gaitopt solve")
@@ -320,22 +326,35 @@ def cmd_library(args: argparse.Namespace) -> int:
         raise CliError(f"--jobs must be >= 1, got {jobs}")
     engine = args.engine
     if engine in ("dask", "ray") and engine not in L.available_engines():
-        raise CliError(f"engine {engine} is not installed (pip install "
-                       f"{'dask distributed' if engine == 'dask' else 'ray'})")
+        raise CliError(
+            f"engine {engine} is not installed (pip install {'dask distributed' if engine == 'dask' else 'ray'})"
+        )
     if engine == "local" and jobs != 1:
         raise CliError("engine local runs one cell at a time: use --jobs 1 or another engine")
-    cfg = L.BuildConfig(output=args.out, grid_vx=gx, grid_vy=gy, options=values,
-                        robot=args.robot, jobs=jobs, engine=engine, scheduler=args.scheduler,
-                        mirror=not args.no_mirror, retry_failed=args.retry_failed,
-                        step_time=args.step_time, progress=args.progress,
-                        solver_points=not args.slim)
+    cfg = L.BuildConfig(
+        output=args.out,
+        grid_vx=gx,
+        grid_vy=gy,
+        options=values,
+        robot=args.robot,
+        jobs=jobs,
+        engine=engine,
+        scheduler=args.scheduler,
+        mirror=not args.no_mirror,
+        retry_failed=args.retry_failed,
+        step_time=args.step_time,
+        progress=args.progress,
+        solver_points=not args.slim,
+    )
     try:
         res = L.build_library(cfg)
     except L.BuildError as e:
         raise CliError(str(e)) from e
     print(L.coverage_table(gx, gy, res.status))
-    print(f"solved {len(res.solved)} cells, mirrored {len(res.mirrored)}, failed {len(res.failed)} "
-          f"in this run; {res.skipped} from the store; wall {res.wall:.1f} s")
+    print(
+        f"solved {len(res.solved)} cells, mirrored {len(res.mirrored)}, failed {len(res.failed)} "
+        f"in this run; {res.skipped} from the store; wall {res.wall:.1f} s"
+    )
     print(f"written      {res.output}  (cell store {res.store})")
     return 1 if any(s == "failed" for s in res.status.values()) else 0
 
@@ -379,8 +398,12 @@ def _add_out(p: argparse.ArgumentParser, default: str, help: str) -> None:
 
 
 def _add_robot(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--robot", default=None, help="robot directory (params.yaml, or robot.yaml naming a "
-                   "URDF) or a bundled robot's name: humanoid23 (default), g1, talos")
+    p.add_argument(
+        "--robot",
+        default=None,
+        help="robot directory (params.yaml, or robot.yaml naming a "
+        "URDF) or a bundled robot's name: humanoid23 (default), g1, talos",
+    )
 
 
 def _add_options(p: argparse.ArgumentParser) -> None:
@@ -394,9 +417,14 @@ def _add_options(p: argparse.ArgumentParser) -> None:
         typ, hlp = S.OPTION_FLAGS[d.name]
         if "default" not in hlp:  # the core's default (None below: a robot.yaml may set its own)
             hlp += f" (default: {d.default})"
-        groups[d.group].add_argument("--" + d.name.replace("_", "-"), dest=d.name, type=typ,
-                                     choices=list(d.choices) or None, default=None,
-                                     help=hlp.replace("%", "%%"))  # argparse formats help
+        groups[d.group].add_argument(
+            "--" + d.name.replace("_", "-"),
+            dest=d.name,
+            type=typ,
+            choices=list(d.choices) or None,
+            default=None,
+            help=hlp.replace("%", "%%"),
+        )  # argparse formats help
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -412,19 +440,36 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--vy", type=float, default=0.0, help="lateral velocity, m/s")
     _add_out(s, "gait.h5", "gait file to write (HDF5)")
     _add_robot(s)
-    s.add_argument("--warm-start", default=None, metavar="FILE",
-                   help="start from this gait file (primal-dual if the NLP variant matches)")
-    s.add_argument("--cold", action="store_true",
-                   help="start from the heuristic guess (default: the nearest cell of the robot's bundled "
-                        "library when it was built with the same formulation)")
-    s.add_argument("--library", default=None, metavar="FILE",
-                   help="start from the nearest cell of this gait library (default: the robot's bundled one)")
-    s.add_argument("--no-mirror", action="store_true",
-                   help="solve a vy < 0 command itself (default: solve (vx, -vy) and mirror the gait, "
-                        "as the library does for its vy < 0 cells)")
-    s.add_argument("--step-time", type=float, default=None,
-                   help="step duration of the cold-start guess, s (default: the middle of the "
-                        "command's step-time window)")
+    s.add_argument(
+        "--warm-start",
+        default=None,
+        metavar="FILE",
+        help="start from this gait file (primal-dual if the NLP variant matches)",
+    )
+    s.add_argument(
+        "--cold",
+        action="store_true",
+        help="start from the heuristic guess (default: the nearest cell of the robot's bundled "
+        "library when it was built with the same formulation)",
+    )
+    s.add_argument(
+        "--library",
+        default=None,
+        metavar="FILE",
+        help="start from the nearest cell of this gait library (default: the robot's bundled one)",
+    )
+    s.add_argument(
+        "--no-mirror",
+        action="store_true",
+        help="solve a vy < 0 command itself (default: solve (vx, -vy) and mirror the gait, "
+        "as the library does for its vy < 0 cells)",
+    )
+    s.add_argument(
+        "--step-time",
+        type=float,
+        default=None,
+        help="step duration of the cold-start guess, s (default: the middle of the command's step-time window)",
+    )
     _add_options(s)
     s.set_defaults(func=cmd_solve)
 
@@ -438,28 +483,46 @@ def build_parser() -> argparse.ArgumentParser:
     v.set_defaults(func=cmd_verify)
 
     lb = sub.add_parser("library", help="solve a grid of commands into a gait library (resumable)")
-    _add_out(lb, "library.h5", "library file to write (HDF5); finished cells are kept in OUT.cells/ "
-             "for resuming")
-    lb.add_argument("--vx", default=L.DEFAULT_VX, help=f"vx grid START:STOP:STEP, V or V1,V2,... "
-                    f"(default {L.DEFAULT_VX})")
-    lb.add_argument("--vy", default=L.DEFAULT_VY, help=f"vy grid (default {L.DEFAULT_VY}); vy < 0 "
-                    "cells are mirrored from +vy")
+    _add_out(lb, "library.h5", "library file to write (HDF5); finished cells are kept in OUT.cells/ for resuming")
+    lb.add_argument(
+        "--vx", default=L.DEFAULT_VX, help=f"vx grid START:STOP:STEP, V or V1,V2,... (default {L.DEFAULT_VX})"
+    )
+    lb.add_argument(
+        "--vy", default=L.DEFAULT_VY, help=f"vy grid (default {L.DEFAULT_VY}); vy < 0 cells are mirrored from +vy"
+    )
     add_jobs(lb)
-    lb.add_argument("--engine", default="auto", choices=["auto", "local", "process", "dask", "ray"],
-                    help="auto: local for --jobs 1, else process")
+    lb.add_argument(
+        "--engine",
+        default="auto",
+        choices=["auto", "local", "process", "dask", "ray"],
+        help="auto: local for --jobs 1, else process",
+    )
     lb.add_argument("--scheduler", default=None, help="dask/ray scheduler address (default: a local cluster)")
     _add_robot(lb)
     lb.add_argument("--no-mirror", action="store_true", help="solve the vy < 0 half too")
     lb.add_argument("--retry-failed", action="store_true", help="re-solve cells stored as failed")
-    lb.add_argument("--step-time", type=float, default=None,
-                    help="step duration of cold guesses, s (default: the middle of the command's window)")
-    lb.add_argument("--slim", action="store_true",
-                    help="omit the solver's primal-dual points from the library file (the cell store "
-                         "keeps them); for a small file to commit")
-    lb.add_argument("--progress", dest="progress", action="store_true", default=None,
-                    help="progress bar even when stderr is not a terminal")
-    lb.add_argument("--no-progress", dest="progress", action="store_false",
-                    help="one line per finished cell instead of the bar")
+    lb.add_argument(
+        "--step-time",
+        type=float,
+        default=None,
+        help="step duration of cold guesses, s (default: the middle of the command's window)",
+    )
+    lb.add_argument(
+        "--slim",
+        action="store_true",
+        help="omit the solver's primal-dual points from the library file (the cell store "
+        "keeps them); for a small file to commit",
+    )
+    lb.add_argument(
+        "--progress",
+        dest="progress",
+        action="store_true",
+        default=None,
+        help="progress bar even when stderr is not a terminal",
+    )
+    lb.add_argument(
+        "--no-progress", dest="progress", action="store_false", help="one line per finished cell instead of the bar"
+    )
     _add_options(lb)
     lb.set_defaults(func=cmd_library)
 

@@ -37,8 +37,13 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
     def _get_help_string(self, action: argparse.Action) -> str:
         h = action.help or ""
         d = action.default
-        if (d is argparse.SUPPRESS or d is None or d is False or "default" in h
-                or not (action.option_strings or action.nargs in ("?", "*"))):
+        if (
+            d is argparse.SUPPRESS
+            or d is None
+            or d is False
+            or "default" in h
+            or not (action.option_strings or action.nargs in ("?", "*"))
+        ):
             return h
         return h + " (default: %(default)s)"
 
@@ -50,20 +55,27 @@ class Parser(argparse.ArgumentParser):
         kwargs.setdefault("formatter_class", HelpFormatter)
         super().__init__(*args, **kwargs)
         if version:
-            self.add_argument("--version", action="version", version=version_string(self.prog),
-                              help="print the version and exit")
+            self.add_argument(
+                "--version", action="version", version=version_string(self.prog), help="print the version and exit"
+            )
 
     def error(self, message: str):  # argparse prints the usage too; keep it one line
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def add_out(p: argparse.ArgumentParser, help: str, *, default: str | None = None,
-            required: bool = False, **kwargs: Any) -> argparse.Action:
+def add_out(
+    p: argparse.ArgumentParser, help: str, *, default: str | None = None, required: bool = False, **kwargs: Any
+) -> argparse.Action:
     """``-o/--out``: where the command writes."""
     return p.add_argument("-o", "--out", default=default, required=required, help=help, **kwargs)
 
 
-def add_jobs(p: argparse.ArgumentParser, help: str = "parallel workers (default: all cores)", *,
-             default: int | None = None, **kwargs: Any) -> argparse.Action:
+def add_jobs(
+    p: argparse.ArgumentParser,
+    help: str = "parallel workers (default: all cores)",
+    *,
+    default: int | None = None,
+    **kwargs: Any,
+) -> argparse.Action:
     """``-j/--jobs``: how many processes or threads a command runs at once."""
     return p.add_argument("-j", "--jobs", type=int, default=default, help=help, **kwargs)

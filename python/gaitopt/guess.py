@@ -69,10 +69,19 @@ def _pose_error(oMf: pinocchio.SE3, p_des: np.ndarray, R_des: np.ndarray) -> np.
     return np.concatenate([p_des - oMf.translation, pinocchio.log3(R_des @ oMf.rotation.T)])
 
 
-def solve_ik(model: pinocchio.Model, data: pinocchio.Data, q0: np.ndarray,
-             targets: dict[int, tuple[np.ndarray, np.ndarray]], q_ref: np.ndarray,
-             q_min: np.ndarray, q_max: np.ndarray, *, tol: float = 1e-10,
-             max_iter: int = 50, max_step: float = 0.5) -> IKResult:
+def solve_ik(
+    model: pinocchio.Model,
+    data: pinocchio.Data,
+    q0: np.ndarray,
+    targets: dict[int, tuple[np.ndarray, np.ndarray]],
+    q_ref: np.ndarray,
+    q_min: np.ndarray,
+    q_max: np.ndarray,
+    *,
+    tol: float = 1e-10,
+    max_iter: int = 50,
+    max_step: float = 0.5,
+) -> IKResult:
     """QP inverse kinematics for 6-D frame pose targets.
 
     Each iteration solves ``min_dq |dq_j - (q_ref - q)_j|^2 w + mu |dq|^2``
@@ -114,9 +123,10 @@ def solve_ik(model: pinocchio.Model, data: pinocchio.Data, q0: np.ndarray,
         e = np.empty(n_eq)
         for i, f in enumerate(fids):
             p_des, R_des = targets[f]
-            e[6 * i:6 * i + 6] = _pose_error(data.oMf[f], p_des, R_des)
-            A[6 * i:6 * i + 6] = pinocchio.getFrameJacobian(
-                model, data, f, pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED)
+            e[6 * i : 6 * i + 6] = _pose_error(data.oMf[f], p_des, R_des)
+            A[6 * i : 6 * i + 6] = pinocchio.getFrameJacobian(
+                model, data, f, pinocchio.ReferenceFrame.LOCAL_WORLD_ALIGNED
+            )
         residual = float(np.max(np.abs(e))) if n_eq else 0.0
         if residual <= tol or it == max_iter:
             break
@@ -131,8 +141,7 @@ def solve_ik(model: pinocchio.Model, data: pinocchio.Data, q0: np.ndarray,
         qp.init(H, g, A, e, None, None, None, lo, hi)
         qp.solve()
         dq = np.asarray(qp.results.x)
-        ok = (qp.results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
-              and np.all(np.isfinite(dq)))
+        ok = qp.results.info.status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED and np.all(np.isfinite(dq))
         if not ok:  # weighted fallback: tasks as a (heavy) cost
             w_task = 1e3
             qpw = proxsuite.proxqp.dense.QP(nv, 0, 0, True)
@@ -145,9 +154,9 @@ def solve_ik(model: pinocchio.Model, data: pinocchio.Data, q0: np.ndarray,
     return IKResult(q=q, residual=residual, iterations=it, converged=residual <= tol)
 
 
-def contact_wrench_and_torque(model: pinocchio.Model, data: pinocchio.Data, q: np.ndarray,
-                              v: np.ndarray, a: np.ndarray, stance_frame: int
-                              ) -> tuple[np.ndarray, np.ndarray]:
+def contact_wrench_and_torque(
+    model: pinocchio.Model, data: pinocchio.Data, q: np.ndarray, v: np.ndarray, a: np.ndarray, stance_frame: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Joint torques and stance-sole wrench that realise (q, v, a) exactly.
 
     Solves the square system ``rnea(q, v, a) = B u + J^T w`` with J the
@@ -193,18 +202,28 @@ def _max_base_height(model, data, spec, q_stand, base_xy, footprint, T, clearanc
         # worst case also covers the swing foot midway between footprints (it is lifted)
         if d_max >= length:
             continue
-        best = min(best, np.sqrt(length ** 2 - d_max ** 2) + ankle_off[2] - hip_off[2])
+        best = min(best, np.sqrt(length**2 - d_max**2) + ankle_off[2] - hip_off[2])
     return best
 
 
 def _min_jerk(s: np.ndarray) -> np.ndarray:
-    return s ** 3 * (10.0 - 15.0 * s + 6.0 * s * s)
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-def walking_guess(spec: RobotSpec, vx: float, vy: float, step_time: float, nodes: int, *,
-                  clearance: float = 0.05, sway: float = 0.02, height_drop: float = 0.02,
-                  arm_swing: float = 0.4, max_leg_extension: float = 0.98,
-                  ik_tol: float = 1e-10) -> dict:
+def walking_guess(
+    spec: RobotSpec,
+    vx: float,
+    vy: float,
+    step_time: float,
+    nodes: int,
+    *,
+    clearance: float = 0.05,
+    sway: float = 0.02,
+    height_drop: float = 0.02,
+    arm_swing: float = 0.4,
+    max_leg_extension: float = 0.98,
+    ik_tol: float = 1e-10,
+) -> dict:
     """Heuristic walking cycle (see the module docstring) as an optimizer initial guess.
 
     Args:
@@ -260,18 +279,17 @@ def walking_guess(spec: RobotSpec, vx: float, vy: float, step_time: float, nodes
         t_mid = (2 * k + (0.5 if side == "right" else 1.5)) * T
         return vel * t_mid + offset[side]
 
-    z_base = min(z_base, _max_base_height(model, data, spec, q_stand, base_xy, footprint, T,
-                                          clearance, max_leg_extension))
+    z_base = min(
+        z_base, _max_base_height(model, data, spec, q_stand, base_xy, footprint, T, clearance, max_leg_extension)
+    )
 
     # joint indices of the shoulder pitches for the arm counter-swing
     names = list(spec.joint_names)
-    arm = {s: names.index(f"{s}_shoulder_pitch") for s in ("left", "right")
-           if f"{s}_shoulder_pitch" in names}
+    arm = {s: names.index(f"{s}_shoulder_pitch") for s in ("left", "right") if f"{s}_shoulder_pitch" in names}
     eye = np.eye(3)
     q_min, q_max = np.asarray(spec.q_min), np.asarray(spec.q_max)
 
-    out: dict = {"vx": float(vx), "vy": float(vy), "step_time": T, "period": 2 * T,
-                 "clearance": float(clearance)}
+    out: dict = {"vx": float(vx), "vy": float(vy), "step_time": T, "period": 2 * T, "clearance": float(clearance)}
     q_prev = q_stand.copy()
     q_prev[2] = z_base
     total_it, worst = 0, 0.0
@@ -289,12 +307,14 @@ def walking_guess(spec: RobotSpec, vx: float, vy: float, step_time: float, nodes
         for k in range(nodes):
             b = base_xy(t_cycle[k])
             m = _min_jerk(s[k])
-            p_sw = np.array([*(p_from + m * (p_to - p_from)),
-                             clearance * 64.0 * s[k] ** 3 * (1.0 - s[k]) ** 3])
+            p_sw = np.array([*(p_from + m * (p_to - p_from)), clearance * 64.0 * s[k] ** 3 * (1.0 - s[k]) ** 3])
             p_st = np.array([*p_stance, 0.0])
             soles[stance][k], soles[swing][k] = p_st, p_sw
-            targets = {f_sole[stance]: (p_st, eye), f_sole[swing]: (p_sw, eye),
-                       f_pelvis: (np.array([b[0], b[1], z_base]), eye)}
+            targets = {
+                f_sole[stance]: (p_st, eye),
+                f_sole[swing]: (p_sw, eye),
+                f_pelvis: (np.array([b[0], b[1], z_base]), eye),
+            }
             q_ref = np.array(spec.standing_q, dtype=float)
             # left arm forward (negative pitch) while the left foot is behind
             phase = np.cos(np.pi * t_cycle[k] / T)  # +1 at t = 0 (left foot behind)
@@ -313,8 +333,17 @@ def walking_guess(spec: RobotSpec, vx: float, vy: float, step_time: float, nodes
         W = np.empty((nodes, 6))
         for k in range(nodes):
             U[k], W[k] = contact_wrench_and_torque(model, data, Q[k], V[k], A[k], f_sole[stance])
-        out[f"domain{d}"] = {"t": t, "q": Q, "v": V, "a": A, "u": U, "wrench": W,
-                             "stance": stance, "sole_targets": soles, "ik_residual": res}
+        out[f"domain{d}"] = {
+            "t": t,
+            "q": Q,
+            "v": V,
+            "a": A,
+            "u": U,
+            "wrench": W,
+            "stance": stance,
+            "sole_targets": soles,
+            "ik_residual": res,
+        }
     out["ik_residual"] = worst
     out["ik_iterations"] = total_it
     out["ik_converged"] = bool(worst <= max(ik_tol, 1e-8))

@@ -23,8 +23,18 @@ from typing import Any
 
 from gaitopt.atomic import atomic_path
 
-__all__ = ["HASH_KEY", "IntegrityError", "sha256_bytes", "sha256_file", "canonical_json", "seal",
-           "unseal", "write_sealed_json", "read_sealed_json", "check_file"]
+__all__ = [
+    "HASH_KEY",
+    "IntegrityError",
+    "sha256_bytes",
+    "sha256_file",
+    "canonical_json",
+    "seal",
+    "unseal",
+    "write_sealed_json",
+    "read_sealed_json",
+    "check_file",
+]
 
 #: The key of a sealed JSON document's own hash.
 HASH_KEY = "sha256"
@@ -48,8 +58,7 @@ def sha256_file(path: str | os.PathLike) -> str:
 
 def canonical_json(obj: Any) -> bytes:
     """The bytes that are hashed: sorted keys, no spaces, UTF-8, NaN refused."""
-    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False,
-                      allow_nan=False).encode("utf-8")
+    return json.dumps(obj, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode("utf-8")
 
 
 def seal(obj: dict) -> dict:
@@ -65,8 +74,10 @@ def unseal(obj: Any, source: str | os.PathLike, *, require: bool = True) -> dict
         raise IntegrityError(f"{os.fspath(source)}: not a JSON object")
     if HASH_KEY not in obj:
         if require:
-            raise IntegrityError(f"{os.fspath(source)}: no content hash ('{HASH_KEY}'); "
-                                 "it was not written by this toolkit or is from an older version")
+            raise IntegrityError(
+                f"{os.fspath(source)}: no content hash ('{HASH_KEY}'); "
+                "it was not written by this toolkit or is from an older version"
+            )
         return obj
     body = {k: v for k, v in obj.items() if k != HASH_KEY}
     if sha256_bytes(canonical_json(body)) != obj[HASH_KEY]:

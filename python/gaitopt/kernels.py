@@ -21,15 +21,21 @@ import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
 
-from gaitopt.cliargs import Parser, add_out
 from gaitopt import _core
+from gaitopt.cliargs import Parser, add_out
 from gaitopt.problem import make_options, make_problem
 from gaitopt.robot.spec import RobotSpec, load_robot
 
 #: Commands whose solves, together, use every NLP variant and its pre-solves: one-step and
 #: two-domain, state phase forward and backward, time phase (|vx| below the state-phase speed).
 COVERING_COMMANDS: tuple[tuple[float, float], ...] = (
-    (0.5, 0.0), (-0.5, 0.0), (0.0, 0.0), (0.5, 0.1), (-0.5, 0.1), (0.0, 0.1))
+    (0.5, 0.0),
+    (-0.5, 0.0),
+    (0.0, 0.0),
+    (0.5, 0.1),
+    (-0.5, 0.1),
+    (0.0, 0.1),
+)
 
 _KERNEL_FILE = re.compile(r"node_([0-9a-f]{16})_(jac|hess)\.so$")
 
@@ -48,8 +54,9 @@ def kernel_keys(problem, commands: Iterable[tuple[float, float]] = COVERING_COMM
     return keys
 
 
-def compile_kernels(problem, commands: Iterable[tuple[float, float]] = COVERING_COMMANDS,
-                    progress: Callable[[str], None] | None = None) -> int:
+def compile_kernels(
+    problem, commands: Iterable[tuple[float, float]] = COVERING_COMMANDS, progress: Callable[[str], None] | None = None
+) -> int:
     """Compile, into the kernel cache, the kernels the commands' solves use and nothing holds
     yet; returns the number of node functions compiled."""
     return sum(problem.compile_kernels(vx, vy, progress=progress) for vx, vy in commands)
@@ -88,8 +95,10 @@ def build_step(robot_dir: str | None, out: str, log: Callable[[str], None] = pri
     t0 = time.perf_counter()
     keys, n = compile_covering(problem, lambda line: log(f"gaitopt kernels: {spec.name}: {line}"))
     removed = prune(out, keys)
-    log(f"gaitopt kernels: {n} compiled, {len(keys) - n} kept, {len(removed)} stale removed, "
-        f"{time.perf_counter() - t0:.0f} s")
+    log(
+        f"gaitopt kernels: {n} compiled, {len(keys) - n} kept, {len(removed)} stale removed, "
+        f"{time.perf_counter() - t0:.0f} s"
+    )
     return 0
 
 

@@ -74,8 +74,9 @@ def is_locked(path: str | os.PathLike) -> bool:
 
 
 @contextmanager
-def output_lock(path: str | os.PathLike, what: str = "output", *,
-                on_stale: Callable[[str], None] | None = None) -> Iterator[IO[str]]:
+def output_lock(
+    path: str | os.PathLike, what: str = "output", *, on_stale: Callable[[str], None] | None = None
+) -> Iterator[IO[str]]:
     """Hold the lock of ``path`` (a folder or a file, whose parent must exist) for the block.
 
     Args:
@@ -94,14 +95,22 @@ def output_lock(path: str | os.PathLike, what: str = "output", *,
         try:
             fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
-            raise LockError(f"{what} {os.fspath(path)} is in use by {_describe(holder(lf))}; "
-                            "wait for it to end or choose another output") from None
+            raise LockError(
+                f"{what} {os.fspath(path)} is in use by {_describe(holder(lf))}; "
+                "wait for it to end or choose another output"
+            ) from None
         old = holder(lf)
         if old and old.get("pid") != os.getpid():
-            msg = f"taking over the stale lock of {os.fspath(path)} left by {_describe(old)}, which is no longer running"
+            msg = (
+                f"taking over the stale lock of {os.fspath(path)} left by {_describe(old)}, which is no longer running"
+            )
             (on_stale or (lambda m: print(m, file=sys.stderr)))(msg)
-        info = {"pid": os.getpid(), "host": socket.gethostname(),
-                "command": " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])[:300], "since": time.time()}
+        info = {
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+            "command": " ".join([Path(sys.argv[0]).name, *sys.argv[1:]])[:300],
+            "since": time.time(),
+        }
         fh.seek(0)
         fh.truncate()
         fh.write(json.dumps(info) + "\n")

@@ -45,10 +45,21 @@ STORED_OPTIONS = tuple(d.name for d in OPTION_DESCRIPTORS if d.stored)
 #: Froude similarity of the dimensional formulation options (docs/naturalness.md): an option
 #: of this table scales with ``RobotSpec.gait_scale ** exponent`` (lengths 1, times and speeds
 #: 1/2, the walk ratio = step length / cadence 3/2, forces ~ m g 3, the output gain -1/2).
-FROUDE_EXPONENTS = {"clearance": 1.0, "foot_separation": 1.0, "yaw_friction": 1.0, "step_width": 1.0,
-                    "step_width_max": 1.0, "min_step_time": 0.5, "max_step_time": 0.5,
-                    "walk_ratio_min": 1.5, "walk_ratio_max": 1.5, "walk_ratio_speed": 0.5,
-                    "walk_ratio_lateral": 0.5, "min_normal_force": 3.0, "output_gain": -0.5}
+FROUDE_EXPONENTS = {
+    "clearance": 1.0,
+    "foot_separation": 1.0,
+    "yaw_friction": 1.0,
+    "step_width": 1.0,
+    "step_width_max": 1.0,
+    "min_step_time": 0.5,
+    "max_step_time": 0.5,
+    "walk_ratio_min": 1.5,
+    "walk_ratio_max": 1.5,
+    "walk_ratio_speed": 0.5,
+    "walk_ratio_lateral": 0.5,
+    "min_normal_force": 3.0,
+    "output_gain": -0.5,
+}
 
 
 def robot_defaults(core, spec: RobotSpec) -> dict[str, Any]:
@@ -58,7 +69,7 @@ def robot_defaults(core, spec: RobotSpec) -> dict[str, Any]:
     scale = float(getattr(spec, "gait_scale", 1.0))
     if scale != 1.0:
         o = core.GaitOptions()
-        out = {k: float(f"{getattr(o, k) * scale ** e:.4g}") for k, e in FROUDE_EXPONENTS.items()}
+        out = {k: float(f"{getattr(o, k) * scale**e:.4g}") for k, e in FROUDE_EXPONENTS.items()}
     out.update(getattr(spec, "gait_options", None) or {})
     return out
 

@@ -71,8 +71,9 @@ def check_library(path: str, spec: RobotSpec) -> None:
         raise LibraryError(f"{path!r} is unreadable: {e}") from None
 
 
-def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
-                  path: str | None = None, strict: bool = False) -> LibraryStart:
+def library_start(
+    core, spec: RobotSpec, opts, problem, vx: float, vy: float, path: str | None = None, strict: bool = False
+) -> LibraryStart:
     """The start of a single solve from the nearest valid cell of a gait library (default: the
     robot's bundled one) made for the same robot and formulation.
 
@@ -107,8 +108,7 @@ def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
             built = json.loads(f.attrs.get("build_options", "{}"))
             diff = [k for k in FORMULATION_OPTIONS if k in want and str(built.get(k)) != str(want[k])]
             if diff:
-                return LibraryStart(None, None, False,
-                                    f"{path} was built with other options ({', '.join(diff[:3])})")
+                return LibraryStart(None, None, False, f"{path} was built with other options ({', '.join(diff[:3])})")
             best, best_key = None, (True, np.inf)
             for key, c in f["cells"].items():
                 a = c.attrs
@@ -133,8 +133,11 @@ def library_start(core, spec: RobotSpec, opts, problem, vx: float, vy: float,
     warm, guess = warm_from_gait(core, gait)
     if warm is not None and (variant is None or str(warm.variant) != variant):
         warm = None
-    same_kind = bool(gait.get("variant")) and want_variant is not None and \
-        core.Variant(str(gait["variant"])).domains == want_variant.domains
+    same_kind = (
+        bool(gait.get("variant"))
+        and want_variant is not None
+        and core.Variant(str(gait["variant"])).domains == want_variant.domains
+    )
     what = "primal-dual point" if warm is not None else "trajectories"
     label = f"library cell ({float(gait['vx']):+.2f}, {float(gait['vy']):+.2f}), its {what}, of {path}"
     return LibraryStart(guess, warm, same_kind, label)
@@ -154,15 +157,17 @@ def guess_for(core, spec: RobotSpec, vx: float, vy: float, nodes: int, step_time
     # A robot without roll joints (the planar test biped) cannot sway its pelvis sideways.
     sway = 0.02 if any("roll" in n for n in spec.joint_names) else 0.0
     g = walking_guess(spec, vx, vy, step_time, max(nodes, 8), sway=sway)
-    return [core.DomainGuess(g[d]["t"], g[d]["q"], g[d]["v"], g[d]["a"])
-            for d in ("domain0", "domain1")]
+    return [core.DomainGuess(g[d]["t"], g[d]["q"], g[d]["v"], g[d]["a"]) for d in ("domain0", "domain1")]
 
 
 def warm_from_gait(core, gait: Mapping):
     """(warm GaitResult or None, trajectory guess) from a gait dict read from a file."""
-    guess = [core.DomainGuess(np.asarray(gait[d]["t"]), np.asarray(gait[d]["q"]),
-                              np.asarray(gait[d]["v"]), np.asarray(gait[d]["a"]))
-             for d in ("domain0", "domain1")]
+    guess = [
+        core.DomainGuess(
+            np.asarray(gait[d]["t"]), np.asarray(gait[d]["q"]), np.asarray(gait[d]["v"]), np.asarray(gait[d]["a"])
+        )
+        for d in ("domain0", "domain1")
+    ]
     warm = None
     s = gait.get("solver")
     if s and all(k in s for k in ("variant", "x", "lam_g", "lam_x")):
@@ -179,27 +184,60 @@ def result_to_gait(res, spec: RobotSpec) -> dict:
     """The gait dict of :mod:`gaitopt.gaits` from a core GaitResult."""
     doms = {}
     for name, d in zip(("domain0", "domain1"), res.domains):
-        dom = {"t": np.asarray(d.t), "q": np.asarray(d.q), "v": np.asarray(d.v),
-               "a": np.asarray(d.a), "u": np.asarray(d.u), "wrench": np.asarray(d.wrench),
-               "bezier": np.asarray(d.bezier), "output_joints": np.asarray(d.output_joints),
-               "stance": d.stance, "phase_type": d.phase_type, "phase_min": d.phase_min,
-               "phase_max": d.phase_max,
-               "impact": {"v_minus": np.asarray(d.v_minus), "v_plus": np.asarray(d.v_plus),
-                          "impulse": np.asarray(d.impulse)}}
+        dom = {
+            "t": np.asarray(d.t),
+            "q": np.asarray(d.q),
+            "v": np.asarray(d.v),
+            "a": np.asarray(d.a),
+            "u": np.asarray(d.u),
+            "wrench": np.asarray(d.wrench),
+            "bezier": np.asarray(d.bezier),
+            "output_joints": np.asarray(d.output_joints),
+            "stance": d.stance,
+            "phase_type": d.phase_type,
+            "phase_min": d.phase_min,
+            "phase_max": d.phase_max,
+            "impact": {
+                "v_minus": np.asarray(d.v_minus),
+                "v_plus": np.asarray(d.v_plus),
+                "impulse": np.asarray(d.impulse),
+            },
+        }
         if len(d.t_mid):
-            dom.update({"t_mid": np.asarray(d.t_mid), "q_mid": np.asarray(d.q_mid),
-                        "v_mid": np.asarray(d.v_mid), "a_mid": np.asarray(d.a_mid),
-                        "u_mid": np.asarray(d.u_mid), "wrench_mid": np.asarray(d.wrench_mid)})
+            dom.update(
+                {
+                    "t_mid": np.asarray(d.t_mid),
+                    "q_mid": np.asarray(d.q_mid),
+                    "v_mid": np.asarray(d.v_mid),
+                    "a_mid": np.asarray(d.a_mid),
+                    "u_mid": np.asarray(d.u_mid),
+                    "wrench_mid": np.asarray(d.wrench_mid),
+                }
+            )
         doms[name] = dom
-    return {"vx": res.vx, "vy": res.vy, "status": res.status, "valid": bool(res.success),
-            "reason": "" if res.success else f"{res.status}; worst constraint {res.worst_constraint}",
-            "period": res.period, "iterations": res.iterations, "solve_time": res.solve_time,
-            "eval_time": res.eval_time, "objective": res.objective,
-            "max_violation": res.max_violation, "worst_constraint": res.worst_constraint,
-            "two_domain": bool(res.two_domain), "variant": str(res.variant),
-            "solver": {"variant": str(res.variant), "x": np.asarray(res.x),
-                       "lam_g": np.asarray(res.lam_g), "lam_x": np.asarray(res.lam_x)},
-            **doms}
+    return {
+        "vx": res.vx,
+        "vy": res.vy,
+        "status": res.status,
+        "valid": bool(res.success),
+        "reason": "" if res.success else f"{res.status}; worst constraint {res.worst_constraint}",
+        "period": res.period,
+        "iterations": res.iterations,
+        "solve_time": res.solve_time,
+        "eval_time": res.eval_time,
+        "objective": res.objective,
+        "max_violation": res.max_violation,
+        "worst_constraint": res.worst_constraint,
+        "two_domain": bool(res.two_domain),
+        "variant": str(res.variant),
+        "solver": {
+            "variant": str(res.variant),
+            "x": np.asarray(res.x),
+            "lam_g": np.asarray(res.lam_g),
+            "lam_x": np.asarray(res.lam_x),
+        },
+        **doms,
+    }
 
 
 def mirrored_result(gait: Mapping, spec: RobotSpec) -> dict:
@@ -207,44 +245,49 @@ def mirrored_result(gait: Mapping, spec: RobotSpec) -> dict:
     (:func:`gaitopt.gaits.mirror.mirror_gait`, as the library's vy < 0 cells), keeping the
     solve's statistics.  The solver's primal-dual point (of the unmirrored NLP) is dropped."""
     out = mirror_gait(gait, spec)
-    for k in ("status", "iterations", "solve_time", "eval_time", "objective", "max_violation",
-              "worst_constraint"):
+    for k in ("status", "iterations", "solve_time", "eval_time", "objective", "max_violation", "worst_constraint"):
         out[k] = gait[k]
     return out
 
 
 #: How the summary names GaitResult.derivatives.
-DERIVATIVES = {"compiled": "from compiled node kernels", "vm": "in CasADi's VM",
-               "vm-split": "from node kernels in CasADi's VM"}
+DERIVATIVES = {
+    "compiled": "from compiled node kernels",
+    "vm": "in CasADi's VM",
+    "vm-split": "from node kernels in CasADi's VM",
+}
 
 
-def summary_lines(res, metrics: Mapping | None, kernel_hint: bool = False,
-                  mirrored: bool = False) -> list[str]:
+def summary_lines(res, metrics: Mapping | None, kernel_hint: bool = False, mirrored: bool = False) -> list[str]:
     """Human-readable summary of a solve (kernel_hint: say how to compile the kernels;
     mirrored: the gait is the mirror of the solve, :func:`mirrored_result`)."""
     ev = res.eval_time / res.solve_time if res.solve_time > 0 else math.nan
     vy = -res.vy if mirrored else res.vy
     lines = [f"command      vx = {res.vx:+.3f} m/s, vy = {vy + 0.0:+.3f} m/s  (variant {res.variant})"]
     if mirrored:
-        lines.append(f"mirror       the gait of (vx, vy) = ({res.vx:+.3f}, {res.vy:+.3f}) mirrored left-right "
-                     "(as the library's vy < 0 cells; --no-mirror solves the command itself)")
+        lines.append(
+            f"mirror       the gait of (vx, vy) = ({res.vx:+.3f}, {res.vy:+.3f}) mirrored left-right "
+            "(as the library's vy < 0 cells; --no-mirror solves the command itself)"
+        )
     lines += [
-             f"status       {res.status}{'' if res.success else '  (FAILED)'}",
-             f"iterations   {res.iterations}"
-             + ("  (warm start stalled, retried with a larger barrier parameter; both counted)"
-                if res.retried else ""),
-             f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%, derivatives "
-             f"{DERIVATIVES.get(res.derivatives, res.derivatives)}"
-             + ("; --derivatives compiled builds faster kernels once" if kernel_hint else "") + ")",
-             f"build        {res.build_time:.2f} s  (NLP variants, their derivatives and Ipopt instances)",
-             f"objective    {res.objective:.6g}",
-             f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})"]
+        f"status       {res.status}{'' if res.success else '  (FAILED)'}",
+        f"iterations   {res.iterations}"
+        + ("  (warm start stalled, retried with a larger barrier parameter; both counted)" if res.retried else ""),
+        f"wall time    {res.solve_time:.2f} s  (function evaluation {100 * ev:.0f}%, derivatives "
+        f"{DERIVATIVES.get(res.derivatives, res.derivatives)}"
+        + ("; --derivatives compiled builds faster kernels once" if kernel_hint else "")
+        + ")",
+        f"build        {res.build_time:.2f} s  (NLP variants, their derivatives and Ipopt instances)",
+        f"objective    {res.objective:.6g}",
+        f"violation    {res.max_violation:.2e}  (worst: {res.worst_constraint})",
+    ]
     if metrics:
         m = metrics
-        lines += [f"step         length {m['step_length']:.3f} m, width {m['step_width']:.3f} m,"
-                  f" period {m['period']:.3f} s (cycle of two steps)",
-                  f"CoT          C_et = {m['C_et']:.3f}, C_mt = {m['C_mt']:.3f}"
-                  "  (paper Eq. 3-5; human 0.2 / 0.05)",
-                  "peak |tau|/limit  " + ", ".join(f"{g} {v:.2f}" for g, v in m["peak_torque_ratio"].items()),
-                  f"friction use {m['peak_friction_use']:.2f} of mu (peak over the stance nodes)"]
+        lines += [
+            f"step         length {m['step_length']:.3f} m, width {m['step_width']:.3f} m,"
+            f" period {m['period']:.3f} s (cycle of two steps)",
+            f"CoT          C_et = {m['C_et']:.3f}, C_mt = {m['C_mt']:.3f}  (paper Eq. 3-5; human 0.2 / 0.05)",
+            "peak |tau|/limit  " + ", ".join(f"{g} {v:.2f}" for g, v in m["peak_torque_ratio"].items()),
+            f"friction use {m['peak_friction_use']:.2f} of mu (peak over the stance nodes)",
+        ]
     return lines

@@ -1,7 +1,8 @@
 """Independent re-check of a solved gait with numeric Pinocchio (no CasADi).
 
 :func:`verify_gait` takes a gait file (:mod:`gaitopt.gaits`) or a gait dict and runs the
-check functions of :data:`CHECKS` (each returns its :class:`Check` list), which recompute, from q, v, a, u, wrench and the impact data alone:
+check functions of :data:`CHECKS` (each returns its :class:`Check` list), which recompute, from q, v, a, u, wrench
+and the impact data alone:
 
 (a) ``dynamics (nodes)``: ``rnea(q, v, a) - B u - J_st^T w`` at every node,
     J_st the (6, nv) LOCAL frame Jacobian of the stance sole, w the wrench
@@ -78,9 +79,27 @@ from gaitopt.verify_types import make_check as _check
 from gaitopt.verify_types import optional_check as _optional
 from gaitopt.verify_types import worst as _worst
 
-__all__ = ["Tolerances", "Check", "Report", "VerifyError", "GaitData", "CHECKS", "load_gait_data", "verify_gait",
-           "check_impact", "check_dynamics", "check_stance", "check_impacts", "check_periodicity",
-           "check_joint_limits", "check_contact_wrench", "check_swing", "check_velocity", "add_arguments", "run"]
+__all__ = [
+    "Tolerances",
+    "Check",
+    "Report",
+    "VerifyError",
+    "GaitData",
+    "CHECKS",
+    "load_gait_data",
+    "verify_gait",
+    "check_impact",
+    "check_dynamics",
+    "check_stance",
+    "check_impacts",
+    "check_periodicity",
+    "check_joint_limits",
+    "check_contact_wrench",
+    "check_swing",
+    "check_velocity",
+    "add_arguments",
+    "run",
+]
 
 EXIT_OK, EXIT_VIOLATION = 0, 1
 
@@ -165,8 +184,9 @@ def _load_domains(gait: Mapping, nq: int, n: int) -> list[dict]:
         d = {"t": t, "name": name}
         for k, wdt in (("q", nq), ("v", nq), ("a", nq), ("u", n), ("wrench", 6)):
             d[k] = _as_array(dom, k, (N, wdt), name)
-        d["has_mid"] = all(k in dom and dom[k] is not None
-                           for k in ("t_mid", "q_mid", "v_mid", "a_mid", "u_mid", "wrench_mid"))
+        d["has_mid"] = all(
+            k in dom and dom[k] is not None for k in ("t_mid", "q_mid", "v_mid", "a_mid", "u_mid", "wrench_mid")
+        )
         if d["has_mid"]:
             d["t_mid"] = _as_array(dom, "t_mid", (N - 1,), name)
             for k, wdt in (("q", nq), ("v", nq), ("a", nq), ("u", n), ("wrench", 6)):
@@ -174,8 +194,10 @@ def _load_domains(gait: Mapping, nq: int, n: int) -> list[dict]:
         imp = dom.get("impact")
         if not isinstance(imp, Mapping):
             raise VerifyError(f"{name}: missing 'impact'")
-        d["impact"] = {k: _as_array(imp, k, s, f"{name}.impact")
-                       for k, s in (("v_minus", (nq,)), ("v_plus", (nq,)), ("impulse", (6,)))}
+        d["impact"] = {
+            k: _as_array(imp, k, s, f"{name}.impact")
+            for k, s in (("v_minus", (nq,)), ("v_plus", (nq,)), ("impulse", (6,)))
+        }
         d["stance"] = str(dom.get("stance", "right" if name == "domain0" else "left"))
         if d["stance"] not in ("left", "right"):
             raise VerifyError(f"{name}.stance: expected 'left' or 'right'")
@@ -212,8 +234,10 @@ class GaitData:
     def __post_init__(self) -> None:
         self.B = actuation_matrix(self.model)
         self.mg = self.spec.total_mass * 9.81
-        self.sole = {"left": frame_id(self.model, self.spec.sole_frames[0]),
-                     "right": frame_id(self.model, self.spec.sole_frames[1])}
+        self.sole = {
+            "left": frame_id(self.model, self.spec.sole_frames[0]),
+            "right": frame_id(self.model, self.spec.sole_frames[1]),
+        }
         self.hl = float(self.opts.get("sole_half_length", self.spec.sole_half_extents[0]))
         self.hw = float(self.opts.get("sole_half_width", self.spec.sole_half_extents[1]))
         self.mu = float(self.opts.get("mu", self.spec.friction))
@@ -225,8 +249,12 @@ def check_dynamics(g: GaitData, tol: Tolerances) -> list[Check]:
     node_parts, mid_parts, mid_kind = [], [], set()
     for d in g.doms:
         fid = g.sole[d["stance"]]
-        r = np.array([_dyn_residual(g.model, g.data, g.B, d["q"][k], d["v"][k], d["a"][k], d["u"][k],
-                                    d["wrench"][k], fid) for k in range(len(d["t"]))])
+        r = np.array(
+            [
+                _dyn_residual(g.model, g.data, g.B, d["q"][k], d["v"][k], d["a"][k], d["u"][k], d["wrench"][k], fid)
+                for k in range(len(d["t"]))
+            ]
+        )
         node_parts.append(_worst(np.abs(r), d["name"]))
         if d["has_mid"]:
             qm, vm, am, um, wm = (d[k + "_mid"] for k in ("q", "v", "a", "u", "wrench"))
@@ -235,12 +263,14 @@ def check_dynamics(g: GaitData, tol: Tolerances) -> list[Check]:
             qm, vm = _hermite_mid(d["t"], d["q"], d["v"])
             am, um, wm = (0.5 * (d[k][:-1] + d[k][1:]) for k in ("a", "u", "wrench"))
             mid_kind.add("interpolated")
-        r = np.array([_dyn_residual(g.model, g.data, g.B, qm[k], vm[k], am[k], um[k], wm[k], fid)
-                      for k in range(qm.shape[0])])
+        r = np.array(
+            [_dyn_residual(g.model, g.data, g.B, qm[k], vm[k], am[k], um[k], wm[k], fid) for k in range(qm.shape[0])]
+        )
         mid_parts.append(_worst(np.abs(r), d["name"] + " mid"))
-    return [_check("dynamics (nodes)", node_parts, tol.dyn_rtol * g.mg, "N, N m"),
-            _check("dynamics (mid-points)", mid_parts, tol.mid_rtol * g.mg, "N, N m",
-                   f" ({'/'.join(sorted(mid_kind))})")]
+    return [
+        _check("dynamics (nodes)", node_parts, tol.dyn_rtol * g.mg, "N, N m"),
+        _check("dynamics (mid-points)", mid_parts, tol.mid_rtol * g.mg, "N, N m", f" ({'/'.join(sorted(mid_kind))})"),
+    ]
 
 
 def check_stance(g: GaitData, tol: Tolerances) -> list[Check]:
@@ -260,10 +290,12 @@ def check_stance(g: GaitData, tol: Tolerances) -> list[Check]:
         vel_p.append(_worst(np.abs(JV), d["name"]))
         tilt = np.arccos(np.clip(R[0][2, 2], -1.0, 1.0))
         gnd_p.append((max(abs(P[0][2]), tilt), f"{d['name']} node 0"))
-    return [_check("stance position drift", pos_p, tol.position, "m"),
-            _check("stance orientation drift", ang_p, tol.angle, "rad"),
-            _check("stance velocity J v", vel_p, tol.velocity, "m/s,rad/s"),
-            _check("stance sole on ground", gnd_p, max(tol.position, tol.angle), "m, rad")]
+    return [
+        _check("stance position drift", pos_p, tol.position, "m"),
+        _check("stance orientation drift", ang_p, tol.angle, "rad"),
+        _check("stance velocity J v", vel_p, tol.velocity, "m/s,rad/s"),
+        _check("stance sole on ground", gnd_p, max(tol.position, tol.angle), "m, rad"),
+    ]
 
 
 def check_impacts(g: GaitData, tol: Tolerances) -> list[Check]:
@@ -274,8 +306,9 @@ def check_impacts(g: GaitData, tol: Tolerances) -> list[Check]:
         nxt = g.doms[(i + 1) % 2]
         imp = d["impact"]
         q_imp = d["q"][-1]
-        r1, r2 = check_impact(g.model, g.data, q_imp, imp["v_minus"], imp["v_plus"], imp["impulse"],
-                              g.sole[nxt["stance"]])
+        r1, r2 = check_impact(
+            g.model, g.data, q_imp, imp["v_minus"], imp["v_plus"], imp["impulse"], g.sole[nxt["stance"]]
+        )
         where = f"impact ending {d['name']}"
         mom_p.append((r1, where))
         jv_p.append((r2, where))
@@ -286,11 +319,13 @@ def check_impacts(g: GaitData, tol: Tolerances) -> list[Check]:
         cont_p.append((float(max(c)), where))
         lam = imp["impulse"]
         cone_p.append((float(max(abs(lam[0]) - g.mu * lam[2], abs(lam[1]) - g.mu * lam[2], -lam[2])), where))
-    return [_check("impact momentum M dv = J^T L", mom_p, tol.impulse_rtol * g.spec.total_mass, "N s"),
-            _check("impact post velocity J v+", jv_p, tol.velocity, "m/s,rad/s"),
-            _check("impact continuity v-, v+", cont_p, tol.velocity, "m/s,rad/s"),
-            Check("impact continuity q", qcont[0], tol.position, "m, rad", qcont[1]),
-            _check("impact impulse friction cone", cone_p, tol.force * 1e-2, "N s")]
+    return [
+        _check("impact momentum M dv = J^T L", mom_p, tol.impulse_rtol * g.spec.total_mass, "N s"),
+        _check("impact post velocity J v+", jv_p, tol.velocity, "m/s,rad/s"),
+        _check("impact continuity v-, v+", cont_p, tol.velocity, "m/s,rad/s"),
+        Check("impact continuity q", qcont[0], tol.position, "m, rad", qcont[1]),
+        _check("impact impulse friction cone", cone_p, tol.force * 1e-2, "N s"),
+    ]
 
 
 def _coordinate_check(name: str, err: np.ndarray, tol: float, unit: str) -> Check:
@@ -304,15 +339,18 @@ def check_periodicity(g: GaitData, tol: Tolerances) -> list[Check]:
     q_end, v_end = g.doms[1]["q"][-1], g.doms[1]["impact"]["v_plus"]
     dq = q_end - q0
     dq[:2] = 0.0
-    out = [_coordinate_check("periodicity q", dq, tol.position, "m, rad"),
-           _coordinate_check("periodicity v", v_end - v0, tol.velocity, "m/s,rad/s")]
+    out = [
+        _coordinate_check("periodicity q", dq, tol.position, "m, rad"),
+        _coordinate_check("periodicity v", v_end - v0, tol.velocity, "m/s,rad/s"),
+    ]
     if attr_bool(g.opts.get("symmetric", False)) or (g.two_domain is not None and not attr_bool(g.two_domain)):
         qm, vm = mirror_state(g.spec, q0, v0)
         eq = g.doms[0]["q"][-1] - qm
         eq[:2] = 0.0
-        out += [_coordinate_check("half-cycle mirror q", eq, tol.position, "m, rad"),
-                _coordinate_check("half-cycle mirror v", g.doms[0]["impact"]["v_plus"] - vm, tol.velocity,
-                                  "m/s,rad/s")]
+        out += [
+            _coordinate_check("half-cycle mirror q", eq, tol.position, "m, rad"),
+            _coordinate_check("half-cycle mirror v", g.doms[0]["impact"]["v_plus"] - vm, tol.velocity, "m/s,rad/s"),
+        ]
     return out
 
 
@@ -334,9 +372,11 @@ def check_joint_limits(g: GaitData, tol: Tolerances) -> list[Check]:
             qs.append(_worst(np.maximum(Q[:, NB:] - q_hi, q_lo - Q[:, NB:]), lab))
             vs.append(_worst(np.abs(V[:, NB:]) - vmax, lab))
             us.append(_worst((np.abs(U) - tmax) / tmax, lab))
-    return [_check("joint position limits", qs, tol.limit, "rad"),
-            _check("joint velocity limits", vs, tol.limit, "rad/s"),
-            _check("torque limits", us, tol.limit, "x limit")]
+    return [
+        _check("joint position limits", qs, tol.limit, "rad"),
+        _check("joint velocity limits", vs, tol.limit, "rad/s"),
+        _check("torque limits", us, tol.limit, "x limit"),
+    ]
 
 
 def check_contact_wrench(g: GaitData, tol: Tolerances) -> list[Check]:
@@ -351,10 +391,12 @@ def check_contact_wrench(g: GaitData, tol: Tolerances) -> list[Check]:
             cop.append(_worst(np.maximum(np.abs(mx) - g.hw * fz, np.abs(my) - g.hl * fz), lab))
             if yaw_coef is not None:
                 yaw.append(_worst(np.abs(mz) - float(yaw_coef) * fz, lab))
-    return [_check(f"friction pyramid (mu={g.mu:g})", fric, tol.force, "N"),
-            _check(f"normal force >= {g.fmin:g}", fz_, tol.force, "N"),
-            _check("CoP inside the sole", cop, tol.force, "N m"),
-            _optional("yaw friction torque", yaw, tol.force, "N m")]
+    return [
+        _check(f"friction pyramid (mu={g.mu:g})", fric, tol.force, "N"),
+        _check(f"normal force >= {g.fmin:g}", fz_, tol.force, "N"),
+        _check("CoP inside the sole", cop, tol.force, "N m"),
+        _optional("yaw friction torque", yaw, tol.force, "N m"),
+    ]
 
 
 def check_swing(g: GaitData, tol: Tolerances) -> list[Check]:
@@ -370,8 +412,7 @@ def check_swing(g: GaitData, tol: Tolerances) -> list[Check]:
         for k in range(N):
             pinocchio.framesForwardKinematics(g.model, g.data, d["q"][k])
             z[k] = g.data.oMf[fid].translation[2]
-            sep[k] = side * (g.data.oMf[fid].translation - g.data.oMf[fst].translation) \
-                @ g.data.oMf[fst].rotation[:, 1]
+            sep[k] = side * (g.data.oMf[fid].translation - g.data.oMf[fst].translation) @ g.data.oMf[fst].rotation[:, 1]
         swing_p.append(_worst(-z[:-1], d["name"]))
         if separation is not None:
             sep_p.append(_worst(float(separation) - sep, d["name"]))
@@ -382,10 +423,12 @@ def check_swing(g: GaitData, tol: Tolerances) -> list[Check]:
         M = g.data.oMf[fid]
         tilt = np.arccos(np.clip(M.rotation[2, 2], -1.0, 1.0))
         touch_p.append((max(abs(M.translation[2]), tilt), f"{d['name']} last node"))
-    return [_optional("foot separation", sep_p, tol.height, "m"),
-            _check("swing sole height >= 0", swing_p, tol.height, "m"),
-            _optional("swing clearance at mid-step", clear_p, tol.height, "m"),
-            _check("touchdown flat at z=0", touch_p, max(tol.position, tol.angle), "m, rad")]
+    return [
+        _optional("foot separation", sep_p, tol.height, "m"),
+        _check("swing sole height >= 0", swing_p, tol.height, "m"),
+        _optional("swing clearance at mid-step", clear_p, tol.height, "m"),
+        _check("touchdown flat at z=0", touch_p, max(tol.position, tol.angle), "m, rad"),
+    ]
 
 
 def check_velocity(g: GaitData, tol: Tolerances) -> list[Check]:
@@ -394,18 +437,35 @@ def check_velocity(g: GaitData, tol: Tolerances) -> list[Check]:
     period = sum(float(d["t"][-1] - d["t"][0]) for d in g.doms)
     vel = disp / period
     err = np.abs(vel - np.array([g.vx, g.vy]))
-    return [Check("average base velocity", float(err.max()), tol.command, "m/s",
-                  f"({vel[0]:.4g}, {vel[1]:.4g}) vs command ({g.vx:.4g}, {g.vy:.4g})")]
+    return [
+        Check(
+            "average base velocity",
+            float(err.max()),
+            tol.command,
+            "m/s",
+            f"({vel[0]:.4g}, {vel[1]:.4g}) vs command ({g.vx:.4g}, {g.vy:.4g})",
+        )
+    ]
 
 
 #: The checks of :func:`verify_gait`, in report order.
-CHECKS = (check_dynamics, check_stance, check_impacts, check_periodicity, check_joint_limits,
-          check_contact_wrench, check_swing, check_velocity, *DERIVED_CHECKS)
+CHECKS = (
+    check_dynamics,
+    check_stance,
+    check_impacts,
+    check_periodicity,
+    check_joint_limits,
+    check_contact_wrench,
+    check_swing,
+    check_velocity,
+    *DERIVED_CHECKS,
+)
 
 
 # -------------------------------------------------------------------- verify
-def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None,
-                   cell: str = "0_0") -> tuple[GaitData, str]:
+def load_gait_data(
+    gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None, cell: str = "0_0"
+) -> tuple[GaitData, str]:
     """The checks' input from a gait file (its ``cell``) or dict; (data, source path or "")."""
     source = ""
     if spec is None:
@@ -421,8 +481,9 @@ def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = N
             raise VerifyError(str(exc)) from None
     file_hash = (gait.get("attrs") or {}).get("robot_hash")
     if file_hash and file_hash != spec.model_hash:
-        raise VerifyError(f"gait was made for robot model hash {file_hash[:16]}..., the robot in "
-                          f"use has {spec.model_hash[:16]}...")
+        raise VerifyError(
+            f"gait was made for robot model hash {file_hash[:16]}..., the robot in use has {spec.model_hash[:16]}..."
+        )
     names = gait.get("joint_names")
     if names is not None and tuple(names) != tuple(spec.joint_names):
         raise VerifyError("gait joint_names differ from the robot's joint order")
@@ -432,13 +493,27 @@ def load_gait_data(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = N
         vx, vy = float(gait["vx"]), float(gait["vy"])
     except (KeyError, TypeError, ValueError):
         raise VerifyError("gait: missing numeric command 'vx'/'vy'") from None
-    return GaitData(spec, model, data, doms, dict(gait.get("options") or {}), vx, vy,
-                    gait.get("two_domain"), dict(gait.get("reference") or {}) or None,
-                    gait.get("valid")), source
+    return GaitData(
+        spec,
+        model,
+        data,
+        doms,
+        dict(gait.get("options") or {}),
+        vx,
+        vy,
+        gait.get("two_domain"),
+        dict(gait.get("reference") or {}) or None,
+        gait.get("valid"),
+    ), source
 
 
-def verify_gait(gait: str | os.PathLike | Mapping, spec: RobotSpec | None = None,
-                tol: Tolerances | None = None, cell: str = "0_0", **overrides: float) -> Report:
+def verify_gait(
+    gait: str | os.PathLike | Mapping,
+    spec: RobotSpec | None = None,
+    tol: Tolerances | None = None,
+    cell: str = "0_0",
+    **overrides: float,
+) -> Report:
     """Re-check a gait independently of the optimizer (see the module docstring).
 
     Args:
@@ -463,13 +538,21 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     """Arguments of ``gaitopt verify`` (:mod:`gaitopt.cli`)."""
     p.add_argument("gait", help="gait file or gait library (.h5) written by gaitopt (a library: every valid cell)")
     p.add_argument("--cell", default=None, metavar="IX_IY", help="check only this cell of a library (full table)")
-    p.add_argument("--seal", action="store_true",
-                   help=f"after every check of every cell passes, store the file's content hash ({CONTENT_HASH}; "
-                        "for a file written before it existed); the file is replaced atomically")
+    p.add_argument(
+        "--seal",
+        action="store_true",
+        help=f"after every check of every cell passes, store the file's content hash ({CONTENT_HASH}; "
+        "for a file written before it existed); the file is replaced atomically",
+    )
     p.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
     for f in fields(Tolerances):
-        p.add_argument(f"--{f.name.replace('_', '-')}", dest=f"tol_{f.name}", type=float, default=None,
-                       help=f"tolerance {f.name} (default {f.default})")
+        p.add_argument(
+            f"--{f.name.replace('_', '-')}",
+            dest=f"tol_{f.name}",
+            type=float,
+            default=None,
+            help=f"tolerance {f.name} (default {f.default})",
+        )
 
 
 def _file_cells(path: str) -> tuple[list[tuple[str, bool]], list[Check]]:
@@ -511,8 +594,9 @@ def run(args: argparse.Namespace) -> int:
         spec = load_robot(args.robot)
     except RobotError as exc:
         raise VerifyError(str(exc)) from None
-    over = {f.name: getattr(args, f"tol_{f.name}") for f in fields(Tolerances)
-            if getattr(args, f"tol_{f.name}") is not None}
+    over = {
+        f.name: getattr(args, f"tol_{f.name}") for f in fields(Tolerances) if getattr(args, f"tol_{f.name}") is not None
+    }
     cells, file_checks = _file_cells(args.gait)
     if args.seal and args.cell is not None and len(cells) > 1:
         raise VerifyError("--seal checks every cell of the library: leave out --cell")

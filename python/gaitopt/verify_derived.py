@@ -55,8 +55,16 @@ from gaitopt.gaits.schema import DOMAINS, REFERENCE_FIELDS
 from gaitopt.robot.pinmodel import NB
 from gaitopt.verify_types import Check, Tolerances, make_check, optional_check
 
-__all__ = ["check_collocation", "check_outputs", "check_reference", "check_grid", "check_valid_flags",
-           "cells_of", "bezier", "DERIVED_CHECKS"]
+__all__ = [
+    "check_collocation",
+    "check_outputs",
+    "check_reference",
+    "check_grid",
+    "check_valid_flags",
+    "cells_of",
+    "bezier",
+    "DERIVED_CHECKS",
+]
 
 _NAN = float("nan")
 
@@ -72,9 +80,11 @@ def check_collocation(g: Any, tol: Tolerances) -> list[Check]:
     scheme = str(g.opts.get("collocation", ""))
     if scheme not in ("trapezoidal", "hermite-simpson"):
         why = f"collocation option {scheme!r}" if scheme else "no collocation option"
-        return [Check("collocation defects q", _NAN, tol.defect_q, "rad", why, applicable=False),
-                Check("collocation defects v", _NAN, tol.defect_v, "rad/s", why, applicable=False),
-                Check(MID_CHECK, _NAN, tol.position, "m, rad", why, applicable=False)]
+        return [
+            Check("collocation defects q", _NAN, tol.defect_q, "rad", why, applicable=False),
+            Check("collocation defects v", _NAN, tol.defect_v, "rad/s", why, applicable=False),
+            Check(MID_CHECK, _NAN, tol.position, "m, rad", why, applicable=False),
+        ]
     qp, vp, mp = [], [], []
     for d in g.doms:
         if scheme == "hermite-simpson" and d["has_mid"]:
@@ -94,11 +104,23 @@ def check_collocation(g: Any, tol: Tolerances) -> list[Check]:
             continue
         qp.append(_worst_interval(dq, d["name"]))
         vp.append(_worst_interval(dv, d["name"]))
-    mid = (_nan_aware(MID_CHECK, mp, 1.0, "x tol", "q: position, v: velocity tolerance") if mp else
-           Check(MID_CHECK, _NAN, 1.0, "x tol", "trapezoidal: no mid-points" if scheme == "trapezoidal"
-                 else "no mid-point data", applicable=False))
-    return [_nan_aware("collocation defects q", qp, tol.defect_q, "rad", scheme),
-            _nan_aware("collocation defects v", vp, tol.defect_v, "rad/s", scheme), mid]
+    mid = (
+        _nan_aware(MID_CHECK, mp, 1.0, "x tol", "q: position, v: velocity tolerance")
+        if mp
+        else Check(
+            MID_CHECK,
+            _NAN,
+            1.0,
+            "x tol",
+            "trapezoidal: no mid-points" if scheme == "trapezoidal" else "no mid-point data",
+            applicable=False,
+        )
+    )
+    return [
+        _nan_aware("collocation defects q", qp, tol.defect_q, "rad", scheme),
+        _nan_aware("collocation defects v", vp, tol.defect_v, "rad/s", scheme),
+        mid,
+    ]
 
 
 #: The stored Hermite-Simpson mid-points against the interpolation of the nodes.
@@ -132,7 +154,7 @@ def _bernstein(M: int, s: np.ndarray) -> np.ndarray:
     k = np.arange(M + 1)[None, :]
     c = np.array([comb(M, i) for i in range(M + 1)], dtype=float)[None, :]
     s = s[:, None]
-    return c * s ** k * (1.0 - s) ** (M - k)
+    return c * s**k * (1.0 - s) ** (M - k)
 
 
 def bezier(coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -161,7 +183,7 @@ def _output_residuals(d: dict, eps: float, t, Q, V, A) -> tuple[np.ndarray, np.n
     y = Q[:, j] - B
     dy = V[:, j] - dB * ds[:, None]
     ddy = A[:, j] - ddB * ds[:, None] ** 2 - dB * dds[:, None]
-    return np.abs(ddy + 2 * eps * dy + eps ** 2 * y) / eps ** 2, y, dy
+    return np.abs(ddy + 2 * eps * dy + eps**2 * y) / eps**2, y, dy
 
 
 def check_outputs(g: Any, tol: Tolerances) -> list[Check]:
@@ -170,8 +192,10 @@ def check_outputs(g: Any, tol: Tolerances) -> list[Check]:
     doms = [d for d in g.doms if d.get("bezier") is not None]
     if eps is None or len(doms) != len(g.doms) or float(eps) <= 0:
         why = "no Bezier outputs" if len(doms) != len(g.doms) else "no output_gain option"
-        return [Check("virtual constraints (Bezier outputs)", _NAN, tol.outputs, "rad", why, applicable=False),
-                Check("phase range = pelvis x", _NAN, tol.position, "m", why, applicable=False)]
+        return [
+            Check("virtual constraints (Bezier outputs)", _NAN, tol.outputs, "rad", why, applicable=False),
+            Check("phase range = pelvis x", _NAN, tol.position, "m", why, applicable=False),
+        ]
     eps = float(eps)
     parts, phase = [], []
     for d in g.doms:
@@ -188,10 +212,13 @@ def check_outputs(g: Any, tol: Tolerances) -> list[Check]:
             k = int(np.argmax(rm.max(axis=1)))
             parts.append((float(rm.max()), f"{d['name']} mid node {k}"))
         if d["phase_type"] == "state":
-            phase.append((float(max(abs(d["q"][0, 0] - d["phase_min"]), abs(d["q"][-1, 0] - d["phase_max"]))),
-                          d["name"]))
-    return [_nan_aware("virtual constraints (Bezier outputs)", parts, tol.outputs, "rad", "/ output_gain^2"),
-            optional_check("phase range = pelvis x", phase, tol.position, "m")]
+            phase.append(
+                (float(max(abs(d["q"][0, 0] - d["phase_min"]), abs(d["q"][-1, 0] - d["phase_max"]))), d["name"])
+            )
+    return [
+        _nan_aware("virtual constraints (Bezier outputs)", parts, tol.outputs, "rad", "/ output_gain^2"),
+        optional_check("phase range = pelvis x", phase, tol.position, "m"),
+    ]
 
 
 def check_reference(g: Any, tol: Tolerances) -> list[Check]:
@@ -223,8 +250,15 @@ def check_reference(g: Any, tol: Tolerances) -> list[Check]:
     if cell_valid is None or stored_valid is None:
         out.append(Check("reference/valid", _NAN, 0.5, "", "cell valid attribute absent", applicable=False))
     else:
-        out.append(Check("reference/valid", float(bool(stored_valid) != bool(cell_valid)), 0.5, "",
-                         f"stored {bool(stored_valid)}, cell {bool(cell_valid)}"))
+        out.append(
+            Check(
+                "reference/valid",
+                float(bool(stored_valid) != bool(cell_valid)),
+                0.5,
+                "",
+                f"stored {bool(stored_valid)}, cell {bool(cell_valid)}",
+            )
+        )
     return out
 
 
@@ -244,12 +278,21 @@ def check_grid(path: str | os.PathLike, tol: float = 1e-9) -> Check:
                 return Check("grid = the cells' commands", _NAN, tol, "m/s", f"cell {name} outside the grid")
             e = max(abs(gx[ix] - float(c.attrs["vx"])), abs(gy[iy] - float(c.attrs["vy"])))
             if not np.isfinite(e) or e > worst:
-                worst, where = (np.inf if not np.isfinite(e) else e), (
-                    f"cell {name}: grid ({gx[ix]:.6g}, {gy[iy]:.6g}), cell ({float(c.attrs['vx']):.6g}, "
-                    f"{float(c.attrs['vy']):.6g})")
+                worst, where = (
+                    (np.inf if not np.isfinite(e) else e),
+                    (
+                        f"cell {name}: grid ({gx[ix]:.6g}, {gy[iy]:.6g}), cell ({float(c.attrs['vx']):.6g}, "
+                        f"{float(c.attrs['vy']):.6g})"
+                    ),
+                )
         if len(f["cells"]) != len(gx) * len(gy):
-            return Check("grid = the cells' commands", _NAN, tol, "m/s",
-                         f"{len(f['cells'])} cells for a {len(gx)} x {len(gy)} grid")
+            return Check(
+                "grid = the cells' commands",
+                _NAN,
+                tol,
+                "m/s",
+                f"{len(f['cells'])} cells for a {len(gx)} x {len(gy)} grid",
+            )
     return Check("grid = the cells' commands", float(worst), tol, "m/s", where or "every cell")
 
 

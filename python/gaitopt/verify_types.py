@@ -84,15 +84,16 @@ class Report:
     def table(self) -> str:
         """Printable table: check, worst value, tolerance, unit, PASS/FAIL, where."""
         w = max([len(c.name) for c in self.checks] + [5])
-        lines = [f"{'check':<{w}}  {'worst':>12}  {'tol':>10}  {'unit':<9} {'':4}  where",
-                 "-" * (w + 50)]
+        lines = [f"{'check':<{w}}  {'worst':>12}  {'tol':>10}  {'unit':<9} {'':4}  where", "-" * (w + 50)]
         for c in self.checks:
             flag = "n/a" if not c.applicable else ("PASS" if c.passed else "FAIL")
             value = f"{'-':>12}" if not c.applicable else f"{c.value:>12.4g}"
             lines.append(f"{c.name:<{w}}  {value}  {c.tol:>10.3g}  {c.unit:<9} {flag:4}  {c.where}")
         n_fail = len(self.failed())
-        lines.append(f"{len(self.checks) - n_fail}/{len(self.checks)} checks passed"
-                     + (f"; FAILED: {', '.join(self.failed())}" if n_fail else ""))
+        lines.append(
+            f"{len(self.checks) - n_fail}/{len(self.checks)} checks passed"
+            + (f"; FAILED: {', '.join(self.failed())}" if n_fail else "")
+        )
         return "\n".join(lines)
 
 

@@ -123,8 +123,9 @@ class MujocoBackend:
     def step(self, nstep: int) -> None:
         self.batch.step(nstep=int(nstep))
 
-    def set_params(self, friction: np.ndarray, body_mass: np.ndarray, body_inertia: np.ndarray,
-                   dof_armature: np.ndarray | None) -> None:
+    def set_params(
+        self, friction: np.ndarray, body_mass: np.ndarray, body_inertia: np.ndarray, dof_armature: np.ndarray | None
+    ) -> None:
         """Per-simulation sliding friction of every geom (N,), body masses (N, nbody), inertias
         (N, nbody, 3) and, unless None, joint armature (N, nv); then ``mj_setConst`` each."""
         b = self.batch
@@ -160,8 +161,15 @@ class WarpBackend:
 
     name = "warp"
 
-    def __init__(self, model: mujoco.MjModel, num_envs: int, threads: int = 0, device: str | None = None,
-                 contacts_per_world: int = 48, constraints_per_world: int = 256) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        num_envs: int,
+        threads: int = 0,
+        device: str | None = None,
+        contacts_per_world: int = 48,
+        constraints_per_world: int = 256,
+    ) -> None:
         try:
             import torch
             import warp as wp
@@ -187,8 +195,9 @@ class WarpBackend:
             self.m = mjw.put_model(model)
             data = mujoco.MjData(model)
             mujoco.mj_forward(model, data)
-            self.d = mjw.put_data(model, data, nworld=N, naconmax=N * int(contacts_per_world),
-                                  njmax=int(constraints_per_world))
+            self.d = mjw.put_data(
+                model, data, nworld=N, naconmax=N * int(contacts_per_world), njmax=int(constraints_per_world)
+            )
         if self.wp_device.is_cuda:
             # torch works on Warp's stream of the device: env code and physics kernels stay ordered
             torch.cuda.set_stream(wp.stream_to_torch(self.wp_device.stream))
@@ -210,8 +219,12 @@ class WarpBackend:
         if dtype is None:
             dtype = self.dtype
         elif not isinstance(dtype, self.torch.dtype):
-            dtype = {np.dtype(np.int64): self.torch.int64, np.dtype(np.bool_): self.torch.bool,
-                     np.dtype(np.float64): self.dtype, np.dtype(np.float32): self.torch.float32}[np.dtype(dtype)]
+            dtype = {
+                np.dtype(np.int64): self.torch.int64,
+                np.dtype(np.bool_): self.torch.bool,
+                np.dtype(np.float64): self.dtype,
+                np.dtype(np.float32): self.torch.float32,
+            }[np.dtype(dtype)]
         if isinstance(x, self.torch.Tensor):
             return x.to(device=self.device, dtype=dtype)
         return self.torch.tensor(np.asarray(x), device=self.device).to(dtype)
@@ -246,8 +259,9 @@ class WarpBackend:
                 graph = self._graphs[nstep] = capture.graph
             wp.capture_launch(graph)
 
-    def set_params(self, friction: np.ndarray, body_mass: np.ndarray, body_inertia: np.ndarray,
-                   dof_armature: np.ndarray | None) -> None:
+    def set_params(
+        self, friction: np.ndarray, body_mass: np.ndarray, body_inertia: np.ndarray, dof_armature: np.ndarray | None
+    ) -> None:
         """As :meth:`MujocoBackend.set_params`: per-world copies of the model fields (Warp indexes a
         field with a leading dimension of N per world), then ``mujoco_warp.set_const``."""
         wp, m, N = self.wp, self.m, self.num_envs
@@ -260,8 +274,7 @@ class WarpBackend:
             if dof_armature is not None:
                 m.dof_armature = wp.array(np.asarray(dof_armature, np.float32), dtype=float)
             # the constants set_const derives from them get a world dimension too
-            for name in ("body_subtreemass", "dof_invweight0", "body_invweight0", "actuator_acc0",
-                         "tendon_invweight0"):
+            for name in ("body_subtreemass", "dof_invweight0", "body_invweight0", "actuator_acc0", "tendon_invweight0"):
                 a = getattr(m, name, None)
                 if a is None or a.shape[0] == N:
                     continue

@@ -35,9 +35,24 @@ from typing import Any
 from gaitopt.atomic import atomic_path
 from gaitopt.integrity import IntegrityError, canonical_json, seal, sha256_bytes, unseal
 
-__all__ = ["CHECKPOINT", "RUN_CONFIG", "FORMAT", "VERSION", "IDENTITY", "RunFolderError", "save_checkpoint",
-           "load_checkpoint", "read_checkpoint_header", "config_differences", "check_resume", "check_out_dir",
-           "RUN_FOLDERS", "RUN_FILES", "read_checkpoint", "busy_reason"]
+__all__ = [
+    "CHECKPOINT",
+    "RUN_CONFIG",
+    "FORMAT",
+    "VERSION",
+    "IDENTITY",
+    "RunFolderError",
+    "save_checkpoint",
+    "load_checkpoint",
+    "read_checkpoint_header",
+    "config_differences",
+    "check_resume",
+    "check_out_dir",
+    "RUN_FOLDERS",
+    "RUN_FILES",
+    "read_checkpoint",
+    "busy_reason",
+]
 
 CHECKPOINT = os.path.join("checkpoints", "last.pt")
 RUN_CONFIG = "config.json"
@@ -50,15 +65,23 @@ _LEN = struct.Struct(">Q")
 class RunFolderError(ValueError):
     """An output folder cannot be written, or a ``--resume`` contradicts its run (one line)."""
 
+
 #: fields of the run config that a ``--resume`` may not change (dotted paths into the config dict),
 #: with the option that sets each; everything else (weights, learning rate, iterations, threads,
 #: device, backend, output folder, ...) may change between sittings.
 IDENTITY = {
-    "env.rewards.preset": "--preset", "recipe": "--recipe", "env.num_envs": "--envs", "seed": "--seed",
-    "env.control.pd_hz": "--pd-hz", "env.control.policy_hz": "policy rate",
-    "ppo.actor_hidden_dims": "actor network", "ppo.critic_hidden_dims": "critic network",
-    "ppo.activation": "activation", "ppo.symmetry": "--symmetry",
-    "env.library": "--library", "env.robot_dir": "--robot",  # another gait library / robot model: another run
+    "env.rewards.preset": "--preset",
+    "recipe": "--recipe",
+    "env.num_envs": "--envs",
+    "seed": "--seed",
+    "env.control.pd_hz": "--pd-hz",
+    "env.control.policy_hz": "policy rate",
+    "ppo.actor_hidden_dims": "actor network",
+    "ppo.critic_hidden_dims": "critic network",
+    "ppo.activation": "activation",
+    "ppo.symmetry": "--symmetry",
+    "env.library": "--library",
+    "env.robot_dir": "--robot",  # another gait library / robot model: another run
 }
 
 
@@ -69,10 +92,19 @@ def save_checkpoint(path: str | os.PathLike, state: dict, config: dict, *, itera
     buf = io.BytesIO()
     torch.save(state, buf)
     payload = buf.getvalue()
-    header = canonical_json(seal({
-        "format": FORMAT, "version": VERSION, "payload_bytes": len(payload),
-        "payload_sha256": sha256_bytes(payload), "iteration": int(iteration), "wall_s": float(wall_s),
-        "config": config}))
+    header = canonical_json(
+        seal(
+            {
+                "format": FORMAT,
+                "version": VERSION,
+                "payload_bytes": len(payload),
+                "payload_sha256": sha256_bytes(payload),
+                "iteration": int(iteration),
+                "wall_s": float(wall_s),
+                "config": config,
+            }
+        )
+    )
     with atomic_path(path) as tmp, open(tmp, "wb") as f:
         f.write(MAGIC + _LEN.pack(len(header)) + header + payload)
         f.flush()
@@ -88,12 +120,14 @@ def _read(path: str | os.PathLike, with_payload: bool) -> tuple[dict, bytes | No
                 raise IntegrityError(f"{p}: empty file (0 bytes), not a checkpoint")
             if not head.startswith(MAGIC):
                 if head.startswith(b"PK"):  # torch.save's zip: a checkpoint of rl.train before sealing
-                    raise IntegrityError(f"{p}: an unsealed checkpoint of an older rl.train (no content hash); "
-                                         "it cannot be verified: start a new run")
+                    raise IntegrityError(
+                        f"{p}: an unsealed checkpoint of an older rl.train (no content hash); "
+                        "it cannot be verified: start a new run"
+                    )
                 raise IntegrityError(f"{p}: not an rl.train checkpoint")
             if len(head) < len(MAGIC) + _LEN.size:
                 raise IntegrityError(f"{p}: truncated checkpoint")
-            (n,) = _LEN.unpack(head[len(MAGIC):])
+            (n,) = _LEN.unpack(head[len(MAGIC) :])
             raw = f.read(n) if n < (1 << 26) else b""
             if len(raw) != n:
                 raise IntegrityError(f"{p}: truncated checkpoint (header incomplete)")
@@ -120,8 +154,11 @@ def _read(path: str | os.PathLike, with_payload: bool) -> tuple[dict, bytes | No
     except OSError as exc:
         raise IntegrityError(f"{p}: unreadable ({exc.strerror or type(exc).__name__})") from None
     if size != header["payload_bytes"]:
-        raise IntegrityError(f"{p}: truncated checkpoint ({size} of {header['payload_bytes']} payload bytes)"
-                             if size < header["payload_bytes"] else f"{p}: checkpoint has trailing bytes (corrupted)")
+        raise IntegrityError(
+            f"{p}: truncated checkpoint ({size} of {header['payload_bytes']} payload bytes)"
+            if size < header["payload_bytes"]
+            else f"{p}: checkpoint has trailing bytes (corrupted)"
+        )
     if digest != header["payload_sha256"]:
         raise IntegrityError(f"{p}: checkpoint payload does not match its sha256 (corrupted)")
     return header, payload
@@ -139,7 +176,7 @@ def load_checkpoint(path: str | os.PathLike, map_location: Any = "cpu") -> tuple
     header, payload = _read(path, with_payload=True)
     try:
         state = torch.load(io.BytesIO(payload), map_location=map_location, weights_only=True)
-    except Exception as exc:  # noqa: BLE001 - a sealed payload that does not load is foreign
+    except Exception as exc:  # a sealed payload that does not load is foreign
         raise IntegrityError(f"{os.fspath(path)}: checkpoint payload cannot be loaded ({type(exc).__name__})") from None
     if not isinstance(state, dict):
         raise IntegrityError(f"{os.fspath(path)}: checkpoint payload is not a training state")
@@ -155,8 +192,11 @@ def _get(d: Any, dotted: str) -> Any:
 def config_differences(saved: dict, now: dict) -> list[str]:
     """``"--envs: the run used 8, this command 16"`` for each :data:`IDENTITY` field that differs."""
     saved, now = json.loads(canonical_json(saved)), json.loads(canonical_json(now))  # tuples -> lists
-    return [f"{opt} ({key}): the run used {_get(saved, key)!r}, this command {_get(now, key)!r}"
-            for key, opt in IDENTITY.items() if _get(saved, key) != _get(now, key)]
+    return [
+        f"{opt} ({key}): the run used {_get(saved, key)!r}, this command {_get(now, key)!r}"
+        for key, opt in IDENTITY.items()
+        if _get(saved, key) != _get(now, key)
+    ]
 
 
 def check_resume(out: str, saved: dict, now: dict) -> str | None:
@@ -180,16 +220,25 @@ def check_resume(out: str, saved: dict, now: dict) -> str | None:
         return f"{exc}; not trusted: the run's config comes from its checkpoint, {RUN_CONFIG} is rewritten"
     foreign = config_differences(saved, copy)
     if foreign:
-        raise RunFolderError(f"{path} is not the config of the run in {os.path.join(out, CHECKPOINT)} "
-                             f"({foreign[0]}); remove it to resume from the checkpoint")
+        raise RunFolderError(
+            f"{path} is not the config of the run in {os.path.join(out, CHECKPOINT)} "
+            f"({foreign[0]}); remove it to resume from the checkpoint"
+        )
     return None
 
 
 #: what a training writes in its folder: sub-folders, and files (each in a folder of the first list or at the top)
 RUN_FOLDERS = ("checkpoints", "tb", "policy", "policy_check")
-RUN_FILES = (RUN_CONFIG, CHECKPOINT, "walktest.csv",
-             *(os.path.join(d, f) for d in ("policy", "policy_check")
-               for f in ("policy.json", "actor.pt", "policy.ts", "policy.onnx")))
+RUN_FILES = (
+    RUN_CONFIG,
+    CHECKPOINT,
+    "walktest.csv",
+    *(
+        os.path.join(d, f)
+        for d in ("policy", "policy_check")
+        for f in ("policy.json", "actor.pt", "policy.ts", "policy.onnx")
+    ),
+)
 
 
 def check_out_dir(out: str | os.PathLike, option: str = "--out", *, run: bool = False, also: tuple = ()) -> None:
@@ -241,5 +290,7 @@ def busy_reason(run_dir: str) -> str:
     if not os.path.isdir(run_dir) or not is_locked(run_dir):
         return ""
     h = holder(lock_file_of(run_dir)) or {}
-    return f"another process is training in {run_dir} (pid {h.get('pid', '?')} on {h.get('host', '?')}: " \
-           f"{h.get('command', '?')})"
+    return (
+        f"another process is training in {run_dir} (pid {h.get('pid', '?')} on {h.get('host', '?')}: "
+        f"{h.get('command', '?')})"
+    )

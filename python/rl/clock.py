@@ -30,8 +30,10 @@ from gaitopt.gaits.library import GaitLibrary, file_sha256, recorded_library
 __all__ = ["CLOCK_UPDATE", "clock_table", "clock_spec", "clock_frequency"]
 
 #: How the phase advances, as written into policy.json.
-CLOCK_UPDATE = ("phase = 0 at reset; after each policy step phase = (phase + frequency(vx, vy) / "
-                "control.policy_hz) mod 1; clock block = (phase, sin 2 pi phase, cos 2 pi phase)")
+CLOCK_UPDATE = (
+    "phase = 0 at reset; after each policy step phase = (phase + frequency(vx, vy) / "
+    "control.policy_hz) mod 1; clock block = (phase, sin 2 pi phase, cos 2 pi phase)"
+)
 
 
 def clock_table(library) -> dict:
@@ -39,10 +41,16 @@ def clock_table(library) -> dict:
     n_vx, n_vy = len(library.grid_vx), len(library.grid_vy)
     # the library's own frequency table, with its failed cells filled (what its query reads)
     freq = np.asarray(library._freq_flat, dtype=np.float64).reshape(n_vx, n_vy)
-    return {"kind": "bilinear", "grid_vx": [float(x) for x in library.grid_vx],
-            "grid_vy": [float(y) for y in library.grid_vy], "frequency": freq.tolist(),
-            "outside_grid": "clamp", "rounding": "float32", "library_sha256": library.sha256,
-            "update": CLOCK_UPDATE}
+    return {
+        "kind": "bilinear",
+        "grid_vx": [float(x) for x in library.grid_vx],
+        "grid_vy": [float(y) for y in library.grid_vy],
+        "frequency": freq.tolist(),
+        "outside_grid": "clamp",
+        "rounding": "float32",
+        "library_sha256": library.sha256,
+        "update": CLOCK_UPDATE,
+    }
 
 
 def clock_spec(meta: dict, library: str | None = None, robot_dir: str | None = None) -> dict | None:
@@ -60,8 +68,10 @@ def clock_spec(meta: dict, library: str | None = None, robot_dir: str | None = N
     if not path or not os.path.isfile(path):
         raise ValueError(f"the policy's gait library {record.get('path')!r} is not here (give --library)")
     if record.get("sha256") and file_sha256(path) != record["sha256"]:
-        raise ValueError(f"{path}: not the gait library the policy was trained with (sha256 differs from "
-                         "policy.json's library.sha256)")
+        raise ValueError(
+            f"{path}: not the gait library the policy was trained with (sha256 differs from "
+            "policy.json's library.sha256)"
+        )
     return clock_table(GaitLibrary.open(path))
 
 
@@ -92,8 +102,12 @@ def clock_frequency(clock: dict, vx, vy, rounded: bool = True) -> np.ndarray:
     iy, wy = _axis(gy, vy)
     jx = np.minimum(ix + 1, len(gx) - 1)
     jy = np.minimum(iy + 1, len(gy) - 1)
-    f = ((1 - wx) * (1 - wy) * table[ix, iy] + (1 - wx) * wy * table[ix, jy]
-         + wx * (1 - wy) * table[jx, iy] + wx * wy * table[jx, jy])
+    f = (
+        (1 - wx) * (1 - wy) * table[ix, iy]
+        + (1 - wx) * wy * table[ix, jy]
+        + wx * (1 - wy) * table[jx, iy]
+        + wx * wy * table[jx, jy]
+    )
     if rounded and clock.get("rounding") == "float32":
         f = f.astype(np.float32).astype(np.float64)
     return f

@@ -267,7 +267,12 @@ class PPOConfig:
 
 #: (vx, vy, yaw rate) of the walking test (rl.walktest)
 WALK_COMMANDS: tuple[tuple[float, float, float], ...] = (
-    (0.5, 0.0, 0.0), (1.0, 0.0, 0.0), (-0.5, 0.0, 0.0), (0.0, 0.3, 0.0), (0.5, 0.0, 1.0), (0.0, 0.0, 0.0),
+    (0.5, 0.0, 0.0),
+    (1.0, 0.0, 0.0),
+    (-0.5, 0.0, 0.0),
+    (0.0, 0.3, 0.0),
+    (0.5, 0.0, 1.0),
+    (0.0, 0.0, 0.0),
 )
 
 
@@ -328,12 +333,24 @@ def default_config(recipe: str = "fast") -> TrainConfig:
         num_envs=1024,
         control=replace(base.env.control, pd_hz=250.0),
         commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=FAST_CURRICULUM_START),
-        rewards=replace(base.env.rewards, tracking_kernel="square", only_positive=False, yaw_rate_filter=True,
-                        imitation_exclude=("hip_yaw",), imitation_turn_rate=FAST_IMITATION_TURN_RATE),
+        rewards=replace(
+            base.env.rewards,
+            tracking_kernel="square",
+            only_positive=False,
+            yaw_rate_filter=True,
+            imitation_exclude=("hip_yaw",),
+            imitation_turn_rate=FAST_IMITATION_TURN_RATE,
+        ),
         randomization=replace(base.env.randomization, push_curriculum=True, armature_scale=(0.0, 1.0)),
     )
-    ppo = replace(base.ppo, actor_hidden_dims=(256, 128, 64), critic_hidden_dims=(256, 128, 64),
-                  init_noise_std=0.8, schedule="fixed", learning_rate=3.0e-4)
+    ppo = replace(
+        base.ppo,
+        actor_hidden_dims=(256, 128, 64),
+        critic_hidden_dims=(256, 128, 64),
+        init_noise_std=0.8,
+        schedule="fixed",
+        learning_rate=3.0e-4,
+    )
     cfg = replace(base, env=env, ppo=ppo, recipe="fast", torch_threads=2, walk_test_interval=50)
     return apply_preset(cfg, cfg.env.rewards.preset)
 
@@ -354,17 +371,18 @@ def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
         # reference state initialisation for the presets that imitate the library, none otherwise
         env = replace(env, reference_state_init=FAST_RSI if needs_library(weights) else 0.0)
         tracks = dict(weights).get("tracking_lin_vel", 0.0) > 0.0
-        env = replace(env, commands=replace(env.commands,
-                                            curriculum_start=FAST_CURRICULUM_START if tracks else 1.0))
+        env = replace(env, commands=replace(env.commands, curriculum_start=FAST_CURRICULUM_START if tracks else 1.0))
     return replace(cfg, env=env)
 
 
 def check_tracking_terms(terms) -> tuple[str, ...]:
-    """``terms`` as a tuple if it is a non-empty group of tracking reward terms (BalanceConfig.tracking); else ValueError."""
+    """``terms`` as a tuple if it is a non-empty group of tracking reward terms
+    (BalanceConfig.tracking); else ValueError."""
     terms = tuple(terms)
     if not terms or set(terms) - set(TRACKING_TERMS):
-        raise ValueError(f"balance tracking terms must be among {', '.join(TRACKING_TERMS)}, got "
-                         f"{', '.join(terms) or 'none'}")
+        raise ValueError(
+            f"balance tracking terms must be among {', '.join(TRACKING_TERMS)}, got {', '.join(terms) or 'none'}"
+        )
     return terms
 
 
@@ -382,8 +400,12 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     kw = {k: v for k, v in kw.items() if v is not None}
     env_keys = {"num_envs", "library", "robot_dir", "reference_state_init", "sim_threads"}
     top_keys = {"iterations", "seed", "out", "save_interval", "backend", "device"}
-    unknown = set(kw) - env_keys - top_keys - {"pd_hz", "randomization", "auto_balance", "balance_tracking",
-                                                  "learning_rate", "weights"}
+    unknown = (
+        set(kw)
+        - env_keys
+        - top_keys
+        - {"pd_hz", "randomization", "auto_balance", "balance_tracking", "learning_rate", "weights"}
+    )
     if unknown:
         raise TypeError(f"unknown override(s): {sorted(unknown)}")
     env = replace(cfg.env, **{k: kw[k] for k in env_keys & set(kw)})

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 
-from gaitopt.cliargs import Parser, add_out
 from gaitopt.atomic import atomic_path
+from gaitopt.cliargs import Parser, add_out
 
 #: (tag, title) of the panels in the order drawn; reward terms follow.
 MAIN_PANELS = [
@@ -115,8 +115,9 @@ def plot_run(run: str | os.PathLike, out_png: str | os.PathLike, series: dict | 
     series = read_scalars(run) if series is None else series
     name = Path(run).resolve().name
     spi = steps_per_iteration(run)
-    terms = sorted(t for t in series if t.startswith("episode/") and t not in dict(MAIN_PANELS)
-                   and t not in ("episode/num_done",))
+    terms = sorted(
+        t for t in series if t.startswith("episode/") and t not in dict(MAIN_PANELS) and t not in ("episode/num_done",)
+    )
     panels = [(t, ttl) for t, ttl in MAIN_PANELS if t in series] + [(t, t.split("/", 1)[1]) for t in terms]
     ncol = 4
     nrow = max(1, -(-len(panels) // ncol))
@@ -129,7 +130,7 @@ def plot_run(run: str | os.PathLike, out_png: str | os.PathLike, series: dict | 
         ax.set_title(title, fontsize=9)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
-    for ax in axes.flat[len(panels):]:
+    for ax in axes.flat[len(panels) :]:
         ax.axis("off")
     for ax in axes[-1]:
         ax.set_xlabel("PPO iteration", fontsize=8)
@@ -174,8 +175,10 @@ def check_outputs(runs, out: str | os.PathLike, with_csv: bool) -> None:
     for run in runs:
         name = Path(run).resolve().name
         if name in seen:
-            raise CurvesError(f"runs {seen[name]} and {run} are both named {name}: both would write "
-                              f"{out / (name + '.png')}; plot them into separate -o folders")
+            raise CurvesError(
+                f"runs {seen[name]} and {run} are both named {name}: both would write "
+                f"{out / (name + '.png')}; plot them into separate -o folders"
+            )
         seen[name] = str(run)
         for ext in ("png", "csv") if with_csv else ("png",):
             if (out / f"{name}.{ext}").is_dir():

@@ -108,8 +108,15 @@ class HumanoidEnv:
         xp, device: the array namespace and device of every (N, ...) array.
     """
 
-    def __init__(self, cfg: EnvConfig, seed: int = 0, robot=None, library: GaitLibrary | None = None,
-                 backend: str = "mujoco", device: str | None = None) -> None:
+    def __init__(
+        self,
+        cfg: EnvConfig,
+        seed: int = 0,
+        robot=None,
+        library: GaitLibrary | None = None,
+        backend: str = "mujoco",
+        device: str | None = None,
+    ) -> None:
         from gaitopt.robot import load_robot
 
         self.cfg = cfg
@@ -173,7 +180,9 @@ class HumanoidEnv:
         self._fall_adr = be.asarray(ix.fall_contact_adr, np.int64)
         self._ctrl_is_joint_order = isinstance(self._cj, slice) and self._cj == slice(0, rb.nu)
         if library is not None:
-            self._lib_cols = slice(None) if np.array_equal(lib_cols, np.arange(rb.nu)) else be.asarray(lib_cols, np.int64)
+            self._lib_cols = (
+                slice(None) if np.array_equal(lib_cols, np.arange(rb.nu)) else be.asarray(lib_cols, np.int64)
+            )
 
         self.standing_q = be.asarray(rb.standing_q)
         self.q_min, self.q_max = be.asarray(rb.q_min), be.asarray(rb.q_max)
@@ -182,7 +191,7 @@ class HumanoidEnv:
         self.min_base_height = cfg.termination.min_base_height_fraction * rb.standing_base_height
         self.cos_max_tilt = float(np.cos(cfg.termination.max_tilt))
         default_qpos = np.zeros(self.model.nq)
-        default_qpos[ix.base_qpos:ix.base_qpos + 7] = [0, 0, rb.standing_base_height, 1, 0, 0, 0]
+        default_qpos[ix.base_qpos : ix.base_qpos + 7] = [0, 0, rb.standing_base_height, 1, 0, 0, 0]
         default_qpos[ix.qpos_joint] = rb.standing_q
         self._default_qpos = be.asarray(default_qpos)
 
@@ -295,14 +304,20 @@ class HumanoidEnv:
             self.gait_frequency[ids] = self._gait_frequency(cmd)
             return
         lv = self.command_level
-        cmd = xp.stack([self.rng.uniform(lv * cc.vx[0], lv * cc.vx[1], k),
-                        self.rng.uniform(lv * cc.vy[0], lv * cc.vy[1], k),
-                        self.rng.uniform(lv * cc.yaw_rate[0], lv * cc.yaw_rate[1], k)], axis=1)
+        cmd = xp.stack(
+            [
+                self.rng.uniform(lv * cc.vx[0], lv * cc.vx[1], k),
+                self.rng.uniform(lv * cc.vy[0], lv * cc.vy[1], k),
+                self.rng.uniform(lv * cc.yaw_rate[0], lv * cc.yaw_rate[1], k),
+            ],
+            axis=1,
+        )
         cmd[self.rng.random(k) < cc.zero_probability] = 0.0
         self.commands[ids] = cmd
         lo, hi = cc.resample_interval_s
-        self.resample_at[ids] = self.episode_length[ids] + xp.astype(xp.round(self.rng.uniform(lo, hi, k) / self.dt),
-                                                                     xp.int64)
+        self.resample_at[ids] = self.episode_length[ids] + xp.astype(
+            xp.round(self.rng.uniform(lo, hi, k) / self.dt), xp.int64
+        )
         self.gait_frequency[ids] = self._gait_frequency(cmd)
 
     @_in_backend_mode
@@ -334,8 +349,12 @@ class HumanoidEnv:
         self._curr_steps += 1
         if self._curr_steps < cc.curriculum_interval:
             return
-        if self._held is None and self.command_level < 1.0 and self._curr_count >= cc.curriculum_min_episodes \
-                and self._curr_sum / self._curr_count <= cc.curriculum_threshold:
+        if (
+            self._held is None
+            and self.command_level < 1.0
+            and self._curr_count >= cc.curriculum_min_episodes
+            and self._curr_sum / self._curr_count <= cc.curriculum_threshold
+        ):
             self.command_level = min(1.0, self.command_level + cc.curriculum_step)
         self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
 
@@ -378,7 +397,7 @@ class HumanoidEnv:
             qvel[r_ids, ix.base_qvel] = c * cmd[:, 0] - s * cmd[:, 1]
             qvel[r_ids, ix.base_qvel + 1] = s * cmd[:, 0] + c * cmd[:, 1]
             qvel[r_ids, ix.base_qvel + 5] = cmd[:, 2]
-        qpos[:, ix.base_qpos + 3:ix.base_qpos + 7] = base_quat
+        qpos[:, ix.base_qpos + 3 : ix.base_qpos + 7] = base_quat
         self._qpos[ids] = xp.astype(qpos, self._qpos.dtype)
         self._qvel[ids] = xp.astype(qvel, self._qvel.dtype)
         self._warm[ids] = 0.0
@@ -403,7 +422,7 @@ class HumanoidEnv:
     # ------------------------------------------------------------ state access
     def base_quat(self):
         o = self.index.base_qpos
-        return self._qpos[:, o + 3:o + 7]
+        return self._qpos[:, o + 3 : o + 7]
 
     def joint_q(self):
         return self._qpos[:, self._qj]
@@ -416,9 +435,9 @@ class HumanoidEnv:
         """(N, D) float32 observation of the current state (see rl.observation)."""
         o, v = self.index.base_qpos, self.index.base_qvel
         return build_observation(
-            base_quat=self._qpos[:, o + 3:o + 7],
-            base_lin_vel_world=self._qvel[:, v:v + 3],
-            base_ang_vel_body=self._qvel[:, v + 3:v + 6],
+            base_quat=self._qpos[:, o + 3 : o + 7],
+            base_lin_vel_world=self._qvel[:, v : v + 3],
+            base_ang_vel_body=self._qvel[:, v + 3 : v + 6],
             joint_q=self.joint_q(),
             joint_dq=self.joint_dq(),
             command=self.commands,
@@ -451,15 +470,20 @@ class HumanoidEnv:
         # ---- state
         ix = self.index
         o, v = ix.base_qpos, ix.base_qvel
-        quat = self._qpos[:, o + 3:o + 7]
-        lin_body = quat_rotate_inverse(quat, self._qvel[:, v:v + 3])
-        ang_body = self._qvel[:, v + 3:v + 6]
+        quat = self._qpos[:, o + 3 : o + 7]
+        lin_body = quat_rotate_inverse(quat, self._qvel[:, v : v + 3])
+        ang_body = self._qvel[:, v + 3 : v + 6]
         grav = projected_gravity(quat)
         q, dq = self.joint_q(), self.joint_dq()
         sd = self._sensordata
         fa = ix.foot_force_adr
-        foot_force = xp.stack([xp.linalg.vector_norm(sd[:, fa[0]:fa[0] + 3], axis=1),
-                               xp.linalg.vector_norm(sd[:, fa[1]:fa[1] + 3], axis=1)], axis=1)
+        foot_force = xp.stack(
+            [
+                xp.linalg.vector_norm(sd[:, fa[0] : fa[0] + 3], axis=1),
+                xp.linalg.vector_norm(sd[:, fa[1] : fa[1] + 3], axis=1),
+            ],
+            axis=1,
+        )
         contact = foot_force > self.cfg.rewards.contact_force_threshold
         contact_filt = contact | self.last_contact
         first_contact = (self.feet_air_time > 0.0) & contact_filt
@@ -478,16 +502,28 @@ class HumanoidEnv:
 
         # heading-frame velocity and world yaw rate, and their 0.5 s low-pass (the curriculum's
         # measure, and the yaw rate that tracking_ang_vel rewards when yaw_rate_filter is on)
-        hv = heading_velocity(quat, self._qvel[:, v:v + 3], ang_body)
+        hv = heading_velocity(quat, self._qvel[:, v : v + 3], ang_body)
         self._vel_lp += (self.dt / 0.5) * (xp.astype(hv, self._vel_lp.dtype) - self._vel_lp)
 
         # ---- rewards: every active term is its function in rl.rewards, called with the
         # quantities its parameters name (computed at most once per step, on demand)
-        qs = StepQuantities(self, q=q, dq=dq, lin_body=lin_body, ang_vel_body=ang_body, projected_gravity=grav,
-                         foot_force=foot_force, contact=contact, air_time=air_time_at_contact,
-                         first_contact=first_contact, terminated=terminated, height=base_z)
-        terms = {k: fn(**{p: getattr(qs, p) for p in params}, **consts)
-                 for k, (fn, params, consts) in self._terms.items()}
+        qs = StepQuantities(
+            self,
+            q=q,
+            dq=dq,
+            lin_body=lin_body,
+            ang_vel_body=ang_body,
+            projected_gravity=grav,
+            foot_force=foot_force,
+            contact=contact,
+            air_time=air_time_at_contact,
+            first_contact=first_contact,
+            terminated=terminated,
+            height=base_z,
+        )
+        terms = {
+            k: fn(**{p: getattr(qs, p) for p in params}, **consts) for k, (fn, params, consts) in self._terms.items()
+        }
         reward, weighted = R.combine(terms, self.weights, self.dt, self.cfg.rewards.only_positive)
         self._prev_sole[:] = self._site_xpos[:, self._sole_sites]
         for k, val in weighted.items():
@@ -553,7 +589,7 @@ class HumanoidEnv:
         dv = self._zeros((k, 6))
         dv[:, :2] = self.rng.uniform(-rc.push_lin_vel, rc.push_lin_vel, (k, 2)) * scale
         dv[:, 3:6] = self.rng.uniform(-rc.push_ang_vel, rc.push_ang_vel, (k, 3)) * scale
-        self._qvel[ids, v:v + 6] += xp.astype(dv, self._qvel.dtype)
+        self._qvel[ids, v : v + 6] += xp.astype(dv, self._qvel.dtype)
 
     def torques(self):
         """(N, n) actuator torques of the last physics substep, joint order [N m] (a copy)."""

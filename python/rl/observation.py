@@ -33,11 +33,21 @@ import math
 from dataclasses import asdict, dataclass
 
 from gaitopt.arrays import as_float
+
 # the project's one copy of the rotation helpers (re-exported here for the observation's users)
 from gaitopt.robot.rotations import projected_gravity, quat_rotate, quat_rotate_inverse
 
-__all__ = ["ObservationScales", "observation_layout", "observation_size", "layout_slices", "clock",
-           "build_observation", "projected_gravity", "quat_rotate", "quat_rotate_inverse"]
+__all__ = [
+    "ObservationScales",
+    "observation_layout",
+    "observation_size",
+    "layout_slices",
+    "clock",
+    "build_observation",
+    "projected_gravity",
+    "quat_rotate",
+    "quat_rotate_inverse",
+]
 
 
 @dataclass(frozen=True)
@@ -136,7 +146,8 @@ def build_observation(
         (N, D) float32 with D = ``observation_size(observation_layout(n))``.
     """
     xp, q, lin_w, ang_b, jq, jdq, cmd, prev, q0 = as_float(
-        base_quat, base_lin_vel_world, base_ang_vel_body, joint_q, joint_dq, command, prev_action, standing_q)
+        base_quat, base_lin_vel_world, base_ang_vel_body, joint_q, joint_dq, command, prev_action, standing_q
+    )
     n = jq.shape[1]
     lin_body = quat_rotate_inverse(q, lin_w)
     blocks = {
@@ -144,8 +155,9 @@ def build_observation(
         "base_lin_vel": lin_body * scales.lin_vel,
         "base_ang_vel": ang_b * scales.ang_vel,
         "projected_gravity": projected_gravity(q),
-        "command": xp.stack([cmd[:, 0] * scales.lin_vel, cmd[:, 1] * scales.lin_vel, cmd[:, 2] * scales.ang_vel],
-                            axis=1),
+        "command": xp.stack(
+            [cmd[:, 0] * scales.lin_vel, cmd[:, 1] * scales.lin_vel, cmd[:, 2] * scales.ang_vel], axis=1
+        ),
         "joint_pos": (jq - q0) * scales.joint_pos,
         "joint_vel": jdq * scales.joint_vel,
         "prev_action": prev,

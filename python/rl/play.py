@@ -24,9 +24,14 @@ import numpy as np
 __all__ = ["KEYS", "Commander", "make_player", "render_frames", "write_video", "main"]
 
 #: GLFW key code -> (what it does, change of (vx, vy, yaw rate)); space stops.
-KEYS = {265: ("forward", (0.1, 0.0, 0.0)), 264: ("back", (-0.1, 0.0, 0.0)),
-        263: ("turn left", (0.0, 0.0, 0.2)), 262: ("turn right", (0.0, 0.0, -0.2)),
-        44: ("step left", (0.0, 0.05, 0.0)), 46: ("step right", (0.0, -0.05, 0.0))}
+KEYS = {
+    265: ("forward", (0.1, 0.0, 0.0)),
+    264: ("back", (-0.1, 0.0, 0.0)),
+    263: ("turn left", (0.0, 0.0, 0.2)),
+    262: ("turn right", (0.0, 0.0, -0.2)),
+    44: ("step left", (0.0, 0.05, 0.0)),
+    46: ("step right", (0.0, -0.05, 0.0)),
+}
 SPACE = 32
 PROG = "python -m rl.play"
 
@@ -69,8 +74,10 @@ class Commander:
 def command_ranges(meta: dict) -> list[tuple[float, float]]:
     """The (vx, vy, yaw rate) ranges the policy was trained on (policy.json ``commands``)."""
     c = meta.get("commands") or {}
-    return [tuple(float(x) for x in c.get(k, d)) for k, d in
-            (("vx", (-1.0, 1.0)), ("vy", (-0.4, 0.4)), ("yaw_rate", (-1.5, 1.5)))]
+    return [
+        tuple(float(x) for x in c.get(k, d))
+        for k, d in (("vx", (-1.0, 1.0)), ("vy", (-0.4, 0.4)), ("yaw_rate", (-1.5, 1.5)))
+    ]
 
 
 def make_player(policy_dir: str, command, seconds: float, robot: str | None = None, library: str | None = None):
@@ -124,7 +131,9 @@ def render_frames(env, act, seconds: float, fps: float, width: int, height: int)
             res = env.step(act(obs))
             obs = res.obs
             falls += int((res.done & ~res.time_out).sum())
-            vel += heading_velocity(env._qpos[:, o + 3:o + 7], env._qvel[:, v:v + 3], env._qvel[:, v + 3:v + 6])[0]
+            vel += heading_velocity(env._qpos[:, o + 3 : o + 7], env._qvel[:, v : v + 3], env._qvel[:, v + 3 : v + 6])[
+                0
+            ]
     finally:
         renderer.close()
     return np.stack(frames), falls, vel / max(steps, 1)
@@ -139,8 +148,9 @@ def write_video(path: str, frames: np.ndarray, fps: float) -> None:
             from PIL import Image
 
             images = [Image.fromarray(f) for f in frames]
-            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
-                           duration=int(round(1000.0 / fps)), loop=0)
+            images[0].save(
+                tmp, format="GIF", save_all=True, append_images=images[1:], duration=int(round(1000.0 / fps)), loop=0
+            )
         else:
             import imageio.v2 as imageio
 
@@ -158,8 +168,18 @@ def view(env, act, commander: Commander, seconds: float | None) -> int:
 
     model = env.model
     data = mujoco.MjData(model)
-    print("keys: " + ", ".join(f"{name} = {n}" for name, n in (
-        ("Up/Down", "forward/back"), ("Left/Right", "turn"), (",/.", "step left/right"), ("space", "stop"))))
+    print(
+        "keys: "
+        + ", ".join(
+            f"{name} = {n}"
+            for name, n in (
+                ("Up/Down", "forward/back"),
+                ("Left/Right", "turn"),
+                (",/.", "step left/right"),
+                ("space", "stop"),
+            )
+        )
+    )
     obs, falls, t = env.reset(), 0, 0.0
     o = env.index.base_qpos
     with mujoco.viewer.launch_passive(model, data, key_callback=commander.key) as viewer:
@@ -192,10 +212,14 @@ def main(argv=None) -> int:
     p.add_argument("--vx", type=float, default=0.5, help="forward velocity command [m/s]")
     p.add_argument("--vy", type=float, default=0.0, help="lateral velocity command [m/s]")
     p.add_argument("--wz", type=float, default=0.0, help="yaw-rate command [rad/s]")
-    p.add_argument("--seconds", type=float, default=None, help="how long (default: 10 s for a video, until the "
-                   "viewer is closed)")
-    p.add_argument("--video", default=None, help="render offscreen to this .gif or .mp4 instead of the viewer "
-                   "(default play.gif without a display)")
+    p.add_argument(
+        "--seconds", type=float, default=None, help="how long (default: 10 s for a video, until the viewer is closed)"
+    )
+    p.add_argument(
+        "--video",
+        default=None,
+        help="render offscreen to this .gif or .mp4 instead of the viewer (default play.gif without a display)",
+    )
     p.add_argument("--fps", type=float, default=25.0, help="video frame rate (at most the policy rate)")
     p.add_argument("--width", type=int, default=480, help="video width [px]")
     p.add_argument("--height", type=int, default=360, help="video height [px]")
@@ -215,8 +239,9 @@ def main(argv=None) -> int:
                 import imageio.v2  # noqa: F401
                 import imageio_ffmpeg  # noqa: F401
             except ImportError:
-                p.error("--video .mp4 needs imageio and imageio-ffmpeg (pip install imageio imageio-ffmpeg); "
-                        "use a .gif")
+                p.error(
+                    "--video .mp4 needs imageio and imageio-ffmpeg (pip install imageio imageio-ffmpeg); use a .gif"
+                )
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
     from gaitopt.atomic import OutputPathError, check_output_path
     from rl.policy import PolicyError, policy_dir_of
@@ -241,14 +266,19 @@ def main(argv=None) -> int:
     fps = min(a.fps, 1.0 / env.dt)
     try:
         frames, falls, vel = render_frames(env, act, seconds, fps, a.width, a.height)
-    except Exception as exc:  # noqa: BLE001 - no working GL backend is an environment problem, one line
-        print(f"{PROG}: error: offscreen rendering failed (MUJOCO_GL={os.environ.get('MUJOCO_GL')}): "
-              f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}", file=sys.stderr)
+    except Exception as exc:  # no working GL backend is an environment problem, one line
+        print(
+            f"{PROG}: error: offscreen rendering failed (MUJOCO_GL={os.environ.get('MUJOCO_GL')}): "
+            f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}",
+            file=sys.stderr,
+        )
         return 2
     write_video(a.video, frames, fps)
-    print(f"{a.video}: {len(frames)} frames at {fps:g} fps, {seconds:g} s of command "
-          f"({a.vx:+.2f}, {a.vy:+.2f}, {a.wz:+.2f}); falls {falls}; mean (vx, vy, wz) "
-          f"({vel[0]:+.2f}, {vel[1]:+.2f}, {vel[2]:+.2f})")
+    print(
+        f"{a.video}: {len(frames)} frames at {fps:g} fps, {seconds:g} s of command "
+        f"({a.vx:+.2f}, {a.vy:+.2f}, {a.wz:+.2f}); falls {falls}; mean (vx, vy, wz) "
+        f"({vel[0]:+.2f}, {vel[1]:+.2f}, {vel[2]:+.2f})"
+    )
     return 0
 
 

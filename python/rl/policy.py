@@ -72,8 +72,9 @@ class PolicyNet(nn.Module):
     between layers of ``hidden_dims``.
     """
 
-    def __init__(self, num_obs: int, num_actions: int, hidden_dims: list[int], activation: str = "elu",
-                 eps: float = 0.01) -> None:
+    def __init__(
+        self, num_obs: int, num_actions: int, hidden_dims: list[int], activation: str = "elu", eps: float = 0.01
+    ) -> None:
         super().__init__()
         acts = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh, "selu": nn.SELU, "lrelu": nn.LeakyReLU}
         if activation not in acts:
@@ -136,9 +137,16 @@ def export_policy(actor: nn.Module, out_dir: str, metadata: dict) -> dict:
         torch.jit.save(scripted, buf)
         atomic_write_bytes(os.path.join(out_dir, FILES["torchscript"]), buf.getvalue())
         buf = io.BytesIO()
-        torch.onnx.export(net, (torch.zeros(1, num_obs),), buf, input_names=["obs"], output_names=["actions"],
-                          dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}}, opset_version=18,
-                          dynamo=False)
+        torch.onnx.export(
+            net,
+            (torch.zeros(1, num_obs),),
+            buf,
+            input_names=["obs"],
+            output_names=["actions"],
+            dynamic_axes={"obs": {0: "batch"}, "actions": {0: "batch"}},
+            opset_version=18,
+            dynamo=False,
+        )
         atomic_write_bytes(os.path.join(out_dir, FILES["onnx"]), buf.getvalue())
     meta["format"] = POLICY_FORMAT
     meta["version"] = POLICY_VERSION
@@ -228,8 +236,9 @@ def read_policy_json(policy_dir: str) -> dict:
     if meta.get("format") != POLICY_FORMAT or meta.get("version") != POLICY_VERSION:
         raise PolicyError(f"{path}: not an {POLICY_FORMAT} v{POLICY_VERSION} policy")
     files = meta.get("files")
-    if not isinstance(files, dict) or not all(isinstance(v, dict) and {"name", "sha256"} <= set(v)
-                                               for v in files.values()):
+    if not isinstance(files, dict) or not all(
+        isinstance(v, dict) and {"name", "sha256"} <= set(v) for v in files.values()
+    ):
         raise PolicyError(f"{path}: no file list with sha256 (files)")
     return meta
 
@@ -265,7 +274,7 @@ def load_torchscript(policy_dir: str) -> torch.jit.ScriptModule:
     try:
         with _quiet_legacy_export():
             return torch.jit.load(path, map_location="cpu")
-    except Exception as exc:  # noqa: BLE001 - a listed file that does not load is refused
+    except Exception as exc:  # anything unsafe or corrupt is refused
         raise PolicyError(f"{path}: cannot be loaded as TorchScript ({type(exc).__name__})") from None
 
 
@@ -288,15 +297,16 @@ def load_policy(policy_dir: str, verify_hashes: bool = True) -> Policy:
         raise PolicyError(f"{wfile} is missing")
     try:
         tensors = torch.load(wfile, map_location="cpu", weights_only=True)
-    except Exception as exc:  # noqa: BLE001 - anything unsafe or corrupt is refused
+    except Exception as exc:  # anything unsafe or corrupt is refused
         raise PolicyError(f"{wfile}: cannot be loaded as plain tensors ({exc})") from None
     if not isinstance(tensors, dict) or not all(isinstance(v, torch.Tensor) for v in tensors.values()):
         raise PolicyError(f"{wfile}: expected a dict of tensors")
     layout_size = sum(int(s) for _, s in meta["observation_layout"])
     if layout_size != int(meta["num_obs"]):
         raise PolicyError(f"{meta_path}: observation_layout adds up to {layout_size}, num_obs is {meta['num_obs']}")
-    net = PolicyNet(int(meta["num_obs"]), int(meta["num_actions"]), meta["network"]["hidden_dims"],
-                    meta["network"]["activation"])
+    net = PolicyNet(
+        int(meta["num_obs"]), int(meta["num_actions"]), meta["network"]["hidden_dims"], meta["network"]["activation"]
+    )
     _load_tensors(net, tensors)
     net.eval()
     return Policy(net=net, metadata=meta)

@@ -40,10 +40,13 @@ def main(argv=None) -> int:
     sub = p.add_subparsers(dest="cmd", required=True)
     a_ = sub.add_parser("add-clock", help="store the gait clock's frequency table in policy.json and seal it")
     a_.add_argument("policy", nargs="+", help="exported policy directories (or training runs' directories)")
-    a_.add_argument("--library", default=None, help="gait library (default: the one policy.json records, or "
-                    "the robot's bundled library when its sha256 is the recorded one)")
-    a_.add_argument("--robot", default=None, help="robot directory for the bundled library (default "
-                    "robots/humanoid23)")
+    a_.add_argument(
+        "--library",
+        default=None,
+        help="gait library (default: the one policy.json records, or "
+        "the robot's bundled library when its sha256 is the recorded one)",
+    )
+    a_.add_argument("--robot", default=None, help="robot directory for the bundled library (default robots/humanoid23)")
     a = p.parse_args(argv)
     for d in a.policy:
         d = policy_dir_of(d)
@@ -52,8 +55,11 @@ def main(argv=None) -> int:
         except (PolicyError, ValueError, OSError) as exc:
             print(f"python -m rl.policy_meta: error: {str(exc).splitlines()[0]}", file=sys.stderr)
             return 2
-        size = f"{len(clock['grid_vx'])}x{len(clock['grid_vy'])} table" if clock["kind"] == "bilinear" \
+        size = (
+            f"{len(clock['grid_vx'])}x{len(clock['grid_vy'])} table"
+            if clock["kind"] == "bilinear"
             else f"{clock['frequency']:g} Hz"
+        )
         print(f"{d}: clock {clock['kind']} ({size}); policy.json sealed")
     return 0
 

@@ -23,8 +23,21 @@ class StepQuantities:
     """
 
     #: passed in by :meth:`HumanoidEnv.step` (measured for the terminations anyway)
-    MEASURED = frozenset({"q", "dq", "lin_body", "ang_vel_body", "projected_gravity", "foot_force", "contact",
-                          "air_time", "first_contact", "terminated", "height"})
+    MEASURED = frozenset(
+        {
+            "q",
+            "dq",
+            "lin_body",
+            "ang_vel_body",
+            "projected_gravity",
+            "foot_force",
+            "contact",
+            "air_time",
+            "first_contact",
+            "terminated",
+            "height",
+        }
+    )
 
     def __init__(self, env: Any, **known) -> None:
         if set(known) != self.MEASURED:
@@ -35,8 +48,15 @@ class StepQuantities:
     @functools.cached_property
     def _reference(self):
         e = self._env
-        need = [f for t, f in (("imitation_joints", "q"), ("imitation_feet", "feet_rel_com"),
-                               ("imitation_com_vel", "com_vel")) if t in e._terms]
+        need = [
+            f
+            for t, f in (
+                ("imitation_joints", "q"),
+                ("imitation_feet", "feet_rel_com"),
+                ("imitation_com_vel", "com_vel"),
+            )
+            if t in e._terms
+        ]
         return e.library.reference(e.phase, e.commands[:, 0], e.commands[:, 1], fields=need)
 
     @functools.cached_property

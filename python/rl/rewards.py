@@ -2,7 +2,8 @@
 
 Every term returns the *unweighted* value, an (N,) floating array over the N
 environments (numpy arrays in, numpy out; torch tensors in, tensors on their device out:
-each function takes its array namespace from its inputs, :mod:`gaitopt.arrays`); the environment multiplies it by the preset's weight (and by the
+each function takes its array namespace from its inputs, :mod:`gaitopt.arrays`); the environment multiplies it by the
+preset's weight (and by the
 policy period dt, legged_gym style, see :func:`combine`).  Sign conventions:
 penalties are returned positive and get negative weights.
 

@@ -114,8 +114,9 @@ def parse_weight_spec(spec: str) -> tuple[str, tuple[float, ...]]:
             w = parse_weights([f"{term.strip()}={v}"])
         except ValueError as exc:
             msg = str(exc)
-            raise SweepError(f"--weight {spec!r}: expected TERM=V1,V2,... (numbers)"
-                             if "expected TERM=NUMBER" in msg else msg) from None
+            raise SweepError(
+                f"--weight {spec!r}: expected TERM=V1,V2,... (numbers)" if "expected TERM=NUMBER" in msg else msg
+            ) from None
         value = next(iter(w.values()))
         if not math.isfinite(value):
             raise SweepError(f"--weight {spec!r}: {v} is not a finite number")
@@ -132,8 +133,11 @@ def expand_grid(seeds, weight_specs) -> list[Point]:
     if dup:
         raise SweepError(f"--weight {dup[0]} given more than once; list its values as {dup[0]}=V1,V2,...")
     seeds = list(dict.fromkeys(int(s) for s in seeds))
-    return [Point(seed, tuple(zip(names, combo)))
-            for seed in seeds for combo in itertools.product(*(vals for _, vals in terms))]
+    return [
+        Point(seed, tuple(zip(names, combo)))
+        for seed in seeds
+        for combo in itertools.product(*(vals for _, vals in terms))
+    ]
 
 
 # ---------------------------------------------------------------------------------- run state
@@ -219,13 +223,18 @@ def train_args(preset: str, point: Point, run_dir: str, iterations: int | None, 
     return args + list(extra)
 
 
-def train_command(preset: str, point: Point, run_dir: str, iterations: int | None, extra,
-                  state: RunState) -> list[str] | None:
+def train_command(
+    preset: str, point: Point, run_dir: str, iterations: int | None, extra, state: RunState
+) -> list[str] | None:
     """The process to start for ``state`` (None: nothing to run)."""
     if state.action not in ("fresh", "resume", "export"):
         return None
-    return [sys.executable, "-m", "rl.train",
-            *train_args(preset, point, run_dir, iterations, extra, resume=state.action != "fresh")]
+    return [
+        sys.executable,
+        "-m",
+        "rl.train",
+        *train_args(preset, point, run_dir, iterations, extra, resume=state.action != "fresh"),
+    ]
 
 
 def _train_parse(args: list[str]) -> argparse.Namespace:
@@ -245,9 +254,17 @@ def _train_parse(args: list[str]) -> argparse.Namespace:
 def check_extra(preset: str, extra: list[str], swept_terms) -> None:
     """Refuse pass-through args that set what the sweep sets (abbreviations included)."""
     a = _train_parse(["--preset", preset, *extra])
-    owned = [f for f, bad in (("--preset", a.preset != preset),
-                              ("--out", a.out is not None), ("--seed", a.seed is not None),
-                              ("--iterations", a.iterations is not None), ("--resume", a.resume)) if bad]
+    owned = [
+        f
+        for f, bad in (
+            ("--preset", a.preset != preset),
+            ("--out", a.out is not None),
+            ("--seed", a.seed is not None),
+            ("--iterations", a.iterations is not None),
+            ("--resume", a.resume),
+        )
+        if bad
+    ]
     if owned:
         raise SweepError(f"{owned[0]} after -- : the sweep sets it (use the sweep's own option)")
     both = sorted(set(a.weight or {}) & set(swept_terms))
@@ -288,8 +305,14 @@ def read_walktest(run_dir: str, done: int) -> tuple[float | None, int | None]:
 
 def read_run(run_dir: str) -> dict:
     """What a run directory says about its training: iterations, wall-clock, reward, walking."""
-    out = {"iterations": 0, "wall_s": None, "mean_step_reward": None, "episode_length_s": None,
-           "walk_pass_fraction": None, "walked_at_iteration": None}
+    out = {
+        "iterations": 0,
+        "wall_s": None,
+        "mean_step_reward": None,
+        "episode_length_s": None,
+        "walk_pass_fraction": None,
+        "walked_at_iteration": None,
+    }
     try:
         ck = read_checkpoint(run_dir)
     except ValueError:
@@ -352,13 +375,24 @@ def summary_rows(points: list[Point], run_dirs: dict, states: dict, results: dic
         if status == "failed" and not note:
             note = last_log_line(d)
         wd = dict(p.weights)
-        rows.append({"run": p.name, "seed": p.seed, **{t: wd[t] for t in terms},
-                     "action": states[p.name].action, "status": status, "returncode": rc,
-                     "iterations": info["iterations"], "target_iterations": states[p.name].target,
-                     "wall_s": info["wall_s"], "mean_step_reward": info["mean_step_reward"],
-                     "episode_length_s": info["episode_length_s"],
-                     "walk_pass_fraction": info["walk_pass_fraction"],
-                     "walked_at_iteration": info["walked_at_iteration"], "note": note})
+        rows.append(
+            {
+                "run": p.name,
+                "seed": p.seed,
+                **{t: wd[t] for t in terms},
+                "action": states[p.name].action,
+                "status": status,
+                "returncode": rc,
+                "iterations": info["iterations"],
+                "target_iterations": states[p.name].target,
+                "wall_s": info["wall_s"],
+                "mean_step_reward": info["mean_step_reward"],
+                "episode_length_s": info["episode_length_s"],
+                "walk_pass_fraction": info["walk_pass_fraction"],
+                "walked_at_iteration": info["walked_at_iteration"],
+                "note": note,
+            }
+        )
     return rows
 
 
@@ -385,17 +419,35 @@ def format_wall(s: float | None) -> str:
 
 
 def markdown_table(rows: list[dict], terms: list[str]) -> str:
-    head = ["run", "seed", *terms, "this sweep", "iterations", "wall-clock", "mean step reward", "walk pass",
-            "walked at", "status"]
+    head = [
+        "run",
+        "seed",
+        *terms,
+        "this sweep",
+        "iterations",
+        "wall-clock",
+        "mean step reward",
+        "walk pass",
+        "walked at",
+        "status",
+    ]
     lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
     for r in rows:
         status = r["status"] if r["returncode"] in (None, 0) else f"{r['status']} (rc {r['returncode']})"
         if r["note"] and r["status"] not in ("done",):
             status += f": {r['note']}"
-        cells = [r["run"], str(r["seed"]), *(format_value(r[t]) for t in terms), r["action"],
-                 _cell(r["iterations"]), format_wall(r["wall_s"]),
-                 _cell(r["mean_step_reward"], "{:.4f}"), _cell(r["walk_pass_fraction"], "{:.2f}"),
-                 _cell(r["walked_at_iteration"]), status.replace("|", "/")]
+        cells = [
+            r["run"],
+            str(r["seed"]),
+            *(format_value(r[t]) for t in terms),
+            r["action"],
+            _cell(r["iterations"]),
+            format_wall(r["wall_s"]),
+            _cell(r["mean_step_reward"], "{:.4f}"),
+            _cell(r["walk_pass_fraction"], "{:.2f}"),
+            _cell(r["walked_at_iteration"]),
+            status.replace("|", "/"),
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -436,13 +488,18 @@ def parse_sweep(argv: list[str]) -> Sweep:
     extra: list[str] = []
     if "--" in argv:
         i = argv.index("--")
-        argv, extra = argv[:i], argv[i + 1:]
+        argv, extra = argv[:i], argv[i + 1 :]
     p = Parser(prog=PROG, description="Several rl.train runs (seeds x reward weights), resumable, one summary.")
     p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (as rl.train)")
     add_out(p, "sweep directory: one run directory per grid point, summary.csv", required=True)
     p.add_argument("--seeds", type=int, nargs="+", default=[1], help="seeds (default 1)")
-    p.add_argument("--weight", action="append", default=[], metavar="TERM=V1,V2,...",
-                   help="values of a reward term's weight (repeatable; the grid is the product)")
+    p.add_argument(
+        "--weight",
+        action="append",
+        default=[],
+        metavar="TERM=V1,V2,...",
+        help="values of a reward term's weight (repeatable; the grid is the product)",
+    )
     p.add_argument("--iterations", type=int, default=None, help="PPO iterations of every run (default rl.train's)")
     add_jobs(p, "concurrent trainings (default 1 on cpu, one per listed GPU)")
     p.add_argument("--workers", dest="jobs", type=int, default=None, help=argparse.SUPPRESS)  # old spelling
@@ -502,8 +559,15 @@ def _plan_and_run(sw: Sweep, out: str) -> int:
             what = shlex.join(cmds[p.name]) if p.name in cmds else st.reason or f"{st.done} iterations done"
             print(f"{p.name}: {st.action}: {what}")
         return 0
-    bar = tqdm(total=len(sw.points), initial=len(sw.points) - len(jobs), desc="sweep", unit="run",
-               disable=not sw.progress, dynamic_ncols=True, file=sys.stderr)
+    bar = tqdm(
+        total=len(sw.points),
+        initial=len(sw.points) - len(jobs),
+        desc="sweep",
+        unit="run",
+        disable=not sw.progress,
+        dynamic_ncols=True,
+        file=sys.stderr,
+    )
     failed = []
 
     def on_done(job: Job, res: dict) -> None:
@@ -512,16 +576,20 @@ def _plan_and_run(sw: Sweep, out: str) -> int:
             failed.append(job.name)
             what = "stopped" if rc in (130, 143) else "failed"
             why = res["error"] or last_log_line(job.run_dir)
-            bar.write(f"{job.name}: {what} (exit status {rc}){': ' + why if why else ''}; log {job.run_dir}/{LOG}",
-                      file=sys.stderr)
+            bar.write(
+                f"{job.name}: {what} (exit status {rc}){': ' + why if why else ''}; log {job.run_dir}/{LOG}",
+                file=sys.stderr,
+            )
         bar.update(1)
         bar.set_postfix(failed=len(failed))
 
     stopped = None
     old = None
     if threading.current_thread() is threading.main_thread():
-        def _on_term(signum, frame):  # noqa: ARG001
+
+        def _on_term(signum, frame):
             raise _Stop()
+
         old = signal.signal(signal.SIGTERM, _on_term)
     results: dict[str, dict] = {}
     try:
@@ -541,8 +609,10 @@ def _plan_and_run(sw: Sweep, out: str) -> int:
         print(f"{PROG}: stopped; run the same command again to continue", file=sys.stderr)
         return stopped
     if all(r["status"] == "done" for r in rows):
-        print(f"{PROG}: every run is done; to benchmark them (docs/benchmark-protocol.md):\n  "
-              + "\n  ".join(next_commands(out, sw.points)))
+        print(
+            f"{PROG}: every run is done; to benchmark them (docs/benchmark-protocol.md):\n  "
+            + "\n  ".join(next_commands(out, sw.points))
+        )
         return 0
     return 1
 
@@ -552,11 +622,15 @@ def next_commands(out: str, points) -> list[str]:
     of every run's policy beside the QP tracker, and for a weight sweep its trade-off table
     and figure (on the first swept term)."""
     rep = os.path.normpath(out) + "_report"
-    cmds = [f"python -m eval.benchmark --policy {os.path.join(out, '*', 'policy')} --controller qp "
-            f"--experiments push walk --jobs 2 --out {rep}"]
+    cmds = [
+        f"python -m eval.benchmark --policy {os.path.join(out, '*', 'policy')} --controller qp "
+        f"--experiments push walk --jobs 2 --out {rep}"
+    ]
     if points and points[0].weights:
-        cmds.append(f"python -m eval.tradeoff {os.path.join(rep, 'results.json')} "
-                    f"--term {points[0].weights[0][0]} --out docs/img/tradeoff")
+        cmds.append(
+            f"python -m eval.tradeoff {os.path.join(rep, 'results.json')} "
+            f"--term {points[0].weights[0][0]} --out docs/img/tradeoff"
+        )
     return cmds
 
 

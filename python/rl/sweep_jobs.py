@@ -71,12 +71,18 @@ def run_job(job: Job, devices: list[str]) -> dict:
         res["error"] = busy
         return res
     with open(os.path.join(job.run_dir, LOG), "a", encoding="utf-8") as log:
-        log.write(f"=== {time.strftime('%Y-%m-%d %H:%M:%S')} rl.sweep on {device}: "
-                  f"{shlex.join(job.command)}\n")
+        log.write(f"=== {time.strftime('%Y-%m-%d %H:%M:%S')} rl.sweep on {device}: {shlex.join(job.command)}\n")
         log.flush()
         t0 = time.perf_counter()
-        proc = subprocess.Popen(job.command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                cwd=job.cwd, env=device_env(device), preexec_fn=die_with_parent())
+        proc = subprocess.Popen(
+            job.command,
+            stdout=log,
+            stderr=subprocess.STDOUT,
+            stdin=subprocess.DEVNULL,
+            cwd=job.cwd,
+            env=device_env(device),
+            preexec_fn=die_with_parent(),
+        )
         _CHILDREN[proc.pid] = proc
         try:
             rc = proc.wait()
@@ -101,6 +107,7 @@ def die_with_parent():
         prctl(1, int(signal.SIGTERM))  # PR_SET_PDEATHSIG
         if os.getppid() != parent:  # the parent died before the guard was set
             os.kill(os.getpid(), signal.SIGTERM)
+
     return arm
 
 
@@ -112,8 +119,9 @@ def _stop_children() -> int:
     return len(_CHILDREN)
 
 
-def run_jobs(jobs: list[Job], workers: int, devices: list[str], on_done=None,
-             results: dict | None = None) -> dict[str, dict]:
+def run_jobs(
+    jobs: list[Job], workers: int, devices: list[str], on_done=None, results: dict | None = None
+) -> dict[str, dict]:
     """Run ``jobs`` on a LocalCluster of ``workers`` single-thread worker processes, at most one
     training per worker, in order; ``on_done(job, result)`` as each ends.  Returns (and fills
     ``results``) name -> :func:`run_job`'s result.  A stop (Ctrl-C, SIGTERM) sends SIGTERM to
@@ -128,8 +136,14 @@ def run_jobs(jobs: list[Job], workers: int, devices: list[str], on_done=None,
         return results
     workers = max(1, min(workers, len(jobs)))
     with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
-        cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                           dashboard_address=None, silence_logs=logging.ERROR, memory_limit=0)
+        cluster = distributed.LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+            memory_limit=0,
+        )
         client = distributed.Client(cluster)
     pending = list(jobs)
     running: dict = {}
@@ -144,9 +158,14 @@ def run_jobs(jobs: list[Job], workers: int, devices: list[str], on_done=None,
         job = running.pop(fut)
         try:
             res = fut.result()
-        except Exception as exc:  # noqa: BLE001 - a lost worker fails this run only
-            res = {"name": job.name, "returncode": None, "device": "", "elapsed_s": 0.0,
-                   "error": f"{type(exc).__name__}: {exc}".splitlines()[0]}
+        except Exception as exc:  # a lost worker fails this run only
+            res = {
+                "name": job.name,
+                "returncode": None,
+                "device": "",
+                "elapsed_s": 0.0,
+                "error": f"{type(exc).__name__}: {exc}".splitlines()[0],
+            }
         results[job.name] = res
         if on_done is not None:
             on_done(job, res)

@@ -37,8 +37,12 @@ class ObservationMirror:
         sl = layout_slices(layout)
         D = sl[layout[-1][0]].stop
         idx, sgn = np.arange(D), np.ones(D)
-        vec_signs = {"base_lin_vel": (1, -1, 1), "projected_gravity": (1, -1, 1), "base_ang_vel": (-1, 1, -1),
-                     "command": (1, -1, -1)}
+        vec_signs = {
+            "base_lin_vel": (1, -1, 1),
+            "projected_gravity": (1, -1, 1),
+            "base_ang_vel": (-1, 1, -1),
+            "command": (1, -1, -1),
+        }
         for name, s in sl.items():
             if name in vec_signs:
                 sgn[s] = vec_signs[name]
@@ -46,7 +50,7 @@ class ObservationMirror:
                 idx[s] = s.start + perm
                 sgn[s] = sign
             elif name == "clock":
-                sgn[s.start + 1:s.start + 3] = -1.0  # sin, cos of phase + 0.5
+                sgn[s.start + 1 : s.start + 3] = -1.0  # sin, cos of phase + 0.5
             else:
                 raise ValueError(f"no mirror rule for observation block {name!r}")
         self._clock = sl["clock"].start
@@ -58,8 +62,9 @@ class ObservationMirror:
         """(obs_index, obs_sign, act_index, act_sign) on ``device`` (copied there once)."""
         key = str(device)
         if key not in self._on_device:
-            self._on_device[key] = tuple(t.to(device) for t in (self.obs_index, self.obs_sign, self.act_index,
-                                                                self.act_sign))
+            self._on_device[key] = tuple(
+                t.to(device) for t in (self.obs_index, self.obs_sign, self.act_index, self.act_sign)
+            )
         return self._on_device[key]
 
     def observation(self, obs: torch.Tensor) -> torch.Tensor:

@@ -31,9 +31,24 @@ from dataclasses import replace
 
 from gaitopt.cliargs import Parser, add_jobs, add_out
 from gaitopt.provenance import git_commit, machine
-from rl.checkpoint import (CHECKPOINT, RUN_CONFIG, RunFolderError, check_out_dir, check_resume, load_checkpoint,
-                           save_checkpoint)
-from rl.config import TrainConfig, apply_preset, check_terms, check_tracking_terms, default_config, to_dict, with_overrides
+from rl.checkpoint import (
+    CHECKPOINT,
+    RUN_CONFIG,
+    RunFolderError,
+    check_out_dir,
+    check_resume,
+    load_checkpoint,
+    save_checkpoint,
+)
+from rl.config import (
+    TrainConfig,
+    apply_preset,
+    check_terms,
+    check_tracking_terms,
+    default_config,
+    to_dict,
+    with_overrides,
+)
 from rl.presets import RECIPES, PresetError, preset_names
 
 
@@ -62,7 +77,9 @@ def rsl_rl_config(cfg: TrainConfig) -> dict:
             "max_grad_norm": p.max_grad_norm,
             "schedule": p.schedule,
             "desired_kl": p.desired_kl,
-            "symmetry_cfg": None if p.symmetry == "none" else {
+            "symmetry_cfg": None
+            if p.symmetry == "none"
+            else {
                 "data_augmentation_func": augment,
                 "use_data_augmentation": p.symmetry == "augment",
                 "use_mirror_loss": p.symmetry == "loss",
@@ -100,15 +117,18 @@ def policy_metadata(env, cfg: TrainConfig, weights: dict, iteration: int, balanc
         "observation_layout": [[n, s] for n, s in env.observation_layout],
         "observation_scales": cfg.env.observation.as_dict(),
         "observation_conventions": "rl.observation.build_observation (quat wxyz; lin vel world->body; "
-                                   "ang vel body; joint pos relative to standing_q)",
+        "ang vel body; joint pos relative to standing_q)",
         "joint_names": list(rb.joint_names),
         "standing_q": [float(x) for x in rb.standing_q],
         "standing_base_height": float(rb.standing_base_height),
         "pd_gains": {"kp": [float(x) for x in rb.kp], "kd": [float(x) for x in rb.kd]},
         "torque_limit": [float(x) for x in rb.torque_limit],
         "control": {
-            "policy_hz": c.policy_hz, "pd_hz": c.pd_hz, "decimation": c.decimation,
-            "action_scale": c.action_scale, "action_clip": c.action_clip,
+            "policy_hz": c.policy_hz,
+            "pd_hz": c.pd_hz,
+            "decimation": c.decimation,
+            "action_scale": c.action_scale,
+            "action_clip": c.action_clip,
             "target": "standing_q + action_scale * clip(action, -action_clip, action_clip)",
         },
         "commands": to_dict(cfg.env.commands),
@@ -129,8 +149,14 @@ def _rng_state(env):
     return json.dumps(state) if isinstance(state, dict) else state
 
 
-def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_when_walks: bool = False,
-          max_wall_s: float | None = None, confirm_walk=None) -> dict:
+def train(
+    cfg: TrainConfig,
+    resume: bool = False,
+    progress: bool = True,
+    stop_when_walks: bool = False,
+    max_wall_s: float | None = None,
+    confirm_walk=None,
+) -> dict:
     """:func:`_train` holding the lock of ``cfg.out`` (TrainError: bad folder, held, corrupt files)."""
     from gaitopt.integrity import IntegrityError
     from gaitopt.locks import LockError, output_lock
@@ -144,8 +170,14 @@ def train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_wh
         raise TrainError(str(exc)) from None
 
 
-def _train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_when_walks: bool = False,
-           max_wall_s: float | None = None, confirm_walk=None) -> dict:
+def _train(
+    cfg: TrainConfig,
+    resume: bool = False,
+    progress: bool = True,
+    stop_when_walks: bool = False,
+    max_wall_s: float | None = None,
+    confirm_walk=None,
+) -> dict:
     """Run PPO; returns a summary dict (iterations, mean reward, out dir, policy dir, walking tests).
 
     Every ``cfg.walk_test_interval`` iterations the walking test (rl.walktest) runs on the
@@ -222,13 +254,28 @@ def _train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_w
 
     def save(it: int) -> None:
         w = wall()
-        save_checkpoint(ckpt_path, {
-            "alg": alg.save(), "iteration": it, "balancer": balancer.state_dict(),
-            "weights": dict(env.weights), "env_rng": _rng_state(env), "torch_rng": torch.get_rng_state(),
-            "command_level": env.command_level, "wall_s": w,
-        }, to_dict(cfg), iteration=it, wall_s=w)
+        save_checkpoint(
+            ckpt_path,
+            {
+                "alg": alg.save(),
+                "iteration": it,
+                "balancer": balancer.state_dict(),
+                "weights": dict(env.weights),
+                "env_rng": _rng_state(env),
+                "torch_rng": torch.get_rng_state(),
+                "command_level": env.command_level,
+                "wall_s": w,
+            },
+            to_dict(cfg),
+            iteration=it,
+            wall_s=w,
+        )
 
-    walk_test = MujocoWalkTest(cfg.env, cfg.walk_test, robot=env.robot, library=env.library) if cfg.walk_test_interval > 0 else None
+    walk_test = (
+        MujocoWalkTest(cfg.env, cfg.walk_test, robot=env.robot, library=env.library)
+        if cfg.walk_test_interval > 0
+        else None
+    )
     walk_csv = os.path.join(out, "walktest.csv")
     if resume:  # rows of iterations past the checkpoint, left by a killed sitting, are redone
         _trim_csv(walk_csv, last_iteration=start)
@@ -237,13 +284,24 @@ def _train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_w
 
     writer = SummaryWriter(os.path.join(out, "tb"), purge_step=start if resume else None)
     # one line per sitting: throughput differs between hosts, so say which one ran these iterations
-    writer.add_text("run/sitting", f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, commit "
-                    f"{git_commit() or 'unknown'}, {machine()}, from iteration {start}", start)
+    writer.add_text(
+        "run/sitting",
+        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, commit "
+        f"{git_commit() or 'unknown'}, {machine()}, from iteration {start}",
+        start,
+    )
     obs = venv.get_observations()
     alg.train_mode()
     total = cfg.iterations
-    bar = tqdm(range(start, total), initial=start, total=total, desc=f"train {cfg.env.rewards.preset}",
-               disable=not progress, dynamic_ncols=True, unit="it")
+    bar = tqdm(
+        range(start, total),
+        initial=start,
+        total=total,
+        desc=f"train {cfg.env.rewards.preset}",
+        disable=not progress,
+        dynamic_ncols=True,
+        unit="it",
+    )
     mean_reward = float("nan")
     last_pass = 0.0
     it = start - 1
@@ -251,7 +309,7 @@ def _train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_w
     # iteration, checkpoint, export, stop. A second Ctrl-C interrupts at once.
     stop = {"signal": None}
 
-    def _on_term(signum, frame):  # noqa: ARG001
+    def _on_term(signum, frame):
         stop["signal"] = signum
         if signum == signal.SIGINT:
             signal.signal(signal.SIGINT, signal.default_int_handler)
@@ -309,38 +367,55 @@ def _train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_w
                 alg.eval_mode()
                 res = walk_test.run(policy_actor(alg.get_policy()))
                 alg.train_mode()
-                row = {"iteration": it + 1, "samples": (it + 1) * steps, "wall_s": round(wall(), 1),
-                       "pass_fraction": res.pass_fraction, "walks": res.walks,
-                       **{f"pass_{i}": int(r.passed) for i, r in enumerate(res.results)},
-                       **{f"lin_err_{i}": round(r.lin_error, 3) for i, r in enumerate(res.results)},
-                       **{f"yaw_err_{i}": round(r.yaw_error, 3) for i, r in enumerate(res.results)},
-                       **{f"falls_{i}": r.falls for i, r in enumerate(res.results)}}
+                row = {
+                    "iteration": it + 1,
+                    "samples": (it + 1) * steps,
+                    "wall_s": round(wall(), 1),
+                    "pass_fraction": res.pass_fraction,
+                    "walks": res.walks,
+                    **{f"pass_{i}": int(r.passed) for i, r in enumerate(res.results)},
+                    **{f"lin_err_{i}": round(r.lin_error, 3) for i, r in enumerate(res.results)},
+                    **{f"yaw_err_{i}": round(r.yaw_error, 3) for i, r in enumerate(res.results)},
+                    **{f"falls_{i}": r.falls for i, r in enumerate(res.results)},
+                }
                 walk_results.append(row)
                 _append_csv(walk_csv, row)
                 writer.add_scalar("walktest/pass_fraction", res.pass_fraction, it)
                 writer.add_scalar("walktest/walks", float(res.walks), it)
-                bar.write(f"walking test at iteration {it + 1} ({wall() / 60:.1f} min): "
-                          f"pass {res.pass_fraction:.2f}{' - WALKS' if res.walks else ''}")
+                bar.write(
+                    f"walking test at iteration {it + 1} ({wall() / 60:.1f} min): "
+                    f"pass {res.pass_fraction:.2f}{' - WALKS' if res.walks else ''}"
+                )
                 last_pass = res.pass_fraction
                 if res.walks and walked_at is None:
                     confirmed = True
                     if confirm_walk is not None:
                         check_dir = os.path.join(out, "policy_check")
-                        export_policy(alg.get_policy(), check_dir,
-                                      policy_metadata(env, cfg, dict(env.weights), it + 1,
-                                                      balancer.state_dict() if balancer.active else None))
+                        export_policy(
+                            alg.get_policy(),
+                            check_dir,
+                            policy_metadata(
+                                env, cfg, dict(env.weights), it + 1, balancer.state_dict() if balancer.active else None
+                            ),
+                        )
                         confirmed = bool(confirm_walk(check_dir, row))
                         bar.write(f"  confirmation at iteration {it + 1}: {'walks' if confirmed else 'does not walk'}")
                     if confirmed:
                         walked_at = row
-            bar.set_postfix(rew=f"{mean_reward:.4f}", ep_s=f"{ep_len:.2f}",
-                            sps=f"{steps / max(t_collect + t_learn, 1e-9):.0f}",
-                            lvl=f"{env.command_level:.2f}",
-                            **({"walk": f"{last_pass:.2f}"} if walk_results else {}))
+            bar.set_postfix(
+                rew=f"{mean_reward:.4f}",
+                ep_s=f"{ep_len:.2f}",
+                sps=f"{steps / max(t_collect + t_learn, 1e-9):.0f}",
+                lvl=f"{env.command_level:.2f}",
+                **({"walk": f"{last_pass:.2f}"} if walk_results else {}),
+            )
             if (it + 1) % cfg.save_interval == 0:
                 save(it)
-            if stop["signal"] is not None or (stop_when_walks and walked_at is not None) \
-                    or (max_wall_s is not None and wall() >= max_wall_s):
+            if (
+                stop["signal"] is not None
+                or (stop_when_walks and walked_at is not None)
+                or (max_wall_s is not None and wall() >= max_wall_s)
+            ):
                 break
     finally:
         bar.close()
@@ -349,14 +424,20 @@ def _train(cfg: TrainConfig, resume: bool = False, progress: bool = True, stop_w
     writer.close()
     if it >= start:
         save(it)
-    meta = policy_metadata(env, cfg, dict(env.weights), it + 1,
-                           balancer.state_dict() if balancer.active else None)
+    meta = policy_metadata(env, cfg, dict(env.weights), it + 1, balancer.state_dict() if balancer.active else None)
     policy_dir = os.path.join(out, "policy")
     export_policy(alg.get_policy(), policy_dir, meta)
-    return {"iterations": it + 1, "mean_step_reward": mean_reward, "out": out, "policy": policy_dir,
-            "wall_s": wall(), "walk_tests": walk_results, "walked_at": walked_at,
-            "stopped": stop["signal"] is not None,
-            "signal": signal.Signals(stop["signal"]).name if stop["signal"] is not None else None}
+    return {
+        "iterations": it + 1,
+        "mean_step_reward": mean_reward,
+        "out": out,
+        "policy": policy_dir,
+        "wall_s": wall(),
+        "walk_tests": walk_results,
+        "walked_at": walked_at,
+        "stopped": stop["signal"] is not None,
+        "signal": signal.Signals(stop["signal"]).name if stop["signal"] is not None else None,
+    }
 
 
 def _append_csv(path: str, row: dict) -> None:
@@ -395,40 +476,83 @@ def _trim_csv(path: str, last_iteration: int) -> None:
 def parse_args(argv=None) -> argparse.Namespace:
     p = Parser(prog="python -m rl.train", description="PPO training of a humanoid walking policy.")
     p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (presets.yaml)")
-    p.add_argument("--recipe", default="fast", choices=RECIPES,
-                   help="fast (shaping terms, curriculum, 250 Hz, docs/rl.md) or paper (Tables II and III)")
-    p.add_argument("--walk-test-every", type=int, default=None,
-                   help="run the walking test every K iterations (default 50 for fast, 0 = never for paper)")
+    p.add_argument(
+        "--recipe",
+        default="fast",
+        choices=RECIPES,
+        help="fast (shaping terms, curriculum, 250 Hz, docs/rl.md) or paper (Tables II and III)",
+    )
+    p.add_argument(
+        "--walk-test-every",
+        type=int,
+        default=None,
+        help="run the walking test every K iterations (default 50 for fast, 0 = never for paper)",
+    )
     p.add_argument("--envs", type=int, default=None, help="number of parallel envs (default: fast 1024, paper 512)")
     p.add_argument("--iterations", type=int, default=None, help="PPO iterations (default 1500)")
     add_out(p, "run directory (default runs/<preset>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     p.add_argument("--seed", type=int, default=None, help="random seed (default 1; on --resume: the run's)")
-    p.add_argument("--library", default=None,
-                   help="gait library (HDF5) for gait1/gait2 (default: the robot's bundled library.h5)")
+    p.add_argument(
+        "--library", default=None, help="gait library (HDF5) for gait1/gait2 (default: the robot's bundled library.h5)"
+    )
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
-    p.add_argument("--pd-hz", type=float, default=None, choices=[1000.0, 500.0, 250.0], help="PD/physics rate [Hz] (default: fast 250, paper 1000)")
+    p.add_argument(
+        "--pd-hz",
+        type=float,
+        default=None,
+        choices=[1000.0, 500.0, 250.0],
+        help="PD/physics rate [Hz] (default: fast 250, paper 1000)",
+    )
     p.add_argument("--rsi", type=float, default=None, help="probability of reference state initialisation")
     p.add_argument("--auto-balance", action="store_true", default=None, help="adapt imitation/tracking weights")
-    p.add_argument("--balance-tracking", default=None, type=parse_tracking_terms, metavar="TERM[,TERM]",
-                   help="the tracking terms balanced against imitation (default both: "
-                        "tracking_lin_vel,tracking_ang_vel)")
+    p.add_argument(
+        "--balance-tracking",
+        default=None,
+        type=parse_tracking_terms,
+        metavar="TERM[,TERM]",
+        help="the tracking terms balanced against imitation (default both: tracking_lin_vel,tracking_ang_vel)",
+    )
     p.add_argument("--no-randomization", action="store_true", help="disable pushes and friction/mass randomisation")
-    p.add_argument("--save-interval", type=int, default=None, help="iterations between checkpoints (default: the recipe's)")
+    p.add_argument(
+        "--save-interval", type=int, default=None, help="iterations between checkpoints (default: the recipe's)"
+    )
     add_jobs(p, "MuJoCo threads (default: all CPUs)")
     p.add_argument("--threads", dest="jobs", type=int, default=None, help=argparse.SUPPRESS)  # old spelling
-    p.add_argument("--torch-threads", type=int, default=None,
-                   help="torch threads for the PPO update and inference (default: fast 2, paper 1)")
-    p.add_argument("--symmetry", default=None, choices=("none", "augment", "loss"),
-                   help="sagittal symmetry: mirrored samples (augment) or a mirror loss (default none)")
-    p.add_argument("--weight", action="append", default=None, metavar="TERM=W",
-                   help="set a reward term's weight (repeatable; on --resume the run continues with it)")
-    p.add_argument("--learning-rate", type=float, default=None,
-                   help="PPO learning rate (fixed schedule: also on --resume; default: the recipe's)")
-    p.add_argument("--backend", default=None, choices=("mujoco", "warp"),
-                   help="physics: mujoco (CPU, default) or warp (MuJoCo Warp on --device; pip install 'gaitopt[warp]')")
-    p.add_argument("--device", default=None,
-                   help="warp backend device, also PPO's: cpu, cuda, cuda:K (default: a GPU if any)")
+    p.add_argument(
+        "--torch-threads",
+        type=int,
+        default=None,
+        help="torch threads for the PPO update and inference (default: fast 2, paper 1)",
+    )
+    p.add_argument(
+        "--symmetry",
+        default=None,
+        choices=("none", "augment", "loss"),
+        help="sagittal symmetry: mirrored samples (augment) or a mirror loss (default none)",
+    )
+    p.add_argument(
+        "--weight",
+        action="append",
+        default=None,
+        metavar="TERM=W",
+        help="set a reward term's weight (repeatable; on --resume the run continues with it)",
+    )
+    p.add_argument(
+        "--learning-rate",
+        type=float,
+        default=None,
+        help="PPO learning rate (fixed schedule: also on --resume; default: the recipe's)",
+    )
+    p.add_argument(
+        "--backend",
+        default=None,
+        choices=("mujoco", "warp"),
+        help="physics: mujoco (CPU, default) or warp (MuJoCo Warp on --device; pip install 'gaitopt[warp]')",
+    )
+    p.add_argument(
+        "--device", default=None, help="warp backend device, also PPO's: cpu, cuda, cuda:K (default: a GPU if any)"
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     a = p.parse_args(argv)
     if a.device is not None and (a.backend or "mujoco") == "mujoco" and a.device != "cpu":
@@ -490,12 +614,24 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
     if a.symmetry is not None:
         cfg = replace(cfg, ppo=replace(cfg.ppo, symmetry=a.symmetry))
     cfg = with_overrides(
-        cfg, num_envs=a.envs, iterations=a.iterations, out=a.out or os.path.join("runs", a.preset), seed=a.seed,
-        library=a.library, robot_dir=a.robot, pd_hz=a.pd_hz, reference_state_init=a.rsi,
-        auto_balance=a.auto_balance, balance_tracking=a.balance_tracking,
-        randomization=False if a.no_randomization else None, save_interval=a.save_interval, sim_threads=a.jobs,
-        weights=a.weight, learning_rate=a.learning_rate,
-        backend=a.backend, device=a.device,
+        cfg,
+        num_envs=a.envs,
+        iterations=a.iterations,
+        out=a.out or os.path.join("runs", a.preset),
+        seed=a.seed,
+        library=a.library,
+        robot_dir=a.robot,
+        pd_hz=a.pd_hz,
+        reference_state_init=a.rsi,
+        auto_balance=a.auto_balance,
+        balance_tracking=a.balance_tracking,
+        randomization=False if a.no_randomization else None,
+        save_interval=a.save_interval,
+        sim_threads=a.jobs,
+        weights=a.weight,
+        learning_rate=a.learning_rate,
+        backend=a.backend,
+        device=a.device,
     )
     return cfg
 
@@ -503,7 +639,6 @@ def config_from_args(a: argparse.Namespace) -> TrainConfig:
 def main(argv=None) -> int:
     from gaitopt.gaits.library import LibraryError
     from gaitopt.robot import RobotError
-
     from rl.backend import BackendError
     from rl.env import EnvConfigError
 
@@ -522,8 +657,11 @@ def main(argv=None) -> int:
         return 2
     if summary.get("stopped"):
         sig = summary["signal"]
-        print(f"python -m rl.train: stopped by {sig} after {summary['iterations']} iterations (checkpoint "
-              f"saved, policy exported to {summary['policy']}); continue with --resume", file=sys.stderr)
+        print(
+            f"python -m rl.train: stopped by {sig} after {summary['iterations']} iterations (checkpoint "
+            f"saved, policy exported to {summary['policy']}); continue with --resume",
+            file=sys.stderr,
+        )
         return 130 if sig == "SIGINT" else 143
     r = summary["mean_step_reward"]
     last = f"mean step reward {r:.4f}" if r == r else "no new iterations (exported the checkpoint)"

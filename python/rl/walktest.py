@@ -24,8 +24,17 @@ from gaitopt.robot.rotations import heading_velocity
 from rl.config import WALK_COMMANDS, WalkTestConfig
 from rl.env import HumanoidEnv
 
-__all__ = ["WALK_COMMANDS", "WalkTestConfig", "CommandResult", "WalkTestResult", "heading_velocity", "judge",
-           "run_commands", "MujocoWalkTest", "policy_actor"]
+__all__ = [
+    "WALK_COMMANDS",
+    "WalkTestConfig",
+    "CommandResult",
+    "WalkTestResult",
+    "heading_velocity",
+    "judge",
+    "run_commands",
+    "MujocoWalkTest",
+    "policy_actor",
+]
 
 
 @dataclass
@@ -57,15 +66,16 @@ class WalkTestResult:
         lines = ["command (vx, vy, wz)   pass  falls  mean (vx, vy, wz)        |e_xy|  |e_wz|"]
         for r in self.results:
             c, m = r.command, r.mean_velocity
-            lines.append(f"({c[0]:+.1f}, {c[1]:+.1f}, {c[2]:+.1f})     {'yes' if r.passed else 'no ':>4}  "
-                         f"{r.falls}/{r.runs}    ({m[0]:+.2f}, {m[1]:+.2f}, {m[2]:+.2f})   "
-                         f"{r.lin_error:.3f}   {r.yaw_error:.3f}")
+            lines.append(
+                f"({c[0]:+.1f}, {c[1]:+.1f}, {c[2]:+.1f})     {'yes' if r.passed else 'no ':>4}  "
+                f"{r.falls}/{r.runs}    ({m[0]:+.2f}, {m[1]:+.2f}, {m[2]:+.2f})   "
+                f"{r.lin_error:.3f}   {r.yaw_error:.3f}"
+            )
         lines.append(f"pass fraction {self.pass_fraction:.2f}: {'WALKS' if self.walks else 'does not walk'}")
         return "\n".join(lines)
 
     def as_dict(self) -> dict:
-        return {"walks": self.walks, "pass_fraction": self.pass_fraction,
-                "commands": [vars(r) for r in self.results]}
+        return {"walks": self.walks, "pass_fraction": self.pass_fraction, "commands": [vars(r) for r in self.results]}
 
 
 def judge(cfg: WalkTestConfig, commands: np.ndarray, fell: np.ndarray, mean_vel: np.ndarray) -> WalkTestResult:
@@ -87,10 +97,17 @@ def judge(cfg: WalkTestConfig, commands: np.ndarray, fell: np.ndarray, mean_vel:
         falls = int(fell[rows].sum())
         # a fallen run's velocities say nothing: judged by the fall alone
         ok = falls == 0 and bool(np.all(e_xy <= cfg.lin_tol)) and bool(np.all(e_wz <= cfg.yaw_tol))
-        out.results.append(CommandResult(
-            command=tuple(float(x) for x in c), passed=ok, falls=falls, runs=int(rows.size),
-            mean_velocity=tuple(float(x) for x in mean_vel[rows].mean(axis=0)),
-            lin_error=float(e_xy.max()), yaw_error=float(e_wz.max())))
+        out.results.append(
+            CommandResult(
+                command=tuple(float(x) for x in c),
+                passed=ok,
+                falls=falls,
+                runs=int(rows.size),
+                mean_velocity=tuple(float(x) for x in mean_vel[rows].mean(axis=0)),
+                lin_error=float(e_xy.max()),
+                yaw_error=float(e_wz.max()),
+            )
+        )
     return out
 
 
@@ -112,11 +129,17 @@ class MujocoWalkTest:
     def __init__(self, env_cfg, cfg: WalkTestConfig = WalkTestConfig(), robot=None, library=None) -> None:
         self.cfg = cfg
         self.commands = run_commands(cfg)
-        term = replace(env_cfg.termination, episode_length_s=max(env_cfg.termination.episode_length_s,
-                                                                   cfg.duration_s + 1.0))
-        ecfg = replace(env_cfg, num_envs=len(self.commands), reference_state_init=0.0,
-                       randomization=replace(env_cfg.randomization, enabled=False), termination=term,
-                       commands=replace(env_cfg.commands, curriculum_start=1.0))
+        term = replace(
+            env_cfg.termination, episode_length_s=max(env_cfg.termination.episode_length_s, cfg.duration_s + 1.0)
+        )
+        ecfg = replace(
+            env_cfg,
+            num_envs=len(self.commands),
+            reference_state_init=0.0,
+            randomization=replace(env_cfg.randomization, enabled=False),
+            termination=term,
+            commands=replace(env_cfg.commands, curriculum_start=1.0),
+        )
         self.env = HumanoidEnv(ecfg, seed=0, robot=robot, library=library)
 
     def run(self, act: Callable[[np.ndarray], np.ndarray]) -> WalkTestResult:
@@ -135,8 +158,9 @@ class MujocoWalkTest:
             obs = res.obs
             fell |= res.done & ~res.time_out
             if k >= first:
-                vel_sum += heading_velocity(env._qpos[:, o + 3:o + 7], env._qvel[:, v:v + 3],
-                                            env._qvel[:, v + 3:v + 6])
+                vel_sum += heading_velocity(
+                    env._qpos[:, o + 3 : o + 7], env._qvel[:, v : v + 3], env._qvel[:, v + 3 : v + 6]
+                )
         env.hold_commands(None)
         return judge(cfg, self.commands, fell, vel_sum / max(steps - first, 1))
 
@@ -174,16 +198,29 @@ def env_config_for_policy(meta: dict, robot_dir: str | None = None, library: str
 
     base = apply_preset(default_config("paper"), "gait3").env  # rewards are not judged here
     c = meta["control"]
-    control = replace(base.control, policy_hz=float(c["policy_hz"]), pd_hz=float(c["pd_hz"]),
-                      action_scale=float(c["action_scale"]), action_clip=float(c["action_clip"]))
-    lib = library if library else (recorded_library(meta.get("library"), robot_dir)
-                                   if meta.get("gait_frequency") == "library" else None)
+    control = replace(
+        base.control,
+        policy_hz=float(c["policy_hz"]),
+        pd_hz=float(c["pd_hz"]),
+        action_scale=float(c["action_scale"]),
+        action_clip=float(c["action_clip"]),
+    )
+    lib = (
+        library
+        if library
+        else (recorded_library(meta.get("library"), robot_dir) if meta.get("gait_frequency") == "library" else None)
+    )
     commands = base.commands
     if meta.get("gait_frequency") not in (None, "library"):
         commands = replace(commands, default_gait_frequency=float(meta["gait_frequency"]))
-    return replace(base, control=control, commands=commands, library=lib,
-                   robot_dir=robot_dir or base.robot_dir,
-                   observation=ObservationScales(**meta.get("observation_scales", {})))
+    return replace(
+        base,
+        control=control,
+        commands=commands,
+        library=lib,
+        robot_dir=robot_dir or base.robot_dir,
+        observation=ObservationScales(**meta.get("observation_scales", {})),
+    )
 
 
 def main(argv=None) -> int:
@@ -194,8 +231,11 @@ def main(argv=None) -> int:
     from gaitopt.cliargs import Parser
 
     p = Parser(prog="python -m rl.walktest", description="The walking test in MuJoCo.")
-    p.add_argument("--policy", required=True, help="exported policy directory (policy.json, actor.pt) or a "
-                   "training run's directory (its policy/)")
+    p.add_argument(
+        "--policy",
+        required=True,
+        help="exported policy directory (policy.json, actor.pt) or a training run's directory (its policy/)",
+    )
     p.add_argument("--robot", default=None, help="robot directory (default robots/humanoid23)")
     p.add_argument("--library", default=None, help="gait library for the clock (default: policy.json's)")
     p.add_argument("--json", default=None, help="write the result as JSON here")

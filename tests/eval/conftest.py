@@ -5,8 +5,7 @@ import sys
 
 import pytest
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                                "python"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "python"))
 
 
 @pytest.fixture(scope="package")
@@ -30,14 +29,19 @@ def policy_metadata(robot, hidden=(16,)):
 
     lay = observation_layout(robot.nu)
     return {
-        "preset": "test", "num_obs": observation_size(lay), "num_actions": robot.nu,
+        "preset": "test",
+        "num_obs": observation_size(lay),
+        "num_actions": robot.nu,
         "observation_layout": [[n, s] for n, s in lay],
         "observation_scales": {"lin_vel": 2.0, "ang_vel": 0.25, "joint_pos": 1.0, "joint_vel": 0.05, "clip": 100.0},
-        "joint_names": list(robot.joint_names), "standing_q": [float(x) for x in robot.standing_q],
+        "joint_names": list(robot.joint_names),
+        "standing_q": [float(x) for x in robot.standing_q],
         "pd_gains": {"kp": [float(x) for x in robot.kp], "kd": [float(x) for x in robot.kd]},
         "torque_limit": [float(x) for x in robot.torque_limit],
         "control": {"policy_hz": 50, "pd_hz": 1000, "decimation": 20, "action_scale": 0.25, "action_clip": 100.0},
-        "gait_frequency": 1.0, "library": None, "robot": {"name": robot.name, "model_hash": robot.model_hash},
+        "gait_frequency": 1.0,
+        "library": None,
+        "robot": {"name": robot.name, "model_hash": robot.model_hash},
         "network": {"hidden_dims": list(hidden), "activation": "elu"},
     }
 

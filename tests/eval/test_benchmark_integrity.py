@@ -82,8 +82,10 @@ def test_a_finished_folder_is_left_as_it_is_unless_forced(finished, tmp_path, mo
     # --force: everything runs again, the old run's files (a video of another controller) are gone
     (out / "video_gait9.gif").write_bytes(b"GIF89a old")
     assert benchmark.main(_args(out, "--resume", "--force")) == 0
-    assert f"--force: removed {len(before) + 1} file(s) of the earlier benchmark in {out} (results.json, " \
+    assert (
+        f"--force: removed {len(before) + 1} file(s) of the earlier benchmark in {out} (results.json, "
         in capsys.readouterr().err
+    )
     assert calls == list(range(10)) and not (out / "video_gait9.gif").exists()
     assert _records(out / "results.json") == _records(finished / "results.json")
     assert set(_files(out)) == set(before)
@@ -106,8 +108,9 @@ def test_leftovers_and_bad_output_paths_are_refused_before_any_work(tmp_path, mo
     taken = tmp_path / "taken"
     (taken / "push.png").mkdir(parents=True)
     cases.append((_args(taken, "--force"), "push.png: is a directory; the benchmark writes its push figure there"))
-    cases.append((_args(tmp_path / "new", "--results-md", str(tmp_path / "new" / "index.html")),
-                  "would both be written to"))
+    cases.append(
+        (_args(tmp_path / "new", "--results-md", str(tmp_path / "new" / "index.html")), "would both be written to")
+    )
     for args, msg in cases:
         capsys.readouterr()
         assert benchmark.main(args) == 2, args
@@ -153,8 +156,12 @@ def _alive(procs: dict[int, str]) -> list[int]:
 def test_kill9_leaves_no_worker_and_resume_of_the_moved_folder_gives_the_same_trials(finished, tmp_path, capsys):
     out = tmp_path / "killed"
     env = dict(os.environ, PYTHONPATH=PYTHON)
-    with subprocess.Popen([sys.executable, "-m", "eval.benchmark", *_args(out, jobs=2)], env=env,
-                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL) as p:
+    with subprocess.Popen(
+        [sys.executable, "-m", "eval.benchmark", *_args(out, jobs=2)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    ) as p:
         journal = out / benchmark.JOURNAL
         deadline = time.time() + 90
         while time.time() < deadline and p.poll() is None:
@@ -230,13 +237,16 @@ def test_a_moved_folder_resumes_with_its_video_where_it_lies_now(tmp_path, monke
     assert f"resuming: 1 of 2 trials recorded in {moved / benchmark.JOURNAL}\n" in err, err
     assert calls == [1]  # only the walk
     video = json.loads((moved / "results.json").read_text())["trials"][0]
-    assert video["experiment"] == "video" and video["result"]["path"] == video["params"]["path"] == \
-        str(moved / "video_stand.gif")
+    assert video["experiment"] == "video" and video["result"]["path"] == video["params"]["path"] == str(
+        moved / "video_stand.gif"
+    )
     assert (moved / "video_stand.gif").read_bytes() == gif and not out.exists()
     calls.clear()
     assert benchmark.main([*args, "--resume", "--out", str(lost)]) == 0
-    assert f"{lost / 'video_stand.gif'}: the video recorded in {lost / benchmark.JOURNAL} is missing; it is made " \
+    assert (
+        f"{lost / 'video_stand.gif'}: the video recorded in {lost / benchmark.JOURNAL} is missing; it is made "
         "again" in capsys.readouterr().err
+    )
     assert calls == [0, 1] and (lost / "video_stand.gif").is_file()  # the video and the walk (never made)
 
 
@@ -250,8 +260,10 @@ def test_a_corrupted_journal_or_results_json_is_refused_naming_where(finished, t
     # the journal of another plan: refused, naming what changed, nothing touched
     assert benchmark.main(_args(out, "--resume", "--push-trials", "2")) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and \
-        f"{journal} was recorded for another plan of trials: options differ: push_trials 3 -> 2" in err, err
+    assert (
+        len(err.splitlines()) == 1
+        and f"{journal} was recorded for another plan of trials: options differ: push_trials 3 -> 2" in err
+    ), err
     assert _files(out) == before
     line = bytearray(lines[2])
     i = line.index(b'"seed":') + len(b'"seed":')
@@ -275,8 +287,12 @@ def test_a_corrupted_journal_or_results_json_is_refused_naming_where(finished, t
     assert benchmark.main(_args(tmp_path / "r", "--reuse", str(bad))) == 2
     err = capsys.readouterr().err
     assert f"{bad}: content does not match its hash" in err and err.count("\n") == 1
-    r = subprocess.run([sys.executable, "-m", "eval.report", str(bad), "--html", str(tmp_path / "i.html")],
-                       env=dict(os.environ, PYTHONPATH=PYTHON), capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "eval.report", str(bad), "--html", str(tmp_path / "i.html")],
+        env=dict(os.environ, PYTHONPATH=PYTHON),
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and "content does not match its hash" in r.stderr and r.stderr.count("\n") == 1
     from eval.report import load_results
 

@@ -25,7 +25,7 @@ def test_tables_are_package_data_of_eval():
 
 def test_one_copy_no_machine_paths():
     code = inspect.getsource(paper)
-    assert "/work/" not in code and "shared/paper/tables.yaml\")" not in code
+    assert "/work/" not in code and 'shared/paper/tables.yaml")' not in code
     assert "0.91" not in code and "[58, 22, 52]" not in code  # no transcription of the tables in code
 
 

@@ -40,13 +40,22 @@ def test_observation_pybullet_equals_mujoco(sim, robot):
         sim.set_state(pos, quat, q, dq, v, w)
         obs_pb = observation_from_state(sim.state(with_com=False), cmd, phase, prev, robot.standing_q, scales)
         # MuJoCo: freejoint qpos [pos, quat wxyz], qvel [lin vel world, ang vel body]
-        d.qpos[qa:qa + 7] = np.concatenate([pos, quat])
-        d.qvel[va:va + 6] = np.concatenate([v, w])
+        d.qpos[qa : qa + 7] = np.concatenate([pos, quat])
+        d.qvel[va : va + 6] = np.concatenate([v, w])
         d.qpos[jadr], d.qvel[vadr] = q, dq
         mujoco.mj_forward(m, d)
-        obs_mj = build_observation(d.qpos[None, qa + 3:qa + 7], d.qvel[None, va:va + 3], d.qvel[None, va + 3:va + 6],
-                                   d.qpos[jadr][None], d.qvel[vadr][None], cmd[None], np.array([phase]), prev[None],
-                                   robot.standing_q, scales)[0]
+        obs_mj = build_observation(
+            d.qpos[None, qa + 3 : qa + 7],
+            d.qvel[None, va : va + 3],
+            d.qvel[None, va + 3 : va + 6],
+            d.qpos[jadr][None],
+            d.qvel[vadr][None],
+            cmd[None],
+            np.array([phase]),
+            prev[None],
+            robot.standing_q,
+            scales,
+        )[0]
         np.testing.assert_allclose(obs_pb, obs_mj, atol=1e-6, rtol=0)
 
 
@@ -59,14 +68,20 @@ def _mutated(src, tmp_path, name, fn):
     return str(dst)
 
 
-@pytest.mark.parametrize("name,fn,msg", [
-    ("hash", lambda m: m["robot"].update(model_hash="0" * 64), "robot hash mismatch"),
-    ("order", lambda m: m["joint_names"].reverse(), "joint order mismatch"),
-    ("obs", lambda m: (m.update(num_obs=m["num_obs"] + 1), m["observation_layout"].append(["extra", 1])),
-     "observation size/layout mismatch"),
-    ("pd", lambda m: m["control"].update(pd_hz=0), "PD rate mismatch"),
-    ("rate", lambda m: m["control"].update(policy_hz=33), "does not divide"),
-])
+@pytest.mark.parametrize(
+    "name,fn,msg",
+    [
+        ("hash", lambda m: m["robot"].update(model_hash="0" * 64), "robot hash mismatch"),
+        ("order", lambda m: m["joint_names"].reverse(), "joint order mismatch"),
+        (
+            "obs",
+            lambda m: (m.update(num_obs=m["num_obs"] + 1), m["observation_layout"].append(["extra", 1])),
+            "observation size/layout mismatch",
+        ),
+        ("pd", lambda m: m["control"].update(pd_hz=0), "PD rate mismatch"),
+        ("rate", lambda m: m["control"].update(policy_hz=33), "does not divide"),
+    ],
+)
 def test_metadata_mismatch_refused(zero_policy, robot, tmp_path, name, fn, msg):
     bad = _mutated(zero_policy, tmp_path, name, fn)
     with pytest.raises(EvalError) as ei:
@@ -83,14 +98,17 @@ def test_zero_policy_holds_stance(zero_policy, robot, sim):
         log = run_episode(sim, ctrl, lambda t: np.zeros(3), 1.0)
         assert not np.isfinite(log["fall_time"])
         assert np.allclose(log["phase"][:3], [0.0, 0.02, 0.04])  # 1 Hz clock at 50 Hz
-    st = RobotState(0.0, np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3), robot.standing_q, np.zeros(robot.nu))
+    st = RobotState(
+        0.0, np.zeros(3), np.array([1.0, 0, 0, 0]), np.zeros(3), np.zeros(3), robot.standing_q, np.zeros(robot.nu)
+    )
     assert ctrl.observe(st, np.zeros(3)).shape == (ctrl.meta["num_obs"],)
 
 
 def _cli(*args):
     env = dict(os.environ, PYTHONPATH=os.path.join(os.path.dirname(__file__), "..", "..", "python"))
-    return subprocess.run([sys.executable, "-m", "eval.benchmark", *args], capture_output=True, text=True, env=env,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "eval.benchmark", *args], capture_output=True, text=True, env=env, timeout=120
+    )
 
 
 def test_cli_bad_input_exit_2(tmp_path, zero_policy):
@@ -105,8 +123,20 @@ def test_cli_bad_input_exit_2(tmp_path, zero_policy):
 
 def test_cli_tiny_run(tmp_path):
     out = tmp_path / "rep"
-    r = _cli("--controller", "stand", "--quick", "--experiments", "push,walk", "--push-trials", "1", "--jobs", "1",
-             "--no-progress", "--out", str(out))
+    r = _cli(
+        "--controller",
+        "stand",
+        "--quick",
+        "--experiments",
+        "push,walk",
+        "--push-trials",
+        "1",
+        "--jobs",
+        "1",
+        "--no-progress",
+        "--out",
+        str(out),
+    )
     assert r.returncode == 0, r.stderr
     res = json.loads((out / "results.json").read_text())
     assert res["summary"]["push"]["stand"]["linear"]["n"] == 1
@@ -180,12 +210,27 @@ def test_corrupt_policy_file_is_refused_by_every_backend(zero_policy, robot, tmp
 def test_corrupt_policy_ts_refused_by_eval_walktest_and_benchmark(zero_policy, tmp_path):
     d = _flipped(zero_policy, tmp_path, "policy.ts")
     env = dict(os.environ, PYTHONPATH=os.path.join(os.path.dirname(__file__), "..", "..", "python"))
-    r = subprocess.run([sys.executable, "-m", "eval.walktest", "--policy", str(d)], capture_output=True, text=True,
-                       env=env, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "eval.walktest", "--policy", str(d)],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 2 and r.stdout == "" and len(r.stderr.strip().splitlines()) == 1
     assert f"{d / 'policy.ts'}: sha256 differs from the one in {d / 'policy.json'}" in r.stderr
-    r = _cli("--policy", str(d), "--runtime", "torchscript", "--quick", "--experiments", "walk", "--no-progress",
-             "--out", str(tmp_path / "rep"))
+    r = _cli(
+        "--policy",
+        str(d),
+        "--runtime",
+        "torchscript",
+        "--quick",
+        "--experiments",
+        "walk",
+        "--no-progress",
+        "--out",
+        str(tmp_path / "rep"),
+    )
     assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert f"{d / 'policy.ts'}: sha256 differs" in r.stderr
     assert not (tmp_path / "rep" / "results.json").exists()
@@ -202,8 +247,10 @@ def test_edited_policy_json_is_refused(zero_policy, robot, tmp_path):
     for load in (read_metadata, lambda d: PolicyController(d, robot)):
         with pytest.raises(EvalError) as ei:
             load(str(dst))
-        assert str(ei.value) == f"policy {str(dst)!r}: {dst / 'policy.json'}: content does not match its hash " \
-                                "(edited or corrupted)"
+        assert (
+            str(ei.value) == f"policy {str(dst)!r}: {dst / 'policy.json'}: content does not match its hash "
+            "(edited or corrupted)"
+        )
 
 
 def test_eval_walktest_output_is_checked_before_the_test_runs(zero_policy, tmp_path, capsys):
@@ -211,5 +258,7 @@ def test_eval_walktest_output_is_checked_before_the_test_runs(zero_policy, tmp_p
 
     assert walktest_main(["--policy", zero_policy, "--json", str(tmp_path)]) == 2
     cap = capsys.readouterr()
-    assert cap.out == "" and cap.err.strip() == f"python -m eval.walktest: error: --json {tmp_path} is a directory; " \
-                                                "give a file name"
+    assert (
+        cap.out == ""
+        and cap.err.strip() == f"python -m eval.walktest: error: --json {tmp_path} is a directory; give a file name"
+    )

@@ -8,9 +8,24 @@ from eval.experiments import common, push
 
 
 def _trial(J, L=(0.0, 0.0, 0.0), u_phase=0.3):
-    return {"id": 0, "experiment": "push", "controller": "stand", "seed": 0, "robot_dir": None, "library": None,
-            "backend": "weights", "params": {"kind": "linear", "J": list(J), "L": list(L), "u_phase": u_phase,
-                                             "settle": 0.5, "observe": 1.0, "duration": push.DURATION}}
+    return {
+        "id": 0,
+        "experiment": "push",
+        "controller": "stand",
+        "seed": 0,
+        "robot_dir": None,
+        "library": None,
+        "backend": "weights",
+        "params": {
+            "kind": "linear",
+            "J": list(J),
+            "L": list(L),
+            "u_phase": u_phase,
+            "settle": 0.5,
+            "observe": 1.0,
+            "duration": push.DURATION,
+        },
+    }
 
 
 @pytest.mark.parametrize("J, recovers", [((4.0, 0.0, 0.0), True), ((0.0, 60.0, 0.0), False)])

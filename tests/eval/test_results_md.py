@@ -5,7 +5,6 @@ tests/eval/data/results_quick.json is a trimmed copy of a real ``--quick`` run (
 yaw traces dropped, trial values rounded to 6 digits; summaries untouched).
 """
 
-import copy
 import json
 import os
 import re
@@ -36,7 +35,7 @@ def _row(md: str, section: str, *first_cells: str) -> list[str]:
     body = md.split("\n## " + section, 1)[1].split("\n## ", 1)[0]
     for line in body.splitlines():
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if line.startswith("|") and cells[:len(first_cells)] == list(first_cells):
+        if line.startswith("|") and cells[: len(first_cells)] == list(first_cells):
             return cells
     raise AssertionError(f"no row {first_cells} in section {section!r}")
 
@@ -47,8 +46,16 @@ def _row(md: str, section: str, *first_cells: str) -> list[str]:
 def _push(k, n=100):
     from eval.stats import wilson_interval
 
-    return {"n": n, "recovered": k, "rate": k / n, "wilson95": list(wilson_interval(k, n)), "errors": 0,
-            "fell_before_push": 0, "x50": {"x50": None, "note": "n/a"}, "x_unit": "N s"}
+    return {
+        "n": n,
+        "recovered": k,
+        "rate": k / n,
+        "wilson95": list(wilson_interval(k, n)),
+        "errors": 0,
+        "fell_before_push": 0,
+        "x50": {"x50": None, "note": "n/a"},
+        "x_unit": "N s",
+    }
 
 
 def make_res(push=None, cet=None, ref=None, osc=None):
@@ -65,25 +72,68 @@ def make_res(push=None, cet=None, ref=None, osc=None):
             S["push"][c] = {kind: _push(k) for kind, k in zip(rm.KINDS, push[g])}
         ce, rf = (cet or {}).get(g, []), (ref or {}).get(g, [])
         for i in range(max(len(ce), len(rf))):
-            trials.append({"experiment": "walk", "controller": c, "params": {"vx": 0.5},
-                           "result": {"fell": False, "C_et": ce[i] if i < len(ce) else None, "C_mt": 0.1,
-                                      "naturalness": {"ref_rmse": rf[i] if i < len(rf) else None}}})
+            trials.append(
+                {
+                    "experiment": "walk",
+                    "controller": c,
+                    "params": {"vx": 0.5},
+                    "result": {
+                        "fell": False,
+                        "C_et": ce[i] if i < len(ce) else None,
+                        "C_mt": 0.1,
+                        "naturalness": {"ref_rmse": rf[i] if i < len(rf) else None},
+                    },
+                }
+            )
         n = max(len(ce), len(rf))
-        S["walk"][c] = {"by_speed": {"0.50": {"n": n, "falls": 0, "C_et": sum(ce) / len(ce) if ce else None,
-                                              "C_mt": 0.1, "naturalness": {"ref_rmse": rf[0] if rf else None}}},
-                        "C_et": None, "C_mt": None}
+        S["walk"][c] = {
+            "by_speed": {
+                "0.50": {
+                    "n": n,
+                    "falls": 0,
+                    "C_et": sum(ce) / len(ce) if ce else None,
+                    "C_mt": 0.1,
+                    "naturalness": {"ref_rmse": rf[0] if rf else None},
+                }
+            },
+            "C_et": None,
+            "C_mt": None,
+        }
         for v in (osc or {}).get(g, []):
-            trials.append({"experiment": "velocity_step", "controller": c, "params": {},
-                           "result": {"fell": False, "metrics": {"oscillation_amplitude": v}}})
+            trials.append(
+                {
+                    "experiment": "velocity_step",
+                    "controller": c,
+                    "params": {},
+                    "result": {"fell": False, "metrics": {"oscillation_amplitude": v}},
+                }
+            )
         S["velocity_step"][c] = {"n": len((osc or {}).get(g, [])), "falls": 0, "oscillation_amplitude": None}
     S["walk"]["qp"] = {"by_speed": {"0.50": {"n": 1, "falls": 1, "C_et": None, "C_mt": None}}, "C_et": None}
     S["velocity_step"]["qp"] = {"n": 1, "falls": 1}
     from eval.paper import paper_results
 
-    return {"meta": {"controllers": ctrls, "labels": labels, "quick": False, "seed": 3, "n_trials": len(trials),
-                     "errors": 0, "wall_s": 12.0, "jobs": 2, "robot": "humanoid23", "robot_hash": "ab" * 32,
-                     "library": "lib.h5", "paper_source": "test", "command": "python -m eval.benchmark --seed 3"},
-            "paper": paper_results()[0], "summary": S, "ratings": None, "trials": trials}
+    return {
+        "meta": {
+            "controllers": ctrls,
+            "labels": labels,
+            "quick": False,
+            "seed": 3,
+            "n_trials": len(trials),
+            "errors": 0,
+            "wall_s": 12.0,
+            "jobs": 2,
+            "robot": "humanoid23",
+            "robot_hash": "ab" * 32,
+            "library": "lib.h5",
+            "paper_source": "test",
+            "command": "python -m eval.benchmark --seed 3",
+        },
+        "paper": paper_results()[0],
+        "summary": S,
+        "ratings": None,
+        "trials": trials,
+    }
 
 
 def verdicts(res):
@@ -135,13 +185,15 @@ def test_cot_naturalness_oscillation_verdicts_from_per_trial_intervals():
 
 def test_t_interval():
     m, ci = rm.t_interval([1.0, 2.0, 3.0])
-    assert m == 2.0 and ci == pytest.approx((2 - 4.302653 / 3 ** 0.5, 2 + 4.302653 / 3 ** 0.5), rel=1e-6)
+    assert m == 2.0 and ci == pytest.approx((2 - 4.302653 / 3**0.5, 2 + 4.302653 / 3**0.5), rel=1e-6)
     assert rm.t_interval([1.0]) == (1.0, None) and rm.t_interval([]) == (None, None)
 
 
 def test_markdown_paper_numbers_next_to_ours_and_verdicts(tmp_path):
-    res = make_res(push={"gait3": (95, 50, 5), "gait2": (50, 55, 95)},
-                   cet={"gait2": [0.50, 0.51, 0.52], "gait3": [0.90, 0.91, 0.92]})
+    res = make_res(
+        push={"gait3": (95, 50, 5), "gait2": (50, 55, 95)},
+        cet={"gait2": [0.50, 0.51, 0.52], "gait3": [0.90, 0.91, 0.92]},
+    )
     out = tmp_path / "results.md"
     rm.build_markdown(res, {}, str(out), str(tmp_path))
     md = out.read_text()
@@ -167,8 +219,13 @@ def test_markdown_on_the_quick_run(tmp_path):
     assert _row(md, "3. Maximum yaw rate", "gait2")[1:] == ["3.33", "left 3.33", "2.10"]
     assert _row(md, "3. Maximum yaw rate", "gait3")[3] == "3.00"
     assert _row(md, "3. Maximum yaw rate", "qp (model-based baseline)")[1] == "1.03"
-    assert _row(md, "4. Push recovery", "gait3", "linear")[2:7] == ["7/10", "70", "[40, 89]",
-                                                                    "38.7 N s [22.9, 149.3]", "58"]
+    assert _row(md, "4. Push recovery", "gait3", "linear")[2:7] == [
+        "7/10",
+        "70",
+        "[40, 89]",
+        "38.7 N s [22.9, 149.3]",
+        "58",
+    ]
     assert _row(md, "5. Cost of transport", "gait2")[2:6] == ["0.29 (n = 1)", "0.16 (n = 1)", "0.54", "0.35"]
     assert _row(md, "1. Velocity step", "gait3")[1:6] == ["0.58", "0.64", "0.002", "0.065", "0/1"]
     assert _row(md, "1. Velocity step", "qp (model-based baseline)")[5] == "1/1"
@@ -176,8 +233,15 @@ def test_markdown_on_the_quick_run(tmp_path):
     assert _row(md, "6. Naturalness", "gait2", "0.50")[2] == "0.088"
     assert _row(md, "7. User study", "gait1")[1:] == ["4.0", "3.6", "–", "–"]
     for name in ("robustness (linear push)", "cost of transport", "naturalness"):
-        assert _row(md, "The paper's orderings", name, "gait2 > gait1" if "robust" in name else
-                    "gait2 <= gait1" if "cost" in name else "gait1 <= gait2")[3] == "not measured"
+        assert (
+            _row(
+                md,
+                "The paper's orderings",
+                name,
+                "gait2 > gait1" if "robust" in name else "gait2 <= gait1" if "cost" in name else "gait1 <= gait2",
+            )[3]
+            == "not measured"
+        )
     # gait3 70 % [40, 89] vs gait2 100 % [72, 100]: overlapping
     assert _row(md, "The paper's orderings", "robustness (linear push)", "gait3 > gait2")[3] == "not resolved"
     assert "quick (reduced trial counts)" in md and "not recorded by this run" in md
@@ -185,8 +249,10 @@ def test_markdown_on_the_quick_run(tmp_path):
 
 def test_ratings_are_shown_next_to_the_paper(tmp_path):
     res = quick()
-    res["ratings"] = {"naturalness": {"gait2": {"median": 3.0, "n": 7}},
-                      "coordination": {"gait2": {"median": 4.0, "n": 7}}}
+    res["ratings"] = {
+        "naturalness": {"gait2": {"median": 3.0, "n": 7}},
+        "coordination": {"gait2": {"median": 4.0, "n": 7}},
+    }
     rm.build_markdown(res, {}, str(tmp_path / "r.md"), str(tmp_path))
     md = (tmp_path / "r.md").read_text()
     assert _row(md, "7. User study", "gait2")[1:] == ["3.6", "3.4", "3.0 (n = 7)", "4.0 (n = 7)"]
@@ -225,10 +291,12 @@ def test_images_copied_and_links_resolve(tmp_path):
 def test_cli_bad_input_one_line_exit_2(tmp_path):
     (tmp_path / "x.json").write_text('{"meta": {}}')
     (tmp_path / "junk.json").write_text("not json")
-    for args, msg in (([str(tmp_path / "missing.json")], "no such file"),
-                      ([str(tmp_path / "x.json")], "not a results.json"),
-                      ([str(tmp_path / "junk.json")], "not a results.json"),
-                      ([], "required")):
+    for args, msg in (
+        ([str(tmp_path / "missing.json")], "no such file"),
+        ([str(tmp_path / "x.json")], "not a results.json"),
+        ([str(tmp_path / "junk.json")], "not a results.json"),
+        ([], "required"),
+    ):
         r = _cli("eval.report", *args)
         assert r.returncode == 2, r
         assert r.stderr.strip().count("\n") == 0 and "error:" in r.stderr and msg in r.stderr, r.stderr
@@ -257,8 +325,21 @@ def test_benchmark_records_its_command_and_writes_results_md(tmp_path):
     a = parse_args(["--controller", "stand", "--out", "o u t"])
     assert a.command == "python -m eval.benchmark --controller stand --out 'o u t'" and a.results_md is None
     md = tmp_path / "docs" / "results.md"
-    r = _cli("eval.benchmark", "--controller", "stand", "--quick", "--experiments", "velocity_step", "--jobs", "1",
-             "--no-progress", "--out", str(tmp_path / "rep"), "--results-md", str(md))
+    r = _cli(
+        "eval.benchmark",
+        "--controller",
+        "stand",
+        "--quick",
+        "--experiments",
+        "velocity_step",
+        "--jobs",
+        "1",
+        "--no-progress",
+        "--out",
+        str(tmp_path / "rep"),
+        "--results-md",
+        str(md),
+    )
     assert r.returncode == 0, r.stderr
     meta = json.loads((tmp_path / "rep" / "results.json").read_text())["meta"]
     assert meta["command"].startswith("python -m eval.benchmark --controller stand") and meta["date"]
@@ -312,9 +393,14 @@ def test_rebuilt_report_finds_the_rating_page_where_the_videos_are(tmp_path):
 def test_header_names_only_commits_that_exist(tmp_path):
     # results.json keeps gaitopt.provenance's short form; the generated doc says it in words
     res = make_res(push={"gait3": (95, 50, 5), "gait2": (50, 55, 95), "gait1": (5, 45, 50)})
-    res["meta"].update(commit="cdb1e2a+changes", paper_source="docs/paper/tables.yaml",
-                       sittings=[{"start": "2026-12-23T23:44:56Z", "commit": "cdb1e2a"},
-                                 {"start": "2026-12-24T00:01:00Z", "commit": "0a805f0+changes"}])
+    res["meta"].update(
+        commit="cdb1e2a+changes",
+        paper_source="docs/paper/tables.yaml",
+        sittings=[
+            {"start": "2026-12-23T23:44:56Z", "commit": "cdb1e2a"},
+            {"start": "2026-12-24T00:01:00Z", "commit": "0a805f0+changes"},
+        ],
+    )
     out = tmp_path / "results.md"
     rm.build_markdown(res, {}, str(out), str(tmp_path))
     head = out.read_text().split("\n## ", 1)[0]

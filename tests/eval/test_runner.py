@@ -21,6 +21,7 @@ def _fake(calls, fail=()):
         else:
             out["result"] = {"value": 10 * trial["id"]}
         return out
+
     return run
 
 
@@ -73,8 +74,9 @@ def test_journal_of_another_plan_is_refused_saying_what_changed(tmp_path):
     with pytest.raises(JournalError, match="not a trial journal"):
         TrialJournal(str(tmp_path / "junk.jsonl"), trials).load()
     # a journal of the version before content hashes: refused, not trusted
-    (tmp_path / "v1.jsonl").write_text(json.dumps({"format": "eval-trial-journal", "version": 1,
-                                                   "fingerprint": "f", "trials": 5}) + "\n")
+    (tmp_path / "v1.jsonl").write_text(
+        json.dumps({"format": "eval-trial-journal", "version": 1, "fingerprint": "f", "trials": 5}) + "\n"
+    )
     with pytest.raises(JournalError, match="older version .*no content hashes"):
         TrialJournal(str(tmp_path / "v1.jsonl"), trials).load()
 
@@ -102,8 +104,20 @@ def test_killed_benchmark_resumes(tmp_path, monkeypatch, capsys):
     from eval import benchmark
 
     out = tmp_path / "rep"
-    args = ["--controller", "stand", "--quick", "--experiments", "push,walk", "--push-trials", "1", "--jobs", "1",
-            "--no-progress", "--out", str(out)]
+    args = [
+        "--controller",
+        "stand",
+        "--quick",
+        "--experiments",
+        "push,walk",
+        "--push-trials",
+        "1",
+        "--jobs",
+        "1",
+        "--no-progress",
+        "--out",
+        str(out),
+    ]
     real = runner.run_trial
     calls: list[int] = []
 
@@ -155,21 +169,50 @@ def test_benchmark_reuses_the_trials_an_earlier_run_made(tmp_path, monkeypatch, 
 
     monkeypatch.setattr(runner, "run_trial", counting)
     b = tmp_path / "b"
-    assert benchmark.main(["--controller", "stand", "--policy", zero_policy, *base, "--out", str(b),
-                           "--reuse", str(a / "results.json")]) == 0
+    assert (
+        benchmark.main(
+            [
+                "--controller",
+                "stand",
+                "--policy",
+                zero_policy,
+                *base,
+                "--out",
+                str(b),
+                "--reuse",
+                str(a / "results.json"),
+            ]
+        )
+        == 0
+    )
     second = json.loads((b / "results.json").read_text())
     n = first["meta"]["n_trials"]
     stand = [t for t in second["trials"] if t["controller"] == "stand"]
     assert set(calls) == {f"policy:{zero_policy}"} and len(calls) == second["meta"]["n_trials"] - n
     assert second["meta"]["reused_trials"] == len(stand) == n and second["meta"]["reused_from"][0]["trials"] == n
-    assert [(t["experiment"], t["seed"], t["params"], t["result"]) for t in stand] == \
-        [(t["experiment"], t["seed"], t["params"], t["result"]) for t in first["trials"]]
+    assert [(t["experiment"], t["seed"], t["params"], t["result"]) for t in stand] == [
+        (t["experiment"], t["seed"], t["params"], t["result"]) for t in first["trials"]
+    ]
     assert [t["id"] for t in second["trials"]] == list(range(second["meta"]["n_trials"]))
     assert "reused" in (b / "results.md").read_text()
 
     calls.clear()
-    assert benchmark.main(["--controller", "stand", *base, "--seed", "1", "--out", str(tmp_path / "c"),
-                           "--reuse", str(b / "results.json")]) == 0
+    assert (
+        benchmark.main(
+            [
+                "--controller",
+                "stand",
+                *base,
+                "--seed",
+                "1",
+                "--out",
+                str(tmp_path / "c"),
+                "--reuse",
+                str(b / "results.json"),
+            ]
+        )
+        == 0
+    )
     assert len(calls) == n and json.loads((tmp_path / "c" / "results.json").read_text())["meta"]["reused_trials"] == 0
 
     # a new version of the walk's results: its trials are made again, the pushes reused
@@ -178,17 +221,28 @@ def test_benchmark_reuses_the_trials_an_earlier_run_made(tmp_path, monkeypatch, 
     monkeypatch.setattr(Walk, "VERSION", Walk.VERSION + 1)
     made: list[str] = []
     monkeypatch.setattr(runner, "run_trial", lambda trial: made.append(trial["experiment"]) or real(trial))
-    assert benchmark.main(["--controller", "stand", *base, "--out", str(tmp_path / "v"),
-                           "--reuse", str(a / "results.json")]) == 0
+    assert (
+        benchmark.main(
+            ["--controller", "stand", *base, "--out", str(tmp_path / "v"), "--reuse", str(a / "results.json")]
+        )
+        == 0
+    )
     walks = [t for t in first["trials"] if t["experiment"] == "walk"]
     assert walks and made == ["walk"] * len(walks)
-    assert {t["version"] for t in json.loads((tmp_path / "v" / "results.json").read_text())["trials"]
-            if t["experiment"] == "walk"} == {Walk.VERSION}
+    assert {
+        t["version"]
+        for t in json.loads((tmp_path / "v" / "results.json").read_text())["trials"]
+        if t["experiment"] == "walk"
+    } == {Walk.VERSION}
 
     del first["meta"]["plan_extra"], first["sha256"]  # a results.json of before both (a legacy, unsealed file)
     (tmp_path / "old.json").write_text(json.dumps(first))
     capsys.readouterr()
-    assert benchmark.main(["--controller", "stand", *base, "--out", str(tmp_path / "d"),
-                           "--reuse", str(tmp_path / "old.json")]) == 2
+    assert (
+        benchmark.main(
+            ["--controller", "stand", *base, "--out", str(tmp_path / "d"), "--reuse", str(tmp_path / "old.json")]
+        )
+        == 2
+    )
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "hashes" in err

@@ -106,7 +106,8 @@ def test_walk_window_is_scored_against_human_walking(robot):
     the eval wrapper: finite figures, and a step length that matches speed x step time."""
     import os
 
-    from eval.experiments.common import get_controller as make, get_sim
+    from eval.experiments.common import get_controller as make
+    from eval.experiments.common import get_sim
     from eval.experiments.naturalness import human_figures
 
     policy = os.path.join(os.path.dirname(robot.params_path), "policies", "gait3")
@@ -116,8 +117,9 @@ def test_walk_window_is_scored_against_human_walking(robot):
     sim.close()
     assert not np.isfinite(log["fall_time"])
     w = log["t"] >= 2.0
-    h = human_figures(robot, {k: v[w] for k, v in log.items() if isinstance(v, np.ndarray) and len(v) == len(w)},
-                      ctrl.rate_hz, 0.5)
+    h = human_figures(
+        robot, {k: v[w] for k, v in log.items() if isinstance(v, np.ndarray) and len(v) == len(w)}, ctrl.rate_hz, 0.5
+    )
     assert h["targets_judged"] == 11 and 0 <= h["targets_met"] <= 11
     for k in ("pelvis_roll_p2p", "step_width", "cadence", "hip_rms"):
         assert h[k] is not None and h[k] > 0, k

@@ -45,7 +45,7 @@ def test_dtw_and_smoothness():
     t = np.linspace(0, 2 * np.pi, 120)
     a = np.sin(t)[:, None]
     assert stats.dtw_distance(a, a) == pytest.approx(0.0)
-    shifted = np.sin(t ** 1.2 / (2 * np.pi) ** 0.2)[:, None]  # same shape, warped in time
+    shifted = np.sin(t**1.2 / (2 * np.pi) ** 0.2)[:, None]  # same shape, warped in time
     assert stats.dtw_distance(a, shifted) < 0.3 * stats.rmse(a, shifted) + 1e-3
     fs = 100.0
     tt = np.arange(0, 2, 1 / fs)

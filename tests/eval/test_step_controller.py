@@ -50,7 +50,7 @@ def test_nominal_orbits_give_the_textbook_footholds(T, v, width):
     # the next foot (on the side the CoM moves to) at w/2 from the CoM ends the next step at -vs
     assert alip.placement(vs, -vs, T, w) == pytest.approx(0.5 * width)
     y0 = alip.sway_start_offset(width, T, w)
-    assert vyT ** 2 - (w * 0.5 * width) ** 2 == pytest.approx(-(w * y0) ** 2)
+    assert vyT**2 - (w * 0.5 * width) ** 2 == pytest.approx(-((w * y0) ** 2))
     # deadbeat: any touchdown velocity is brought to the target after one step
     for v_T in (vend - 0.3, vend + 0.4):
         u = alip.placement(v_T, vend, T, w)

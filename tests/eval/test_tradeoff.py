@@ -19,22 +19,35 @@ COMMITTED = max(glob.glob(os.path.join(REPO, "benchmarks", "results", "eval_benc
 
 def _walk(ctrl, vx, c_et, ref, rms, fell=False):
     nat = {"ref_rmse": ref, "hip_rms": rms[0], "knee_rms": rms[1], "ankle_rms": rms[2]}
-    return {"experiment": "walk", "controller": ctrl, "params": {"vx": vx},
-            "result": {"fell": fell, "C_et": c_et, "naturalness": nat}}
+    return {
+        "experiment": "walk",
+        "controller": ctrl,
+        "params": {"vx": vx},
+        "result": {"fell": fell, "C_et": c_et, "naturalness": nat},
+    }
 
 
 def _results(policies):
     ctrls = list(policies) + ["qp"]
-    push = {c: {k: {"n": 100, "rate": r, "wilson95": [r - 0.05, r + 0.05]} for k in ("linear", "angular", "both")}
-            for c, r in zip(ctrls, (0.9, 0.6, 0.2))}
+    push = {
+        c: {k: {"n": 100, "rate": r, "wilson95": [r - 0.05, r + 0.05]} for k in ("linear", "angular", "both")}
+        for c, r in zip(ctrls, (0.9, 0.6, 0.2))
+    }
     trials = []
     for c, base in zip(ctrls, (1.0, 2.0, 3.0)):
         trials += [_walk(c, 0.5, 0.3 * base + 0.01 * i, 0.1 * base, (base, 2 * base, 3 * base + i)) for i in range(3)]
         trials.append(_walk(c, 0.25, 9.0, 9.0, (9, 9, 9)))  # another speed: not counted
         trials.append(_walk(c, 0.5, 9.0, 9.0, (9, 9, 9), fell=True))  # a fall: not counted
-    return {"meta": {"controllers": ctrls, "labels": {c: c.split(":")[-1] for c in ctrls},
-                     "policies": {c: {"reward_weights": w} for c, w in policies.items()}},
-            "summary": {"push": push}, "paper": {}, "trials": trials}
+    return {
+        "meta": {
+            "controllers": ctrls,
+            "labels": {c: c.split(":")[-1] for c in ctrls},
+            "policies": {c: {"reward_weights": w} for c, w in policies.items()},
+        },
+        "summary": {"push": push},
+        "paper": {},
+        "trials": trials,
+    }
 
 
 def test_rows_measures_and_order():
@@ -44,7 +57,9 @@ def test_rows_measures_and_order():
     assert [r["weight"] for r in rows] == [0.0, 5.0, None]
     a = rows[0]  # "policy:a" is the second controller: base 2
     assert a["push_both"]["value"] == pytest.approx(0.6)
-    assert a["C_et"]["value"] == pytest.approx(0.61)  # mean of 0.60, 0.61, 0.62: the 0.25 m/s walk and the fall left out
+    assert a["C_et"]["value"] == pytest.approx(
+        0.61
+    )  # mean of 0.60, 0.61, 0.62: the 0.25 m/s walk and the fall left out
     assert a["ref_rmse"]["value"] == pytest.approx(0.2)
     # mean over hip, knee, ankle (2, 4, 6 + i) -> 4 + i / 3, averaged over i = 0, 1, 2
     assert a["human_rms"]["value"] == pytest.approx(np.mean([(2 + 4 + 6 + i) / 3 for i in range(3)]))
@@ -108,6 +123,9 @@ def test_cli_writes_figure_and_table(tmp_path):
     png = (out.parent / "tradeoff.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 10_000
     assert (out.parent / "tradeoff.md").read_text().startswith("| imitation_joints |")
-    r = subprocess.run([sys.executable, "-m", "eval.tradeoff", str(tmp_path / "nope.json"), "--out", str(out)],
-                       capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "eval.tradeoff", str(tmp_path / "nope.json"), "--out", str(out)],
+        capture_output=True,
+        text=True,
+    )
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "no such file" in r.stderr

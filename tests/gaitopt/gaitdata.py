@@ -24,10 +24,14 @@ def static_pose(spec):
     xs = 0.0
     base = np.array([0.0, 0.0, q[2]])
     for _ in range(6):  # move the pelvis until the CoM is above (xs, 0)
-        targets = {fl: (np.array([xs, FEET_Y, 0.0]), eye), fr: (np.array([xs, -FEET_Y, 0.0]), eye),
-                   fp: (base.copy(), eye)}
-        r = solve_ik(model, data, q, targets, np.asarray(spec.standing_q), np.asarray(spec.q_min),
-                     np.asarray(spec.q_max))
+        targets = {
+            fl: (np.array([xs, FEET_Y, 0.0]), eye),
+            fr: (np.array([xs, -FEET_Y, 0.0]), eye),
+            fp: (base.copy(), eye),
+        }
+        r = solve_ik(
+            model, data, q, targets, np.asarray(spec.standing_q), np.asarray(spec.q_min), np.asarray(spec.q_max)
+        )
         q = r.q
         com = pinocchio.centerOfMass(model, data, q)
         base[:2] -= com[:2] - np.array([xs, 0.0])
@@ -41,20 +45,42 @@ def static_gait(spec, nodes=5, step_time=0.4):
     Every residual of verify_gait is ~0 with options clearance = 0."""
     model, data = build_model(spec)
     q, _ = static_pose(spec)
-    nv, n = model.nv, spec.nu
+    nv = model.nv
     z = np.zeros(nv)
-    gait = {"vx": 0.0, "vy": 0.0, "status": "solved", "reason": "synthetic static", "period": 2 * step_time,
-            "iterations": 0, "solve_time": 0.0, "objective": 0.0, "max_violation": 0.0,
-            "options": {"mu": 0.8, "min_normal_force": 10.0, "clearance": 0.0, "collocation": "trapezoidal",
-                        "nodes": nodes, "yaw_friction": 0.02, "foot_separation": 0.07}}
+    gait = {
+        "vx": 0.0,
+        "vy": 0.0,
+        "status": "solved",
+        "reason": "synthetic static",
+        "period": 2 * step_time,
+        "iterations": 0,
+        "solve_time": 0.0,
+        "objective": 0.0,
+        "max_violation": 0.0,
+        "options": {
+            "mu": 0.8,
+            "min_normal_force": 10.0,
+            "clearance": 0.0,
+            "collocation": "trapezoidal",
+            "nodes": nodes,
+            "yaw_friction": 0.02,
+            "foot_separation": 0.07,
+        },
+    }
     for d, stance in enumerate(("right", "left")):
         fid = frame_id(model, spec.sole_frames[0 if stance == "left" else 1])
         u, w = contact_wrench_and_torque(model, data, q, z, z, fid)
         gait[f"domain{d}"] = {
             "t": np.linspace(0.0, step_time, nodes),  # from the domain start, as the optimizer
-            "q": np.tile(q, (nodes, 1)), "v": np.zeros((nodes, nv)), "a": np.zeros((nodes, nv)),
-            "u": np.tile(u, (nodes, 1)), "wrench": np.tile(w, (nodes, 1)), "stance": stance,
-            "phase_type": "time", "phase_min": 0.0, "phase_max": 1.0,
+            "q": np.tile(q, (nodes, 1)),
+            "v": np.zeros((nodes, nv)),
+            "a": np.zeros((nodes, nv)),
+            "u": np.tile(u, (nodes, 1)),
+            "wrench": np.tile(w, (nodes, 1)),
+            "stance": stance,
+            "phase_type": "time",
+            "phase_min": 0.0,
+            "phase_max": 1.0,
             "impact": {"v_minus": z.copy(), "v_plus": z.copy(), "impulse": np.zeros(6)},
         }
     return gait
@@ -80,14 +106,14 @@ def arm_swing_gait(spec, nodes=11, step_time=0.4, amplitude=0.3, with_mid=False)
         for s, j in zip((1.0, -1.0), idx):
             q[j] += s * amplitude * (1 - np.cos(w_ * t))  # t from the domain start: same in both
             v[j] = s * amplitude * w_ * np.sin(w_ * t)
-            a[j] = s * amplitude * w_ ** 2 * np.cos(w_ * t)
+            a[j] = s * amplitude * w_**2 * np.cos(w_ * t)
         return q, v, a
 
     for d in (0, 1):
         dom = gait[f"domain{d}"]
         fid = frame_id(model, spec.sole_frames[1 if dom["stance"] == "right" else 0])
 
-        def fill(ts, suffix=""):
+        def fill(ts, suffix="", fid=fid, dom=dom):
             Q, V, A, U, W = [], [], [], [], []
             for t in ts:
                 q, v, a = state(t)

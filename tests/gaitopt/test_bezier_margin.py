@@ -17,8 +17,9 @@ NODES = 10
 
 def _solve(spec, model, margin):
     opts = S.make_options(C, spec, {"nodes": NODES, "phase": "time", "style": "torque", "bezier_bound_margin": margin})
-    r = C.GaitProblem(model, opts).solve(0.6, 0.0, guess=S.guess_for(C, spec, 0.6, 0.0, NODES, 0.45),
-                                         standing_q=spec.standing_q)
+    r = C.GaitProblem(model, opts).solve(
+        0.6, 0.0, guess=S.guess_for(C, spec, 0.6, 0.0, NODES, 0.45), standing_q=spec.standing_q
+    )
     assert r.success, (r.status, r.worst_constraint)
     gait = S.result_to_gait(r, spec)
     gait["options"] = S.options_dict(opts)

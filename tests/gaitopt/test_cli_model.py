@@ -26,7 +26,7 @@ BUNDLED = ROOT / "robots" / "humanoid23"
 URDF_NAME = "humanoid23.urdf"
 
 _NUM = r"(-?\d+\.\d+)"
-_JOINT_ROW = re.compile(rf"^\s*(\d+)\s+([A-Za-z_]\w*)" + rf"\s+{_NUM}" * 6 + r"\s*$")
+_JOINT_ROW = re.compile(r"^\s*(\d+)\s+([A-Za-z_]\w*)" + rf"\s+{_NUM}" * 6 + r"\s*$")
 _BODY_ROW = re.compile(rf"^([A-Za-z_]\w*)\s+{_NUM}\s*$")
 
 
@@ -35,8 +35,9 @@ def _parse(text: str) -> dict:
     lines = text.splitlines()
     head = {ln.split(None, 1)[0]: ln for ln in lines[:5]}
     out = {
-        "nq_nv_nu": tuple(int(x) for x in re.search(
-            r"nq = (\d+), nv = (\d+) .* (\d+) actuated joints", head["dofs"]).groups()),
+        "nq_nv_nu": tuple(
+            int(x) for x in re.search(r"nq = (\d+), nv = (\d+) .* (\d+) actuated joints", head["dofs"]).groups()
+        ),
         "mass": float(re.fullmatch(r"mass\s+(\d+\.\d{3}) kg", head["mass"]).group(1)),
         "height": float(re.match(r"height\s+(\d+\.\d+) m", head["height"]).group(1)),
         "com": [float(x) for x in re.findall(r"(\d+\.\d+) m", head["CoM"])],
@@ -49,7 +50,7 @@ def _parse(text: str) -> dict:
     for key, col in zip(("lower", "upper", "vel", "torque", "armature", "stand"), cols):
         out[key] = col
     i_body = next(i for i, ln in enumerate(lines) if ln.split()[:1] == ["body"])
-    bodies = [_BODY_ROW.match(ln).groups() for ln in lines[i_body + 1:] if ln.strip()]
+    bodies = [_BODY_ROW.match(ln).groups() for ln in lines[i_body + 1 :] if ln.strip()]
     out["bodies"] = {name: float(m) for name, m in bodies}
     return out
 
@@ -102,16 +103,16 @@ def test_bundled_robot_summary(spec, capfd):
     # ... and equal the URDF that the C++ core read
     joints = _urdf_joints(spec.urdf_path)
     assert [j.get("name") for j in joints] == s["joints"]
-    lim = {k: np.array([float(j.find("limit").get(k)) for j in joints])
-           for k in ("lower", "upper", "velocity", "effort")}
+    lim = {
+        k: np.array([float(j.find("limit").get(k)) for j in joints]) for k in ("lower", "upper", "velocity", "effort")
+    }
     np.testing.assert_array_equal(s["torque"], lim["effort"])
     np.testing.assert_allclose(s["lower"], lim["lower"], atol=5e-4)
     np.testing.assert_allclose(s["upper"], lim["upper"], atol=5e-4)
     np.testing.assert_allclose(s["vel"], lim["velocity"], atol=0.05)
 
     # body masses add up to the printed total and to the URDF's link masses
-    urdf_mass = sum(float(m.get("value")) for m in ET.parse(spec.urdf_path).getroot()
-                    .iter("mass"))
+    urdf_mass = sum(float(m.get("value")) for m in ET.parse(spec.urdf_path).getroot().iter("mass"))
     assert urdf_mass == pytest.approx(65.0, abs=1e-9)
     assert sum(s["bodies"].values()) == pytest.approx(s["mass"], abs=5e-4 * len(s["bodies"]))
     assert all(m > 0 for m in s["bodies"].values())
@@ -160,40 +161,46 @@ def _dangling_parent(d):  # well-formed XML, but not a valid URDF model
     def edit(r):
         j = next(j for j in r.findall("joint") if j.get("name") == "right_elbow_pitch")
         j.find("parent").set("link", "no_such_link")
+
     _edit_urdf(d, edit)
 
 
 def _rename_joint(d):
     def edit(r):
-        next(j for j in r.findall("joint") if j.get("name") == "left_knee_pitch").set(
-            "name", "left_knee")
+        next(j for j in r.findall("joint") if j.get("name") == "left_knee_pitch").set("name", "left_knee")
+
     _edit_urdf(d, edit)
 
 
 def _delete_joint(d):  # the leaf joint and the subtree it carries
     def edit(r):
         for el in list(r):
-            if el.get("name") in ("right_elbow_pitch", "right_forearm",
-                                  "right_hand_joint", "right_hand"):
+            if el.get("name") in ("right_elbow_pitch", "right_forearm", "right_hand_joint", "right_hand"):
                 r.remove(el)
+
     _edit_urdf(d, edit)
 
 
 def _fix_joint(d):  # no longer actuated
     def edit(r):
         next(j for j in r.findall("joint") if j.get("name") == "torso_pitch").set("type", "fixed")
+
     _edit_urdf(d, edit)
 
 
-@pytest.mark.parametrize("corrupt, needle", [
-    (_truncate, "malformed URDF"),
-    (_garbage, "malformed URDF"),
-    (_empty, "malformed URDF"),
-    (_dangling_parent, "no_such_link"),
-    (_rename_joint, "missing: left_knee_pitch"),
-    (_delete_joint, "missing: right_elbow_pitch"),
-    (_fix_joint, "missing: torso_pitch"),
-], ids=lambda v: getattr(v, "__name__", "").lstrip("_") or None)
+@pytest.mark.parametrize(
+    "corrupt, needle",
+    [
+        (_truncate, "malformed URDF"),
+        (_garbage, "malformed URDF"),
+        (_empty, "malformed URDF"),
+        (_dangling_parent, "no_such_link"),
+        (_rename_joint, "missing: left_knee_pitch"),
+        (_delete_joint, "missing: right_elbow_pitch"),
+        (_fix_joint, "missing: torso_pitch"),
+    ],
+    ids=lambda v: getattr(v, "__name__", "").lstrip("_") or None,
+)
 def test_bad_robot_dir(tmp_path, capfd, corrupt, needle):
     d = _copy_robot(tmp_path)
     corrupt(d)
@@ -203,15 +210,18 @@ def test_bad_robot_dir(tmp_path, capfd, corrupt, needle):
     assert err.startswith("gaitopt model: error: ") and needle in err, err
 
 
-@pytest.mark.parametrize("argv, needle", [
-    (["model", "{tmp}/no_such_robot"], "robot directory not found"),
-    (["model", "--bogus"], "unrecognized arguments: --bogus"),
-    (["--bogus"], "gaitopt: error:"),
-    (["frobnicate"], "invalid choice"),
-    (["model", "a", "b"], "unrecognized arguments: b"),
-    ([], "required"),
-], ids=["missing-path", "unknown-option", "unknown-global-option", "unknown-command",
-        "extra-arg", "no-command"])
+@pytest.mark.parametrize(
+    "argv, needle",
+    [
+        (["model", "{tmp}/no_such_robot"], "robot directory not found"),
+        (["model", "--bogus"], "unrecognized arguments: --bogus"),
+        (["--bogus"], "gaitopt: error:"),
+        (["frobnicate"], "invalid choice"),
+        (["model", "a", "b"], "unrecognized arguments: b"),
+        ([], "required"),
+    ],
+    ids=["missing-path", "unknown-option", "unknown-global-option", "unknown-command", "extra-arg", "no-command"],
+)
 def test_bad_arguments(tmp_path, capfd, argv, needle):
     rc, out, err = _run(capfd, *[a.format(tmp=tmp_path) for a in argv])
     assert rc == EXIT_USAGE and out == ""
@@ -222,10 +232,13 @@ def test_bad_arguments(tmp_path, capfd, argv, needle):
 def test_subprocess_malformed_urdf_one_line_exit_2(tmp_path):
     d = _copy_robot(tmp_path)
     _truncate(d)
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [str(ROOT / "python")] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
-    r = subprocess.run([sys.executable, "-m", "gaitopt.cli", "model", str(d)],
-                       capture_output=True, text=True, env=env, timeout=60)
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join([str(ROOT / "python")] + [p for p in [os.environ.get("PYTHONPATH")] if p]),
+    )
+    r = subprocess.run(
+        [sys.executable, "-m", "gaitopt.cli", "model", str(d)], capture_output=True, text=True, env=env, timeout=60
+    )
     assert r.returncode == EXIT_USAGE
     assert r.stdout == ""
     assert "Traceback" not in r.stderr

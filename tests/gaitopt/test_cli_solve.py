@@ -77,27 +77,30 @@ def test_failed_solve_writes_nothing(tmp_path, capfd):
     assert list(tmp_path.iterdir()) == []  # no temp file left behind either
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--nodes", "2"], "nodes must be in"),
-    (["--degree", "9"], "degree must be in [5, 7]"),
-    (["--collocation", "euler"], "--collocation: invalid choice"),
-    (["--phase", "clock"], "--phase: invalid choice"),
-    (["--vx", "nan"], "out of range"),
-    (["--vx", "9"], "out of range"),
-    (["--mu", "-1"], "mu must be"),
-    (["--min-step-time", "0.9", "--max-step-time", "0.5"], "step time bounds"),
-    (["--warm-mu-strategy", "fast"], "--warm-mu-strategy: invalid choice"),
-    (["--warm-mu-init", "0"], "warm_mu_init must be"),
-    (["--warm-retry-mu-init", "1.5"], "warm_retry_mu_init must be"),
-    (["--warm-mu-init-slower", "-1"], "warm_mu_init_slower must be"),
-    (["--warm-stall-change", "-1"], "warm_stall_change must be"),
-    (["--warm-watchdog-trigger", "-1"], "warm_watchdog_trigger must be"),
-    (["--bezier-bound-margin", "-0.1"], "bezier_bound_margin must be"),
-    (["--derivatives", "fast"], "--derivatives: invalid choice"),
-    (["--warm-watchdog-trials", "2000"], "warm_watchdog_trials must be"),
-    (["--bogus"], "unrecognized arguments"),
-    (["--warm-start", "/no/such.h5"], "does not exist"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--nodes", "2"], "nodes must be in"),
+        (["--degree", "9"], "degree must be in [5, 7]"),
+        (["--collocation", "euler"], "--collocation: invalid choice"),
+        (["--phase", "clock"], "--phase: invalid choice"),
+        (["--vx", "nan"], "out of range"),
+        (["--vx", "9"], "out of range"),
+        (["--mu", "-1"], "mu must be"),
+        (["--min-step-time", "0.9", "--max-step-time", "0.5"], "step time bounds"),
+        (["--warm-mu-strategy", "fast"], "--warm-mu-strategy: invalid choice"),
+        (["--warm-mu-init", "0"], "warm_mu_init must be"),
+        (["--warm-retry-mu-init", "1.5"], "warm_retry_mu_init must be"),
+        (["--warm-mu-init-slower", "-1"], "warm_mu_init_slower must be"),
+        (["--warm-stall-change", "-1"], "warm_stall_change must be"),
+        (["--warm-watchdog-trigger", "-1"], "warm_watchdog_trigger must be"),
+        (["--bezier-bound-margin", "-0.1"], "bezier_bound_margin must be"),
+        (["--derivatives", "fast"], "--derivatives: invalid choice"),
+        (["--warm-watchdog-trials", "2000"], "warm_watchdog_trials must be"),
+        (["--bogus"], "unrecognized arguments"),
+        (["--warm-start", "/no/such.h5"], "does not exist"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capfd):
     rc = main(["solve", "-o", str(tmp_path / "g.h5"), *args])
     err = capfd.readouterr().err.strip().splitlines()
@@ -106,19 +109,35 @@ def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capfd):
     assert not (tmp_path / "g.h5").exists()
 
 
-@pytest.mark.parametrize("used,hint,expected", [
-    ("compiled", False, "(function evaluation 12%, derivatives from compiled node kernels)"),
-    ("vm", False, "(function evaluation 12%, derivatives in CasADi's VM)"),
-    ("vm", True, "derivatives in CasADi's VM; --derivatives compiled builds faster kernels once)"),
-])
+@pytest.mark.parametrize(
+    "used,hint,expected",
+    [
+        ("compiled", False, "(function evaluation 12%, derivatives from compiled node kernels)"),
+        ("vm", False, "(function evaluation 12%, derivatives in CasADi's VM)"),
+        ("vm", True, "derivatives in CasADi's VM; --derivatives compiled builds faster kernels once)"),
+    ],
+)
 def test_summary_names_the_derivative_path(used, hint, expected):
     from types import SimpleNamespace
 
     from gaitopt.solve import summary_lines
 
-    res = SimpleNamespace(vx=0.3, vy=0.0, variant="1d-state+", status="Solve_Succeeded", success=True,
-                          iterations=9, retried=False, solve_time=2.0, eval_time=0.24, objective=1e-3,
-                          max_violation=1e-9, worst_constraint="none", derivatives=used, build_time=1.25)
+    res = SimpleNamespace(
+        vx=0.3,
+        vy=0.0,
+        variant="1d-state+",
+        status="Solve_Succeeded",
+        success=True,
+        iterations=9,
+        retried=False,
+        solve_time=2.0,
+        eval_time=0.24,
+        objective=1e-3,
+        max_violation=1e-9,
+        worst_constraint="none",
+        derivatives=used,
+        build_time=1.25,
+    )
     lines = summary_lines(res, None, kernel_hint=hint)
     assert next(x for x in lines if x.startswith("wall time")).endswith(expected)
     assert next(x for x in lines if x.startswith("build")).startswith("build        1.25 s")
@@ -213,7 +232,8 @@ def test_first_solve_of_a_process_runs_the_blas_on_one_thread(solved, tmp_path):
         f"rc = main(['solve', '--vx', '0.25', '-o', {str(tmp_path / 'g.h5')!r}, '--warm-start', {str(out)!r}, "
         f"{', '.join(repr(a) for a in SMALL)}])\n"
         "blas = ctypes.CDLL(os.path.join(os.path.dirname(casadi.__file__), 'libcasadi-tp-openblas.so.0'))\n"
-        "print('threads', blas.openblas_get_num_threads(), 'rc', rc)\n")
+        "print('threads', blas.openblas_get_num_threads(), 'rc', rc)\n"
+    )
     env = {k: v for k, v in os.environ.items() if k not in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")}
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]

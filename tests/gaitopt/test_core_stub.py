@@ -18,10 +18,10 @@ def _stub_names() -> dict[str, set[str]]:
     for node in tree.body:
         if isinstance(node, ast.ClassDef):
             out[""].add(node.name)
-            out[node.name] = {n.name for n in node.body
-                              if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
-            out[node.name] |= {t.id for n in node.body if isinstance(n, ast.AnnAssign)
-                               for t in [n.target] if isinstance(t, ast.Name)}
+            out[node.name] = {n.name for n in node.body if isinstance(n, (ast.FunctionDef, ast.ClassDef))}
+            out[node.name] |= {
+                t.id for n in node.body if isinstance(n, ast.AnnAssign) for t in [n.target] if isinstance(t, ast.Name)
+            }
         elif isinstance(node, ast.FunctionDef):
             out[""].add(node.name)
     return out

@@ -123,9 +123,25 @@ def test_cli_no_compiler_is_one_line_exit_2(cache, monkeypatch, tmp_path, capfd)
     from gaitopt.cli import main
 
     monkeypatch.setenv("CC", "/nonexistent/cc")
-    rc = main(["solve", "--robot", str(RABBIT), "--vx", "0.3", "--phase", "time",
-               "--foot-separation", "0.02", "--nodes", "6", "--derivatives", "compiled",
-               "-o", str(tmp_path / "g.h5")])
+    rc = main(
+        [
+            "solve",
+            "--robot",
+            str(RABBIT),
+            "--vx",
+            "0.3",
+            "--phase",
+            "time",
+            "--foot-separation",
+            "0.02",
+            "--nodes",
+            "6",
+            "--derivatives",
+            "compiled",
+            "-o",
+            str(tmp_path / "g.h5"),
+        ]
+    )
     err = capfd.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1 and "no C compiler" in err[0]
     assert not (tmp_path / "g.h5").exists()
@@ -176,11 +192,12 @@ def test_compiled_kernels_cached_equal_and_same_solve(rabbit, cache):
     # chaotic: a 1e-14 relative change of its guess changed 79 iterations to 137).
     values = {**OPTIONS, "nodes": 10}
     guess = S.guess_for(C, spec, 0.3, 0.0, 10, 0.45)
-    src = problem(rabbit, **{**values, "derivatives": "vm"}).solve(0.3, 0.0, guess=guess,
-                                                                  standing_q=spec.standing_q)
+    src = problem(rabbit, **{**values, "derivatives": "vm"}).solve(0.3, 0.0, guess=guess, standing_q=spec.standing_q)
     assert src.success
-    res = {mode: problem(rabbit, **{**values, "derivatives": mode}).solve(0.35, 0.0, warm=src)
-           for mode in ("vm", "compiled")}
+    res = {
+        mode: problem(rabbit, **{**values, "derivatives": mode}).solve(0.35, 0.0, warm=src)
+        for mode in ("vm", "compiled")
+    }
     a, b = res["vm"], res["compiled"]
     assert a.success and b.success and a.derivatives == "vm" and b.derivatives == "compiled"
     assert a.iterations == b.iterations > 2

@@ -70,10 +70,24 @@ def test_a_version_1_library_reads(tmp_path):
     for k, tr in REFERENCE_FIELDS.items():
         ref[k] = np.zeros((1, 1, n_s) + tuple(2 if t is None else t for t in tr))
     ref["base_quat"][..., 0] = 1.0
-    write_library(p, robot_name="r", robot_hash="h", created_by="x", joint_names=names,
-                  grid_vx=[0.0], grid_vy=[0.0], reference=ref,
-                  cells={(0, 0): {"vx": 0.0, "vy": 0.0, "status": "ok", "domains": [
-                      {"t": np.arange(3.0), "q": np.zeros((3, 8))}, {"t": np.arange(3.0), "q": np.zeros((3, 8))}]}})
+    write_library(
+        p,
+        robot_name="r",
+        robot_hash="h",
+        created_by="x",
+        joint_names=names,
+        grid_vx=[0.0],
+        grid_vy=[0.0],
+        reference=ref,
+        cells={
+            (0, 0): {
+                "vx": 0.0,
+                "vy": 0.0,
+                "status": "ok",
+                "domains": [{"t": np.arange(3.0), "q": np.zeros((3, 8))}, {"t": np.arange(3.0), "q": np.zeros((3, 8))}],
+            }
+        },
+    )
     with h5py.File(p, "r+") as f:
         f.attrs["version"] = 1
         del f.attrs["configuration"]
@@ -92,8 +106,15 @@ def test_cell_validity_rule(tmp_path, spec):
     from gaitopt.gaits.synthetic import write_synthetic_library
 
     p = tmp_path / "lib.h5"
-    write_synthetic_library(str(p), spec.joint_names, spec.standing_q, grid_vx=(0.0, 0.5), grid_vy=(0.0,),
-                            num_samples=8, failed_cells=[(1, 0)])
+    write_synthetic_library(
+        str(p),
+        spec.joint_names,
+        spec.standing_q,
+        grid_vx=(0.0, 0.5),
+        grid_vy=(0.0,),
+        num_samples=8,
+        failed_cells=[(1, 0)],
+    )
     with h5py.File(p, "r") as f:
         valid = f["reference/valid"][()]
         seen = {tuple(int(x) for x in k.split("_")): cell_is_valid(dict(g.attrs)) for k, g in f["cells"].items()}

@@ -9,19 +9,27 @@ import pinocchio
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gaitdata import arm_swing_gait  # noqa: E402
+from gaitdata import arm_swing_gait
 
-import gaitopt.gaits.writer as gw  # noqa: E402
-from gaitopt.gaits.reader import read_gait  # noqa: E402
-from gaitopt.gaits.schema import GaitFileError  # noqa: E402
-from gaitopt.gaits.writer import write_gait  # noqa: E402
-from gaitopt.guess import walking_guess  # noqa: E402
-from gaitopt.robot.pinmodel import NB, build_model, frame_id  # noqa: E402
-from gaitopt.robot.rotations import euler_zyx_to_quat_wxyz  # noqa: E402
-from gaitopt.robot import load_robot  # noqa: E402
+import gaitopt.gaits.writer as gw
+from gaitopt.gaits.reader import read_gait
+from gaitopt.gaits.schema import GaitFileError
+from gaitopt.gaits.writer import write_gait
+from gaitopt.guess import walking_guess
+from gaitopt.robot import load_robot
+from gaitopt.robot.pinmodel import NB, build_model, frame_id
+from gaitopt.robot.rotations import euler_zyx_to_quat_wxyz
 
-OPTIONS = {"mu": 0.8, "min_normal_force": 10.0, "clearance": 0.0, "collocation": "hermite-simpson",
-           "nodes": 11, "degree": 5, "symmetric": False, "unused": None}
+OPTIONS = {
+    "mu": 0.8,
+    "min_normal_force": 10.0,
+    "clearance": 0.0,
+    "collocation": "hermite-simpson",
+    "nodes": 11,
+    "degree": 5,
+    "symmetric": False,
+    "unused": None,
+}
 
 
 @pytest.fixture(scope="module")
@@ -47,8 +55,11 @@ def walking(spec):
     for d, nxt in ((0, 1), (1, 0)):
         D = g[f"domain{d}"]
         out[f"domain{d}"] = {k: D[k] for k in ("t", "q", "v", "a", "u", "wrench", "stance")}
-        out[f"domain{d}"]["impact"] = {"v_minus": D["v"][-1], "v_plus": g[f"domain{nxt}"]["v"][0],
-                                       "impulse": np.zeros(6)}
+        out[f"domain{d}"]["impact"] = {
+            "v_minus": D["v"][-1],
+            "v_plus": g[f"domain{nxt}"]["v"][0],
+            "impulse": np.zeros(6),
+        }
     return out
 
 
@@ -64,8 +75,21 @@ def test_round_trip(tmp_path, spec, gait):
     assert r["attrs"]["robot_hash"] == spec.model_hash
     assert {k: v for k, v in r["options"].items()} == {k: v for k, v in OPTIONS.items() if v is not None}
     for d in ("domain0", "domain1"):
-        for k in ("t", "q", "v", "a", "u", "wrench", "t_mid", "q_mid", "v_mid", "a_mid", "u_mid",
-                  "wrench_mid", "bezier"):
+        for k in (
+            "t",
+            "q",
+            "v",
+            "a",
+            "u",
+            "wrench",
+            "t_mid",
+            "q_mid",
+            "v_mid",
+            "a_mid",
+            "u_mid",
+            "wrench_mid",
+            "bezier",
+        ):
             np.testing.assert_array_equal(r[d][k], gait[d][k], err_msg=f"{d}/{k}")
         np.testing.assert_array_equal(r[d]["output_joints"], gait[d]["output_joints"])
         assert r[d]["output_joints"].dtype.kind == "i"
@@ -93,6 +117,7 @@ def test_optional_fields_absent(tmp_path, spec, walking):
 
 def test_reference_passes_library_validation(tmp_path, spec, walking):
     from gaitopt.gaits import library
+
     p = tmp_path / "walk.h5"
     walking = dict(walking, status="solved")
     write_gait(p, walking, spec, {"mu": 1.0}, num_samples=40)
@@ -110,8 +135,9 @@ def test_reference_passes_library_validation(tmp_path, spec, walking):
         pinocchio.framesForwardKinematics(model, data, q)
         com = pinocchio.centerOfMass(model, data, q)
         for i, fr in enumerate(spec.sole_frames):
-            np.testing.assert_allclose(ref.feet_rel_com[0, i],
-                                       data.oMf[frame_id(model, fr)].translation - com, atol=1e-5)
+            np.testing.assert_allclose(
+                ref.feet_rel_com[0, i], data.oMf[frame_id(model, fr)].translation - com, atol=1e-5
+            )
         assert bool(ref.valid[0])
     # between nodes the reference follows the Hermite spline of (q, v): close to the node values
     ref = lib.reference(np.arange(40) / 40, np.full(40, 0.4), np.zeros(40))

@@ -15,7 +15,7 @@ from gaitopt.gaits import gps as G
 from gaitopt.gaits import naturalness as N
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from test_naturalness import J, NAMES, walk  # noqa: E402
+from test_naturalness import NAMES, J, walk
 
 VARS = tuple(N.SAGITTAL)  # the curves of robots/human_walking.yaml
 
@@ -47,7 +47,8 @@ def test_gvs_and_gps_definitions():
     # a linear ramp 0..a over the P points: RMS sqrt(mean(ramp^2))
     ramp = np.linspace(0, 6.0, P)
     assert G.gait_variable_score(norms["knee_flexion"] + ramp, norms["knee_flexion"]) == pytest.approx(
-        math.sqrt(np.mean(ramp ** 2)))
+        math.sqrt(np.mean(ramp**2))
+    )
     # several cycles pool their points: the RMS of the per-cycle GVSs
     two = np.stack([norms["knee_flexion"] + 3.0, norms["knee_flexion"] - 4.0])
     assert G.gait_variable_score(two, norms["knee_flexion"]) == pytest.approx(math.sqrt((9 + 16) / 2))
@@ -97,11 +98,11 @@ def test_offset_of_d_degrees_on_one_of_k_gvs_gives_d_over_sqrt_k(d):
     # every variable: d; and the GPS is the RMS of the per-variable RMS figures
     q3 = q.copy()
     for s in ("left", "right"):
-        for v, (joint, sgn) in N.SAGITTAL.items():
+        for joint, sgn in N.SAGITTAL.values():
             q3[:, J[f"{s}_{joint}"]] += sgn * np.radians(d)
     m3 = N.naturalness(t, q3, NAMES, quat, soles, contact)
     assert m3.gps == pytest.approx(d, abs=1e-9)
-    assert m3.gps == pytest.approx(math.sqrt((m3.hip_rms ** 2 + m3.knee_rms ** 2 + m3.ankle_rms ** 2) / 3), abs=1e-9)
+    assert m3.gps == pytest.approx(math.sqrt((m3.hip_rms**2 + m3.knee_rms**2 + m3.ankle_rms**2) / 3), abs=1e-9)
     assert (m3.gps > G.MCID_DEG) == (d > G.MCID_DEG)
 
 
@@ -119,7 +120,7 @@ def test_cycles_of_any_duration_are_time_normalised(period, dt):
     shifted = walk(period=period, dt=dt, human_legs=True)[1]
     lag = int(round(0.1 * period / dt))
     shifted[lag:] = shifted[:-lag].copy()
-    assert N.naturalness(t, shifted[:len(t)], NAMES, quat, soles, contact).gps > 5.0
+    assert N.naturalness(t, shifted[: len(t)], NAMES, quat, soles, contact).gps > 5.0
     # a cycle 1.5x as long, resampled: the same curve
     x = np.sin(2 * np.pi * t / period)
     pct = np.arange(0, 100, 5.0)
@@ -143,7 +144,7 @@ def test_a_time_shift_changes_the_gps_as_its_rms_says():
     for s in ("left", "right"):
         j = J[f"{s}_hip_pitch"]
         q3[lag:, j] = q[:-lag, j]
-        q3[:lag, j] = q[-lag - 1:-1, j]
+        q3[:lag, j] = q[-lag - 1 : -1, j]
     hip = _norms()["hip_flexion"]
     expected = math.sqrt(np.mean((np.roll(hip, 1) - hip) ** 2))
     m = N.naturalness(t, q3, NAMES, quat, soles, contact)

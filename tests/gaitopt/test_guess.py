@@ -5,9 +5,9 @@ import pinocchio
 import pytest
 
 from gaitopt.guess import walking_guess
-from gaitopt.robot.pinmodel import NB, build_model, frame_id
 from gaitopt.robot import load_robot
 from gaitopt.robot.mirror import mirror_state
+from gaitopt.robot.pinmodel import NB, build_model, frame_id
 
 VX, VY, T, N = 0.4, 0.1, 0.4, 21
 
@@ -78,8 +78,9 @@ def test_joint_limits(spec, guess):
 def test_domains_connect_and_cycle(spec, guess, md):
     D0, D1 = guess["domain0"], guess["domain1"]
     for side in ("left", "right"):  # domain0 ends where domain1 starts
-        np.testing.assert_allclose(_sole(md, spec, D0["q"][-1], side)[0], _sole(md, spec, D1["q"][0], side)[0],
-                                   atol=1e-9)
+        np.testing.assert_allclose(
+            _sole(md, spec, D0["q"][-1], side)[0], _sole(md, spec, D1["q"][0], side)[0], atol=1e-9
+        )
     np.testing.assert_allclose(D0["q"][-1], D1["q"][0], atol=1e-8)
     # step lengths: the swing foot lands (vx T, vy T) + stance width from the stance foot
     pl = _sole(md, spec, D0["q"][-1], "left")[0]

@@ -29,7 +29,13 @@ def test_human_is_the_default_style():
     o = C.GaitOptions()
     assert o.style == "human"
     assert {d.name for d in C.option_descriptors()} >= {
-        "style", "pelvis_roll_max", "hip_yaw_max", "swing_knee_min", "walk_ratio_min", "arm_swing_weight"}
+        "style",
+        "pelvis_roll_max",
+        "hip_yaw_max",
+        "swing_knee_min",
+        "walk_ratio_min",
+        "arm_swing_weight",
+    }
 
 
 @pytest.mark.parametrize("vx", [0.3, 0.5, 1.0, 1.5, -0.5])
@@ -49,9 +55,9 @@ def test_step_time_window_fades_below_the_walk_ratio_speed():
     lo0, hi0 = o.step_time_bounds(0.0)
     lo_s, hi_s = o.step_time_bounds(o.walk_ratio_speed)
     assert lo0 == pytest.approx(o.min_step_time)  # stepping in place: no lower walk-ratio bound
-    assert hi0 == pytest.approx(hi_s)             # the window's top at walk_ratio_speed
+    assert hi0 == pytest.approx(hi_s)  # the window's top at walk_ratio_speed
     los = [o.step_time_bounds(v)[0] for v in np.linspace(0.0, o.walk_ratio_speed, 7)]
-    assert np.all(np.diff(los) > 0)               # the lower bound rises continuously
+    assert np.all(np.diff(los) > 0)  # the lower bound rises continuously
     # side steps: the lower bound fades out as |vy| grows to walk_ratio_lateral
     lo_y = [o.step_time_bounds(0.5, vy)[0] for vy in (0.0, 0.1, o.walk_ratio_lateral, 0.4)]
     assert lo_y[0] > lo_y[1] > lo_y[2] == pytest.approx(o.min_step_time) == lo_y[3]
@@ -60,9 +66,16 @@ def test_step_time_window_fades_below_the_walk_ratio_speed():
     assert t.step_time_bounds(0.5) == pytest.approx((t.min_step_time, t.max_step_time))
 
 
-@pytest.mark.parametrize("key,value", [("style", "robot"), ("walk_ratio_min", 0.01),
-                                       ("pelvis_roll_max", 0.0), ("swing_knee_min", -1.0),
-                                       ("arm_swing_weight", -0.1)])
+@pytest.mark.parametrize(
+    "key,value",
+    [
+        ("style", "robot"),
+        ("walk_ratio_min", 0.01),
+        ("pelvis_roll_max", 0.0),
+        ("swing_knee_min", -1.0),
+        ("arm_swing_weight", -0.1),
+    ],
+)
 def test_bad_human_options_are_refused(key, value):
     o = C.GaitOptions()
     setattr(o, key, value)
@@ -104,8 +117,12 @@ def test_human_gait_respects_its_windows(human_gait):
     j = lambda n: q[:, 6 + names.index(n)]  # noqa: E731
     assert np.all(np.abs(j("left_hip_yaw")) <= deg(opts.hip_yaw_max) + tol)
     assert np.all(np.abs(j("torso_roll")) <= deg(opts.torso_roll_max) + tol)
-    assert np.all((j("left_shoulder_roll") >= -tol) & (j("left_shoulder_roll") <= deg(opts.shoulder_abduction_max) + tol))
-    assert np.all((j("right_shoulder_roll") <= tol) & (j("right_shoulder_roll") >= -deg(opts.shoulder_abduction_max) - tol))
+    assert np.all(
+        (j("left_shoulder_roll") >= -tol) & (j("left_shoulder_roll") <= deg(opts.shoulder_abduction_max) + tol)
+    )
+    assert np.all(
+        (j("right_shoulder_roll") <= tol) & (j("right_shoulder_roll") >= -deg(opts.shoulder_abduction_max) - tol)
+    )
     T = float(gait["domain0"]["t"][-1] - gait["domain0"]["t"][0])
     lo, hi = opts.step_time_bounds(VX)
     assert lo - 1e-6 <= T <= hi + 1e-6

@@ -11,18 +11,26 @@ import pytest
 from PIL import Image
 
 from gaitopt.cli import main
-from gaitopt.robot import load_robot
 from gaitopt.gaits.synthetic import write_synthetic_library
+from gaitopt.robot import load_robot
 
 
 @pytest.fixture(scope="module")
 def lib(tmp_path_factory):
     spec = load_robot()
     path = tmp_path_factory.mktemp("insp") / "synth.h5"
-    write_synthetic_library(str(path), spec.joint_names, spec.standing_q, robot_name=spec.name,
-                            robot_hash=spec.model_hash, base_height=float(spec.standing_base_height),
-                            grid_vx=(-0.2, 0.0, 0.2, 0.4), grid_vy=(-0.1, 0.0, 0.1), num_samples=32,
-                            failed_cells=[(3, 2)])
+    write_synthetic_library(
+        str(path),
+        spec.joint_names,
+        spec.standing_q,
+        robot_name=spec.name,
+        robot_hash=spec.model_hash,
+        base_height=float(spec.standing_base_height),
+        grid_vx=(-0.2, 0.0, 0.2, 0.4),
+        grid_vy=(-0.1, 0.0, 0.1),
+        num_samples=32,
+        failed_cells=[(3, 2)],
+    )
     return path
 
 
@@ -41,12 +49,38 @@ def test_table(lib, capsys):
 
 def test_plots_video_html(lib, tmp_path, capsys):
     plots, html_dir, gif = tmp_path / "plots", tmp_path / "html", tmp_path / "gait.gif"
-    rc = main(["inspect", str(lib), "--plot", str(plots), "--video", str(gif), "--vx", "0.19", "--vy", "0.04",
-               "--html", str(html_dir), "--fps", "8", "--cycles", "1", "--size", "96x72"])
+    rc = main(
+        [
+            "inspect",
+            str(lib),
+            "--plot",
+            str(plots),
+            "--video",
+            str(gif),
+            "--vx",
+            "0.19",
+            "--vy",
+            "0.04",
+            "--html",
+            str(html_dir),
+            "--fps",
+            "8",
+            "--cycles",
+            "1",
+            "--size",
+            "96x72",
+        ]
+    )
     assert rc == 0
     names = sorted(p.name for p in plots.glob("*.png"))
-    assert names == ["contact_vx+0.20_vy+0.00.png", "heatmap_convergence.png", "heatmap_cot.png",
-                     "heatmap_period.png", "heatmap_torque.png", "joints_vx+0.20_vy+0.00.png"]
+    assert names == [
+        "contact_vx+0.20_vy+0.00.png",
+        "heatmap_convergence.png",
+        "heatmap_cot.png",
+        "heatmap_period.png",
+        "heatmap_torque.png",
+        "joints_vx+0.20_vy+0.00.png",
+    ]
     for p in plots.glob("*.png"):
         with Image.open(p) as im:
             assert im.size[0] > 200
@@ -60,20 +94,23 @@ def test_plots_video_html(lib, tmp_path, capsys):
     page = (html_dir / "index.html").read_text()
     assert page.count("data:image/png;base64,") == 6 and page.count("data:image/gif;base64,") == 1
     assert "<table>" in page and page.count("<tr") == 13
-    assert "src=\"http" not in page and "src=\"file" not in page  # self-contained
+    assert 'src="http' not in page and 'src="file' not in page  # self-contained
     b64 = page.split("data:image/gif;base64,")[1].split('"')[0]
     assert base64.b64decode(b64)[:6] in (b"GIF89a", b"GIF87a")
 
 
-@pytest.mark.parametrize("make,extra,needle", [
-    (None, [], "does not exist"),
-    ("text", [], "not an HDF5 file"),
-    ("h5", [], "not a gait library"),
-    ("wronghash", [], "robot model hash"),
-    ("lib", ["--video", "x.mp4"], "only animated GIF"),
-    ("lib", ["--size", "big"], "expected WxH"),
-    ("lib", ["--bogus"], "unrecognized arguments"),
-])
+@pytest.mark.parametrize(
+    "make,extra,needle",
+    [
+        (None, [], "does not exist"),
+        ("text", [], "not an HDF5 file"),
+        ("h5", [], "not a gait library"),
+        ("wronghash", [], "robot model hash"),
+        ("lib", ["--video", "x.mp4"], "only animated GIF"),
+        ("lib", ["--size", "big"], "expected WxH"),
+        ("lib", ["--bogus"], "unrecognized arguments"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2(make, extra, needle, lib, tmp_path, capfd):
     path = tmp_path / "in.h5"
     if make == "text":
@@ -83,8 +120,9 @@ def test_bad_input_is_one_line_exit_2(make, extra, needle, lib, tmp_path, capfd)
             f.attrs["format"] = "something-else"
     elif make == "wronghash":
         spec = load_robot()
-        write_synthetic_library(str(path), spec.joint_names, spec.standing_q, grid_vx=(0.0, 0.1),
-                                grid_vy=(0.0,), num_samples=8)
+        write_synthetic_library(
+            str(path), spec.joint_names, spec.standing_q, grid_vx=(0.0, 0.1), grid_vy=(0.0,), num_samples=8
+        )
     elif make == "lib":
         path = lib
     rc = main(["inspect", str(path), *extra])

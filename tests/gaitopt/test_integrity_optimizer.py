@@ -98,17 +98,26 @@ def _edit(path, edit, cell):
             c["domain0/q"][...] = q
 
 
-EDITS = [("reference/q", "reference/q"), ("reference/frequency", "reference/frequency"),
-         ("grid/vx", "grid = the cells' commands"), ("bezier", "virtual constraints (Bezier outputs)"),
-         ("q", "collocation defects q"), ("reference/phase", "reference/phase"),
-         ("reference/valid", "reference/valid")]
+EDITS = [
+    ("reference/q", "reference/q"),
+    ("reference/frequency", "reference/frequency"),
+    ("grid/vx", "grid = the cells' commands"),
+    ("bezier", "virtual constraints (Bezier outputs)"),
+    ("q", "collocation defects q"),
+    ("reference/phase", "reference/phase"),
+    ("reference/valid", "reference/valid"),
+]
 
 
 def test_unedited_copies_pass(gait_file, small_library, spec, capsys):
     rep = verify_gait(gait_file, spec)
     assert rep.ok, rep.table()
-    for name in ("collocation defects q", "virtual constraints (Bezier outputs)", "reference/q",
-                 "phase range = pelvis x"):
+    for name in (
+        "collocation defects q",
+        "virtual constraints (Bezier outputs)",
+        "reference/q",
+        "phase range = pelvis x",
+    ):
         assert rep[name].applicable and rep[name].value < 1e-2 * rep[name].tol, rep.table()
     assert main(["verify", str(gait_file)]) == 0
     assert "grid = the cells' commands" in capsys.readouterr().out
@@ -163,8 +172,10 @@ class _Started(Exception):
 @pytest.fixture
 def no_work(monkeypatch):
     """The solve / build must never start: their first steps raise."""
+
     def started(*a, **k):
         raise _Started()
+
     monkeypatch.setattr(S, "make_problem", started)
     monkeypatch.setattr(L, "build_library", started)
     return started
@@ -180,6 +191,7 @@ def _unwritable_dir(tmp_path, monkeypatch):
             if dir is not None and os.path.abspath(dir) == str(d):
                 raise PermissionError(13, "Permission denied")
             return real(*a, dir=dir, **k)
+
         monkeypatch.setattr(atomic.tempfile, "mkstemp", mkstemp)
     else:
         d.chmod(0o555)
@@ -187,11 +199,17 @@ def _unwritable_dir(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("cmd", ["solve", "library"])
-@pytest.mark.parametrize("case, needle", [("proc", "is not writable"), ("dir", "is a directory"),
-                                          ("readonly", "is not writable"), ("missing", "does not exist")])
+@pytest.mark.parametrize(
+    "case, needle",
+    [
+        ("proc", "is not writable"),
+        ("dir", "is a directory"),
+        ("readonly", "is not writable"),
+        ("missing", "does not exist"),
+    ],
+)
 def test_bad_output_is_refused_before_the_work(cmd, case, needle, tmp_path, monkeypatch, no_work, capfd):
-    out = {"proc": "/proc/x.h5", "dir": str(tmp_path), "missing": str(tmp_path / "no" / "x.h5"),
-           "readonly": None}[case]
+    out = {"proc": "/proc/x.h5", "dir": str(tmp_path), "missing": str(tmp_path / "no" / "x.h5"), "readonly": None}[case]
     if case == "readonly":
         out = str(_unwritable_dir(tmp_path, monkeypatch) / "x.h5")
     t0 = time.perf_counter()
@@ -230,8 +248,11 @@ def test_library_missing_or_corrupt_is_an_error_unless_cold(small_library, tmp_p
     not_lib = tmp_path / "not_lib.h5"
     with h5py.File(not_lib, "w") as f:
         f.attrs["format"] = "something else"
-    for bad, needle in ((tmp_path / "missing.h5", "does not exist"), (truncated, "is not an HDF5 file"),
-                        (not_lib, "is not a gait library")):
+    for bad, needle in (
+        (tmp_path / "missing.h5", "does not exist"),
+        (truncated, "is not an HDF5 file"),
+        (not_lib, "is not a gait library"),
+    ):
         rc = main(["solve", "--vx", "0.3", "-o", str(tmp_path / "g.h5"), "--library", str(bad)])
         err = capfd.readouterr().err.strip().splitlines()
         assert rc == 2
@@ -266,8 +287,7 @@ def test_library_start_strict_refuses_a_bad_cell(small_library, tmp_path, spec):
 
 
 # ------------------------------------------------------------------ content hash
-def test_the_writer_seals_and_verify_catches_what_the_derived_checks_cannot(small_library, tmp_path, no_work,
-                                                                             capsys):
+def test_the_writer_seals_and_verify_catches_what_the_derived_checks_cannot(small_library, tmp_path, no_work, capsys):
     from gaitopt.gaits.content import CONTENT_HASH, check_content
 
     assert check_content(small_library) is True  # assemble_library stores the hash
@@ -347,13 +367,14 @@ def test_a_flipped_byte_is_refused_naming_the_file(gait_file, small_library, tmp
     rc = main(["solve", "--vx", "0.3", "--vy", "0.1", "-o", str(tmp_path / "g.h5"), "--warm-start", str(g)])
     err = capfd.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1, err
-    assert err[0] == f"gaitopt solve: error: --warm-start: {g}: content does not match its content_sha256 " \
-                     "(edited or corrupted)", err
+    assert (
+        err[0] == f"gaitopt solve: error: --warm-start: {g}: content does not match its content_sha256 "
+        "(edited or corrupted)"
+    ), err
     lib = tmp_path / "flipped_lib.h5"
     shutil.copy(small_library, lib)
     _flip_low_byte(lib, "cells/1_1/domain1/v")
-    for argv in (["solve", "--vx", "0.3", "-o", str(tmp_path / "g.h5"), "--library", str(lib)],
-                 ["inspect", str(lib)]):
+    for argv in (["solve", "--vx", "0.3", "-o", str(tmp_path / "g.h5"), "--library", str(lib)], ["inspect", str(lib)]):
         assert main(argv) == 2
         err = capfd.readouterr().err.strip().splitlines()
         assert len(err) == 1 and f"{lib}: content does not match its content_sha256" in err[0], err
@@ -381,8 +402,10 @@ def test_output_that_is_an_input_or_a_taken_store_name_is_refused(small_library,
     rc = main(["library", "-o", str(taken), "--vx", "0.3", "--vy", "0"])
     err = capfd.readouterr().err.strip().splitlines()
     assert rc == 2 and len(err) == 1, err
-    assert err[0] == f"gaitopt library: error: the cell store {L.store_dir(taken)}: " \
-                     f"{L.store_dir(taken)} exists and is not a directory", err
+    assert (
+        err[0] == f"gaitopt library: error: the cell store {L.store_dir(taken)}: "
+        f"{L.store_dir(taken)} exists and is not a directory"
+    ), err
 
 
 @pytest.fixture
@@ -391,16 +414,23 @@ def no_inspect(monkeypatch):
 
     def started(*a, **k):
         raise _Started()
+
     monkeypatch.setattr(inspect_lib, "run", started)
 
 
-@pytest.mark.parametrize("flag, value, needle", [
-    ("--video", "/proc/x.gif", "is not writable"), ("--video", "DIR", "is a directory"),
-    ("--strip", "/proc/x.png", "is not writable"), ("--strip", "DIR/no/x.png", "does not exist"),
-    ("--plot", "/proc/plots", "is not writable"), ("--html", "FILE/sub", "exists and is not a directory"),
-    ("--video", "LIB", "is also an input")])
-def test_inspect_outputs_are_checked_before_the_work(small_library, tmp_path, no_inspect, flag, value, needle,
-                                                     capfd):
+@pytest.mark.parametrize(
+    "flag, value, needle",
+    [
+        ("--video", "/proc/x.gif", "is not writable"),
+        ("--video", "DIR", "is a directory"),
+        ("--strip", "/proc/x.png", "is not writable"),
+        ("--strip", "DIR/no/x.png", "does not exist"),
+        ("--plot", "/proc/plots", "is not writable"),
+        ("--html", "FILE/sub", "exists and is not a directory"),
+        ("--video", "LIB", "is also an input"),
+    ],
+)
+def test_inspect_outputs_are_checked_before_the_work(small_library, tmp_path, no_inspect, flag, value, needle, capfd):
     (tmp_path / "f.txt").write_text("x")
     value = value.replace("DIR", str(tmp_path)).replace("FILE", str(tmp_path / "f.txt"))
     value = value.replace("LIB", str(small_library))
@@ -465,8 +495,9 @@ def test_the_default_library_start_skips_a_library_that_fails_its_hash(small_lib
     assert S.library_start(C, spec, opts, None, 0.3, 0.1, path=str(p)).guess is not None
     _flip_low_byte(p, "cells/1_1/domain1/v")
     start = S.library_start(C, spec, opts, None, 0.3, 0.1, path=str(p))
-    assert start.guess is None and start.label == f"{p}: content does not match its content_sha256 " \
-                                                  "(edited or corrupted)", start.label
+    assert (
+        start.guess is None and start.label == f"{p}: content does not match its content_sha256 (edited or corrupted)"
+    ), start.label
 
 
 def test_hermite_simpson_mid_points_are_checked_against_the_nodes(spec):
@@ -486,17 +517,27 @@ def test_hermite_simpson_mid_points_are_checked_against_the_nodes(spec):
     for d in g.doms:
         t, q, v, a = d["t"], d["q"], d["v"], d["a"]
         h = np.diff(t)[:, None]
-        doms.append({**d, "has_mid": True, "t_mid": (t[:-1] + t[1:]) / 2,
-                     "q_mid": (q[:-1] + q[1:]) / 2 + h / 8 * (v[:-1] - v[1:]),
-                     "v_mid": (v[:-1] + v[1:]) / 2 + h / 8 * (a[:-1] - a[1:]), "a_mid": (a[:-1] + a[1:]) / 2})
+        doms.append(
+            {
+                **d,
+                "has_mid": True,
+                "t_mid": (t[:-1] + t[1:]) / 2,
+                "q_mid": (q[:-1] + q[1:]) / 2 + h / 8 * (v[:-1] - v[1:]),
+                "v_mid": (v[:-1] + v[1:]) / 2 + h / 8 * (a[:-1] - a[1:]),
+                "a_mid": (a[:-1] + a[1:]) / 2,
+            }
+        )
     hs = SimpleNamespace(opts={"collocation": "hermite-simpson"}, doms=doms)
 
     def mid_check():
         return {c.name: c for c in check_collocation(hs, tol)}[MID_CHECK]
+
     assert mid_check().applicable and mid_check().value < 1e-6, mid_check()
-    for key, k, j, delta, where in (("q_mid", 4, NB + 3, 0.01, "domain0 q_mid nodes 4-5"),
-                                    ("v_mid", 2, 1, 0.01, "domain0 v_mid nodes 2-3"),
-                                    ("t_mid", 6, None, 1e-3, "domain0 t_mid nodes 6-7")):
+    for key, k, j, delta, where in (
+        ("q_mid", 4, NB + 3, 0.01, "domain0 q_mid nodes 4-5"),
+        ("v_mid", 2, 1, 0.01, "domain0 v_mid nodes 2-3"),
+        ("t_mid", 6, None, 1e-3, "domain0 t_mid nodes 6-7"),
+    ):
         saved = doms[0][key].copy()
         if j is None:
             doms[0][key][k] += delta

@@ -53,8 +53,13 @@ def test_search_path_from_the_environment(monkeypatch, tmp_path):
 
 
 def test_prune_keeps_only_the_named_keys(tmp_path):
-    names = ["node_0123456789abcdef_jac.so", "node_0123456789abcdef_hess.so",
-             "node_fedcba9876543210_jac.so", "node_fedcba9876543210_hess.so", "stamp"]
+    names = [
+        "node_0123456789abcdef_jac.so",
+        "node_0123456789abcdef_hess.so",
+        "node_fedcba9876543210_jac.so",
+        "node_fedcba9876543210_hess.so",
+        "stamp",
+    ]
     for n in names:
         (tmp_path / n).write_bytes(b"")
     removed = K.prune(str(tmp_path), ["0123456789abcdef"])

@@ -84,8 +84,7 @@ def test_build_is_complete_and_verified(built, spec, capsys):
             gait = read_gait(out, cell=f"{ix}_{iy}")
             assert verify_gait(gait, spec).ok, (ix, iy, verify_gait(gait, spec).failed())
     # continuation: only the first cell started cold, the others from a neighbour
-    starts = {(vx, vy): read_gait(store / f"{L.cell_name(vx, vy)}.h5")["start"]
-              for vx in GX for vy in GY if vy >= 0}
+    starts = {(vx, vy): read_gait(store / f"{L.cell_name(vx, vy)}.h5")["start"] for vx in GX for vy in GY if vy >= 0}
     assert sum(s == "cold" for s in starts.values()) == 1, starts
     assert "warm:vx+0.00_vy+0.00" in starts.values() and "warm:vx+0.00_vy+0.10" in starts.values()
     # the first two-domain cell warm-starts from the lift of its one-step neighbour
@@ -138,8 +137,8 @@ def test_library_reference_reproduces_the_cells(built, spec):
     lib = GaitLibrary.open(out, robot_hash=spec.model_hash)
     store = L.store_dir(out)
     n_s = lib.num_samples
-    for ix, vx in enumerate(GX):
-        for iy, vy in enumerate(GY):
+    for vx in GX:
+        for vy in GY:
             ref = lib.reference(lib.phase, np.full(n_s, vx), np.full(n_s, vy))
             assert not ref.clamped.any() and ref.valid.all()
             with h5py.File(store / f"{L.cell_name(vx, vy)}.h5") as f:
@@ -178,7 +177,7 @@ def test_slim_library_drops_only_the_solver_points(built, spec, tmp_path, capfd)
         for k in fb["reference"]:
             assert np.array_equal(fs["reference"][k][()], ff["reference"][k][()], equal_nan=True), k
             assert np.array_equal(fs["reference"][k][()], fb["reference"][k][()], equal_nan=True), k
-        for ix, vx in enumerate(GX):
+        for ix in range(len(GX)):
             for iy, vy in enumerate(GY):
                 gs, gf = fs[f"cells/{ix}_{iy}"], ff[f"cells/{ix}_{iy}"]
                 assert set(gs) == set(gf) and set(gs.attrs) == set(gf.attrs)
@@ -267,8 +266,10 @@ def test_resume_after_interruption(built, spec, tmp_path):
     stray.write_bytes(b"half a cell")
     (tmp_path / "lib.h5.abcd.tmp").write_bytes(b"half a library")  # left by an assembly
     before = {p.name: p.stat().st_mtime_ns for p in store.glob("*.h5")}
-    res = L.build_library(L.BuildConfig(output=str(out), grid_vx=GX, grid_vy=GY, options=OPTIONS,
-                                        jobs=1, progress=False), log=lambda *a: None)
+    res = L.build_library(
+        L.BuildConfig(output=str(out), grid_vx=GX, grid_vy=GY, options=OPTIONS, jobs=1, progress=False),
+        log=lambda *a: None,
+    )
     assert res.solved == [L.cell_name(0.1, 0.0)]
     assert res.mirrored == [L.cell_name(0.1, -0.1)]
     assert res.skipped == 4 and not res.failed
@@ -280,8 +281,10 @@ def test_resume_after_interruption(built, spec, tmp_path):
     lib = GaitLibrary.open(out, robot_hash=spec.model_hash)
     assert lib.valid_grid.all()
     # the rerun of a complete store solves nothing and rewrites the same library content
-    res2 = L.build_library(L.BuildConfig(output=str(out), grid_vx=GX, grid_vy=GY, options=OPTIONS,
-                                         jobs=1, progress=False), log=lambda *a: None)
+    res2 = L.build_library(
+        L.BuildConfig(output=str(out), grid_vx=GX, grid_vy=GY, options=OPTIONS, jobs=1, progress=False),
+        log=lambda *a: None,
+    )
     assert res2.solved == [] and res2.mirrored == [] and res2.skipped == 6
     ref_a = GaitLibrary.open(out).cell(1, 1)["q"]
     ref_b = GaitLibrary.open(src).cell(1, 1)["q"]
@@ -298,8 +301,10 @@ def test_dask_engine_resumes_the_same_store(built, spec, tmp_path):
     for vx in GX:
         (store / f"{L.cell_name(vx, -0.1)}.h5").unlink()
     (store / f"{L.cell_name(0.1, 0.0)}.h5").unlink()
-    res = L.build_library(L.BuildConfig(output=str(out), grid_vx=GX, grid_vy=GY, options=OPTIONS, jobs=2,
-                                        engine="dask", progress=False), log=lambda *a: None)
+    res = L.build_library(
+        L.BuildConfig(output=str(out), grid_vx=GX, grid_vy=GY, options=OPTIONS, jobs=2, engine="dask", progress=False),
+        log=lambda *a: None,
+    )
     assert sorted(res.mirrored) == sorted(L.cell_name(vx, -0.1) for vx in GX)
     assert res.solved == [L.cell_name(0.1, 0.0)] and not res.failed
     assert res.summaries and all(s["pid"] != os.getpid() for s in res.summaries)  # ran in dask workers
@@ -317,8 +322,21 @@ def test_inspect_reads_the_built_library(built, capsys):
 
 def test_failed_cells_are_recorded_and_not_retried(tmp_path, capfd):
     out = tmp_path / "fail.h5"
-    args = ["library", "-o", str(out), "--vx", "0.1", "--vy", "0", *SMALL, "--max-iter", "2", "--jobs", "1",
-            "--no-progress"]
+    args = [
+        "library",
+        "-o",
+        str(out),
+        "--vx",
+        "0.1",
+        "--vy",
+        "0",
+        *SMALL,
+        "--max-iter",
+        "2",
+        "--jobs",
+        "1",
+        "--no-progress",
+    ]
     assert main(args) == 1
     text = capfd.readouterr().out
     assert "1 failed" in text
@@ -376,8 +394,10 @@ def test_plan_tree_continuation_order():
         assert parent[c] == (c[0], int(np.argmin(abs(gy))))  # the one-step cell below it
 
 
-@pytest.mark.parametrize("text,values", [("0:0.2:0.1", [0.0, 0.1, 0.2]), ("-0.4:0.4:0.1", None),
-                                         ("0.3", [0.3]), ("-0.1,0,0.25", [-0.1, 0.0, 0.25])])
+@pytest.mark.parametrize(
+    "text,values",
+    [("0:0.2:0.1", [0.0, 0.1, 0.2]), ("-0.4:0.4:0.1", None), ("0.3", [0.3]), ("-0.1,0,0.25", [-0.1, 0.0, 0.25])],
+)
 def test_parse_grid(text, values):
     g = L.parse_grid(text)
     if values is None:
@@ -386,18 +406,21 @@ def test_parse_grid(text, values):
         assert np.allclose(g, values)
 
 
-@pytest.mark.parametrize("args,needle", [
-    (["--vx", "1:0:0.1"], "STOP < START"),
-    (["--vx", "0:1:0"], "STEP must be > 0"),
-    (["--vx", "0:0.25:0.1"], "not a multiple"),
-    (["--vy", "a:b:c"], "not a number"),
-    (["--vx", "0,0.2,0.1"], "strictly ascending"),
-    (["--vx", "0:9:1"], "|v| <= 6"),
-    (["--jobs", "0"], "--jobs must be >= 1"),
-    (["--engine", "mpi"], "invalid choice"),
-    (["--nodes", "2"], "nodes must be in"),
-    (["-o", "/no/such/dir/lib.h5"], "does not exist"),
-])
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["--vx", "1:0:0.1"], "STOP < START"),
+        (["--vx", "0:1:0"], "STEP must be > 0"),
+        (["--vx", "0:0.25:0.1"], "not a multiple"),
+        (["--vy", "a:b:c"], "not a number"),
+        (["--vx", "0,0.2,0.1"], "strictly ascending"),
+        (["--vx", "0:9:1"], "|v| <= 6"),
+        (["--jobs", "0"], "--jobs must be >= 1"),
+        (["--engine", "mpi"], "invalid choice"),
+        (["--nodes", "2"], "nodes must be in"),
+        (["-o", "/no/such/dir/lib.h5"], "does not exist"),
+    ],
+)
 def test_bad_input_is_one_line_exit_2(args, needle, tmp_path, capfd):
     rc = main(["library", "-o", str(tmp_path / "x.h5"), "--vx", "0", "--vy", "0", *args])
     err = capfd.readouterr().err.strip().splitlines()
@@ -429,8 +452,25 @@ def test_discretisation_failure_is_refined(tmp_path, spec):
     """At 8 uniform nodes the 0.4 m/s gait converges but fails the mid-point dynamics check (too
     coarse); the build re-solves it at 12 nodes from its own trajectories and stores that gait."""
     out = tmp_path / "lib.h5"
-    rc = main(["library", "-o", str(out), "--vx", "0.4", "--vy", "0", *SMALL, "--mesh-grading", "0", "--style", "torque",
-               "--jobs", "1", "--no-progress"])
+    rc = main(
+        [
+            "library",
+            "-o",
+            str(out),
+            "--vx",
+            "0.4",
+            "--vy",
+            "0",
+            *SMALL,
+            "--mesh-grading",
+            "0",
+            "--style",
+            "torque",
+            "--jobs",
+            "1",
+            "--no-progress",
+        ]
+    )
     assert rc == 0
     gait = read_gait(out, cell="0_0", spec=spec)
     assert gait["start"] == "refine12:cold"
@@ -450,11 +490,11 @@ def test_store_lock_refuses_a_live_holder_and_takes_over_a_dead_ones(tmp_path, c
         with pytest.raises(L.BuildError, match=f"is in use by pid {os.getpid()} on "):
             with locked(store):
                 pass
-    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
-                          text=True, check=True)
+    dead = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True, check=True
+    )
     pid = int(dead.stdout)  # a process that has exited: its flock is gone, its record stays
-    (store / L.LOCK).write_text(json.dumps({"pid": pid, "host": "elsewhere", "command": "gaitopt library",
-                                            "since": 0}))
+    (store / L.LOCK).write_text(json.dumps({"pid": pid, "host": "elsewhere", "command": "gaitopt library", "since": 0}))
     capfd.readouterr()
     with locked(store):
         err = capfd.readouterr().err

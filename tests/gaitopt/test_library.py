@@ -5,15 +5,23 @@ import numpy as np
 import pytest
 
 from gaitopt.gaits.library import GaitLibrary, LibraryError
-from gaitopt.gaits.synthetic import synthetic_mirror
+from gaitopt.gaits.synthetic import (
+    synthetic_feet,
+    synthetic_frequency,
+    synthetic_joints,
+    synthetic_mirror,
+    write_synthetic_library,
+)
 from gaitopt.robot.errors import RobotError
-from gaitopt.gaits.synthetic import synthetic_feet, synthetic_frequency, synthetic_joints, write_synthetic_library
 
 LEG = ["hip_yaw", "hip_roll", "hip_pitch", "knee_pitch", "ankle_pitch", "ankle_roll"]
 ARM = ["shoulder_pitch", "shoulder_roll", "shoulder_yaw", "elbow_pitch"]
 JOINTS = (
-    [f"left_{j}" for j in LEG] + [f"right_{j}" for j in LEG] + ["torso_yaw", "torso_pitch", "torso_roll"]
-    + [f"left_{j}" for j in ARM] + [f"right_{j}" for j in ARM]
+    [f"left_{j}" for j in LEG]
+    + [f"right_{j}" for j in LEG]
+    + ["torso_yaw", "torso_pitch", "torso_roll"]
+    + [f"left_{j}" for j in ARM]
+    + [f"right_{j}" for j in ARM]
 )
 _M = synthetic_mirror(JOINTS)
 PERM, SIGNS = _M.perm, _M.sign
@@ -63,8 +71,9 @@ def test_linear_in_phase_with_wraparound(lib):
     b = lib.reference(np.array([0.0]), 0.5, 0.0).q
     np.testing.assert_allclose(mid, 0.5 * (a + b), atol=1e-6)
     # phase is wrapped: 1.25 and -0.75 are 0.25
-    np.testing.assert_allclose(lib.reference(np.array([1.25, -0.75]), 0.2, 0.1).q,
-                               lib.reference(np.array([0.25, 0.25]), 0.2, 0.1).q, atol=1e-6)
+    np.testing.assert_allclose(
+        lib.reference(np.array([1.25, -0.75]), 0.2, 0.1).q, lib.reference(np.array([0.25, 0.25]), 0.2, 0.1).q, atol=1e-6
+    )
 
 
 def test_bilinear_in_command(lib):
@@ -72,7 +81,12 @@ def test_bilinear_in_command(lib):
     corners = lib.reference(k, np.array([0.0, 0.0, 0.5, 0.5]), np.array([0.0, 0.4, 0.0, 0.4])).q
     mid = lib.reference(np.array([10 / 64]), 0.2, 0.1).q[0]
     wx, wy = 0.4, 0.25
-    expect = (1 - wx) * (1 - wy) * corners[0] + (1 - wx) * wy * corners[1] + wx * (1 - wy) * corners[2] + wx * wy * corners[3]
+    expect = (
+        (1 - wx) * (1 - wy) * corners[0]
+        + (1 - wx) * wy * corners[1]
+        + wx * (1 - wy) * corners[2]
+        + wx * wy * corners[3]
+    )
     np.testing.assert_allclose(mid, expect, atol=1e-6)
 
 
@@ -109,7 +123,7 @@ def test_dq_is_time_derivative_of_q(lib):
     h = 1e-5
     for vx, vy in ((0.5, 0.0), (-1.0, 0.4)):
         ref = lib.reference(ph, np.full(64, vx), np.full(64, vy))
-        dq = (synthetic_joints(JOINTS, STAND, ph + h, vx, vy) - synthetic_joints(JOINTS, STAND, ph - h, vx, vy))
+        dq = synthetic_joints(JOINTS, STAND, ph + h, vx, vy) - synthetic_joints(JOINTS, STAND, ph - h, vx, vy)
         dq *= synthetic_frequency(vx, vy) / (2 * h)
         np.testing.assert_allclose(ref.dq, dq, atol=1e-3)
         assert np.abs(dq).max() > 0.5
@@ -231,6 +245,7 @@ def test_recorded_library_found_by_path_or_by_the_bundled_hash(tmp_path):
 
 def test_com_velocity_is_the_stance_soles_motion():
     from gaitopt.gaits.library import com_velocity
+
     n, f, v, a = 100, 1.25, np.array([0.5, 0.1, 0.0]), 0.02
     t = np.arange(n) / (n * f)
     w = 2 * np.pi * f
@@ -248,6 +263,7 @@ def test_com_velocity_is_the_stance_soles_motion():
 
 def test_bundled_library_com_velocity_averages_to_the_command():
     import os
+
     path = os.path.join(os.path.dirname(__file__), "..", "..", "robots", "humanoid23", "library.h5")
     lib = GaitLibrary.open(path)
     for ix, vx in enumerate(lib.grid_vx):

@@ -17,9 +17,11 @@ from gaitopt.locks import LockError, holder, is_locked, lock_file_of, output_loc
 def test_second_holder_is_refused_with_the_first_ones_pid(tmp_path):
     with output_lock(tmp_path, "run"):
         assert is_locked(tmp_path)
-        code = ("import sys; from gaitopt.locks import output_lock, LockError\n"
-                "try:\n    with output_lock(sys.argv[1], 'run'): pass\n"
-                "except LockError as e:\n    print(e); sys.exit(3)\n")
+        code = (
+            "import sys; from gaitopt.locks import output_lock, LockError\n"
+            "try:\n    with output_lock(sys.argv[1], 'run'): pass\n"
+            "except LockError as e:\n    print(e); sys.exit(3)\n"
+        )
         r = subprocess.run([sys.executable, "-c", code, str(tmp_path)], capture_output=True, text=True)
         assert r.returncode == 3
         assert f"pid {os.getpid()}" in r.stdout and "in use" in r.stdout
@@ -27,8 +29,10 @@ def test_second_holder_is_refused_with_the_first_ones_pid(tmp_path):
 
 
 def test_lock_of_a_killed_process_is_taken_over_with_a_message(tmp_path):
-    code = ("import sys, time; from gaitopt.locks import output_lock\n"
-            "with output_lock(sys.argv[1]):\n    print('held', flush=True); time.sleep(60)\n")
+    code = (
+        "import sys, time; from gaitopt.locks import output_lock\n"
+        "with output_lock(sys.argv[1]):\n    print('held', flush=True); time.sleep(60)\n"
+    )
     p = subprocess.Popen([sys.executable, "-c", code, str(tmp_path)], stdout=subprocess.PIPE, text=True)
     assert p.stdout.readline().strip() == "held"
     dead = p.pid

@@ -14,11 +14,31 @@ from gaitopt.robot.rotations import euler_zyx_to_quat_wxyz
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LIBRARY = os.path.join(ROOT, "robots", "humanoid23", "library.h5")
-NAMES = ["left_hip_yaw", "left_hip_roll", "left_hip_pitch", "left_knee_pitch", "left_ankle_pitch",
-         "left_ankle_roll", "right_hip_yaw", "right_hip_roll", "right_hip_pitch", "right_knee_pitch",
-         "right_ankle_pitch", "right_ankle_roll", "torso_yaw", "torso_pitch", "torso_roll",
-         "left_shoulder_pitch", "left_shoulder_roll", "left_shoulder_yaw", "left_elbow_pitch",
-         "right_shoulder_pitch", "right_shoulder_roll", "right_shoulder_yaw", "right_elbow_pitch"]
+NAMES = [
+    "left_hip_yaw",
+    "left_hip_roll",
+    "left_hip_pitch",
+    "left_knee_pitch",
+    "left_ankle_pitch",
+    "left_ankle_roll",
+    "right_hip_yaw",
+    "right_hip_roll",
+    "right_hip_pitch",
+    "right_knee_pitch",
+    "right_ankle_pitch",
+    "right_ankle_roll",
+    "torso_yaw",
+    "torso_pitch",
+    "torso_roll",
+    "left_shoulder_pitch",
+    "left_shoulder_roll",
+    "left_shoulder_yaw",
+    "left_elbow_pitch",
+    "right_shoulder_pitch",
+    "right_shoulder_roll",
+    "right_shoulder_yaw",
+    "right_elbow_pitch",
+]
 J = {n: i for i, n in enumerate(NAMES)}
 
 
@@ -30,9 +50,9 @@ def walk(period=1.0, cycles=4, step=0.5, width=0.1, dt=0.005, stance=0.6, yaw0=0
     soles = np.zeros((len(t), 2, 3))
     contact = np.zeros((len(t), 2), bool)
     for f, offset in ((0, 0.0), (1, 0.5)):
-        p = phase - offset              # this foot's cycle phase (its heel strike at integers)
+        p = phase - offset  # this foot's cycle phase (its heel strike at integers)
         k = np.floor(p)
-        s = p - k                       # 0 .. 1 within its cycle
+        s = p - k  # 0 .. 1 within its cycle
         contact[:, f] = s < stance
         x_land = 2 * step * k + offset * 2 * step  # landing spot of this cycle
         frac = np.clip((s - stance) / (1 - stance), 0, 1)
@@ -45,7 +65,7 @@ def walk(period=1.0, cycles=4, step=0.5, width=0.1, dt=0.005, stance=0.6, yaw0=0
     soles[:, :, 1] = s_ * xy[..., 0] + c * xy[..., 1]
     q = np.zeros((len(t), len(NAMES)))
     if human_legs:
-        for f, side, offset in ((0, "left", 0.0), (1, "right", 0.5)):
+        for side, offset in (("left", 0.0), ("right", 0.5)):
             pct = ((phase - offset) % 1.0) * 100.0
             for key, (joint, sign) in N.SAGITTAL.items():
                 xs, mean, _ = N.normative_curve(key)
@@ -91,7 +111,7 @@ def test_contact_flicker_is_not_a_step():
     clean = N.naturalness(t, q, NAMES, quat, soles, contact)
     noisy = contact.copy()
     stance = np.flatnonzero(contact[:, 0])
-    noisy[stance[5::40], 0] = False   # one-sample gaps in stance (every 0.2 s)
+    noisy[stance[5::40], 0] = False  # one-sample gaps in stance (every 0.2 s)
     lift, land = np.flatnonzero(np.diff(contact[:, 1].astype(int)) == -1), N.touchdowns(contact, 1)
     for a in lift:
         b = land[land > a]
@@ -116,12 +136,12 @@ def test_peak_to_peak_of_sines():
     t, q, quat, soles, contact = walk(period=1.0)
     w = 2 * math.pi * t  # one oscillation per cycle
     roll, pitch, yaw = np.radians(5) * np.sin(w), np.radians(2) * np.sin(2 * w), np.radians(4) * np.cos(w)
-    turning = 0.3 * t   # a steady turn is not pelvis rotation
+    turning = 0.3 * t  # a steady turn is not pelvis rotation
     quat = euler_zyx_to_quat_wxyz(np.stack([yaw + turning, pitch, roll], axis=1))
     q[:, J["torso_roll"]] = np.radians(3) * np.sin(w)
     q[:, J["torso_yaw"]] = np.radians(6) * np.sin(w)
     q[:, J["left_shoulder_roll"]] = np.radians(15)
-    q[:, J["right_shoulder_roll"]] = -np.radians(25)   # right abduction is negative
+    q[:, J["right_shoulder_roll"]] = -np.radians(25)  # right abduction is negative
     q[:, J["right_hip_yaw"]] = -np.radians(9) * (1 + np.sin(w)) / 2
     m = N.naturalness(t, q, NAMES, quat, soles, contact)
     assert m.pelvis_roll_p2p == pytest.approx(10.0, abs=0.05)
@@ -152,7 +172,7 @@ def test_normative_legs_give_zero_rms_and_a_shift_its_rms():
     for s in ("left", "right"):
         j = J[f"{s}_hip_pitch"]
         q3[lag:, j] = q[:-lag, j]
-        q3[:lag, j] = q[-lag - 1:-1, j]   # periodic
+        q3[:lag, j] = q[-lag - 1 : -1, j]  # periodic
     _, hip, _ = N.normative_curve("hip_flexion")
     expected = math.sqrt(np.mean((np.roll(hip[:-1], 1) - hip[:-1]) ** 2))
     assert N.naturalness(t, q3, NAMES, quat, soles, contact).hip_rms == pytest.approx(expected, rel=1e-6)
@@ -163,10 +183,10 @@ def test_arm_swing_correlation_sign():
     w = 2 * math.pi * t
     for s, ph in (("left", 0.0), ("right", math.pi)):
         q[:, J[f"{s}_hip_pitch"]] = 0.3 * np.sin(w + ph)
-        q[:, J[f"{s}_shoulder_pitch"]] = -0.2 * np.sin(w + ph)     # human: opposite to its hip
+        q[:, J[f"{s}_shoulder_pitch"]] = -0.2 * np.sin(w + ph)  # human: opposite to its hip
     assert N.naturalness(t, q, NAMES, quat, soles, contact).shoulder_hip_correlation == pytest.approx(-1.0)
     for s, ph in (("left", 0.0), ("right", math.pi)):
-        q[:, J[f"{s}_shoulder_pitch"]] = 0.2 * np.sin(w + ph)      # swinging with the leg
+        q[:, J[f"{s}_shoulder_pitch"]] = 0.2 * np.sin(w + ph)  # swinging with the leg
     assert N.naturalness(t, q, NAMES, quat, soles, contact).shoulder_hip_correlation == pytest.approx(1.0)
     q[:, J["left_shoulder_pitch"]] = q[:, J["right_shoulder_pitch"]] = 0.0  # arms still: undefined
     assert math.isnan(N.naturalness(t, q, NAMES, quat, soles, contact).shoulder_hip_correlation)
@@ -289,15 +309,23 @@ def test_robot_targets_scale_by_froude_and_drop_what_the_robot_lacks():
 
     from gaitopt.gaits.naturalness import TARGETS, robot_targets
 
-    full = SimpleNamespace(gait_scale=0.64, joint_names=[f"{s}_{j}" for s in ("left", "right") for j in (
-        "hip_yaw", "hip_pitch", "knee_pitch", "shoulder_roll", "shoulder_pitch")] + ["torso_roll", "torso_yaw"])
+    full = SimpleNamespace(
+        gait_scale=0.64,
+        joint_names=[
+            f"{s}_{j}"
+            for s in ("left", "right")
+            for j in ("hip_yaw", "hip_pitch", "knee_pitch", "shoulder_roll", "shoulder_pitch")
+        ]
+        + ["torso_roll", "torso_yaw"],
+    )
     got = {t.metric: t for t in robot_targets(full)}
     ref = {t.metric: t for t in TARGETS}
     assert set(got) == set(ref)
     assert got["step_width"].lo == pytest.approx(ref["step_width"].lo * 0.64)
-    assert got["walk_ratio"].hi == pytest.approx(ref["walk_ratio"].hi * 0.64 ** 1.5)
+    assert got["walk_ratio"].hi == pytest.approx(ref["walk_ratio"].hi * 0.64**1.5)
     assert got["pelvis_roll_p2p"].hi == ref["pelvis_roll_p2p"].hi
-    no_torso_roll = SimpleNamespace(gait_scale=1.0, joint_names=[n for n in full.joint_names if n != "torso_roll"
-                                                                 and "shoulder_pitch" not in n])
+    no_torso_roll = SimpleNamespace(
+        gait_scale=1.0, joint_names=[n for n in full.joint_names if n != "torso_roll" and "shoulder_pitch" not in n]
+    )
     assert {t.metric for t in robot_targets(no_torso_roll)} == set(ref) - {"torso_roll_p2p", "shoulder_hip_correlation"}
     assert robot_targets(None) == TARGETS

@@ -4,9 +4,9 @@ import numpy as np
 import pinocchio
 import pytest
 
+from gaitopt.robot import RobotError, load_robot
 from gaitopt.robot.pinmodel import NB, actuation_matrix, build_model, frame_id
 from gaitopt.robot.rotations import euler_zyx_to_matrix, euler_zyx_to_quat_wxyz, matrix_to_euler_zyx
-from gaitopt.robot import RobotError, load_robot
 
 
 @pytest.fixture(scope="module")

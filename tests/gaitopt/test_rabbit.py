@@ -16,12 +16,11 @@ import numpy as np
 import pinocchio
 import pytest
 
-from gaitopt.robot import modelgen
 from gaitopt import solve as S
-from gaitopt.gaits.metrics import gait_metrics
 from gaitopt.cli import main
+from gaitopt.gaits.metrics import gait_metrics
+from gaitopt.robot import load_robot, modelgen
 from gaitopt.robot.pinmodel import build_model, frame_id
-from gaitopt.robot import load_robot
 from gaitopt.verify import verify_gait
 
 RABBIT = Path(__file__).resolve().parents[2] / "robots" / "rabbit"
@@ -42,8 +41,14 @@ def test_generated_files_match_fresh_generation(tmp_path):
 
 def test_load_rabbit():
     spec = load_robot("robots/rabbit")
-    assert spec.joint_names == ("left_hip_pitch", "left_knee_pitch", "left_ankle_pitch",
-                                "right_hip_pitch", "right_knee_pitch", "right_ankle_pitch")
+    assert spec.joint_names == (
+        "left_hip_pitch",
+        "left_knee_pitch",
+        "left_ankle_pitch",
+        "right_hip_pitch",
+        "right_knee_pitch",
+        "right_ankle_pitch",
+    )
     assert set(spec.joint_axes) == {"y"}
     assert spec.total_mass == pytest.approx(33.0, abs=1e-12)
     assert spec.base_link == "torso"

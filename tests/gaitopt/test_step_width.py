@@ -23,8 +23,9 @@ def spec_model():
 
 def _solve(spec, model, **extra):
     opts = S.make_options(C, spec, {**BASE, **extra})
-    r = C.GaitProblem(model, opts).solve(VX, 0.0, guess=S.guess_for(C, spec, VX, 0.0, BASE["nodes"], 0.45),
-                                         standing_q=spec.standing_q)
+    r = C.GaitProblem(model, opts).solve(
+        VX, 0.0, guess=S.guess_for(C, spec, VX, 0.0, BASE["nodes"], 0.45), standing_q=spec.standing_q
+    )
     assert r.success, (r.status, r.worst_constraint)
     return r, gait_metrics(S.result_to_gait(r, spec), spec, opts.mu)
 

@@ -26,8 +26,7 @@ def setup():
     spec = load_robot()
     model = C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature)
     problem = C.GaitProblem(model, S.make_options(C, spec, OPTS))
-    one = problem.solve(VX, 0.0, guess=S.guess_for(C, spec, VX, 0.0, OPTS["nodes"], 0.45),
-                        standing_q=spec.standing_q)
+    one = problem.solve(VX, 0.0, guess=S.guess_for(C, spec, VX, 0.0, OPTS["nodes"], 0.45), standing_q=spec.standing_q)
     assert one.success and not one.two_domain
     return spec, problem, one, problem.two_domain_start(one)
 
@@ -61,7 +60,9 @@ def test_second_step_is_the_mirrored_first(setup):
 
 def test_anchor_first_stance_sole_at_y_zero(setup):
     import pinocchio
+
     from gaitopt.robot.pinmodel import build_model, frame_id
+
     spec, problem, one, lifted = setup
     model, data = build_model(spec)[:2]
     q = np.asarray(lifted.domains[0].q[0])
@@ -95,6 +96,7 @@ def test_warm_from_a_gait_file_carries_its_command(setup, tmp_path):
     spec, problem, one, lifted = setup
     from gaitopt.gaits.reader import read_gait
     from gaitopt.gaits.writer import write_gait
+
     gait = S.result_to_gait(one, spec)
     path = tmp_path / "straight.h5"
     write_gait(path, gait, spec)

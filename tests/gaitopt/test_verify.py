@@ -10,14 +10,14 @@ import pinocchio
 import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from gaitdata import arm_swing_gait, static_gait  # noqa: E402
+from gaitdata import arm_swing_gait, static_gait
 
-from gaitopt.cli import main  # noqa: E402
-from gaitopt.gaits.writer import write_gait  # noqa: E402
-from gaitopt.guess import contact_wrench_and_torque, walking_guess  # noqa: E402
-from gaitopt.robot import load_robot  # noqa: E402
-from gaitopt.robot.pinmodel import NB, build_model, frame_id  # noqa: E402
-from gaitopt.verify import VerifyError, check_impact, verify_gait  # noqa: E402
+from gaitopt.cli import main
+from gaitopt.gaits.writer import write_gait
+from gaitopt.guess import contact_wrench_and_torque, walking_guess
+from gaitopt.robot import load_robot
+from gaitopt.robot.pinmodel import NB, build_model, frame_id
+from gaitopt.verify import VerifyError, check_impact, verify_gait
 
 
 def main_verify(argv):
@@ -67,18 +67,21 @@ def test_arm_swing_gait_passes_and_mid_points(spec):
     assert 3.0 < errs[0] / errs[1] < 5.0  # halving h divides the error by ~4
 
 
-@pytest.mark.parametrize("what, check", [
-    ("u", "dynamics (nodes)"),
-    ("wrench", "dynamics (nodes)"),
-    ("u_mid", "dynamics (mid-points)"),
-    ("periodicity", "periodicity q"),
-    ("v_plus", "periodicity v"),
-    ("command", "average base velocity"),
-    ("min_normal_force", "normal force >= 1000"),
-    ("clearance", "swing clearance at mid-step"),
-    ("yaw", "yaw friction torque"),
-    ("separation", "foot separation"),
-])
+@pytest.mark.parametrize(
+    "what, check",
+    [
+        ("u", "dynamics (nodes)"),
+        ("wrench", "dynamics (nodes)"),
+        ("u_mid", "dynamics (mid-points)"),
+        ("periodicity", "periodicity q"),
+        ("v_plus", "periodicity v"),
+        ("command", "average base velocity"),
+        ("min_normal_force", "normal force >= 1000"),
+        ("clearance", "swing clearance at mid-step"),
+        ("yaw", "yaw friction torque"),
+        ("separation", "foot separation"),
+    ],
+)
 def test_each_perturbation_fails_its_check(spec, static, what, check):
     g = _fresh(static)
     d0, d1 = g["domain0"], g["domain1"]
@@ -97,7 +100,8 @@ def test_each_perturbation_fails_its_check(spec, static, what, check):
         j = NB + spec.joint_names.index("left_shoulder_yaw")
         d1["q"][-1, j] += 0.01
         d1["u"][-1], d1["wrench"][-1] = contact_wrench_and_torque(
-            model, data, d1["q"][-1], d1["v"][-1], d1["a"][-1], frame_id(model, spec.sole_frames[0]))
+            model, data, d1["q"][-1], d1["v"][-1], d1["a"][-1], frame_id(model, spec.sole_frames[0])
+        )
     elif what == "v_plus":
         d1["impact"]["v_plus"][NB + 20] = 0.01  # an arm joint: no effect on the impact map
         d1["impact"]["v_minus"][NB + 20] = 0.01
@@ -116,16 +120,18 @@ def test_each_perturbation_fails_its_check(spec, static, what, check):
     rep = verify_gait(g, spec)
     assert check in rep.failed(), rep.table()
     # the edited last node (q, or v) breaks the collocation of its interval too
-    also = {"periodicity": ["collocation defects q"],
-            "v_plus": ["collocation defects q", "collocation defects v"]}
+    also = {"periodicity": ["collocation defects q"], "v_plus": ["collocation defects q", "collocation defects v"]}
     if what in ("periodicity", "v_plus", "command", "min_normal_force", "clearance", "separation"):
         assert rep.failed() == [check, *also.get(what, [])], rep.table()  # nothing else is affected
 
 
-@pytest.mark.parametrize("field, scale, check", [
-    ("torque_limit", 0.1, "torque limits"),
-    ("sole_half_extents", 0.5, "CoP inside the sole"),
-])
+@pytest.mark.parametrize(
+    "field, scale, check",
+    [
+        ("torque_limit", 0.1, "torque limits"),
+        ("sole_half_extents", 0.5, "CoP inside the sole"),
+    ],
+)
 def test_robot_limits(spec, static, field, scale, check):
     small = dataclasses.replace(spec, **{field: np.asarray(getattr(spec, field)) * scale})
     rep = verify_gait(static, small)
@@ -198,14 +204,14 @@ def test_impact_in_gait(spec, static, impact_case):
     v_minus = np.linalg.pinv(J) @ np.array([0, 0, -0.2, 0, 0, 0])
     K = np.block([[M, -J.T], [J, np.zeros((6, 6))]])
     sol = np.linalg.solve(K, np.concatenate([M @ v_minus, np.zeros(6)]))
-    g["domain0"]["impact"] = {"v_minus": v_minus, "v_plus": sol[:model.nv], "impulse": sol[model.nv:]}
+    g["domain0"]["impact"] = {"v_minus": v_minus, "v_plus": sol[: model.nv], "impulse": sol[model.nv :]}
     rep = verify_gait(g, spec)
     # v- differs from the (static) domain0 end velocity and v+ from domain1's start: continuity fails,
     # but the impact map itself holds
     assert rep["impact momentum M dv = J^T L"].passed
     assert rep["impact post velocity J v+"].passed
     assert not rep["impact continuity v-, v+"].passed
-    g["domain0"]["impact"]["impulse"] = sol[model.nv:] * 1.1
+    g["domain0"]["impact"]["impulse"] = sol[model.nv :] * 1.1
     assert "impact momentum M dv = J^T L" in verify_gait(g, spec).failed()
 
 
@@ -214,8 +220,9 @@ def test_symmetric_option_checks_half_cycle(spec):
     gait = {"vx": 0.3, "vy": 0.0, "options": {"symmetric": True}}
     for d, nxt in ((0, 1), (1, 0)):
         D = g[f"domain{d}"]
-        gait[f"domain{d}"] = dict(D, impact={"v_minus": D["v"][-1], "v_plus": g[f"domain{nxt}"]["v"][0],
-                                             "impulse": np.zeros(6)})
+        gait[f"domain{d}"] = dict(
+            D, impact={"v_minus": D["v"][-1], "v_plus": g[f"domain{nxt}"]["v"][0], "impulse": np.zeros(6)}
+        )
     rep = verify_gait(gait, spec)
     assert rep["half-cycle mirror q"].passed and rep["half-cycle mirror v"].passed
     no_opt = dict(gait, options={}, two_domain=False)  # the optimizer's cell attribute

@@ -21,8 +21,7 @@ NODES = 12
 def _problem(spec, **over):
     # the earlier formulation (style torque, steps <= 0.8 s): the Ipopt paths measured in docs/hzd.md
     opts = S.make_options(C, spec, {"nodes": NODES, "phase": "time", "style": "torque", "max_step_time": 0.8, **over})
-    return C.GaitProblem(C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names),
-                                                spec.armature), opts), opts
+    return C.GaitProblem(C.RobotModel.from_urdf(str(spec.urdf_path), list(spec.joint_names), spec.armature), opts), opts
 
 
 def _assert_verified(spec, opts, *results):
@@ -38,8 +37,7 @@ def _assert_verified(spec, opts, *results):
 def setup():
     spec = load_robot()
     problem, opts = _problem(spec)
-    src = problem.solve(0.3, 0.0, guess=S.guess_for(C, spec, 0.3, 0.0, NODES, 0.45),
-                        standing_q=spec.standing_q)
+    src = problem.solve(0.3, 0.0, guess=S.guess_for(C, spec, 0.3, 0.0, NODES, 0.45), standing_q=spec.standing_q)
     assert src.success, (src.status, src.worst_constraint)
     return spec, problem, opts, src
 
@@ -47,7 +45,11 @@ def setup():
 def test_defaults_and_validation():
     o = C.GaitOptions()
     assert (o.warm_mu_strategy, o.warm_mu_init, o.warm_mu_init_slower, o.warm_retry_mu_init) == (
-        "monotone", 1e-7, 0.0, 1e-6)
+        "monotone",
+        1e-7,
+        0.0,
+        1e-6,
+    )
     assert (o.warm_watchdog_trigger, o.warm_watchdog_trials) == (2, 6)
     for name in ("warm_watchdog_trigger", "warm_watchdog_trials"):
         bad = C.GaitOptions()
@@ -73,8 +75,9 @@ def test_defaults_and_validation():
 def test_both_strategies_reach_the_same_verified_gait(setup):
     spec, problem, opts, src = setup
     mono = problem.solve(0.4, 0.0, warm=src)
-    other, _ = _problem(spec, warm_mu_strategy="adaptive", warm_mu_init=1e-4,
-                        warm_watchdog_trigger=0, warm_watchdog_trials=0)
+    other, _ = _problem(
+        spec, warm_mu_strategy="adaptive", warm_mu_init=1e-4, warm_watchdog_trigger=0, warm_watchdog_trials=0
+    )
     adap = other.solve(0.4, 0.0, warm=src)
     for r in (mono, adap):
         assert r.success, (r.status, r.worst_constraint)
@@ -124,8 +127,7 @@ def test_eager_watchdog_shortens_a_backtracking_start(setup):
     2, for up to 6 iterations) 10. Both end at the same verified gait."""
     spec, problem, opts, src = setup
     eager = problem.solve(0.4, 0.0, warm=src)
-    late_problem, _ = _problem(spec, warm_watchdog_trigger=0, warm_watchdog_trials=0,
-                               warm_retry_mu_init=0.0)
+    late_problem, _ = _problem(spec, warm_watchdog_trigger=0, warm_watchdog_trials=0, warm_retry_mu_init=0.0)
     late = late_problem.solve(0.4, 0.0, warm=src)
     _assert_verified(spec, opts, eager, late)
     assert eager.iterations < late.iterations

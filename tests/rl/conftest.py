@@ -21,8 +21,14 @@ def library_path(robot, tmp_path_factory):
 
     path = tmp_path_factory.mktemp("library") / "synthetic.h5"
     write_synthetic_library(
-        str(path), robot.joint_names, robot.standing_q, robot_name=robot.name, robot_hash=robot.model_hash,
-        base_height=float(robot.standing_base_height), grid_vx=(-1.0, 0.0, 1.0), grid_vy=(-0.4, 0.0, 0.4),
+        str(path),
+        robot.joint_names,
+        robot.standing_q,
+        robot_name=robot.name,
+        robot_hash=robot.model_hash,
+        base_height=float(robot.standing_base_height),
+        grid_vx=(-1.0, 0.0, 1.0),
+        grid_vy=(-0.4, 0.0, 0.4),
         num_samples=32,
     )
     return str(path)
@@ -42,8 +48,17 @@ def make_env_cfg(library_path):
 def tiny(preset, out, library, iterations=2, seed=0, **kw):
     """A TrainConfig for a tiny run: 8 envs, `iterations` PPO iterations, a checkpoint every iteration."""
     cfg = apply_preset(default_config(), preset)
-    cfg = with_overrides(cfg, num_envs=8, iterations=iterations, out=str(out), seed=seed, library=library,
-                         sim_threads=1, save_interval=1, **kw)
+    cfg = with_overrides(
+        cfg,
+        num_envs=8,
+        iterations=iterations,
+        out=str(out),
+        seed=seed,
+        library=library,
+        sim_threads=1,
+        save_interval=1,
+        **kw,
+    )
     return cfg
 
 

@@ -59,24 +59,37 @@ def write_library(path: str) -> str:
 
     robot = load_robot()
     write_synthetic_library(
-        path, robot.joint_names, robot.standing_q, robot_name=robot.name, robot_hash=robot.model_hash,
-        base_height=float(robot.standing_base_height), grid_vx=(-1.0, 0.0, 1.0), grid_vy=(-0.4, 0.0, 0.4),
+        path,
+        robot.joint_names,
+        robot.standing_q,
+        robot_name=robot.name,
+        robot_hash=robot.model_hash,
+        base_height=float(robot.standing_base_height),
+        grid_vx=(-1.0, 0.0, 1.0),
+        grid_vy=(-0.4, 0.0, 0.4),
         num_samples=32,
     )
     return path
 
 
-def lock_config(preset: str, out: str, library: str | None, weights: dict[str, float] | None = None,
-                threads: int = 1):
+def lock_config(preset: str, out: str, library: str | None, weights: dict[str, float] | None = None, threads: int = 1):
     """The TrainConfig of the lock's run of ``preset`` (``weights`` replace some of the preset's;
     ``threads``: torch's and MuJoCo's, 1 in the lock)."""
     from rl.config import apply_preset, default_config, with_overrides
     from rl.presets import needs_library
 
     cfg = apply_preset(default_config("fast"), preset)
-    cfg = with_overrides(cfg, num_envs=NUM_ENVS, iterations=ITERATIONS, out=out, seed=SEED,
-                         library=library if needs_library(cfg.env.rewards.weights) else None, sim_threads=threads,
-                         save_interval=ITERATIONS, weights=weights)
+    cfg = with_overrides(
+        cfg,
+        num_envs=NUM_ENVS,
+        iterations=ITERATIONS,
+        out=out,
+        seed=SEED,
+        library=library if needs_library(cfg.env.rewards.weights) else None,
+        sim_threads=threads,
+        save_interval=ITERATIONS,
+        weights=weights,
+    )
     return replace(cfg, torch_threads=threads, walk_test_interval=0, ppo=replace(cfg.ppo, num_steps_per_env=STEPS))
 
 
@@ -114,8 +127,9 @@ def _captured(record: dict):
         rl.rewards.combine, RslRlVecEnv.step, PPO.update = combine, step, update
 
 
-def run(preset: str, library: str | None, weights: dict[str, float] | None = None,
-        threads: int = 1) -> dict[str, np.ndarray]:
+def run(
+    preset: str, library: str | None, weights: dict[str, float] | None = None, threads: int = 1
+) -> dict[str, np.ndarray]:
     """Train the lock's run of ``preset``; the arrays the fixture holds (see :func:`compare`)."""
     import torch
 
@@ -130,10 +144,12 @@ def run(preset: str, library: str | None, weights: dict[str, float] | None = Non
         torch.set_num_threads(saved_threads)  # train() sets the process's torch threads
     n = ITERATIONS * STEPS
     if not (len(record["obs"]) == len(record["terms"]) == n and len(record["losses"]) == ITERATIONS):
-        raise RuntimeError(f"the capture hooks saw {len(record['obs'])} steps, {len(record['terms'])} reward "
-                           f"combinations and {len(record['losses'])} PPO updates, expected {n}, {n} and "
-                           f"{ITERATIONS}: rl.train no longer goes through them; move the hooks of "
-                           "tests/rl/make_behaviour_fixture.py, not the recorded numbers")
+        raise RuntimeError(
+            f"the capture hooks saw {len(record['obs'])} steps, {len(record['terms'])} reward "
+            f"combinations and {len(record['losses'])} PPO updates, expected {n}, {n} and "
+            f"{ITERATIONS}: rl.train no longer goes through them; move the hooks of "
+            "tests/rl/make_behaviour_fixture.py, not the recorded numbers"
+        )
     names = sorted(record["terms"][0])
     loss_names = sorted(record["losses"][0])
     return {
@@ -164,16 +180,20 @@ def compare(got: dict, want: dict, rtol: float = RTOL, atol: float = ATOL) -> li
         elif not np.allclose(a, b, rtol=rtol, atol=atol):
             bad = ~np.isclose(a, b, rtol=rtol, atol=atol)
             first = tuple(int(i) for i in np.argwhere(bad)[0])
-            problems.append(f"{key}: {int(bad.sum())} of {a.size} differ (max |diff| "
-                            f"{float(np.max(np.abs(a.astype(np.float64) - b))):.3g}; first at {first}: "
-                            f"{a[first]!r} vs recorded {b[first]!r})")
+            problems.append(
+                f"{key}: {int(bad.sum())} of {a.size} differ (max |diff| "
+                f"{float(np.max(np.abs(a.astype(np.float64) - b))):.3g}; first at {first}: "
+                f"{a[first]!r} vs recorded {b[first]!r})"
+            )
     return problems
 
 
 def max_difference(got: dict, want: dict) -> dict[str, float]:
     """Largest absolute difference of each numeric quantity (to measure determinism)."""
-    return {k: float(np.max(np.abs(np.asarray(got[k], dtype=np.float64) - np.asarray(want[k], dtype=np.float64))))
-            for k in ("obs", "reward", "terms", "losses")}
+    return {
+        k: float(np.max(np.abs(np.asarray(got[k], dtype=np.float64) - np.asarray(want[k], dtype=np.float64))))
+        for k in ("obs", "reward", "terms", "losses")
+    }
 
 
 def load(preset: str) -> dict[str, np.ndarray]:

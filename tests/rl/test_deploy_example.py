@@ -31,16 +31,23 @@ def _rollout(policy_dir):
     """States, observations and TorchScript actions of a short MuJoCo rollout (2 robots, 2 commands)."""
     meta = load_policy(policy_dir).metadata
     ts = load_torchscript(policy_dir)
-    env = MujocoWalkTest(env_config_for_policy(meta), WalkTestConfig(commands=COMMANDS, envs_per_command=1,
-                                                                     duration_s=STEPS * 0.02)).env
+    env = MujocoWalkTest(
+        env_config_for_policy(meta), WalkTestConfig(commands=COMMANDS, envs_per_command=1, duration_s=STEPS * 0.02)
+    ).env
     env.hold_commands(np.asarray(COMMANDS))
     obs = env.reset()
     o, v = env.index.base_qpos, env.index.base_qvel
     states, observations, actions, phases = [], [], [], []
     for _ in range(STEPS):
-        states.append({"base_quat": env._qpos[:, o + 3:o + 7].copy(), "base_lin_vel": env._qvel[:, v:v + 3].copy(),
-                       "base_ang_vel": env._qvel[:, v + 3:v + 6].copy(), "joint_pos": env.joint_q().copy(),
-                       "joint_vel": env.joint_dq().copy()})
+        states.append(
+            {
+                "base_quat": env._qpos[:, o + 3 : o + 7].copy(),
+                "base_lin_vel": env._qvel[:, v : v + 3].copy(),
+                "base_ang_vel": env._qvel[:, v + 3 : v + 6].copy(),
+                "joint_pos": env.joint_q().copy(),
+                "joint_vel": env.joint_dq().copy(),
+            }
+        )
         with torch.no_grad():
             a = ts(torch.from_numpy(obs)).numpy()
         observations.append(obs)
@@ -69,19 +76,25 @@ def test_example_matches_torchscript(name):
     # targets follow policy.json's control rule
     pol = ex.OnnxPolicy(d)
     state = {key: val[0] for key, val in states[0].items()}
-    np.testing.assert_allclose(pol.step(state, COMMANDS[0]),
-                               np.asarray(meta["standing_q"]) + meta["control"]["action_scale"] * actions[0][0],
-                               rtol=0, atol=1e-5)
+    np.testing.assert_allclose(
+        pol.step(state, COMMANDS[0]),
+        np.asarray(meta["standing_q"]) + meta["control"]["action_scale"] * actions[0][0],
+        rtol=0,
+        atol=1e-5,
+    )
 
 
 def test_example_imports_no_torch_mujoco_gaitopt(tmp_path):
-    code = ("import sys, runpy\n"
-            f"assert runpy.run_path({EXAMPLE!r})['main']([{os.path.join(POLICIES, 'gait2')!r}, '--steps', '2']) == 0\n"
-            "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('torch', 'mujoco', 'gaitopt', 'rl', 'eval'))\n"
-            "print('IMPORTED', bad)\n")
+    code = (
+        "import sys, runpy\n"
+        f"assert runpy.run_path({EXAMPLE!r})['main']([{os.path.join(POLICIES, 'gait2')!r}, '--steps', '2']) == 0\n"
+        "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('torch', 'mujoco', 'gaitopt', 'rl', 'eval'))\n"
+        "print('IMPORTED', bad)\n"
+    )
     env = {k: val for k, val in os.environ.items() if k != "PYTHONPATH"}
-    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=str(tmp_path), env=env,
-                       timeout=60)
+    r = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=str(tmp_path), env=env, timeout=60
+    )
     assert r.returncode == 0, r.stderr
     assert "step 1: phase" in r.stdout and "IMPORTED []" in r.stdout
 

@@ -12,10 +12,12 @@ from rl.play import KEYS, SPACE, Commander, command_ranges
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 GAIT3 = os.path.join(ROOT, "robots", "humanoid23", "policies", "gait3")
-PROBE = ("import mujoco\n"
-         "xml = '<mujoco><worldbody><geom type=\"sphere\" size=\".1\"/></worldbody></mujoco>'\n"
-         "m = mujoco.MjModel.from_xml_string(xml)\n"
-         "r = mujoco.Renderer(m, 16, 16); d = mujoco.MjData(m); r.update_scene(d); r.render()\n")
+PROBE = (
+    "import mujoco\n"
+    'xml = \'<mujoco><worldbody><geom type="sphere" size=".1"/></worldbody></mujoco>\'\n'
+    "m = mujoco.MjModel.from_xml_string(xml)\n"
+    "r = mujoco.Renderer(m, 16, 16); d = mujoco.MjData(m); r.update_scene(d); r.render()\n"
+)
 
 
 def _run(*args, gl=None, cwd=None):
@@ -24,8 +26,9 @@ def _run(*args, gl=None, cwd=None):
     env.pop("WAYLAND_DISPLAY", None)
     if gl:
         env["MUJOCO_GL"] = gl
-    return subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env, cwd=cwd or ROOT,
-                          timeout=120)
+    return subprocess.run(
+        [sys.executable, *args], capture_output=True, text=True, env=env, cwd=cwd or ROOT, timeout=120
+    )
 
 
 @functools.lru_cache(maxsize=None)
@@ -40,8 +43,10 @@ def _gl_backend():
 def test_keys_change_the_command_within_the_ranges():
     c = Commander((0.5, 0.0, 0.0), [(-1.0, 1.0), (-0.4, 0.4), (-1.5, 1.5)])
     assert c.take().tolist() == [0.5, 0.0, 0.0] and c.take() is None
-    up, left = next(k for k, v in KEYS.items() if v[0] == "forward"), next(k for k, v in KEYS.items()
-                                                                             if v[0] == "turn left")
+    up, left = (
+        next(k for k, v in KEYS.items() if v[0] == "forward"),
+        next(k for k, v in KEYS.items() if v[0] == "turn left"),
+    )
     for _ in range(8):
         c.key(up)
     assert c.command[0] == 1.0  # clamped to the trained range
@@ -55,16 +60,22 @@ def test_keys_change_the_command_within_the_ranges():
 
 
 def test_command_ranges_from_policy_json():
-    assert command_ranges({"commands": {"vx": [-1, 1], "vy": [-0.4, 0.4], "yaw_rate": [-3, 3]}}) == \
-        [(-1.0, 1.0), (-0.4, 0.4), (-3.0, 3.0)]
+    assert command_ranges({"commands": {"vx": [-1, 1], "vy": [-0.4, 0.4], "yaw_rate": [-3, 3]}}) == [
+        (-1.0, 1.0),
+        (-0.4, 0.4),
+        (-3.0, 3.0),
+    ]
 
 
-@pytest.mark.parametrize("args, msg", [
-    (["--video", "x.avi"], "the file must end in .gif or .mp4"),
-    (["--seconds", "-1", "--video", "x.gif"], "--seconds must be positive"),
-    (["--vx", "3", "--video", "x.gif"], "--vx 3 is outside the policy's command range [-1, 1]"),
-    (["--video", "x.gif", "--policy", "nowhere"], "'nowhere' has no policy.json"),
-])
+@pytest.mark.parametrize(
+    "args, msg",
+    [
+        (["--video", "x.avi"], "the file must end in .gif or .mp4"),
+        (["--seconds", "-1", "--video", "x.gif"], "--seconds must be positive"),
+        (["--vx", "3", "--video", "x.gif"], "--vx 3 is outside the policy's command range [-1, 1]"),
+        (["--video", "x.gif", "--policy", "nowhere"], "'nowhere' has no policy.json"),
+    ],
+)
 def test_bad_input_is_one_line(args, msg, tmp_path, monkeypatch, capsys):
     from rl.play import main
 
@@ -86,8 +97,25 @@ def test_video_of_the_commanded_walk(tmp_path):
     from PIL import Image
 
     out = tmp_path / "walk.gif"
-    r = _run("-m", "rl.play", "--policy", GAIT3, "--vx", "0.5", "--seconds", "1", "--fps", "10", "--width", "96",
-             "--height", "72", "--video", str(out), gl=gl)
+    r = _run(
+        "-m",
+        "rl.play",
+        "--policy",
+        GAIT3,
+        "--vx",
+        "0.5",
+        "--seconds",
+        "1",
+        "--fps",
+        "10",
+        "--width",
+        "96",
+        "--height",
+        "72",
+        "--video",
+        str(out),
+        gl=gl,
+    )
     assert r.returncode == 0, r.stderr
     assert "10 frames at 10 fps" in r.stdout and "falls 0" in r.stdout
     frames = []
@@ -132,8 +160,11 @@ def test_viewer_loop_follows_the_keys(monkeypatch, capsys):
             if self.frames == 20:
                 self.key(SPACE)
 
-    monkeypatch.setattr(mujoco.viewer, "launch_passive",
-                        lambda model, data, key_callback: contextlib.nullcontext(FakeViewer(key_callback)))
+    monkeypatch.setattr(
+        mujoco.viewer,
+        "launch_passive",
+        lambda model, data, key_callback: contextlib.nullcontext(FakeViewer(key_callback)),
+    )
     monkeypatch.setattr("time.sleep", lambda s: None)
     c = Commander((0.0, 0.0, 0.0), command_ranges(meta))
     assert view(env, act, c, None) == 0

@@ -53,8 +53,15 @@ def test_table_reproduces_a_nonuniform_library_with_failed_cells(robot, tmp_path
     from gaitopt.gaits.synthetic import write_synthetic_library
 
     path = str(tmp_path / "lib.h5")
-    write_synthetic_library(path, robot.joint_names, robot.standing_q, grid_vx=(-1.0, -0.2, 0.0, 0.7, 1.0),
-                            grid_vy=(-0.4, 0.1, 0.4), num_samples=16, failed_cells=((1, 1), (4, 0)))
+    write_synthetic_library(
+        path,
+        robot.joint_names,
+        robot.standing_q,
+        grid_vx=(-1.0, -0.2, 0.0, 0.7, 1.0),
+        grid_vy=(-0.4, 0.1, 0.4),
+        num_samples=16,
+        failed_cells=((1, 1), (4, 0)),
+    )
     lib = GaitLibrary.open(path)
     assert not lib.valid_grid.all()
     _check_table(lib)
@@ -89,8 +96,9 @@ def test_add_clock_seals_and_keeps_the_rest(tmp_path, capsys):
     assert {k: v for k, v in after.items() if k != "clock"} == before  # nothing else changed
     lib = GaitLibrary.open(BUNDLED)
     c = _commands(lib, n=200, seed=3)
-    np.testing.assert_allclose(clock_frequency(after["clock"], c[:, 0], c[:, 1]), lib.frequency(c[:, 0], c[:, 1]),
-                               rtol=0, atol=1e-9)
+    np.testing.assert_allclose(
+        clock_frequency(after["clock"], c[:, 0], c[:, 1]), lib.frequency(c[:, 0], c[:, 1]), rtol=0, atol=1e-9
+    )
     load_policy(str(d))  # the files' hashes still hold
     stored["clock"]["frequency"][0][0] += 0.1  # a hand edit of the table is refused
     (d / "policy.json").write_text(json.dumps(stored))
@@ -118,8 +126,13 @@ def test_add_clock_constant_and_refusals(tmp_path, robot, capsys):
     (g2 / "policy.ts").write_bytes(b"x")
     assert main(["add-clock", str(g2), "--library", BUNDLED]) == 2
     assert "policy.ts: sha256 differs" in capsys.readouterr().err and (g2 / "policy.json").read_text() == text
-    r = subprocess.run([sys.executable, "-m", "rl.policy_meta", "add-clock", str(tmp_path / "nowhere")],
-                       capture_output=True, text=True, cwd=ROOT, env={**os.environ, "PYTHONPATH": "python"})
+    r = subprocess.run(
+        [sys.executable, "-m", "rl.policy_meta", "add-clock", str(tmp_path / "nowhere")],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": "python"},
+    )
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
 
 
@@ -127,11 +140,24 @@ def test_export_writes_the_clock(tmp_path, library_path):
     from gaitopt.gaits.library import file_sha256
 
     n, d = 23, 84
-    layout = [["clock", 3], ["base_lin_vel", 3], ["base_ang_vel", 3], ["projected_gravity", 3], ["command", 3],
-              ["joint_pos", n], ["joint_vel", n], ["prev_action", n]]
-    meta = {"num_obs": d, "num_actions": n, "network": {"hidden_dims": [8], "activation": "elu"},
-            "observation_layout": layout, "gait_frequency": "library",
-            "library": {"path": library_path, "sha256": file_sha256(library_path)}}
+    layout = [
+        ["clock", 3],
+        ["base_lin_vel", 3],
+        ["base_ang_vel", 3],
+        ["projected_gravity", 3],
+        ["command", 3],
+        ["joint_pos", n],
+        ["joint_vel", n],
+        ["prev_action", n],
+    ]
+    meta = {
+        "num_obs": d,
+        "num_actions": n,
+        "network": {"hidden_dims": [8], "activation": "elu"},
+        "observation_layout": layout,
+        "gait_frequency": "library",
+        "library": {"path": library_path, "sha256": file_sha256(library_path)},
+    }
     torch.manual_seed(0)
     out = export_policy(PolicyNet(d, n, [8]), str(tmp_path / "p"), meta)
     lib = GaitLibrary.open(library_path)

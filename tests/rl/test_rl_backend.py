@@ -23,8 +23,19 @@ from rl.env import HumanoidEnv, heading_velocity  # noqa: E402
 COMMANDS = np.array([(0.5, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 0.3, 0.0), (0.5, 0.0, 1.0)])
 #: the simulation state and the env's per-env buffers that one step reads
 STATE = ("_qpos", "_qvel", "_ctrl", "_warm")
-BUFFERS = ("actions", "prev_actions", "commands", "phase", "gait_frequency", "feet_air_time", "last_contact",
-           "_prev_sole", "_vel_lp", "episode_length", "resample_at")
+BUFFERS = (
+    "actions",
+    "prev_actions",
+    "commands",
+    "phase",
+    "gait_frequency",
+    "feet_air_time",
+    "last_contact",
+    "_prev_sole",
+    "_vel_lp",
+    "episode_length",
+    "resample_at",
+)
 
 
 def _cfg(preset="gait2", n=4):
@@ -134,8 +145,11 @@ def test_cpu_trained_policy_walks_on_warp():
         obs = res.obs
         fell |= res.done.numpy()
         if k >= 75:
-            vel.append(heading_velocity(env._qpos[:, o + 3:o + 7], env._qvel[:, v:v + 3],
-                                        env._qvel[:, v + 3:v + 6]).numpy())
+            vel.append(
+                heading_velocity(
+                    env._qpos[:, o + 3 : o + 7], env._qvel[:, v : v + 3], env._qvel[:, v + 3 : v + 6]
+                ).numpy()
+            )
     assert not fell.any()
     vx = np.mean(vel, axis=0)[:, 0]
     assert np.all(np.abs(vx - 0.5) < 0.2), vx
@@ -155,8 +169,9 @@ def test_warp_trained_policy_runs_on_cpu(tmp_path):
     summary = train(cfg, progress=False)
     pol = load_policy(summary["policy"])
     assert pol.metadata["num_obs"] == observation_size(observation_layout(pol.metadata["num_actions"]))
-    wt = MujocoWalkTest(env_config_for_policy(pol.metadata), WalkTestConfig(duration_s=1.0, window_s=0.5,
-                                                                            envs_per_command=1))
+    wt = MujocoWalkTest(
+        env_config_for_policy(pol.metadata), WalkTestConfig(duration_s=1.0, window_s=0.5, envs_per_command=1)
+    )
     res = wt.run(policy_actor(pol))
     assert len(res.results) == len(WalkTestConfig().commands)
     assert all(np.isfinite(r.lin_error) for r in res.results)

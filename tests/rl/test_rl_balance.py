@@ -15,11 +15,15 @@ def test_balancer_equalises_imitation_and_tracking():
     ratios = []
     for it in range(40):
         w = bal.weights()
-        log = {"episode/num_done": 10, "episode/imitation_joints": w["imitation_joints"] * 0.02 * m_imit,
-               "episode/tracking_lin_vel": w["tracking_lin_vel"] * 0.02 * m_lin,
-               "episode/tracking_ang_vel": w["tracking_ang_vel"] * 0.02 * m_ang}
-        ratios.append(log["episode/imitation_joints"] / (log["episode/tracking_lin_vel"]
-                                                         + log["episode/tracking_ang_vel"]))
+        log = {
+            "episode/num_done": 10,
+            "episode/imitation_joints": w["imitation_joints"] * 0.02 * m_imit,
+            "episode/tracking_lin_vel": w["tracking_lin_vel"] * 0.02 * m_lin,
+            "episode/tracking_ang_vel": w["tracking_ang_vel"] * 0.02 * m_ang,
+        }
+        ratios.append(
+            log["episode/imitation_joints"] / (log["episode/tracking_lin_vel"] + log["episode/tracking_ang_vel"])
+        )
         bal.observe(log)
         assert bal.update(it)
     assert ratios[0] > 5 and abs(ratios[-1] - 1.0) < 0.1
@@ -45,8 +49,12 @@ def test_balancer_holds_the_preset_weights_until_the_curriculum_is_complete():
     bal = RewardBalancer(BalanceConfig(enabled=True, interval=1), base)
     # a resumed run whose balancer had moved the weights while the ranges were still narrow
     bal.load_state_dict({"scale_imitation": 1.4, "scale_tracking": 0.7, "mean_imitation": 0.05, "mean_tracking": 0.06})
-    log = {"episode/num_done": 10, "episode/imitation_joints": 0.5, "episode/tracking_lin_vel": 0.01,
-           "episode/tracking_ang_vel": 0.01}
+    log = {
+        "episode/num_done": 10,
+        "episode/imitation_joints": 0.5,
+        "episode/tracking_lin_vel": 0.01,
+        "episode/tracking_ang_vel": 0.01,
+    }
     bal.observe(log)
     assert bal.update(0, command_level=0.5)  # the weights changed back to the preset's
     assert bal.weights() == base
@@ -68,9 +76,12 @@ def test_balancer_with_lin_vel_tracking_only_keeps_the_yaw_weight():
     assert bal.tracking == ["tracking_lin_vel"]
     for it in range(40):
         w = bal.weights()
-        log = {"episode/num_done": 10, "episode/imitation_joints": w["imitation_joints"] * 0.02 * 0.1,
-               "episode/tracking_lin_vel": w["tracking_lin_vel"] * 0.02 * 0.8,
-               "episode/tracking_ang_vel": w["tracking_ang_vel"] * 0.02 * 0.8}
+        log = {
+            "episode/num_done": 10,
+            "episode/imitation_joints": w["imitation_joints"] * 0.02 * 0.1,
+            "episode/tracking_lin_vel": w["tracking_lin_vel"] * 0.02 * 0.8,
+            "episode/tracking_ang_vel": w["tracking_ang_vel"] * 0.02 * 0.8,
+        }
         bal.observe(log)
         bal.update(it)
     w = bal.weights()
@@ -79,8 +90,9 @@ def test_balancer_with_lin_vel_tracking_only_keeps_the_yaw_weight():
     assert w["tracking_ang_vel"] == base["tracking_ang_vel"]
     # a run balanced on both terms resumed with lin-vel only: the scales go on, the means restart
     both = RewardBalancer(BalanceConfig(enabled=True), base)
-    both.load_state_dict({"scale_imitation": 1.6, "scale_tracking": 0.63, "mean_imitation": 0.05,
-                          "mean_tracking": 0.06})
+    both.load_state_dict(
+        {"scale_imitation": 1.6, "scale_tracking": 0.63, "mean_imitation": 0.05, "mean_tracking": 0.06}
+    )
     lin = RewardBalancer(BalanceConfig(enabled=True, tracking=("tracking_lin_vel",)), base)
     lin.load_state_dict(both.state_dict())
     assert lin.mean_tracking is None and lin.scale_tracking == 0.63

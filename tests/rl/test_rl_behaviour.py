@@ -22,7 +22,7 @@ def test_training_reproduces_the_record(preset, lock_library, gait3_run):
     got = gait3_run if preset == "gait3" else lock.run(preset, lock_library)
     want = lock.load(preset)
     assert got["obs"].shape == (2 * lock.STEPS, lock.OBS_ENVS, want["obs"].shape[2])
-    assert want["done"][lock.STEPS:].any()  # the record covers episodes that end and restart
+    assert want["done"][lock.STEPS :].any()  # the record covers episodes that end and restart
     problems = lock.compare(got, want)
     assert not problems, f"{preset}: the RL layer's behaviour changed:\n" + "\n".join(problems)
 

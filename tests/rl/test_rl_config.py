@@ -26,7 +26,11 @@ def test_overrides_are_functional():
     base = default_config()
     c = with_overrides(base, num_envs=16, pd_hz=500, auto_balance=True, randomization=False, seed=None)
     assert (c.env.num_envs, c.env.control.pd_hz, c.env.balance.enabled, c.env.randomization.enabled) == (
-        16, 500.0, True, False)
+        16,
+        500.0,
+        True,
+        False,
+    )
     assert c.env.control.decimation == 10 and base.env.control.decimation == 5
     assert base.env.num_envs == 1024 and c.seed == base.seed
     with pytest.raises(TypeError):
@@ -45,7 +49,8 @@ def test_weight_and_learning_rate_overrides():
     # the other terms and their order are the preset's; the base is untouched
     assert [k for k, _ in c.env.rewards.weights] == [k for k, _ in base.env.rewards.weights]
     assert {k: v for k, v in w.items() if k not in ("tracking_ang_vel", "imitation_feet")} == {
-        k: v for k, v in w0.items() if k not in ("tracking_ang_vel", "imitation_feet")}
+        k: v for k, v in w0.items() if k not in ("tracking_ang_vel", "imitation_feet")
+    }
     assert w0["tracking_ang_vel"] == 3.0 and base.ppo.learning_rate == 3e-4
     with pytest.raises(ValueError, match="unknown reward term"):
         with_overrides(base, weights={"tracking_yaw": 1.0})

@@ -79,17 +79,23 @@ def test_outputs_that_two_runs_share_or_that_are_folders_are_refused_first(tmp_p
     out = tmp_path / "out"
     assert curves.main([str(a), str(b), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
-    assert err == f"python -m rl.curves: error: runs {a} and {b} are both named seed1: both would write " \
-                  f"{out / 'seed1.png'}; plot them into separate -o folders"
+    assert (
+        err == f"python -m rl.curves: error: runs {a} and {b} are both named seed1: both would write "
+        f"{out / 'seed1.png'}; plot them into separate -o folders"
+    )
     assert not out.exists()
     (out / "seed1.csv").mkdir(parents=True)
     assert curves.main([str(a), "--out", str(out), "--csv"]) == 2
-    assert capsys.readouterr().err.strip() == f"python -m rl.curves: error: {out / 'seed1.csv'} is a folder, " \
-                                              f"where the output of {a} goes"
+    assert (
+        capsys.readouterr().err.strip() == f"python -m rl.curves: error: {out / 'seed1.csv'} is a folder, "
+        f"where the output of {a} goes"
+    )
     assert sorted(p.name for p in out.iterdir()) == ["seed1.csv"]  # no figure written before the refusal
     (tmp_path / "file").write_text("x")
     assert curves.main([str(a), "--out", str(tmp_path / "file")]) == 2
-    assert capsys.readouterr().err.strip() == \
-        f"python -m rl.curves: error: -o {tmp_path / 'file'}: exists and is not a folder"
+    assert (
+        capsys.readouterr().err.strip()
+        == f"python -m rl.curves: error: -o {tmp_path / 'file'}: exists and is not a folder"
+    )
     assert curves.main([str(a), "--out", str(out)]) == 0 and (out / "seed1.png").read_bytes()[:4] == b"\x89PNG"
     assert sorted(p.name for p in out.iterdir()) == ["seed1.csv", "seed1.png"]  # no temporary file left

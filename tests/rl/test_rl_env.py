@@ -52,9 +52,9 @@ def test_fall_terminates_and_is_penalised(make_env_cfg):
     env = HumanoidEnv(make_env_cfg("gait3", library=False, num_envs=4), seed=4)
     v = env.index.base_qpos
     env._qpos[1, v + 2] = 0.3  # dropped on its back (pitch -90 deg) and left to settle on the floor
-    env._qpos[1, v + 3:v + 7] = [np.cos(-np.pi / 4), 0, np.sin(-np.pi / 4), 0]
+    env._qpos[1, v + 3 : v + 7] = [np.cos(-np.pi / 4), 0, np.sin(-np.pi / 4), 0]
     env.batch.step(ids=[1], nstep=600)
-    env._qpos[2, v + 3:v + 7] = [np.cos(0.75), np.sin(0.75), 0, 0]  # 1.5 rad roll in the air: tilt limit
+    env._qpos[2, v + 3 : v + 7] = [np.cos(0.75), np.sin(0.75), 0, 0]  # 1.5 rad roll in the air: tilt limit
     res = env.step(np.zeros((4, env.num_actions)))
     assert res.done.tolist() == [False, True, True, False]
     assert not res.time_out.any()
@@ -77,8 +77,11 @@ def test_height_limit_terminates(make_env_cfg):
 
 def test_time_out(make_env_cfg):
     cfg = make_env_cfg("gait3", library=False, num_envs=2)
-    cfg = replace(cfg, termination=replace(cfg.termination, episode_length_s=0.1),
-                  randomization=replace(cfg.randomization, enabled=False))
+    cfg = replace(
+        cfg,
+        termination=replace(cfg.termination, episode_length_s=0.1),
+        randomization=replace(cfg.randomization, enabled=False),
+    )
     env = HumanoidEnv(cfg, seed=0)
     dones = [env.step(np.zeros((2, env.num_actions))) for _ in range(5)]
     assert [bool(r.time_out.all()) for r in dones] == [False, False, False, False, True]
@@ -163,8 +166,15 @@ def test_library_for_another_robot_is_refused(make_env_cfg, robot, tmp_path):
     from gaitopt.gaits.synthetic import write_synthetic_library
 
     p = tmp_path / "other.h5"
-    write_synthetic_library(str(p), robot.joint_names, robot.standing_q, robot_hash="another-robot",
-                            grid_vx=[0.0], grid_vy=[0.0], num_samples=8)
+    write_synthetic_library(
+        str(p),
+        robot.joint_names,
+        robot.standing_q,
+        robot_hash="another-robot",
+        grid_vx=[0.0],
+        grid_vy=[0.0],
+        num_samples=8,
+    )
     with pytest.raises(LibraryError, match="robot model hash"):
         HumanoidEnv(replace(make_env_cfg("gait2"), library=str(p)), seed=0)
 
@@ -175,8 +185,13 @@ def test_randomization_varies_friction_and_mass(make_env_cfg):
     assert fr.min() >= 0.5 and fr.max() <= 1.25 and fr.std() > 0.05
     mass = env.batch.expanded("body_mass")[:, env.index.root_body]
     assert mass.std() > 0.3
-    off = HumanoidEnv(replace(make_env_cfg("gait3", library=False), randomization=replace(
-        make_env_cfg("gait3").randomization, enabled=False)), seed=9)
+    off = HumanoidEnv(
+        replace(
+            make_env_cfg("gait3", library=False),
+            randomization=replace(make_env_cfg("gait3").randomization, enabled=False),
+        ),
+        seed=9,
+    )
     assert off.batch.expanded("body_mass") is None
 
 
@@ -211,8 +226,10 @@ def test_reward_terms_read_the_step_quantities(make_env_cfg):
     res = env.step(np.full((6, env.num_actions), 0.2))
     # the step's weighted terms, recomputed from the env's state after the step
     q = env.joint_q()
-    np.testing.assert_allclose(R.joint_deviation(q[:, env.posture_joints], env.standing_q[env.posture_joints]),
-                               np.sum(np.abs(q - env.standing_q)[:, env.posture_joints], axis=1))
+    np.testing.assert_allclose(
+        R.joint_deviation(q[:, env.posture_joints], env.standing_q[env.posture_joints]),
+        np.sum(np.abs(q - env.standing_q)[:, env.posture_joints], axis=1),
+    )
     assert np.all(np.isfinite(res.reward))
     # first step after a reset: no sole velocity (the previous sole positions are unknown)
     env._reset_ids(np.array([0]))
@@ -249,8 +266,11 @@ def test_hold_commands_and_curriculum(make_env_cfg):
 def test_relative_tracking_error_of_a_robot_standing_still(make_env_cfg):
     """Zero actions hold the pose: the curriculum's relative error of its episodes is ~1."""
     cfg = make_env_cfg("gait3", library=False, num_envs=4, recipe="fast")
-    cfg = replace(cfg, randomization=replace(cfg.randomization, enabled=False),
-                  termination=replace(cfg.termination, episode_length_s=2.0))
+    cfg = replace(
+        cfg,
+        randomization=replace(cfg.randomization, enabled=False),
+        termination=replace(cfg.termination, episode_length_s=2.0),
+    )
     env = HumanoidEnv(cfg, seed=2)
     env.hold_commands(np.array([[0.3, 0.0, 0.0], [0.0, 0.1, 0.0], [-0.2, 0.1, 0.0], [0.25, 0.0, 0.0]]))
     logs = [env.step(np.zeros((4, env.num_actions))).log for _ in range(100)]
@@ -268,8 +288,10 @@ def test_fast_recipe_leaves_hip_yaw_out_of_the_joint_imitation(make_env_cfg, rob
     fast = HumanoidEnv(make_env_cfg("gait2", num_envs=2, recipe="fast"), seed=0)
     paper = HumanoidEnv(make_env_cfg("gait2", num_envs=2, recipe="paper"), seed=0)
     assert len(paper.imitated_joints) == robot.nu
-    assert sorted(names[i] for i in set(range(robot.nu)) - set(fast.imitated_joints)) == \
-        ["left_hip_yaw", "right_hip_yaw"]
+    assert sorted(names[i] for i in set(range(robot.nu)) - set(fast.imitated_joints)) == [
+        "left_hip_yaw",
+        "right_hip_yaw",
+    ]
     ref = np.tile(np.asarray(robot.standing_q, float), (2, 1))
     q = ref.copy()
     q[0, names.index("left_hip_yaw")] += 0.3

@@ -22,8 +22,21 @@ from rl.train import main
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 #: a tiny gait3 run (no library): 4 envs, 1 thread, a checkpoint every iteration
-ARGS = ["--preset", "gait3", "--envs", "4", "-j", "1", "--torch-threads", "1", "--walk-test-every", "0",
-        "--save-interval", "1", "--no-progress"]
+ARGS = [
+    "--preset",
+    "gait3",
+    "--envs",
+    "4",
+    "-j",
+    "1",
+    "--torch-threads",
+    "1",
+    "--walk-test-every",
+    "0",
+    "--save-interval",
+    "1",
+    "--no-progress",
+]
 
 
 @pytest.fixture(scope="module")
@@ -76,9 +89,11 @@ def test_flipped_bytes_in_the_checkpoint_are_refused(copy, capsys, where):
     flip(ck, offset)
     err = refused(copy, capsys)
     assert f"{ck}: " in err
-    assert {"payload": "checkpoint payload does not match its sha256 (corrupted)",
-            "header": "checkpoint header",  # not JSON any more, or JSON that does not match its hash
-            "magic": "not an rl.train checkpoint"}[where] in err
+    assert {
+        "payload": "checkpoint payload does not match its sha256 (corrupted)",
+        "header": "checkpoint header",  # not JSON any more, or JSON that does not match its hash
+        "magic": "not an rl.train checkpoint",
+    }[where] in err
 
 
 def test_edited_checkpoint_header_is_refused(copy, capsys):
@@ -90,21 +105,27 @@ def test_edited_checkpoint_header_is_refused(copy, capsys):
     assert f"{ck}: content does not match its hash (edited or corrupted)" in refused(copy, capsys)
 
 
-@pytest.mark.parametrize("how, msg", [
-    ("half", "truncated checkpoint ("),
-    ("header", "truncated checkpoint (header incomplete)"),
-    ("empty", "empty file (0 bytes), not a checkpoint"),
-    ("unsealed", "an unsealed checkpoint of an older rl.train (no content hash)"),
-    ("trailing", "checkpoint has trailing bytes (corrupted)"),
-])
+@pytest.mark.parametrize(
+    "how, msg",
+    [
+        ("half", "truncated checkpoint ("),
+        ("header", "truncated checkpoint (header incomplete)"),
+        ("empty", "empty file (0 bytes), not a checkpoint"),
+        ("unsealed", "an unsealed checkpoint of an older rl.train (no content hash)"),
+        ("trailing", "checkpoint has trailing bytes (corrupted)"),
+    ],
+)
 def test_truncated_empty_and_older_checkpoints_are_refused(copy, capsys, how, msg):
     ck = copy / "checkpoints" / "last.pt"
     data = ck.read_bytes()
     if how == "unsealed":  # what rl.train wrote before checkpoints were sealed: a bare torch.save
         torch.save(load_checkpoint(ck)[0], ck)
     else:
-        ck.write_bytes({"half": data[:len(data) // 2], "header": data[:len(MAGIC) + 20], "empty": b"",
-                        "trailing": data + b"\0"}[how])
+        ck.write_bytes(
+            {"half": data[: len(data) // 2], "header": data[: len(MAGIC) + 20], "empty": b"", "trailing": data + b"\0"}[
+                how
+            ]
+        )
     assert f"{ck}: {msg}" in refused(copy, capsys)
 
 
@@ -143,10 +164,18 @@ def test_resume_without_or_with_a_broken_config_json_takes_the_checkpoints(run, 
             cj.write_bytes(cj.read_bytes()[:100])
         rc, out, err = resume(d, capsys)
         assert rc == 0 and "done: 3 iterations" in out, err
-        why = {"intact": None, "deleted": "missing", "edited": "content does not match its hash (edited or corrupted)",
-               "truncated": "not valid JSON (truncated or corrupted)"}[case]
-        assert err == ("" if why is None else f"python -m rl.train: {cj}: {why}; not trusted: the run's config "
-                                              "comes from its checkpoint, config.json is rewritten")
+        why = {
+            "intact": None,
+            "deleted": "missing",
+            "edited": "content does not match its hash (edited or corrupted)",
+            "truncated": "not valid JSON (truncated or corrupted)",
+        }[case]
+        assert err == (
+            ""
+            if why is None
+            else f"python -m rl.train: {cj}: {why}; not trusted: the run's config "
+            "comes from its checkpoint, config.json is rewritten"
+        )
         saved = read_sealed_json(cj)
         assert saved["env"]["num_envs"] == 4 and saved["iterations"] == 3
         outs[case] = (torch.load(d / "policy" / "actor.pt", weights_only=True), {**saved, "out": ""})
@@ -166,11 +195,12 @@ def test_resume_with_another_runs_config_json_is_refused(copy, capsys):
 
 
 #: paths inside a run folder that the run cannot write: (path, made a "dir" or a "file", the refusal)
-INSIDE = {"policy folder is a file": ("policy", "file", "policy exists and is not a folder"),
-          "checkpoints is a file": ("checkpoints", "file", "checkpoints exists and is not a folder"),
-          "config.json is a folder": ("config.json", "dir", "config.json is a folder, where the run writes a file"),
-          "policy.ts is a folder": ("policy/policy.ts", "dir",
-                                    "policy/policy.ts is a folder, where the run writes a file")}
+INSIDE = {
+    "policy folder is a file": ("policy", "file", "policy exists and is not a folder"),
+    "checkpoints is a file": ("checkpoints", "file", "checkpoints exists and is not a folder"),
+    "config.json is a folder": ("config.json", "dir", "config.json is a folder, where the run writes a file"),
+    "policy.ts is a folder": ("policy/policy.ts", "dir", "policy/policy.ts is a folder, where the run writes a file"),
+}
 
 
 @pytest.mark.parametrize("case", ["file", "no parent", "unwritable", *INSIDE])
@@ -263,12 +293,16 @@ def test_corrupt_exported_policy_files_are_refused_by_the_rl_loaders(run, tmp_pa
         for load in (load_policy, load_torchscript, onnx_path):  # one corrupt file: the folder is refused
             with pytest.raises(PolicyError) as ei:
                 load(str(d))
-            assert str(ei.value) == \
-                f"{d / name}: sha256 differs from the one in {d / 'policy.json'} (corrupted or replaced)"
+            assert (
+                str(ei.value)
+                == f"{d / name}: sha256 differs from the one in {d / 'policy.json'} (corrupted or replaced)"
+            )
         assert walktest_main(["--policy", str(d)]) == 2
         err = capsys.readouterr().err.strip()
-        assert err == f"python -m rl.walktest: error: {d / name}: sha256 differs from the one in " \
-                      f"{d / 'policy.json'} (corrupted or replaced)"
+        assert (
+            err == f"python -m rl.walktest: error: {d / name}: sha256 differs from the one in "
+            f"{d / 'policy.json'} (corrupted or replaced)"
+        )
     d = tmp_path / "meta"
     shutil.copytree(run / "policy", d)
     pj = d / "policy.json"
@@ -282,9 +316,13 @@ def test_corrupt_exported_policy_files_are_refused_by_the_rl_loaders(run, tmp_pa
 def test_walktest_output_is_checked_before_the_test_runs(run, tmp_path, capsys):
     from rl.walktest import main as walktest_main
 
-    for bad, why in ((tmp_path, f"--json {tmp_path} is a directory; give a file name"),
-                     (tmp_path / "no" / "r.json", f"--json {tmp_path / 'no' / 'r.json'}: output directory "
-                                                  f"{tmp_path / 'no'} does not exist")):
+    for bad, why in (
+        (tmp_path, f"--json {tmp_path} is a directory; give a file name"),
+        (
+            tmp_path / "no" / "r.json",
+            f"--json {tmp_path / 'no' / 'r.json'}: output directory {tmp_path / 'no'} does not exist",
+        ),
+    ):
         assert walktest_main(["--policy", str(run / "policy"), "--json", str(bad)]) == 2
         cap = capsys.readouterr()
         assert cap.out == "" and cap.err.strip() == f"python -m rl.walktest: error: {why}"  # no table: not run

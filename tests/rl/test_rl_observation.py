@@ -18,8 +18,16 @@ from rl.observation import (
 
 def test_layout_is_derived():
     layout = observation_layout(23)
-    assert [n for n, _ in layout] == ["clock", "base_lin_vel", "base_ang_vel", "projected_gravity", "command",
-                                      "joint_pos", "joint_vel", "prev_action"]
+    assert [n for n, _ in layout] == [
+        "clock",
+        "base_lin_vel",
+        "base_ang_vel",
+        "projected_gravity",
+        "command",
+        "joint_pos",
+        "joint_vel",
+        "prev_action",
+    ]
     assert observation_size(layout) == 15 + 3 * 23
     assert observation_size(observation_layout(5)) == 30
 
@@ -69,7 +77,16 @@ def test_build_observation_blocks():
 
 
 def test_clip():
-    obs = build_observation(np.array([[1.0, 0, 0, 0]]), np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 2)),
-                            np.full((1, 2), 1e6), np.zeros((1, 3)), np.zeros(1), np.zeros((1, 2)), np.zeros(2),
-                            ObservationScales(clip=5.0))
+    obs = build_observation(
+        np.array([[1.0, 0, 0, 0]]),
+        np.zeros((1, 3)),
+        np.zeros((1, 3)),
+        np.zeros((1, 2)),
+        np.full((1, 2), 1e6),
+        np.zeros((1, 3)),
+        np.zeros(1),
+        np.zeros((1, 2)),
+        np.zeros(2),
+        ObservationScales(clip=5.0),
+    )
     assert obs.max() == 5.0

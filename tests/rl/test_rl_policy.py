@@ -62,8 +62,6 @@ def test_loader_refuses_tampered_weights(tiny_run, tmp_path):
         load_policy(str(dst))
 
 
-
-
 def test_policynet_round_trip_keeps_normalisation(tmp_path, robot):
     from rl.observation import observation_layout, observation_size
     from rl.policy import PolicyNet, export_policy
@@ -75,10 +73,15 @@ def test_policynet_round_trip_keeps_normalisation(tmp_path, robot):
     with torch.no_grad():
         net.obs_mean.uniform_(-1, 1)
         net.obs_std.uniform_(0.5, 2)
-    meta = {"num_obs": d, "num_actions": robot.nu, "observation_layout": [[n, s] for n, s in lay],
-            "joint_names": list(robot.joint_names), "standing_q": [float(x) for x in robot.standing_q],
-            "control": {"action_scale": 0.25, "action_clip": 10.0},
-            "network": {"hidden_dims": [32, 16], "activation": "elu"}}
+    meta = {
+        "num_obs": d,
+        "num_actions": robot.nu,
+        "observation_layout": [[n, s] for n, s in lay],
+        "joint_names": list(robot.joint_names),
+        "standing_q": [float(x) for x in robot.standing_q],
+        "control": {"action_scale": 0.25, "action_clip": 10.0},
+        "network": {"hidden_dims": [32, 16], "activation": "elu"},
+    }
     export_policy(net, str(tmp_path / "p"), meta)
     pol = load_policy(str(tmp_path / "p"))
     obs = torch.randn(4, d)
@@ -120,8 +123,9 @@ def test_shipped_policy_is_complete_and_walked(name, robot):
         assert os.path.getsize(os.path.join(d, name_)) > 0
 
 
-SHIPPED = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
-                       "robots", "humanoid23", "policies")
+SHIPPED = os.path.join(
+    os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "robots", "humanoid23", "policies"
+)
 
 
 @pytest.mark.parametrize("name", ["gait1", "gait2", "gait2-auto", "gait3"])

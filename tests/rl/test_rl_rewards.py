@@ -18,11 +18,14 @@ def test_imitation_joints_eq1():
 def test_imitation_fades_with_the_commanded_yaw_rate():
     q = np.array([[0.1, 0.2, -0.3]] * 3)
     yaw = np.array([0.0, 1.0, -2.0])  # 1 / (1 + (w / 1)^2) = 1, 1/2, 1/5
-    np.testing.assert_allclose(R.imitation_joints(q, np.zeros_like(q), yaw, turn_rate=1.0),
-                               math.exp(-0.7) * np.array([1.0, 0.5, 0.2]))
+    np.testing.assert_allclose(
+        R.imitation_joints(q, np.zeros_like(q), yaw, turn_rate=1.0), math.exp(-0.7) * np.array([1.0, 0.5, 0.2])
+    )
     feet, ref = np.zeros((3, 2, 3)), np.full((3, 2, 3), 0.01)
-    np.testing.assert_allclose(R.imitation_feet(feet, ref, yaw, turn_rate=2.0),
-                               math.exp(-2 * math.sqrt(3e-4) / 0.1) * np.array([1.0, 0.8, 0.5]))
+    np.testing.assert_allclose(
+        R.imitation_feet(feet, ref, yaw, turn_rate=2.0),
+        math.exp(-2 * math.sqrt(3e-4) / 0.1) * np.array([1.0, 0.8, 0.5]),
+    )
 
 
 def test_imitation_feet_eq2_uses_euclidean_distance_per_foot():
@@ -59,8 +62,7 @@ def test_action_rate_and_torques():
 
 def test_action_smoothness_charges_chatter_not_steady_motion():
     a = np.array([[1.0, 2.0]])
-    np.testing.assert_allclose(R.action_smoothness(a, np.array([[0.5, 0.0]]), np.array([[0.0, 1.0]])),
-                               [0.0 + 9.0])
+    np.testing.assert_allclose(R.action_smoothness(a, np.array([[0.5, 0.0]]), np.array([[0.0, 1.0]])), [0.0 + 9.0])
     t = np.arange(50) / 50.0
     stride, chatter = np.sin(2 * np.pi * t)[:, None], 0.05 * (-1.0) ** np.arange(50)[:, None]
     cost = [R.action_smoothness(x[2:], x[1:-1], x[:-2]).mean() for x in (stride, chatter)]
@@ -88,8 +90,11 @@ def test_orientation_and_lin_vel_z_and_termination():
 
 
 def test_combine_weights_dt_and_positive_clip():
-    terms = {"tracking_lin_vel": np.array([1.0, 0.1]), "torques": np.array([100.0, 100.0]),
-             "termination": np.array([0.0, 1.0])}
+    terms = {
+        "tracking_lin_vel": np.array([1.0, 0.1]),
+        "torques": np.array([100.0, 100.0]),
+        "termination": np.array([0.0, 1.0]),
+    }
     w = {"tracking_lin_vel": 2.0, "torques": -0.01, "termination": -30.0}
     total, weighted = R.combine(terms, w, dt=0.02, only_positive=True)
     # env0: 0.02*(2 - 1) = 0.02 ; env1: 0.02*(0.2 - 1) < 0 -> 0, then -30*0.02
@@ -100,11 +105,33 @@ def test_combine_weights_dt_and_positive_clip():
 
 
 def test_every_table_ii_row_has_a_term():
-    expected = {"imitation_joints", "imitation_feet", "tracking_lin_vel", "tracking_ang_vel", "no_fly",
-                "feet_air_time", "action_rate", "motor_velocity_limit", "termination", "motor_position_limit",
-                "orientation", "lin_vel_z", "torques"}
-    shaping = {"alive", "ang_vel_xy", "base_height", "feet_contact_phase", "feet_swing_height", "feet_slip",
-               "feet_distance", "joint_deviation", "imitation_com_vel", "action_smoothness"}
+    expected = {
+        "imitation_joints",
+        "imitation_feet",
+        "tracking_lin_vel",
+        "tracking_ang_vel",
+        "no_fly",
+        "feet_air_time",
+        "action_rate",
+        "motor_velocity_limit",
+        "termination",
+        "motor_position_limit",
+        "orientation",
+        "lin_vel_z",
+        "torques",
+    }
+    shaping = {
+        "alive",
+        "ang_vel_xy",
+        "base_height",
+        "feet_contact_phase",
+        "feet_swing_height",
+        "feet_slip",
+        "feet_distance",
+        "joint_deviation",
+        "imitation_com_vel",
+        "action_smoothness",
+    }
     assert set(R.TERMS) == expected | shaping
 
 
@@ -112,7 +139,7 @@ def test_com_velocity_imitation_kernel():
     ref = np.array([[0.5, 0.1, 0.02], [0.5, 0.0, 0.0]])
     vel = np.array([[0.5, 0.1], [0.2, 0.4]])
     got = R.imitation_com_vel(vel, ref, sigma=0.25, kernel="square")
-    np.testing.assert_allclose(got, [1.0, math.exp(-(0.3 ** 2 + 0.4 ** 2) / 0.25)], rtol=1e-12)
+    np.testing.assert_allclose(got, [1.0, math.exp(-(0.3**2 + 0.4**2) / 0.25)], rtol=1e-12)
     assert "imitation_com_vel" in R.IMITATION_TERMS  # reads the library: needs_library
 
 

@@ -22,14 +22,31 @@ from rl.sweep import Job, Point, RunState
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 #: pass-through args of a tiny training (as the rl.train tests: 8 envs, 1 thread, no walking test)
-TINY = ["--envs", "8", "-j", "1", "--torch-threads", "1", "--walk-test-every", "0",
-        "--save-interval", "1", "--no-progress"]
+TINY = [
+    "--envs",
+    "8",
+    "-j",
+    "1",
+    "--torch-threads",
+    "1",
+    "--walk-test-every",
+    "0",
+    "--save-interval",
+    "1",
+    "--no-progress",
+]
 
 
 def sweep_cli(out, *args, timeout=240):
     env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
-    return subprocess.run([sys.executable, "-m", "rl.sweep", "--preset", "gait3", "--out", str(out), "--no-progress",
-                           *args], capture_output=True, text=True, env=env, cwd=REPO, timeout=timeout)
+    return subprocess.run(
+        [sys.executable, "-m", "rl.sweep", "--preset", "gait3", "--out", str(out), "--no-progress", *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=REPO,
+        timeout=timeout,
+    )
 
 
 def read_summary(out):
@@ -51,8 +68,11 @@ def swept(tmp_path_factory):
 def test_grid_is_the_product_with_deterministic_names():
     pts = S.expand_grid([1, 2], ["imitation_joints=2.5,1", "tracking_ang_vel=3"])
     assert [p.name for p in pts] == [
-        "seed1_imitation_joints=2.5_tracking_ang_vel=3", "seed1_imitation_joints=1_tracking_ang_vel=3",
-        "seed2_imitation_joints=2.5_tracking_ang_vel=3", "seed2_imitation_joints=1_tracking_ang_vel=3"]
+        "seed1_imitation_joints=2.5_tracking_ang_vel=3",
+        "seed1_imitation_joints=1_tracking_ang_vel=3",
+        "seed2_imitation_joints=2.5_tracking_ang_vel=3",
+        "seed2_imitation_joints=1_tracking_ang_vel=3",
+    ]
     assert pts[1] == Point(1, (("imitation_joints", 1.0), ("tracking_ang_vel", 3.0)))
     assert [p.name for p in S.expand_grid([3, 3, 1], [])] == ["seed3", "seed1"]  # repeats count once
     assert len(S.expand_grid([1], ["alive=1,1.0,1e-5"])) == 2
@@ -61,15 +81,18 @@ def test_grid_is_the_product_with_deterministic_names():
     assert Point(1, (("alive", 0.1234567),)).name != Point(1, (("alive", 0.1234568),)).name
 
 
-@pytest.mark.parametrize("specs, msg", [
-    (["tracking_yaw=1"], "unknown reward term"),
-    (["tracking_ang_vel=1,x"], "expected TERM=V1,V2"),
-    (["tracking_ang_vel="], "expected TERM=V1,V2"),
-    (["tracking_ang_vel=1,,2"], "expected TERM=V1,V2"),
-    (["tracking_ang_vel=1,nan"], "not a finite number"),
-    (["=1"], "expected TERM=V1,V2"),
-    (["tracking_ang_vel=1", "tracking_ang_vel=2"], "more than once"),
-])
+@pytest.mark.parametrize(
+    "specs, msg",
+    [
+        (["tracking_yaw=1"], "unknown reward term"),
+        (["tracking_ang_vel=1,x"], "expected TERM=V1,V2"),
+        (["tracking_ang_vel="], "expected TERM=V1,V2"),
+        (["tracking_ang_vel=1,,2"], "expected TERM=V1,V2"),
+        (["tracking_ang_vel=1,nan"], "not a finite number"),
+        (["=1"], "expected TERM=V1,V2"),
+        (["tracking_ang_vel=1", "tracking_ang_vel=2"], "more than once"),
+    ],
+)
 def test_bad_weight_specs(specs, msg):
     with pytest.raises(S.SweepError, match=msg):
         S.expand_grid([1], specs)
@@ -78,21 +101,27 @@ def test_bad_weight_specs(specs, msg):
 # --------------------------------------------------------------------------------------- CLI
 
 
-@pytest.mark.parametrize("args, msg", [
-    (["--out", "X"], "required: --preset"),
-    (["--preset", "gait9", "--out", "X"], "invalid choice"),
-    (["--preset", "gait3", "--out", "X", "--weight", "tracking_yaw=1,2"], "unknown reward term"),
-    (["--preset", "gait3", "--out", "X", "--weight", "tracking_ang_vel"], "expected TERM=V1,V2"),
-    (["--preset", "gait3", "--out", "X", "--seeds", "one"], "invalid int value"),
-    (["--preset", "gait3", "--out", "X", "-j", "0"], "--jobs must be >= 1"),
-    (["--preset", "gait3", "--out", "X", "--devices", "gpu0"], "expected cpu, cuda or cuda:N"),
-    (["--preset", "gait3", "--out", "X", "--", "--envs", "0"], "rl.train arguments: --envs must be >= 1"),
-    (["--preset", "gait3", "--out", "X", "--", "--bogus"], "unrecognized arguments: --bogus"),
-    (["--preset", "gait3", "--out", "X", "--", "--seed", "4"], "--seed after --"),
-    (["--preset", "gait3", "--out", "X", "--", "--iter", "4"], "--iterations after --"),  # an abbreviation
-    (["--preset", "gait3", "--out", "X", "--", "--preset=gait2"], "--preset after --"),
-    (["--preset", "gait3", "--out", "X", "--weight", "alive=1,2", "--", "--weight", "alive=3"], "the term is swept"),
-])
+@pytest.mark.parametrize(
+    "args, msg",
+    [
+        (["--out", "X"], "required: --preset"),
+        (["--preset", "gait9", "--out", "X"], "invalid choice"),
+        (["--preset", "gait3", "--out", "X", "--weight", "tracking_yaw=1,2"], "unknown reward term"),
+        (["--preset", "gait3", "--out", "X", "--weight", "tracking_ang_vel"], "expected TERM=V1,V2"),
+        (["--preset", "gait3", "--out", "X", "--seeds", "one"], "invalid int value"),
+        (["--preset", "gait3", "--out", "X", "-j", "0"], "--jobs must be >= 1"),
+        (["--preset", "gait3", "--out", "X", "--devices", "gpu0"], "expected cpu, cuda or cuda:N"),
+        (["--preset", "gait3", "--out", "X", "--", "--envs", "0"], "rl.train arguments: --envs must be >= 1"),
+        (["--preset", "gait3", "--out", "X", "--", "--bogus"], "unrecognized arguments: --bogus"),
+        (["--preset", "gait3", "--out", "X", "--", "--seed", "4"], "--seed after --"),
+        (["--preset", "gait3", "--out", "X", "--", "--iter", "4"], "--iterations after --"),  # an abbreviation
+        (["--preset", "gait3", "--out", "X", "--", "--preset=gait2"], "--preset after --"),
+        (
+            ["--preset", "gait3", "--out", "X", "--weight", "alive=1,2", "--", "--weight", "alive=3"],
+            "the term is swept",
+        ),
+    ],
+)
 def test_cli_bad_input_one_line_exit_2(args, msg, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     with pytest.raises(SystemExit) as e:
@@ -107,7 +136,8 @@ def test_cli_error_from_a_shell_has_no_traceback(tmp_path):
     r = sweep_cli(tmp_path / "o", "--weight", "tracking_ang_vel=2,oops")
     assert r.returncode == 2 and r.stdout == ""
     assert r.stderr.strip().splitlines() == [
-        "python -m rl.sweep: error: --weight 'tracking_ang_vel=2,oops': expected TERM=V1,V2,... (numbers)"]
+        "python -m rl.sweep: error: --weight 'tracking_ang_vel=2,oops': expected TERM=V1,V2,... (numbers)"
+    ]
 
 
 # -------------------------------------------------------------------- a real sweep end to end
@@ -141,15 +171,19 @@ def test_sweep_end_to_end(swept):
 def test_rerun_skips_finished_runs(swept):
     out, first, _ = swept
     assert first.returncode == 0, first.stderr
-    files = [out / n / f for n in ("seed1", "seed2")
-             for f in ("checkpoints/last.pt", "policy/policy.json", "sweep.log", "config.json")]
+    files = [
+        out / n / f
+        for n in ("seed1", "seed2")
+        for f in ("checkpoints/last.pt", "policy/policy.json", "sweep.log", "config.json")
+    ]
     before = {f: f.stat().st_mtime_ns for f in files}
     r = sweep_cli(out, "--seeds", "1", "2", "--iterations", "2", "-j", "2", "--", *TINY)
     assert r.returncode == 0, r.stderr
     assert {f: f.stat().st_mtime_ns for f in files} == before  # nothing retrained, nothing logged
     rows = read_summary(out)
-    assert [(rows[n]["action"], rows[n]["status"], rows[n]["iterations"]) for n in ("seed1", "seed2")] == \
-        [("skip", "done", "2")] * 2
+    assert [(rows[n]["action"], rows[n]["status"], rows[n]["iterations"]) for n in ("seed1", "seed2")] == [
+        ("skip", "done", "2")
+    ] * 2
 
 
 def test_rerun_with_more_iterations_resumes(swept, tmp_path):
@@ -184,8 +218,11 @@ def test_run_state_and_commands(swept, tmp_path):
     assert cmd[3:] == ["--preset", "gait3", "--out", d, "--seed", "1", "--iterations", "5", "--resume", "--envs", "8"]
 
     pw = Point(1, (("tracking_ang_vel", 2.5),))
-    for preset, point, why in (("gait3", Point(2), "seed 1, not 2"), ("gait2", p1, "preset gait3, not gait2"),
-                               ("gait3", pw, "tracking_ang_vel=1, not 2.5")):
+    for preset, point, why in (
+        ("gait3", Point(2), "seed 1, not 2"),
+        ("gait2", p1, "preset gait3, not gait2"),
+        ("gait3", pw, "tracking_ang_vel=1, not 2.5"),
+    ):
         st = S.run_state(d, preset, point, 2)
         assert st.action == "refuse" and why in st.reason and S.train_command(preset, point, d, 2, [], st) is None
 
@@ -228,18 +265,22 @@ def test_run_state_and_commands(swept, tmp_path):
 
 
 def _fake(run_dir, code, msg, sleep=0.0):
-    script = (f"import os, sys, time; print('CVD=' + os.environ.get('CUDA_VISIBLE_DEVICES', '-')); "
-              f"time.sleep({sleep}); print({msg!r}); sys.exit({code})")
+    script = (
+        f"import os, sys, time; print('CVD=' + os.environ.get('CUDA_VISIBLE_DEVICES', '-')); "
+        f"time.sleep({sleep}); print({msg!r}); sys.exit({code})"
+    )
     return Job(os.path.basename(run_dir), str(run_dir), [sys.executable, "-c", script], str(run_dir))
 
 
 def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
     """Two workers on cuda:0 and cuda:1: the first two jobs run at once, one per device; a
     failure does not stop the others; a locked run directory is not trained in."""
-    jobs = [_fake(tmp_path / "seed1", 2, "python -m rl.train: error: boom", sleep=2.0),
-            _fake(tmp_path / "seed2", 0, "fine", sleep=2.0),
-            _fake(tmp_path / "seed3", 0, "fine too"),
-            _fake(tmp_path / "seed4", 0, "never printed")]
+    jobs = [
+        _fake(tmp_path / "seed1", 2, "python -m rl.train: error: boom", sleep=2.0),
+        _fake(tmp_path / "seed2", 0, "fine", sleep=2.0),
+        _fake(tmp_path / "seed3", 0, "fine too"),
+        _fake(tmp_path / "seed4", 0, "never printed"),
+    ]
     os.makedirs(tmp_path / "seed4")
     seen = []
     with output_lock(tmp_path / "seed4", "training run"):
@@ -261,10 +302,15 @@ def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
     pts = [Point(i) for i in (1, 2, 3, 4)]
     states = {p.name: RunState("fresh", target=2) for p in pts[:3]}
     states["seed4"] = RunState("busy", reason="x")
-    rows = S.summary_rows(pts, {p.name: str(tmp_path / p.name) for p in pts}, states,
-                          {k: v for k, v in res.items() if k != "seed4"})
-    assert [(r["status"], r["returncode"]) for r in rows] == [("failed", 2), ("incomplete", 0), ("incomplete", 0),
-                                                                ("busy", None)]
+    rows = S.summary_rows(
+        pts, {p.name: str(tmp_path / p.name) for p in pts}, states, {k: v for k, v in res.items() if k != "seed4"}
+    )
+    assert [(r["status"], r["returncode"]) for r in rows] == [
+        ("failed", 2),
+        ("incomplete", 0),
+        ("incomplete", 0),
+        ("busy", None),
+    ]
     assert rows[0]["note"] == "python -m rl.train: error: boom"
     table = S.markdown_table(rows, [])
     assert "| failed (rc 2): python -m rl.train: error: boom |" in table
@@ -273,10 +319,12 @@ def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
 def test_walktest_columns_and_atomic_summary(swept, tmp_path):
     run = tmp_path / "seed1"
     shutil.copytree(swept[0] / "seed1", run)  # 2 iterations done
-    rows = [{"iteration": 1, "walks": False, "pass_fraction": 0.25},
-            {"iteration": 2, "walks": True, "pass_fraction": 0.5},  # later row of a resumed sitting wins:
-            {"iteration": 2, "walks": True, "pass_fraction": 1.0},
-            {"iteration": 3, "walks": False, "pass_fraction": 0.0}]  # past the checkpoint: ignored
+    rows = [
+        {"iteration": 1, "walks": False, "pass_fraction": 0.25},
+        {"iteration": 2, "walks": True, "pass_fraction": 0.5},  # later row of a resumed sitting wins:
+        {"iteration": 2, "walks": True, "pass_fraction": 1.0},
+        {"iteration": 3, "walks": False, "pass_fraction": 0.0},
+    ]  # past the checkpoint: ignored
     with open(run / "walktest.csv", "w", encoding="utf-8", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
@@ -307,8 +355,7 @@ def test_second_sweep_into_one_folder_is_refused(tmp_path):
     assert f"sweep {out} is in use by pid {os.getpid()} on " in r.stderr
     assert sorted(p.name for p in out.iterdir()) == [".lock"]  # nothing planned, nothing written
     (tmp_path / "file").write_text("x")
-    for bad, msg in ((tmp_path / "file", "exists and is not a folder"),
-                     (tmp_path / "no" / "s", "does not exist")):
+    for bad, msg in ((tmp_path / "file", "exists and is not a folder"), (tmp_path / "no" / "s", "does not exist")):
         r = sweep_cli(bad, "--iterations", "1", "--", *TINY)
         assert r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "no").exists() and (tmp_path / "file").read_text() == "x"
@@ -319,18 +366,27 @@ def test_bad_paths_in_the_sweep_folder_are_refused_before_anything(tmp_path, cap
     """Every path the sweep and its trainings write is checked first: no training fails at its
     export, no sweep at its summary, after the work."""
     out = tmp_path / "s"
-    bad = {"run folder is a file": out / "seed2", "policy is a file": out / "seed1" / "policy",
-           "summary is a folder": out / "summary.csv"}[case]
+    bad = {
+        "run folder is a file": out / "seed2",
+        "policy is a file": out / "seed1" / "policy",
+        "summary is a folder": out / "summary.csv",
+    }[case]
     bad.parent.mkdir(parents=True, exist_ok=True)
     bad.mkdir() if case == "summary is a folder" else bad.write_text("mine")
-    rc = S.main(["--preset", "gait3", "--out", str(out), "--seeds", "1", "2", "--iterations", "1", "--no-progress",
-                 "--", *TINY])
+    rc = S.main(
+        ["--preset", "gait3", "--out", str(out), "--seeds", "1", "2", "--iterations", "1", "--no-progress", "--", *TINY]
+    )
     err = capsys.readouterr().err.strip()
     assert rc == 2 and len(err.splitlines()) == 1 and "Traceback" not in err
-    assert err == "python -m rl.sweep: error: " + {
-        "run folder is a file": f"run folder {bad}: exists and is not a folder",
-        "policy is a file": f"run folder {out / 'seed1'}: {bad} exists and is not a folder",
-        "summary is a folder": f"summary {bad} is a directory; give a file name"}[case]
+    assert (
+        err
+        == "python -m rl.sweep: error: "
+        + {
+            "run folder is a file": f"run folder {bad}: exists and is not a folder",
+            "policy is a file": f"run folder {out / 'seed1'}: {bad} exists and is not a folder",
+            "summary is a folder": f"summary {bad} is a directory; give a file name",
+        }[case]
+    )
     assert not (out / ".lock").exists() and not (out / "seed1" / "checkpoints").exists()
 
 
@@ -341,9 +397,26 @@ def test_trainings_die_with_a_killed_sweep(tmp_path):
 
     out = tmp_path / "k"
     env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
-    sweep = subprocess.Popen([sys.executable, "-m", "rl.sweep", "--preset", "gait3", "--out", str(out), "--no-progress",
-                              "--iterations", "100000", "--", *TINY], stdout=subprocess.DEVNULL,
-                             stderr=subprocess.DEVNULL, env=env, cwd=REPO)
+    sweep = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "rl.sweep",
+            "--preset",
+            "gait3",
+            "--out",
+            str(out),
+            "--no-progress",
+            "--iterations",
+            "100000",
+            "--",
+            *TINY,
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        cwd=REPO,
+    )
     run, training = out / "seed1", None
     try:
         deadline = time.monotonic() + 120

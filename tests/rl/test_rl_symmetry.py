@@ -48,10 +48,10 @@ def test_mirrored_state_gives_mirrored_observation(make_env_cfg):
     quat = np.array([np.cos(roll / 2), np.sin(roll / 2), 0.0, 0.0])
     qm = rb.mirror(q)
     env._qpos[0, ix.qpos_joint], env._qpos[1, ix.qpos_joint] = q, qm
-    env._qpos[0, o + 3:o + 7], env._qpos[1, o + 3:o + 7] = quat, quat * np.array([1, -1, 1, -1])
+    env._qpos[0, o + 3 : o + 7], env._qpos[1, o + 3 : o + 7] = quat, quat * np.array([1, -1, 1, -1])
     env._qvel[:, :] = 0.0
-    env._qvel[0, v:v + 6] = [0.3, 0.2, 0.0, 0.1, 0.2, 0.5]
-    env._qvel[1, v:v + 6] = [0.3, -0.2, 0.0, -0.1, 0.2, -0.5]
+    env._qvel[0, v : v + 6] = [0.3, 0.2, 0.0, 0.1, 0.2, 0.5]
+    env._qvel[1, v : v + 6] = [0.3, -0.2, 0.0, -0.1, 0.2, -0.5]
     env.commands[0], env.commands[1] = [0.5, 0.2, 0.4], [0.5, -0.2, -0.4]
     env.phase[:] = [0.2, 0.7]
     obs = torch.as_tensor(env.observe())

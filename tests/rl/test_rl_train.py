@@ -56,8 +56,9 @@ def test_resume_continues(tiny_run, library_path, tiny_cfg, tmp_path):
         acc = EventAccumulator(str(f), size_guidance={"tensors": 0})
         acc.Reload()
         if "run/sitting/text_summary" in acc.Tags().get("tensors", []):
-            sittings += [(e.step, e.tensor_proto.string_val[0].decode())
-                         for e in acc.Tensors("run/sitting/text_summary")]
+            sittings += [
+                (e.step, e.tensor_proto.string_val[0].decode()) for e in acc.Tensors("run/sitting/text_summary")
+            ]
     assert [s for s, _ in sorted(sittings)] == [0, 2]
     assert all(machine() in text for _, text in sittings) and sorted(sittings)[1][1].endswith("from iteration 2")
 
@@ -69,8 +70,11 @@ def test_resume_takes_the_new_rate_and_weights(tiny_run, library_path, tiny_cfg,
 
     out = tmp_path / "run"
     shutil.copytree(tiny_run[0], out)
-    cfg = with_overrides(tiny_cfg("gait2", out, library_path, iterations=3, auto_balance=True),
-                         learning_rate=1.25e-4, weights={"tracking_ang_vel": 3.5})
+    cfg = with_overrides(
+        tiny_cfg("gait2", out, library_path, iterations=3, auto_balance=True),
+        learning_rate=1.25e-4,
+        weights={"tracking_ang_vel": 3.5},
+    )
     train(cfg, resume=True, progress=False)
     ck, header = load_checkpoint(out / "checkpoints" / "last.pt")
     assert [g["lr"] for g in ck["alg"]["optimizer_state_dict"]["param_groups"]] == [1.25e-4]
@@ -132,17 +136,20 @@ def test_a_pass_counts_only_when_confirmed(tmp_path, tiny_cfg, monkeypatch):
     assert (tmp_path / "c" / "policy_check" / "policy.json").is_file()
 
 
-@pytest.mark.parametrize("args, msg", [
-    (["--preset", "gait9"], "invalid choice"),
-    (["--preset", "gait3", "--envs", "0"], "--envs must be >= 1"),
-    (["--preset", "gait2", "--library", "/nonexistent.h5"], "no such file"),
-    (["--preset", "gait3", "--iterations", "x"], "invalid int value"),
-    (["--preset", "gait3", "--weight", "tracking_yaw=2"], "unknown reward term"),
-    (["--preset", "gait3", "--weight", "tracking_ang_vel"], "expected TERM=NUMBER"),
-    (["--preset", "gait3", "--learning-rate", "-1"], "--learning-rate must be > 0"),
-    (["--preset", "gait3", "--learning-rate", "inf"], "--learning-rate must be > 0 and finite"),
-    (["--preset", "gait3", "--weight", "alive=nan"], "not a finite number"),  # the run config is strict JSON
-])
+@pytest.mark.parametrize(
+    "args, msg",
+    [
+        (["--preset", "gait9"], "invalid choice"),
+        (["--preset", "gait3", "--envs", "0"], "--envs must be >= 1"),
+        (["--preset", "gait2", "--library", "/nonexistent.h5"], "no such file"),
+        (["--preset", "gait3", "--iterations", "x"], "invalid int value"),
+        (["--preset", "gait3", "--weight", "tracking_yaw=2"], "unknown reward term"),
+        (["--preset", "gait3", "--weight", "tracking_ang_vel"], "expected TERM=NUMBER"),
+        (["--preset", "gait3", "--learning-rate", "-1"], "--learning-rate must be > 0"),
+        (["--preset", "gait3", "--learning-rate", "inf"], "--learning-rate must be > 0 and finite"),
+        (["--preset", "gait3", "--weight", "alive=nan"], "not a finite number"),  # the run config is strict JSON
+    ],
+)
 def test_cli_bad_input_one_line_exit_2(args, msg, capsys):
     with pytest.raises(SystemExit) as e:
         main(args)
@@ -159,10 +166,29 @@ def test_cli_missing_library_for_imitation_preset(tmp_path):
 
     rdir = tmp_path / "robot"  # the robot without its bundled library.h5
     shutil.copytree(default_robot_dir(), rdir, ignore=shutil.ignore_patterns("library.h5", "*.cells"))
-    r = subprocess.run([sys.executable, "-m", "rl.train", "--preset", "gait1", "--envs", "2", "--iterations", "1",
-                        "--robot", str(rdir), "--out", str(tmp_path / "x"), "--no-progress"],
-                       capture_output=True, text=True, env=env,
-                       cwd=REPO, timeout=120)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rl.train",
+            "--preset",
+            "gait1",
+            "--envs",
+            "2",
+            "--iterations",
+            "1",
+            "--robot",
+            str(rdir),
+            "--out",
+            str(tmp_path / "x"),
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=REPO,
+        timeout=120,
+    )
     assert r.returncode == 2
     assert "needs a gait library" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
@@ -176,8 +202,26 @@ def test_signal_checkpoints_exports_and_resumes(tmp_path, sig, rc):
 
     env = dict(os.environ, PYTHONPATH=os.path.join(REPO, "python"))
     out = tmp_path / "g3"
-    cmd = [sys.executable, "-m", "rl.train", "--preset", "gait3", "--envs", "4", "--iterations", "100000",
-           "-j", "1", "--save-interval", "1000", "--walk-test-every", "0", "--out", str(out), "--no-progress"]
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl.train",
+        "--preset",
+        "gait3",
+        "--envs",
+        "4",
+        "--iterations",
+        "100000",
+        "-j",
+        "1",
+        "--save-interval",
+        "1000",
+        "--walk-test-every",
+        "0",
+        "--out",
+        str(out),
+        "--no-progress",
+    ]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, cwd=REPO)
     ck = out / "checkpoints" / "last.pt"
     deadline = time.monotonic() + 90
@@ -192,8 +236,7 @@ def test_signal_checkpoints_exports_and_resumes(tmp_path, sig, rc):
     done = load_checkpoint(ck)[0]["iteration"] + 1
     assert done >= 1 and load_policy(str(out / "policy")).metadata["iterations"] == done
     again = [str(done + 1) if a == "100000" else a for a in cmd] + ["--resume"]
-    r = subprocess.run(again, capture_output=True, text=True,
-                       env=env, cwd=REPO, timeout=120)
+    r = subprocess.run(again, capture_output=True, text=True, env=env, cwd=REPO, timeout=120)
     assert r.returncode == 0, r.stderr
     assert load_checkpoint(ck)[0]["iteration"] == done
 

@@ -44,14 +44,14 @@ def test_heading_velocity_removes_yaw_only():
     assert np.array_equal(heading_velocity(q, v_world), out[:, :2])
     # pitched 90 deg nose down: the body z axis points forward (world x), so a body-z rate is a world roll rate
     qp = np.array([[np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0]])
-    np.testing.assert_allclose(heading_velocity(qp, np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))[0, 2], 0.0,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        heading_velocity(qp, np.zeros((1, 3)), np.array([[0.0, 0.0, 1.0]]))[0, 2], 0.0, atol=1e-12
+    )
 
 
 def test_mujoco_walk_test_standing_policy(make_env_cfg):
     """Zero actions hold the standing pose: the zero command passes, walking commands fail (no motion)."""
-    cfg = WalkTestConfig(commands=((0.0, 0.0, 0.0), (0.5, 0.0, 0.0)), duration_s=2.0, window_s=1.0,
-                         envs_per_command=2)
+    cfg = WalkTestConfig(commands=((0.0, 0.0, 0.0), (0.5, 0.0, 0.0)), duration_s=2.0, window_s=1.0, envs_per_command=2)
     wt = MujocoWalkTest(make_env_cfg("gait3", library=False), cfg)
     res = wt.run(lambda obs: np.zeros((obs.shape[0], wt.env.num_actions), dtype=np.float32))
     stand, walk = res.results

@@ -9,9 +9,9 @@ import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # for `engines`
 
-from gaitopt.robot import load_robot  # noqa: E402
+import engines
 
-import engines  # noqa: E402
+from gaitopt.robot import load_robot
 
 
 @pytest.fixture(scope="package")

@@ -27,11 +27,13 @@ from gaitopt.robot import RobotSpec
 def quat_to_mat(quat_xyzw: np.ndarray) -> np.ndarray:
     """(4,) unit quaternion [x y z w] -> (3, 3) rotation matrix."""
     x, y, z, w = quat_xyzw
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def random_config(spec: RobotSpec, rng: np.random.Generator):
@@ -94,8 +96,7 @@ class PinEngine:
 
     def gravity(self, pos, quat_xyzw, q) -> np.ndarray:
         """(nv,) generalized gravity force g(q) (M a + g = tau convention)."""
-        return self.pin.computeGeneralizedGravity(
-            self.model, self.data, self.q(pos, quat_xyzw, q)).copy()
+        return self.pin.computeGeneralizedGravity(self.model, self.data, self.q(pos, quat_xyzw, q)).copy()
 
     def com(self, pos, quat_xyzw, q) -> np.ndarray:
         return self.pin.centerOfMass(self.model, self.data, self.q(pos, quat_xyzw, q)).copy()
@@ -191,10 +192,8 @@ class PbEngine:
         # floor: a static plane at z = 0 with the model's friction
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=self.cid)
         self.floor = p.createMultiBody(0, plane, physicsClientId=self.cid)
-        p.changeDynamics(self.floor, -1, lateralFriction=self.spec.friction,
-                         physicsClientId=self.cid)
-        self.body = p.loadURDF(str(self.spec.urdf_path), flags=p.URDF_USE_INERTIA_FROM_FILE,
-                               physicsClientId=self.cid)
+        p.changeDynamics(self.floor, -1, lateralFriction=self.spec.friction, physicsClientId=self.cid)
+        self.body = p.loadURDF(str(self.spec.urdf_path), flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=self.cid)
         self.link_index = {self.spec.base_link: -1}
         self.revolute: list[int] = []
         names = []
@@ -207,13 +206,23 @@ class PbEngine:
         self.joint_names = names
         dmp = dict(zip(names, self.spec.damping))
         for link in self.link_index.values():
-            jd = dmp.get(p.getJointInfo(self.body, link, physicsClientId=self.cid)[1].decode(), 0.0) \
-                if link >= 0 else 0.0
-            p.changeDynamics(self.body, link, linearDamping=0.0, angularDamping=0.0,
-                             jointDamping=jd, lateralFriction=self.spec.friction,
-                             physicsClientId=self.cid)
-        p.setJointMotorControlArray(self.body, self.revolute, p.VELOCITY_CONTROL,
-                                    forces=[0.0] * len(self.revolute), physicsClientId=self.cid)
+            jd = (
+                dmp.get(p.getJointInfo(self.body, link, physicsClientId=self.cid)[1].decode(), 0.0)
+                if link >= 0
+                else 0.0
+            )
+            p.changeDynamics(
+                self.body,
+                link,
+                linearDamping=0.0,
+                angularDamping=0.0,
+                jointDamping=jd,
+                lateralFriction=self.spec.friction,
+                physicsClientId=self.cid,
+            )
+        p.setJointMotorControlArray(
+            self.body, self.revolute, p.VELOCITY_CONTROL, forces=[0.0] * len(self.revolute), physicsClientId=self.cid
+        )
         dyn = p.getDynamicsInfo(self.body, -1, physicsClientId=self.cid)
         self.base_inertial_pos = np.array(dyn[3])
         self.base_inertial_orn = np.array(dyn[4])
@@ -222,15 +231,19 @@ class PbEngine:
         self.p.disconnect(physicsClientId=self.cid)
 
     def total_mass(self) -> float:
-        return float(sum(self.p.getDynamicsInfo(self.body, i, physicsClientId=self.cid)[0]
-                         for i in range(-1, self.p.getNumJoints(self.body, physicsClientId=self.cid))))
+        return float(
+            sum(
+                self.p.getDynamicsInfo(self.body, i, physicsClientId=self.cid)[0]
+                for i in range(-1, self.p.getNumJoints(self.body, physicsClientId=self.cid))
+            )
+        )
 
     def set(self, pos, quat_xyzw, q, qd=None) -> None:
         """Set the LINK-frame base pose (converted to PyBullet's CoM frame) and joints."""
         p = self.p
-        com_pos, com_orn = p.multiplyTransforms(list(pos), list(quat_xyzw),
-                                                list(self.base_inertial_pos),
-                                                list(self.base_inertial_orn))
+        com_pos, com_orn = p.multiplyTransforms(
+            list(pos), list(quat_xyzw), list(self.base_inertial_pos), list(self.base_inertial_orn)
+        )
         p.resetBasePositionAndOrientation(self.body, com_pos, com_orn, physicsClientId=self.cid)
         p.resetBaseVelocity(self.body, [0, 0, 0], [0, 0, 0], physicsClientId=self.cid)
         qd = np.zeros(len(q)) if qd is None else qd
@@ -241,8 +254,7 @@ class PbEngine:
         """LINK-frame base pose (pos (3,), quat_xyzw (4,)) from PyBullet's CoM frame."""
         p = self.p
         com_pos, com_orn = p.getBasePositionAndOrientation(self.body, physicsClientId=self.cid)
-        inv_pos, inv_orn = p.invertTransform(list(self.base_inertial_pos),
-                                             list(self.base_inertial_orn))
+        inv_pos, inv_orn = p.invertTransform(list(self.base_inertial_pos), list(self.base_inertial_orn))
         pos, orn = p.multiplyTransforms(com_pos, com_orn, inv_pos, inv_orn)
         return np.array(pos), np.array(orn)
 
@@ -264,7 +276,6 @@ class PbEngine:
                 bp, bq = self.base_pose()
                 out[n] = (bp, quat_to_mat(bq))
                 continue
-            st = self.p.getLinkState(self.body, idx, computeForwardKinematics=True,
-                                     physicsClientId=self.cid)
+            st = self.p.getLinkState(self.body, idx, computeForwardKinematics=True, physicsClientId=self.cid)
             out[n] = (np.array(st[4]), quat_to_mat(np.array(st[5])))
         return out

@@ -19,14 +19,15 @@ import pytest
 try:  # example-robot-data 6 is data only (no Python module): ask for the distribution
     metadata.distribution("example-robot-data")
 except metadata.PackageNotFoundError:
-    pytest.skip("example-robot-data is not installed (pip install 'gaitopt[example-robot-data]')",
-                allow_module_level=True)
+    pytest.skip(
+        "example-robot-data is not installed (pip install 'gaitopt[example-robot-data]')", allow_module_level=True
+    )
 
-import engines  # noqa: E402  (tests/robot/conftest.py puts this folder on sys.path)
+import engines  # tests/robot/conftest.py puts this folder on sys.path
 
-from gaitopt.robot import RobotError, describe, load_robot  # noqa: E402
-from gaitopt.robot.describe import read_description  # noqa: E402
-from gaitopt.robot.mirror import partner  # noqa: E402
+from gaitopt.robot import RobotError, describe, load_robot
+from gaitopt.robot.describe import read_description
+from gaitopt.robot.mirror import partner
 
 #: robot -> (actuated joints, total mass kg (the source URDF's), height m)
 ROBOTS = {"g1": (23, 33.34, 1.32), "talos": (22, 90.27, 1.71)}
@@ -105,8 +106,9 @@ def test_per_body_masses_and_inertias_agree(robot):
         mass, com, inertia = _mj_inertia(m, body_of_joint[pin.model.names[jid]])
         assert I.mass == pytest.approx(mass, rel=1e-9, abs=1e-12), pin.model.names[jid]
         np.testing.assert_allclose(I.lever, com, atol=1e-9, err_msg=pin.model.names[jid])
-        np.testing.assert_allclose(I.inertia, inertia, atol=1e-9 + 1e-7 * np.abs(inertia).max(),
-                                   err_msg=pin.model.names[jid])
+        np.testing.assert_allclose(
+            I.inertia, inertia, atol=1e-9 + 1e-7 * np.abs(inertia).max(), err_msg=pin.model.names[jid]
+        )
     urdf = {el.get("name"): el for el in ET.parse(spec.urdf_path).getroot().findall("link")}
     for link, idx in pb.link_index.items():
         el = urdf[link].find("inertial")
@@ -114,10 +116,10 @@ def test_per_body_masses_and_inertias_agree(robot):
         mass = float(el.find("mass").get("value"))
         assert dyn[0] == pytest.approx(mass, rel=1e-9, abs=1e-12), link
         g = {k: float(el.find("inertia").get(k)) for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
-        J = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]],
-                      [g["ixz"], g["iyz"], g["izz"]]])
-        np.testing.assert_allclose(sorted(dyn[2]), np.linalg.eigvalsh(J), atol=1e-9 + 1e-6 * np.abs(J).max(),
-                                   err_msg=link)
+        J = np.array([[g["ixx"], g["ixy"], g["ixz"]], [g["ixy"], g["iyy"], g["iyz"]], [g["ixz"], g["iyz"], g["izz"]]])
+        np.testing.assert_allclose(
+            sorted(dyn[2]), np.linalg.eigvalsh(J), atol=1e-9 + 1e-6 * np.abs(J).max(), err_msg=link
+        )
 
 
 def test_forward_kinematics_agree_at_random_configs(robot):
@@ -251,9 +253,13 @@ def test_a_missing_model_package_exits_2_from_the_cli(monkeypatch, capsys):
     from gaitopt import cli
 
     real = describe.metadata.distribution
-    monkeypatch.setattr(describe.metadata, "distribution",
-                        lambda n: (_ for _ in ()).throw(describe.metadata.PackageNotFoundError(n))
-                        if n == "example-robot-data" else real(n))
+    monkeypatch.setattr(
+        describe.metadata,
+        "distribution",
+        lambda n: (
+            (_ for _ in ()).throw(describe.metadata.PackageNotFoundError(n)) if n == "example-robot-data" else real(n)
+        ),
+    )
     assert cli.main(["model", "--robot", "talos"]) == 2
     err = capsys.readouterr().err.strip()
     assert re.fullmatch(r"gaitopt model: error: robot talos needs example-robot-data: pip install .*", err)
@@ -304,8 +310,9 @@ def test_symmetrize_refuses_more_than_its_tolerance(tmp_path):
     header records what symmetrize changed."""
     text = (read_description(load_robot("talos").robot_dir).path).read_text()
     assert "symmetrize: {tolerance: 0.05, inertia: 0.4}" in text
-    (tmp_path / "robot.yaml").write_text(text.replace("symmetrize: {tolerance: 0.05, inertia: 0.4}",
-                                                      "symmetrize: true"))
+    (tmp_path / "robot.yaml").write_text(
+        text.replace("symmetrize: {tolerance: 0.05, inertia: 0.4}", "symmetrize: true")
+    )
     with pytest.raises(RobotError, match=r"symmetrize: link '\w+' differs from the mirror of its partner"):
         load_robot(tmp_path)
     assert "Symmetrized: largest change 0.042 m" in load_robot("talos").urdf_path.read_text()

@@ -7,8 +7,15 @@ import pytest
 
 from gaitopt.robot import load_robot
 from gaitopt.robot.errors import RobotError
-from gaitopt.robot.mirror import (BASE_SIGN, JointMirror, joint_mirror, mirror_state, mirror_states,
-                                  mirror_wrench, partner)
+from gaitopt.robot.mirror import (
+    BASE_SIGN,
+    JointMirror,
+    joint_mirror,
+    mirror_state,
+    mirror_states,
+    mirror_wrench,
+    partner,
+)
 
 ROBOTS = ["robots/humanoid23", "robots/rabbit"]
 

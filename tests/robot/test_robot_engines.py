@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
+import engines
 import numpy as np
 import pytest
-
-import engines
 
 N_RANDOM = 20
 
@@ -79,8 +78,9 @@ def test_frames_agree_at_random_configs(spec, pin_engine, mj_engine, pb_engine):
                 worst_pos[key] = max(worst_pos[key], np.abs(other[n][0] - ref[n][0]).max())
             for n in spec.sole_frames:
                 worst_rot[key] = max(worst_rot[key], np.abs(other[n][1] - ref[n][1]).max())
-    print(f"\nworst frame position disagreement vs Pinocchio [m]: {worst_pos}; "
-          f"sole rotation-matrix entries: {worst_rot}")
+    print(
+        f"\nworst frame position disagreement vs Pinocchio [m]: {worst_pos}; sole rotation-matrix entries: {worst_rot}"
+    )
     assert max(worst_pos.values()) < 1e-6
     assert worst_rot["mujoco"] < 1e-6
     assert worst_rot["pybullet"] < 1e-5
@@ -91,8 +91,7 @@ def test_mass_matrix_and_gravity_agree(spec, pin_engine, mj_engine):
     M_pin = T^T M_mj T and g_pin = T^T g_mj with v_mj = T v_pin."""
     rng = np.random.default_rng(99)
     nv = pin_engine.model.nv
-    cfgs = [(np.array([0.1, -0.2, 1.0]), np.array([0.0, 0.0, 0.0, 1.0]),
-             rng.uniform(spec.q_min, spec.q_max))]
+    cfgs = [(np.array([0.1, -0.2, 1.0]), np.array([0.0, 0.0, 0.0, 1.0]), rng.uniform(spec.q_min, spec.q_max))]
     cfgs += [engines.random_config(spec, rng) for _ in range(N_RANDOM)]
     worst_m = worst_g = 0.0
     for pos, quat, q in cfgs:
@@ -104,9 +103,14 @@ def test_mass_matrix_and_gravity_agree(spec, pin_engine, mj_engine):
         worst_m = max(worst_m, np.linalg.norm(M_pin - M_mj) / np.linalg.norm(M_pin))
         worst_g = max(worst_g, np.linalg.norm(g_pin - g_mj) / np.linalg.norm(g_pin))
         # armature really is in both
-        np.testing.assert_allclose(np.diag(M_pin)[6:] - np.diag(
-            pin_engine.pin.crba(pin_engine.model_noarm, pin_engine.data_noarm,
-                                pin_engine.q(pos, quat, q)))[6:], spec.armature, rtol=1e-9)
+        np.testing.assert_allclose(
+            np.diag(M_pin)[6:]
+            - np.diag(pin_engine.pin.crba(pin_engine.model_noarm, pin_engine.data_noarm, pin_engine.q(pos, quat, q)))[
+                6:
+            ],
+            spec.armature,
+            rtol=1e-9,
+        )
     print(f"\nworst relative error: M {worst_m:.3e}, g {worst_g:.3e}")
     assert worst_m < 1e-6
     assert worst_g < 1e-6
@@ -116,8 +120,7 @@ def test_mirror_symmetry_of_kinematics(spec, pin_engine):
     """FK of the mirrored configuration is the x-z reflection of FK."""
     rng = np.random.default_rng(7)
     S = np.diag([1.0, -1.0, 1.0])
-    swap = {"left_sole": "right_sole", "right_sole": "left_sole",
-            "left_hand": "right_hand", "right_hand": "left_hand"}
+    swap = {"left_sole": "right_sole", "right_sole": "left_sole", "left_hand": "right_hand", "right_hand": "left_hand"}
     names = _frame_names(spec)
     ident = (np.zeros(3), np.array([0.0, 0.0, 0.0, 1.0]))
     for _ in range(5):

@@ -17,7 +17,8 @@ CANONICAL = (
     "right_hip_yaw right_hip_roll right_hip_pitch right_knee_pitch right_ankle_pitch right_ankle_roll "
     "torso_yaw torso_pitch torso_roll "
     "left_shoulder_pitch left_shoulder_roll left_shoulder_yaw left_elbow_pitch "
-    "right_shoulder_pitch right_shoulder_roll right_shoulder_yaw right_elbow_pitch").split()
+    "right_shoulder_pitch right_shoulder_roll right_shoulder_yaw right_elbow_pitch"
+).split()
 
 
 def _paper_tables():
@@ -29,8 +30,17 @@ def _paper_tables():
 def test_spec_tables(spec):
     n = len(spec.joint_names)
     assert spec.joint_names == tuple(CANONICAL)
-    for arr in (spec.torque_limit, spec.q_min, spec.q_max, spec.v_max, spec.armature,
-                spec.damping, spec.kp, spec.kd, spec.standing_q):
+    for arr in (
+        spec.torque_limit,
+        spec.q_min,
+        spec.q_max,
+        spec.v_max,
+        spec.armature,
+        spec.damping,
+        spec.kp,
+        spec.kd,
+        spec.standing_q,
+    ):
         assert arr.shape == (n,) and not arr.flags.writeable
     assert np.all(spec.q_min < spec.q_max)
     assert np.all((spec.q_min <= spec.standing_q) & (spec.standing_q <= spec.q_max))
@@ -110,13 +120,16 @@ def test_not_a_mapping(tmp_path):
     _one_line_error(tmp_path)
 
 
-@pytest.mark.parametrize("mutate, needle", [
-    (lambda p: p.pop("joint_types"), "joint_types"),
-    (lambda p: p["bodies"][0].update(mass="heavy"), "mass"),
-    (lambda p: p["joint_order"].reverse(), "joint_order"),
-    (lambda p: p["bodies"][0].update(mass=p["bodies"][0]["mass"] + 1.0), "mass"),
-    (lambda p: p["joint_types"]["knee_pitch"].update(range=[1.0, 0.0]), "range"),
-])
+@pytest.mark.parametrize(
+    "mutate, needle",
+    [
+        (lambda p: p.pop("joint_types"), "joint_types"),
+        (lambda p: p["bodies"][0].update(mass="heavy"), "mass"),
+        (lambda p: p["joint_order"].reverse(), "joint_order"),
+        (lambda p: p["bodies"][0].update(mass=p["bodies"][0]["mass"] + 1.0), "mass"),
+        (lambda p: p["joint_types"]["knee_pitch"].update(range=[1.0, 0.0]), "range"),
+    ],
+)
 def test_inconsistent_params(tmp_path, mutate, needle):
     params = yaml.safe_load((default_robot_dir() / "params.yaml").read_text())
     mutate(params)

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import shutil
 
-from gaitopt.robot import modelgen
-from gaitopt.robot import default_robot_dir
+from gaitopt.robot import default_robot_dir, modelgen
 
 
 def test_fresh_generation_matches_committed(tmp_path):
@@ -30,7 +29,7 @@ def test_check_cli(tmp_path, capsys):
     assert modelgen.main([str(work), "--check"]) == 0
     urdf = work / "humanoid23.urdf"
     original = urdf.read_bytes()
-    edited = original.replace(b"<mass value=", b"<mass value=\"1\" old=", 1)
+    edited = original.replace(b"<mass value=", b'<mass value="1" old=', 1)
     assert edited != original
     urdf.write_bytes(edited)
     assert modelgen.main([str(work), "--check"]) == 1

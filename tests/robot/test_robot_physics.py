@@ -15,10 +15,10 @@ HUMAN_COM_FRACTION_LOW = 0.55
 PLAUSIBLE_COM_FRACTION_LOW = 0.50
 
 STAND_SECONDS = 10.0
-DROP = 0.01             # m above the ground at the start
-HEIGHT_TOL = 0.03       # m, pelvis height band around the nominal standing height
-TILT_TOL = 0.1          # rad, pelvis tilt from vertical (upright; a fall is > 1 rad)
-SETTLE = 0.5            # s allowed for the drop and first settling
+DROP = 0.01  # m above the ground at the start
+HEIGHT_TOL = 0.03  # m, pelvis height band around the nominal standing height
+TILT_TOL = 0.1  # rad, pelvis tilt from vertical (upright; a fall is > 1 rad)
+SETTLE = 0.5  # s allowed for the drop and first settling
 
 
 def _check_inertia(I, where):
@@ -55,8 +55,7 @@ def test_com_height(spec, pin_engine):
     for f in spec.sole_frames:
         assert fs[f][0][2] == pytest.approx(0.0, abs=1e-12)
     zs = pin_engine.com(base, ident, spec.standing_q)[2]
-    print(f"\nCoM height: zero config {z0:.4f} m ({z0 / height:.3f} H), "
-          f"standing {zs:.4f} m ({zs / height:.3f} H)")
+    print(f"\nCoM height: zero config {z0:.4f} m ({z0 / height:.3f} H), standing {zs:.4f} m ({zs / height:.3f} H)")
     for z in (z0, zs):
         assert PLAUSIBLE_COM_FRACTION_LOW * height < z < HUMAN_COM_FRACTION_LOW * height
     assert zs < z0
@@ -65,9 +64,11 @@ def test_com_height(spec, pin_engine):
 def _summary(name, t, z, tilt, peak, spec):
     after = t > SETTLE
     drift = np.abs(z[after] - spec.standing_base_height).max()
-    print(f"\n{name}: pelvis height drift max {drift * 1e3:.1f} mm "
-          f"(final {(z[-1] - spec.standing_base_height) * 1e3:+.1f} mm), "
-          f"max tilt {tilt.max():.4f} rad, peak |tau|/limit {peak:.3f}")
+    print(
+        f"\n{name}: pelvis height drift max {drift * 1e3:.1f} mm "
+        f"(final {(z[-1] - spec.standing_base_height) * 1e3:+.1f} mm), "
+        f"max tilt {tilt.max():.4f} rad, peak |tau|/limit {peak:.3f}"
+    )
     assert drift < HEIGHT_TOL
     assert tilt.max() < TILT_TOL
     assert peak <= 1.0 + 1e-9
@@ -102,8 +103,7 @@ def test_standing_pybullet(spec, pb_engine):
     eng = pb_engine
     p = eng.p
     start = ([0.0, 0.0, spec.standing_base_height + DROP], [0.0, 0.0, 0.0, 1.0])
-    soles0 = np.array([v[0][:2] for v in
-                       eng.frames(*start, spec.standing_q, list(spec.sole_frames)).values()])
+    soles0 = np.array([v[0][:2] for v in eng.frames(*start, spec.standing_q, list(spec.sole_frames)).values()])
     eng.set(*start, spec.standing_q)
     steps = int(round(STAND_SECONDS / spec.timestep))
     z = np.empty(steps)
@@ -114,8 +114,7 @@ def test_standing_pybullet(spec, pb_engine):
         q, qd = eng.joint_states()
         tau = np.clip(spec.kp * (spec.standing_q - q) - spec.kd * qd, -lim, lim)
         peak = max(peak, np.max(np.abs(tau) / lim))
-        p.setJointMotorControlArray(eng.body, eng.revolute, p.TORQUE_CONTROL, forces=tau,
-                                    physicsClientId=eng.cid)
+        p.setJointMotorControlArray(eng.body, eng.revolute, p.TORQUE_CONTROL, forces=tau, physicsClientId=eng.cid)
         p.stepSimulation(physicsClientId=eng.cid)
         pos, orn = eng.base_pose()
         z[k] = pos[2]

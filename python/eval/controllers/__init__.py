@@ -26,7 +26,7 @@ def controller_label(spec: str) -> str:
     """Short name for a controller spec ('stand', 'qp', 'step', or the policy directory's name)."""
     if spec in MODEL_BASED:
         return spec
-    path = os.path.normpath(spec[len("policy:"):] if spec.startswith("policy:") else spec)
+    path = os.path.normpath(spec[len("policy:") :] if spec.startswith("policy:") else spec)
     name = os.path.basename(path)
     if name == "policy" and os.path.basename(os.path.dirname(path)):  # runs/<name>/policy (rl.train --out)
         name = os.path.basename(os.path.dirname(path))
@@ -58,7 +58,7 @@ def make_controller(spec: str, robot, library: str | None = None, backend: str =
         if library is None:
             raise EvalError("the step controller needs a gait library (--library FILE)")
         return StepController(robot, library)
-    path = spec[len("policy:"):] if spec.startswith("policy:") else spec
+    path = spec[len("policy:") :] if spec.startswith("policy:") else spec
     if not os.path.isdir(path):
         raise EvalError(f"unknown controller {spec!r}: not 'stand', 'qp', 'step' or a policy directory")
     from eval.controllers.policy import PolicyController

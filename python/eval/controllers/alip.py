@@ -36,8 +36,16 @@ import numpy as np
 
 G = 9.81
 
-__all__ = ["G", "omega", "predict", "orbit_end_velocity", "sway_end_velocity", "placement",
-           "alip_velocity", "sway_start_offset"]
+__all__ = [
+    "G",
+    "omega",
+    "predict",
+    "orbit_end_velocity",
+    "sway_end_velocity",
+    "placement",
+    "alip_velocity",
+    "sway_start_offset",
+]
 
 
 def omega(H: float, g: float = G) -> float:

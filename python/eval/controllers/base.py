@@ -21,10 +21,10 @@ from eval.sim import JointCommand, RobotState
 @runtime_checkable
 class Controller(Protocol):
     """Attributes:
-        name: short label used in the report.
-        rate_hz: the control rate [Hz] (divides the 1 kHz physics rate).
-        phase: current gait-cycle phase in [0, 1) (NaN if the controller has none).
-        frequency: current gait-cycle frequency [Hz] (NaN if none).
+    name: short label used in the report.
+    rate_hz: the control rate [Hz] (divides the 1 kHz physics rate).
+    phase: current gait-cycle phase in [0, 1) (NaN if the controller has none).
+    frequency: current gait-cycle frequency [Hz] (NaN if none).
     """
 
     name: str

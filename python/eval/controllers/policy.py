@@ -60,19 +60,25 @@ def check_metadata(meta: dict, robot, physics_hz: float, where: str = "policy") 
     except (KeyError, TypeError, ValueError) as exc:
         raise EvalError(f"{where}: policy.json lacks or has a malformed field ({exc})") from None
     if rh != robot.model_hash:
-        raise EvalError(f"{where}: robot hash mismatch (policy {str(rh)[:12]}, robot {robot.name} "
-                        f"{robot.model_hash[:12]}): the policy was trained on another robot model")
+        raise EvalError(
+            f"{where}: robot hash mismatch (policy {str(rh)[:12]}, robot {robot.name} "
+            f"{robot.model_hash[:12]}): the policy was trained on another robot model"
+        )
     if names != list(robot.joint_names):
         diff = next((i for i, (a, b) in enumerate(zip(names, robot.joint_names)) if a != b), min(len(names), robot.nu))
-        raise EvalError(f"{where}: joint order mismatch at index {diff} "
-                        f"(policy {names[diff] if diff < len(names) else '-'}, robot "
-                        f"{robot.joint_names[diff] if diff < robot.nu else '-'})")
+        raise EvalError(
+            f"{where}: joint order mismatch at index {diff} "
+            f"(policy {names[diff] if diff < len(names) else '-'}, robot "
+            f"{robot.joint_names[diff] if diff < robot.nu else '-'})"
+        )
     if num_act != robot.nu:
         raise EvalError(f"{where}: {num_act} actions, the robot has {robot.nu} joints")
     expected = observation_layout(robot.nu)
     if layout != expected or num_obs != observation_size(expected):
-        raise EvalError(f"{where}: observation size/layout mismatch (policy {num_obs} {layout}, "
-                        f"rl.observation {observation_size(expected)})")
+        raise EvalError(
+            f"{where}: observation size/layout mismatch (policy {num_obs} {layout}, "
+            f"rl.observation {observation_size(expected)})"
+        )
     if not pd_hz > 0:
         raise EvalError(f"{where}: PD rate mismatch (policy.json gives {pd_hz:g} Hz)")
     dec = physics_hz / pol_hz if pol_hz > 0 else 0.0
@@ -85,10 +91,17 @@ def observation_from_state(state: RobotState, command, phase: float, prev_action
     from rl.observation import build_observation
 
     return build_observation(
-        base_quat=state.base_quat[None], base_lin_vel_world=state.base_lin_vel[None],
-        base_ang_vel_body=state.base_ang_vel[None], joint_q=state.q[None], joint_dq=state.dq[None],
-        command=np.asarray(command, float)[None], phase=np.array([phase]),
-        prev_action=np.asarray(prev_action, float)[None], standing_q=standing_q, scales=scales)[0]
+        base_quat=state.base_quat[None],
+        base_lin_vel_world=state.base_lin_vel[None],
+        base_ang_vel_body=state.base_ang_vel[None],
+        joint_q=state.q[None],
+        joint_dq=state.dq[None],
+        command=np.asarray(command, float)[None],
+        phase=np.array([phase]),
+        prev_action=np.asarray(prev_action, float)[None],
+        standing_q=standing_q,
+        scales=scales,
+    )[0]
 
 
 class PolicyController:
@@ -137,8 +150,10 @@ class PolicyController:
             path = library or recorded_library(meta.get("library"), robot.robot_dir)
             if not path or not os.path.isfile(path):
                 named = (meta.get("library") or {}).get("path")
-                raise EvalError(f"policy {policy_dir!r} takes its gait frequency from a gait library; "
-                                f"pass it with --library (policy.json names {named!r})")
+                raise EvalError(
+                    f"policy {policy_dir!r} takes its gait frequency from a gait library; "
+                    f"pass it with --library (policy.json names {named!r})"
+                )
 
             self._lib = GaitLibrary.open(path)
             self._const_freq = float("nan")
@@ -166,6 +181,7 @@ class PolicyController:
                 def run(obs):
                     with torch.no_grad():
                         return mod(torch.as_tensor(obs[None])).numpy()[0]
+
                 return run
             path = onnx_path(self.dir)
         except PolicyError as exc:

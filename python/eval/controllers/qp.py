@@ -121,8 +121,9 @@ class QPController:
             ns = int(self.lib.num_samples)
             ph = np.arange(ns) / ns
             r = self.lib.reference(ph, np.full(ns, key[0]), np.full(ns, key[1]))
-            self._tables[key] = {k: np.asarray(getattr(r, k), float) for k in
-                                 ("q", "dq", "feet_rel_com", "base_height", "base_quat")}
+            self._tables[key] = {
+                k: np.asarray(getattr(r, k), float) for k in ("q", "dq", "feet_rel_com", "base_height", "base_quat")
+            }
             if len(self._tables) > 64:
                 self._tables.pop(next(iter(self._tables)))
         tab = self._tables[key]
@@ -212,7 +213,7 @@ class QPController:
             for c in self.corners:
                 r = Rf @ c
                 Jc = J[:3] - _skew(r) @ J[3:]
-                A_dyn[:, col:col + 3] = -Jc.T
+                A_dyn[:, col : col + 3] = -Jc.T
                 col += 3
             row = np.zeros((6, nx))
             row[:, ia] = J
@@ -300,11 +301,12 @@ class QPController:
         tau, a = self._solve(H, g, A, b, C, l, u, nx, it, ia, h, M)
         self.phase = float((self.phase + self.frequency * dt) % 1.0) if walking else 0.0
         dq_pred = state.dq + a[self.iv] * dt
-        return JointCommand(q_target=state.q, dq_target=dq_pred, tau_ff=tau, kp=np.zeros(n),
-                            kd=0.2 * np.asarray(self.robot.kd, float))
+        return JointCommand(
+            q_target=state.q, dq_target=dq_pred, tau_ff=tau, kp=np.zeros(n), kd=0.2 * np.asarray(self.robot.kd, float)
+        )
 
     def _solve(self, H, g, A, b, C, l, u, nx, it, ia, h, M):
-        from proxsuite import proxqp
+        from proxsuite import proxqp  # fail early if missing
 
         qp = proxqp.dense.QP(nx, A.shape[0], C.shape[0])
         qp.settings.eps_abs = 1e-5

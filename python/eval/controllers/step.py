@@ -5,7 +5,8 @@ Where :mod:`eval.controllers.qp` plays the library's reference on a clock (feet 
 reference says, whatever the CoM does), this controller closes the loop at the step level:
 
 1. **Timing and stance** (event-based).  A step lasts nominally ``T = 1 / (2 f)``, f the
-   library's gait frequency at the command, clipped to [``min_step_time``, ``max_step_time``].  The swing foot becomes the stance foot when the
+   library's gait frequency at the command, clipped to [``min_step_time``, ``max_step_time``].  The swing foot
+   becomes the stance foot when the
    harness reports its contact *and* at least ``min_swing`` of the step has passed (a scuff
    early in swing is ignored); if it has not touched down at ``T`` it keeps descending at
    ``descend_speed`` until it does.  The library's phase follows the step: right stance =
@@ -64,47 +65,47 @@ __all__ = ["StepParams", "StepController"]
 class StepParams:
     """Parameters of :class:`StepController` (SI units)."""
 
-    rate_hz: float = 200.0        #: control rate [Hz]; torques held between control steps
-    min_step_time: float = 0.28   #: the library's step time 1 / (2 f) is clipped to
-    max_step_time: float = 0.36   #: [min_step_time, max_step_time] [s] (long steps diverge)
-    t_stand: float = 0.3          #: initial double support on the standing pose [s]
-    t_shift: float = 0.5          #: then the CoM is moved over the right foot [s]
-    min_swing: float = 0.5        #: touchdown is accepted after this fraction of the step
-    descend_speed: float = 0.4    #: a late swing foot descends at this speed [m/s]
-    freeze: float = 0.8           #: landing point frozen after this fraction of the step
-    clearance: float = 0.07       #: swing sole apex height above the stance sole [m]
-    width: float = 0.18           #: nominal step width (lateral distance of the soles) [m]
-    min_width: float = 0.12       #: soles kept at least this far apart laterally [m]
-    sway_margin: float = 0.06     #: sideways walks widen the sway so the feet keep this margin [m]
-    max_width: float = 0.55       #: and at most this far [m]
-    max_step: float = 0.40        #: |sagittal landing point - CoM| limit [m]
+    rate_hz: float = 200.0  #: control rate [Hz]; torques held between control steps
+    min_step_time: float = 0.28  #: the library's step time 1 / (2 f) is clipped to
+    max_step_time: float = 0.36  #: [min_step_time, max_step_time] [s] (long steps diverge)
+    t_stand: float = 0.3  #: initial double support on the standing pose [s]
+    t_shift: float = 0.5  #: then the CoM is moved over the right foot [s]
+    min_swing: float = 0.5  #: touchdown is accepted after this fraction of the step
+    descend_speed: float = 0.4  #: a late swing foot descends at this speed [m/s]
+    freeze: float = 0.8  #: landing point frozen after this fraction of the step
+    clearance: float = 0.07  #: swing sole apex height above the stance sole [m]
+    width: float = 0.18  #: nominal step width (lateral distance of the soles) [m]
+    min_width: float = 0.12  #: soles kept at least this far apart laterally [m]
+    sway_margin: float = 0.06  #: sideways walks widen the sway so the feet keep this margin [m]
+    max_width: float = 0.55  #: and at most this far [m]
+    max_step: float = 0.40  #: |sagittal landing point - CoM| limit [m]
     max_lateral_step: float = 0.30  #: |lateral landing point - CoM| limit [m]
-    accel: float = 0.7            #: rate limit of the command used for placement [m/s^2], from the first step
+    accel: float = 0.7  #: rate limit of the command used for placement [m/s^2], from the first step
     placement_gain: float = 0.75  #: 1 = deadbeat (alip.placement); < 1 softens the correction
-    alip_velocity: bool = True    #: placement from the ALIP velocity (angular momentum); False: CoM velocity
-    k_ff: float = 0.0             #: feed-forward: the placement aims at (1 + k_ff) x the command
-    k_int: float = 0.2            #: per step, the placement's velocity goal moves by k_int x the
-    max_int: float = 1.0          #: last step's mean velocity error (|.| <= max_int [m/s])
-    k_ankle: float = 3.0          #: CoM velocity feedback through the stance ankle [1/s]
-    kp_h: float = 100.0           #: CoM height task stiffness [1/s^2]
-    kd_h: float = 20.0            #: CoM height task damping [1/s]
-    kp_rot: float = 150.0         #: pelvis orientation stiffness [1/s^2]
-    kd_rot: float = 25.0          #: pelvis orientation damping [1/s]
-    kp_foot: float = 300.0        #: swing sole position stiffness [1/s^2]
-    kd_foot: float = 35.0         #: swing sole position damping [1/s]
-    kp_joint: float = 400.0       #: posture task stiffness [1/s^2]
-    kd_joint: float = 40.0        #: posture task damping [1/s]
-    w_com: float = 20.0           #: weight of the CoM height task
-    w_com_xy: float = 50.0        #: weight of the CoM horizontal (pendulum) task
-    w_rot: float = 50.0           #: weight of the pelvis orientation task
-    w_foot: float = 40.0          #: weight of the swing sole position task
-    w_foot_rot: float = 10.0      #: weight of the swing sole orientation task
-    w_posture: float = 1.0        #: weight of the posture task (upper body)
-    w_leg_posture: float = 0.02   #: weight of the posture task on the leg joints
-    kd_scale: float = 0.2         #: joint damping = kd_scale * robot kd around the QP's velocity
-    qp_max_iter: int = 1000       #: proxsuite iterations per control step
-    w_contact_soft: float = 1e3   #: weight of the stance-sole rows when they cannot be met exactly
-    contact_kd: float = 20.0      #: stance sole velocity damping in the contact constraint [1/s]
+    alip_velocity: bool = True  #: placement from the ALIP velocity (angular momentum); False: CoM velocity
+    k_ff: float = 0.0  #: feed-forward: the placement aims at (1 + k_ff) x the command
+    k_int: float = 0.2  #: per step, the placement's velocity goal moves by k_int x the
+    max_int: float = 1.0  #: last step's mean velocity error (|.| <= max_int [m/s])
+    k_ankle: float = 3.0  #: CoM velocity feedback through the stance ankle [1/s]
+    kp_h: float = 100.0  #: CoM height task stiffness [1/s^2]
+    kd_h: float = 20.0  #: CoM height task damping [1/s]
+    kp_rot: float = 150.0  #: pelvis orientation stiffness [1/s^2]
+    kd_rot: float = 25.0  #: pelvis orientation damping [1/s]
+    kp_foot: float = 300.0  #: swing sole position stiffness [1/s^2]
+    kd_foot: float = 35.0  #: swing sole position damping [1/s]
+    kp_joint: float = 400.0  #: posture task stiffness [1/s^2]
+    kd_joint: float = 40.0  #: posture task damping [1/s]
+    w_com: float = 20.0  #: weight of the CoM height task
+    w_com_xy: float = 50.0  #: weight of the CoM horizontal (pendulum) task
+    w_rot: float = 50.0  #: weight of the pelvis orientation task
+    w_foot: float = 40.0  #: weight of the swing sole position task
+    w_foot_rot: float = 10.0  #: weight of the swing sole orientation task
+    w_posture: float = 1.0  #: weight of the posture task (upper body)
+    w_leg_posture: float = 0.02  #: weight of the posture task on the leg joints
+    kd_scale: float = 0.2  #: joint damping = kd_scale * robot kd around the QP's velocity
+    qp_max_iter: int = 1000  #: proxsuite iterations per control step
+    w_contact_soft: float = 1e3  #: weight of the stance-sole rows when they cannot be met exactly
+    contact_kd: float = 20.0  #: stance sole velocity damping in the contact constraint [1/s]
 
 
 class StepController(QPController):
@@ -117,8 +118,26 @@ class StepController(QPController):
     """
 
     name = "step"
-    STATE = ("mode", "stance", "t_step0", "s0", "airborne", "t0", "yaw_des", "v_cmd", "p_lift", "p_land",
-             "phase", "frequency", "fail_count", "last_solve_ok", "touchdowns", "_H_stand", "v_int", "com_step0")
+    STATE = (
+        "mode",
+        "stance",
+        "t_step0",
+        "s0",
+        "airborne",
+        "t0",
+        "yaw_des",
+        "v_cmd",
+        "p_lift",
+        "p_land",
+        "phase",
+        "frequency",
+        "fail_count",
+        "last_solve_ok",
+        "touchdowns",
+        "_H_stand",
+        "v_int",
+        "com_step0",
+    )
 
     def __init__(self, robot, library: str, params: StepParams = StepParams()):
         super().__init__(robot, library, rate_hz=params.rate_hz)
@@ -237,7 +256,9 @@ class StepController(QPController):
             q_ref = np.asarray(r0.q)[0, self.cols]
             f_lib = float(self.lib.frequency(np.array([cmd[0]]), np.array([cmd[1]]))[0])
             dq_ref = np.asarray(r0.dq)[0, self.cols] * (dph / f_lib)  # the library's dq is at f_lib
-            ddq_ref = (np.asarray(r1.dq)[0, self.cols] - np.asarray(rm.dq)[0, self.cols]) / (2 * eps) * dph * (dph / f_lib)
+            ddq_ref = (
+                (np.asarray(r1.dq)[0, self.cols] - np.asarray(rm.dq)[0, self.cols]) / (2 * eps) * dph * (dph / f_lib)
+            )
             bq = np.asarray(r0.base_quat)[0]
             H_des = float(-np.asarray(r0.feet_rel_com)[0][st, 2])
         else:
@@ -291,7 +312,7 @@ class StepController(QPController):
             dJv = pin.getFrameClassicalAcceleration(m, d, fid, pin.LOCAL_WORLD_ALIGNED).vector
             Rf = d.oMf[fid].rotation
             for c in self.corners:
-                A_dyn[:, col:col + 3] = -(J[:3] - _skew(Rf @ c) @ J[3:]).T
+                A_dyn[:, col : col + 3] = -(J[:3] - _skew(Rf @ c) @ J[3:]).T
                 col += 3
             row = np.zeros((6, nx))
             row[:, ia] = J
@@ -359,12 +380,17 @@ class StepController(QPController):
             task(rows(J[3:]), a_fr - dJv[3:], P.w_foot_rot)
         reg = np.full(nx, 1e-4)
         reg[it] = 1e-5
-        reg[nv + n:] = 1e-6
+        reg[nv + n :] = 1e-6
         Hq += np.diag(reg)
         tau, acc = self._solve(Hq, g, A, b, C, l, u, nx, it, ia, h, M)
         dq_pred = state.dq + acc[self.iv] * dt
-        return JointCommand(q_target=state.q, dq_target=dq_pred, tau_ff=tau, kp=np.zeros(n),
-                            kd=P.kd_scale * np.asarray(self.robot.kd, float))
+        return JointCommand(
+            q_target=state.q,
+            dq_target=dq_pred,
+            tau_ff=tau,
+            kp=np.zeros(n),
+            kd=P.kd_scale * np.asarray(self.robot.kd, float),
+        )
 
     def _solve(self, H, g, A, b, C, l, u, nx, it, ia, h, M):
         """The QP (proxsuite dense, up to ``qp_max_iter`` iterations).  When it is infeasible
@@ -386,8 +412,8 @@ class StepController(QPController):
 
         x, ok = run(H, g, A, b)
         if not ok and A.shape[0] > self.nv:
-            Ac, bc, w = A[self.nv:], b[self.nv:], self.P.w_contact_soft
-            x, ok = run(H + w * Ac.T @ Ac, g - w * Ac.T @ bc, A[:self.nv], b[:self.nv])
+            Ac, bc, w = A[self.nv :], b[self.nv :], self.P.w_contact_soft
+            x, ok = run(H + w * Ac.T @ Ac, g - w * Ac.T @ bc, A[: self.nv], b[: self.nv])
         self.last_solve_ok = bool(ok)
         if not ok:
             self.fail_count += 1
@@ -413,9 +439,12 @@ class StepController(QPController):
             # sway width: wide enough that the trailing foot of a sideways walk (its steps are
             # the width minus the lateral stride) stays min_width + sway_margin from the other
             width = max(P.width, P.min_width + P.sway_margin + abs(goal[1]) * T)
-            v_tgt = np.array([alip.orbit_end_velocity(goal[0], T, w),
-                              alip.orbit_end_velocity(goal[1], T, w)
-                              + sgn_next * alip.sway_end_velocity(width, T, w)])
+            v_tgt = np.array(
+                [
+                    alip.orbit_end_velocity(goal[0], T, w),
+                    alip.orbit_end_velocity(goal[1], T, w) + sgn_next * alip.sway_end_velocity(width, T, w),
+                ]
+            )
             nominal = np.array([0.5 * goal[0] * T, 0.5 * goal[1] * T - sgn_next * 0.5 * width])
             # a turning walk: the goal is in the heading of the next step's end, which is
             # cmd[2] (T - s + T) ahead of the current one (the pendulum is isotropic, so the
@@ -434,9 +463,9 @@ class StepController(QPController):
         ss = s_el - self.s0
         Tl = 0.9 * Ts  # horizontal motion done a little before the nominal touchdown
         sg = min(max(ss / Tl, 0.0), 1.0)
-        b = 10 * sg ** 3 - 15 * sg ** 4 + 6 * sg ** 5
-        db = (30 * sg ** 2 - 60 * sg ** 3 + 30 * sg ** 4) / Tl if ss < Tl else 0.0
-        dd = (60 * sg - 180 * sg ** 2 + 120 * sg ** 3) / Tl ** 2 if ss < Tl else 0.0
+        b = 10 * sg**3 - 15 * sg**4 + 6 * sg**5
+        db = (30 * sg**2 - 60 * sg**3 + 30 * sg**4) / Tl if ss < Tl else 0.0
+        dd = (60 * sg - 180 * sg**2 + 120 * sg**3) / Tl**2 if ss < Tl else 0.0
         p_des = np.zeros(3)
         v_des = np.zeros(3)
         a_ff = np.zeros(3)
@@ -447,8 +476,8 @@ class StepController(QPController):
         z0 = ground
         if ss <= Ts:
             sz = ss / Ts
-            p_des[2] = z0 + P.clearance * 16 * sz ** 2 * (1 - sz) ** 2
-            v_des[2] = P.clearance * 16 * (2 * sz * (1 - sz) ** 2 - 2 * sz ** 2 * (1 - sz)) / Ts
+            p_des[2] = z0 + P.clearance * 16 * sz**2 * (1 - sz) ** 2
+            v_des[2] = P.clearance * 16 * (2 * sz * (1 - sz) ** 2 - 2 * sz**2 * (1 - sz)) / Ts
         else:
             p_des[2] = z0 - min(P.descend_speed * (s_el - T), 0.03)
             v_des[2] = -P.descend_speed

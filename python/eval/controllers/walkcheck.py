@@ -24,21 +24,36 @@ from gaitopt.atomic import atomic_write_text
 from gaitopt.cliargs import Parser
 
 
-def walk_check(spec: str, library: str | None, commands, duration: float, window: float,
-               robot_dir: str | None = None, verbose: bool = True):
+def walk_check(
+    spec: str,
+    library: str | None,
+    commands,
+    duration: float,
+    window: float,
+    robot_dir: str | None = None,
+    verbose: bool = True,
+):
     """(WalkTestResult, per-run details) of ``commands`` (R, 3) with the controller ``spec``
     (:func:`eval.walktest.controller_walk_test` with these commands, duration and window)."""
     from eval.walktest import controller_walk_test
     from rl.walktest import WalkTestConfig
 
-    cfg = replace(WalkTestConfig(), commands=tuple(tuple(float(x) for x in c) for c in commands),
-                  duration_s=float(duration), window_s=float(window), envs_per_command=1)
+    cfg = replace(
+        WalkTestConfig(),
+        commands=tuple(tuple(float(x) for x in c) for c in commands),
+        duration_s=float(duration),
+        window_s=float(window),
+        envs_per_command=1,
+    )
 
     def show(d):
         if verbose:
             state = f"FELL at {d['fall_time']:.2f} s ({d['fall_reason']})" if d["fell"] else "no fall"
-            print(f"  {d['command']}: {state}, mean v {np.round(d['mean_velocity'], 3).tolist()}, "
-                  f"{d['wall_s']:.0f} s wall", flush=True)
+            print(
+                f"  {d['command']}: {state}, mean v {np.round(d['mean_velocity'], 3).tolist()}, "
+                f"{d['wall_s']:.0f} s wall",
+                flush=True,
+            )
 
     return controller_walk_test(spec, robot_dir, library, cfg, on_command=show)
 
@@ -80,8 +95,19 @@ def main(argv=None) -> int:
         return 2
     print(res.table())
     if a.json:
-        atomic_write_text(a.json, json.dumps({**res.as_dict(), "controller": a.controller, "duration_s": a.duration,
-                                              "window_s": window, "runs": details}, indent=1))
+        atomic_write_text(
+            a.json,
+            json.dumps(
+                {
+                    **res.as_dict(),
+                    "controller": a.controller,
+                    "duration_s": a.duration,
+                    "window_s": window,
+                    "runs": details,
+                },
+                indent=1,
+            ),
+        )
     return 0 if res.walks else 1
 
 

@@ -44,8 +44,9 @@ def get_sim(robot_dir: str | None, record: bool = False) -> PyBulletSim:
     return sim
 
 
-def get_controller(spec: str, robot_dir: str | None, library: str | None, backend: str = "weights",
-                   reload: bool = False):
+def get_controller(
+    spec: str, robot_dir: str | None, library: str | None, backend: str = "weights", reload: bool = False
+):
     """The process's controller for a spec (created once; ``reload``: again from its files,
     e.g. a policy directory that was exported anew)."""
     from eval.controllers import make_controller
@@ -86,10 +87,17 @@ def settled_start(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarr
     return settled
 
 
-def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray], duration: float,
-                on_control: Callable[[float, RobotState], None] | None = None,
-                stop_on_fall: bool = True, q0: np.ndarray | None = None,
-                stop: Callable[[float], bool] | None = None, start: Settled | None = None) -> dict:
+def run_episode(
+    sim: PyBulletSim,
+    ctrl,
+    command_fn: Callable[[float], np.ndarray],
+    duration: float,
+    on_control: Callable[[float, RobotState], None] | None = None,
+    stop_on_fall: bool = True,
+    q0: np.ndarray | None = None,
+    stop: Callable[[float], bool] | None = None,
+    start: Settled | None = None,
+) -> dict:
     """Run one episode from the standing pose (or from a saved ``start``).
 
     Args:
@@ -127,10 +135,26 @@ def run_episode(sim: PyBulletSim, ctrl, command_fn: Callable[[float], np.ndarray
         k0 = int(round(start.t * ctrl.rate_hz))
     K = int(round(duration * ctrl.rate_hz))
     n = sim.n
-    log = {k: np.full((K,) + s, np.nan) for k, s in {
-        "t": (), "com": (3,), "com_vel": (3,), "v_heading": (2,), "yaw_rate": (), "base_pos": (3,),
-        "base_quat": (4,), "q": (n,), "dq": (n,), "contact": (2,), "foot_force": (2,), "soles": (2, 3), "phase": (),
-        "command": (3,), "tau": (n,)}.items()}
+    log = {
+        k: np.full((K,) + s, np.nan)
+        for k, s in {
+            "t": (),
+            "com": (3,),
+            "com_vel": (3,),
+            "v_heading": (2,),
+            "yaw_rate": (),
+            "base_pos": (3,),
+            "base_quat": (4,),
+            "q": (n,),
+            "dq": (n,),
+            "contact": (2,),
+            "foot_force": (2,),
+            "soles": (2, 3),
+            "phase": (),
+            "command": (3,),
+            "tau": (n,),
+        }.items()
+    }
     fall_time, reason = float("nan"), ""
     k_end = K
     for k in range(k0, K):

@@ -18,8 +18,16 @@ from eval.experiments.common import _robot, get_controller, get_sim, initial_joi
 
 
 def _trial(tid, exp, ctrl, seed, params, cfg):
-    return {"id": tid, "experiment": exp, "controller": ctrl, "seed": int(seed), "params": params,
-            "robot_dir": cfg.get("robot_dir"), "library": cfg.get("library"), "backend": cfg.get("backend", "weights")}
+    return {
+        "id": tid,
+        "experiment": exp,
+        "controller": ctrl,
+        "seed": int(seed),
+        "params": params,
+        "robot_dir": cfg.get("robot_dir"),
+        "library": cfg.get("library"),
+        "backend": cfg.get("backend", "weights"),
+    }
 
 
 def _episode(trial, command_fn, duration, record=False):
@@ -60,10 +68,19 @@ class VelocityStep:
         target = np.array([p["v_target"], 0.0, 0.0])
         _, _, log = _episode(trial, lambda t: target if t >= p["t_step"] else np.zeros(3), p["duration"])
         fell = bool(np.isfinite(log["fall_time"]))
-        m = stats.step_response(log["t"], log["v_heading"][:, 0], p["t_step"], p["v_target"],
-                                p["settle_window"]) if not fell else {}
-        return {"fell": fell, "fall_time": log["fall_time"], "metrics": m, "t": _ds(log["t"]),
-                "vx": _ds(log["v_heading"][:, 0]), "cmd": _ds(log["command"][:, 0])}
+        m = (
+            stats.step_response(log["t"], log["v_heading"][:, 0], p["t_step"], p["v_target"], p["settle_window"])
+            if not fell
+            else {}
+        )
+        return {
+            "fell": fell,
+            "fall_time": log["fall_time"],
+            "metrics": m,
+            "t": _ds(log["t"]),
+            "vx": _ds(log["v_heading"][:, 0]),
+            "cmd": _ds(log["command"][:, 0]),
+        }
 
     @staticmethod
     def analyze(results):
@@ -151,8 +168,12 @@ class Tracking:
         if fell or w.sum() < 2:
             return {"fell": fell, "fall_time": log["fall_time"], "rmse": None, "mean": None}
         meas = np.column_stack([log["v_heading"][w], log["yaw_rate"][w]])
-        return {"fell": False, "fall_time": None, "rmse": stats.rmse(meas - cmd, axis=0).tolist(),
-                "mean": meas.mean(0).tolist()}
+        return {
+            "fell": False,
+            "fall_time": None,
+            "rmse": stats.rmse(meas - cmd, axis=0).tolist(),
+            "mean": meas.mean(0).tolist(),
+        }
 
     @staticmethod
     def analyze(results):
@@ -167,11 +188,12 @@ class Tracking:
             c["n"] += 1
             res = r["result"]
             c["falls"] += int(res["fell"])
-            c["cells"].append({"command": r["params"]["command"], "fell": res["fell"], "rmse": res["rmse"],
-                               "mean": res["mean"]})
+            c["cells"].append(
+                {"command": r["params"]["command"], "fell": res["fell"], "rmse": res["rmse"], "mean": res["mean"]}
+            )
         for c in out.values():
             R = np.array([cell["rmse"] for cell in c["cells"] if cell["rmse"] is not None], float)
-            c["rmse_vx"], c["rmse_vy"], c["rmse_yaw"] = (R.mean(0).tolist() if len(R) else [None] * 3)
+            c["rmse_vx"], c["rmse_vy"], c["rmse_yaw"] = R.mean(0).tolist() if len(R) else [None] * 3
         return out
 
 
@@ -187,7 +209,7 @@ class YawRate:
     def make_trials(controllers, cfg, start_id=0):
         quick = cfg["quick"]
         out, tid = [], start_id
-        for sgn in ((1.0,) if quick else (1.0, -1.0)):
+        for sgn in (1.0,) if quick else (1.0, -1.0):
             p = {"sign": sgn, "t0": 2.0, "ramp": 1.0 if quick else 0.5, "max": 4.0, "hold": 2.0, "avg": 1.0}
             p["duration"] = p["t0"] + p["max"] / p["ramp"] + 2.0
             for c in controllers:
@@ -207,9 +229,14 @@ class YawRate:
         k = max(1, int(round(p["avg"] * ctrl.rate_hz)))
         ya = stats.moving_average(y, k)
         held = stats.sustained_max(log["t"], ya, p["hold"])
-        return {"fell": bool(np.isfinite(log["fall_time"])), "fall_time": log["fall_time"],
-                "max_yaw_rate": max(0.0, held) if np.isfinite(held) else None,
-                "t": _ds(log["t"], 5), "yaw_rate": _ds(y, 5), "cmd": _ds(p["sign"] * log["command"][:, 2], 5)}
+        return {
+            "fell": bool(np.isfinite(log["fall_time"])),
+            "fall_time": log["fall_time"],
+            "max_yaw_rate": max(0.0, held) if np.isfinite(held) else None,
+            "t": _ds(log["t"], 5),
+            "yaw_rate": _ds(y, 5),
+            "cmd": _ds(p["sign"] * log["command"][:, 2], 5),
+        }
 
     @staticmethod
     def analyze(results):
@@ -280,12 +307,29 @@ class Walk:
             c_et = c_mt = None
             res["note"] = "travelled < 25% of the commanded distance: cost of transport undefined"
         e_abs, e_pos = energy_ref(tau, dq, t)
-        res.update({"distance": distance, "duration": float(len(tau) * sim.dt), "C_et": c_et, "C_mt": c_mt,
-                    "E_m": e_abs, "E_m_pos": e_pos, "mean_vx": float(np.mean(log["v_heading"][w, 0]))})
+        res.update(
+            {
+                "distance": distance,
+                "duration": float(len(tau) * sim.dt),
+                "C_et": c_et,
+                "C_mt": c_mt,
+                "E_m": e_abs,
+                "E_m_pos": e_pos,
+                "mean_vx": float(np.mean(log["v_heading"][w, 0])),
+            }
+        )
         res["naturalness"] = naturalness.metrics(
-            _robot(trial["robot_dir"]), {k: (v[w] if isinstance(v, np.ndarray) and v.ndim >= 1 and len(v) == len(w)
-                                             else v) for k, v in log.items()},
-            ctrl, trial["library"], ctrl.rate_hz, distance, p["vx"])
+            _robot(trial["robot_dir"]),
+            {
+                k: (v[w] if isinstance(v, np.ndarray) and v.ndim >= 1 and len(v) == len(w) else v)
+                for k, v in log.items()
+            },
+            ctrl,
+            trial["library"],
+            ctrl.rate_hz,
+            distance,
+            p["vx"],
+        )
         return res
 
     @staticmethod

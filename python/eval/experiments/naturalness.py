@@ -49,8 +49,14 @@ def human_figures(robot, log: dict, fs: float, vx: float) -> dict:
     soles = np.asarray(log.get("soles", np.full((len(q), 2, 3), np.nan)), float)
     if not np.all(np.isfinite(soles)):
         return {}
-    m = N.naturalness(t, q, list(robot.joint_names), np.asarray(log["base_quat"], float), soles,
-                      np.asarray(log["contact"], float) > 0.5)
+    m = N.naturalness(
+        t,
+        q,
+        list(robot.joint_names),
+        np.asarray(log["base_quat"], float),
+        soles,
+        np.asarray(log["contact"], float) > 0.5,
+    )
     res = [r for r in N.check_targets(m, vx, 0.0, N.robot_targets(robot)) if r.applies]
     figures = {**m.as_dict(), **m.gps_dict()}
     out = {k: (float(v) if np.isfinite(v) else None) for k, v in figures.items() if k not in ("steps", "cycles")}

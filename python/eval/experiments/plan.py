@@ -59,17 +59,19 @@ def _digest(trial: dict) -> str:
 
 def describe(trials: list[dict], extra, options: dict | None = None) -> dict:
     """The record of a plan (module doc); ``trials`` and ``extra`` canonical and rooted."""
-    return {"fingerprint": fingerprint(trials, extra),
-            "controllers": list(dict.fromkeys(str(t.get("controller")) for t in trials)),
-            "experiments": list(dict.fromkeys(str(t.get("experiment")) for t in trials)),
-            "options": dict(options or {}),
-            "extra": extra,
-            "trials": [[t.get("experiment"), t.get("controller"), t.get("seed"), _digest(t)] for t in trials]}
+    return {
+        "fingerprint": fingerprint(trials, extra),
+        "controllers": list(dict.fromkeys(str(t.get("controller")) for t in trials)),
+        "experiments": list(dict.fromkeys(str(t.get("experiment")) for t in trials)),
+        "options": dict(options or {}),
+        "extra": extra,
+        "trials": [[t.get("experiment"), t.get("controller"), t.get("seed"), _digest(t)] for t in trials],
+    }
 
 
 def _name(spec) -> str:
     s = str(spec)
-    return s[len("policy:"):] if s.startswith("policy:") else s
+    return s[len("policy:") :] if s.startswith("policy:") else s
 
 
 def _added_removed(what: str, old: list, new: list) -> str | None:
@@ -77,8 +79,9 @@ def _added_removed(what: str, old: list, new: list) -> str | None:
     removed = [x for x in old if x not in new]
     if not added and not removed:
         return None
-    parts = ([f"added {', '.join(map(_name, added))}"] if added else []) + \
-            ([f"removed {', '.join(map(_name, removed))}"] if removed else [])
+    parts = ([f"added {', '.join(map(_name, added))}"] if added else []) + (
+        [f"removed {', '.join(map(_name, removed))}"] if removed else []
+    )
     return f"{what} differ: " + ", ".join(parts)
 
 
@@ -124,7 +127,9 @@ def changes(old: dict | None, new: dict) -> str:
         for i, (a, b) in enumerate(zip(ot, nt)):
             if list(a) != list(b):
                 same = list(a[:3]) == list(b[:3])
-                out.append(f"first differing trial: #{i}, {_trial(b)}" +
-                           (" (other parameters)" if same else f" (was {_trial(a)})"))
+                out.append(
+                    f"first differing trial: #{i}, {_trial(b)}"
+                    + (" (other parameters)" if same else f" (was {_trial(a)})")
+                )
                 break
     return "; ".join(out) or "the trials' parameters differ"

@@ -56,8 +56,14 @@ def reference_inertia(robot) -> dict:
     torso = sim.p.getLinkState(sim.body, sim.link_index[TORSO], physicsClientId=sim.cid)[0]
     sim.close()
     r = float(torso[2] - com[2])
-    return {"inertia": I.tolist(), "com_height": float(com[2]), "torso_height": float(torso[2]),
-            "lever": r, "omega_ref": J_MAX * r / float(I[1, 1]), "mass": float(robot.total_mass)}
+    return {
+        "inertia": I.tolist(),
+        "com_height": float(com[2]),
+        "torso_height": float(torso[2]),
+        "lever": r,
+        "omega_ref": J_MAX * r / float(I[1, 1]),
+        "mass": float(robot.total_mass),
+    }
 
 
 def make_trials(controllers: list[str], cfg: dict, ref: dict, start_id: int = 0) -> list[dict]:
@@ -82,13 +88,28 @@ def make_trials(controllers: list[str], cfg: dict, ref: dict, start_id: int = 0)
                 Lv = np.zeros(3)
             if kind == "angular":
                 Jv = np.zeros(3)
-            params = {"kind": kind, "J": Jv.tolist(), "L": Lv.tolist(), "u_phase": float(u_phase),
-                      "settle": cfg.get("push_settle", SETTLE), "observe": cfg.get("push_observe", OBSERVE),
-                      "duration": DURATION}
+            params = {
+                "kind": kind,
+                "J": Jv.tolist(),
+                "L": Lv.tolist(),
+                "u_phase": float(u_phase),
+                "settle": cfg.get("push_settle", SETTLE),
+                "observe": cfg.get("push_observe", OBSERVE),
+                "duration": DURATION,
+            }
             for c in controllers:
-                trials.append({"id": tid, "experiment": NAME, "controller": c, "seed": int(cfg["seed"] * 100000 + ki * 1000 + i),
-                               "params": params, "robot_dir": cfg.get("robot_dir"), "library": cfg.get("library"),
-                               "backend": cfg.get("backend", "weights")})
+                trials.append(
+                    {
+                        "id": tid,
+                        "experiment": NAME,
+                        "controller": c,
+                        "seed": int(cfg["seed"] * 100000 + ki * 1000 + i),
+                        "params": params,
+                        "robot_dir": cfg.get("robot_dir"),
+                        "library": cfg.get("library"),
+                        "backend": cfg.get("backend", "weights"),
+                    }
+                )
                 tid += 1
     return trials
 
@@ -107,6 +128,7 @@ def run(trial: dict) -> dict:
             info["phase"] = ctrl.phase
 
     horizon = pr["settle"] + 1.0 + pr["duration"] + pr["observe"]
+
     def command(t):
         return np.zeros(3)
 
@@ -124,10 +146,20 @@ def run(trial: dict) -> dict:
         t_end = t_push + pr["duration"] + pr["observe"]
         recovered = (not fell) or log["fall_time"] > t_end
         pre_fall = False
-    return {"recovered": bool(recovered), "fell_before_push": pre_fall, "fall_time": log["fall_time"],
-            "fall_reason": log["fall_reason"], "t_push": t_push, "phase_at_push": info["phase"],
-            "J": pr["J"], "L": pr["L"], "J_mag": float(np.linalg.norm(pr["J"])),
-            "L_mag": float(np.linalg.norm(pr["L"])), "wall_s": log["wall_s"], "sim_steps": int(log["sim_steps"])}
+    return {
+        "recovered": bool(recovered),
+        "fell_before_push": pre_fall,
+        "fall_time": log["fall_time"],
+        "fall_reason": log["fall_reason"],
+        "t_push": t_push,
+        "phase_at_push": info["phase"],
+        "J": pr["J"],
+        "L": pr["L"],
+        "J_mag": float(np.linalg.norm(pr["J"])),
+        "L_mag": float(np.linalg.norm(pr["L"])),
+        "wall_s": log["wall_s"],
+        "sim_steps": int(log["sim_steps"]),
+    }
 
 
 def _push_time(ctrl, pr) -> float:
@@ -154,10 +186,14 @@ def analyze(results: list[dict]) -> dict:
         for kind, k in c.items():
             x, y = np.array(k.pop("x")), np.array(k.pop("y"))
             n, s = len(y), int(y.sum())
-            k.update(n=n, recovered=s, rate=(s / n if n else float("nan")),
-                     wilson95=list(stats.wilson_interval(s, n)),
-                     x50=stats.fifty_percent_point(x, y) if n else None,
-                     x_unit="N m s" if kind == "angular" else "N s")
+            k.update(
+                n=n,
+                recovered=s,
+                rate=(s / n if n else float("nan")),
+                wilson95=list(stats.wilson_interval(s, n)),
+                x50=stats.fifty_percent_point(x, y) if n else None,
+                x_unit="N m s" if kind == "angular" else "N s",
+            )
     return out
 
 
@@ -183,8 +219,11 @@ def plot(results: list[dict], summary: dict, labels: dict, path: str) -> str:
             ax.scatter(P[~ok, 0], P[~ok, 1], c="tab:red", s=14, label="fell")
             ax.scatter(P[ok, 0], P[ok, 1], c="tab:green", s=14, label="recovered")
             s = summary[c][kind]
-            ax.set_title(f"{labels.get(c, c)} {kind}: {100 * s['rate']:.0f}% "
-                         f"[{100 * s['wilson95'][0]:.0f}, {100 * s['wilson95'][1]:.0f}]", fontsize=9)
+            ax.set_title(
+                f"{labels.get(c, c)} {kind}: {100 * s['rate']:.0f}% "
+                f"[{100 * s['wilson95'][0]:.0f}, {100 * s['wilson95'][1]:.0f}]",
+                fontsize=9,
+            )
             unit = "N m s" if kind == "angular" else "N s"
             ax.set_xlabel(f"{key}x [{unit}]")
             ax.set_ylabel(f"{key}y [{unit}]")
@@ -200,8 +239,14 @@ def plot(results: list[dict], summary: dict, labels: dict, path: str) -> str:
             xs = np.array([r["result"]["L_mag"] if kind == "angular" else r["result"]["J_mag"] for r in sel])
             ys = np.array([r["result"]["recovered"] for r in sel], float)
             xmax = xs.max() if len(xs) else 1.0
-            ax.scatter(xs / xmax, ys + np.random.default_rng(0).uniform(-0.04, 0.04, len(ys)), s=8, c=colr,
-                       alpha=0.6, label=kind)
+            ax.scatter(
+                xs / xmax,
+                ys + np.random.default_rng(0).uniform(-0.04, 0.04, len(ys)),
+                s=8,
+                c=colr,
+                alpha=0.6,
+                label=kind,
+            )
             fit = summary[c][kind]["x50"]
             if fit and np.isfinite(fit.get("a", np.nan)):
                 g = np.linspace(0, xmax, 100)

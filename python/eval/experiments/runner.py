@@ -49,6 +49,7 @@ def _canonical(x):
     """``x`` as JSON data with every float rounded to KEY_DIGITS significant digits: trial
     parameters computed from physics (the angular pushes scale with the standing inertia)
     differ in their last bits between hosts and builds, and must still name one trial."""
+
     def rounded(v):
         if isinstance(v, dict):
             return {k: rounded(w) for k, w in v.items()}
@@ -69,7 +70,7 @@ def run_trial(trial: dict) -> dict:
     try:
         exp = EXPERIMENTS[trial["experiment"]]
         out["result"] = _jsonable(exp.run(trial))
-    except Exception as exc:  # noqa: BLE001 - a failed trial is reported, not fatal
+    except Exception as exc:  # a failed trial is reported, not fatal
         out["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())}"
         out["traceback"] = traceback.format_exc(limit=6)
     return out
@@ -87,10 +88,16 @@ def trial_key(trial: dict, controller: str, library_sha: str | None, robot_hash:
     Floats enter rounded to KEY_DIGITS significant digits, so a parameter computed from the
     physics on another host (the angular pushes) still names the same trial.
     """
-    blob = {"experiment": trial["experiment"], "version": int(trial.get("version", 1)),
-            "controller": controller, "seed": int(trial["seed"]),
-            "params": _canonical(trial["params"]), "backend": trial.get("backend"), "library": library_sha,
-            "robot": robot_hash}
+    blob = {
+        "experiment": trial["experiment"],
+        "version": int(trial.get("version", 1)),
+        "controller": controller,
+        "seed": int(trial["seed"]),
+        "params": _canonical(trial["params"]),
+        "backend": trial.get("backend"),
+        "library": library_sha,
+        "robot": robot_hash,
+    }
     return hashlib.sha256(json.dumps(blob, sort_keys=True).encode()).hexdigest()
 
 
@@ -120,14 +127,16 @@ class TrialJournal:
     only to say what changed when a plan differs.
     """
 
-    def __init__(self, path: str, trials: list[dict], extra=None, root: str | None = None,
-                 options: dict | None = None) -> None:
+    def __init__(
+        self, path: str, trials: list[dict], extra=None, root: str | None = None, options: dict | None = None
+    ) -> None:
         from eval.experiments import plan
 
         self.path = path
         self.extra = _jsonable(extra)  # what the plan shares besides its trials (recorded in results.json)
-        self.plan = plan.describe(plan.rooted(_canonical(trials), root), plan.rooted(_canonical(extra), root),
-                                  _jsonable(options))
+        self.plan = plan.describe(
+            plan.rooted(_canonical(trials), root), plan.rooted(_canonical(extra), root), _jsonable(options)
+        )
         self.fingerprint = self.plan["fingerprint"]
         self.n = len(trials)
         self.sitting = 0
@@ -168,8 +177,10 @@ class TrialJournal:
             if i == 1 and (not isinstance(obj, dict) or obj.get("format") != JOURNAL_FORMAT):
                 raise JournalError(f"{self.path} is not a trial journal (line 1 is not a journal's header)")
             if i == 1 and HASH_KEY not in obj:
-                raise JournalError(f"{self.path} is a trial journal of an older version (version "
-                                   f"{obj.get('version')}, no content hashes), which cannot be checked")
+                raise JournalError(
+                    f"{self.path} is a trial journal of an older version (version "
+                    f"{obj.get('version')}, no content hashes), which cannot be checked"
+                )
             if obj is None:
                 raise JournalError(f"{where}: not a JSON record (corrupted)")
             try:
@@ -193,8 +204,9 @@ class TrialJournal:
             with open(self.path, "r+b") as f:
                 f.truncate(size)
                 os.fsync(f.fileno())
-            self.notes.append(f"{self.path}: dropped its last line (line {line}), cut short by a kill; "
-                              "its trial runs again")
+            self.notes.append(
+                f"{self.path}: dropped its last line (line {line}), cut short by a kill; its trial runs again"
+            )
         done: dict[int, dict] = {}
         walls: dict[int, float] = {}
         self.sittings = []
@@ -219,11 +231,13 @@ class TrialJournal:
         from eval.experiments import plan
 
         if head.get("version") != JOURNAL_VERSION:
-            raise JournalError(f"{self.path} is a trial journal of version {head.get('version')}, "
-                               f"this is version {JOURNAL_VERSION}")
+            raise JournalError(
+                f"{self.path} is a trial journal of version {head.get('version')}, this is version {JOURNAL_VERSION}"
+            )
         if head.get("fingerprint") != self.fingerprint:
-            raise JournalError(f"{self.path} was recorded for another plan of trials: "
-                               + plan.changes(head.get("plan"), self.plan))
+            raise JournalError(
+                f"{self.path} was recorded for another plan of trials: " + plan.changes(head.get("plan"), self.plan)
+            )
 
     def open(self, **about) -> "TrialJournal":
         """Start this sitting (``about``: what to record of it, e.g. the commit): a new file gets
@@ -235,11 +249,19 @@ class TrialJournal:
         self._f = open(self.path, "ab")
         if new:
             self._f.truncate(0)
-            self._write({"format": JOURNAL_FORMAT, "version": JOURNAL_VERSION, "fingerprint": self.fingerprint,
-                         "trials": self.n, "plan": self.plan})
+            self._write(
+                {
+                    "format": JOURNAL_FORMAT,
+                    "version": JOURNAL_VERSION,
+                    "fingerprint": self.fingerprint,
+                    "trials": self.n,
+                    "plan": self.plan,
+                }
+            )
         self._t0 = time.time()
-        self.sittings.append({"sitting": self.sitting, "start": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
-                              **about})
+        self.sittings.append(
+            {"sitting": self.sitting, "start": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()), **about}
+        )
         self._write(self.sittings[-1])
         return self
 
@@ -260,8 +282,14 @@ class TrialJournal:
             self._f = None
 
 
-def run_trials(trials: list[dict], jobs: int = 1, progress: bool = True, desc: str = "trials",
-               journal: TrialJournal | None = None, done: dict[int, dict] | None = None) -> list[dict]:
+def run_trials(
+    trials: list[dict],
+    jobs: int = 1,
+    progress: bool = True,
+    desc: str = "trials",
+    journal: TrialJournal | None = None,
+    done: dict[int, dict] | None = None,
+) -> list[dict]:
     """Run trials over ``jobs`` processes (1: in this process); results in trial order.
 
     ``done``: results already known by trial id (a resumed run's), not run again;
@@ -272,8 +300,14 @@ def run_trials(trials: list[dict], jobs: int = 1, progress: bool = True, desc: s
     done = done or {}
     results: list[dict | None] = [done.get(tr["id"]) for tr in trials]
     todo = [i for i, r in enumerate(results) if r is None]
-    bar = tqdm(total=len(trials), initial=len(trials) - len(todo), desc=desc, disable=not progress, unit="trial",
-               dynamic_ncols=True)
+    bar = tqdm(
+        total=len(trials),
+        initial=len(trials) - len(todo),
+        desc=desc,
+        disable=not progress,
+        unit="trial",
+        dynamic_ncols=True,
+    )
 
     def finish(i: int, r: dict) -> None:
         results[i] = r

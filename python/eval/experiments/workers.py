@@ -64,5 +64,6 @@ def pool(jobs: int, env: dict | None = None):
     import multiprocessing as mp
     from concurrent.futures import ProcessPoolExecutor
 
-    return ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn"), initializer=_init,
-                               initargs=(os.getpid(), dict(env or {})))
+    return ProcessPoolExecutor(
+        max_workers=jobs, mp_context=mp.get_context("spawn"), initializer=_init, initargs=(os.getpid(), dict(env or {}))
+    )

@@ -43,8 +43,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-__all__ = ["MCID_DEG", "GaitProfile", "gait_variable_score", "gait_profile_score",
-           "normalise_cycle", "cycle_curves"]
+__all__ = ["MCID_DEG", "GaitProfile", "gait_variable_score", "gait_profile_score", "normalise_cycle", "cycle_curves"]
 
 #: Minimal clinically important difference of the GPS [deg] (Baker et al. 2012).
 MCID_DEG = 1.6
@@ -88,7 +87,7 @@ def normalise_cycle(t: np.ndarray, x: np.ndarray, a: int, b: int, percent: np.nd
     if not 0 <= a < b < len(t) or t[b] <= t[a]:
         raise ValueError(f"bad cycle [{a}, {b}] of {len(t)} samples")
     tt = t[a] + (t[b] - t[a]) * np.asarray(percent, float) / 100.0
-    return np.interp(tt, t[a:b + 1], x[a:b + 1])
+    return np.interp(tt, t[a : b + 1], x[a : b + 1])
 
 
 def gait_variable_score(curves, norm_mean) -> float:
@@ -113,8 +112,7 @@ def _rms(xs) -> float:
     return float(math.sqrt(np.mean(np.square(xs)))) if xs else float("nan")
 
 
-def gait_profile_score(curves: Mapping[str, Mapping[str, np.ndarray]],
-                       norms: Mapping[str, np.ndarray]) -> GaitProfile:
+def gait_profile_score(curves: Mapping[str, Mapping[str, np.ndarray]], norms: Mapping[str, np.ndarray]) -> GaitProfile:
     """GPS of per-side curves.
 
     Args:
@@ -138,12 +136,14 @@ def gait_profile_score(curves: Mapping[str, Mapping[str, np.ndarray]],
             n = max(n, len(c))
         cycles[side] = n
         per_side[side] = _rms(scores)
-    return GaitProfile(gps=_rms(list(gvs.values())), gps_left=per_side["left"],
-                       gps_right=per_side["right"], gvs=gvs, cycles=cycles)
+    return GaitProfile(
+        gps=_rms(list(gvs.values())), gps_left=per_side["left"], gps_right=per_side["right"], gvs=gvs, cycles=cycles
+    )
 
 
-def cycle_curves(t, signals: Mapping[str, Mapping[str, np.ndarray]],
-                 cycles: Mapping[str, Sequence[tuple[int, int]]], percent) -> dict:
+def cycle_curves(
+    t, signals: Mapping[str, Mapping[str, np.ndarray]], cycles: Mapping[str, Sequence[tuple[int, int]]], percent
+) -> dict:
     """Time-normalised curves ``{side: {variable: (C, P)}}`` of per-side signals
     ``{side: {variable: (T,)}}`` over each side's cycles ``{side: [(a, b), ...]}``."""
     out: dict = {}

@@ -32,12 +32,29 @@ import numpy as np
 from array_api_compat import device as array_device
 
 from gaitopt.arrays import is_torch, namespace
+from gaitopt.gaits.schema import (
+    FORMAT_NAME,
+    REFERENCE_FIELDS,
+    SUPPORTED_VERSIONS,
+    LibraryError,
+    attr_bool,
+    attr_str,
+    open_file,
+    reference_shape,
+)
 from gaitopt.robot.spec import default_robot_dir
-from gaitopt.gaits.schema import (FORMAT_NAME, REFERENCE_FIELDS, SUPPORTED_VERSIONS, LibraryError,
-                                  attr_bool, attr_str, open_file, reference_shape)
 
-__all__ = ["GaitLibrary", "Reference", "LibraryError", "file_sha256", "BUNDLED_LIBRARY", "bundled_library",
-           "recorded_library", "com_velocity", "DERIVED_FIELDS"]
+__all__ = [
+    "GaitLibrary",
+    "Reference",
+    "LibraryError",
+    "file_sha256",
+    "BUNDLED_LIBRARY",
+    "bundled_library",
+    "recorded_library",
+    "com_velocity",
+    "DERIVED_FIELDS",
+]
 
 #: File name of a robot's bundled gait library, ``robots/<name>/library.h5``.
 BUNDLED_LIBRARY = "library.h5"
@@ -47,6 +64,7 @@ def bundled_library(robot_dir: str | os.PathLike) -> str | None:
     """Path of the gait library bundled with a robot directory, or None if it ships none."""
     p = os.path.join(os.fspath(robot_dir), BUNDLED_LIBRARY)
     return p if os.path.isfile(p) else None
+
 
 #: Fields computed from the stored ones when a library is opened (not in the file).
 DERIVED_FIELDS = ("com_vel",)
@@ -210,9 +228,12 @@ class GaitLibrary:
             shape = arr.shape[3:]
             width = int(np.prod(shape)) if shape else 1
             self._tables[name] = (np.ascontiguousarray(arr.reshape(rows_total, width), dtype=np.float32), shape)
-        self._cell_table = np.ascontiguousarray(np.stack(
-            [np.repeat(frequency.reshape(-1), n_s), np.repeat((~valid).reshape(-1).astype(np.float64), n_s)],
-            axis=1), dtype=np.float32)
+        self._cell_table = np.ascontiguousarray(
+            np.stack(
+                [np.repeat(frequency.reshape(-1), n_s), np.repeat((~valid).reshape(-1).astype(np.float64), n_s)], axis=1
+            ),
+            dtype=np.float32,
+        )
         self._freq_flat = frequency.reshape(-1)
         self._packs: dict[frozenset, tuple[np.ndarray, dict]] = {}
         self._device_tables: dict[tuple, Any] = {}
@@ -254,7 +275,14 @@ class GaitLibrary:
                     f"{path!r} was made for robot model hash {lib_hash[:16] or '<none>'}..., "
                     f"but the robot in use has hash {robot_hash[:16]}...; re-solve the library for this robot"
                 )
-            for key in ("joint_names", "grid/vx", "grid/vy", "reference/phase", "reference/frequency", "reference/valid"):
+            for key in (
+                "joint_names",
+                "grid/vx",
+                "grid/vy",
+                "reference/phase",
+                "reference/frequency",
+                "reference/valid",
+            ):
                 if key not in f:
                     raise LibraryError(f"{path!r} lacks dataset /{key}")
             joint_names = tuple(attr_str(n) for n in f["joint_names"][()])
@@ -466,9 +494,13 @@ class _SparseWeights:
             t = self._torch
             with warnings.catch_warnings():
                 warnings.filterwarnings("ignore", message=".*Sparse CSR tensor support is in beta.*")
-                self._m = t.sparse_csr_tensor(t.from_numpy(indptr), t.from_numpy(rows.reshape(-1).astype(np.int64)),
-                                              t.from_numpy(w.reshape(-1)), size=(n, num_rows),
-                                              check_invariants=False)
+                self._m = t.sparse_csr_tensor(
+                    t.from_numpy(indptr),
+                    t.from_numpy(rows.reshape(-1).astype(np.int64)),
+                    t.from_numpy(w.reshape(-1)),
+                    size=(n, num_rows),
+                    check_invariants=False,
+                )
         else:
             from scipy.sparse import csr_matrix
 

@@ -30,11 +30,11 @@ from gaitopt.robot.spec import RobotSpec
 __all__ = ["energy", "cost_of_transport", "gait_metrics", "GROUPS"]
 
 #: Joint groups of the peak torque report, by name prefix.
-GROUPS = (("legs", ("left_hip", "left_knee", "left_ankle", "right_hip", "right_knee",
-                    "right_ankle")),
-          ("torso", ("torso",)),
-          ("arms", ("left_shoulder", "left_elbow", "right_shoulder", "right_elbow")))
-
+GROUPS = (
+    ("legs", ("left_hip", "left_knee", "left_ankle", "right_hip", "right_knee", "right_ankle")),
+    ("torso", ("torso",)),
+    ("arms", ("left_shoulder", "left_elbow", "right_shoulder", "right_elbow")),
+)
 
 
 def _check(tau, omega, t) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -80,8 +80,7 @@ def energy(tau, omega, t) -> tuple[float, float]:
     return _trapz(np.abs(p).sum(axis=1), t), _trapz(np.maximum(p, 0.0).sum(axis=1), t)
 
 
-def cost_of_transport(tau, omega, t, distance: float, mass: float, g: float = 9.81
-                      ) -> tuple[float, float]:
+def cost_of_transport(tau, omega, t, distance: float, mass: float, g: float = 9.81) -> tuple[float, float]:
     """Cost of transport of Eq. 5 (dimensionless).
 
     Args:
@@ -134,7 +133,14 @@ def gait_metrics(gait: Mapping, spec: RobotSpec, mu: float) -> dict:
             groups[g] = float(max(members))
     wr = np.vstack([d0["wrench"], d1["wrench"]])
     friction = float(np.max(np.maximum(np.abs(wr[:, 0]), np.abs(wr[:, 1])) / (mu * wr[:, 2])))
-    return {"step_length": float(step[0]), "step_width": float(abs(step[1])),
-            "period": float(t[-1]), "distance": distance, "C_et": c_et, "C_mt": c_mt,
-            "peak_torque_ratio": groups, "peak_friction_use": friction,
-            "speed": distance / float(t[-1])}
+    return {
+        "step_length": float(step[0]),
+        "step_width": float(abs(step[1])),
+        "period": float(t[-1]),
+        "distance": distance,
+        "C_et": c_et,
+        "C_mt": c_mt,
+        "peak_torque_ratio": groups,
+        "peak_friction_use": friction,
+        "speed": distance / float(t[-1]),
+    }

@@ -28,10 +28,13 @@ def _shift_phase(dom: dict, dx: float) -> None:
 
 def _mirror_domain(spec: RobotSpec, dom: Mapping, shift_xy: np.ndarray, stance: str) -> dict:
     t0 = float(np.asarray(dom["t"])[0])
-    out: dict[str, Any] = {"t": np.asarray(dom["t"], float) - t0, "stance": stance,
-                           "phase_type": dom.get("phase_type", "time"),
-                           "phase_min": float(dom.get("phase_min", 0.0)),
-                           "phase_max": float(dom.get("phase_max", 1.0))}
+    out: dict[str, Any] = {
+        "t": np.asarray(dom["t"], float) - t0,
+        "stance": stance,
+        "phase_type": dom.get("phase_type", "time"),
+        "phase_min": float(dom.get("phase_min", 0.0)),
+        "phase_max": float(dom.get("phase_max", 1.0)),
+    }
     has_mid = dom.get("t_mid") is not None
     if has_mid:
         out["t_mid"] = np.asarray(dom["t_mid"], float) - t0
@@ -51,9 +54,11 @@ def _mirror_domain(spec: RobotSpec, dom: Mapping, shift_xy: np.ndarray, stance: 
         out["output_joints"] = np.array(new_j, dtype=np.int64)
         out["bezier"] = np.array([sign[i] * b[row[int(perm[i])]] for i in new_j]).reshape(len(new_j), -1)
     imp = dom["impact"]
-    out["impact"] = {"v_minus": mirror_states(spec, imp["v_minus"]),
-                     "v_plus": mirror_states(spec, imp["v_plus"]),
-                     "impulse": mirror_wrench(imp["impulse"])}
+    out["impact"] = {
+        "v_minus": mirror_states(spec, imp["v_minus"]),
+        "v_plus": mirror_states(spec, imp["v_plus"]),
+        "impulse": mirror_wrench(imp["impulse"]),
+    }
     return out
 
 
@@ -85,11 +90,25 @@ def mirror_gait(gait: Mapping, spec: RobotSpec) -> dict:
         if "q_mid" in dom:
             dom["q_mid"][:, :2] -= anchor
         _shift_phase(dom, -anchor[0])
-    out = {k: gait[k] for k in ("period", "objective", "max_violation", "two_domain", "variant",
-                                "worst_constraint") if k in gait}
-    out.update({"vx": float(gait["vx"]), "vy": -float(gait["vy"]) + 0.0, "status": "ok",
-                "valid": True, "reason": "", "iterations": 0, "solve_time": 0.0, "eval_time": 0.0,
-                "domain0": new0, "domain1": new1})
+    out = {
+        k: gait[k]
+        for k in ("period", "objective", "max_violation", "two_domain", "variant", "worst_constraint")
+        if k in gait
+    }
+    out.update(
+        {
+            "vx": float(gait["vx"]),
+            "vy": -float(gait["vy"]) + 0.0,
+            "status": "ok",
+            "valid": True,
+            "reason": "",
+            "iterations": 0,
+            "solve_time": 0.0,
+            "eval_time": 0.0,
+            "domain0": new0,
+            "domain1": new1,
+        }
+    )
     out["period"] = float(sum(d["t"][-1] - d["t"][0] for d in (new0, new1)))
     if "options" in gait:
         out["options"] = dict(gait["options"])

@@ -38,25 +38,56 @@ from gaitopt.gaits.schema import DOMAINS, cell_is_valid
 from gaitopt.robot import load_robot
 from gaitopt.robot.rotations import matrix_to_euler_zyx, quat_to_matrix
 
-__all__ = ["HUMAN_DATA", "NaturalnessMetrics", "Target", "TargetResult", "TARGETS", "robot_targets",
-           "SAGITTAL", "load_human_data", "normative_curve",
-           "touchdowns", "debounce_contact", "infer_contact", "naturalness", "check_targets", "gait_naturalness",
-           "library_naturalness", "is_forward", "ATTR_PREFIX", "naturalness_attrs", "summary_line",
-           "GaitProfile", "MCID_DEG", "gait_profile_score"]
+__all__ = [
+    "HUMAN_DATA",
+    "NaturalnessMetrics",
+    "Target",
+    "TargetResult",
+    "TARGETS",
+    "robot_targets",
+    "SAGITTAL",
+    "load_human_data",
+    "normative_curve",
+    "touchdowns",
+    "debounce_contact",
+    "infer_contact",
+    "naturalness",
+    "check_targets",
+    "gait_naturalness",
+    "library_naturalness",
+    "is_forward",
+    "ATTR_PREFIX",
+    "naturalness_attrs",
+    "summary_line",
+    "GaitProfile",
+    "MCID_DEG",
+    "gait_profile_score",
+]
 GaitProfile, MCID_DEG, gait_profile_score = G.GaitProfile, G.MCID_DEG, G.gait_profile_score
 
 _HERE = Path(__file__).resolve()
 #: The bundled human data file (next to the bundled robots: in the repository, or in the
 #: installed package's ``robots/``).
-HUMAN_DATA = next((p for p in (_HERE.parents[1] / "robots" / "human_walking.yaml",
-                               _HERE.parents[3] / "robots" / "human_walking.yaml") if p.is_file()),
-                  _HERE.parents[3] / "robots" / "human_walking.yaml")
+HUMAN_DATA = next(
+    (
+        p
+        for p in (
+            _HERE.parents[1] / "robots" / "human_walking.yaml",
+            _HERE.parents[3] / "robots" / "human_walking.yaml",
+        )
+        if p.is_file()
+    ),
+    _HERE.parents[3] / "robots" / "human_walking.yaml",
+)
 
 #: Robot sagittal joint -> human angle: (joint name without side, sign); human angle =
 #: sign * robot angle (docs/robot.md: hip pitch < 0 is flexion, knee pitch > 0 is flexion,
 #: ankle pitch > 0 is plantarflexion).
-SAGITTAL = {"hip_flexion": ("hip_pitch", -1.0), "knee_flexion": ("knee_pitch", 1.0),
-            "ankle_dorsiflexion": ("ankle_pitch", -1.0)}
+SAGITTAL = {
+    "hip_flexion": ("hip_pitch", -1.0),
+    "knee_flexion": ("knee_pitch", 1.0),
+    "ankle_dorsiflexion": ("ankle_pitch", -1.0),
+}
 SIDES = ("left", "right")
 
 
@@ -79,13 +110,13 @@ def normative_curve(name: str, data: Mapping | None = None) -> tuple[np.ndarray,
     ``ankle_dorsiflexion``), degrees, human conventions."""
     data = data or load_human_data()
     c = data["curves"]
-    return (np.asarray(c["percent"], float), np.asarray(c[name]["mean"], float),
-            np.asarray(c[name]["sd"], float))
+    return (np.asarray(c["percent"], float), np.asarray(c[name]["mean"], float), np.asarray(c[name]["sd"], float))
 
 
 # ------------------------------------------------------------------------------ helpers
-def infer_contact(soles: np.ndarray, t: np.ndarray | None = None, height: float = 0.01,
-                  speed: float = 0.2) -> np.ndarray:
+def infer_contact(
+    soles: np.ndarray, t: np.ndarray | None = None, height: float = 0.01, speed: float = 0.2
+) -> np.ndarray:
     """Contact flags (T, 2) from sole tracks: a sole within ``height`` [m] of its lowest point
     and, when ``t`` is given, moving slower than ``speed`` [m/s] horizontally."""
     soles = np.asarray(soles, float)
@@ -147,7 +178,7 @@ def _p2p(x: np.ndarray | None, cycles: list[tuple[int, int]], detrend: bool = Fa
     spans = cycles or [(0, len(x) - 1)]
     out = []
     for a, b in spans:
-        seg = np.asarray(x[a:b + 1], float)
+        seg = np.asarray(x[a : b + 1], float)
         if detrend and len(seg) > 1:  # a turning walker: remove the cycle's mean heading change
             seg = seg - np.linspace(seg[0], seg[-1], len(seg)) + seg[0]
         out.append(np.ptp(seg))
@@ -171,24 +202,24 @@ class NaturalnessMetrics:
     """Naturalness figures of a walk (angles in degrees, lengths in m).  NaN: not measurable
     (e.g. no complete step, or the robot lacks the joint)."""
 
-    pelvis_roll_p2p: float       #: pelvis roll (obliquity), peak to peak per cycle, median
-    pelvis_yaw_p2p: float        #: pelvis yaw (rotation), peak to peak per cycle (trend removed)
-    pelvis_pitch_p2p: float      #: pelvis pitch (tilt), peak to peak per cycle
-    torso_roll_p2p: float        #: torso_roll joint, peak to peak per cycle
-    torso_yaw_p2p: float         #: torso_yaw joint, peak to peak per cycle
+    pelvis_roll_p2p: float  #: pelvis roll (obliquity), peak to peak per cycle, median
+    pelvis_yaw_p2p: float  #: pelvis yaw (rotation), peak to peak per cycle (trend removed)
+    pelvis_pitch_p2p: float  #: pelvis pitch (tilt), peak to peak per cycle
+    torso_roll_p2p: float  #: torso_roll joint, peak to peak per cycle
+    torso_yaw_p2p: float  #: torso_yaw joint, peak to peak per cycle
     shoulder_abduction_max: float  #: max over time and sides of the shoulder roll's abduction
-    hip_yaw_max: float           #: max |hip yaw| over time and sides
+    hip_yaw_max: float  #: max |hip yaw| over time and sides
     swing_knee_peak_flexion: float  #: knee flexion peak in swing, mean over the swings
-    step_length: float           #: forward distance between the soles at touchdown, mean
-    cadence: float               #: steps per minute (60 / mean time between touchdowns)
-    walk_ratio: float            #: step_length / cadence [m per step/min]
-    step_width: float            #: lateral distance between the sole centres at touchdown, mean
+    step_length: float  #: forward distance between the soles at touchdown, mean
+    cadence: float  #: steps per minute (60 / mean time between touchdowns)
+    walk_ratio: float  #: step_length / cadence [m per step/min]
+    step_width: float  #: lateral distance between the sole centres at touchdown, mean
     shoulder_hip_correlation: float  #: corr(shoulder pitch, same-side hip pitch), mean of sides
-    hip_rms: float               #: RMS of human-convention hip flexion minus the norm, per cycle
-    knee_rms: float              #: RMS of knee flexion minus the norm, per cycle
-    ankle_rms: float             #: RMS of ankle dorsiflexion minus the norm, per cycle
-    steps: int = 0               #: touchdowns used
-    cycles: int = 0              #: complete cycles (same-foot touchdown to touchdown) used
+    hip_rms: float  #: RMS of human-convention hip flexion minus the norm, per cycle
+    knee_rms: float  #: RMS of knee flexion minus the norm, per cycle
+    ankle_rms: float  #: RMS of ankle dorsiflexion minus the norm, per cycle
+    steps: int = 0  #: touchdowns used
+    cycles: int = 0  #: complete cycles (same-foot touchdown to touchdown) used
     curves: dict = field(default_factory=dict, compare=False, repr=False)
     """Mean robot curves per cycle in human conventions at the norm's percent points:
     ``{"percent": ..., "hip_flexion": ..., "knee_flexion": ..., "ankle_dorsiflexion": ...}``."""
@@ -212,8 +243,9 @@ class NaturalnessMetrics:
         return self.profile.as_dict()
 
 
-def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None, *,
-                heading=None, human: Mapping | None = None) -> NaturalnessMetrics:
+def naturalness(
+    t, q, joint_names: Sequence[str], base_quat, soles, contact=None, *, heading=None, human: Mapping | None = None
+) -> NaturalnessMetrics:
     """Naturalness metrics of a trajectory (module docstring for the inputs).
 
     Args:
@@ -246,8 +278,7 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
     # pelvis / torso ranges per cycle of the left foot (else the right, else the whole signal)
     ref_cycles = cycles[0] or cycles[1]
     pelvis = [_p2p(ypr[:, 2], ref_cycles), _p2p(yaw, ref_cycles, detrend=True), _p2p(ypr[:, 1], ref_cycles)]
-    torso = [_p2p(_joint(q, names, "torso_roll"), ref_cycles),
-             _p2p(_joint(q, names, "torso_yaw"), ref_cycles)]
+    torso = [_p2p(_joint(q, names, "torso_roll"), ref_cycles), _p2p(_joint(q, names, "torso_yaw"), ref_cycles)]
 
     sign = {"left": 1.0, "right": -1.0}  # left roll > 0 and right roll < 0 are abduction
     abd = [sign[s] * x for s in SIDES if (x := _joint(q, names, f"{s}_shoulder_roll")) is not None]
@@ -264,15 +295,16 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
         for lo in _liftoffs(contact, f):
             nxt = td[f][td[f] > lo]
             if len(nxt):
-                peaks.append(np.degrees(knee[lo:nxt[0] + 1].max()))
+                peaks.append(np.degrees(knee[lo : nxt[0] + 1].max()))
     swing_knee = float(np.mean(peaks)) if peaks else float("nan")
 
     # steps: every touchdown, with the other foot's position at that instant
     events = sorted([(i, f) for f in (0, 1) for i in td[f]])
-    stride = np.median(np.diff(t[td[0]])) if len(td[0]) > 1 else (
-        np.median(np.diff(t[td[1]])) if len(td[1]) > 1 else None)
+    stride = (
+        np.median(np.diff(t[td[0]])) if len(td[0]) > 1 else (np.median(np.diff(t[td[1]])) if len(td[1]) > 1 else None)
+    )
     lengths, widths = [], []
-    for i, f in events:
+    for i, _foot in events:
         if heading is None:
             if stride is None:
                 h = yaw[i]
@@ -292,16 +324,21 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
     cadence = 60.0 / float(np.mean(step_times)) if len(step_times) else float("nan")
     walk_ratio = step_length / cadence if np.isfinite(cadence) and cadence > 0 else float("nan")
 
-    corr = _nanmean([_corr(_joint(q, names, f"{s}_shoulder_pitch"), _joint(q, names, f"{s}_hip_pitch"))
-                     for s in SIDES])
+    corr = _nanmean([_corr(_joint(q, names, f"{s}_shoulder_pitch"), _joint(q, names, f"{s}_hip_pitch")) for s in SIDES])
 
     # sagittal curves against the norms: each leg's cycles from its own touchdown
     rms, curves = {}, {}
     pct = normative_curve("knee_flexion", human)[0]
     keep = pct < 100.0  # 100 % is 0 % of the next cycle
     norms = {key: normative_curve(key, human)[1][keep] for key in SAGITTAL}
-    signals = {s: {key: sgn * np.degrees(x) for key, (joint, sgn) in SAGITTAL.items()
-                   if (x := _joint(q, names, f"{s}_{joint}")) is not None} for s in SIDES}
+    signals = {
+        s: {
+            key: sgn * np.degrees(x)
+            for key, (joint, sgn) in SAGITTAL.items()
+            if (x := _joint(q, names, f"{s}_{joint}")) is not None
+        }
+        for s in SIDES
+    }
     side_curves = G.cycle_curves(t, signals, {s: cycles[f] for f, s in enumerate(SIDES)}, pct)
     for key in SAGITTAL:
         per_cycle = [c for s in SIDES if key in side_curves[s] for c in side_curves[s][key]]
@@ -316,13 +353,27 @@ def naturalness(t, q, joint_names: Sequence[str], base_quat, soles, contact=None
     profile = G.gait_profile_score({s: {k: c[:, keep] for k, c in side_curves[s].items()} for s in SIDES}, norms)
 
     return NaturalnessMetrics(
-        pelvis_roll_p2p=pelvis[0], pelvis_yaw_p2p=pelvis[1], pelvis_pitch_p2p=pelvis[2],
-        torso_roll_p2p=torso[0], torso_yaw_p2p=torso[1], shoulder_abduction_max=shoulder_abd,
-        hip_yaw_max=hip_yaw, swing_knee_peak_flexion=swing_knee, step_length=step_length,
-        cadence=cadence, walk_ratio=walk_ratio, step_width=step_width,
-        shoulder_hip_correlation=corr, hip_rms=rms["hip_flexion"], knee_rms=rms["knee_flexion"],
-        ankle_rms=rms["ankle_dorsiflexion"], steps=len(events),
-        cycles=len(cycles[0]) + len(cycles[1]), curves=curves, profile=profile)
+        pelvis_roll_p2p=pelvis[0],
+        pelvis_yaw_p2p=pelvis[1],
+        pelvis_pitch_p2p=pelvis[2],
+        torso_roll_p2p=torso[0],
+        torso_yaw_p2p=torso[1],
+        shoulder_abduction_max=shoulder_abd,
+        hip_yaw_max=hip_yaw,
+        swing_knee_peak_flexion=swing_knee,
+        step_length=step_length,
+        cadence=cadence,
+        walk_ratio=walk_ratio,
+        step_width=step_width,
+        shoulder_hip_correlation=corr,
+        hip_rms=rms["hip_flexion"],
+        knee_rms=rms["knee_flexion"],
+        ankle_rms=rms["ankle_dorsiflexion"],
+        steps=len(events),
+        cycles=len(cycles[0]) + len(cycles[1]),
+        curves=curves,
+        profile=profile,
+    )
 
 
 # ------------------------------------------------------------------------------ targets
@@ -355,8 +406,14 @@ TARGETS: tuple[Target, ...] = (
     Target("swing_knee_peak_flexion", 35.0, None, forward_only=True, needs=("{side}_knee_pitch",)),
     Target("step_width", 0.09, 0.22, forward_only=True, unit="m", froude=1.0),
     Target("walk_ratio", 0.0045, 0.0085, forward_only=True, unit="m per step/min", froude=1.5),
-    Target("shoulder_hip_correlation", None, -0.3, forward_only=True, unit="",
-           needs=("{side}_shoulder_pitch", "{side}_hip_pitch")),
+    Target(
+        "shoulder_hip_correlation",
+        None,
+        -0.3,
+        forward_only=True,
+        unit="",
+        needs=("{side}_shoulder_pitch", "{side}_hip_pitch"),
+    ),
 )
 FORWARD_MIN_SPEED = 0.3
 
@@ -375,7 +432,7 @@ def robot_targets(spec=None) -> tuple[Target, ...]:
     for tg in TARGETS:
         if not all(n.format(side=side) in names for n in tg.needs for side in SIDES):
             continue
-        k = s ** tg.froude
+        k = s**tg.froude
         out.append(replace(tg, lo=None if tg.lo is None else tg.lo * k, hi=None if tg.hi is None else tg.hi * k))
     return tuple(out)
 
@@ -391,19 +448,20 @@ class TargetResult:
     value: float
     lo: float | None
     hi: float | None
-    applies: bool   #: False for a forward-only target on a non-forward command
-    passed: bool    #: within the limits (NaN fails); True when it does not apply
+    applies: bool  #: False for a forward-only target on a non-forward command
+    passed: bool  #: within the limits (NaN fails); True when it does not apply
 
 
-def check_targets(metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None,
-                  targets: Sequence[Target] = TARGETS) -> list[TargetResult]:
+def check_targets(
+    metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None, targets: Sequence[Target] = TARGETS
+) -> list[TargetResult]:
     """Per-target pass / fail.  Without a command (vx, vy) the forward-only targets apply."""
     forward = True if vx is None and vy is None else is_forward(vx, vy)
     out = []
     for tg in targets:
         v = float(getattr(metrics, tg.metric))
         applies = forward or not tg.forward_only
-        ok = (np.isfinite(v) and (tg.lo is None or v >= tg.lo) and (tg.hi is None or v <= tg.hi))
+        ok = np.isfinite(v) and (tg.lo is None or v >= tg.lo) and (tg.hi is None or v <= tg.hi)
         out.append(TargetResult(tg.metric, v, tg.lo, tg.hi, applies, bool(ok) if applies else True))
     return out
 
@@ -412,8 +470,9 @@ def check_targets(metrics: NaturalnessMetrics, vx: float | None = None, vy: floa
 ATTR_PREFIX = "nat_"
 
 
-def naturalness_attrs(metrics: NaturalnessMetrics, vx: float | None = None,
-                      vy: float | None = None, targets: Sequence[Target] = TARGETS) -> dict:
+def naturalness_attrs(
+    metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None, targets: Sequence[Target] = TARGETS
+) -> dict:
     """Cell attributes of a gait's naturalness: ``nat_<metric>`` (every figure of
     :class:`NaturalnessMetrics` but the counts and curves), ``nat_gps`` (the Gait Profile
     Score, :mod:`gaitopt.gaits.gps`) and ``nat_targets_met`` / ``nat_targets_judged`` (the
@@ -426,19 +485,22 @@ def naturalness_attrs(metrics: NaturalnessMetrics, vx: float | None = None,
     return out
 
 
-def summary_line(metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None,
-                 targets: Sequence[Target] = TARGETS) -> str:
+def summary_line(
+    metrics: NaturalnessMetrics, vx: float | None = None, vy: float | None = None, targets: Sequence[Target] = TARGETS
+) -> str:
     """One line of the naturalness figures (as ``gaitopt solve`` prints them)."""
     m = metrics
     res = [r for r in check_targets(m, vx, vy, targets) if r.applies]
     failed = [r.metric for r in res if not r.passed]
-    return (f"pelvis roll/yaw/pitch {m.pelvis_roll_p2p:.0f}/{m.pelvis_yaw_p2p:.0f}/{m.pelvis_pitch_p2p:.0f} deg p-p, "
-            f"torso roll/yaw {m.torso_roll_p2p:.0f}/{m.torso_yaw_p2p:.0f}, shoulder abd. {m.shoulder_abduction_max:.0f}, "
-            f"|hip yaw| {m.hip_yaw_max:.0f}, swing knee {m.swing_knee_peak_flexion:.0f} deg; "
-            f"walk ratio {m.walk_ratio:.4f} m/(step/min), cadence {m.cadence:.0f}/min, "
-            f"arm-leg corr {m.shoulder_hip_correlation:+.2f}; hip/knee RMS from the human norm "
-            f"{m.hip_rms:.1f}/{m.knee_rms:.1f} deg, GPS {m.gps:.1f} deg (MCID {G.MCID_DEG}); targets {len(res) - len(failed)}/{len(res)} met"
-            + (f" (not: {', '.join(failed)})" if failed else ""))
+    return (
+        f"pelvis roll/yaw/pitch {m.pelvis_roll_p2p:.0f}/{m.pelvis_yaw_p2p:.0f}/{m.pelvis_pitch_p2p:.0f} deg p-p, "
+        f"torso roll/yaw {m.torso_roll_p2p:.0f}/{m.torso_yaw_p2p:.0f}, shoulder abd. {m.shoulder_abduction_max:.0f}, "
+        f"|hip yaw| {m.hip_yaw_max:.0f}, swing knee {m.swing_knee_peak_flexion:.0f} deg; "
+        f"walk ratio {m.walk_ratio:.4f} m/(step/min), cadence {m.cadence:.0f}/min, "
+        f"arm-leg corr {m.shoulder_hip_correlation:+.2f}; hip/knee RMS from the human norm "
+        f"{m.hip_rms:.1f}/{m.knee_rms:.1f} deg, GPS {m.gps:.1f} deg (MCID {G.MCID_DEG}); "
+        f"targets {len(res) - len(failed)}/{len(res)} met" + (f" (not: {', '.join(failed)})" if failed else "")
+    )
 
 
 # --------------------------------------------------------------------------- gait files
@@ -463,14 +525,16 @@ def _gait_arrays(gait: Mapping, spec=None, cycles: int = 3):
     # in float32, which can move a sample at the impact across it, so the rule is applied to the
     # uniform phase the reference was sampled at, with the domains' own durations.
     uniform = np.arange(n_s) / n_s
-    left_stance = tile(in_domain1(uniform if np.allclose(phase, uniform, rtol=0, atol=1e-6) else phase,
-                                  durations)).astype(bool)
+    left_stance = tile(
+        in_domain1(uniform if np.allclose(phase, uniform, rtol=0, atol=1e-6) else phase, durations)
+    ).astype(bool)
     contact = np.stack([left_stance, ~left_stance], axis=1)
     return t, tile(ref["q"]), names, tile(ref["base_quat"]), tile(ref["feet_rel_com"]), contact
 
 
-def gait_naturalness(gait: str | os.PathLike | Mapping, cell: str = "0_0", spec=None,
-                     human: Mapping | None = None) -> NaturalnessMetrics:
+def gait_naturalness(
+    gait: str | os.PathLike | Mapping, cell: str = "0_0", spec=None, human: Mapping | None = None
+) -> NaturalnessMetrics:
     """Metrics of one gait: a gait file / library path (``cell`` "ix_iy", read with
     :func:`gaitopt.gaits.reader.read_gait`) or a gait dict (with ``reference``, as
     ``read_gait`` returns, or without, then it is sampled with the robot ``spec``).
@@ -485,8 +549,9 @@ def gait_naturalness(gait: str | os.PathLike | Mapping, cell: str = "0_0", spec=
     return naturalness(t, q, names, quat, soles, contact, heading=0.0, human=human)
 
 
-def library_naturalness(path: str | os.PathLike, spec=None, human: Mapping | None = None
-                        ) -> list[tuple[float, float, NaturalnessMetrics]]:
+def library_naturalness(
+    path: str | os.PathLike, spec=None, human: Mapping | None = None
+) -> list[tuple[float, float, NaturalnessMetrics]]:
     """(vx, vy, metrics) of every valid cell of a gait library, in cell order."""
     import h5py
 
@@ -501,4 +566,3 @@ def library_naturalness(path: str | os.PathLike, spec=None, human: Mapping | Non
         g = read_gait(path, cell=c, spec=spec)
         out.append((float(g["vx"]), float(g["vy"]), gait_naturalness(g, spec=spec, human=human)))
     return out
-

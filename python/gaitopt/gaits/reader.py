@@ -14,8 +14,15 @@ from typing import Any
 import h5py
 
 from gaitopt.gaits.mirror import mirror_gait
-from gaitopt.gaits.schema import (DOMAINS, FORMAT_NAME, NODE_FIELDS, REFERENCE_FIELDS, GaitFileError,
-                                  decode_attr, open_file)
+from gaitopt.gaits.schema import (
+    DOMAINS,
+    FORMAT_NAME,
+    NODE_FIELDS,
+    REFERENCE_FIELDS,
+    GaitFileError,
+    decode_attr,
+    open_file,
+)
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.spec import RobotSpec, load_robot
 
@@ -61,8 +68,9 @@ def read_gait(path: str | os.PathLike, cell: str = "0_0", spec: RobotSpec | None
                 return _read_cell(f, path, cell)
             own = _read_cell(f, path, cell, domains=False)
             if f"cells/{source_cell}" not in f or DOMAINS[0] not in f[f"cells/{source_cell}"]:
-                raise GaitFileError(f"{path!r}: cell {cell} is stored as the mirror of cell {source_cell}, "
-                                    "which has no trajectories")
+                raise GaitFileError(
+                    f"{path!r}: cell {cell} is stored as the mirror of cell {source_cell}, which has no trajectories"
+                )
             source = _read_cell(f, path, str(source_cell))
     except GaitFileError:
         raise
@@ -71,26 +79,29 @@ def read_gait(path: str | os.PathLike, cell: str = "0_0", spec: RobotSpec | None
     return _mirrored_cell(path, cell, str(source_cell), own, source, spec)
 
 
-def _mirrored_cell(path: str, cell: str, source_cell: str, own: dict, source: dict,
-                   spec: RobotSpec | None) -> dict:
+def _mirrored_cell(path: str, cell: str, source_cell: str, own: dict, source: dict, spec: RobotSpec | None) -> dict:
     """The gait dict of a cell stored as the mirror of ``source_cell`` (see :func:`read_gait`)."""
     file_hash = str(own["attrs"].get("robot_hash") or "")
     if spec is None:
         try:
             spec = load_robot()
         except RobotError as exc:
-            raise GaitFileError(f"{path!r}: cell {cell} is stored as the mirror of cell {source_cell} and "
-                                f"reading it needs the robot it was made for: {exc}") from None
+            raise GaitFileError(
+                f"{path!r}: cell {cell} is stored as the mirror of cell {source_cell} and "
+                f"reading it needs the robot it was made for: {exc}"
+            ) from None
     if file_hash != spec.model_hash:
         raise GaitFileError(
             f"{path!r}: cell {cell} is stored as the mirror of cell {source_cell} and reading it needs the "
             f"robot it was made for (model hash {file_hash[:16] or '<none>'}..., not "
-            f"{spec.model_hash[:16]}... of robot {spec.name}); pass spec= / --robot")
+            f"{spec.model_hash[:16]}... of robot {spec.name}); pass spec= / --robot"
+        )
     try:
         out = mirror_gait(source, spec)
     except (RobotError, KeyError, ValueError, IndexError) as exc:
-        raise GaitFileError(f"{path!r}: cannot mirror cell {source_cell} into cell {cell}: "
-                            f"{type(exc).__name__}: {exc}") from None
+        raise GaitFileError(
+            f"{path!r}: cannot mirror cell {source_cell} into cell {cell}: {type(exc).__name__}: {exc}"
+        ) from None
     out.pop("options", None)
     out.update({k: v for k, v in own.items() if k not in DOMAINS})
     out["options"] = dict(source.get("options") or {})

@@ -14,8 +14,8 @@ from gaitopt.robot.spec import RobotSpec
 
 __all__ = ["gait_reference", "in_domain1"]
 
-def _hermite(t: np.ndarray, q: np.ndarray, v: np.ndarray, tau: np.ndarray
-             ) -> tuple[np.ndarray, np.ndarray]:
+
+def _hermite(t: np.ndarray, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Cubic Hermite interpolation of (q, v) at times tau; returns (q, dq/dt) (len(tau), nq)."""
     i = np.clip(np.searchsorted(t, tau, side="right") - 1, 0, len(t) - 2)
     h = (t[i + 1] - t[i])[:, None]
@@ -34,8 +34,7 @@ def in_domain1(phase: np.ndarray, durations) -> np.ndarray:
     return np.asarray(phase, float) * sum(durations) >= durations[0]
 
 
-def gait_reference(gait: Mapping, spec: RobotSpec, num_samples: int = 100,
-                   model_data=None) -> dict[str, np.ndarray]:
+def gait_reference(gait: Mapping, spec: RobotSpec, num_samples: int = 100, model_data=None) -> dict[str, np.ndarray]:
     """Dense reference of one cycle, uniformly sampled in normalised phase [0, 1).
 
     Sample k is at cycle time ``k / num_samples * period`` (domain0 first),
@@ -61,8 +60,9 @@ def gait_reference(gait: Mapping, spec: RobotSpec, num_samples: int = 100,
         if mask.any():
             dom = doms[d]
             t = np.asarray(dom["t"], dtype=float)
-            Q[mask], V[mask] = _hermite(t, np.asarray(dom["q"], float), np.asarray(dom["v"], float),
-                                        t[0] + tc[mask] - offset)
+            Q[mask], V[mask] = _hermite(
+                t, np.asarray(dom["q"], float), np.asarray(dom["v"], float), t[0] + tc[mask] - offset
+            )
     fl, fr = frame_id(model, spec.sole_frames[0]), frame_id(model, spec.sole_frames[1])
     feet = np.empty((n_s, 2, 3))
     for k in range(n_s):
@@ -70,6 +70,12 @@ def gait_reference(gait: Mapping, spec: RobotSpec, num_samples: int = 100,
         com = pinocchio.centerOfMass(model, data, Q[k], False)
         feet[k, 0] = data.oMf[fl].translation - com
         feet[k, 1] = data.oMf[fr].translation - com
-    return {"phase": phase, "q": Q[:, NB:], "dq": V[:, NB:], "feet_rel_com": feet,
-            "base_height": Q[:, 2].copy(), "base_quat": euler_zyx_to_quat_wxyz(Q[:, 3:6]),
-            "frequency": 1.0 / period}
+    return {
+        "phase": phase,
+        "q": Q[:, NB:],
+        "dq": V[:, NB:],
+        "feet_rel_com": feet,
+        "base_height": Q[:, 2].copy(),
+        "base_quat": euler_zyx_to_quat_wxyz(Q[:, 3:6]),
+        "frequency": 1.0 / period,
+    }

@@ -13,11 +13,33 @@ from typing import Any, Mapping
 import h5py
 import numpy as np
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "SUPPORTED_VERSIONS", "CONFIGURATION", "REFERENCE_FIELDS",
-           "CELL", "DOMAINS", "STANCE", "CELL_SCALARS", "NODE_FIELDS", "MID_FIELDS", "DOMAIN_ATTRS",
-           "SOLVER_POINTS", "SUCCESS_STATUS", "LibraryError", "GaitFileError", "decode_attr",
-           "attr_str", "attr_bool", "cell_is_valid", "encode_attr", "check_array", "cell_group", "reference_shape",
-           "open_file"]
+__all__ = [
+    "FORMAT_NAME",
+    "FORMAT_VERSION",
+    "SUPPORTED_VERSIONS",
+    "CONFIGURATION",
+    "REFERENCE_FIELDS",
+    "CELL",
+    "DOMAINS",
+    "STANCE",
+    "CELL_SCALARS",
+    "NODE_FIELDS",
+    "MID_FIELDS",
+    "DOMAIN_ATTRS",
+    "SOLVER_POINTS",
+    "SUCCESS_STATUS",
+    "LibraryError",
+    "GaitFileError",
+    "decode_attr",
+    "attr_str",
+    "attr_bool",
+    "cell_is_valid",
+    "encode_attr",
+    "check_array",
+    "cell_group",
+    "reference_shape",
+    "open_file",
+]
 
 FORMAT_NAME = "gaitopt-gait-library"
 FORMAT_VERSION = 2
@@ -43,9 +65,21 @@ CELL = "cells/0_0"
 DOMAINS = ("domain0", "domain1")
 STANCE = {"domain0": "right", "domain1": "left"}
 #: Scalar cell attributes taken from a gait dict (further ones come from its ``extra``).
-CELL_SCALARS = ("vx", "vy", "status", "reason", "period", "iterations", "solve_time",
-                "objective", "max_violation", "eval_time", "worst_constraint", "two_domain",
-                "variant")
+CELL_SCALARS = (
+    "vx",
+    "vy",
+    "status",
+    "reason",
+    "period",
+    "iterations",
+    "solve_time",
+    "objective",
+    "max_violation",
+    "eval_time",
+    "worst_constraint",
+    "two_domain",
+    "variant",
+)
 #: Per-node datasets of a domain (besides ``t``), and the Hermite-Simpson mid-point ones.
 NODE_FIELDS = ("q", "v", "a", "u", "wrench")
 MID_FIELDS = ("t_mid", "q_mid", "v_mid", "a_mid", "u_mid", "wrench_mid")
@@ -54,8 +88,7 @@ DOMAIN_ATTRS = ("stance", "phase_type", "phase_min", "phase_max")
 #: Datasets of a cell's ``solver`` group (the primal-dual point) that ``--slim`` leaves out.
 SOLVER_POINTS = ("x", "lam_g", "lam_x")
 #: Solver statuses counted as a valid (usable) cell when ``valid`` is not given.
-SUCCESS_STATUS = ("ok", "solved", "success", "optimal", "acceptable", "Solve_Succeeded",
-                  "Solved_To_Acceptable_Level")
+SUCCESS_STATUS = ("ok", "solved", "success", "optimal", "acceptable", "Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 class LibraryError(ValueError):
@@ -138,15 +171,16 @@ def encode_attr(v: Any, where: str, error: type[Exception] = GaitFileError) -> A
         return v
     try:
         a = np.asarray(v)
-    except Exception:  # noqa: BLE001
+    except Exception:
         a = None
     if a is not None and a.dtype.kind in "biuf" and a.ndim == 1:
         return a
     raise error(f"{where}: unsupported attribute value {v!r} (scalar, string or 1-D numeric)")
 
 
-def check_array(dom: Mapping, key: str, shape: tuple, where: str, *,
-                error: type[Exception] = GaitFileError, finite: bool = True) -> np.ndarray:
+def check_array(
+    dom: Mapping, key: str, shape: tuple, where: str, *, error: type[Exception] = GaitFileError, finite: bool = True
+) -> np.ndarray:
     """``dom[key]`` as a float array of exactly ``shape``; raises ``error`` (one line) if it
     is missing, not numeric, of another shape, or (with ``finite``) has NaN / inf."""
     if key not in dom:

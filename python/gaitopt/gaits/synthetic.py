@@ -21,7 +21,6 @@ from typing import Sequence
 import numpy as np
 
 from gaitopt.cliargs import Parser
-
 from gaitopt.gaits.writer import write_library
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.mirror import JointMirror, joint_mirror
@@ -84,7 +83,7 @@ def _center_offset(kind: str, phi: np.ndarray, vx: np.ndarray, vy: np.ndarray) -
 def _kind(name: str) -> str:
     for prefix in ("left_", "right_"):
         if name.startswith(prefix):
-            return name[len(prefix):]
+            return name[len(prefix) :]
     return name
 
 
@@ -133,8 +132,9 @@ def synthetic_base(phi, vx, vy, base_height: float) -> tuple[np.ndarray, np.ndar
     """Base height (...) and orientation quaternion wxyz (..., 4)."""
     s = np.sin(TWO_PI * phi)
     h = base_height - 0.01 * np.cos(2 * TWO_PI * phi) - 0.02 * np.abs(vx)
-    quat = euler_zyx_to_quat_wxyz(np.stack(np.broadcast_arrays(0.05 * s + 0.1 * vy, 0.02 + 0.05 * vx, 0.03 * s),
-                                           axis=-1))  # yaw, pitch, roll
+    quat = euler_zyx_to_quat_wxyz(
+        np.stack(np.broadcast_arrays(0.05 * s + 0.1 * vy, 0.02 + 0.05 * vx, 0.03 * s), axis=-1)
+    )  # yaw, pitch, roll
     return h, quat
 
 
@@ -153,9 +153,13 @@ def build_reference(
     freq = synthetic_frequency(grid_vx[:, None], grid_vy[None, :])
     h = 1e-6  # central difference; the swing bump is only C1, keep the error at its kink tiny
     dq = (
-        synthetic_joints(joint_names, standing_q, PH + h, VX, VY)
-        - synthetic_joints(joint_names, standing_q, PH - h, VX, VY)
-    ) / (2 * h) * freq[:, :, None, None]
+        (
+            synthetic_joints(joint_names, standing_q, PH + h, VX, VY)
+            - synthetic_joints(joint_names, standing_q, PH - h, VX, VY)
+        )
+        / (2 * h)
+        * freq[:, :, None, None]
+    )
     feet = synthetic_feet(PH, VX, VY, com_height=base_height + 0.05)
     bh, quat = synthetic_base(PH, VX, VY, base_height)
     return {
@@ -224,11 +228,16 @@ def write_synthetic_library(
                     ref[k][ix, iy] = np.nan
             period = 1.0 / float(ref["frequency"][ix, iy])
             cell = {
-                "vx": float(vx), "vy": float(vy),
+                "vx": float(vx),
+                "vy": float(vy),
                 "status": "failed" if failed else "ok",
                 "reason": "synthetic failure for tests" if failed else "",
-                "period": period, "iterations": 0, "solve_time": 0.0,
-                "objective": 0.0, "max_violation": 0.0, "domains": [],
+                "period": period,
+                "iterations": 0,
+                "solve_time": 0.0,
+                "objective": 0.0,
+                "max_violation": 0.0,
+                "domains": [],
             }
             if not failed:
                 for d in range(2):
@@ -242,11 +251,18 @@ def write_synthetic_library(
                     vfull = np.concatenate([v[:, :3], np.zeros((len(t), 3)), v[:, 7:]], axis=1)
                     wrench = np.zeros((len(t), 6))
                     wrench[:, 2] = 65.0 * 9.81
-                    cell["domains"].append({
-                        "t": t, "q": qfull, "v": vfull, "u": np.zeros((len(t), len(names))),
-                        "wrench": wrench, "bezier": _bezier_fit(t, qj, bezier_degree),
-                        "phase_min": 0.5 * d, "phase_max": 0.5 * (d + 1),
-                    })
+                    cell["domains"].append(
+                        {
+                            "t": t,
+                            "q": qfull,
+                            "v": vfull,
+                            "u": np.zeros((len(t), len(names))),
+                            "wrench": wrench,
+                            "bezier": _bezier_fit(t, qj, bezier_degree),
+                            "phase_min": 0.5 * d,
+                            "phase_max": 0.5 * (d + 1),
+                        }
+                    )
             cells[(ix, iy)] = cell
     write_library(
         path,
@@ -267,8 +283,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     """CLI: ``python -m gaitopt.gaits.synthetic OUT.h5 [--robot DIR]`` (or ``-o/--out OUT.h5``)."""
     p = Parser(prog=PROG, description=__doc__.splitlines()[0])
     p.add_argument("out", nargs="?", default=None, help="library file to write (HDF5)")
-    p.add_argument("-o", "--out", dest="out_flag", default=None, metavar="OUT",
-                   help="library file to write (same as the positional)")
+    p.add_argument(
+        "-o",
+        "--out",
+        dest="out_flag",
+        default=None,
+        metavar="OUT",
+        help="library file to write (same as the positional)",
+    )
     p.add_argument("--robot", default="robots/humanoid23", help="robot directory (for joint names, pose, hash)")
     p.add_argument("--samples", type=int, default=64, help="samples per gait cycle")
     args = p.parse_args(argv)
@@ -281,9 +303,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: error: cannot load robot {args.robot!r}: {exc}", file=sys.stderr)
         return 2
     write_synthetic_library(
-        out, spec.joint_names, spec.standing_q, robot_name=spec.name,
-        robot_hash=spec.model_hash, base_height=float(spec.standing_base_height), num_samples=args.samples,
-        grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3), grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3),
+        out,
+        spec.joint_names,
+        spec.standing_q,
+        robot_name=spec.name,
+        robot_hash=spec.model_hash,
+        base_height=float(spec.standing_base_height),
+        num_samples=args.samples,
+        grid_vx=np.round(np.arange(-1.0, 1.0001, 0.1), 3),
+        grid_vy=np.round(np.arange(-0.4, 0.4001, 0.1), 3),
     )
     print(f"wrote synthetic library {out}")
     return 0

@@ -41,8 +41,18 @@ from gaitopt.gaits.schema import (
 from gaitopt.robot.pinmodel import NB
 from gaitopt.robot.spec import RobotSpec
 
-__all__ = ["write_gait", "write_library", "write_root", "write_cell", "write_failed_cell",
-           "write_reference", "copy_cell", "libver", "CELL_ATTRS", "COMPRESS_MIN_BYTES"]
+__all__ = [
+    "write_gait",
+    "write_library",
+    "write_root",
+    "write_cell",
+    "write_failed_cell",
+    "write_reference",
+    "copy_cell",
+    "libver",
+    "CELL_ATTRS",
+    "COMPRESS_MIN_BYTES",
+]
 
 #: Cell attributes :func:`write_library` takes from its ``cells`` dicts.
 CELL_ATTRS = ("vx", "vy", "status", "reason", "period", "iterations", "solve_time", "objective", "max_violation")
@@ -60,9 +70,17 @@ def libver():
 
 
 # ------------------------------------------------------------------ parts
-def write_root(f: h5py.File, *, robot_name: str, robot_hash: str, created_by: str,
-               joint_names: Sequence[str], grid_vx: Sequence[float], grid_vy: Sequence[float],
-               extra_attrs: Mapping[str, Any] | None = None) -> None:
+def write_root(
+    f: h5py.File,
+    *,
+    robot_name: str,
+    robot_hash: str,
+    created_by: str,
+    joint_names: Sequence[str],
+    grid_vx: Sequence[float],
+    grid_vy: Sequence[float],
+    extra_attrs: Mapping[str, Any] | None = None,
+) -> None:
     """Root attributes, ``/joint_names`` and ``/grid``."""
     f.attrs["format"] = FORMAT_NAME
     f.attrs["version"] = FORMAT_VERSION
@@ -77,9 +95,14 @@ def write_root(f: h5py.File, *, robot_name: str, robot_hash: str, created_by: st
     f.create_dataset("grid/vy", data=np.asarray(grid_vy, dtype=np.float64).reshape(-1))
 
 
-def write_cell(f: h5py.File | h5py.Group, group: str, attrs: Mapping[str, Any],
-               domains: Sequence[Mapping], options: Mapping[str, Any] | None = None,
-               solver: Mapping[str, Any] | None = None) -> h5py.Group:
+def write_cell(
+    f: h5py.File | h5py.Group,
+    group: str,
+    attrs: Mapping[str, Any],
+    domains: Sequence[Mapping],
+    options: Mapping[str, Any] | None = None,
+    solver: Mapping[str, Any] | None = None,
+) -> h5py.Group:
     """One cell group: its attributes, its domains (datasets ``t``, node and mid-point fields,
     ``bezier``, ``output_joints``; attributes :data:`DOMAIN_ATTRS` present in the dict; the
     ``impact`` group if present), ``options`` (attributes) and the ``solver`` point."""
@@ -114,8 +137,9 @@ def write_cell(f: h5py.File | h5py.Group, group: str, attrs: Mapping[str, Any],
     return g
 
 
-def write_failed_cell(f: h5py.File | h5py.Group, group: str, vx: float, vy: float,
-                      info: Mapping[str, Any]) -> h5py.Group:
+def write_failed_cell(
+    f: h5py.File | h5py.Group, group: str, vx: float, vy: float, info: Mapping[str, Any]
+) -> h5py.Group:
     """A failed cell: ``status = "failed"``, ``valid = False``, the ``reason`` and the solver
     statistics of ``info`` (``iterations``, ``solve_time``, ``start``, ``attempts``)."""
     g = f.create_group(group)
@@ -196,12 +220,25 @@ def write_library(
     """
     with atomic_path(os.fspath(path)) as tmp:
         with h5py.File(tmp, "w") as f:
-            write_root(f, robot_name=robot_name, robot_hash=robot_hash, created_by=created_by,
-                       joint_names=joint_names, grid_vx=grid_vx, grid_vy=grid_vy, extra_attrs=extra_attrs)
+            write_root(
+                f,
+                robot_name=robot_name,
+                robot_hash=robot_hash,
+                created_by=created_by,
+                joint_names=joint_names,
+                grid_vx=grid_vx,
+                grid_vy=grid_vy,
+                extra_attrs=extra_attrs,
+            )
             for (ix, iy), cell in (cells or {}).items():
-                doms = [{**dom, "phase_min": float(dom.get("phase_min", 0.5 * d)),
-                         "phase_max": float(dom.get("phase_max", 0.5 * (d + 1)))}
-                        for d, dom in enumerate(cell.get("domains", []))]
+                doms = [
+                    {
+                        **dom,
+                        "phase_min": float(dom.get("phase_min", 0.5 * d)),
+                        "phase_max": float(dom.get("phase_max", 0.5 * (d + 1))),
+                    }
+                    for d, dom in enumerate(cell.get("domains", []))
+                ]
                 write_cell(f, f"cells/{ix}_{iy}", {a: cell[a] for a in CELL_ATTRS if a in cell}, doms)
             write_reference(f, reference)
             seal_open_file(f)
@@ -236,8 +273,7 @@ def _check_domain(dom: Any, name: str, nq: int, n: int) -> dict:
         if b.ndim != 2 or not np.all(np.isfinite(b)):
             raise GaitFileError(f"gait.{name}.bezier: expected a finite (n_out, M+1) array")
         oj = np.asarray(dom.get("output_joints", np.arange(b.shape[0])))
-        if oj.shape != (b.shape[0],) or not np.issubdtype(oj.dtype, np.integer) \
-                or np.any(oj < 0) or np.any(oj >= n):
+        if oj.shape != (b.shape[0],) or not np.issubdtype(oj.dtype, np.integer) or np.any(oj < 0) or np.any(oj >= n):
             raise GaitFileError(f"gait.{name}.output_joints: expected {b.shape[0]} int indices in [0, {n})")
         out["bezier"], out["output_joints"] = b, oj.astype(np.int64)
     stance = str(dom.get("stance", STANCE[name]))
@@ -252,9 +288,11 @@ def _check_domain(dom: Any, name: str, nq: int, n: int) -> dict:
     imp = dom.get("impact")
     if not isinstance(imp, Mapping):
         raise GaitFileError(f"gait.{name}: missing 'impact' dict (v_minus, v_plus, impulse)")
-    out["impact"] = {"v_minus": check_array(imp, "v_minus", (nq,), f"gait.{name}.impact"),
-                     "v_plus": check_array(imp, "v_plus", (nq,), f"gait.{name}.impact"),
-                     "impulse": check_array(imp, "impulse", (6,), f"gait.{name}.impact")}
+    out["impact"] = {
+        "v_minus": check_array(imp, "v_minus", (nq,), f"gait.{name}.impact"),
+        "v_plus": check_array(imp, "v_plus", (nq,), f"gait.{name}.impact"),
+        "impulse": check_array(imp, "impulse", (6,), f"gait.{name}.impact"),
+    }
     return out
 
 
@@ -262,8 +300,15 @@ def _period(doms: list[dict]) -> float:
     return float(sum(d["t"][-1] - d["t"][0] for d in doms))
 
 
-def write_gait(path: str | os.PathLike, gait: Mapping, spec: RobotSpec, options: Mapping | None = None,
-               *, num_samples: int = 100, created_by: str = "gaitopt") -> None:
+def write_gait(
+    path: str | os.PathLike,
+    gait: Mapping,
+    spec: RobotSpec,
+    options: Mapping | None = None,
+    *,
+    num_samples: int = 100,
+    created_by: str = "gaitopt",
+) -> None:
     """Write one gait as a 1x1 gait library, atomically (temp file + ``os.replace``).
 
     Args:
@@ -306,12 +351,23 @@ def write_gait(path: str | os.PathLike, gait: Mapping, spec: RobotSpec, options:
     cell_attrs["status"] = "ok" if valid else "failed"
     opts = {str(k): encode_attr(v, f"options.{k}") for k, v in (options or {}).items() if v is not None}
     ref = gait_reference(dict(zip(DOMAINS, doms)), spec, num_samples)
-    reference = {"phase": ref["phase"], "frequency": np.full((1, 1), ref["frequency"]),
-                 "valid": np.full((1, 1), valid), **{k: np.asarray(ref[k])[None, None] for k in REFERENCE_FIELDS}}
+    reference = {
+        "phase": ref["phase"],
+        "frequency": np.full((1, 1), ref["frequency"]),
+        "valid": np.full((1, 1), valid),
+        **{k: np.asarray(ref[k])[None, None] for k in REFERENCE_FIELDS},
+    }
     with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as f:
-            write_root(f, robot_name=spec.name, robot_hash=spec.model_hash, created_by=created_by,
-                       joint_names=spec.joint_names, grid_vx=[cell_attrs["vx"]], grid_vy=[cell_attrs["vy"]])
+            write_root(
+                f,
+                robot_name=spec.name,
+                robot_hash=spec.model_hash,
+                created_by=created_by,
+                joint_names=spec.joint_names,
+                grid_vx=[cell_attrs["vx"]],
+                grid_vy=[cell_attrs["vy"]],
+            )
             write_cell(f, CELL, cell_attrs, doms, opts, gait.get("solver"))
             write_reference(f, reference)
             seal_open_file(f)

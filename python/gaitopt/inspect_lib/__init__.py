@@ -36,8 +36,16 @@ from gaitopt.inspect_lib.video import render_strip, render_video
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.spec import load_robot
 
-__all__ = ["InspectError", "add_arguments", "run", "read_cells", "table_lines", "plot_all",
-           "render_video", "write_html"]
+__all__ = [
+    "InspectError",
+    "add_arguments",
+    "run",
+    "read_cells",
+    "table_lines",
+    "plot_all",
+    "render_video",
+    "write_html",
+]
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -45,12 +53,20 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--robot", default=None, help="robot directory (default: bundled humanoid23)")
     p.add_argument("--plot", default=None, metavar="DIR", help="write PNG plots into DIR")
     p.add_argument("--video", default=None, metavar="FILE", help="write an animated GIF of one gait")
-    p.add_argument("--strip", default=None, metavar="FILE", help="write a PNG frame strip (side and "
-                   "front views over one cycle) of one gait")
+    p.add_argument(
+        "--strip",
+        default=None,
+        metavar="FILE",
+        help="write a PNG frame strip (side and front views over one cycle) of one gait",
+    )
     p.add_argument("--frames", type=int, default=8, help="frames per row of --strip")
     p.add_argument("--html", default=None, metavar="DIR", help="write DIR/index.html (self-contained)")
-    p.add_argument("--vx", type=float, default=None, help="command of the plotted / animated cell "
-                   "(nearest valid cell; default: the valid cell nearest (0.5, 0))")
+    p.add_argument(
+        "--vx",
+        type=float,
+        default=None,
+        help="command of the plotted / animated cell (nearest valid cell; default: the valid cell nearest (0.5, 0))",
+    )
     p.add_argument("--vy", type=float, default=None, help="see --vx")
     p.add_argument("--cycles", type=int, default=2, help="gait cycles in the video")
     p.add_argument("--fps", type=int, default=20, help="video frames per second")
@@ -79,8 +95,9 @@ def run(args: argparse.Namespace) -> int:
             raise InspectError(f"{d} exists and is not a directory")
     if args.video is not None:
         if Path(args.video).suffix.lower() != ".gif":
-            raise InspectError(f"--video {args.video}: only animated GIF (.gif) is supported "
-                               "(no ffmpeg / imageio here for MP4)")
+            raise InspectError(
+                f"--video {args.video}: only animated GIF (.gif) is supported (no ffmpeg / imageio here for MP4)"
+            )
         if not Path(args.video).resolve().parent.is_dir():
             raise InspectError(f"--video {args.video}: directory does not exist")
     if args.strip is not None:
@@ -91,9 +108,11 @@ def run(args: argparse.Namespace) -> int:
         if not 1 <= args.frames <= 40:
             raise InspectError("--frames must be in [1, 40]")
     rows = read_cells(args.library, spec)
-    print(f"library    {args.library}: robot {lib.attrs.get('robot_name', '?')}, grid "
-          f"{len(lib.grid_vx)} x {len(lib.grid_vy)}, created by {lib.attrs.get('created_by', '?')}"
-          f"{' (SYNTHETIC)' if lib.synthetic else ''}")
+    print(
+        f"library    {args.library}: robot {lib.attrs.get('robot_name', '?')}, grid "
+        f"{len(lib.grid_vx)} x {len(lib.grid_vy)}, created by {lib.attrs.get('created_by', '?')}"
+        f"{' (SYNTHETIC)' if lib.synthetic else ''}"
+    )
     print("\n".join(table_lines(rows)))
     images: list[Path] = []
     if args.plot is not None:
@@ -107,10 +126,14 @@ def run(args: argparse.Namespace) -> int:
         print(f"video      {args.video}: {n} frames of cell vx = {lib.grid_vx[ix]:+.2f}, vy = {lib.grid_vy[iy]:+.2f}")
     if args.strip is not None:
         row = next((r for r in rows if (r.ix, r.iy) == (ix, iy)), None)
-        label = (f"vx = {lib.grid_vx[ix]:+.2f} m/s, vy = {lib.grid_vy[iy]:+.2f} m/s: one cycle, side and front"
-                 + (f"; naturalness targets met {row.nat_met}/{row.nat_judged}" if row and row.nat_judged > 0 else ""))
+        label = f"vx = {lib.grid_vx[ix]:+.2f} m/s, vy = {lib.grid_vy[iy]:+.2f} m/s: one cycle, side and front" + (
+            f"; naturalness targets met {row.nat_met}/{row.nat_judged}" if row and row.nat_judged > 0 else ""
+        )
         n = render_strip(args.library, ix, iy, spec, args.strip, frames=args.frames, label=label)
-        print(f"strip      {args.strip}: {n} frames x 2 views of cell vx = {lib.grid_vx[ix]:+.2f}, vy = {lib.grid_vy[iy]:+.2f}")
+        print(
+            f"strip      {args.strip}: {n} frames x 2 views of cell "
+            f"vx = {lib.grid_vx[ix]:+.2f}, vy = {lib.grid_vy[iy]:+.2f}"
+        )
     if args.html is not None:
         out = Path(args.html)
         out.mkdir(parents=True, exist_ok=True)

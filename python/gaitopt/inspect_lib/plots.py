@@ -39,8 +39,15 @@ def _heatmap(ax, gx, gy, z, title, fmt, cmap="viridis", cbar_label=""):
     if z.size <= 250:
         for iy in range(len(gy)):
             for ix in range(len(gx)):
-                ax.text(gx[ix], gy[iy], "x" if not np.isfinite(z[iy, ix]) else format(z[iy, ix], fmt),
-                        ha="center", va="center", fontsize=6 if z.size > 60 else 8, color="w")
+                ax.text(
+                    gx[ix],
+                    gy[iy],
+                    "x" if not np.isfinite(z[iy, ix]) else format(z[iy, ix], fmt),
+                    ha="center",
+                    va="center",
+                    fontsize=6 if z.size > 60 else 8,
+                    color="w",
+                )
     ax.set_xlabel("vx [m/s]")
     ax.set_ylabel("vy [m/s]")
     ax.set_title(title)
@@ -54,9 +61,10 @@ def plot_heatmaps(rows, gx, gy, out: Path) -> list[Path]:
 
     files = []
     for attr, title, fmt, label, fname in (
-            ("C_et", "energetic cost of transport C_et", ".2f", "C_et", "heatmap_cot.png"),
-            ("peak_torque", "peak |torque| / limit", ".2f", "ratio", "heatmap_torque.png"),
-            ("period", "gait cycle period", ".2f", "s", "heatmap_period.png")):
+        ("C_et", "energetic cost of transport C_et", ".2f", "C_et", "heatmap_cot.png"),
+        ("peak_torque", "peak |torque| / limit", ".2f", "ratio", "heatmap_torque.png"),
+        ("period", "gait cycle period", ".2f", "s", "heatmap_period.png"),
+    ):
         fig, ax = plt.subplots(figsize=(max(5, 0.45 * len(gx) + 2), max(3.5, 0.45 * len(gy) + 1.5)))
         _heatmap(ax, gx, gy, _grid(rows, gx, gy, attr), title, fmt, cbar_label=label)
         fig.tight_layout()
@@ -70,8 +78,16 @@ def plot_heatmaps(rows, gx, gy, out: Path) -> list[Path]:
             z[r.iy, r.ix] = r.nat_met / r.nat_judged
     if np.isfinite(z).any():
         fig, ax = plt.subplots(figsize=(max(5, 0.45 * len(gx) + 2), max(3.5, 0.45 * len(gy) + 1.5)))
-        _heatmap(ax, gx, gy, z, "naturalness targets met (fraction of those that apply)", ".2f",
-                 cmap="RdYlGn", cbar_label="fraction")
+        _heatmap(
+            ax,
+            gx,
+            gy,
+            z,
+            "naturalness targets met (fraction of those that apply)",
+            ".2f",
+            cmap="RdYlGn",
+            cbar_label="fraction",
+        )
         fig.tight_layout()
         fig.savefig(out / "heatmap_naturalness.png", dpi=110)
         plt.close(fig)
@@ -88,12 +104,24 @@ def plot_heatmaps(rows, gx, gy, out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(max(5, 0.45 * len(gx) + 2), max(3.5, 0.45 * len(gy) + 1.5)))
     dx = (gx[1] - gx[0]) if len(gx) > 1 else 0.1
     dy = (gy[1] - gy[0]) if len(gy) > 1 else 0.1
-    ax.imshow(np.ma.masked_invalid(z), origin="lower", cmap=ListedColormap(["#d62728", "#9ecae1", "#2ca02c"]),
-              vmin=0, vmax=2, extent=(gx[0] - dx / 2, gx[-1] + dx / 2, gy[0] - dy / 2, gy[-1] + dy / 2),
-              aspect="auto")
+    ax.imshow(
+        np.ma.masked_invalid(z),
+        origin="lower",
+        cmap=ListedColormap(["#d62728", "#9ecae1", "#2ca02c"]),
+        vmin=0,
+        vmax=2,
+        extent=(gx[0] - dx / 2, gx[-1] + dx / 2, gy[0] - dy / 2, gy[-1] + dy / 2),
+        aspect="auto",
+    )
     for r in rows:
-        ax.text(r.vx, r.vy, {"solved": str(r.iterations), "mirror": "m", "failed": "x"}[r.status],
-                ha="center", va="center", fontsize=6 if z.size > 60 else 8)
+        ax.text(
+            r.vx,
+            r.vy,
+            {"solved": str(r.iterations), "mirror": "m", "failed": "x"}[r.status],
+            ha="center",
+            va="center",
+            fontsize=6 if z.size > 60 else 8,
+        )
     ax.set_xlabel("vx [m/s]")
     ax.set_ylabel("vy [m/s]")
     ax.set_title("convergence (green: solved, Ipopt iterations; blue: mirrored; red: failed)", fontsize=8)
@@ -116,10 +144,12 @@ def plot_cell(lib, path: str, ix: int, iy: int, spec, out: Path) -> list[Path]:
     period = 1.0 / float(lib.frequency_grid[ix, iy])
     t = lib.phase * period
     names = list(lib.joint_names)
-    groups = [("left leg", [n for n in names if n.startswith("left_") and ("hip" in n or "knee" in n or "ankle" in n)]),
-              ("right leg", [n for n in names if n.startswith("right_") and ("hip" in n or "knee" in n or "ankle" in n)]),
-              ("torso", [n for n in names if n.startswith("torso")]),
-              ("arms", [n for n in names if "shoulder" in n or "elbow" in n])]
+    groups = [
+        ("left leg", [n for n in names if n.startswith("left_") and ("hip" in n or "knee" in n or "ankle" in n)]),
+        ("right leg", [n for n in names if n.startswith("right_") and ("hip" in n or "knee" in n or "ankle" in n)]),
+        ("torso", [n for n in names if n.startswith("torso")]),
+        ("arms", [n for n in names if "shoulder" in n or "elbow" in n]),
+    ]
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharex=True)
     for ax, (title, js) in zip(axes.flat, groups):
         for n in js:
@@ -175,7 +205,7 @@ def _plot_human_band(path: str, ix: int, iy: int, spec, vx: float, vy: float, ta
 
     try:
         m = gait_naturalness(read_gait(path, cell=f"{ix}_{iy}", spec=spec), spec=spec)
-    except Exception:  # noqa: BLE001 - a cell without full data, a robot without the joints
+    except Exception:  # a cell without full data, a robot without the joints
         return None
     if not m.curves:
         return None
@@ -192,8 +222,10 @@ def _plot_human_band(path: str, ix: int, iy: int, spec, vx: float, vy: float, ta
         ax.set_xlabel("gait cycle [%] from touchdown")
         ax.set_ylabel("deg")
     axes[0].legend(fontsize=7)
-    fig.suptitle(f"sagittal joint angles against human walking, vx = {vx:+.2f}, vy = {vy:+.2f} "
-                 "(robots/human_walking.yaml)", fontsize=10)
+    fig.suptitle(
+        f"sagittal joint angles against human walking, vx = {vx:+.2f}, vy = {vy:+.2f} (robots/human_walking.yaml)",
+        fontsize=10,
+    )
     fig.tight_layout()
     f = out / f"human_{tag}.png"
     fig.savefig(f, dpi=100)

@@ -56,18 +56,28 @@ def read_cells(path: str, spec) -> list[CellRow]:
             g = cells[key]
             a = {k: decode_attr(v) for k, v in g.attrs.items()}
             ok = bool(valid[ix, iy]) and cell_is_valid(a)
-            row = CellRow(ix, iy, float(a.get("vx", gx[ix])), float(a.get("vy", gy[iy])),
-                          "failed" if not ok else ("mirror" if a.get("source") == "mirror" else "solved"),
-                          reason=str(a.get("reason", "")), period=float(a.get("period", math.nan)),
-                          solve_time=float(a.get("solve_time", math.nan)),
-                          iterations=int(a.get("iterations", 0) or 0), start=str(a.get("start", "")))
+            row = CellRow(
+                ix,
+                iy,
+                float(a.get("vx", gx[ix])),
+                float(a.get("vy", gy[iy])),
+                "failed" if not ok else ("mirror" if a.get("source") == "mirror" else "solved"),
+                reason=str(a.get("reason", "")),
+                period=float(a.get("period", math.nan)),
+                solve_time=float(a.get("solve_time", math.nan)),
+                iterations=int(a.get("iterations", 0) or 0),
+                start=str(a.get("start", "")),
+            )
             for k in ("step_length", "step_width", "C_et", "C_mt"):
                 setattr(row, k, float(a.get(k, math.nan)))
             row.peak_torque = float(a.get("peak_torque_ratio", math.nan))
             if ok and math.isnan(row.C_et) and math.isnan(row.step_length):
                 _fill_metrics(row, path, key, spec)
             if f"{ATTR_PREFIX}targets_met" in a:
-                row.nat_met, row.nat_judged = int(a[f"{ATTR_PREFIX}targets_met"]), int(a[f"{ATTR_PREFIX}targets_judged"])
+                row.nat_met, row.nat_judged = (
+                    int(a[f"{ATTR_PREFIX}targets_met"]),
+                    int(a[f"{ATTR_PREFIX}targets_judged"]),
+                )
             rows.append(row)
     for row in rows:  # cells stored without the naturalness attributes (older files)
         if row.status != "failed" and row.nat_judged < 0:
@@ -79,7 +89,7 @@ def _fill_naturalness(row: CellRow, path: str, spec) -> None:
     try:
         g = read_gait(path, cell=f"{row.ix}_{row.iy}", spec=spec)
         a = naturalness_attrs(gait_naturalness(g, spec=spec), row.vx, row.vy, robot_targets(spec))
-    except Exception:  # noqa: BLE001 - e.g. a robot without the named joints
+    except Exception:  # e.g. synthetic cells without dynamics
         return
     row.nat_met, row.nat_judged = a[f"{ATTR_PREFIX}targets_met"], a[f"{ATTR_PREFIX}targets_judged"]
 
@@ -91,10 +101,9 @@ def _fill_metrics(row: CellRow, path: str, key: str, spec) -> None:
         if np.asarray(g["domain0"]["q"]).shape[1] != 6 + spec.nu:
             return
         m = gait_metrics(g, spec, float(g.get("options", {}).get("mu", spec.friction)))
-    except Exception:  # noqa: BLE001 - e.g. synthetic cells without dynamics
+    except Exception:  # e.g. synthetic cells without dynamics
         return
-    row.step_length, row.step_width, row.C_et, row.C_mt = (m["step_length"], m["step_width"],
-                                                           m["C_et"], m["C_mt"])
+    row.step_length, row.step_width, row.C_et, row.C_mt = (m["step_length"], m["step_width"], m["C_et"], m["C_mt"])
     row.peak_torque = float(max(m["peak_torque_ratio"].values()))
 
 
@@ -106,27 +115,33 @@ def format_value(v: float, fmt: str) -> str:
 
 
 def table_lines(rows: list[CellRow]) -> list[str]:
-    head = (f"{'vx':>6} {'vy':>6}  {'status':<7}{'period':>7}{'step L':>8}{'step W':>8}{'C_et':>7}"
-            f"{'C_mt':>7}{'tau/lim':>8}{'human':>7}{'solve s':>9}{'iter':>6}  start / reason")
-    units = (f"{'m/s':>6} {'m/s':>6}  {'':<7}{'s':>7}{'m':>8}{'m':>8}{'':>7}{'':>7}{'peak':>8}"
-             f"{'targets':>7}{'':>9}{'':>6}")
+    head = (
+        f"{'vx':>6} {'vy':>6}  {'status':<7}{'period':>7}{'step L':>8}{'step W':>8}{'C_et':>7}"
+        f"{'C_mt':>7}{'tau/lim':>8}{'human':>7}{'solve s':>9}{'iter':>6}  start / reason"
+    )
+    units = (
+        f"{'m/s':>6} {'m/s':>6}  {'':<7}{'s':>7}{'m':>8}{'m':>8}{'':>7}{'':>7}{'peak':>8}{'targets':>7}{'':>9}{'':>6}"
+    )
     out = [head, units, "-" * len(head)]
     for r in rows:
         tail = r.reason if r.status == "failed" else r.start
-        out.append(f"{r.vx:>+6.2f} {r.vy:>+6.2f}  {r.status:<7}{format_value(r.period, '7.3f')}"
-                   f"{format_value(r.step_length, '8.3f')}{format_value(r.step_width, '8.3f')}{format_value(r.C_et, '7.3f')}"
-                   f"{format_value(r.C_mt, '7.3f')}{format_value(r.peak_torque, '8.2f')}"
-                   f"{(f'{r.nat_met}/{r.nat_judged}' if r.nat_judged >= 0 else '-'):>7}{format_value(r.solve_time, '9.2f')}"
-                   f"{r.iterations:>6}  {tail}")
+        out.append(
+            f"{r.vx:>+6.2f} {r.vy:>+6.2f}  {r.status:<7}{format_value(r.period, '7.3f')}"
+            f"{format_value(r.step_length, '8.3f')}{format_value(r.step_width, '8.3f')}{format_value(r.C_et, '7.3f')}"
+            f"{format_value(r.C_mt, '7.3f')}{format_value(r.peak_torque, '8.2f')}"
+            f"{(f'{r.nat_met}/{r.nat_judged}' if r.nat_judged >= 0 else '-'):>7}{format_value(r.solve_time, '9.2f')}"
+            f"{r.iterations:>6}  {tail}"
+        )
     n = len(rows)
     counts = {s: sum(r.status == s for r in rows) for s in ("solved", "mirror", "failed")}
-    out.append(f"{n} cells: {counts['solved']} solved, {counts['mirror']} mirrored, "
-               f"{counts['failed']} failed")
+    out.append(f"{n} cells: {counts['solved']} solved, {counts['mirror']} mirrored, {counts['failed']} failed")
     judged = [r for r in rows if r.nat_judged > 0]
     if judged:
-        out.append(f"human-likeness: {sum(r.nat_met == r.nat_judged for r in judged)}/{len(judged)} valid cells "
-                   "meet every naturalness target that applies to them (column human: targets met / judged; "
-                   "docs/naturalness.md)")
+        out.append(
+            f"human-likeness: {sum(r.nat_met == r.nat_judged for r in judged)}/{len(judged)} valid cells "
+            "meet every naturalness target that applies to them (column human: targets met / judged; "
+            "docs/naturalness.md)"
+        )
     return out
 
 
@@ -157,13 +172,15 @@ def cell_domains(path: str, ix: int, iy: int, spec) -> dict | None:
                 return None
             partial = None
         else:
-            partial = {d: {k: g[d][k][()] for k in g[d] if k in ("t", "q", "wrench")}
-                       for d in ("domain0", "domain1") if d in g}
+            partial = {
+                d: {k: g[d][k][()] for k in g[d] if k in ("t", "q", "wrench")} for d in ("domain0", "domain1") if d in g
+            }
     try:
         gait = read_gait(path, cell=f"{ix}_{iy}", spec=spec)
     except GaitFileError as e:
         if partial is None:  # a mirror by reference that cannot be rebuilt
             raise InspectError(str(e)) from e
         return partial
-    return {d: {k: np.asarray(gait[d][k]) for k in ("t", "q", "wrench") if k in gait[d]}
-            for d in ("domain0", "domain1")}
+    return {
+        d: {k: np.asarray(gait[d][k]) for k in ("t", "q", "wrench") if k in gait[d]} for d in ("domain0", "domain1")
+    }

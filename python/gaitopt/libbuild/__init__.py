@@ -49,6 +49,24 @@ from gaitopt.libbuild.scheduler import BuildConfig, BuildResult, build_library
 from gaitopt.libbuild.store import LOCK, MANIFEST, BuildError, store_dir
 from gaitopt.libbuild.tasks import mirror_cell_task, solve_cell_task
 
-__all__ = ["parse_grid", "GridError", "cell_name", "plan_tree", "BuildConfig", "BuildResult", "BuildError",
-           "build_library", "assemble_library", "solve_cell_task", "mirror_cell_task", "available_engines",
-           "coverage_table", "store_dir", "CROSS_VARIANT_COST", "DEFAULT_VX", "DEFAULT_VY", "LOCK", "MANIFEST"]
+__all__ = [
+    "parse_grid",
+    "GridError",
+    "cell_name",
+    "plan_tree",
+    "BuildConfig",
+    "BuildResult",
+    "BuildError",
+    "build_library",
+    "assemble_library",
+    "solve_cell_task",
+    "mirror_cell_task",
+    "available_engines",
+    "coverage_table",
+    "store_dir",
+    "CROSS_VARIANT_COST",
+    "DEFAULT_VX",
+    "DEFAULT_VY",
+    "LOCK",
+    "MANIFEST",
+]

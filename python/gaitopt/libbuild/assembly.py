@@ -51,7 +51,7 @@ def _is_mirror_of(mirrored: Mapping, source: Mapping, spec) -> bool:
     (so that the library may store it by reference; a stale mirror is copied in full)."""
     try:
         expect = mirror_gait(source, spec)
-    except Exception:  # noqa: BLE001 - not mirrorable: keep the full copy
+    except Exception:  # not mirrorable: keep the full copy
         return False
     if dict(expect.get("options") or {}) != dict(mirrored.get("options") or {}):
         return False
@@ -61,8 +61,9 @@ def _is_mirror_of(mirrored: Mapping, source: Mapping, spec) -> bool:
             return False
         if any(str(e[k]) != str(m[k]) for k in ("stance", "phase_type")):
             return False
-        if not _same_arrays(e, m, ("t",) + NODE_FIELDS + MID_FIELDS
-                            + ("bezier", "output_joints", "phase_min", "phase_max")):
+        if not _same_arrays(
+            e, m, ("t",) + NODE_FIELDS + MID_FIELDS + ("bezier", "output_joints", "phase_min", "phase_max")
+        ):
             return False
         if set(e["impact"]) != set(m["impact"]) or not _same_arrays(e["impact"], m["impact"], e["impact"]):
             return False
@@ -75,8 +76,11 @@ def _mirror_source_cell(store: Path, stem: str, cell_of: Mapping[str, str], spec
     try:
         mirrored = read_gait(store / f"{stem}.h5")
         src_stem = str(mirrored.get("mirror_of", ""))
-        if (mirrored.get("source") != "mirror" or src_stem not in cell_of
-                or mirrored["attrs"].get("robot_hash") != spec.model_hash):
+        if (
+            mirrored.get("source") != "mirror"
+            or src_stem not in cell_of
+            or mirrored["attrs"].get("robot_hash") != spec.model_hash
+        ):
             return None
         source = read_gait(store / f"{src_stem}.h5")
     except GaitFileError:
@@ -86,9 +90,16 @@ def _mirror_source_cell(store: Path, stem: str, cell_of: Mapping[str, str], spec
     return cell_of[src_stem] if _is_mirror_of(mirrored, source, spec) else None
 
 
-def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Sequence[float],
-                     gy: Sequence[float], spec, *, extra_attrs: Mapping[str, Any] | None = None,
-                     solver_points: bool = True) -> dict:
+def assemble_library(
+    output: str | os.PathLike,
+    store: str | os.PathLike,
+    gx: Sequence[float],
+    gy: Sequence[float],
+    spec,
+    *,
+    extra_attrs: Mapping[str, Any] | None = None,
+    solver_points: bool = True,
+) -> dict:
     """Write the library file from the cell store, atomically (temp + ``os.replace``).
 
     Per grid cell: an ok cell's whole group (attributes, both domains with impacts, options,
@@ -116,9 +127,16 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
     freq = np.full((nx, ny), np.nan)
     with atomic_path(os.fspath(output)) as tmp:
         with h5py.File(tmp, "w", libver=libver()) as f:
-            write_root(f, robot_name=spec.name, robot_hash=spec.model_hash, created_by="gaitopt library",
-                       joint_names=spec.joint_names, grid_vx=gx, grid_vy=gy,
-                       extra_attrs={"solver_points": bool(solver_points), **(extra_attrs or {})})
+            write_root(
+                f,
+                robot_name=spec.name,
+                robot_hash=spec.model_hash,
+                created_by="gaitopt library",
+                joint_names=spec.joint_names,
+                grid_vx=gx,
+                grid_vy=gy,
+                extra_attrs={"solver_points": bool(solver_points), **(extra_attrs or {})},
+            )
             cells_g = f.create_group("cells")
             for ix in range(nx):
                 for iy in range(ny):
@@ -136,8 +154,11 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
                         continue
                     with h5py.File(cf, "r") as src:
                         cell = src[CELL]
-                        source_cell = (_mirror_source_cell(store, stem, cell_of, spec)
-                                       if decode_attr(cell.attrs.get("source", "")) == "mirror" else None)
+                        source_cell = (
+                            _mirror_source_cell(store, stem, cell_of, spec)
+                            if decode_attr(cell.attrs.get("source", "")) == "mirror"
+                            else None
+                        )
                         g = cells_g.create_group(gname)
                         if source_cell is not None:
                             for k, v in cell.attrs.items():
@@ -148,8 +169,10 @@ def assemble_library(output: str | os.PathLike, store: str | os.PathLike, gx: Se
                         r = src["reference"]
                         if ref is None:
                             phase = r["phase"][()]
-                            ref = {k: np.full((nx, ny, len(phase)) + r[k].shape[3:], np.nan, np.float32)
-                                   for k in REFERENCE_FIELDS}
+                            ref = {
+                                k: np.full((nx, ny, len(phase)) + r[k].shape[3:], np.nan, np.float32)
+                                for k in REFERENCE_FIELDS
+                            }
                         if r["phase"].shape != phase.shape:
                             raise ValueError(f"{cf}: {r['phase'].shape[0]} phase samples, expected {phase.shape[0]}")
                         for k in REFERENCE_FIELDS:

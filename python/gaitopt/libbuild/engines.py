@@ -41,8 +41,7 @@ class _LocalEngine:
 class _ProcessEngine:
     def __init__(self, jobs: int):
         self.slots = jobs
-        self._pool = cf.ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn"),
-                                            initializer=worker_init)
+        self._pool = cf.ProcessPoolExecutor(jobs, mp_context=mp.get_context("spawn"), initializer=worker_init)
 
     def submit(self, task):
         return self._pool.submit(run_task, dict(task))
@@ -63,11 +62,11 @@ class _DaskEngine:
         if scheduler:
             self._cluster = None
             self._client = distributed.Client(scheduler)
-            self.slots = max(1, sum(w.get("nthreads", 1) for w in
-                                    self._client.scheduler_info()["workers"].values()))
+            self.slots = max(1, sum(w.get("nthreads", 1) for w in self._client.scheduler_info()["workers"].values()))
         else:
-            self._cluster = distributed.LocalCluster(n_workers=jobs, threads_per_worker=1, processes=True,
-                                                     dashboard_address=None, silence_logs=40)
+            self._cluster = distributed.LocalCluster(
+                n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=40
+            )
             self._client = distributed.Client(self._cluster)
             self.slots = jobs
         self._client.run(worker_init)

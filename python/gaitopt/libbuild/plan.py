@@ -27,9 +27,13 @@ def neighbours(ix: int, iy: int, nx: int, ny: int) -> Iterable[tuple[int, int]]:
             yield jx, jy
 
 
-def plan_tree(gx: np.ndarray, gy: np.ndarray, solve: set[tuple[int, int]],
-              variant: Mapping[tuple[int, int], core.Variant | str], cross_cost: float = CROSS_VARIANT_COST
-              ) -> tuple[dict, dict]:
+def plan_tree(
+    gx: np.ndarray,
+    gy: np.ndarray,
+    solve: set[tuple[int, int]],
+    variant: Mapping[tuple[int, int], core.Variant | str],
+    cross_cost: float = CROSS_VARIANT_COST,
+) -> tuple[dict, dict]:
     """Shortest-path continuation tree over the cells to solve.
 
     Returns (parent, dist): parent[c] is the cell c is warm-started from (None for roots:
@@ -101,5 +105,6 @@ def sources(c, parent, state, variant, name, nx, ny, solve_set) -> list:
     nbrs = [n for n in neighbours(*c, nx, ny) if n in solve_set and state.get(n) == "ok" and n != p]
     nbrs.sort(key=lambda n: (variant[n] != variant[c], n))
     cands += nbrs
-    return [[name[n], "warm" if variant[n] == variant[c] or liftable(variant[n], variant[c])
-             else "guess"] for n in cands]
+    return [
+        [name[n], "warm" if variant[n] == variant[c] or liftable(variant[n], variant[c]) else "guess"] for n in cands
+    ]

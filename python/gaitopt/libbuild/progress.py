@@ -24,9 +24,11 @@ class Progress:
     def update(self, s: Mapping) -> None:
         self.n += 1
         self.ok += s.get("status") == "ok"
-        line = (f"[{self.n}/{self.total}] {s['name']} {s.get('status'):<6} {str(s.get('start', '')):<28} "
-                f"it {s.get('iterations', 0):>4} {s.get('solve_time', 0.0):6.1f} s"
-                + (f"  ({s.get('reason')})" if s.get("status") != "ok" else ""))
+        line = (
+            f"[{self.n}/{self.total}] {s['name']} {s.get('status'):<6} {str(s.get('start', '')):<28} "
+            f"it {s.get('iterations', 0):>4} {s.get('solve_time', 0.0):6.1f} s"
+            + (f"  ({s.get('reason')})" if s.get("status") != "ok" else "")
+        )
         if self._bar is not None:
             self._bar.set_postfix(ok=self.ok, failed=self.n - self.ok, refresh=False)
             self._bar.update(1)

@@ -24,8 +24,7 @@ from gaitopt.libbuild.engines import make_engine
 from gaitopt.libbuild.grid import cell_name
 from gaitopt.libbuild.plan import plan_tree, sources
 from gaitopt.libbuild.progress import Progress
-from gaitopt.libbuild.store import (BuildError, clean_temps, locked, prepare_store, valid_cell_file,
-                                    write_json_atomic)
+from gaitopt.libbuild.store import BuildError, clean_temps, locked, prepare_store, valid_cell_file, write_json_atomic
 from gaitopt.robot.spec import load_robot
 
 __all__ = ["BuildConfig", "BuildResult", "build_library"]
@@ -89,8 +88,9 @@ def _plan(gx: np.ndarray, gy: np.ndarray, probe, mirror: bool) -> _Plan:
                     mirror_of[(ix, iy)] = (ix, int(j[0]))
     to_solve = {c for c in cells if c not in mirror_of}
     parent, dist = plan_tree(gx, gy, to_solve, variant)
-    return _Plan(gx, gy, cells, {c: cell_name(gx[c[0]], gy[c[1]]) for c in cells}, variant, mirror_of,
-                 to_solve, parent, dist)
+    return _Plan(
+        gx, gy, cells, {c: cell_name(gx[c[0]], gy[c[1]]) for c in cells}, variant, mirror_of, to_solve, parent, dist
+    )
 
 
 def _scan_store(store, plan: _Plan, retry_failed: bool) -> dict:
@@ -119,13 +119,19 @@ def _compile_kernels(probe, plan: _Plan, pending_solve: set, log) -> None:
     for c in sorted(pending_solve):
         reps.setdefault(plan.variant[c], c)
     try:
-        n = sum(probe.compile_kernels(float(plan.gx[c[0]]), float(plan.gy[c[1]]),
-                                      progress=lambda line: log(f"kernels    {line}"))
-                for c in reps.values())
+        n = sum(
+            probe.compile_kernels(
+                float(plan.gx[c[0]]), float(plan.gy[c[1]]), progress=lambda line: log(f"kernels    {line}")
+            )
+            for c in reps.values()
+        )
     except core.ModelError as e:
         raise BuildError(str(e)) from e
-    log(f"kernels    {n} node functions compiled in {time.perf_counter() - t0:.0f} s"
-        if n else "kernels    compiled derivative kernels found in the cache")
+    log(
+        f"kernels    {n} node functions compiled in {time.perf_counter() - t0:.0f} s"
+        if n
+        else "kernels    compiled derivative kernels found in the cache"
+    )
 
 
 @dataclass
@@ -138,8 +144,17 @@ class _Run:
     failed: list = field(default_factory=list)
 
 
-def _dispatch(engine, slots: int, plan: _Plan, state: dict, pending_solve: set, pending_mirror: set,
-              base_task: dict, store, bar: Progress) -> _Run:
+def _dispatch(
+    engine,
+    slots: int,
+    plan: _Plan,
+    state: dict,
+    pending_solve: set,
+    pending_mirror: set,
+    base_task: dict,
+    store,
+    bar: Progress,
+) -> _Run:
     """Run every pending cell once its source (tree parent, or mirror source) has finished."""
     run = _Run()
     gx, gy, name, mirror_of = plan.gx, plan.gy, plan.name, plan.mirror_of
@@ -150,28 +165,47 @@ def _dispatch(engine, slots: int, plan: _Plan, state: dict, pending_solve: set, 
             if state[mirror_of[c]] == "failed":
                 pending_mirror.discard(c)
                 state[c] = "failed"
-                s = {"name": name[c], "vx": gx[c[0]], "vy": gy[c[1]], "status": "failed",
-                     "reason": f"mirror source {name[mirror_of[c]]} failed", "start": "mirror",
-                     "iterations": 0, "solve_time": 0.0}
+                s = {
+                    "name": name[c],
+                    "vx": gx[c[0]],
+                    "vy": gy[c[1]],
+                    "status": "failed",
+                    "reason": f"mirror source {name[mirror_of[c]]} failed",
+                    "start": "mirror",
+                    "iterations": 0,
+                    "solve_time": 0.0,
+                }
                 write_json_atomic(store / f"{name[c]}.failed.json", s)
                 run.failed.append(name[c])
                 run.summaries.append(s)
                 bar.update(s)
         ready_m = [c for c in ready_m if c in pending_mirror]
-        ready_s = sorted((c for c in pending_solve
-                          if plan.parent[c] is None or state.get(plan.parent[c]) is not None),
-                         key=lambda c: (plan.dist[c], abs(gx[c[0]]) + abs(gy[c[1]]), c))
+        ready_s = sorted(
+            (c for c in pending_solve if plan.parent[c] is None or state.get(plan.parent[c]) is not None),
+            key=lambda c: (plan.dist[c], abs(gx[c[0]]) + abs(gy[c[1]]), c),
+        )
         for c in ready_m + ready_s:
             if len(in_flight) >= slots:
                 break
             if c in pending_mirror:
-                task = {**base_task, "kind": "mirror", "name": name[c], "vx": gx[c[0]],
-                        "vy": gy[c[1]], "source": name[mirror_of[c]]}
+                task = {
+                    **base_task,
+                    "kind": "mirror",
+                    "name": name[c],
+                    "vx": gx[c[0]],
+                    "vy": gy[c[1]],
+                    "source": name[mirror_of[c]],
+                }
                 pending_mirror.discard(c)
             else:
-                task = {**base_task, "kind": "solve", "name": name[c], "vx": float(gx[c[0]]),
-                        "vy": float(gy[c[1]]), "sources": sources(c, plan.parent, state, plan.variant, name,
-                                                                    len(gx), len(gy), plan.to_solve)}
+                task = {
+                    **base_task,
+                    "kind": "solve",
+                    "name": name[c],
+                    "vx": float(gx[c[0]]),
+                    "vy": float(gy[c[1]]),
+                    "sources": sources(c, plan.parent, state, plan.variant, name, len(gx), len(gy), plan.to_solve),
+                }
                 pending_solve.discard(c)
             in_flight[engine.submit(task)] = c
         if not in_flight:
@@ -210,21 +244,35 @@ def build_library(cfg: BuildConfig, log=print) -> BuildResult:
         pending_solve = {c for c in plan.to_solve if c not in state}
         pending_mirror = {c for c in plan.mirror_of if c not in state}
         total = len(pending_solve) + len(pending_mirror)
-        log(f"library    {nx} x {ny} = {nx * ny} commands ({len(plan.to_solve)} solved, "
+        log(
+            f"library    {nx} x {ny} = {nx * ny} commands ({len(plan.to_solve)} solved, "
             f"{len(plan.mirror_of)} mirrored); store {store}: {skipped} cells done"
             f"{f', {n_tmp} stray temp files removed' if n_tmp else ''}"
             f"; to do: {len(pending_solve)} solves, {len(pending_mirror)} mirrors; engine {engine_name}, "
-            f"jobs {jobs}")
+            f"jobs {jobs}"
+        )
         if opts.derivatives == "compiled" and pending_solve:
             _compile_kernels(probe, plan, pending_solve, log)
-        base_task = {"robot": None if cfg.robot is None else str(cfg.robot),
-                     "options": {k: v for k, v in cfg.options.items() if v is not None},
-                     "store": str(store), "step_time": cfg.step_time}
+        base_task = {
+            "robot": None if cfg.robot is None else str(cfg.robot),
+            "options": {k: v for k, v in cfg.options.items() if v is not None},
+            "store": str(store),
+            "step_time": cfg.step_time,
+        }
         bar = Progress(total, cfg.progress)
         engine = make_engine(engine_name, jobs, cfg.scheduler) if total else None
         try:
-            run = _dispatch(engine, getattr(engine, "slots", jobs), plan, state, pending_solve, pending_mirror,
-                            base_task, store, bar)
+            run = _dispatch(
+                engine,
+                getattr(engine, "slots", jobs),
+                plan,
+                state,
+                pending_solve,
+                pending_mirror,
+                base_task,
+                store,
+                bar,
+            )
         except BaseException:
             if engine is not None:
                 engine.close(cancel=True)
@@ -234,12 +282,32 @@ def build_library(cfg: BuildConfig, log=print) -> BuildResult:
             bar.close()
             if engine is not None:
                 engine.close()
-        status = {c: ("mirror" if c in plan.mirror_of else "ok") if state[c] == "ok" else "failed"
-                  for c in plan.cells if state.get(c) in ("ok", "failed")}
-        assemble_library(cfg.output, store, gx, gy, spec,
-                         extra_attrs={"build_options": json.dumps(opts_dict, sort_keys=True, default=str),
-                                      "build_engine": engine_name, "build_jobs": jobs},
-                         solver_points=cfg.solver_points)
-    return BuildResult(output=str(cfg.output), store=str(store), status=status, solved=run.solved,
-                       mirrored=run.mirrored, failed=run.failed, skipped=skipped,
-                       wall=time.perf_counter() - t_start, summaries=run.summaries)
+        status = {
+            c: ("mirror" if c in plan.mirror_of else "ok") if state[c] == "ok" else "failed"
+            for c in plan.cells
+            if state.get(c) in ("ok", "failed")
+        }
+        assemble_library(
+            cfg.output,
+            store,
+            gx,
+            gy,
+            spec,
+            extra_attrs={
+                "build_options": json.dumps(opts_dict, sort_keys=True, default=str),
+                "build_engine": engine_name,
+                "build_jobs": jobs,
+            },
+            solver_points=cfg.solver_points,
+        )
+    return BuildResult(
+        output=str(cfg.output),
+        store=str(store),
+        status=status,
+        solved=run.solved,
+        mirrored=run.mirrored,
+        failed=run.failed,
+        skipped=skipped,
+        wall=time.perf_counter() - t_start,
+        summaries=run.summaries,
+    )

@@ -20,8 +20,19 @@ from gaitopt.gaits.content import check_content
 from gaitopt.gaits.schema import CELL
 from gaitopt.locks import LOCK_NAME, LockError, output_lock
 
-__all__ = ["MANIFEST", "LOCK", "BUILD_VERSION", "BuildError", "store_dir", "locked", "manifest",
-           "prepare_store", "clean_temps", "valid_cell_file", "write_json_atomic"]
+__all__ = [
+    "MANIFEST",
+    "LOCK",
+    "BUILD_VERSION",
+    "BuildError",
+    "store_dir",
+    "locked",
+    "manifest",
+    "prepare_store",
+    "clean_temps",
+    "valid_cell_file",
+    "write_json_atomic",
+]
 
 MANIFEST = "manifest.json"
 LOCK = LOCK_NAME  #: the lock file in the store, ``.lock`` (gaitopt.locks)
@@ -55,13 +66,18 @@ def locked(store: Path):
 
 
 def manifest(spec, opts_dict: Mapping, step_time: float, num_samples: int) -> dict:
-    return {"format": "gaitopt-library-cells", "version": BUILD_VERSION, "robot_name": spec.name,
-            "robot_hash": spec.model_hash, "options": {k: opts_dict[k] for k in sorted(opts_dict)},
-            "step_time": step_time, "num_samples": num_samples}
+    return {
+        "format": "gaitopt-library-cells",
+        "version": BUILD_VERSION,
+        "robot_name": spec.name,
+        "robot_hash": spec.model_hash,
+        "options": {k: opts_dict[k] for k in sorted(opts_dict)},
+        "step_time": step_time,
+        "num_samples": num_samples,
+    }
 
 
-def prepare_store(output: str | os.PathLike, spec, opts_dict: Mapping, step_time: float,
-                  num_samples: int) -> Path:
+def prepare_store(output: str | os.PathLike, spec, opts_dict: Mapping, step_time: float, num_samples: int) -> Path:
     """The cell store of ``output``, created or checked against its manifest (BuildError)."""
     store = store_dir(output)
     out_dir = store.parent
@@ -81,13 +97,19 @@ def prepare_store(output: str | os.PathLike, spec, opts_dict: Mapping, step_time
         except (OSError, ValueError):
             raise BuildError(f"{mpath} is unreadable; remove the cell store {store} to start afresh") from None
         if have != want:
-            diff = sorted(k for k in set(have.get("options", {})) | set(want["options"])
-                          if have.get("options", {}).get(k) != want["options"].get(k))
-            what = ("for another robot model" if have.get("robot_hash") != want["robot_hash"]
-                    else f"with other solver options ({', '.join(diff)} differ)" if diff
-                    else "with other build settings")
-            raise BuildError(f"the cell store {store} was made {what}; "
-                             "use another --output or remove the store")
+            diff = sorted(
+                k
+                for k in set(have.get("options", {})) | set(want["options"])
+                if have.get("options", {}).get(k) != want["options"].get(k)
+            )
+            what = (
+                "for another robot model"
+                if have.get("robot_hash") != want["robot_hash"]
+                else f"with other solver options ({', '.join(diff)} differ)"
+                if diff
+                else "with other build settings"
+            )
+            raise BuildError(f"the cell store {store} was made {what}; use another --output or remove the store")
     else:
         write_json_atomic(mpath, want)
     return store
@@ -110,5 +132,5 @@ def valid_cell_file(path: Path) -> bool:
         with h5py.File(path, "r") as f:
             ok = bool(f[CELL].attrs.get("valid", False)) and "reference/q" in f
         return ok and (check_content(path) or True)
-    except Exception:  # noqa: BLE001 - unreadable, or IntegrityError: edited / corrupted
+    except Exception:  # unreadable, or IntegrityError: edited / corrupted
         return False

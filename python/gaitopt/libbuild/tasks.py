@@ -23,13 +23,13 @@ from gaitopt.gaits.mirror import mirror_gait
 from gaitopt.gaits.naturalness import gait_naturalness, naturalness_attrs, robot_targets
 from gaitopt.gaits.reader import read_gait
 from gaitopt.gaits.writer import write_gait
-from gaitopt.libbuild.plan import as_variant, liftable as is_liftable
+from gaitopt.libbuild.plan import as_variant
+from gaitopt.libbuild.plan import liftable as is_liftable
 from gaitopt.libbuild.store import write_json_atomic
 from gaitopt.robot.spec import load_robot
 from gaitopt.verify import verify_gait
 
-__all__ = ["solve_cell_task", "mirror_cell_task", "run_task", "worker_init", "REFINE_FACTOR",
-           "REFINE_MAX_NODES"]
+__all__ = ["solve_cell_task", "mirror_cell_task", "run_task", "worker_init", "REFINE_FACTOR", "REFINE_MAX_NODES"]
 
 _THREAD_ENV = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 
@@ -78,16 +78,17 @@ def _refined_problem(robot: str | None, option_values: Mapping[str, Any], nodes:
 def _metrics_attrs(gait: Mapping, spec, mu: float) -> dict:
     try:
         m = gait_metrics(gait, spec, mu)
-    except Exception:  # noqa: BLE001 - metrics are informative only
+    except Exception:  # a vanished / bad neighbour: fall back
         return {}
     out = {k: float(m[k]) for k in ("step_length", "step_width", "C_et", "C_mt", "peak_friction_use")}
     for g, v in m["peak_torque_ratio"].items():
         out[f"peak_torque_{g}"] = float(v)
     out["peak_torque_ratio"] = float(max(m["peak_torque_ratio"].values()))
     try:
-        out.update(naturalness_attrs(gait_naturalness(gait, spec=spec), gait.get("vx"), gait.get("vy"),
-                                     robot_targets(spec)))
-    except Exception:  # noqa: BLE001 - informative only (e.g. a robot without the named joints)
+        out.update(
+            naturalness_attrs(gait_naturalness(gait, spec=spec), gait.get("vx"), gait.get("vy"), robot_targets(spec))
+        )
+    except Exception:  # a vanished / bad neighbour: fall back
         pass
     return out
 
@@ -106,17 +107,16 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
     store = Path(task["store"])
     target_variant = problem.variant_for(vx, vy)
     starts: list[tuple[str, Any, Any, bool]] = []  # (label, warm, guess, direct)
-    for stem, kind in task.get("sources", [])[:1]:
+    for stem, _kind in task.get("sources", [])[:1]:
         try:
             prev = read_gait(store / f"{stem}.h5")
-        except Exception:  # noqa: BLE001 - a vanished / bad neighbour: fall back
+        except Exception:  # a vanished / bad neighbour: fall back
             continue
         warm, guess = S.warm_from_gait(core, prev)
         prev_nodes = (prev.get("options") or {}).get("nodes", opts.nodes)
         # a one-step neighbour of the same phase starts a two-domain cell through its lift
         liftable = warm is not None and is_liftable(warm.variant, target_variant)
-        if warm is not None and not liftable and (warm.variant != target_variant
-                                                  or int(prev_nodes) != opts.nodes):
+        if warm is not None and not liftable and (warm.variant != target_variant or int(prev_nodes) != opts.nodes):
             warm = None  # another NLP (variant or a refined neighbour): its trajectories guess
         if liftable and int(prev_nodes) != opts.nodes:
             warm = None
@@ -132,8 +132,9 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
         """One solve + verification: (result, verified gait or None, failed check names)."""
         nonlocal reason
         r = prob.solve(vx, vy, guess=guess, warm=warm, standing_q=spec.standing_q, direct=direct)
-        attempts.append({"start": label, "status": r.status, "iterations": int(r.iterations),
-                         "solve_time": float(r.solve_time)})
+        attempts.append(
+            {"start": label, "status": r.status, "iterations": int(r.iterations), "solve_time": float(r.solve_time)}
+        )
         if not r.success:
             reason = f"{r.status}; worst constraint {r.worst_constraint} violated by {r.max_violation:.3g}"
             return r, None, None
@@ -160,22 +161,40 @@ def solve_cell_task(task: Mapping[str, Any]) -> dict:
             res, gait, _ = attempt(label, rproblem, ropts, rguess, None, direct=True)
             if gait is not None:
                 break
-    summary = {"name": task["name"], "vx": vx, "vy": vy, "variant": str(target_variant),
-               "attempts": attempts, "wall": time.perf_counter() - t_start, "pid": os.getpid()}
+    summary = {
+        "name": task["name"],
+        "vx": vx,
+        "vy": vy,
+        "variant": str(target_variant),
+        "attempts": attempts,
+        "wall": time.perf_counter() - t_start,
+        "pid": os.getpid(),
+    }
     if gait is None:
-        summary.update(status="failed", reason=reason, start=starts[0][0],
-                       iterations=sum(a["iterations"] for a in attempts),
-                       solve_time=sum(a["solve_time"] for a in attempts))
+        summary.update(
+            status="failed",
+            reason=reason,
+            start=starts[0][0],
+            iterations=sum(a["iterations"] for a in attempts),
+            solve_time=sum(a["solve_time"] for a in attempts),
+        )
         write_json_atomic(store / f"{task['name']}.failed.json", summary)
         return summary
     extra = _metrics_attrs(gait, spec, opts.mu)
-    extra.update({"start": label, "attempts": len(attempts), "source": "solved",
-                  "total_solve_time": float(sum(a["solve_time"] for a in attempts))})
+    extra.update(
+        {
+            "start": label,
+            "attempts": len(attempts),
+            "source": "solved",
+            "total_solve_time": float(sum(a["solve_time"] for a in attempts)),
+        }
+    )
     gait["extra"] = extra
     options = gait.pop("options")
     write_gait(store / f"{task['name']}.h5", gait, spec, options, created_by="gaitopt library")
-    summary.update(status="ok", reason="", start=label, iterations=int(res.iterations),
-                   solve_time=float(res.solve_time))
+    summary.update(
+        status="ok", reason="", start=label, iterations=int(res.iterations), solve_time=float(res.solve_time)
+    )
     return summary
 
 
@@ -188,17 +207,34 @@ def mirror_cell_task(task: Mapping[str, Any]) -> dict:
     src = read_gait(store / f"{task['source']}.h5")
     gait = mirror_gait(src, spec)
     report = verify_gait(gait, spec)
-    summary = {"name": task["name"], "vx": gait["vx"], "vy": gait["vy"], "variant": str(src.get("variant", "")),
-               "start": "mirror:" + task["source"], "iterations": 0, "solve_time": 0.0,
-               "pid": os.getpid()}
+    summary = {
+        "name": task["name"],
+        "vx": gait["vx"],
+        "vy": gait["vy"],
+        "variant": str(src.get("variant", "")),
+        "start": "mirror:" + task["source"],
+        "iterations": 0,
+        "solve_time": 0.0,
+        "pid": os.getpid(),
+    }
     if report.failed():
-        summary.update(status="failed", reason="mirror of " + task["source"] + " fails verify: "
-                       + ", ".join(report.failed()), wall=time.perf_counter() - t_start)
+        summary.update(
+            status="failed",
+            reason="mirror of " + task["source"] + " fails verify: " + ", ".join(report.failed()),
+            wall=time.perf_counter() - t_start,
+        )
         write_json_atomic(store / f"{task['name']}.failed.json", summary)
         return summary
     extra = _metrics_attrs(gait, spec, float(gait["options"].get("mu", spec.friction)))
-    extra.update({"start": "mirror:" + task["source"], "source": "mirror", "mirror_of": task["source"],
-                  "attempts": 0, "total_solve_time": 0.0})
+    extra.update(
+        {
+            "start": "mirror:" + task["source"],
+            "source": "mirror",
+            "mirror_of": task["source"],
+            "attempts": 0,
+            "total_solve_time": 0.0,
+        }
+    )
     gait["extra"] = extra
     options = gait.pop("options")
     write_gait(store / f"{task['name']}.h5", gait, spec, options, created_by="gaitopt library (mirror)")
@@ -210,10 +246,18 @@ def run_task(task: Mapping[str, Any]) -> dict:
     """Dispatch entry point of every engine; never raises (an exception becomes a failed cell)."""
     try:
         return (mirror_cell_task if task["kind"] == "mirror" else solve_cell_task)(task)
-    except Exception as exc:  # noqa: BLE001
-        summary = {"name": task["name"], "vx": task.get("vx"), "vy": task.get("vy"), "status": "failed",
-                   "reason": f"{type(exc).__name__}: {' '.join(str(exc).split())}"[:500],
-                   "iterations": 0, "solve_time": 0.0, "start": task["kind"], "pid": os.getpid()}
+    except Exception as exc:
+        summary = {
+            "name": task["name"],
+            "vx": task.get("vx"),
+            "vy": task.get("vy"),
+            "status": "failed",
+            "reason": f"{type(exc).__name__}: {' '.join(str(exc).split())}"[:500],
+            "iterations": 0,
+            "solve_time": 0.0,
+            "start": task["kind"],
+            "pid": os.getpid(),
+        }
         with contextlib.suppress(Exception):
             write_json_atomic(Path(task["store"]) / f"{task['name']}.failed.json", summary)
         return summary

@@ -22,19 +22,34 @@ The names below are re-exported for ``from gaitopt.robot import load_robot``; th
 
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.params import (
-                                  AXES,
-                                  PARAMS_FILE,
-                                  BodyDesc,
-                                  FrameDesc,
-                                  JointDesc,
-                                  ModelDesc,
-                                  expand_params,
-                                  forward_kinematics,
-                                  read_params,
-                                  standing_base_height,
+    AXES,
+    PARAMS_FILE,
+    BodyDesc,
+    FrameDesc,
+    JointDesc,
+    ModelDesc,
+    expand_params,
+    forward_kinematics,
+    read_params,
+    standing_base_height,
 )
 from gaitopt.robot.spec import DEFAULT_ROBOT, ENV_ROBOTS, RobotSpec, default_robot_dir, load_robot
 
-__all__ = ["RobotError", "RobotSpec", "ModelDesc", "BodyDesc", "FrameDesc", "JointDesc", "AXES",
-           "PARAMS_FILE", "DEFAULT_ROBOT", "ENV_ROBOTS", "default_robot_dir", "read_params",
-           "expand_params", "forward_kinematics", "standing_base_height", "load_robot"]
+__all__ = [
+    "RobotError",
+    "RobotSpec",
+    "ModelDesc",
+    "BodyDesc",
+    "FrameDesc",
+    "JointDesc",
+    "AXES",
+    "PARAMS_FILE",
+    "DEFAULT_ROBOT",
+    "ENV_ROBOTS",
+    "default_robot_dir",
+    "read_params",
+    "expand_params",
+    "forward_kinematics",
+    "standing_base_height",
+    "load_robot",
+]

@@ -42,17 +42,44 @@ import yaml
 
 from gaitopt.robot.errors import RobotError
 
-__all__ = ["DESCRIPTION_FILE", "CONTACT_DEFAULTS", "RobotDescription", "read_description",
-           "resolve_source", "package_share_dir"]
+__all__ = [
+    "DESCRIPTION_FILE",
+    "CONTACT_DEFAULTS",
+    "RobotDescription",
+    "read_description",
+    "resolve_source",
+    "package_share_dir",
+]
 
 DESCRIPTION_FILE = "robot.yaml"
 #: Contact parameters when robot.yaml gives none (humanoid23's, docs/robot.md).
-CONTACT_DEFAULTS = {"friction": [1.0, 0.005, 0.0001], "condim": 3, "solref": [0.005, 1.0],
-                    "solimp": [0.9, 0.95, 0.001, 0.5, 2.0]}
+CONTACT_DEFAULTS = {
+    "friction": [1.0, 0.005, 0.0001],
+    "condim": 3,
+    "solref": [0.005, 1.0],
+    "solimp": [0.9, 0.95, 0.001, 0.5, 2.0],
+}
 #: Model packages that gaitopt offers as an optional extra (pyproject.toml).
 OPTIONAL_EXTRAS = ("example-robot-data",)
-_KEYS = {"name", "urdf", "base", "sides", "rename", "lock", "sole", "frames", "standing", "gains",
-         "armature", "damping", "contact", "timestep", "options", "gait_scale", "symmetrize"}
+_KEYS = {
+    "name",
+    "urdf",
+    "base",
+    "sides",
+    "rename",
+    "lock",
+    "sole",
+    "frames",
+    "standing",
+    "gains",
+    "armature",
+    "damping",
+    "contact",
+    "timestep",
+    "options",
+    "gait_scale",
+    "symmetrize",
+}
 
 
 @dataclass(frozen=True)
@@ -61,14 +88,14 @@ class RobotDescription:
 
     name: str
     robot_dir: Path
-    path: Path                      # robot.yaml
-    source: Path                    # the URDF it points at (resolved)
-    package_dirs: dict[str, Path]   # package name -> share dir, for package:// mesh URIs
+    path: Path  # robot.yaml
+    source: Path  # the URDF it points at (resolved)
+    package_dirs: dict[str, Path]  # package name -> share dir, for package:// mesh URIs
     base: str | None
     sides: tuple[str, str]
     rename: tuple[tuple[str, str], ...]
     lock: tuple[tuple[str, float], ...]
-    sole_link: str                  # "{side}" template
+    sole_link: str  # "{side}" template
     sole_center: tuple[float, float, float]  # left side, in the foot link frame
     sole_size: tuple[float, float, float]
     frames: tuple[tuple[str, str, tuple[float, float, float]], ...]  # (name, parent, xyz), templated
@@ -102,7 +129,7 @@ class RobotDescription:
         """A canonical joint name without its side prefix (``left_hip_pitch`` -> ``hip_pitch``)."""
         for s in self.sides:
             if name.startswith(s + "_"):
-                return name[len(s) + 1:]
+                return name[len(s) + 1 :]
         return name
 
     def lookup(self, table: Sequence[tuple[str, Any]], name: str, what: str, default: Any = None) -> Any:
@@ -136,8 +163,7 @@ def package_share_dir(package: str, robot: str | None = None) -> Path:
     raise RobotError(f"package '{package}' has no data directory share/{package}")
 
 
-def resolve_source(spec: Any, robot_dir: Path, where: str,
-                   robot: str | None = None) -> tuple[Path, dict[str, Path]]:
+def resolve_source(spec: Any, robot_dir: Path, where: str, robot: str | None = None) -> tuple[Path, dict[str, Path]]:
     """(URDF path, package dirs) of robot.yaml's ``urdf`` entry (``robot``: its name, for
     the message when the package is missing)."""
     if isinstance(spec, str):
@@ -267,13 +293,28 @@ def read_description(robot_dir: str | os.PathLike) -> RobotDescription:
     elif not isinstance(sym, bool):
         raise RobotError(usage)
     return RobotDescription(
-        name=name, robot_dir=d.resolve(), path=f.resolve(), source=source, package_dirs=dirs,
-        base=str(raw["base"]) if raw.get("base") else None, sides=(sides[0], sides[1]),
-        rename=tuple(rename), lock=lock, sole_link=str(sole["link"]),
-        sole_center=_vec(sole["center"], 3, f"{f}: sole.center"), sole_size=size,
-        frames=tuple(frames), standing=_table(raw["standing"], f"{f}: standing", _num), gains=gains,
+        name=name,
+        robot_dir=d.resolve(),
+        path=f.resolve(),
+        source=source,
+        package_dirs=dirs,
+        base=str(raw["base"]) if raw.get("base") else None,
+        sides=(sides[0], sides[1]),
+        rename=tuple(rename),
+        lock=lock,
+        sole_link=str(sole["link"]),
+        sole_center=_vec(sole["center"], 3, f"{f}: sole.center"),
+        sole_size=size,
+        frames=tuple(frames),
+        standing=_table(raw["standing"], f"{f}: standing", _num),
+        gains=gains,
         armature=_table(raw.get("armature"), f"{f}: armature", _num),
         damping=_table(raw.get("damping"), f"{f}: damping", _num),
-        contact=contact, timestep=_num(raw.get("timestep", 0.001), f"{f}: timestep"),
-        options=dict(options), gait_scale=None if scale is None else _num(scale, f"{f}: gait_scale"),
-        symmetrize=sym, symmetrize_tolerance=sym_tol, symmetrize_inertia=sym_inertia)
+        contact=contact,
+        timestep=_num(raw.get("timestep", 0.001), f"{f}: timestep"),
+        options=dict(options),
+        gait_scale=None if scale is None else _num(scale, f"{f}: gait_scale"),
+        symmetrize=sym,
+        symmetrize_tolerance=sym_tol,
+        symmetrize_inertia=sym_inertia,
+    )

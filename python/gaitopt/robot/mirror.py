@@ -25,8 +25,19 @@ import numpy as np
 
 from gaitopt.robot.errors import RobotError
 
-__all__ = ["SIDES", "FLIP_AXES", "BASE_SIGN", "WRENCH_SIGN", "flips", "partner", "JointMirror",
-           "joint_mirror", "mirror_states", "mirror_state", "mirror_wrench"]
+__all__ = [
+    "SIDES",
+    "FLIP_AXES",
+    "BASE_SIGN",
+    "WRENCH_SIGN",
+    "flips",
+    "partner",
+    "JointMirror",
+    "joint_mirror",
+    "mirror_states",
+    "mirror_state",
+    "mirror_wrench",
+]
 
 #: Default side names (params.yaml ``sides``: left first).
 SIDES = ("left", "right")
@@ -47,9 +58,9 @@ def partner(name: str, sides: Sequence[str] = SIDES) -> str:
     """Name of the mirror partner of joint (or body, frame) ``name``."""
     a, b = sides
     if name.startswith(a + "_"):
-        return b + name[len(a):]
+        return b + name[len(a) :]
     if name.startswith(b + "_"):
-        return a + name[len(b):]
+        return a + name[len(b) :]
     return name
 
 

@@ -20,11 +20,25 @@ from gaitopt.robot.errors import RobotError
 __all__ = ["build_mjcf"]
 
 
-def build_mjcf(urdf_path: str, *, header: str, base: str, base_height: float,
-               joints: Sequence[str], armature: Sequence[float], damping: Sequence[float],
-               kp: Sequence[float], kd: Sequence[float], effort: Sequence[float],
-               frames: Mapping[str, str], sole_links: Sequence[str], contact: Mapping,
-               timestep: float, standing_q: Sequence[float], standing_height: float) -> str:
+def build_mjcf(
+    urdf_path: str,
+    *,
+    header: str,
+    base: str,
+    base_height: float,
+    joints: Sequence[str],
+    armature: Sequence[float],
+    damping: Sequence[float],
+    kp: Sequence[float],
+    kd: Sequence[float],
+    effort: Sequence[float],
+    frames: Mapping[str, str],
+    sole_links: Sequence[str],
+    contact: Mapping,
+    timestep: float,
+    standing_q: Sequence[float],
+    standing_height: float,
+) -> str:
     """MJCF text of the reduced URDF ``urdf_path`` with actuators, free base, sites, floor.
 
     Args:
@@ -36,7 +50,7 @@ def build_mjcf(urdf_path: str, *, header: str, base: str, base_height: float,
 
     try:
         s = mujoco.MjSpec.from_file(str(urdf_path))
-    except Exception as e:  # noqa: BLE001 - MuJoCo raises plain ValueError / mujoco.FatalError
+    except Exception as e:  # MuJoCo raises plain ValueError / mujoco.FatalError
         raise RobotError(f"MuJoCo cannot read {urdf_path}: {e}") from None
     s.modelname = s.modelname or "robot"
     s.comment = f" {header} "
@@ -68,10 +82,18 @@ def build_mjcf(urdf_path: str, *, header: str, base: str, base_height: float,
         g.solimp = [float(v) for v in contact["solimp"]]
         g.rgba = [0.2, 0.2, 0.25, 1.0] if g.parent.name in soles else [0.7, 0.7, 0.75, 1.0]
     s.worldbody.add_light(name="sun", pos=[0, 0, 4], dir=[0, 0, -1], type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL)
-    s.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[0, 0, 0.05],
-                         contype=0, conaffinity=1, condim=int(contact["condim"]), friction=fr,
-                         solref=[float(v) for v in contact["solref"]],
-                         solimp=[float(v) for v in contact["solimp"]], rgba=[0.8, 0.8, 0.8, 1])
+    s.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[0, 0, 0.05],
+        contype=0,
+        conaffinity=1,
+        condim=int(contact["condim"]),
+        friction=fr,
+        solref=[float(v) for v in contact["solref"]],
+        solimp=[float(v) for v in contact["solimp"]],
+        rgba=[0.8, 0.8, 0.8, 1],
+    )
     for site, link in frames.items():
         b = s.body(link)
         if b is None:
@@ -88,7 +110,7 @@ def build_mjcf(urdf_path: str, *, header: str, base: str, base_height: float,
     try:
         model = s.compile()
         xml = s.to_xml()
-    except Exception as e:  # noqa: BLE001
+    except Exception as e:  # MuJoCo raises plain ValueError / mujoco.FatalError
         raise RobotError(f"MuJoCo cannot compile the model of {urdf_path}: {e}") from None
     return full_precision(xml, model, mujoco)
 
@@ -151,8 +173,10 @@ def full_precision(xml: str, model, mujoco) -> str:
         j.set("range", _f(model.jnt_range[jid]))
         j.set("armature", _f(model.dof_armature[d]))
         j.set("damping", _f(model.dof_damping[d]))
-    for tag, obj, pos, quat in (("site", model.site, model.site_pos, model.site_quat),
-                                ("geom", model.geom, model.geom_pos, model.geom_quat)):
+    for tag, obj, pos, quat in (
+        ("site", model.site, model.site_pos, model.site_quat),
+        ("geom", model.geom, model.geom_pos, model.geom_quat),
+    ):
         for el in list(world.iter(tag)):
             if not el.get("name") or el.get("type") == "mesh" or el.get("mesh") or parent[el] is world:
                 continue
@@ -181,9 +205,26 @@ def full_precision(xml: str, model, mujoco) -> str:
 
 
 def _check_same(a, b) -> None:
-    fields = ("body_pos", "body_quat", "body_ipos", "body_iquat", "body_mass", "body_inertia", "jnt_pos",
-              "jnt_axis", "jnt_range", "dof_armature", "dof_damping", "site_pos", "site_quat",
-              "actuator_gainprm", "actuator_biasprm", "actuator_forcerange", "key_qpos", "key_ctrl")
+    fields = (
+        "body_pos",
+        "body_quat",
+        "body_ipos",
+        "body_iquat",
+        "body_mass",
+        "body_inertia",
+        "jnt_pos",
+        "jnt_axis",
+        "jnt_range",
+        "dof_armature",
+        "dof_damping",
+        "site_pos",
+        "site_quat",
+        "actuator_gainprm",
+        "actuator_biasprm",
+        "actuator_forcerange",
+        "key_qpos",
+        "key_ctrl",
+    )
     for f in fields:
         x, y = getattr(a, f), getattr(b, f)
         if x.shape != y.shape or not np.allclose(x, y, rtol=0, atol=1e-12):

@@ -21,8 +21,18 @@ from gaitopt.robot.errors import RobotError
 from gaitopt.robot.mirror import flips
 from gaitopt.robot.rotations import axis_rotation
 
-__all__ = ["PARAMS_FILE", "AXES", "JointDesc", "BodyDesc", "FrameDesc", "ModelDesc", "read_params",
-           "expand_params", "forward_kinematics", "standing_base_height"]
+__all__ = [
+    "PARAMS_FILE",
+    "AXES",
+    "JointDesc",
+    "BodyDesc",
+    "FrameDesc",
+    "ModelDesc",
+    "read_params",
+    "expand_params",
+    "forward_kinematics",
+    "standing_base_height",
+]
 
 PARAMS_FILE = "params.yaml"
 #: Unit vectors for the axis letters used in params.yaml.
@@ -177,24 +187,26 @@ def _mirror_point(p: Sequence[float], sign: float) -> tuple[float, float, float]
 def _mirror_geom(geom: Mapping[str, Any], sign: float, where: str) -> dict:
     if not isinstance(geom, Mapping) or len(geom) != 1:
         raise RobotError(f"{where}: a collision entry needs exactly one of capsule/sphere/box")
-    (kind, spec), = geom.items()
+    ((kind, spec),) = geom.items()
     if kind == "capsule":
         ft = list(_req(spec, "fromto", where))
         if len(ft) != 6:
             raise RobotError(f"{where}: capsule fromto needs 6 numbers")
         a = _mirror_point(_vec3(ft[:3], where), sign)
         b = _mirror_point(_vec3(ft[3:], where), sign)
-        return {"capsule": {"fromto": a + b,
-                            "radius": _num(_req(spec, "radius", where), where, positive=True)}}
+        return {"capsule": {"fromto": a + b, "radius": _num(_req(spec, "radius", where), where, positive=True)}}
     if kind == "sphere":
-        return {"sphere": {"pos": _mirror_point(_vec3(_req(spec, "pos", where), where), sign),
-                           "radius": _num(_req(spec, "radius", where), where, positive=True)}}
+        return {
+            "sphere": {
+                "pos": _mirror_point(_vec3(_req(spec, "pos", where), where), sign),
+                "radius": _num(_req(spec, "radius", where), where, positive=True),
+            }
+        }
     if kind == "box":
         half = _vec3(_req(spec, "half", where), where)
         if min(half) <= 0:
             raise RobotError(f"{where}: box half extents must be > 0")
-        return {"box": {"pos": _mirror_point(_vec3(_req(spec, "pos", where), where), sign),
-                        "half": half}}
+        return {"box": {"pos": _mirror_point(_vec3(_req(spec, "pos", where), where), sign), "half": half}}
     raise RobotError(f"{where}: unknown collision type '{kind}'")
 
 
@@ -218,8 +230,9 @@ def _joint_types(params: Mapping[str, Any]) -> Mapping[str, Any]:
     return jtypes
 
 
-def _bodies(params: Mapping[str, Any], base: str, sides: list, side_sign: dict, jtypes: Mapping
-            ) -> tuple[list[BodyDesc], list[JointDesc]]:
+def _bodies(
+    params: Mapping[str, Any], base: str, sides: list, side_sign: dict, jtypes: Mapping
+) -> tuple[list[BodyDesc], list[JointDesc]]:
     """Bodies (depth-first, children in listed order) and their actuated joints, templates
     expanded and the right side mirrored; checked against ``joint_order``."""
     raw_bodies = _req(params, "bodies", "params")
@@ -232,7 +245,7 @@ def _bodies(params: Mapping[str, Any], base: str, sides: list, side_sign: dict, 
         where = f"bodies[{i}]"
         bname_t = str(_req(rb, "name", where))
         templated = "{side}" in bname_t
-        for side in (sides if templated else [None]):
+        for side in sides if templated else [None]:
             sign = side_sign[side] if side else 1.0
             fmt = (lambda s, side=side: str(s).replace("{side}", side)) if side else str
             bname = fmt(bname_t)
@@ -243,13 +256,11 @@ def _bodies(params: Mapping[str, Any], base: str, sides: list, side_sign: dict, 
             if min(gyr) <= 0:
                 raise RobotError(f"{w}.gyration: radii must be > 0")
             inertia = tuple(mass * k * k for k in gyr)
-            coll = tuple(_mirror_geom(g, sign, f"{w}.collision")
-                         for g in (rb.get("collision") or []))
+            coll = tuple(_mirror_geom(g, sign, f"{w}.collision") for g in (rb.get("collision") or []))
             if "parent" not in rb:
                 if bname != base or bodies:
                     raise RobotError(f"{w}: only the first body (the base '{base}') may lack a parent")
-                bodies.append(BodyDesc(bname, None, None, None, (0.0, 0.0, 0.0),
-                                       mass, com, inertia, coll))
+                bodies.append(BodyDesc(bname, None, None, None, (0.0, 0.0, 0.0), mass, com, inertia, coll))
                 continue
             parent = fmt(rb["parent"])
             if parent not in {b.name for b in bodies}:
@@ -268,8 +279,18 @@ def _bodies(params: Mapping[str, Any], base: str, sides: list, side_sign: dict, 
                 if jname in joints_by_name:
                     raise RobotError(f"{w}.joint: duplicate joint name '{jname}'")
                 joints_by_name[jname] = JointDesc(
-                    jname, jtype, t["axis"], lo, hi, float(t["velocity"]), float(t["torque"]),
-                    float(t["armature"]), float(t["damping"]), float(t["kp"]), float(t["kd"]))
+                    jname,
+                    jtype,
+                    t["axis"],
+                    lo,
+                    hi,
+                    float(t["velocity"]),
+                    float(t["torque"]),
+                    float(t["armature"]),
+                    float(t["damping"]),
+                    float(t["kp"]),
+                    float(t["kd"]),
+                )
             bodies.append(BodyDesc(bname, parent, jname, jtype, origin, mass, com, inertia, coll))
 
     names = [b.name for b in bodies]
@@ -290,13 +311,14 @@ def _bodies(params: Mapping[str, Any], base: str, sides: list, side_sign: dict, 
 
     order = [str(j) for j in _req(params, "joint_order", "params")]
     if order != [j.name for j in dfs_joints]:
-        raise RobotError("params.joint_order does not match the depth-first joint order of the "
-                         f"body tree: {[j.name for j in dfs_joints]}")
+        raise RobotError(
+            "params.joint_order does not match the depth-first joint order of the "
+            f"body tree: {[j.name for j in dfs_joints]}"
+        )
     return dfs, dfs_joints
 
 
-def _soles(params: Mapping[str, Any], sides: list, side_sign: dict, names: list
-           ) -> tuple[tuple, list, list, list]:
+def _soles(params: Mapping[str, Any], sides: list, side_sign: dict, names: list) -> tuple[tuple, list, list, list]:
     """(size, body, frame, bottom centre per side) of the sole."""
     rs = _req(params, "sole", "params")
     size = _vec3(_req(rs, "size", "sole"), "sole.size")
@@ -314,15 +336,14 @@ def _soles(params: Mapping[str, Any], sides: list, side_sign: dict, names: list
     return size, sole_body, sole_frame, sole_bc
 
 
-def _frames(params: Mapping[str, Any], sides: list, side_sign: dict, names: list, soles: tuple
-            ) -> list[FrameDesc]:
+def _frames(params: Mapping[str, Any], sides: list, side_sign: dict, names: list, soles: tuple) -> list[FrameDesc]:
     """The named frames (templates expanded, mirrored) and one frame per sole."""
     _, sole_body, sole_frame, sole_bc = soles
     frames: list[FrameDesc] = []
     for i, rf in enumerate(params.get("frames") or []):
         where = f"frames[{i}]"
         ft = str(_req(rf, "name", where))
-        for side in (sides if "{side}" in ft else [None]):
+        for side in sides if "{side}" in ft else [None]:
             sign = side_sign[side] if side else 1.0
             fname = ft.replace("{side}", side) if side else ft
             parent = str(_req(rf, "parent", where))
@@ -336,8 +357,7 @@ def _frames(params: Mapping[str, Any], sides: list, side_sign: dict, names: list
     for sb, sf, bc in zip(sole_body, sole_frame, sole_bc):
         frames.append(FrameDesc(sf, sb, bc))
     fnames = [f.name for f in frames]
-    if len(set(fnames)) != len(fnames) or any(
-            f.name in names and not f.is_body_frame for f in frames):
+    if len(set(fnames)) != len(fnames) or any(f.name in names and not f.is_body_frame for f in frames):
         raise RobotError("params.frames: duplicate frame names or a name clashing with a body")
     return frames
 
@@ -399,11 +419,21 @@ def expand_params(params: Mapping[str, Any]) -> ModelDesc:
         raise RobotError(f"sum of body masses {mass!r} != target.mass {target_mass!r}")
 
     return ModelDesc(
-        name=name, base=base, bodies=tuple(dfs), joints=tuple(dfs_joints), frames=tuple(frames),
-        sole_body=tuple(sole_body), sole_frame=tuple(sole_frame),
-        sole_bottom_center=tuple(sole_bc), sole_size=size, standing_q=tuple(standing),
-        contact=dict(contact), simulation=dict(simulation),
-        target_height=target_height, target_mass=target_mass)
+        name=name,
+        base=base,
+        bodies=tuple(dfs),
+        joints=tuple(dfs_joints),
+        frames=tuple(frames),
+        sole_body=tuple(sole_body),
+        sole_frame=tuple(sole_frame),
+        sole_bottom_center=tuple(sole_bc),
+        sole_size=size,
+        standing_q=tuple(standing),
+        contact=dict(contact),
+        simulation=dict(simulation),
+        target_height=target_height,
+        target_mass=target_mass,
+    )
 
 
 # --------------------------------------------------------------------------

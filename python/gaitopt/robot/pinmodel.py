@@ -60,11 +60,14 @@ def build_model(spec: RobotSpec) -> tuple[pinocchio.Model, pinocchio.Data]:
         raise RobotError(f"cannot build the Pinocchio model from {spec.urdf_path}: {exc}") from None
     names = tuple(model.names[i] for i in range(2, model.njoints))
     if names != tuple(spec.joint_names):
-        raise RobotError(f"{spec.urdf_path}: joints {list(names)} differ from params.yaml "
-                         f"joint_order {list(spec.joint_names)}")
+        raise RobotError(
+            f"{spec.urdf_path}: joints {list(names)} differ from params.yaml joint_order {list(spec.joint_names)}"
+        )
     if model.nv != NB + spec.nu or model.nq != NB + spec.nu:
-        raise RobotError(f"{spec.urdf_path}: expected nq = nv = {NB + spec.nu}, got "
-                         f"nq = {model.nq}, nv = {model.nv} (non-revolute joints?)")
+        raise RobotError(
+            f"{spec.urdf_path}: expected nq = nv = {NB + spec.nu}, got "
+            f"nq = {model.nq}, nv = {model.nv} (non-revolute joints?)"
+        )
     arm = np.zeros(model.nv)
     arm[NB:] = spec.armature
     model.armature = arm

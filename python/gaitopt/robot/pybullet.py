@@ -48,8 +48,9 @@ def load_body(p: Any, spec: RobotSpec, client: int, *, fixed_base: bool = False)
         RobotError: the URDF lacks some of ``spec.joint_names`` as revolute joints.
     """
     p.setAdditionalSearchPath(str(spec.urdf_path.parent), physicsClientId=client)
-    body = p.loadURDF(str(spec.urdf_path), useFixedBase=fixed_base, flags=p.URDF_USE_INERTIA_FROM_FILE,
-                      physicsClientId=client)
+    body = p.loadURDF(
+        str(spec.urdf_path), useFixedBase=fixed_base, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client
+    )
     link_index: dict[str, int] = {spec.base_link: -1}
     revolute: dict[str, int] = {}
     for i in range(p.getNumJoints(body, physicsClientId=client)):
@@ -61,5 +62,9 @@ def load_body(p: Any, spec: RobotSpec, client: int, *, fixed_base: bool = False)
     if missing:
         raise RobotError(f"URDF {spec.urdf_path} lacks joints {missing}")
     dyn = p.getDynamicsInfo(body, -1, physicsClientId=client)
-    return PyBulletBody(body=body, joints=tuple(revolute[n] for n in spec.joint_names), link_index=link_index,
-                        base_inertial=(np.asarray(dyn[3], dtype=float), np.asarray(dyn[4], dtype=float)))
+    return PyBulletBody(
+        body=body,
+        joints=tuple(revolute[n] for n in spec.joint_names),
+        link_index=link_index,
+        base_inertial=(np.asarray(dyn[3], dtype=float), np.asarray(dyn[4], dtype=float)),
+    )

@@ -12,8 +12,8 @@ import sys
 from pathlib import Path
 from typing import Sequence
 
-from gaitopt.robot.describe import DESCRIPTION_FILE
 from gaitopt.cliargs import Parser
+from gaitopt.robot.describe import DESCRIPTION_FILE
 from gaitopt.robot.errors import RobotError
 from gaitopt.robot.importer import check, write_generated
 
@@ -23,8 +23,9 @@ PROG = "python -m gaitopt.robot.regenerate"
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    p = Parser(prog=PROG, description="generate (or --check) the URDF and MJCF of a "
-                                "robot.yaml folder in the robot cache")
+    p = Parser(
+        prog=PROG, description="generate (or --check) the URDF and MJCF of a robot.yaml folder in the robot cache"
+    )
     p.add_argument("robot_dir", help="robot folder with a robot.yaml")
     p.add_argument("--check", action="store_true", help="exit 1 if a generated file is missing or stale")
     a = p.parse_args(argv)

@@ -34,5 +34,8 @@ def robot_for_file(path: str | os.PathLike, robot: str | None) -> str | None:
         name = name.decode("utf-8", errors="replace")
     if not isinstance(name, str) or not name or name == DEFAULT_ROBOT or os.sep in name:
         return None
-    return name if (default_robot_dir(name) / "robot.yaml").is_file() or \
-        (default_robot_dir(name) / "params.yaml").is_file() else None
+    return (
+        name
+        if (default_robot_dir(name) / "robot.yaml").is_file() or (default_robot_dir(name) / "params.yaml").is_file()
+        else None
+    )

@@ -19,10 +19,22 @@ import numpy as np
 
 from gaitopt.arrays import as_float
 
-__all__ = ["axis_rotation", "euler_zyx_to_matrix", "matrix_to_euler_zyx", "euler_zyx_to_quat_wxyz",
-           "quat_wxyz_to_xyzw", "quat_xyzw_to_wxyz", "quat_to_matrix", "matrix_to_quat_wxyz",
-           "quat_mul", "quat_rotate", "quat_rotate_inverse", "projected_gravity", "yaw_of_quat",
-           "yaw_rotate_inverse"]
+__all__ = [
+    "axis_rotation",
+    "euler_zyx_to_matrix",
+    "matrix_to_euler_zyx",
+    "euler_zyx_to_quat_wxyz",
+    "quat_wxyz_to_xyzw",
+    "quat_xyzw_to_wxyz",
+    "quat_to_matrix",
+    "matrix_to_quat_wxyz",
+    "quat_mul",
+    "quat_rotate",
+    "quat_rotate_inverse",
+    "projected_gravity",
+    "yaw_of_quat",
+    "yaw_rotate_inverse",
+]
 
 
 def axis_rotation(axis: str, angle: float) -> np.ndarray:
@@ -69,12 +81,15 @@ def euler_zyx_to_quat_wxyz(euler: Any) -> np.ndarray:
     cy, sy = np.cos(e[..., 0]), np.sin(e[..., 0])
     cp, sp = np.cos(e[..., 1]), np.sin(e[..., 1])
     cr, sr = np.cos(e[..., 2]), np.sin(e[..., 2])
-    quat = np.stack([
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    ], axis=-1)
+    quat = np.stack(
+        [
+            cr * cp * cy + sr * sp * sy,
+            sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy,
+            cr * cp * sy - sr * sp * cy,
+        ],
+        axis=-1,
+    )
     return np.where(quat[..., :1] < 0, -quat, quat)
 
 
@@ -117,10 +132,15 @@ def quat_mul(a: Any, b: Any):
     xp, a, b = as_float(a, b)
     aw, ax, ay, az = a[..., 0], a[..., 1], a[..., 2], a[..., 3]
     bw, bx, by, bz = b[..., 0], b[..., 1], b[..., 2], b[..., 3]
-    return xp.stack([aw * bw - ax * bx - ay * by - az * bz,
-                     aw * bx + ax * bw + ay * bz - az * by,
-                     aw * by - ax * bz + ay * bw + az * bx,
-                     aw * bz + ax * by - ay * bx + az * bw], axis=-1)
+    return xp.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        axis=-1,
+    )
 
 
 def quat_rotate(quat_wxyz: Any, v: Any):

@@ -164,8 +164,9 @@ def load_robot(path: str | os.PathLike | None = None) -> RobotSpec:
     d = _resolve_dir(path)
     if (d / DESCRIPTION_FILE).is_file():  # a robot imported from its own URDF (robot.yaml)
         fields = import_robot(d)
-        ro = {k: _ro(v, np.int64 if k == "mirror_perm" else float)
-              for k, v in fields.items() if isinstance(v, np.ndarray)}
+        ro = {
+            k: _ro(v, np.int64 if k == "mirror_perm" else float) for k, v in fields.items() if isinstance(v, np.ndarray)
+        }
         return RobotSpec(**{**fields, **ro})
     params = read_params(d)
     desc = expand_params(params)

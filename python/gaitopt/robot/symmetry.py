@@ -134,8 +134,13 @@ def _in_body(link: str, child_joint: dict[str, ET.Element]) -> np.ndarray:
     return T
 
 
-def symmetrize(links: dict[str, ET.Element], joints: list[ET.Element], sides: tuple[str, str],
-               tol: float, inertia_tol: float = 0.05) -> tuple[float, float]:
+def symmetrize(
+    links: dict[str, ET.Element],
+    joints: list[ET.Element],
+    sides: tuple[str, str],
+    tol: float,
+    inertia_tol: float = 0.05,
+) -> tuple[float, float]:
     """Make the tree exactly mirror-symmetric (see the module docstring); changes larger than
     ``tol`` (m, rad) or, for an inertia entry, ``inertia_tol`` times the link's largest entry
     are refused."""
@@ -201,8 +206,10 @@ def symmetrize(links: dict[str, ET.Element], joints: list[ET.Element], sides: tu
             continue
         dang = float(np.abs(_rot(new_rpy) - _rot(rpy)).max())  # not the angles: roll pi == -pi
         if np.abs(new_xyz - xyz).max() > tol or dang > tol:
-            raise RobotError(f"symmetrize: joint '{name}' is {np.abs(new_xyz - xyz).max():.3g} m / "
-                             f"{dang:.3g} rad from the mirror of its partner")
+            raise RobotError(
+                f"symmetrize: joint '{name}' is {np.abs(new_xyz - xyz).max():.3g} m / "
+                f"{dang:.3g} rad from the mirror of its partner"
+            )
         dpos = max(dpos, float(np.abs(new_xyz - xyz).max()))
         _set_origin(j, new_xyz, new_rpy)
         if side_of(name, sides) == 1 and j.get("type") == "revolute":
@@ -238,12 +245,17 @@ def symmetrize(links: dict[str, ET.Element], joints: list[ET.Element], sides: tu
         else:
             new = (m, c, I)
         scale = max(np.abs(I).max(), 1e-12)
-        if abs(new[0] - m) > tol * max(m, 1.0) or np.abs(new[1] - c).max() > tol or \
-                np.abs(new[2] - I).max() > max(inertia_tol * scale, 1e-5):
-            raise RobotError(f"symmetrize: link '{name}' differs from the mirror of its partner: mass "
-                             f"{m:.6g} vs {new[0]:.6g} kg, CoM by {np.abs(new[1] - c).max():.3g} m, inertia "
-                             f"by {np.abs(new[2] - I).max() / scale:.1%} of its largest entry (allowed: "
-                             f"{tol} m, {inertia_tol:.0%})")
+        if (
+            abs(new[0] - m) > tol * max(m, 1.0)
+            or np.abs(new[1] - c).max() > tol
+            or np.abs(new[2] - I).max() > max(inertia_tol * scale, 1e-5)
+        ):
+            raise RobotError(
+                f"symmetrize: link '{name}' differs from the mirror of its partner: mass "
+                f"{m:.6g} vs {new[0]:.6g} kg, CoM by {np.abs(new[1] - c).max():.3g} m, inertia "
+                f"by {np.abs(new[2] - I).max() / scale:.1%} of its largest entry (allowed: "
+                f"{tol} m, {inertia_tol:.0%})"
+            )
         dpos = max(dpos, float(np.abs(new[1] - c).max()))
         dmom = max(dmom, float(np.abs(new[2] - I).max()))
         _set_inertial(link, *new)
@@ -252,10 +264,15 @@ def symmetrize(links: dict[str, ET.Element], joints: list[ET.Element], sides: tu
         mr, cr, Ir = _composite(subtree(right_root), links, child_joint)
         c, I = _M @ cl, _M @ Il @ _M
         scale = max(np.abs(Ir).max(), 1e-12)
-        if abs(ml - mr) > tol * max(mr, 1.0) or np.abs(c - cr).max() > tol or \
-                np.abs(I - Ir).max() > max(inertia_tol * scale, 1e-5):
-            raise RobotError(f"symmetrize: the links from '{right_root}' differ from the mirror of their "
-                             f"partners: mass {mr:.6g} vs {ml:.6g} kg, CoM by {np.abs(c - cr).max():.3g} m")
+        if (
+            abs(ml - mr) > tol * max(mr, 1.0)
+            or np.abs(c - cr).max() > tol
+            or np.abs(I - Ir).max() > max(inertia_tol * scale, 1e-5)
+        ):
+            raise RobotError(
+                f"symmetrize: the links from '{right_root}' differ from the mirror of their "
+                f"partners: mass {mr:.6g} vs {ml:.6g} kg, CoM by {np.abs(c - cr).max():.3g} m"
+            )
         for link in subtree(right_root)[1:]:
             if _inertial(links[link]) is not None:
                 _set_inertial(links[link], 0.0, np.zeros(3), np.zeros((3, 3)))
@@ -266,8 +283,9 @@ def symmetrize(links: dict[str, ET.Element], joints: list[ET.Element], sides: tu
     return dpos, dmom
 
 
-def _composite(names: list[str], links: dict[str, ET.Element],
-               child_joint: dict[str, ET.Element]) -> tuple[float, np.ndarray, np.ndarray]:
+def _composite(
+    names: list[str], links: dict[str, ET.Element], child_joint: dict[str, ET.Element]
+) -> tuple[float, np.ndarray, np.ndarray]:
     """(mass, CoM, inertia about the CoM) of links fixed to one moving body, in its frame."""
     parts = []
     for n in names:

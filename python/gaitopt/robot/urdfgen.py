@@ -75,11 +75,11 @@ def _set_origin(el: ET.Element, T: np.ndarray) -> None:
 class JointInfo:
     """An actuated joint of the reduced model."""
 
-    name: str          # canonical
-    source_name: str   # in the source URDF
+    name: str  # canonical
+    source_name: str  # in the source URDF
     parent: str
     child: str
-    axis: np.ndarray   # (3,) unit, in the child frame
+    axis: np.ndarray  # (3,) unit, in the child frame
     lower: float
     upper: float
     velocity: float
@@ -91,11 +91,11 @@ class Kinematics:
     """The reduced tree: parent link, joint and fixed placement of each link."""
 
     base: str
-    links: tuple[str, ...]                         # depth-first
-    parent: dict[str, str]                         # link -> parent link
-    placement: dict[str, np.ndarray]               # link -> 4x4 origin in the parent link frame
-    joint_of: dict[str, str | None]                # link -> actuated joint name (None: fixed)
-    joints: tuple[JointInfo, ...]                  # actuated, depth-first
+    links: tuple[str, ...]  # depth-first
+    parent: dict[str, str]  # link -> parent link
+    placement: dict[str, np.ndarray]  # link -> 4x4 origin in the parent link frame
+    joint_of: dict[str, str | None]  # link -> actuated joint name (None: fixed)
+    joints: tuple[JointInfo, ...]  # actuated, depth-first
 
     def poses(self, q: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """4x4 pose of every link (base at the identity) at joint angles ``q`` (n,)."""
@@ -115,12 +115,12 @@ class Kinematics:
 
 def _mesh_path(uri: str, desc: RobotDescription) -> str:
     if uri.startswith("package://"):
-        pkg, _, rest = uri[len("package://"):].partition("/")
+        pkg, _, rest = uri[len("package://") :].partition("/")
         if pkg not in desc.package_dirs:
             raise RobotError(f"{desc.path}: mesh {uri} is in package '{pkg}': add it to urdf.packages")
         p = desc.package_dirs[pkg] / rest
     elif uri.startswith("file://"):
-        p = Path(uri[len("file://"):])
+        p = Path(uri[len("file://") :])
     else:
         p = Path(uri)
         if not p.is_absolute():
@@ -183,8 +183,7 @@ def reduce_urdf(desc: RobotDescription, header: str) -> tuple[str, Kinematics]:
                         j.remove(el)
                 j.set("type", "fixed")
             elif jt != "revolute":
-                raise RobotError(f"{desc.path}: joint '{src}' is {jt}: only revolute joints can be "
-                                 "actuated (lock it)")
+                raise RobotError(f"{desc.path}: joint '{src}' is {jt}: only revolute joints can be actuated (lock it)")
             j.set("name", new)
         elif jt not in ("fixed",):
             raise RobotError(f"{desc.path}: joint '{src}' of type {jt} is not supported")
@@ -193,8 +192,9 @@ def reduce_urdf(desc: RobotDescription, header: str) -> tuple[str, Kinematics]:
         raise RobotError(f"{desc.path}: the rename rules give two joints the same name")
     sym = ""
     if desc.symmetrize:
-        dpos, dmom = symmetrize(links, joints, desc.sides, desc.symmetrize_tolerance or MIRROR_TOL,
-                                inertia_tol=desc.symmetrize_inertia)
+        dpos, dmom = symmetrize(
+            links, joints, desc.sides, desc.symmetrize_tolerance or MIRROR_TOL, inertia_tol=desc.symmetrize_inertia
+        )
         sym = f" Symmetrized: largest change {dpos:.2g} m, {dmom:.2g} kg m^2."
 
     # feet and frames
@@ -215,7 +215,7 @@ def reduce_urdf(desc: RobotDescription, header: str) -> tuple[str, Kinematics]:
         new_links.append(_massless(f"{s}_sole"))
         new_joints.append(_fixed(f"{s}_sole_joint", foot, f"{s}_sole", c))
     for fname, parent, xyz in desc.frames:
-        for s, sign in (zip(desc.sides, (1.0, -1.0)) if "{side}" in fname else [(None, 1.0)]):
+        for s, sign in zip(desc.sides, (1.0, -1.0)) if "{side}" in fname else [(None, 1.0)]:
             n = _side(fname, s) if s else fname
             p = _side(parent, s) if s else parent
             if p not in links:
@@ -259,8 +259,7 @@ def reduce_urdf(desc: RobotDescription, header: str) -> tuple[str, Kinematics]:
     out = ET.Element("robot", name=desc.name)
     out.append(ET.Comment(f" {header}{sym} "))
     mj = ET.SubElement(out, "mujoco")
-    ET.SubElement(mj, "compiler", strippath="false", fusestatic="true", discardvisual="true",
-                  balanceinertia="false")
+    ET.SubElement(mj, "compiler", strippath="false", fusestatic="true", discardvisual="true", balanceinertia="false")
     for link in order:
         out.append(links[link])
     for j in dfs_joints:
@@ -286,9 +285,19 @@ def reduce_urdf(desc: RobotDescription, header: str) -> tuple[str, Kinematics]:
             if lim is None or lim.get("lower") is None or lim.get("upper") is None:
                 raise RobotError(f"{desc.path}: joint '{names[j.get('name')]}' has no position limits")
             ax = _vec3(j.find("axis").get("xyz") if j.find("axis") is not None else "1 0 0")
-            info.append(JointInfo(j.get("name"), names[j.get("name")], parent[link], link,
-                                  ax / np.linalg.norm(ax), float(lim.get("lower")), float(lim.get("upper")),
-                                  float(lim.get("velocity", "0")), float(lim.get("effort", "0"))))
+            info.append(
+                JointInfo(
+                    j.get("name"),
+                    names[j.get("name")],
+                    parent[link],
+                    link,
+                    ax / np.linalg.norm(ax),
+                    float(lim.get("lower")),
+                    float(lim.get("upper")),
+                    float(lim.get("velocity", "0")),
+                    float(lim.get("effort", "0")),
+                )
+            )
             joint_of[link] = j.get("name")
         else:
             joint_of[link] = None
