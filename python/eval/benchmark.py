@@ -31,7 +31,7 @@ import time
 from eval import EvalError
 from eval.benchmark_folder import JOURNAL, RESULTS, SYNTHETIC, check_files, check_out, inspect, refusal, remove_stale
 from gaitopt.cliargs import Parser, add_jobs, add_out
-from gaitopt.gaits.library import file_sha256, recorded_library
+from gaitopt.gaits.library import bundled_library, file_sha256, recorded_library
 from gaitopt.provenance import git_commit, machine
 from rl.policy import policy_dir_of
 
@@ -112,7 +112,7 @@ def _validate(a, synthetic_dir: str):
     a.policy = [policy_dir_of(p) for p in a.policy]
     specs = list(a.controller) + [f"policy:{p}" for p in a.policy]
     if not specs:
-        raise EvalError("nothing to run: give --policy DIR... and/or --controller stand|qp")
+        raise EvalError("nothing to run: give --policy DIR... and/or --controller stand|qp|step")
     exps = [e.strip() for item in a.experiments for e in item.split(",") if e.strip()]
     bad = [e for e in exps if e not in EXPS]
     if bad:
@@ -139,6 +139,8 @@ def _validate(a, synthetic_dir: str):
             if lp:
                 library = lp
                 break
+    if library is None and {"qp", "step"} & set(a.controller):  # else the robot's own library
+        library = bundled_library(robot.robot_dir)
     synthetic = False
     if library is None and {"qp", "step"} & set(a.controller):
         from gaitopt.gaits.synthetic import write_synthetic_library
