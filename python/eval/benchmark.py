@@ -474,6 +474,23 @@ def _plan_extra(specs: list[str], library: str | None) -> dict:
     return out
 
 
+def _identities(spec: str, extra: dict) -> list:
+    """What identifies a controller's trials for ``--reuse``: a built-in controller's name; for a
+    policy the SHA-256 of its ``policy.json`` and of the ``policy.json`` files it ``supersedes``
+    (earlier versions of the same policy that ``python -m rl.policy_meta`` rewrote without changing
+    its files or behaviour, e.g. when it added the clock table)."""
+    if not spec.startswith("policy:"):
+        return [spec]
+    from rl.policy import read_policy_json
+
+    out = [extra.get(spec)]
+    try:
+        out += [h for h in read_policy_json(spec[len("policy:") :]).get("supersedes", []) if isinstance(h, str)]
+    except Exception:  # a policy that does not load is refused before the trials run
+        pass
+    return out
+
+
 def _reused(paths: list[str], trials: list[dict], extra: dict, robot_hash: str) -> tuple[dict[int, dict], list[dict]]:
     """The trials of this plan that earlier runs' results.json hold (``--reuse``), matched by
     :func:`eval.experiments.runner.trial_key`: {trial id: its result, renumbered}, and per source
@@ -484,9 +501,11 @@ def _reused(paths: list[str], trials: list[dict], extra: dict, robot_hash: str) 
     def ident(spec: str, ex: dict):
         return ex.get(spec) if spec.startswith("policy:") else spec
 
+    idents = {c: _identities(c, extra) for c in {tr["controller"] for tr in trials}}
     want: dict[str, list[dict]] = {}
     for tr in trials:
-        want.setdefault(trial_key(tr, ident(tr["controller"], extra), extra.get("library"), robot_hash), []).append(tr)
+        for cid in idents[tr["controller"]]:
+            want.setdefault(trial_key(tr, cid, extra.get("library"), robot_hash), []).append(tr)
     done: dict[int, dict] = {}
     sources: list[dict] = []
     for p in paths:

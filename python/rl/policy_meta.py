@@ -9,6 +9,7 @@ import os
 import sys
 
 from gaitopt.cliargs import Parser
+from gaitopt.gaits.library import file_sha256
 from gaitopt.integrity import write_sealed_json
 from rl.clock import CLOCK_UPDATE, clock_frequency, clock_spec, clock_table
 from rl.policy import PolicyError, policy_dir_of, read_policy_json, verify_files
@@ -22,13 +23,17 @@ def add_clock(policy_dir: str, library: str | None = None, robot_dir: str | None
     Every file ``policy.json`` lists is checked against its sha256 first (a corrupt directory is
     refused, not sealed); the files themselves are not changed, so their hashes stay valid.
     """
+    path = os.path.join(policy_dir, "policy.json")
     meta = read_policy_json(policy_dir)
     verify_files(policy_dir, meta)
     clock = clock_spec(meta, library, robot_dir)
     if clock is None:
-        raise ValueError(f"{os.path.join(policy_dir, 'policy.json')}: no gait_frequency to make a clock from")
+        raise ValueError(f"{path}: no gait_frequency to make a clock from")
+    before = file_sha256(path)
     meta = {k: v for k, v in meta.items() if k != "sha256"}
     meta["clock"] = clock
+    # the file it replaces: same files, same behaviour (eval.benchmark --reuse matches its trials)
+    meta["supersedes"] = [*meta.get("supersedes", []), before]
     write_sealed_json(os.path.join(policy_dir, "policy.json"), meta, indent=2)
     read_policy_json(policy_dir)  # reads back sealed
     return clock

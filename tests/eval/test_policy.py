@@ -262,3 +262,21 @@ def test_eval_walktest_output_is_checked_before_the_test_runs(zero_policy, tmp_p
         cap.out == ""
         and cap.err.strip() == f"python -m eval.walktest: error: --json {tmp_path} is a directory; give a file name"
     )
+
+
+def test_reuse_identities_include_the_policy_json_files_a_policy_supersedes(tmp_path):
+    """A policy rewritten by rl.policy_meta (same files, same behaviour) is matched by --reuse
+    under its current policy.json hash and those of the files it supersedes, nothing else."""
+    import shutil
+
+    from eval.benchmark import _identities, _plan_extra
+    from gaitopt.gaits.library import file_sha256
+
+    d = tmp_path / "gait3"
+    repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    shutil.copytree(os.path.join(repo, "robots", "humanoid23", "policies", "gait3"), d)
+    spec = f"policy:{d}"
+    extra = _plan_extra([spec, "qp"], None)
+    ids = _identities(spec, extra)
+    assert ids[0] == file_sha256(d / "policy.json") and len(ids) == 2 and ids[1] != ids[0]
+    assert _identities("qp", extra) == ["qp"]

@@ -11,7 +11,7 @@ import pytest
 import torch
 from scipy.interpolate import RegularGridInterpolator
 
-from gaitopt.gaits.library import GaitLibrary
+from gaitopt.gaits.library import GaitLibrary, file_sha256
 from rl.policy import PolicyError, PolicyNet, export_policy, load_policy, read_policy_json
 from rl.policy_meta import clock_frequency, clock_table, main
 
@@ -82,18 +82,22 @@ def _unsealed_copy(name, tmp_path):
     shutil.copytree(os.path.join(SHIPPED, name), d)
     meta = read_policy_json(str(d))
     meta.pop("clock", None)
+    meta.pop("supersedes", None)
     (d / "policy.json").write_text(json.dumps(meta, indent=2))  # as exported before sealing and the clock
     return d, meta
 
 
 def test_add_clock_seals_and_keeps_the_rest(tmp_path, capsys):
     d, before = _unsealed_copy("gait2", tmp_path)
+    before_sha = file_sha256(d / "policy.json")
     assert main(["add-clock", str(d), "--library", BUNDLED]) == 0
     assert "clock bilinear (21x9 table); policy.json sealed" in capsys.readouterr().out
     stored = json.loads((d / "policy.json").read_text())
     assert "sha256" in stored  # sealed: read_policy_json checks its hash from now on
     after = read_policy_json(str(d))
-    assert {k: v for k, v in after.items() if k != "clock"} == before  # nothing else changed
+    # nothing else changed; the file it replaced is named (eval.benchmark --reuse matches its trials)
+    assert {k: v for k, v in after.items() if k not in ("clock", "supersedes")} == before
+    assert after["supersedes"] == [before_sha]
     lib = GaitLibrary.open(BUNDLED)
     c = _commands(lib, n=200, seed=3)
     np.testing.assert_allclose(
