@@ -379,6 +379,13 @@ def test_a_flipped_byte_is_refused_naming_the_file(gait_file, small_library, tmp
         err = capfd.readouterr().err.strip().splitlines()
         assert len(err) == 1 and f"{lib}: content does not match its content_sha256" in err[0], err
     assert not (tmp_path / "g.h5").exists()
+    # the RL side and the benchmark read libraries through GaitLibrary.open: refused too
+    from gaitopt.gaits.library import GaitLibrary
+    from gaitopt.gaits.schema import LibraryError
+
+    GaitLibrary.open(small_library)  # the intact one opens
+    with pytest.raises(LibraryError, match=r"content does not match its content_sha256"):
+        GaitLibrary.open(lib)
 
 
 def test_an_edited_store_cell_is_not_taken_as_solved(gait_file, tmp_path):

@@ -190,8 +190,9 @@ def test_refuses_wrong_version_and_format(tmp_path, lib_path):
         f.attrs["version"] = 3
     with pytest.raises(LibraryError, match="version 3; this reader supports versions 1, 2"):
         GaitLibrary.open(p)
-    with h5py.File(p, "a") as f:  # version 1 files (same /reference layout) are still read
+    with h5py.File(p, "a") as f:  # version 1 files (same /reference layout, no content hash) are still read
         f.attrs["version"] = 1
+        f.attrs.pop("content_sha256", None)
     assert np.array_equal(GaitLibrary.open(p).cell(1, 1)["q"], GaitLibrary.open(lib_path).cell(1, 1)["q"])
     with h5py.File(p, "a") as f:
         f.attrs["format"] = "something-else"

@@ -32,6 +32,7 @@ import numpy as np
 from array_api_compat import device as array_device
 
 from gaitopt.arrays import is_torch, namespace
+from gaitopt.gaits.content import check_content
 from gaitopt.gaits.schema import (
     FORMAT_NAME,
     REFERENCE_FIELDS,
@@ -42,6 +43,7 @@ from gaitopt.gaits.schema import (
     open_file,
     reference_shape,
 )
+from gaitopt.integrity import IntegrityError
 from gaitopt.robot.spec import default_robot_dir
 
 __all__ = [
@@ -58,6 +60,13 @@ __all__ = [
 
 #: File name of a robot's bundled gait library, ``robots/<name>/library.h5``.
 BUNDLED_LIBRARY = "library.h5"
+
+
+@functools.lru_cache(maxsize=64)
+def _content_checked(real_path: str, mtime_ns: int, size: int) -> bool:
+    """:func:`gaitopt.gaits.content.check_content` of one version of a file (cached: an RL run or a
+    benchmark opens its library in every environment and worker; an edit changes mtime or size)."""
+    return check_content(real_path)
 
 
 def bundled_library(robot_dir: str | os.PathLike) -> str | None:
@@ -319,6 +328,11 @@ class GaitLibrary:
         for name, arr in fields.items():
             if not np.all(np.isfinite(arr[valid])):
                 raise LibraryError(f"{path!r}: /reference/{name} has non-finite values on valid cells")
+        st = os.stat(path)
+        try:  # last, its content hash: once per process and file version (a legacy file has none)
+            _content_checked(os.path.realpath(path), st.st_mtime_ns, st.st_size)
+        except IntegrityError as e:
+            raise LibraryError(str(e)) from None
         return cls(
             path=path,
             attrs=attrs,
