@@ -35,9 +35,9 @@ def _robot(robot_dir: str | None):
 
 
 def get_sim(robot_dir: str | None, record: bool = False) -> PyBulletSim:
-    """The process's simulator for a robot (created once)."""
+    """The process's simulator for a robot (created once; again after it was closed)."""
     key = ("sim", robot_dir)
-    if key not in _CACHE:
+    if key not in _CACHE or not _CACHE[key].p.isConnected(physicsClientId=_CACHE[key].cid):
         _CACHE[key] = PyBulletSim(_robot(robot_dir))
     sim = _CACHE[key]
     sim.record = record
