@@ -88,9 +88,10 @@ def test_a_version_1_library_reads(tmp_path):
             }
         },
     )
-    with h5py.File(p, "r+") as f:
+    with h5py.File(p, "r+") as f:  # as version 1 wrote it: no content hash either
         f.attrs["version"] = 1
         del f.attrs["configuration"]
+        f.attrs.pop("content_sha256", None)
         f.attrs["format"] = np.bytes_(b"gaitopt-gait-library")
         f["cells/0_0"].attrs["status"] = np.bytes_(b"ok")
     lib = GaitLibrary.open(p, robot_hash="h")
