@@ -207,10 +207,11 @@ class PyBulletSim:
             [p.getDynamicsInfo(self.body, i, physicsClientId=cid)[2] for i in range(-1, self.num_links)]
         )
         self.total_mass = float(self.link_masses.sum())
-        self.feet = (
-            self.link_index[robot.sole_frames[0].replace("sole", "foot")],
-            self.link_index[robot.sole_frames[1].replace("sole", "foot")],
-        )
+        self.feet = tuple(self._foot_link(robot, s) for s in (0, 1))
+        #: the upper-body link the arms hang from (where the push experiments push): the parent of
+        #: the left shoulder's first joint (links are numbered parents first)
+        shoulder = [j for name, j in zip(robot.joint_names, self.joints) if name.startswith("left_shoulder")]
+        self.torso = p.getJointInfo(self.body, min(shoulder), physicsClientId=cid)[16] if shoulder else -1
         # links whose floor contact is a foot contact (foot + its fixed sole link)
         self._foot_links = [{self.feet[s], self.link_index.get(robot.sole_frames[s], self.feet[s])} for s in (0, 1)]
         self._sole_links = [self.link_index.get(robot.sole_frames[s], self.feet[s]) for s in (0, 1)]
@@ -241,6 +242,16 @@ class PyBulletSim:
             self.p.disconnect(physicsClientId=self.cid)
         except Exception:  # already disconnected
             pass
+
+    def _foot_link(self, robot, side: int) -> int:
+        """The foot link of a side: the link the sole frame's fixed joint hangs from (the sole
+        frame is a link of its own in PyBullet), else the link named like the sole with "foot"."""
+        sole = robot.sole_frames[side]
+        if sole in self.link_index:
+            parent = self.p.getJointInfo(self.body, self.link_index[sole], physicsClientId=self.cid)[16]
+            if parent >= 0:
+                return parent
+        return self.link_index[sole.replace("sole", "foot")]
 
     def reset(
         self, q=None, base_pos=None, base_quat=None, dq=None, base_lin_vel=None, base_ang_vel=None, drop: float = 0.002

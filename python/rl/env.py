@@ -155,9 +155,15 @@ class HumanoidEnv:
             raise EnvConfigError("reference state initialisation needs a gait library (--library FILE)")
 
         # ---- physics
-        self.model, self.index = build_model(
-            rb, cfg.control.pd_hz, cfg.termination.contact_bodies, cfg.termination.contact_subtrees
-        )
+        try:
+            self.model, self.index = build_model(
+                rb, cfg.control.pd_hz, cfg.termination.contact_bodies, cfg.termination.contact_subtrees
+            )
+        except ValueError as exc:  # e.g. a robot whose bodies the config's terminations do not name
+            raise EnvConfigError(
+                f"robot {rb.name}: {exc} (TerminationConfig.contact_bodies / contact_subtrees name "
+                "the bodies whose ground contact ends an episode; the defaults are humanoid23's)"
+            ) from None
         ix = self.index
         self.backend = make_backend(backend, self.model, self.num_envs, cfg.sim_threads, device)
         be = self.backend

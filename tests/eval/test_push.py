@@ -78,6 +78,6 @@ def test_a_settled_start_continues_the_episode_bit_for_bit():
     again = common.run_episode(sim, ctrl, cmd, 1.5)
     np.testing.assert_array_equal(again["q"], full["q"])
     assert np.abs(full["q"][-1] - full["q"][k0]).max() > 0.05  # it walked: the rows compared are not constant
-    sim.schedule_impulse(push.TORSO, [10.0, 0.0, 0.0], None, 0.1)
+    sim.schedule_impulse(sim.torso, [10.0, 0.0, 0.0], None, 0.1)
     with pytest.raises(EvalError, match="pending impulses"):
         sim.snapshot()

@@ -125,3 +125,14 @@ def test_walk_window_is_scored_against_human_walking(robot):
         assert h[k] is not None and h[k] > 0, k
     step_time = 60.0 / h["cadence"]
     assert h["step_length"] == pytest.approx(0.5 * step_time, rel=0.3)
+
+
+def test_feet_and_torso_are_found_from_the_robot_not_its_names():
+    """The feet are the links the soles hang from and the torso the parent of the left shoulder:
+    humanoid23's left_foot / right_foot / chest, found by the kinematic tree."""
+    from eval.experiments.common import get_sim
+
+    sim = get_sim(None)
+    name = {i: n for n, i in sim.link_index.items()}
+    assert [name[f] for f in sim.feet] == ["left_foot", "right_foot"]
+    assert name[sim.torso] == "chest"

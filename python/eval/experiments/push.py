@@ -37,7 +37,6 @@ J_MAX = 60.0  # N s
 DURATION = 0.1  # s
 SETTLE = 2.0  # s
 OBSERVE = 3.0  # s
-TORSO = "chest"
 
 
 def reference_inertia(robot) -> dict:
@@ -53,7 +52,7 @@ def reference_inertia(robot) -> dict:
     sim.reset(drop=0.0)
     I = sim.whole_body_inertia()
     com, _ = sim.com_state()
-    torso = sim.p.getLinkState(sim.body, sim.link_index[TORSO], physicsClientId=sim.cid)[0]
+    torso = sim.p.getLinkState(sim.body, sim.torso, physicsClientId=sim.cid)[0]
     sim.close()
     r = float(torso[2] - com[2])
     return {
@@ -123,7 +122,7 @@ def run(trial: dict) -> dict:
 
     def on_control(t, state):
         if info["t_push"] is None and t + 1e-9 >= info.setdefault("t_sched", _push_time(ctrl, pr)):
-            sim.schedule_impulse(TORSO, pr["J"], pr["L"], pr["duration"])
+            sim.schedule_impulse(sim.torso, pr["J"], pr["L"], pr["duration"])
             info["t_push"] = t
             info["phase"] = ctrl.phase
 
