@@ -1,9 +1,9 @@
 """The repository holds the product, not its lab notebook.
 
 * ``benchmarks/results/`` keeps logs, CSVs, figures and the small files that the docs and
-  tests read (a run's walktest.csv, config.json, rates.json, pybullet.csv; the exported
-  ``policy/`` of an evaluated sweep point): no TensorBoard event file and no training
-  checkpoint, and ``.gitignore`` keeps them out;
+  tests read (a run's walktest.csv, config.json, rates.json, pybullet.csv; its curves as
+  CSV/PNG, ``rl.curves --csv``): no TensorBoard event file, no training checkpoint and no
+  exported policy of a finished run (weights of any kind), and ``.gitignore`` keeps them out;
 * the tracked tree, without the bundled gait libraries (``robots/*/library.h5``), stays
   under :data:`MAX_TREE_MB`;
 * the licence that pyproject.toml declares is the one in LICENSE.
@@ -22,12 +22,9 @@ REPO = Path(__file__).resolve().parents[1]
 RESULTS = "benchmarks/results/"
 #: the tracked tree's size limit, library.h5 files not counted (issue 41: 106 MB of it were run data)
 MAX_TREE_MB = 40.0
-#: what a training run writes that stays out of the tree (rl.train: tb/, checkpoints/)
-RUN_DATA_DIRS = ("tb", "checkpoints")
+#: what a training run writes that stays out of the tree (rl.train: tb/, checkpoints/, policy/)
+RUN_DATA_DIRS = ("tb", "checkpoints", "policy")
 CHECKPOINT_SUFFIXES = (".pt", ".pth", ".ckpt")
-#: the one .pt file that may stay: the weights of an exported policy (rl.policy), which
-#: `eval.benchmark --policy DIR` loads to reproduce a committed evaluation
-POLICY_WEIGHTS = "policy/actor.pt"
 
 pytestmark = pytest.mark.skipif(
     shutil.which("git") is None or not (REPO / ".git").exists(), reason="needs a git checkout"
@@ -46,7 +43,7 @@ def run_data(path: str) -> str | None:
         return "TensorBoard event file"
     if any(part in RUN_DATA_DIRS for part in p.parts[:-1]):
         return f"inside a run's {next(x for x in p.parts[:-1] if x in RUN_DATA_DIRS)}/ folder"
-    if p.suffix in CHECKPOINT_SUFFIXES and not path.endswith("/" + POLICY_WEIGHTS):
+    if p.suffix in CHECKPOINT_SUFFIXES:
         return "training checkpoint"
     return None
 
@@ -67,10 +64,11 @@ def test_run_data_is_recognised():
         "benchmarks/results/x_run/walktest.csv",
         "benchmarks/results/x_run/config.json",
         "benchmarks/results/time_to_walk_gait3_2026-12-24.png",
-        "benchmarks/results/sweep_run/seed1_w=5/policy/actor.pt",
-        "benchmarks/results/sweep_run/seed1_w=5/policy/policy.json",
+        "benchmarks/results/sweep_curves/seed1_w=5.csv",
     ):
         assert run_data(kept) is None, kept
+    assert run_data("benchmarks/results/sweep_run/seed1_w=5/policy/actor.pt")
+    assert run_data("benchmarks/results/sweep_run/seed1_w=5/policy/policy.json")
 
 
 def test_no_checkpoints_or_event_files_under_benchmarks_results():
@@ -80,26 +78,13 @@ def test_no_checkpoints_or_event_files_under_benchmarks_results():
     assert not bad, "run data tracked under benchmarks/results/ (git rm --cached it):\n" + "\n".join(bad)
 
 
-def test_kept_policy_exports_are_whole():
-    """A policy/ kept under benchmarks/results/ (the sweep points that `eval.benchmark --policy
-    .../*/policy` evaluates) has every file its policy.json lists: the loaders refuse a partial one."""
-    import json
-
-    paths = set(tracked())
-    exports = [p for p in paths if p.startswith(RESULTS) and p.endswith("/policy/policy.json")]
-    assert exports, "no exported policy under benchmarks/results/ (the imitation sweep's are read by the docs)"
-    for meta_path in exports:
-        files = json.loads((REPO / meta_path).read_text(encoding="utf-8"))["files"]
-        folder = meta_path.rsplit("/", 1)[0]
-        missing = [f["name"] for f in files.values() if f"{folder}/{f['name']}" not in paths]
-        assert not missing, f"{meta_path} lists untracked files {missing}"
-
-
 def test_gitignore_keeps_run_data_out():
     samples = [
         "benchmarks/results/new_run/tb/events.out.tfevents.1.host.1.0",
         "benchmarks/results/new_run/checkpoints/last.pt",
         "benchmarks/results/new_run/model_100.pt",
+        "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/actor.pt",
+        "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/policy.ts",
         "runs/gait3/tb/events.out.tfevents.1.host.1.0",
     ]
     res = subprocess.run(["git", "check-ignore", "--no-index", *samples], cwd=REPO, capture_output=True, text=True)
@@ -107,8 +92,7 @@ def test_gitignore_keeps_run_data_out():
     kept = [
         "benchmarks/results/new_run/walktest.csv",
         "benchmarks/results/solve_2099-01-01.log",
-        "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/actor.pt",
-        "benchmarks/results/imitation_sweep_2099-01-01_run/seed1_w=1/policy/policy.ts",
+        "benchmarks/results/imitation_sweep_2099-01-01_curves/seed1_w=1.csv",
     ]
     res = subprocess.run(["git", "check-ignore", "--no-index", *kept], cwd=REPO, capture_output=True, text=True)
     assert res.stdout.split() == [], res.stdout
