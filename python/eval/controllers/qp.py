@@ -306,23 +306,31 @@ class QPController:
         )
 
     def _solve(self, H, g, A, b, C, l, u, nx, it, ia, h, M):
-        from proxsuite import proxqp  # fail early if missing
+        return self._outcome(*run_qp(H, g, A, b, C, l, u, nx, max_iter=200), it, ia, h)
 
-        qp = proxqp.dense.QP(nx, A.shape[0], C.shape[0])
-        qp.settings.eps_abs = 1e-5
-        qp.settings.max_iter = 200
-        qp.settings.verbose = False
-        qp.init(H, g, A, b, C, l, u)
-        qp.solve()
-        x = qp.results.x
-        ok = qp.results.info.status == proxqp.PROXQP_SOLVED and np.all(np.isfinite(x))
+    def _outcome(self, x, ok, it, ia, h):
+        """(torques, accelerations) of a QP solution; when it failed, the fallback: gravity/bias
+        compensation of the joints only, zero accelerations (counted in ``fail_count``)."""
         self.last_solve_ok = bool(ok)
         if not ok:
             self.fail_count += 1
-            # fall back: gravity/bias compensation of the joints only
             tau = np.clip(h[self.iv], -self.tau_max, self.tau_max)
             return tau, np.zeros(self.nv)
         return np.clip(x[it], -self.tau_max, self.tau_max), x[ia]
+
+
+def run_qp(H, g, A, b, C, l, u, nx: int, max_iter: int) -> tuple[np.ndarray, bool]:
+    """(x, solved) of the dense QP min 1/2 x'Hx + g'x s.t. A x = b, l <= C x <= u (proxsuite)."""
+    from proxsuite import proxqp  # fail early if missing
+
+    qp = proxqp.dense.QP(nx, A.shape[0], C.shape[0])
+    qp.settings.eps_abs = 1e-5
+    qp.settings.max_iter = max_iter
+    qp.settings.verbose = False
+    qp.init(H, g, A, b, C, l, u)
+    qp.solve()
+    x = qp.results.x
+    return x, qp.results.info.status == proxqp.PROXQP_SOLVED and bool(np.all(np.isfinite(x)))
 
 
 def _skew(r):

@@ -54,7 +54,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from eval.controllers import alip
-from eval.controllers.qp import QPController, _log3, _skew
+from eval.controllers.qp import QPController, _log3, _skew, run_qp
 from eval.sim import JointCommand, RobotState
 from gaitopt.robot.rotations import axis_rotation, quat_to_matrix
 
@@ -398,28 +398,13 @@ class StepController(QPController):
         torque limits and friction allow), it is solved again with the stance-sole rows
         (those after the nv dynamics rows) as a task of weight ``w_contact_soft``; if that
         fails too, :meth:`QPController._solve`'s fallback (bias compensation of the joints)."""
-        from proxsuite import proxqp
-
-        def run(H_, g_, A_, b_):
-            qp = proxqp.dense.QP(nx, A_.shape[0], C.shape[0])
-            qp.settings.eps_abs = 1e-5
-            qp.settings.max_iter = self.P.qp_max_iter
-            qp.settings.verbose = False
-            qp.init(H_, g_, A_, b_, C, l, u)
-            qp.solve()
-            x = qp.results.x
-            return x, qp.results.info.status == proxqp.PROXQP_SOLVED and bool(np.all(np.isfinite(x)))
-
-        x, ok = run(H, g, A, b)
+        x, ok = run_qp(H, g, A, b, C, l, u, nx, self.P.qp_max_iter)
         if not ok and A.shape[0] > self.nv:
             Ac, bc, w = A[self.nv :], b[self.nv :], self.P.w_contact_soft
-            x, ok = run(H + w * Ac.T @ Ac, g - w * Ac.T @ bc, A[: self.nv], b[: self.nv])
-        self.last_solve_ok = bool(ok)
-        if not ok:
-            self.fail_count += 1
-            tau = np.clip(h[self.iv], -self.tau_max, self.tau_max)
-            return tau, np.zeros(self.nv)
-        return np.clip(x[it], -self.tau_max, self.tau_max), x[ia]
+            x, ok = run_qp(
+                H + w * Ac.T @ Ac, g - w * Ac.T @ bc, A[: self.nv], b[: self.nv], C, l, u, nx, self.P.qp_max_iter
+            )
+        return self._outcome(x, ok, it, ia, h)
 
     # ------------------------------------------------------------------ swing foot
     def _swing_target(self, sw, st, s_el, T, w, H, com, vcom, L_com, soles, ground, cmd):
