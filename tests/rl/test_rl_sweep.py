@@ -390,6 +390,15 @@ def test_bad_paths_in_the_sweep_folder_are_refused_before_anything(tmp_path, cap
     assert not (out / ".lock").exists() and not (out / "seed1" / "checkpoints").exists()
 
 
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` still runs (a zombie, exited but not yet reaped, does not)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
 def test_trainings_die_with_a_killed_sweep(tmp_path):
     """kill -9 of the sweep: its Dask workers go, and their trainings get SIGTERM (they save a
     whole checkpoint and exit) instead of training on, unowned; the sweep's lock is left stale."""
@@ -428,7 +437,7 @@ def test_trainings_die_with_a_killed_sweep(tmp_path):
         sweep.kill()
         sweep.wait(timeout=30)
         deadline = time.monotonic() + 60
-        while is_locked(run):  # the training has ended (its lock is released with its last descriptor)
+        while is_locked(run) or _alive(training):  # the training has ended (lock released, then it exits)
             assert time.monotonic() < deadline, f"training {training} outlived its sweep"
             time.sleep(0.2)
     finally:
