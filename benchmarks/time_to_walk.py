@@ -129,12 +129,12 @@ def pybullet_confirm(out: str, robot_dir, library):
     """A ``confirm_walk`` for rl.train.train: the walking test in PyBullet on the exported policy;
     appends its result to ``<out>/pybullet.csv``."""
     from eval.walktest import pybullet_walk_test
-    from rl.train import _append_csv
+    from rl.rundir import append_csv_row
 
     def confirm(policy_dir: str, row: dict) -> bool:
         pb = pybullet_walk_test(policy_dir, robot_dir, library)
         print(pb.table(), flush=True)
-        _append_csv(
+        append_csv_row(
             os.path.join(out, PB_CSV),
             {
                 "iteration": row["iteration"],

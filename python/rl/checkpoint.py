@@ -1,4 +1,4 @@
-"""The files of a training run that a later sitting trusts: the checkpoint, the run config, the folder.
+"""The checkpoint of a training run: one self-checking file that a later sitting trusts.
 
 A **checkpoint** (``<run>/checkpoints/last.pt``) is one self-checking file::
 
@@ -15,11 +15,8 @@ foreign file (an unsealed ``torch.save`` of an older rl.train included) with an
 :class:`~gaitopt.integrity.IntegrityError` whose one-line message names the file.
 :func:`read_checkpoint_header` checks the same and returns the header only (what rl.sweep needs).
 
-The **run config** ``<run>/config.json`` is a sealed JSON copy of the config of the latest
-sitting, for people and tools; ``--resume`` compares the command line with the checkpoint's
-config (:func:`config_differences`), never with config.json.
-
-:func:`check_out_dir` validates an output folder before any work starts.
+``--resume`` compares the command line with the checkpoint's config (:func:`config_differences`,
+used by :meth:`rl.rundir.RunDir.check_resume`).  The run folder's layout is :mod:`rl.rundir`'s.
 """
 
 from __future__ import annotations
@@ -29,41 +26,25 @@ import io
 import json
 import os
 import struct
-import tempfile
 from typing import Any
 
 from gaitopt.atomic import atomic_path
 from gaitopt.integrity import IntegrityError, canonical_json, seal, sha256_bytes, unseal
 
 __all__ = [
-    "CHECKPOINT",
-    "RUN_CONFIG",
     "FORMAT",
     "VERSION",
     "IDENTITY",
-    "RunFolderError",
     "save_checkpoint",
     "load_checkpoint",
     "read_checkpoint_header",
     "config_differences",
-    "check_resume",
-    "check_out_dir",
-    "RUN_FOLDERS",
-    "RUN_FILES",
-    "read_checkpoint",
-    "busy_reason",
 ]
 
-CHECKPOINT = os.path.join("checkpoints", "last.pt")
-RUN_CONFIG = "config.json"
 MAGIC = b"GAITOPT-RL-CHECKPOINT\n"
 FORMAT = "rl-checkpoint"
 VERSION = 1
 _LEN = struct.Struct(">Q")
-
-
-class RunFolderError(ValueError):
-    """An output folder cannot be written, or a ``--resume`` contradicts its run (one line)."""
 
 
 #: fields of the run config that a ``--resume`` may not change (dotted paths into the config dict),
@@ -197,100 +178,3 @@ def config_differences(saved: dict, now: dict) -> list[str]:
         for key, opt in IDENTITY.items()
         if _get(saved, key) != _get(now, key)
     ]
-
-
-def check_resume(out: str, saved: dict, now: dict) -> str | None:
-    """Check a ``--resume`` of the run in ``out``, whose checkpoint holds the config ``saved``,
-    with the config ``now`` of the command line.
-
-    The checkpoint decides: an :data:`IDENTITY` field of ``now`` that differs, or a sealed
-    config.json that is another run's, is refused (:class:`RunFolderError`).  A config.json
-    that is missing, edited, corrupt or unsealed is not trusted: the returned note says so, and
-    the caller rewrites it (from ``now``, which agrees with the checkpoint).  None if all agree.
-    """
-    from gaitopt.integrity import read_sealed_json
-
-    diffs = config_differences(saved, now)
-    if diffs:
-        raise RunFolderError(f"--resume: the checkpoint in {out} differs from this command: {'; '.join(diffs)}")
-    path = os.path.join(out, RUN_CONFIG)
-    try:
-        copy = read_sealed_json(path)
-    except IntegrityError as exc:
-        return f"{exc}; not trusted: the run's config comes from its checkpoint, {RUN_CONFIG} is rewritten"
-    foreign = config_differences(saved, copy)
-    if foreign:
-        raise RunFolderError(
-            f"{path} is not the config of the run in {os.path.join(out, CHECKPOINT)} "
-            f"({foreign[0]}); remove it to resume from the checkpoint"
-        )
-    return None
-
-
-#: what a training writes in its folder: sub-folders, and files (each in a folder of the first list or at the top)
-RUN_FOLDERS = ("checkpoints", "tb", "policy", "policy_check")
-RUN_FILES = (
-    RUN_CONFIG,
-    CHECKPOINT,
-    "walktest.csv",
-    *(
-        os.path.join(d, f)
-        for d in ("policy", "policy_check")
-        for f in ("policy.json", "actor.pt", "policy.ts", "policy.onnx")
-    ),
-)
-
-
-def check_out_dir(out: str | os.PathLike, option: str = "--out", *, run: bool = False, also: tuple = ()) -> None:
-    """Refuse an output folder that cannot be one (RunFolderError, one line): a file, a missing
-    parent folder, no write permission; with ``run``, also a training's paths inside it that
-    cannot be written (:data:`RUN_FOLDERS` that are not folders, :data:`RUN_FILES` and the
-    files ``also`` that are folders or not regular files, folders without write permission)."""
-    p = os.fspath(out)
-    if not p:
-        raise RunFolderError(f"{option}: empty path")
-    if os.path.lexists(p) and not os.path.isdir(p):
-        raise RunFolderError(f"{option} {p}: exists and is not a folder")
-    parent = os.path.dirname(os.path.abspath(p))
-    if not os.path.isdir(p) and not os.path.isdir(parent):
-        raise RunFolderError(f"{option} {p}: its parent folder {parent} does not exist")
-    where = p if os.path.isdir(p) else parent
-    try:  # a real probe, as the run writes (os.access says yes to root on /proc, say)
-        os.rmdir(tempfile.mkdtemp(prefix=".probe.", dir=where))
-    except OSError as exc:
-        raise RunFolderError(f"{option} {p}: {where} is not writable ({exc.strerror or type(exc).__name__})") from None
-    if not run or not os.path.isdir(p):
-        return
-    for d in (os.path.join(p, d) for d in RUN_FOLDERS):
-        if os.path.lexists(d) and not os.path.isdir(d):
-            raise RunFolderError(f"{option} {p}: {d} exists and is not a folder")
-        if os.path.isdir(d) and not os.access(d, os.W_OK | os.X_OK):
-            raise RunFolderError(f"{option} {p}: {d} is not writable")
-    for f in (os.path.join(p, f) for f in (*RUN_FILES, *also)):
-        if os.path.isdir(f):
-            raise RunFolderError(f"{option} {p}: {f} is a folder, where the run writes a file")
-        if os.path.lexists(f) and not os.path.isfile(f):
-            raise RunFolderError(f"{option} {p}: {f} exists and is not a regular file")
-
-
-def read_checkpoint(run_dir: str) -> dict | None:
-    """(rl.sweep) ``{"done": iterations, "wall_s": s, "config": the run config}`` from the verified
-    ``checkpoints/last.pt``; None without one.  ValueError (naming the file) if it is corrupt."""
-    path = os.path.join(run_dir, CHECKPOINT)
-    if not os.path.lexists(path):
-        return None
-    h = read_checkpoint_header(path)  # IntegrityError (a ValueError): flipped, truncated, foreign
-    return {"done": int(h["iteration"]) + 1, "wall_s": float(h["wall_s"]), "config": h["config"]}
-
-
-def busy_reason(run_dir: str) -> str:
-    """Who trains in ``run_dir`` now (its lock's holder), "" if nobody (rl.sweep)."""
-    from gaitopt.locks import holder, is_locked, lock_file_of
-
-    if not os.path.isdir(run_dir) or not is_locked(run_dir):
-        return ""
-    h = holder(lock_file_of(run_dir)) or {}
-    return (
-        f"another process is training in {run_dir} (pid {h.get('pid', '?')} on {h.get('host', '?')}: "
-        f"{h.get('command', '?')})"
-    )

@@ -60,7 +60,7 @@ from dataclasses import dataclass, field
 
 from gaitopt.atomic import atomic_path
 from gaitopt.cliargs import Parser, add_jobs, add_out
-from rl.checkpoint import RunFolderError, busy_reason, check_out_dir, read_checkpoint
+from rl.rundir import RunDir, RunFolderError
 from rl.sweep_jobs import LOG, STOP_GRACE_S, Job, device_env, run_job, run_jobs  # noqa: F401 (re-exported)
 
 PROG = "python -m rl.sweep"
@@ -180,11 +180,11 @@ def config_conflict(saved: dict, preset: str, point: Point) -> str:
 
 def run_state(run_dir: str, preset: str, point: Point, iterations: int | None) -> RunState:
     """Decide fresh / resume / export / skip (or refuse / busy) from the run directory's files."""
-    busy = busy_reason(run_dir)
+    busy = RunDir(run_dir).busy_reason()
     if busy:
         return RunState("busy", reason=busy)
     try:
-        ck = read_checkpoint(run_dir)
+        ck = RunDir(run_dir).checkpoint_state()
     except ValueError as exc:
         return RunState("refuse", reason=str(exc))
     if ck is None:
@@ -314,7 +314,7 @@ def read_run(run_dir: str) -> dict:
         "walked_at_iteration": None,
     }
     try:
-        ck = read_checkpoint(run_dir)
+        ck = RunDir(run_dir).checkpoint_state()
     except ValueError:
         ck = None
     if ck is not None:
@@ -533,9 +533,9 @@ def run_sweep(sw: Sweep) -> int:
     out = os.path.abspath(sw.out)
     if sw.dry_run:
         return _plan_and_run(sw, out)
-    check_out_dir(out)  # every path the sweep and its trainings write, before anything starts
+    RunDir(out).check_writable(run=False)  # every path the sweep and its trainings write, before anything starts
     for p in sw.points if os.path.isdir(out) else ():  # (a new --out holds nothing to check)
-        check_out_dir(os.path.join(out, p.name), "run folder", run=True, also=(LOG,))
+        RunDir(os.path.join(out, p.name)).check_writable("run folder", also=(LOG,))
     os.makedirs(out, exist_ok=True)
     check_output_path(os.path.join(out, SUMMARY), "summary")
     with output_lock(out, "sweep"):

@@ -17,7 +17,7 @@ import sys
 import time
 from dataclasses import dataclass
 
-from rl.checkpoint import busy_reason
+from rl.rundir import RunDir
 
 __all__ = ["LOG", "STOP_GRACE_S", "Job", "device_env", "run_job", "run_jobs"]
 
@@ -66,7 +66,7 @@ def run_job(job: Job, devices: list[str]) -> dict:
     device = devices[index % len(devices)]
     res = {"name": job.name, "returncode": None, "device": device, "elapsed_s": 0.0, "error": ""}
     os.makedirs(job.run_dir, exist_ok=True)
-    busy = busy_reason(job.run_dir)
+    busy = RunDir(job.run_dir).busy_reason()
     if busy:  # (one that starts after this check is refused by the training's own lock)
         res["error"] = busy
         return res

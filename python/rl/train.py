@@ -31,15 +31,7 @@ from dataclasses import replace
 
 from gaitopt.cliargs import Parser, add_jobs, add_out
 from gaitopt.provenance import git_commit, machine
-from rl.checkpoint import (
-    CHECKPOINT,
-    RUN_CONFIG,
-    RunFolderError,
-    check_out_dir,
-    check_resume,
-    load_checkpoint,
-    save_checkpoint,
-)
+from rl.checkpoint import load_checkpoint, save_checkpoint
 from rl.config import (
     TrainConfig,
     apply_preset,
@@ -50,6 +42,7 @@ from rl.config import (
     with_overrides,
 )
 from rl.presets import RECIPES, PresetError, preset_names
+from rl.rundir import RunDir, RunFolderError
 
 
 class TrainError(RuntimeError):
@@ -162,7 +155,7 @@ def train(
     from gaitopt.locks import LockError, output_lock
 
     try:
-        check_out_dir(cfg.out, run=True)  # every path the run writes, before any work
+        RunDir(cfg.out).check_writable()  # every path the run writes, before any work
         os.makedirs(cfg.out, exist_ok=True)
         with output_lock(cfg.out, "training run"):
             return _train(cfg, resume, progress, stop_when_walks, max_wall_s, confirm_walk)
@@ -202,7 +195,8 @@ def _train(
     from rl.walktest import MujocoWalkTest, policy_actor
 
     out = cfg.out
-    ckpt_path = os.path.join(out, CHECKPOINT)
+    rd = RunDir(out)
+    ckpt_path = rd.checkpoint
     if resume and not os.path.isfile(ckpt_path):
         raise TrainError(f"--resume: no checkpoint at {ckpt_path}")
     if not resume and os.path.lexists(ckpt_path):
@@ -210,11 +204,11 @@ def _train(
     ck = None
     if resume:  # verified (IntegrityError naming the file) and compared before any work
         ck, header = load_checkpoint(ckpt_path, map_location="cpu")
-        note = check_resume(out, header["config"], to_dict(cfg))
+        note = rd.check_resume(header["config"], to_dict(cfg))
         if note:
             print(f"python -m rl.train: {note}", file=sys.stderr)
     os.makedirs(os.path.join(out, "checkpoints"), exist_ok=True)
-    write_sealed_json(os.path.join(out, RUN_CONFIG), to_dict(cfg))
+    write_sealed_json(rd.config, to_dict(cfg))
 
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, cfg.torch_threads))
@@ -276,13 +270,12 @@ def _train(
         if cfg.walk_test_interval > 0
         else None
     )
-    walk_csv = os.path.join(out, "walktest.csv")
     if resume:  # rows of iterations past the checkpoint, left by a killed sitting, are redone
-        _trim_csv(walk_csv, last_iteration=start)
+        rd.trim_after(start)
     walk_results: list[dict] = []
     walked_at = None
 
-    writer = SummaryWriter(os.path.join(out, "tb"), purge_step=start if resume else None)
+    writer = SummaryWriter(rd.tb, purge_step=start if resume else None)
     # one line per sitting: throughput differs between hosts, so say which one ran these iterations
     writer.add_text(
         "run/sitting",
@@ -379,7 +372,7 @@ def _train(
                     **{f"falls_{i}": r.falls for i, r in enumerate(res.results)},
                 }
                 walk_results.append(row)
-                _append_csv(walk_csv, row)
+                rd.append_walk_row(row)
                 writer.add_scalar("walktest/pass_fraction", res.pass_fraction, it)
                 writer.add_scalar("walktest/walks", float(res.walks), it)
                 bar.write(
@@ -390,7 +383,7 @@ def _train(
                 if res.walks and walked_at is None:
                     confirmed = True
                     if confirm_walk is not None:
-                        check_dir = os.path.join(out, "policy_check")
+                        check_dir = rd.policy_check
                         export_policy(
                             alg.get_policy(),
                             check_dir,
@@ -425,7 +418,7 @@ def _train(
     if it >= start:
         save(it)
     meta = policy_metadata(env, cfg, dict(env.weights), it + 1, balancer.state_dict() if balancer.active else None)
-    policy_dir = os.path.join(out, "policy")
+    policy_dir = rd.policy
     export_policy(alg.get_policy(), policy_dir, meta)
     return {
         "iterations": it + 1,
@@ -438,39 +431,6 @@ def _train(
         "stopped": stop["signal"] is not None,
         "signal": signal.Signals(stop["signal"]).name if stop["signal"] is not None else None,
     }
-
-
-def _append_csv(path: str, row: dict) -> None:
-    """Append one row (header first if the file is new); a line is written whole or not at all."""
-    import csv
-
-    new = not os.path.isfile(path)
-    buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(row))
-    if new:
-        w.writeheader()
-    w.writerow(row)
-    with open(path, "a", encoding="utf-8") as f:
-        f.write(buf.getvalue())
-
-
-def _trim_csv(path: str, last_iteration: int) -> None:
-    """Drop the rows of ``path`` whose ``iteration`` is above ``last_iteration`` (atomic; no-op if none)."""
-    if not os.path.isfile(path):
-        return
-    with open(path, encoding="utf-8") as f:
-        lines = f.read().splitlines(keepends=True)
-    if not lines:
-        return
-    col = lines[0].rstrip("\r\n").split(",").index("iteration")
-    keep = [lines[0]] + [ln for ln in lines[1:] if ln.strip() and int(ln.split(",")[col]) <= last_iteration]
-    if len(keep) == len(lines):
-        return
-    from gaitopt.atomic import atomic_path
-
-    with atomic_path(path) as tmp:
-        with open(tmp, "w", encoding="utf-8") as f:
-            f.writelines(keep)
 
 
 def parse_args(argv=None) -> argparse.Namespace:
