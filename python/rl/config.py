@@ -4,7 +4,7 @@
   not be mutated; derive variants with :func:`dataclasses.replace` or the
   helpers below).
 * :func:`apply_preset` returns a copy with a reward preset's weights
-  (``presets.yaml``); :func:`with_overrides` returns a copy with a few common
+  (``rl.presets``); :func:`with_overrides` returns a copy with a few common
   fields changed.  Nothing is ever changed in place.
 * No dimension is stored here: observation and action sizes are derived by the
   environment from the robot model (``rl.observation.observation_layout``).
@@ -16,16 +16,14 @@ import dataclasses
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from rl import events as E
+from rl import terminations as T
 from rl.observation import ObservationScales
-from rl.presets import needs_library, preset_weights
-from rl.rewards import TERMS, TRACKING_TERMS
+from rl.presets import get_preset, with_term_overrides
+from rl.rewards import TRACKING_TERMS, check_terms
+from rl.terms import EventTerm, RewardTerm, TerminationTerm, term_dict
 
-#: reference state initialisation of the fast recipe's imitation presets (gait1, gait2)
-FAST_RSI = 0.5
-#: command level at which the fast recipe's curriculum starts (presets that reward velocity tracking)
-FAST_CURRICULUM_START = 0.5
-#: yaw rate [rad/s] at which the fast recipe's imitation terms keep half their weight (``rl.rewards.turn_fade``)
-FAST_IMITATION_TURN_RATE = 1.0
+__all__ = ["check_terms"]  # (rl.train's --weight check; defined in rl.rewards)
 
 
 @dataclass(frozen=True)
@@ -85,103 +83,66 @@ class CommandConfig:
     curriculum_threshold: float = 0.5
 
 
+def default_events() -> tuple[EventTerm, ...]:
+    """The paper's domain randomisation: physics per env at startup, pushes every 8 s on average."""
+    return (EventTerm(E.randomize_physics, "startup"), EventTerm(E.push_base, "interval", interval_s=8.0))
+
+
 @dataclass(frozen=True)
 class RandomizationConfig:
-    """Domain randomisation during training (on by default)."""
+    """Domain randomisation during training (on by default): the events (``rl.events``, entries
+    ``rl.terms.EventTerm``) and the noise on the initial joint positions."""
 
     enabled: bool = True
-    #: sliding friction coefficient of all contacts, per env, uniform
-    friction: tuple[float, float] = (0.5, 1.25)
-    #: mass added to the pelvis [kg], per env, uniform
-    added_base_mass: tuple[float, float] = (-3.0, 3.0)
-    #: scale of every link mass, per env, uniform
-    link_mass_scale: tuple[float, float] = (0.95, 1.05)
-    #: scale of every joint's armature (reflected rotor inertia), per env and joint, uniform;
-    #: (0, 1) spans the robot's value down to none, as PyBullet simulates it (docs/rl.md)
-    armature_scale: tuple[float, float] = (1.0, 1.0)
-    #: mean interval between pushes [s] (each env is pushed at random times, Poisson)
-    push_interval_s: float = 8.0
-    #: push = instantaneous base velocity change, uniform in +-this [m/s] in x and y
-    push_lin_vel: float = 0.5
-    #: and in +-this [rad/s] about each axis
-    push_ang_vel: float = 0.4
-    #: scale the pushes by the command curriculum's level (gentle pushes while the ranges are narrow)
-    push_curriculum: bool = False
+    events: tuple[EventTerm, ...] = field(default_factory=default_events)
     #: uniform noise on the initial joint positions [rad]
     init_joint_noise: float = 0.05
 
 
+def default_terminations() -> tuple[TerminationTerm, ...]:
+    """Falls (base below 0.6 of its standing height, tilt over 1 rad, pelvis or torso subtree on
+    the floor: humanoid23's body names) and the time-out."""
+    return (
+        TerminationTerm(T.base_too_low, fraction=0.6),
+        TerminationTerm(T.base_tilted, max_tilt=1.0),
+        TerminationTerm(T.illegal_contact, bodies=("pelvis",), subtrees=("chest",)),
+        TerminationTerm(T.time_out, time_out=True),
+    )
+
+
 @dataclass(frozen=True)
 class TerminationConfig:
-    """Episode end: falls (terminations) and the time-out."""
+    """Episode end: the termination terms (``rl.terminations``, entries ``rl.terms.TerminationTerm``)."""
 
     episode_length_s: float = 20.0
-    #: fall if the base (pelvis) height drops below this fraction of the standing height
-    min_base_height_fraction: float = 0.6
-    #: fall if the base tilt (angle between body z and world z) exceeds this [rad]
-    max_tilt: float = 1.0
-    #: fall if any of these bodies touches the floor (the base)
-    contact_bodies: tuple[str, ...] = ("pelvis",)
-    #: fall if any body of these subtrees touches the floor (torso with head and arms)
-    contact_subtrees: tuple[str, ...] = ("chest",)
+    terms: tuple[TerminationTerm, ...] = field(default_factory=default_terminations)
 
 
 @dataclass(frozen=True)
 class RewardConfig:
-    """Reward weights (from a preset) and the constants of the terms."""
+    """The reward: its terms (``rl.rewards``, entries ``rl.terms.RewardTerm``: function, weight,
+    constant parameters), from a preset (``rl.presets``), and how they are summed."""
 
     preset: str = "gait2"
-    weights: tuple[tuple[str, float], ...] = field(default_factory=lambda: preset_weights("gait2"))
-    joint_imitation_sigma: float = 0.2  # Eq. 1
-    feet_imitation_sigma: float = 0.1  # Eq. 2
-    tracking_sigma: float = 0.25
-    contact_force_threshold: float = 0.1  # N, Table II "F_i > 0.1"
-    feet_air_time_target: float = 0.5  # s
-    soft_joint_pos_limit: float = 0.9
-    soft_joint_vel_limit: float = 0.9
+    terms: tuple[RewardTerm, ...] = field(default_factory=lambda: get_preset("gait2", "paper").terms)
     #: clip the per-step sum (without termination) at 0, as legged_gym
     only_positive: bool = True
-    #: shape of the tracking kernels: "abs" exp(-|e|/sigma) (paper), "square" exp(-e^2/sigma)
-    tracking_kernel: str = "abs"
-    #: reward the 0.5 s low-pass of the world yaw rate instead of the instantaneous body rate:
-    #: exploration noise on the yaw joints makes the instantaneous rate jitter by ~1.7 rad/s RMS,
-    #: which drowns the signal of turning (docs/rl.md, "The yaw-rate error")
-    yaw_rate_filter: bool = False
-    #: base height target of ``base_height`` as a fraction of the standing base height
-    base_height_fraction: float = 0.97
-    #: swing-foot sole height target of ``feet_swing_height`` [m]
-    swing_height: float = 0.08
-    #: double-support band of the clock's stance schedule (phase units), ``feet_contact_phase``
+    #: a foot is in contact when its force exceeds this [N] (Table II "F_i > 0.1")
+    contact_force_threshold: float = 0.1
+    #: double-support band of the clock's stance schedule (phase units; the ``stance`` quantity)
     double_support: float = 0.05
-    #: allowed lateral distance of the soles (heading frame), ``feet_distance`` [m]
-    feet_lateral_range: tuple[float, float] = (0.14, 0.35)
-    #: joints (name substrings) kept near the standing pose by ``joint_deviation``
-    posture_joints: tuple[str, ...] = ("hip_roll", "torso", "shoulder_roll", "shoulder_yaw", "elbow")
-    #: joints (name substrings) left out of the joint imitation (Eq. 1): the library has no
-    #: turning gaits, so imitating its hip yaw penalises every turn (docs/rl.md "Recipes")
-    imitation_exclude: tuple[str, ...] = ()
-    #: the imitation terms are scaled by 1 / (1 + (w*_z / this)^2) of the commanded yaw rate
-    #: [rad/s] (``rl.rewards.turn_fade``); None: not scaled (the paper)
-    imitation_turn_rate: float | None = None
+
+    @property
+    def weights(self) -> tuple[tuple[str, float], ...]:
+        """(term, weight) of every term, in config order."""
+        return tuple((t.name, t.weight) for t in self.terms)
 
     def weight_dict(self) -> dict[str, float]:
         return dict(self.weights)
 
-    def constants(self, term: str) -> dict[str, Any]:
-        """The constant keyword arguments of reward term ``term`` (``rl.rewards.TERMS``)."""
-        return {
-            "imitation_joints": {"sigma": self.joint_imitation_sigma, "turn_rate": self.imitation_turn_rate},
-            "imitation_feet": {"sigma": self.feet_imitation_sigma, "turn_rate": self.imitation_turn_rate},
-            "imitation_com_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
-            "tracking_lin_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
-            "tracking_ang_vel": {"sigma": self.tracking_sigma, "kernel": self.tracking_kernel},
-            "no_fly": {"threshold": self.contact_force_threshold},
-            "feet_air_time": {"target": self.feet_air_time_target},
-            "motor_velocity_limit": {"soft": self.soft_joint_vel_limit},
-            "motor_position_limit": {"soft": self.soft_joint_pos_limit},
-            "feet_swing_height": {"target": self.swing_height},
-            "feet_distance": {"min_dist": self.feet_lateral_range[0], "max_dist": self.feet_lateral_range[1]},
-        }.get(term, {})
+    def term(self, name: str) -> RewardTerm | None:
+        """The entry of term ``name`` (None if the config has none)."""
+        return next((t for t in self.terms if t.name == name), None)
 
 
 @dataclass(frozen=True)
@@ -319,9 +280,10 @@ def default_config(recipe: str = "fast") -> TrainConfig:
     """A fresh default configuration of ``recipe`` (preset gait2).
 
     "fast" departs from the paper where benchmarks/time_to_walk.py measured that it
-    pays (docs/rl.md, "The fast recipe"): legged_gym's squared tracking kernels, the
-    presets' shaping terms, a command curriculum, 250 Hz PD, 1024 envs, smaller
-    networks, torch on both cores during the update.  "paper" is :func:`paper_config`.
+    pays (docs/rl.md, "The fast recipe"): the presets' shaping terms and legged_gym's squared
+    tracking kernels (``rl.presets``), a command curriculum, gentle pushes while it is narrow,
+    randomised armature, 250 Hz PD, 1024 envs, smaller networks, torch on both cores during
+    the update.  "paper" is :func:`paper_config`.
     """
     if recipe == "paper":
         return paper_config()
@@ -332,16 +294,16 @@ def default_config(recipe: str = "fast") -> TrainConfig:
         base.env,
         num_envs=1024,
         control=replace(base.env.control, pd_hz=250.0),
-        commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5), curriculum_start=FAST_CURRICULUM_START),
-        rewards=replace(
-            base.env.rewards,
-            tracking_kernel="square",
-            only_positive=False,
-            yaw_rate_filter=True,
-            imitation_exclude=("hip_yaw",),
-            imitation_turn_rate=FAST_IMITATION_TURN_RATE,
+        commands=replace(base.env.commands, yaw_rate=(-1.5, 1.5)),
+        rewards=replace(base.env.rewards, only_positive=False),
+        randomization=replace(
+            base.env.randomization,
+            events=event_params(
+                event_params(base.env.randomization.events, E.randomize_physics, armature_scale=(0.0, 1.0)),
+                E.push_base,
+                curriculum=True,
+            ),
         ),
-        randomization=replace(base.env.randomization, push_curriculum=True, armature_scale=(0.0, 1.0)),
     )
     ppo = replace(
         base.ppo,
@@ -355,23 +317,21 @@ def default_config(recipe: str = "fast") -> TrainConfig:
     return apply_preset(cfg, cfg.env.rewards.preset)
 
 
-def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
-    """Copy of ``cfg`` with the reward weights of preset ``name`` under ``cfg.recipe`` (PresetError if unknown).
+def event_params(events: tuple[EventTerm, ...], func, **params) -> tuple[EventTerm, ...]:
+    """``events`` with the parameters ``params`` set in the entries of event function ``func``."""
+    return tuple(t.with_params(**params) if t.func is func else t for t in events)
 
-    Under the fast recipe the imitation presets also start half their episodes on the
-    reference (``reference_state_init`` = :data:`FAST_RSI`), and a preset without a
-    velocity-tracking reward (gait1) trains on the full command ranges from the start: the
-    curriculum widens them on velocity tracking, which such a preset is not rewarded for
-    (a gait1 run stayed at level 0.5 for 668 iterations, docs/rl.md "Recipes").
-    """
-    weights = preset_weights(name, recipe=cfg.recipe)
-    rewards = replace(cfg.env.rewards, preset=name, weights=weights)
-    env = replace(cfg.env, rewards=rewards)
-    if cfg.recipe == "fast":
-        # reference state initialisation for the presets that imitate the library, none otherwise
-        env = replace(env, reference_state_init=FAST_RSI if needs_library(weights) else 0.0)
-        tracks = dict(weights).get("tracking_lin_vel", 0.0) > 0.0
-        env = replace(env, commands=replace(env.commands, curriculum_start=FAST_CURRICULUM_START if tracks else 1.0))
+
+def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
+    """Copy of ``cfg`` with preset ``name`` under ``cfg.recipe`` (``rl.presets.get_preset``; PresetError
+    if unknown): its reward terms, reference state initialisation and curriculum start."""
+    p = get_preset(name, cfg.recipe)
+    env = replace(
+        cfg.env,
+        rewards=replace(cfg.env.rewards, preset=name, terms=p.terms),
+        reference_state_init=p.reference_state_init,
+        commands=replace(cfg.env.commands, curriculum_start=p.curriculum_start),
+    )
     return replace(cfg, env=env)
 
 
@@ -410,7 +370,7 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
         raise TypeError(f"unknown override(s): {sorted(unknown)}")
     env = replace(cfg.env, **{k: kw[k] for k in env_keys & set(kw)})
     if "weights" in kw:
-        env = replace(env, rewards=replace(env.rewards, weights=replace_weights(env.rewards.weights, kw["weights"])))
+        env = replace(env, rewards=replace(env.rewards, terms=with_term_overrides(env.rewards.terms, kw["weights"])))
     if "learning_rate" in kw:
         lr = float(kw["learning_rate"])
         if not lr > 0.0:
@@ -427,24 +387,23 @@ def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
     return replace(cfg, env=env, **{k: kw[k] for k in top_keys & set(kw)})
 
 
-def check_terms(names) -> None:
-    """ValueError naming those of ``names`` that are not reward terms (``rl.rewards.TERMS``)."""
-    bad = sorted(k for k in names if k not in TERMS)
-    if bad:
-        raise ValueError(f"unknown reward term(s) {bad}; known: {', '.join(sorted(TERMS))}")
-
-
-def replace_weights(weights: tuple[tuple[str, float], ...], new: dict[str, float]) -> tuple[tuple[str, float], ...]:
-    """``weights`` (the preset's (term, weight) pairs) with the terms of ``new`` set to its values.
-
-    Raises ValueError for a name that is not a reward term (``rl.rewards.TERMS``).
-    """
-    check_terms(new)
-    known = dict(weights)
-    out = tuple((k, float(new.get(k, w))) for k, w in weights)
-    return out + tuple((k, float(v)) for k, v in new.items() if k not in known)
-
-
 def to_dict(cfg: Any) -> dict:
-    """Plain-dict (JSON-able) view of a config dataclass."""
-    return dataclasses.asdict(cfg)
+    """Plain-dict (JSON-able) view of a config dataclass; a term entry (``rl.terms``) as its name,
+    weight or mode and every parameter (``rl.terms.term_dict``).  A ``RewardConfig`` also lists
+    its ``weights`` as (term, weight) pairs."""
+    return _plain(cfg)
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, (RewardTerm, TerminationTerm, EventTerm)):
+        return term_dict(v)
+    if dataclasses.is_dataclass(v) and not isinstance(v, type):
+        out = {f.name: _plain(getattr(v, f.name)) for f in dataclasses.fields(v)}
+        if isinstance(v, RewardConfig):
+            out["weights"] = [list(w) for w in v.weights]
+        return out
+    if isinstance(v, (tuple, list)):
+        return [_plain(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _plain(x) for k, x in v.items()}
+    return v

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import contextlib
 import functools
-import inspect
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -31,9 +30,9 @@ import numpy as np
 
 from gaitopt.gaits.library import GaitLibrary, bundled_library
 from gaitopt.robot.rotations import heading_velocity, quat_mul
-from rl import rewards as R
 from rl.backend import make_backend
 from rl.config import EnvConfig
+from rl.managers import CommandManager, EventManager, RewardManager, TermError, TerminationManager
 from rl.model import as_slice, build_model
 from rl.observation import (
     build_observation,
@@ -44,9 +43,6 @@ from rl.observation import (
 )
 from rl.presets import needs_library
 from rl.quantities import StepQuantities
-
-#: resample_at of held commands: never
-_NEVER = int(np.iinfo(np.int64).max)
 
 
 class EnvConfigError(ValueError):
@@ -104,7 +100,9 @@ class HumanoidEnv:
         num_actions: n, number of actuated joints (23).
         observation_layout: list of (name, size) blocks; num_obs: D.
         weights: current reward weights (a copy of the preset's; the
-            balancer may adapt the positive ones).
+            balancer may adapt the positive ones): ``reward_manager.weights``.
+        reward_manager, termination_manager, event_manager, commands_manager: the managers
+            of the terms (``rl.managers``).
         xp, device: the array namespace and device of every (N, ...) array.
     """
 
@@ -131,7 +129,7 @@ class HumanoidEnv:
         self.decimation = cfg.control.decimation
         self.dt = cfg.control.policy_dt
         self.max_episode_length = int(round(cfg.termination.episode_length_s / self.dt))
-        self.weights = dict(cfg.rewards.weights)
+        weights = dict(cfg.rewards.weights)
         gen = np.random.default_rng(seed)
 
         # ---- gait library: --library FILE, else (presets that need one) the robot's bundled
@@ -139,14 +137,14 @@ class HumanoidEnv:
         if library is None and cfg.library:
             library = GaitLibrary.open(cfg.library, robot_hash=rb.model_hash)
         bundled = bundled_library(rb.robot_dir)
-        if library is None and (needs_library(self.weights) or cfg.reference_state_init > 0) and bundled:
+        if library is None and (needs_library(weights) or cfg.reference_state_init > 0) and bundled:
             library = GaitLibrary.open(bundled, robot_hash=rb.model_hash)
         self.library = library
         if library is not None:
             if set(library.joint_names) != set(rb.joint_names):
                 raise EnvConfigError("the gait library's joints differ from the robot's")
             lib_cols = np.array([library.joint_names.index(n) for n in rb.joint_names])
-        if needs_library(self.weights) and library is None:
+        if needs_library(weights) and library is None:
             raise EnvConfigError(
                 f"preset {cfg.rewards.preset!r} has imitation rewards and needs a gait library (--library FILE; "
                 f"{bundled} does not exist)"
@@ -157,12 +155,12 @@ class HumanoidEnv:
         # ---- physics
         try:
             self.model, self.index = build_model(
-                rb, cfg.control.pd_hz, cfg.termination.contact_bodies, cfg.termination.contact_subtrees
+                rb, cfg.control.pd_hz, *TerminationManager.contact_sets(cfg.termination)
             )
         except ValueError as exc:  # e.g. a robot whose bodies the config's terminations do not name
             raise EnvConfigError(
-                f"robot {rb.name}: {exc} (TerminationConfig.contact_bodies / contact_subtrees name "
-                "the bodies whose ground contact ends an episode; the defaults are humanoid23's)"
+                f"robot {rb.name}: {exc} (the bodies and subtrees of the illegal_contact termination, "
+                "TerminationConfig.terms, are those whose floor contact ends an episode; the defaults are humanoid23's)"
             ) from None
         ix = self.index
         self.backend = make_backend(backend, self.model, self.num_envs, cfg.sim_threads, device)
@@ -194,8 +192,6 @@ class HumanoidEnv:
         self.q_min, self.q_max = be.asarray(rb.q_min), be.asarray(rb.q_max)
         self.v_max = be.asarray(rb.v_max)
         self.torque_limit = be.asarray(rb.torque_limit)
-        self.min_base_height = cfg.termination.min_base_height_fraction * rb.standing_base_height
-        self.cos_max_tilt = float(np.cos(cfg.termination.max_tilt))
         default_qpos = np.zeros(self.model.nq)
         default_qpos[ix.base_qpos : ix.base_qpos + 7] = [0, 0, rb.standing_base_height, 1, 0, 0, 0]
         default_qpos[ix.qpos_joint] = rb.standing_q
@@ -206,29 +202,21 @@ class HumanoidEnv:
         self.actions = self._zeros((N, n))
         self.prev_actions = self._zeros((N, n))
         self.prev_prev_actions = self._zeros((N, n))
-        self.commands = self._zeros((N, 3))
         self.phase = self._zeros(N)
-        self.gait_frequency = be.asarray(np.full(N, cfg.commands.default_gait_frequency))
         self.episode_length = self._zeros(N, np.int64)
-        self.resample_at = self._zeros(N, np.int64)
         self.feet_air_time = self._zeros((N, 2))
         self.last_contact = self._zeros((N, 2), np.bool_)
-        self.active_terms = [k for k, w in self.weights.items() if w != 0.0]
-        rc = cfg.rewards
-        posture = [i for i, name in enumerate(rb.joint_names) if any(p in name for p in rc.posture_joints)]
-        imitated = [i for i, name in enumerate(rb.joint_names) if not any(p in name for p in rc.imitation_exclude)]
-        self.posture_joints = be.asarray(np.array(posture, dtype=np.int64), np.int64)
-        self.imitated_joints = be.asarray(np.array(imitated, dtype=np.int64), np.int64)
-        self.base_height_target = rc.base_height_fraction * rb.standing_base_height
-        #: name -> (function, parameter names read from the step's quantities, constant kwargs)
-        self._terms = {k: _bind_term(k, rc, self) for k in self.active_terms}
         self._prev_sole = self._zeros((N, 2, 3))
-        #: command curriculum level: the sampling ranges are this fraction of the configured ones
-        self.command_level = float(min(max(cfg.commands.curriculum_start, 0.0), 1.0))
-        self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
-        #: fixed commands (N, 3) set by :meth:`hold_commands` (no resampling), else None
-        self._held = None
-        self.episode_sums = {k: self._zeros(N) for k in self.active_terms}
+        try:
+            self.commands_manager = CommandManager(cfg.commands, self)
+            self.reward_manager = RewardManager(cfg.rewards, self)
+            self.termination_manager = TerminationManager(cfg.termination, self)
+            self.event_manager = EventManager(cfg.randomization, self)
+        except TermError as exc:
+            raise EnvConfigError(str(exc)) from None
+        self.weights = self.reward_manager.weights
+        cm = self.commands_manager
+        self.commands, self.gait_frequency, self.resample_at = cm.commands, cm.gait_frequency, cm.resample_at
         #: per-episode sums of squared tracking errors (logged as RMS, not rewards)
         self.episode_sq_err = {"lin_vel_xy": self._zeros(N), "yaw_rate": self._zeros(N)}
         #: per-episode sums of the tracking errors (heading-frame vx, vy; world yaw rate)
@@ -241,7 +229,7 @@ class HumanoidEnv:
         self._cmd_sq = self._zeros(N)
         self.last_torques = self._zeros((N, n))
 
-        self._randomize_model(gen)
+        self.event_manager.startup(gen)
         #: the per-step random numbers (numpy: the construction's stream continues; warp: a
         #: torch generator on the device seeded from it)
         self.rng = be.rng(gen)
@@ -269,100 +257,26 @@ class HumanoidEnv:
         """Restart the per-step random numbers from ``seed`` (the walking test's fixed episodes)."""
         self.rng = self.backend.rng(np.random.default_rng(seed))
 
-    # ------------------------------------------------------------ randomisation
-    def _randomize_model(self, gen: np.random.Generator) -> None:
-        """Per-env friction, masses and armature (once, at construction, drawn on the host)."""
-        rc = self.cfg.randomization
-        if not rc.enabled:
-            return
-        N, m = self.num_envs, self.model
-        mu = gen.uniform(*rc.friction, size=N)
-        scale = gen.uniform(*rc.link_mass_scale, size=(N, 1))
-        mass = m.body_mass[None, :] * scale
-        inertia = m.body_inertia[None, :, :] * scale[:, :, None]
-        root = self.index.root_body
-        added = gen.uniform(*rc.added_base_mass, size=N)
-        base_mass = m.body_mass[root] * scale[:, 0]
-        mass[:, root] = np.maximum(base_mass + added, 0.2 * base_mass)
-        inertia[:, root] *= (mass[:, root] / base_mass)[:, None]
-        self.friction = mu
-        self.added_base_mass = mass[:, root] - base_mass
-        armature = None
-        if tuple(rc.armature_scale) != (1.0, 1.0):
-            armature = m.dof_armature[None, :] * gen.uniform(*rc.armature_scale, size=(N, m.nv))
-        self.backend.set_params(mu, mass, inertia, armature)
+    # ------------------------------------------------------------ commands
+    @property
+    def command_level(self) -> float:
+        """The command curriculum's level (``CommandManager.level``)."""
+        return self.commands_manager.level
 
-    # ------------------------------------------------------------ commands & phase
-    def _gait_frequency(self, cmd):
-        if self.library is None:
-            return self.cfg.commands.default_gait_frequency
-        return self.backend.asarray(self.library.frequency(cmd[:, 0], cmd[:, 1]))
-
-    def _resample_commands(self, ids) -> None:
-        k = ids.shape[0]
-        if k == 0:
-            return
-        xp, cc = self.xp, self.cfg.commands
-        if self._held is not None:
-            cmd = self._held[ids]
-            self.commands[ids] = cmd
-            self.resample_at[ids] = _NEVER
-            self.gait_frequency[ids] = self._gait_frequency(cmd)
-            return
-        lv = self.command_level
-        cmd = xp.stack(
-            [
-                self.rng.uniform(lv * cc.vx[0], lv * cc.vx[1], k),
-                self.rng.uniform(lv * cc.vy[0], lv * cc.vy[1], k),
-                self.rng.uniform(lv * cc.yaw_rate[0], lv * cc.yaw_rate[1], k),
-            ],
-            axis=1,
-        )
-        cmd[self.rng.random(k) < cc.zero_probability] = 0.0
-        self.commands[ids] = cmd
-        lo, hi = cc.resample_interval_s
-        self.resample_at[ids] = self.episode_length[ids] + xp.astype(
-            xp.round(self.rng.uniform(lo, hi, k) / self.dt), xp.int64
-        )
-        self.gait_frequency[ids] = self._gait_frequency(cmd)
+    @command_level.setter
+    def command_level(self, value: float) -> None:
+        self.commands_manager.level = float(value)
 
     @_in_backend_mode
     def hold_commands(self, commands) -> None:
         """Fix every env's command to the rows of ``commands`` (N, 3) (no resampling); None: sample again."""
         if commands is None:
-            self._held = None
+            self.commands_manager.hold(None)
             return
         cmd = self.backend.asarray(self.backend.to_numpy(commands))
         if tuple(cmd.shape) != (self.num_envs, 3):
             raise ValueError(f"commands must have shape {(self.num_envs, 3)}, got {tuple(cmd.shape)}")
-        self._held = cmd
-        self._resample_commands(self._arange(self.num_envs))
-        self.resample_at[:] = _NEVER
-
-    def _update_curriculum(self, relative_error) -> None:
-        """Collect the relative tracking errors (k,) of episodes that ended; every
-        ``curriculum_interval`` policy steps, widen the command ranges by one step if their mean
-        is below ``curriculum_threshold``.
-
-        The relative error of an episode is the RMS planar-velocity error of the low-pass
-        filtered velocity (0.5 s) over the RMS planar command: 1 for a robot that stands still,
-        0 for perfect tracking.
-        """
-        cc = self.cfg.commands
-        if relative_error.shape[0]:
-            self._curr_sum += float(self.xp.sum(relative_error))
-            self._curr_count += int(relative_error.shape[0])
-        self._curr_steps += 1
-        if self._curr_steps < cc.curriculum_interval:
-            return
-        if (
-            self._held is None
-            and self.command_level < 1.0
-            and self._curr_count >= cc.curriculum_min_episodes
-            and self._curr_sum / self._curr_count <= cc.curriculum_threshold
-        ):
-            self.command_level = min(1.0, self.command_level + cc.curriculum_step)
-        self._curr_sum, self._curr_count, self._curr_steps = 0.0, 0, 0
+        self.commands_manager.hold(cmd)
 
     # ------------------------------------------------------------ reset
     @_in_backend_mode
@@ -378,7 +292,7 @@ class HumanoidEnv:
         xp, ix, rc = self.xp, self.index, self.cfg.randomization
         k = ids.shape[0]
         self.episode_length[ids] = 0
-        self._resample_commands(ids)
+        self.commands_manager.resample(ids)
         qpos = xp.tile(self._default_qpos[None], (k, 1))
         qvel = self._zeros((k, self.model.nv))
         noise = rc.init_joint_noise if rc.enabled else 0.0
@@ -415,8 +329,7 @@ class HumanoidEnv:
         self.prev_prev_actions[ids] = 0.0
         self.feet_air_time[ids] = 0.0
         self.last_contact[ids] = False
-        for v in self.episode_sums.values():
-            v[ids] = 0.0
+        self.reward_manager.reset(ids)
         for v in self.episode_sq_err.values():
             v[ids] = 0.0
         self.episode_err_sum[ids] = 0.0
@@ -457,6 +370,26 @@ class HumanoidEnv:
     @_in_backend_mode
     def step(self, actions) -> StepResult:
         """Apply (N, n) raw actions for one policy period; see :class:`StepResult`."""
+        self._apply_action(actions)
+        self.backend.step(self.decimation)
+        self.episode_length += 1
+        self.phase = self.xp.remainder(self.phase + self.gait_frequency * self.dt, 1.0)
+        qs = self._measure()
+        terminated, time_out, done = self.termination_manager.compute(qs)
+        qs.terminated = terminated
+        reward, _ = self.reward_manager.compute(qs)
+        self._prev_sole[:] = self._site_xpos[:, self._sole_sites]
+        self._track_errors(qs.heading_vel)
+        log, lasted = self._end_episodes(done, terminated)
+        self.commands_manager.update_curriculum(lasted)
+        if "episode/num_done" in log:
+            log["curriculum/command_level"] = self.command_level
+        self.commands_manager.resample_due()
+        self.event_manager.interval()
+        return StepResult(self.observe(), self.xp.astype(reward, self.xp.float32), done, time_out, log)
+
+    def _apply_action(self, actions) -> None:
+        """Clip the raw actions and set the PD targets standing_q + action_scale * a."""
         xp, cc = self.xp, self.cfg.control
         a = xp.clip(self.backend.asarray(actions), -cc.action_clip, cc.action_clip)
         if tuple(a.shape) != (self.num_envs, self.num_actions):
@@ -469,20 +402,17 @@ class HumanoidEnv:
             self._ctrl[:] = targets
         else:
             self._ctrl[:, self._cj] = targets
-        self.backend.step(self.decimation)
-        self.episode_length += 1
-        self.phase = xp.remainder(self.phase + self.gait_frequency * self.dt, 1.0)
 
-        # ---- state
-        ix = self.index
+    def _measure(self) -> StepQuantities:
+        """The state after the physics: base motion, joints, foot forces and contacts (with the
+        air-time bookkeeping), the 0.5 s low-pass of the heading-frame velocity; every other
+        quantity a term reads is computed on demand (``rl.quantities``)."""
+        xp, ix = self.xp, self.index
         o, v = ix.base_qpos, ix.base_qvel
         quat = self._qpos[:, o + 3 : o + 7]
         lin_body = quat_rotate_inverse(quat, self._qvel[:, v : v + 3])
         ang_body = self._qvel[:, v + 3 : v + 6]
-        grav = projected_gravity(quat)
-        q, dq = self.joint_q(), self.joint_dq()
-        sd = self._sensordata
-        fa = ix.foot_force_adr
+        sd, fa = self._sensordata, ix.foot_force_adr
         foot_force = xp.stack(
             [
                 xp.linalg.vector_norm(sd[:, fa[0] : fa[0] + 3], axis=1),
@@ -496,44 +426,29 @@ class HumanoidEnv:
         air_time_at_contact = self.feet_air_time + self.dt
         self.feet_air_time = air_time_at_contact * xp.astype(~contact_filt, air_time_at_contact.dtype)
         self.last_contact = contact
-
-        # ---- terminations
-        base_z = self._qpos[:, o + 2]
-        fallen = (base_z < self.min_base_height) | (grav[:, 2] > -self.cos_max_tilt)
-        if ix.fall_contact_adr.size:
-            fallen = fallen | xp.any(sd[:, self._fall_adr] > 0.5, axis=1)
-        time_out = self.episode_length >= self.max_episode_length
-        terminated = fallen & ~time_out
-        done = fallen | time_out
-
         # heading-frame velocity and world yaw rate, and their 0.5 s low-pass (the curriculum's
-        # measure, and the yaw rate that tracking_ang_vel rewards when yaw_rate_filter is on)
+        # measure, and the yaw rate that the fast recipe's tracking_ang_vel rewards)
         hv = heading_velocity(quat, self._qvel[:, v : v + 3], ang_body)
         self._vel_lp += (self.dt / 0.5) * (xp.astype(hv, self._vel_lp.dtype) - self._vel_lp)
-
-        # ---- rewards: every active term is its function in rl.rewards, called with the
-        # quantities its parameters name (computed at most once per step, on demand)
         qs = StepQuantities(
             self,
-            q=q,
-            dq=dq,
+            q=self.joint_q(),
+            dq=self.joint_dq(),
             lin_body=lin_body,
             ang_vel_body=ang_body,
-            projected_gravity=grav,
+            projected_gravity=projected_gravity(quat),
             foot_force=foot_force,
             contact=contact,
             air_time=air_time_at_contact,
             first_contact=first_contact,
-            terminated=terminated,
-            height=base_z,
+            height=self._qpos[:, o + 2],
         )
-        terms = {
-            k: fn(**{p: getattr(qs, p) for p in params}, **consts) for k, (fn, params, consts) in self._terms.items()
-        }
-        reward, weighted = R.combine(terms, self.weights, self.dt, self.cfg.rewards.only_positive)
-        self._prev_sole[:] = self._site_xpos[:, self._sole_sites]
-        for k, val in weighted.items():
-            self.episode_sums[k] += val
+        qs.heading_vel = hv
+        return qs
+
+    def _track_errors(self, hv) -> None:
+        """Add this step's tracking errors to the per-episode sums (logged, and the curriculum's)."""
+        xp = self.xp
         err = hv - self.commands
         self.episode_sq_err["lin_vel_xy"] += xp.sum(err[:, :2] ** 2, axis=1)
         self.episode_sq_err["yaw_rate"] += err[:, 2] ** 2
@@ -541,38 +456,34 @@ class HumanoidEnv:
         self._lp_err_sq += xp.sum((self._vel_lp[:, :2] - self.commands[:, :2]) ** 2, axis=1)
         self._cmd_sq += xp.sum(self.commands[:, :2] ** 2, axis=1)
 
-        # ---- episode bookkeeping and resets
+    def _end_episodes(self, done, terminated) -> tuple[dict, Any]:
+        """Log the episodes that ended (``done``) and reset them; returns (log, the relative
+        tracking errors of those that lasted, for the curriculum)."""
+        xp = self.xp
         log: dict = {}
         done_ids = xp.nonzero(done)[0]
         lasted = self._zeros(0)
-        if done_ids.shape[0]:
-            steps = xp.clip(self.episode_length[done_ids], min=1)
-            stats = {}
-            for k, s in self.episode_sums.items():
-                stats[f"episode/{k}"] = xp.mean(s[done_ids] / steps)
-            for k, s in self.episode_sq_err.items():
-                stats[f"episode/rmse_{k}"] = xp.mean(xp.sqrt(s[done_ids] / steps))
-            mean_err = self.episode_err_sum[done_ids] / steps[:, None]
-            stats["episode/mean_err_lin_vel_xy"] = xp.mean(xp.linalg.vector_norm(mean_err[:, :2], axis=1))
-            stats["episode/mean_err_yaw_rate"] = xp.mean(xp.abs(mean_err[:, 2]))
-            stats["episode/length_s"] = xp.mean(xp.astype(steps, mean_err.dtype)) * self.dt
-            stats["episode/fall_fraction"] = xp.mean(xp.astype(terminated[done_ids], mean_err.dtype))
-            log = self._to_floats(stats)
-            log["episode/num_done"] = int(done_ids.shape[0])
-            # tracking relative to standing still (1), of the episodes that lasted (a fall in the
-            # first seconds says nothing of tracking) and were commanded to move
-            ok = (steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s) & (self._cmd_sq[done_ids] > 0)
-            lasted = xp.sqrt(self._lp_err_sq[done_ids][ok] / self._cmd_sq[done_ids][ok])
-            if lasted.shape[0]:
-                log["curriculum/relative_error"] = float(xp.mean(lasted))
-            self._reset_ids(done_ids)
-        self._update_curriculum(lasted)
-        if done_ids.shape[0]:
-            log["curriculum/command_level"] = self.command_level
-        resample = xp.nonzero(self.episode_length >= self.resample_at)[0]
-        self._resample_commands(resample)
-        self._push()
-        return StepResult(self.observe(), xp.astype(reward, xp.float32), done, time_out, log)
+        if not done_ids.shape[0]:
+            return log, lasted
+        steps = xp.clip(self.episode_length[done_ids], min=1)
+        stats = self.reward_manager.episode_stats(xp, done_ids, steps)
+        for k, s in self.episode_sq_err.items():
+            stats[f"episode/rmse_{k}"] = xp.mean(xp.sqrt(s[done_ids] / steps))
+        mean_err = self.episode_err_sum[done_ids] / steps[:, None]
+        stats["episode/mean_err_lin_vel_xy"] = xp.mean(xp.linalg.vector_norm(mean_err[:, :2], axis=1))
+        stats["episode/mean_err_yaw_rate"] = xp.mean(xp.abs(mean_err[:, 2]))
+        stats["episode/length_s"] = xp.mean(xp.astype(steps, mean_err.dtype)) * self.dt
+        stats["episode/fall_fraction"] = xp.mean(xp.astype(terminated[done_ids], mean_err.dtype))
+        log = self._to_floats(stats)
+        log["episode/num_done"] = int(done_ids.shape[0])
+        # tracking relative to standing still (1), of the episodes that lasted (a fall in the
+        # first seconds says nothing of tracking) and were commanded to move
+        ok = (steps * self.dt >= 0.5 * self.cfg.termination.episode_length_s) & (self._cmd_sq[done_ids] > 0)
+        lasted = xp.sqrt(self._lp_err_sq[done_ids][ok] / self._cmd_sq[done_ids][ok])
+        if lasted.shape[0]:
+            log["curriculum/relative_error"] = float(xp.mean(lasted))
+        self._reset_ids(done_ids)
+        return log, lasted
 
     def _to_floats(self, stats: dict) -> dict:
         """0-d arrays -> Python floats (torch: one device-to-host copy for all)."""
@@ -581,38 +492,9 @@ class HumanoidEnv:
         vals = self.xp.stack([self.xp.astype(v, self.backend.dtype) for v in stats.values()]).tolist()
         return dict(zip(stats, vals))
 
-    def _push(self) -> None:
-        rc = self.cfg.randomization
-        if not rc.enabled or rc.push_interval_s <= 0:
-            return
-        xp = self.xp
-        ids = xp.nonzero(self.rng.random(self.num_envs) < self.dt / rc.push_interval_s)[0]
-        k = ids.shape[0]
-        if k == 0:
-            return
-        v = self.index.base_qvel
-        scale = self.command_level if rc.push_curriculum else 1.0
-        dv = self._zeros((k, 6))
-        dv[:, :2] = self.rng.uniform(-rc.push_lin_vel, rc.push_lin_vel, (k, 2)) * scale
-        dv[:, 3:6] = self.rng.uniform(-rc.push_ang_vel, rc.push_ang_vel, (k, 3)) * scale
-        self._qvel[ids, v : v + 6] += xp.astype(dv, self._qvel.dtype)
-
     def torques(self):
         """(N, n) actuator torques of the last physics substep, joint order [N m] (a copy)."""
         return self._act_force[:, self._cj_ids]
 
     def close(self) -> None:
         self.backend.close()
-
-
-def _bind_term(name: str, rc, env: "HumanoidEnv"):
-    """(function, parameter names taken from the step's quantities, constant kwargs) of one term."""
-    fn = R.TERMS[name]
-    consts = dict(rc.constants(name))
-    if name == "base_height":
-        consts["target"] = env.base_height_target
-    params = [p for p in inspect.signature(fn).parameters if p not in consts]
-    missing = [p for p in params if p not in StepQuantities.MEASURED and not hasattr(StepQuantities, p)]
-    if missing:
-        raise EnvConfigError(f"reward term {name!r} needs {missing}, which the environment does not provide")
-    return fn, params, consts

@@ -40,8 +40,9 @@ class StepQuantities:
     )
 
     def __init__(self, env: Any, **known) -> None:
-        if set(known) != self.MEASURED:
-            raise TypeError(f"step quantities {sorted(set(known) ^ self.MEASURED)} missing or unexpected")
+        expected = self.MEASURED - {"terminated"}  # set by the env once the terminations are known
+        if set(known) != expected:
+            raise TypeError(f"step quantities {sorted(set(known) ^ expected)} missing or unexpected")
         self._env = env
         self.__dict__.update(known)
 
@@ -55,20 +56,15 @@ class StepQuantities:
                 ("imitation_feet", "feet_rel_com"),
                 ("imitation_com_vel", "com_vel"),
             )
-            if t in e._terms
+            if t in e.reward_manager.active_terms
         ]
         return e.library.reference(e.phase, e.commands[:, 0], e.commands[:, 1], fields=need)
 
     @functools.cached_property
     def q_ref(self):
-        """(N, m) the library's joint reference of the imitated joints."""
+        """(N, n) the library's joint reference at the phase and command (the robot's joint order)."""
         e = self._env
-        return e.backend.asarray(self._reference.q[:, e._lib_cols][:, e.imitated_joints])
-
-    @functools.cached_property
-    def q_imitated(self):
-        """(N, m) the imitated joints' positions."""
-        return self.q[:, self._env.imitated_joints]
+        return e.backend.asarray(self._reference.q[:, e._lib_cols])
 
     @functools.cached_property
     def feet_ref(self):
@@ -103,9 +99,13 @@ class StepQuantities:
 
     @functools.cached_property
     def yaw_rate(self):
-        if self._env.cfg.rewards.yaw_rate_filter:
-            return self._env._vel_lp[:, 2]  # world yaw rate, 0.5 s low-pass
+        """(N,) the body yaw rate [rad/s]."""
         return self.ang_vel_body[:, 2]
+
+    @functools.cached_property
+    def yaw_rate_lp(self):
+        """(N,) the 0.5 s low-pass of the world yaw rate [rad/s]."""
+        return self._env._vel_lp[:, 2]
 
     @functools.cached_property
     def action(self):
@@ -137,12 +137,30 @@ class StepQuantities:
         return e._act_force if e._ctrl_is_joint_order else e._act_force[:, e._cj]
 
     @functools.cached_property
-    def q_posture(self):
-        return self.q[:, self._env.posture_joints]
+    def standing_q(self):
+        """(n,) the standing pose [rad]."""
+        return self._env.standing_q
 
     @functools.cached_property
-    def q_posture_default(self):
-        return self._env.standing_q[self._env.posture_joints]
+    def standing_height(self):
+        """The robot's standing base height [m]."""
+        return self._env.robot.standing_base_height
+
+    @functools.cached_property
+    def episode_length(self):
+        """(N,) int64 policy steps since the episode started."""
+        return self._env.episode_length
+
+    @functools.cached_property
+    def max_episode_length(self):
+        """Policy steps of the episode-length limit."""
+        return self._env.max_episode_length
+
+    @functools.cached_property
+    def fall_contact(self):
+        """(N, k) the floor-contact sensors of the bodies whose contact ends an episode."""
+        e = self._env
+        return e._sensordata[:, e._fall_adr]
 
     @functools.cached_property
     def stance(self):

@@ -1,5 +1,9 @@
 """Reward terms of the paper (Table II, Eq. 1-2), one small named function each.
 
+A term is used by a config entry ``rl.terms.RewardTerm(func, weight, **params)``: its
+parameters with defaults are constants (set in the entry), the others are the step's
+quantities of the same names (``rl.quantities.StepQuantities``).
+
 Every term returns the *unweighted* value, an (N,) floating array over the N
 environments (numpy arrays in, numpy out; torch tensors in, tensors on their device out:
 each function takes its array namespace from its inputs, :mod:`gaitopt.arrays`); the environment multiplies it by the
@@ -7,8 +11,7 @@ preset's weight (and by the
 policy period dt, legged_gym style, see :func:`combine`).  Sign conventions:
 penalties are returned positive and get negative weights.
 
-``TERMS`` maps the preset weight names to the functions; the set of names is
-what ``presets.yaml`` must use.
+``TERMS`` lists them by name (the function's), for ``--weight TERM=W`` and the logs.
 """
 
 from __future__ import annotations
@@ -18,17 +21,24 @@ from typing import Any, Callable, Mapping
 import numpy as np
 
 from gaitopt.arrays import float_dtype, namespace
+from rl.terms import Joints
+
+#: the joints kept near the standing pose by :func:`joint_deviation` (an env resolves a
+#: ``rl.terms.Joints`` to indices; called directly, a term takes an index array)
+POSTURE_JOINTS = Joints(include=("hip_roll", "torso", "shoulder_roll", "shoulder_yaw", "elbow"))
 
 
-def imitation_joints(q_imitated, q_ref, command_yaw, sigma: float = 0.2, turn_rate: float | None = None):
-    """Eq. 1: exp(-sum_i (q_i - q*_i)^2 / sigma) over the imitated joints (all but
-    ``RewardConfig.imitation_exclude``); q_imitated, q_ref (N, m) [rad].
+def imitation_joints(q, q_ref, command_yaw, joints=None, sigma: float = 0.2, turn_rate: float | None = None):
+    """Eq. 1: exp(-sum_i (q_i - q*_i)^2 / sigma) over the imitated ``joints`` (indices; None: all);
+    q, q_ref (N, n) the joint positions and the library's reference [rad].
 
     With ``turn_rate`` [rad/s] the value is scaled by :func:`turn_fade` of the commanded yaw
     rate command_yaw (N,): the library has straight gaits only.  None: Eq. 1 as it stands.
     """
-    xp = namespace(q_imitated, q_ref)
-    return xp.exp(-xp.sum(xp.square(q_imitated - q_ref), axis=1) / sigma) * turn_fade(command_yaw, turn_rate)
+    xp = namespace(q, q_ref)
+    if joints is not None:
+        q, q_ref = q[:, joints], q_ref[:, joints]
+    return xp.exp(-xp.sum(xp.square(q - q_ref), axis=1) / sigma) * turn_fade(command_yaw, turn_rate)
 
 
 def imitation_feet(feet_rel_com, feet_ref, command_yaw, sigma: float = 0.1, turn_rate: float | None = None):
@@ -41,7 +51,7 @@ def imitation_feet(feet_rel_com, feet_ref, command_yaw, sigma: float = 0.1, turn
     return value * turn_fade(command_yaw, turn_rate)
 
 
-def imitation_com_vel(vel_xy, com_vel_ref, sigma: float = 0.25, kernel: str = "square"):
+def imitation_com_vel(vel_xy, com_vel_ref, sigma: float = 0.25, kernel: str = "abs"):
     """The reference's CoM velocity: k(|V_xy - V*_xy|) with the tracking kernel k (:func:`_kernel`).
 
     vel_xy (N, 2) the base velocity in the base frame [m/s]; com_vel_ref (N, 3) the library's
@@ -87,7 +97,10 @@ def tracking_lin_vel(command_xy, vel_xy, sigma: float = 0.25, kernel: str = "abs
 
 
 def tracking_ang_vel(command_yaw, yaw_rate, sigma: float = 0.25, kernel: str = "abs"):
-    """exp(-|w*_z - w_z| / sigma) ("abs") or exp(-|.|^2 / sigma) ("square"); (N,) yaw rates [rad/s]."""
+    """exp(-|w*_z - w_z| / sigma) ("abs") or exp(-|.|^2 / sigma) ("square"); (N,) yaw rates [rad/s].
+
+    In an env ``yaw_rate`` is the body's (the paper); the fast recipe takes the 0.5 s low-pass of
+    the world yaw rate instead (``yaw_rate=Quantity("yaw_rate_lp")``)."""
     xp = namespace(command_yaw, yaw_rate)
     return _kernel(xp.abs(command_yaw - yaw_rate), sigma, kernel)
 
@@ -182,9 +195,10 @@ def ang_vel_xy(ang_vel_body):
     return xp.sum(xp.square(ang_vel_body[:, :2]), axis=1)
 
 
-def base_height(height, target: float):
-    """(z_base - target)^2; (N,) base height above the floor [m]."""
-    return namespace(height).square(height - target)
+def base_height(height, standing_height: float, fraction: float = 0.97):
+    """(z_base - fraction * standing_height)^2; (N,) base height above the floor [m], the
+    robot's standing base height [m]."""
+    return namespace(height).square(height - fraction * standing_height)
 
 
 def feet_contact_phase(contact, stance):
@@ -216,7 +230,7 @@ def stance_mask(phase, standing, double_support: float = 0.05):
     return xp.stack([~right | both, right | both], axis=1)
 
 
-def feet_swing_height(sole_z, stance, target: float):
+def feet_swing_height(sole_z, stance, target: float = 0.08):
     """sum over the feet the clock puts in swing of (z_sole - target)^2; sole_z (N, 2) [m], stance (N, 2) bool.
 
     The swing foot is asked to be at ``target`` above the floor during its swing half of
@@ -233,49 +247,60 @@ def feet_slip(sole_vel_xy, contact):
     return xp.sum(xp.sum(xp.square(sole_vel_xy), axis=2) * xp.astype(contact, sole_vel_xy.dtype), axis=1)
 
 
-def feet_distance(lateral, min_dist: float, max_dist: float):
+def feet_distance(lateral, min_dist: float = 0.14, max_dist: float = 0.35):
     """Distance of the feet's lateral separation (N,) [m] outside [min_dist, max_dist]."""
     xp = namespace(lateral)
     return xp.clip(min_dist - lateral, min=0.0) + xp.clip(lateral - max_dist, min=0.0)
 
 
-def joint_deviation(q_posture, q_posture_default):
-    """sum_i |q_i - q0_i| over the posture joints (N, k) [rad] (hip yaw / roll, torso, arms)."""
-    xp = namespace(q_posture, q_posture_default)
-    return xp.sum(xp.abs(q_posture - q_posture_default), axis=1)
+def joint_deviation(q, standing_q, joints=POSTURE_JOINTS):
+    """sum_i |q_i - q0_i| over the posture ``joints``; q (N, n), standing_q (n,) [rad]."""
+    xp = namespace(q, standing_q)
+    return xp.sum(xp.abs(q[:, joints] - standing_q[joints]), axis=1)
 
 
-#: Weight names (as in presets.yaml) -> term function.
+#: The reward terms, name (the function's) -> function, in the order their weighted values are
+#: summed (``rl.managers.RewardManager``: a config's order does not change the reward).
 TERMS: dict[str, Callable[..., Any]] = {
-    "imitation_joints": imitation_joints,
-    "imitation_feet": imitation_feet,
-    "imitation_com_vel": imitation_com_vel,
-    "tracking_lin_vel": tracking_lin_vel,
-    "tracking_ang_vel": tracking_ang_vel,
-    "no_fly": no_fly,
-    "feet_air_time": feet_air_time,
-    "action_rate": action_rate,
-    "action_smoothness": action_smoothness,
-    "motor_velocity_limit": motor_velocity_limit,
-    "termination": termination,
-    "motor_position_limit": motor_position_limit,
-    "orientation": orientation,
-    "lin_vel_z": lin_vel_z,
-    "torques": torques,
-    "alive": alive,
-    "ang_vel_xy": ang_vel_xy,
-    "base_height": base_height,
-    "feet_contact_phase": feet_contact_phase,
-    "feet_swing_height": feet_swing_height,
-    "feet_slip": feet_slip,
-    "feet_distance": feet_distance,
-    "joint_deviation": joint_deviation,
+    f.__name__: f
+    for f in (
+        imitation_joints,
+        imitation_feet,
+        imitation_com_vel,
+        tracking_lin_vel,
+        tracking_ang_vel,
+        no_fly,
+        feet_air_time,
+        action_rate,
+        action_smoothness,
+        motor_velocity_limit,
+        termination,
+        motor_position_limit,
+        orientation,
+        lin_vel_z,
+        torques,
+        alive,
+        ang_vel_xy,
+        base_height,
+        feet_contact_phase,
+        feet_swing_height,
+        feet_slip,
+        feet_distance,
+        joint_deviation,
+    )
 }
 
 #: Terms that read the gait library's reference.
-IMITATION_TERMS = ("imitation_joints", "imitation_feet", "imitation_com_vel")
+IMITATION_TERMS = tuple(f.__name__ for f in (imitation_joints, imitation_feet, imitation_com_vel))
 #: Terms of command-velocity tracking.
-TRACKING_TERMS = ("tracking_lin_vel", "tracking_ang_vel")
+TRACKING_TERMS = tuple(f.__name__ for f in (tracking_lin_vel, tracking_ang_vel))
+
+
+def check_terms(names) -> None:
+    """ValueError naming those of ``names`` that are not reward terms (:data:`TERMS`)."""
+    bad = sorted(k for k in names if k not in TERMS)
+    if bad:
+        raise ValueError(f"unknown reward term(s) {bad}; known: {', '.join(sorted(TERMS))}")
 
 
 def combine(

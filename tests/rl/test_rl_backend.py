@@ -13,6 +13,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from rl import events as E
+from rl.config import event_params
+
 torch = pytest.importorskip("torch")
 pytest.importorskip("mujoco_warp")
 
@@ -112,7 +115,8 @@ def test_free_rollout_parity(pair):
 
 def test_per_world_randomisation_reaches_the_warp_model():
     cfg = _cfg(n=3)
-    cfg = replace(cfg, randomization=replace(cfg.randomization, enabled=True, armature_scale=(0.0, 1.0)))
+    events = event_params(cfg.randomization.events, E.randomize_physics, armature_scale=(0.0, 1.0))
+    cfg = replace(cfg, randomization=replace(cfg.randomization, enabled=True, events=events))
     cpu = HumanoidEnv(cfg, seed=5)
     warp = HumanoidEnv(cfg, seed=5, backend="warp", device="cpu")
     m = warp.backend.m

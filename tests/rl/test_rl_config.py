@@ -18,7 +18,7 @@ def test_apply_preset_returns_a_copy():
     base = default_config()
     g3 = apply_preset(base, "gait3")
     assert base.env.rewards.preset == "gait2" and dict(base.env.rewards.weights)["imitation_joints"] == 5.0
-    assert g3.env.rewards.preset == "gait3" and dict(g3.env.rewards.weights)["imitation_joints"] == 0.0
+    assert g3.env.rewards.preset == "gait3" and "imitation_joints" not in dict(g3.env.rewards.weights)
     assert g3.env.control == base.env.control
 
 
@@ -46,8 +46,10 @@ def test_weight_and_learning_rate_overrides():
     c = with_overrides(base, weights={"tracking_ang_vel": 4.0, "imitation_feet": 1.5}, learning_rate=1e-4)
     w, w0 = dict(c.env.rewards.weights), dict(base.env.rewards.weights)
     assert w["tracking_ang_vel"] == 4.0 and w["imitation_feet"] == 1.5 and c.ppo.learning_rate == 1e-4
-    # the other terms and their order are the preset's; the base is untouched
-    assert [k for k, _ in c.env.rewards.weights] == [k for k, _ in base.env.rewards.weights]
+    # the other terms and their order are the preset's (a term it lacked comes last); the base is untouched
+    assert [k for k, _ in c.env.rewards.weights] == [k for k, _ in base.env.rewards.weights] + [
+        k for k in ("tracking_ang_vel", "imitation_feet") if k not in w0
+    ]
     assert {k: v for k, v in w.items() if k not in ("tracking_ang_vel", "imitation_feet")} == {
         k: v for k, v in w0.items() if k not in ("tracking_ang_vel", "imitation_feet")
     }
@@ -72,21 +74,26 @@ def test_paper_recipe_is_the_paper_and_fast_adds_shaping():
     assert paper == apply_preset(paper_config(), "gait3") and paper.recipe == "paper"
     # paper Table III / the paper's setup
     assert paper.ppo.actor_hidden_dims == (512, 256, 128) and paper.env.control.pd_hz == 1000.0
-    assert paper.env.rewards.tracking_kernel == "abs" and paper.env.rewards.only_positive
+    kernel = lambda c, t: c.env.rewards.term(t).kwargs["kernel"]  # noqa: E731
+    assert kernel(paper, "tracking_lin_vel") == "abs" and paper.env.rewards.only_positive
     assert paper.env.commands.curriculum_start == 1.0 and paper.walk_test_interval == 0
-    assert dict(paper.env.rewards.weights) == dict(preset_weights("gait3"))
+    assert {k: w for k, w in preset_weights("gait3") if w} == {k: w for k, w in paper.env.rewards.weights if w}
     # fast = the paper's weights with the preset's shaping on top
     w_fast, w_paper = dict(fast.env.rewards.weights), dict(paper.env.rewards.weights)
-    assert w_fast["feet_contact_phase"] > 0 and w_paper["feet_contact_phase"] == 0
+    assert w_fast["feet_contact_phase"] > 0 and "feet_contact_phase" not in w_paper
     assert w_fast["termination"] == w_paper["termination"]
-    assert fast.env.rewards.tracking_kernel == "square" and fast.env.commands.curriculum_start < 1.0
+    assert kernel(fast, "tracking_lin_vel") == "square" and fast.env.commands.curriculum_start < 1.0
     # Eq. 1-2 as they stand in the paper; the fast recipe fades them under turning commands
-    assert paper.env.rewards.imitation_turn_rate is None and paper.env.rewards.imitation_exclude == ()
-    assert fast.env.rewards.constants("imitation_joints")["turn_rate"] == 1.0
+    g2p, g2f = (
+        apply_preset(paper, "gait2").env.rewards.term("imitation_joints"),
+        apply_preset(fast, "gait2").env.rewards.term("imitation_joints"),
+    )
+    assert g2p.kwargs["turn_rate"] is None and g2p.kwargs["joints"] is None
+    assert g2f.kwargs["turn_rate"] == 1.0 and g2f.kwargs["joints"].exclude == ("hip_yaw",)
     # the curriculum widens on velocity tracking: gait1 (no tracking reward) starts at full range,
     # and going back to a tracking preset restores the curriculum
     g1 = apply_preset(fast, "gait1")
-    assert dict(g1.env.rewards.weights)["tracking_lin_vel"] == 0.0 and g1.env.commands.curriculum_start == 1.0
+    assert dict(g1.env.rewards.weights).get("tracking_lin_vel", 0.0) == 0.0 and g1.env.commands.curriculum_start == 1.0
     assert apply_preset(g1, "gait2").env.commands.curriculum_start == fast.env.commands.curriculum_start
     with pytest.raises(ValueError, match="recipe"):
         default_config("slow")

@@ -6,6 +6,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from rl import events as E
+from rl import terminations as T
+from rl.config import event_params
 from rl.env import EnvConfigError, HumanoidEnv
 from rl.presets import RECIPES, preset_names
 
@@ -22,7 +25,7 @@ def test_dimensions_derived_from_robot(make_env_cfg, robot):
 @pytest.mark.parametrize("preset", preset_names())
 def test_every_preset_steps_100_times_without_nan(preset, recipe, make_env_cfg):
     env = HumanoidEnv(make_env_cfg(preset, reference_state_init=0.5, recipe=recipe), seed=1)
-    assert set(env._terms) == {k for k, w in env.weights.items() if w != 0.0}
+    assert set(env.reward_manager.active_terms) == {k for k, w in env.weights.items() if w != 0.0}
     rng = np.random.default_rng(0)
     for _ in range(100):
         res = env.step(rng.normal(scale=0.5, size=(env.num_envs, env.num_actions)))
@@ -71,7 +74,8 @@ def test_fall_terminates_and_is_penalised(make_env_cfg):
 
 def test_height_limit_terminates(make_env_cfg):
     cfg = make_env_cfg("gait3", library=False, num_envs=3)
-    env = HumanoidEnv(replace(cfg, termination=replace(cfg.termination, min_base_height_fraction=1.5)), seed=0)
+    terms = tuple(t.with_params(fraction=1.5) if t.func is T.base_too_low else t for t in cfg.termination.terms)
+    env = HumanoidEnv(replace(cfg, termination=replace(cfg.termination, terms=terms)), seed=0)
     assert env.step(np.zeros((3, env.num_actions))).done.all()
 
 
@@ -197,7 +201,8 @@ def test_randomization_varies_friction_and_mass(make_env_cfg):
 
 def test_armature_randomization_spans_the_robot_value_down_to_none(make_env_cfg):
     cfg = make_env_cfg("gait3", library=False, num_envs=16)
-    cfg = replace(cfg, randomization=replace(cfg.randomization, armature_scale=(0.0, 1.0)))
+    events = event_params(cfg.randomization.events, E.randomize_physics, armature_scale=(0.0, 1.0))
+    cfg = replace(cfg, randomization=replace(cfg.randomization, events=events))
     env = HumanoidEnv(cfg, seed=3)
     arm = env.batch.expanded("dof_armature")
     nominal = env.model.dof_armature
@@ -225,10 +230,12 @@ def test_reward_terms_read_the_step_quantities(make_env_cfg):
     env.step(np.zeros((6, env.num_actions)))
     res = env.step(np.full((6, env.num_actions), 0.2))
     # the step's weighted terms, recomputed from the env's state after the step
-    q = env.joint_q()
+    q, posture = env.joint_q(), env.reward_manager.params("joint_deviation")["joints"]
+    names = [env.robot.joint_names[i] for i in posture]
+    assert names and all(any(p in n for p in ("hip_roll", "torso", "shoulder", "elbow")) for n in names)
     np.testing.assert_allclose(
-        R.joint_deviation(q[:, env.posture_joints], env.standing_q[env.posture_joints]),
-        np.sum(np.abs(q - env.standing_q)[:, env.posture_joints], axis=1),
+        R.joint_deviation(q, env.standing_q, posture),
+        np.sum(np.abs(q - env.standing_q)[:, posture], axis=1),
     )
     assert np.all(np.isfinite(res.reward))
     # first step after a reset: no sole velocity (the previous sole positions are unknown)
@@ -244,12 +251,12 @@ def test_hold_commands_and_curriculum(make_env_cfg):
     assert np.all(np.abs(env.commands[:, 0]) <= lv * 1.0 + 1e-12)
     cc = cfg.commands
     for _ in range(cc.curriculum_interval):  # a robot standing still: relative error 1
-        env._update_curriculum(np.full(cc.curriculum_min_episodes, 1.0))
+        env.commands_manager.update_curriculum(np.full(cc.curriculum_min_episodes, 1.0))
     assert env.command_level == pytest.approx(lv)
     for _ in range(cc.curriculum_interval - 1):  # tracking well: widen once per interval
-        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2))
+        env.commands_manager.update_curriculum(np.full(cc.curriculum_min_episodes, 0.2))
     assert env.command_level == pytest.approx(lv)
-    env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.2))
+    env.commands_manager.update_curriculum(np.full(cc.curriculum_min_episodes, 0.2))
     assert env.command_level == pytest.approx(lv + cc.curriculum_step)
     held = np.array([[0.5, 0, 0], [1.0, 0, 0], [-0.5, 0, 0], [0, 0.3, 1.0]])
     env.hold_commands(held)
@@ -257,7 +264,7 @@ def test_hold_commands_and_curriculum(make_env_cfg):
         env.step(np.zeros((4, env.num_actions)))
     np.testing.assert_array_equal(env.commands, held)
     for _ in range(cc.curriculum_interval):  # held commands freeze the curriculum
-        env._update_curriculum(np.full(cc.curriculum_min_episodes, 0.0))
+        env.commands_manager.update_curriculum(np.full(cc.curriculum_min_episodes, 0.0))
     assert env.command_level == pytest.approx(lv + cc.curriculum_step)
     with pytest.raises(ValueError):
         env.hold_commands(np.zeros((3, 3)))
@@ -287,8 +294,9 @@ def test_fast_recipe_leaves_hip_yaw_out_of_the_joint_imitation(make_env_cfg, rob
     names = list(robot.joint_names)
     fast = HumanoidEnv(make_env_cfg("gait2", num_envs=2, recipe="fast"), seed=0)
     paper = HumanoidEnv(make_env_cfg("gait2", num_envs=2, recipe="paper"), seed=0)
-    assert len(paper.imitated_joints) == robot.nu
-    assert sorted(names[i] for i in set(range(robot.nu)) - set(fast.imitated_joints)) == [
+    assert paper.reward_manager.params("imitation_joints")["joints"] is None  # all
+    imitated = fast.reward_manager.params("imitation_joints")["joints"]
+    assert sorted(names[i] for i in set(range(robot.nu)) - set(imitated)) == [
         "left_hip_yaw",
         "right_hip_yaw",
     ]
@@ -296,5 +304,5 @@ def test_fast_recipe_leaves_hip_yaw_out_of_the_joint_imitation(make_env_cfg, rob
     q = ref.copy()
     q[0, names.index("left_hip_yaw")] += 0.3
     q[1, names.index("left_knee_pitch")] += 0.3
-    r = imitation_joints(q[:, fast.imitated_joints], ref[:, fast.imitated_joints], np.zeros(2))
+    r = imitation_joints(q, ref, np.zeros(2), imitated)
     assert r[0] == pytest.approx(1.0) and r[1] < 0.7

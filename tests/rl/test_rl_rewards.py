@@ -175,7 +175,9 @@ def test_feet_terms():
 
 
 def test_posture_and_base_terms():
-    np.testing.assert_allclose(R.joint_deviation(np.array([[0.1, -0.2]]), np.array([0.0, 0.1])), [0.4])
-    np.testing.assert_allclose(R.base_height(np.array([0.9, 1.0]), target=0.95), [0.0025, 0.0025])
+    np.testing.assert_allclose(
+        R.joint_deviation(np.array([[0.1, -0.2]]), np.array([0.0, 0.1]), np.array([0, 1])), [0.4]
+    )
+    np.testing.assert_allclose(R.base_height(np.array([0.9, 1.0]), 1.0, fraction=0.95), [0.0025, 0.0025])
     np.testing.assert_allclose(R.ang_vel_xy(np.array([[1.0, 2.0, 5.0]])), [5.0])
     np.testing.assert_array_equal(R.alive(np.zeros(3)), [1.0, 1.0, 1.0])

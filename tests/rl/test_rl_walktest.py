@@ -59,7 +59,7 @@ def test_mujoco_walk_test_standing_policy(make_env_cfg):
     assert not walk.passed and walk.lin_error > 0.4
     assert not res.walks and res.pass_fraction == 0.5
     # the env is left sampling commands again
-    assert wt.env._held is None
+    assert wt.env.commands_manager.held is None
 
 
 def test_walktest_cli_on_an_exported_policy(tiny_run, capsys):
