@@ -22,7 +22,6 @@ Writes the run under ``--out`` (resumable with ``--resume``), and
 
 from __future__ import annotations
 
-import csv
 import datetime
 import json
 import os
@@ -40,6 +39,7 @@ from gaitopt.cliargs import Parser
 from gaitopt.provenance import describe_commit, git_commit
 from rl.config import apply_preset, default_config, with_overrides
 from rl.env import HumanoidEnv
+from rl.rundir import RunDir, RunFolderError, append_csv_row, read_csv_rows, trim_csv_after
 from rl.train import TrainError, parse_tracking_terms, parse_weights, train
 
 RESULTS = os.path.join(ROOT, "benchmarks", "results")
@@ -114,28 +114,26 @@ def plot(rows: list[dict], path: str, title: str, pb_rows: list[dict] | None = N
     plt.close(fig)
 
 
+#: the benchmark's own files in the run folder (beside rl.train's, rl.rundir.RunDir):
 PB_CSV = "pybullet.csv"  #: the PyBullet confirmations of a run (one row per MuJoCo pass)
 RATES = "rates.json"  #: env-only / physics-only rates measured at the run's start
 
 
-def _read_csv(path: str) -> list[dict]:
-    if not os.path.isfile(path):
-        return []
-    with open(path, encoding="utf-8") as f:
-        return list(csv.DictReader(f))
+def pybullet_csv(out: str) -> str:
+    """The run's PyBullet confirmations (``<out>/pybullet.csv``)."""
+    return os.path.join(os.fspath(out), PB_CSV)
 
 
 def pybullet_confirm(out: str, robot_dir, library):
     """A ``confirm_walk`` for rl.train.train: the walking test in PyBullet on the exported policy;
     appends its result to ``<out>/pybullet.csv``."""
     from eval.walktest import pybullet_walk_test
-    from rl.rundir import append_csv_row
 
     def confirm(policy_dir: str, row: dict) -> bool:
         pb = pybullet_walk_test(policy_dir, robot_dir, library)
         print(pb.table(), flush=True)
         append_csv_row(
-            os.path.join(out, PB_CSV),
+            pybullet_csv(out),
             {
                 "iteration": row["iteration"],
                 "samples": row["samples"],
@@ -155,8 +153,9 @@ def pybullet_confirm(out: str, robot_dir, library):
 def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
     """Writes benchmarks/results/time_to_walk_<preset>_<date>.{log,csv,png} from the run's
     walktest.csv (MuJoCo) and pybullet.csv (PyBullet confirmations)."""
-    rows = _read_csv(os.path.join(out, "walktest.csv"))
-    pb_rows = _read_csv(os.path.join(out, PB_CSV))
+    rd = RunDir(out)
+    rows = rd.walk_rows()
+    pb_rows = read_csv_rows(pybullet_csv(out))
     day = datetime.date.today().isoformat()
     stem = os.path.join(RESULTS, f"time_to_walk_{a.name or a.preset}_{day}")
     os.makedirs(RESULTS, exist_ok=True)
@@ -208,8 +207,7 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
     text = "\n".join(lines)
     print(text)
     atomic_write_text(stem + ".log", text + "\n")
-    for name, suffix in (("walktest.csv", ".csv"), (PB_CSV, "_pybullet.csv")):
-        src_path = os.path.join(out, name)
+    for src_path, suffix in ((rd.walktest, ".csv"), (pybullet_csv(out), "_pybullet.csv")):
         if os.path.isfile(src_path):
             atomic_copy(src_path, stem + suffix)
     if rows:
@@ -222,6 +220,29 @@ def report(a, argv, out: str, cfg, rates: dict, load: float | None) -> int:
             pb_rows,
         )
     return 0 if both else 1
+
+
+def prepare_run_folder(rd: RunDir, resume: bool, default_out: bool = False) -> None:
+    """Before the rates are measured: refuse a run folder that cannot hold the run and this
+    benchmark's files, or that holds a run without ``resume`` (RunFolderError, one line; the
+    default ``runs/`` is created, as rl.train does); on ``resume``, drop the PyBullet
+    confirmations past the checkpoint, as rl.train drops the walking-test rows of a killed
+    sitting (the iterations after it are trained again)."""
+    if default_out:
+        os.makedirs(os.path.dirname(rd.path) or ".", exist_ok=True)
+    rd.check_writable(also=(PB_CSV, RATES))
+    if not resume and rd.has_checkpoint():
+        raise RunFolderError(
+            f"{rd.path} already holds a run (checkpoint {rd.checkpoint}); use --resume or another --out"
+        )
+    if not resume or rd.busy_reason():  # (a folder in use: rl.train refuses it, naming the holder)
+        return
+    try:
+        ck = rd.checkpoint_state()
+    except ValueError:  # a corrupt checkpoint: rl.train refuses it, naming the file
+        return
+    if ck is not None:
+        trim_csv_after(pybullet_csv(rd.path), ck["done"])
 
 
 def main(argv=None) -> int:
@@ -287,13 +308,19 @@ def main(argv=None) -> int:
         walk_test_interval=a.walk_test_every,
         torch_threads=a.torch_threads if a.torch_threads else cfg.torch_threads,
     )
-    rates_path = os.path.join(out, RATES)
+    rd = RunDir(out)
+    rates_path = os.path.join(rd.path, RATES)
     if a.report_only:
-        if not os.path.isfile(os.path.join(out, "walktest.csv")):
-            print(f"python benchmarks/time_to_walk.py: error: no walktest.csv in {out}", file=sys.stderr)
+        if not os.path.isfile(rd.walktest):
+            print(f"python benchmarks/time_to_walk.py: error: no {rd.walktest}", file=sys.stderr)
             return 2
         rates = json.load(open(rates_path, encoding="utf-8")) if os.path.isfile(rates_path) else {}
         return report(a, argv, out, cfg, rates, None)
+    try:
+        prepare_run_folder(rd, a.resume, default_out=a.out is None)
+    except RunFolderError as exc:
+        print(f"python benchmarks/time_to_walk.py: error: {exc}", file=sys.stderr)
+        return 2
     load = os.getloadavg()[0]
     print(
         f"time to walk: preset {a.preset}, recipe {a.recipe}, seed {a.seed}, {cfg.env.num_envs} envs, "

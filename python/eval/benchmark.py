@@ -33,7 +33,7 @@ from eval.benchmark_folder import JOURNAL, RESULTS, SYNTHETIC, check_files, chec
 from gaitopt.cliargs import Parser, add_jobs, add_out
 from gaitopt.gaits.library import bundled_library, file_sha256, recorded_library
 from gaitopt.provenance import git_commit, machine
-from rl.policy import policy_dir_of
+from rl.rundir import policy_dir_of
 
 EXPS = ("velocity_step", "tracking", "yaw", "push", "walk", "video")
 
@@ -108,7 +108,7 @@ def _validate(a, synthetic_dir: str):
         robot = load_robot(a.robot)
     except RobotError as exc:
         raise EvalError(f"robot: {exc}") from None
-    # a training run directory (rl.train --out) holds its exported policy in policy/
+    # a training run folder (rl.train --out) holds its exported policy in policy/ (rl.rundir.RunDir.policy)
     a.policy = [policy_dir_of(p) for p in a.policy]
     specs = list(a.controller) + [f"policy:{p}" for p in a.policy]
     if not specs:

@@ -104,7 +104,8 @@ def main(argv=None) -> int:
     a = p.parse_args(argv)
     from eval import EvalError
     from gaitopt.atomic import OutputPathError, atomic_write_text, check_output_path
-    from rl.policy import PolicyError, policy_dir_of, read_policy_json, verify_files
+    from rl.policy import PolicyError, read_policy_json, verify_files
+    from rl.rundir import policy_dir_of
 
     if a.policy is not None:
         a.policy = policy_dir_of(a.policy)

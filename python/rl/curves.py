@@ -2,12 +2,12 @@
 
     python -m rl.curves runs/gait3 runs/gait2 --out docs/img/learning [--csv]
 
-Reads ``<run>/tb`` (the scalars that ``rl.train`` writes) and writes one PNG per run
-(``<out>/<run name>.png``): mean step reward, episode length, fall fraction, RMS
-velocity-tracking errors, and every reward term's per-episode mean (weighted, per
-policy step), against iterations and against environment steps.  With ``--csv`` it
-also writes ``<out>/<run name>.csv`` (one row per logged iteration).  A summary line
-per run compares the first and last 5 % of the iterations.
+Reads ``<run>/tb`` (the scalars that ``rl.train`` writes; the run folder is read through
+:class:`rl.rundir.RunDir`) and writes one PNG per run (``<out>/<run name>.png``): mean step
+reward, episode length, fall fraction, RMS velocity-tracking errors, and every reward term's
+per-episode mean (weighted, per policy step), against iterations and against environment
+steps.  With ``--csv`` it also writes ``<out>/<run name>.csv`` (one row per logged
+iteration).  A summary line per run compares the first and last 5 % of the iterations.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import numpy as np
 
 from gaitopt.atomic import atomic_path
 from gaitopt.cliargs import Parser, add_out
+from rl.rundir import as_run_dir
 
 #: (tag, title) of the panels in the order drawn; reward terms follow.
 MAIN_PANELS = [
@@ -49,15 +50,15 @@ def read_scalars(run: str | os.PathLike) -> dict[str, tuple[np.ndarray, np.ndarr
     """
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    tb = Path(run) / "tb"
-    if not tb.is_dir():
-        raise CurvesError(f"{run}: no TensorBoard logs (expected {tb})")
+    rd = as_run_dir(run)
+    if not os.path.isdir(rd.tb):
+        raise CurvesError(f"{rd.path}: no TensorBoard logs (expected {rd.tb})")
     out: dict[str, dict[int, float]] = {}
-    files = sorted(tb.glob("events.out.tfevents.*"), key=lambda p: p.stat().st_mtime)
+    files = rd.event_files()
     if not files:
-        raise CurvesError(f"{run}: {tb} holds no event files")
+        raise CurvesError(f"{rd.path}: {rd.tb} holds no event files")
     for f in files:  # in write order, so that a resumed run's values win
-        acc = EventAccumulator(str(f), size_guidance={"scalars": 0})
+        acc = EventAccumulator(f, size_guidance={"scalars": 0})
         acc.Reload()
         for tag in acc.Tags().get("scalars", []):
             d = out.setdefault(tag, {})
@@ -69,15 +70,14 @@ def read_scalars(run: str | os.PathLike) -> dict[str, tuple[np.ndarray, np.ndarr
 def steps_per_iteration(run: str | os.PathLike) -> int | None:
     """Environment steps per PPO iteration (envs x steps per env) from config.json (None
     without one; CurvesError if it does not match its hash; an unsealed older one is read)."""
-    from gaitopt.integrity import IntegrityError, read_sealed_json
+    from gaitopt.integrity import IntegrityError
 
-    path = Path(run) / "config.json"
-    if not path.is_file():
-        return None
     try:
-        cfg = read_sealed_json(path, require=False)
+        cfg = as_run_dir(run).read_config(require=False)
     except IntegrityError as exc:
         raise CurvesError(str(exc)) from None
+    if cfg is None:
+        return None
     try:
         return int(cfg["env"]["num_envs"]) * int(cfg["ppo"]["num_steps_per_env"])
     except (KeyError, ValueError, TypeError):

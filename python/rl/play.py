@@ -244,7 +244,8 @@ def main(argv=None) -> int:
                 )
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is imported
     from gaitopt.atomic import OutputPathError, check_output_path
-    from rl.policy import PolicyError, policy_dir_of
+    from rl.policy import PolicyError
+    from rl.rundir import policy_dir_of
 
     seconds = a.seconds if a.seconds is not None else (10.0 if a.video else None)
     try:

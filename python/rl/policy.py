@@ -210,16 +210,6 @@ class Policy:
         return np.asarray(self.metadata["standing_q"]) + m["action_scale"] * a
 
 
-def policy_dir_of(path: str) -> str:
-    """The exported policy a command means by ``path``: the folder itself when it holds a
-    ``policy.json``, else a training run's ``<path>/policy`` (rl.train --out) when that does.
-    Every command that takes ``--policy`` accepts both (rl.walktest, eval.walktest, eval.benchmark)."""
-    inner = os.path.join(path, "policy")
-    if not os.path.isfile(os.path.join(path, "policy.json")) and os.path.isfile(os.path.join(inner, "policy.json")):
-        return inner
-    return path
-
-
 def read_policy_json(policy_dir: str) -> dict:
     """The checked metadata of a policy directory (PolicyError, one line naming the file).
 

@@ -12,7 +12,8 @@ from gaitopt.cliargs import Parser
 from gaitopt.gaits.library import file_sha256
 from gaitopt.integrity import write_sealed_json
 from rl.clock import CLOCK_UPDATE, clock_frequency, clock_spec, clock_table
-from rl.policy import PolicyError, policy_dir_of, read_policy_json, verify_files
+from rl.policy import PolicyError, read_policy_json, verify_files
+from rl.rundir import policy_dir_of
 
 __all__ = ["CLOCK_UPDATE", "clock_table", "clock_spec", "clock_frequency", "add_clock", "main"]
 

@@ -14,7 +14,13 @@ One class owns what ``rl.train`` writes under ``--out`` and what everyone else r
     <run>/sweep.log              rl.sweep's log of the trainings it started here
 
 The checkpoint is the truth of where a run stands; ``--resume`` trims what a killed sitting
-wrote past it (:meth:`RunDir.trim_after`).
+wrote past it (:meth:`RunDir.trim_after`).  A run without ``status.json`` (one of an older
+rl.train) is read all the same: :meth:`RunDir.status` is then None.
+
+The CSV logs (``walktest.csv``, and the benchmarks' own logs written with :func:`append_csv_row`)
+are read line by line: a row is one whole line (ending with its line end) with as many fields
+as the header and an integer ``iteration``; another line (the last line of a write cut short
+by a kill, say) is not a row.
 """
 
 from __future__ import annotations
@@ -26,24 +32,50 @@ import tempfile
 import time
 from typing import Any
 
-from gaitopt.atomic import atomic_path
+from gaitopt.atomic import atomic_write_bytes, atomic_write_text
 from gaitopt.integrity import IntegrityError, read_sealed_json, write_sealed_json
 from rl.checkpoint import config_differences, read_checkpoint_header
 
-__all__ = ["RunDir", "RunFolderError", "RUN_FOLDERS", "RUN_FILES", "STATUS_FORMAT", "append_csv_row", "as_run_dir"]
+__all__ = [
+    "RunDir",
+    "RunFolderError",
+    "RUN_FOLDERS",
+    "RUN_FILES",
+    "STATUS_FORMAT",
+    "STATUS_VERSION",
+    "CONFIG",
+    "STATUS",
+    "CHECKPOINTS",
+    "CHECKPOINT",
+    "WALKTEST",
+    "TB",
+    "POLICY",
+    "POLICY_CHECK",
+    "LOG",
+    "append_csv_row",
+    "read_csv_rows",
+    "trim_csv_after",
+    "policy_dir_of",
+    "as_run_dir",
+]
 
+#: the names inside a run folder (relative paths); read them through a RunDir's attributes
 CONFIG = "config.json"
 STATUS = "status.json"
-CHECKPOINT = os.path.join("checkpoints", "last.pt")
+CHECKPOINTS = "checkpoints"
+CHECKPOINT = os.path.join(CHECKPOINTS, "last.pt")
 WALKTEST = "walktest.csv"
 TB = "tb"
 POLICY = "policy"
 POLICY_CHECK = "policy_check"
 LOG = "sweep.log"
 STATUS_FORMAT = "rl-run-status"
+STATUS_VERSION = 1
+_POLICY_JSON = "policy.json"  # (the policy format's own file: rl.policy)
+_EVENTS = "events.out.tfevents."  # (TensorBoard's event-file prefix)
 
 #: what a training writes in its folder: sub-folders, and files (each in a folder of the first list or at the top)
-RUN_FOLDERS = ("checkpoints", TB, POLICY, POLICY_CHECK)
+RUN_FOLDERS = (CHECKPOINTS, TB, POLICY, POLICY_CHECK)
 RUN_FILES = (
     CONFIG,
     STATUS,
@@ -52,7 +84,7 @@ RUN_FILES = (
     *(
         os.path.join(d, f)
         for d in (POLICY, POLICY_CHECK)
-        for f in ("policy.json", "actor.pt", "policy.ts", "policy.onnx")
+        for f in (_POLICY_JSON, "actor.pt", "policy.ts", "policy.onnx")
     ),
 )
 
@@ -74,7 +106,7 @@ class RunDir:
         self.config = j(CONFIG)
         self.status_file = j(STATUS)
         self.checkpoint = j(CHECKPOINT)
-        self.checkpoints = j("checkpoints")
+        self.checkpoints = j(CHECKPOINTS)
         self.walktest = j(WALKTEST)
         self.tb = j(TB)
         self.policy = j(POLICY)
@@ -92,7 +124,8 @@ class RunDir:
         """Refuse a folder that cannot be this run's (RunFolderError, one line): a file, a missing
         parent folder, no write permission; with ``run``, also a training's paths inside it that
         cannot be written (:data:`RUN_FOLDERS` that are not folders, :data:`RUN_FILES` and the
-        files ``also`` that are folders or not regular files, folders without write permission)."""
+        files ``also`` (relative to the folder) that are folders or not regular files, folders
+        without write permission)."""
         p = self.path
         if not p:
             raise RunFolderError(f"{option}: empty path")
@@ -166,12 +199,26 @@ class RunDir:
 
     def checkpoint_state(self) -> dict | None:
         """``{"done": iterations, "wall_s": s, "config": the run config}`` from the verified
-        checkpoint's header (no torch); None without one.  IntegrityError (a ValueError, naming
-        the file) if it is corrupt."""
+        checkpoint's header (no torch); None without one.  IntegrityError (a ValueError, one
+        line naming the file) if it is corrupt, truncated, foreign or not a file."""
         if not self.has_checkpoint():
             return None
         h = read_checkpoint_header(self.checkpoint)
-        return {"done": int(h["iteration"]) + 1, "wall_s": float(h["wall_s"]), "config": h["config"]}
+        try:
+            state = {"done": int(h["iteration"]) + 1, "wall_s": float(h["wall_s"]), "config": h["config"]}
+        except (KeyError, TypeError, ValueError):
+            raise IntegrityError(f"{self.checkpoint}: checkpoint header lacks iteration, wall_s or config") from None
+        if not isinstance(state["config"], dict) or state["done"] < 1:
+            raise IntegrityError(f"{self.checkpoint}: checkpoint header holds no run config or iteration")
+        return state
+
+    def read_config(self, *, require: bool = True) -> dict | None:
+        """The sealed ``config.json`` (None if absent; IntegrityError, naming the file, if edited,
+        corrupt or, with ``require``, unsealed).  A copy for people and tools: the checkpoint's
+        config (:meth:`checkpoint_state`) is the run's."""
+        if not os.path.lexists(self.config):
+            return None
+        return read_sealed_json(self.config, require=require)
 
     def write_status(
         self,
@@ -194,6 +241,7 @@ class RunDir:
             self.status_file,
             {
                 "format": STATUS_FORMAT,
+                "version": STATUS_VERSION,
                 "preset": preset,
                 "iterations": int(iterations),
                 "samples": int(samples),
@@ -208,25 +256,35 @@ class RunDir:
         )
 
     def status(self) -> dict | None:
-        """The sealed ``status.json`` (None if absent; IntegrityError if edited or corrupt)."""
+        """The sealed ``status.json`` (None if absent: a run of an older rl.train, or one killed
+        before its first save).  IntegrityError, one line naming the file, if it is edited,
+        corrupt, unsealed, or not a run status of this version.  Written after the checkpoint,
+        it can lag behind it by one save (a kill in between): the checkpoint is the truth."""
         if not os.path.lexists(self.status_file):
             return None
         st = read_sealed_json(self.status_file)
         if st.get("format") != STATUS_FORMAT:
             raise IntegrityError(f"{self.status_file}: not a run status (format {st.get('format')!r})")
+        if st.get("version", STATUS_VERSION) != STATUS_VERSION:
+            raise IntegrityError(
+                f"{self.status_file}: run status version {st.get('version')!r}, this rl reads {STATUS_VERSION}"
+            )
         return st
+
+    def event_files(self) -> list[str]:
+        """The TensorBoard event files under ``tb/``, oldest first (a resumed sitting's last)."""
+        try:
+            names = [n for n in os.listdir(self.tb) if n.startswith(_EVENTS)]
+        except OSError:
+            return []
+        paths = [os.path.join(self.tb, n) for n in names]
+        return sorted((p for p in paths if os.path.isfile(p)), key=lambda p: (os.stat(p).st_mtime, p))
 
     # ------------------------------------------------------------------ walking tests
     def walk_rows(self, up_to: int | None = None) -> list[dict]:
         """The rows of ``walktest.csv`` (str values, as written), in file order; those past
-        iteration ``up_to`` are left out; [] without the file or with an unreadable one."""
-        try:
-            with open(self.walktest, encoding="utf-8", newline="") as f:
-                rows = list(csv.DictReader(f))
-            its = [int(r["iteration"]) for r in rows]
-        except (OSError, KeyError, ValueError, TypeError):
-            return []
-        return [r for r, i in zip(rows, its) if up_to is None or i <= up_to]
+        iteration ``up_to`` are left out (:func:`read_csv_rows`); [] without the file."""
+        return read_csv_rows(self.walktest, up_to)
 
     def append_walk_row(self, row: dict) -> None:
         """Append one row to ``walktest.csv`` (:func:`append_csv_row`)."""
@@ -234,32 +292,134 @@ class RunDir:
 
     def trim_after(self, iteration: int) -> None:
         """Drop what a killed sitting wrote past ``iteration`` (the checkpoint's iterations done):
-        the walking-test rows of later iterations (atomic rewrite; no-op if none)."""
-        if not os.path.isfile(self.walktest):
-            return
-        with open(self.walktest, encoding="utf-8") as f:
-            lines = f.read().splitlines(keepends=True)
-        if not lines:
-            return
-        col = lines[0].rstrip("\r\n").split(",").index("iteration")
-        keep = [lines[0]] + [ln for ln in lines[1:] if ln.strip() and int(ln.split(",")[col]) <= iteration]
-        if len(keep) == len(lines):
-            return
-        with atomic_path(self.walktest) as tmp, open(tmp, "w", encoding="utf-8") as f:
-            f.writelines(keep)
+        the walking-test rows of later iterations (:func:`trim_csv_after`: atomic, no-op if none)."""
+        trim_csv_after(self.walktest, iteration)
+
+
+# ---------------------------------------------------------------------------- CSV logs
+
+
+def _lines(text: str) -> list[str]:
+    """``text`` split after each ``\\n`` only (a field may hold any other character)."""
+    parts = text.split("\n")
+    out = [p + "\n" for p in parts[:-1]]
+    return out + [parts[-1]] if parts[-1] else out
+
+
+def _fields(line: str) -> list[str] | None:
+    """The fields of one CSV line (None if it is not one)."""
+    try:
+        return next(csv.reader([line.rstrip("\r\n")]), [])
+    except csv.Error:
+        return None
+
+
+def _records(path: str | os.PathLike) -> tuple[str, list[str], list[tuple[dict | None, str]]]:
+    """(header line, header, [(row, or None for a line that is not one; the line as written)])
+    of a CSV log; ("", [], []) without the file or with an empty one.  RunFolderError (one line)
+    if it cannot be read or has no ``iteration`` column."""
+    try:
+        with open(path, encoding="utf-8", newline="") as f:
+            text = f.read()
+    except FileNotFoundError:
+        return "", [], []
+    except (OSError, UnicodeDecodeError) as exc:
+        raise RunFolderError(f"{os.fspath(path)}: unreadable ({type(exc).__name__})") from None
+    lines = _lines(text)
+    if not lines:
+        return "", [], []
+    header = _fields(lines[0].lstrip("\ufeff")) or []  # (a byte-order mark: a spreadsheet's save)
+    if "iteration" not in header:
+        raise RunFolderError(f"{os.fspath(path)}: no iteration column in its header; not a log of this toolkit")
+    out: list[tuple[dict | None, str]] = []
+    for ln in lines[1:]:
+        if not ln.strip():
+            continue
+        f = _fields(ln)
+        # (a line without its line end is a write cut short: its last field may be too)
+        row = dict(zip(header, f)) if f is not None and len(f) == len(header) and ln.endswith("\n") else None
+        if row is not None:
+            try:
+                int(row["iteration"])
+            except ValueError:
+                row = None
+        out.append((row, ln))
+    return lines[0], header, out
+
+
+def read_csv_rows(path: str | os.PathLike, up_to: int | None = None) -> list[dict]:
+    """The rows of a CSV log (header -> str value), in file order, leaving out those of
+    iterations past ``up_to`` and the lines that are not rows; [] without the file, or with one
+    that cannot be read as such a log."""
+    try:
+        recs = _records(path)[2]
+    except RunFolderError:
+        return []
+    return [r for r, _ in recs if r is not None and (up_to is None or int(r["iteration"]) <= up_to)]
+
+
+def trim_csv_after(path: str | os.PathLike, iteration: int) -> None:
+    """Rewrite a CSV log (atomically) without the rows of iterations past ``iteration`` and the
+    lines that are not rows (a torn write); the header and the rows kept stay byte for byte.
+    No-op without the file or when nothing goes.  RunFolderError (one line) for a file that
+    cannot be read as such a log."""
+    if not os.path.isfile(path):
+        return
+    head, _, recs = _records(path)
+    keep = [ln for r, ln in recs if r is not None and int(r["iteration"]) <= iteration]
+    if len(keep) < len(recs):
+        atomic_write_text(path, "".join([head, *keep]))
 
 
 def append_csv_row(path: str | os.PathLike, row: dict) -> None:
-    """Append one row to a CSV file (header first if the file is new); a line is written whole or
-    not at all."""
-    new = not os.path.isfile(path)
+    """Append one row to a CSV log: the header first if the file is new or empty; a line is
+    written in one write (a last line cut short by a kill, which is not a row, is dropped first).
+
+    A row with columns the header lacks (a later sitting's walking test with more commands,
+    say) rewrites the file atomically with the new columns added at the end (empty in the
+    older rows); the row's values go in the header's order.  RunFolderError (one line) if the
+    file is another kind of CSV (no ``iteration`` column), which is not rewritten."""
+    path = os.fspath(path)
+    header: list[str] = []
+    if os.path.isfile(path) and os.path.getsize(path) > 0:
+        with open(path, "rb") as f:
+            f.seek(-1, os.SEEK_END)
+            torn = f.read(1) != b"\n"
+        if torn:
+            with open(path, "rb") as f:
+                data = f.read()
+            atomic_write_bytes(path, data[: data.rfind(b"\n") + 1])
+        with open(path, encoding="utf-8", newline="") as f:
+            header = _fields(f.readline().lstrip("\ufeff")) or []
+    fields = header + [k for k in row if k not in header]
+    if header and fields != header:
+        old = [r for r, _ in _records(path)[2] if r is not None]  # (RunFolderError: another kind of file)
+        buf = io.StringIO()
+        w = csv.DictWriter(buf, fieldnames=fields, restval="")
+        w.writeheader()
+        w.writerows([*old, row])
+        atomic_write_text(path, buf.getvalue())
+        return
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(row))
-    if new:
+    w = csv.DictWriter(buf, fieldnames=fields or list(row), restval="")
+    if not header:
         w.writeheader()
     w.writerow(row)
-    with open(path, "a", encoding="utf-8") as f:
+    with open(path, "a", encoding="utf-8", newline="") as f:
         f.write(buf.getvalue())
+
+
+# ---------------------------------------------------------------------------- helpers
+
+
+def policy_dir_of(path: str | os.PathLike) -> str:
+    """The exported policy a command means by ``path``: the folder itself when it holds a
+    ``policy.json``, else a training run's ``policy/`` (:attr:`RunDir.policy`) when that does."""
+    path = os.fspath(path)
+    inner = RunDir(path).policy
+    if not os.path.isfile(os.path.join(path, _POLICY_JSON)) and os.path.isfile(os.path.join(inner, _POLICY_JSON)):
+        return inner
+    return path
 
 
 def as_run_dir(run: Any) -> RunDir:

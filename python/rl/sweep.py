@@ -40,16 +40,16 @@ over the last 5 % of the logged iterations (TensorBoard ``tb/``), and, where the
 ``walktest.csv``, the last walking test's pass fraction and the first iteration that walked.
 The exit status is 0 when every run is done, 1 otherwise (a failed training does not stop the
 others).
+
+This module is the command line and the driver (plan, run, summarise); the grid is
+:mod:`rl.sweep_grid`, what each run folder holds and the command started there
+:mod:`rl.sweep_state`, the summary :mod:`rl.sweep_summary`, the Dask runner
+:mod:`rl.sweep_jobs`, the run folder's layout :mod:`rl.rundir`.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import csv
-import io
-import itertools
-import math
 import os
 import re
 import shlex
@@ -58,398 +58,21 @@ import sys
 import threading
 from dataclasses import dataclass, field
 
-from gaitopt.atomic import atomic_path
 from gaitopt.cliargs import Parser, add_jobs, add_out
-from rl.rundir import RunDir, RunFolderError
-from rl.sweep_jobs import LOG, STOP_GRACE_S, Job, device_env, run_job, run_jobs  # noqa: F401 (re-exported)
+from rl.rundir import LOG, RunDir, RunFolderError
+from rl.sweep_grid import Point, SweepError, expand_grid
+from rl.sweep_jobs import Job, run_jobs
+from rl.sweep_state import check_extra, run_state, train_args, train_command, train_parse
+from rl.sweep_summary import last_log_line, markdown_table, summary_rows, write_summary
+
+__all__ = ["PROG", "SUMMARY", "Sweep", "parse_devices", "parse_sweep", "run_sweep", "next_commands", "main"]
 
 PROG = "python -m rl.sweep"
 SUMMARY = "summary.csv"
-#: rl.train options the sweep sets itself (not allowed after ``--``)
-OWNED = ("--preset", "--out", "-o", "--seed", "--iterations", "--resume")
-
-
-class SweepError(ValueError):
-    """Bad sweep input (one-line message for the CLI, exit status 2)."""
 
 
 class _Stop(KeyboardInterrupt):
     """SIGTERM of the sweep process (handled like Ctrl-C)."""
-
-
-# ---------------------------------------------------------------------------------------- grid
-
-
-@dataclass(frozen=True)
-class Point:
-    """One grid point: a seed and the swept reward weights (term, value) in command-line order."""
-
-    seed: int
-    weights: tuple[tuple[str, float], ...] = ()
-
-    @property
-    def name(self) -> str:
-        """Deterministic run name, e.g. ``seed1_imitation_joints=2.5``."""
-        return "_".join([f"seed{self.seed}", *(f"{t}={format_value(v)}" for t, v in self.weights)])
-
-
-def format_value(v: float) -> str:
-    """Shortest exact spelling of a weight: 3.0 -> "3", 2.5 -> "2.5", 1e-05 -> "1e-05"."""
-    s = repr(float(v))
-    return s[:-2] if s.endswith(".0") else s
-
-
-def parse_weight_spec(spec: str) -> tuple[str, tuple[float, ...]]:
-    """``"imitation_joints=1,2.5"`` -> ("imitation_joints", (1.0, 2.5)); SweepError if malformed
-    or not a reward term (rl.train.parse_weights / rl.config.check_terms)."""
-    from rl.train import parse_weights
-
-    term, sep, values = spec.partition("=")
-    items = [v.strip() for v in values.split(",")]
-    if not sep or not term.strip() or not all(items):
-        raise SweepError(f"--weight {spec!r}: expected TERM=V1,V2,...")
-    out: list[float] = []
-    for v in items:
-        try:
-            w = parse_weights([f"{term.strip()}={v}"])
-        except ValueError as exc:
-            msg = str(exc)
-            raise SweepError(
-                f"--weight {spec!r}: expected TERM=V1,V2,... (numbers)" if "expected TERM=NUMBER" in msg else msg
-            ) from None
-        value = next(iter(w.values()))
-        if not math.isfinite(value):
-            raise SweepError(f"--weight {spec!r}: {v} is not a finite number")
-        out.append(value)
-    return term.strip(), tuple(dict.fromkeys(out))
-
-
-def expand_grid(seeds, weight_specs) -> list[Point]:
-    """All (seed, weights) combinations: seeds outermost, then the terms in the order given;
-    repeated seeds or values count once; a term given twice is a SweepError."""
-    terms: list[tuple[str, tuple[float, ...]]] = [parse_weight_spec(s) for s in weight_specs or ()]
-    names = [t for t, _ in terms]
-    dup = sorted({t for t in names if names.count(t) > 1})
-    if dup:
-        raise SweepError(f"--weight {dup[0]} given more than once; list its values as {dup[0]}=V1,V2,...")
-    seeds = list(dict.fromkeys(int(s) for s in seeds))
-    return [
-        Point(seed, tuple(zip(names, combo)))
-        for seed in seeds
-        for combo in itertools.product(*(vals for _, vals in terms))
-    ]
-
-
-# ---------------------------------------------------------------------------------- run state
-
-
-@dataclass
-class RunState:
-    """What a run directory holds and what the sweep does with it.
-
-    action: ``fresh`` (no checkpoint), ``resume`` (checkpoint short of the target),
-    ``export`` (target reached, policy not exported for it: ``--resume`` only exports),
-    ``skip`` (finished), ``refuse`` (the directory holds another run, or an unreadable
-    checkpoint), ``busy`` (a training holds its lock).
-    """
-
-    action: str
-    done: int = 0  # iterations in the checkpoint
-    target: int | None = None  # iterations the run trains to (None: rl.train's default)
-    wall_s: float | None = None  # training wall-clock of all sittings [s]
-    reason: str = ""
-
-
-def config_conflict(saved: dict, preset: str, point: Point) -> str:
-    """Why the run whose checkpoint holds config ``saved`` is not ``point`` of this sweep ("" if it is)."""
-    try:
-        was_preset = saved["env"]["rewards"]["preset"]
-        was_seed = int(saved["seed"])
-        was_w = {k: float(v) for k, v in saved["env"]["rewards"]["weights"]}
-    except (KeyError, TypeError, ValueError):
-        return "its checkpoint's config is not an rl.train config"
-    if was_preset != preset:
-        return f"it holds a run of preset {was_preset}, not {preset}"
-    if was_seed != point.seed:
-        return f"it holds a run with seed {was_seed}, not {point.seed}"
-    for t, v in point.weights:
-        if t not in was_w or not math.isclose(was_w[t], v, rel_tol=1e-12, abs_tol=0.0):
-            return f"it holds a run with {t}={format_value(was_w[t]) if t in was_w else 'unset'}, not {format_value(v)}"
-    return ""
-
-
-def run_state(run_dir: str, preset: str, point: Point, iterations: int | None) -> RunState:
-    """Decide fresh / resume / export / skip (or refuse / busy) from the run directory's files."""
-    busy = RunDir(run_dir).busy_reason()
-    if busy:
-        return RunState("busy", reason=busy)
-    try:
-        ck = RunDir(run_dir).checkpoint_state()
-    except ValueError as exc:
-        return RunState("refuse", reason=str(exc))
-    if ck is None:
-        return RunState("fresh", target=iterations)
-    saved = ck["config"]  # config.json is a copy: rl.train --resume rewrites a broken one
-    why = config_conflict(saved, preset, point)
-    if why:
-        return RunState("refuse", done=ck["done"], wall_s=ck["wall_s"], reason=f"{run_dir}: {why}")
-    target = iterations if iterations is not None else int(saved.get("iterations", 0)) or None
-    state = RunState("resume", done=ck["done"], target=target, wall_s=ck["wall_s"])
-    if target is not None and ck["done"] >= target:
-        from rl.policy import PolicyError, read_policy_json, verify_files
-
-        pdir = os.path.join(run_dir, "policy")
-        try:  # a missing, corrupt or older export is exported again
-            meta = read_policy_json(pdir)
-            verify_files(pdir, meta)
-        except PolicyError:
-            meta = {}
-        state.action = "skip" if meta.get("iterations") == ck["done"] else "export"
-    return state
-
-
-# -------------------------------------------------------------------------------------- commands
-
-
-def train_args(preset: str, point: Point, run_dir: str, iterations: int | None, extra, resume: bool) -> list[str]:
-    """The ``rl.train`` arguments of one run (extra args last, unchanged)."""
-    args = ["--preset", preset, "--out", run_dir, "--seed", str(point.seed)]
-    if iterations is not None:
-        args += ["--iterations", str(iterations)]
-    for t, v in point.weights:
-        args += ["--weight", f"{t}={format_value(v)}"]
-    if resume:
-        args.append("--resume")
-    return args + list(extra)
-
-
-def train_command(
-    preset: str, point: Point, run_dir: str, iterations: int | None, extra, state: RunState
-) -> list[str] | None:
-    """The process to start for ``state`` (None: nothing to run)."""
-    if state.action not in ("fresh", "resume", "export"):
-        return None
-    return [
-        sys.executable,
-        "-m",
-        "rl.train",
-        *train_args(preset, point, run_dir, iterations, extra, resume=state.action != "fresh"),
-    ]
-
-
-def _train_parse(args: list[str]) -> argparse.Namespace:
-    """rl.train's own parser on ``args``; SweepError with its one-line message."""
-    from rl.train import parse_args
-
-    out, err = io.StringIO(), io.StringIO()
-    try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            return parse_args(args)
-    except SystemExit:
-        msg = (err.getvalue().strip() or "--help is not a training argument").splitlines()[-1]
-        msg = re.sub(r"^python -m rl\.train: error: ", "", msg)
-        raise SweepError(f"rl.train arguments: {msg}") from None
-
-
-def check_extra(preset: str, extra: list[str], swept_terms) -> None:
-    """Refuse pass-through args that set what the sweep sets (abbreviations included)."""
-    a = _train_parse(["--preset", preset, *extra])
-    owned = [
-        f
-        for f, bad in (
-            ("--preset", a.preset != preset),
-            ("--out", a.out is not None),
-            ("--seed", a.seed is not None),
-            ("--iterations", a.iterations is not None),
-            ("--resume", a.resume),
-        )
-        if bad
-    ]
-    if owned:
-        raise SweepError(f"{owned[0]} after -- : the sweep sets it (use the sweep's own option)")
-    both = sorted(set(a.weight or {}) & set(swept_terms))
-    if both:
-        raise SweepError(f"--weight {both[0]} after -- : the term is swept")
-
-
-# --------------------------------------------------------------------------------------- summary
-
-
-def _last5(series: dict, tag: str) -> float | None:
-    from rl.curves import summary
-
-    s = summary(series, tag)
-    return None if s is None else s[1]
-
-
-def read_walktest(run_dir: str, done: int) -> tuple[float | None, int | None]:
-    """(pass fraction of the last walking test, first iteration that walked) from walktest.csv
-    (rows past the checkpoint, left by a killed sitting, are ignored; later rows win)."""
-    path = os.path.join(run_dir, "walktest.csv")
-    try:
-        with open(path, encoding="utf-8", newline="") as f:
-            rows = {int(r["iteration"]): r for r in csv.DictReader(f)}
-    except (OSError, KeyError, ValueError, TypeError):
-        return None, None
-    rows = {i: r for i, r in rows.items() if i <= done}
-    if not rows:
-        return None, None
-    last = rows[max(rows)]
-    walked = [i for i, r in sorted(rows.items()) if str(r.get("walks", "")).strip() in ("True", "1", "true")]
-    try:
-        frac = float(last["pass_fraction"])
-    except (KeyError, TypeError, ValueError):
-        frac = None
-    return frac, walked[0] if walked else None
-
-
-def read_run(run_dir: str) -> dict:
-    """What a run directory says about its training: iterations, wall-clock, reward, walking."""
-    out = {
-        "iterations": 0,
-        "wall_s": None,
-        "mean_step_reward": None,
-        "episode_length_s": None,
-        "walk_pass_fraction": None,
-        "walked_at_iteration": None,
-    }
-    try:
-        ck = RunDir(run_dir).checkpoint_state()
-    except ValueError:
-        ck = None
-    if ck is not None:
-        out.update(iterations=ck["done"], wall_s=ck["wall_s"])
-    if os.path.isdir(os.path.join(run_dir, "tb")):
-        from rl.curves import CurvesError, read_scalars
-
-        try:
-            series = read_scalars(run_dir)
-        except (CurvesError, OSError, ValueError):
-            series = {}
-        out["mean_step_reward"] = _last5(series, "train/mean_step_reward")
-        out["episode_length_s"] = _last5(series, "episode/length_s")
-    out["walk_pass_fraction"], out["walked_at_iteration"] = read_walktest(run_dir, out["iterations"])
-    return out
-
-
-def last_log_line(run_dir: str) -> str:
-    """The last line rl.train wrote to sweep.log (its one-line error, usually)."""
-    try:
-        with open(os.path.join(run_dir, LOG), encoding="utf-8", errors="replace") as f:
-            lines = [ln.strip() for ln in f.read()[-20000:].replace("\r", "\n").splitlines()]
-    except OSError:
-        return ""
-    lines = [ln for ln in lines if ln and not ln.startswith("=== ")]
-    return lines[-1][:300] if lines else ""
-
-
-def run_status(state: RunState, result: dict | None, info: dict) -> tuple[str, int | None, str]:
-    """(status, return code, note): done / stopped / failed / refused / busy / not run."""
-    target = state.target
-    finished = target is None or info["iterations"] >= target
-    if result is None:
-        if state.action == "skip":
-            return "done", None, ""
-        if state.action in ("refuse", "busy"):
-            return ("refused" if state.action == "refuse" else "busy"), None, state.reason
-        return "not run", None, "the sweep stopped before this run"
-    rc = result.get("returncode")
-    if rc is None:
-        return "failed", None, result.get("error", "")
-    if rc == 0 and finished:
-        return "done", 0, ""
-    if rc in (130, 143):
-        return "stopped", rc, "stopped by a signal; the next sweep resumes it"
-    if rc == 0:
-        return "incomplete", 0, f"exited 0 at {info['iterations']} of {target} iterations"
-    return "failed", rc, ""  # the note: the log's last line (summary_rows)
-
-
-def summary_rows(points: list[Point], run_dirs: dict, states: dict, results: dict) -> list[dict]:
-    terms = [t for t, _ in points[0].weights] if points else []
-    rows = []
-    for p in points:
-        d = run_dirs[p.name]
-        info = read_run(d)
-        status, rc, note = run_status(states[p.name], results.get(p.name), info)
-        if status == "failed" and not note:
-            note = last_log_line(d)
-        wd = dict(p.weights)
-        rows.append(
-            {
-                "run": p.name,
-                "seed": p.seed,
-                **{t: wd[t] for t in terms},
-                "action": states[p.name].action,
-                "status": status,
-                "returncode": rc,
-                "iterations": info["iterations"],
-                "target_iterations": states[p.name].target,
-                "wall_s": info["wall_s"],
-                "mean_step_reward": info["mean_step_reward"],
-                "episode_length_s": info["episode_length_s"],
-                "walk_pass_fraction": info["walk_pass_fraction"],
-                "walked_at_iteration": info["walked_at_iteration"],
-                "note": note,
-            }
-        )
-    return rows
-
-
-def _cell(v, fmt: str = "{}") -> str:
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return ""
-    return fmt.format(v)
-
-
-def write_summary(path: str, rows: list[dict]) -> None:
-    """``summary.csv`` atomically (gaitopt.atomic)."""
-    with atomic_path(path) as tmp, open(tmp, "w", encoding="utf-8", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]) if rows else ["run"])
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: "" if v is None else (f"{v:.6g}" if isinstance(v, float) else v) for k, v in r.items()})
-
-
-def format_wall(s: float | None) -> str:
-    """Training wall-clock for the table: "42 s", "12.5 min", "3.2 h"."""
-    if s is None or not math.isfinite(s):
-        return ""
-    return f"{s:.0f} s" if s < 60 else f"{s / 60:.1f} min" if s < 3600 else f"{s / 3600:.1f} h"
-
-
-def markdown_table(rows: list[dict], terms: list[str]) -> str:
-    head = [
-        "run",
-        "seed",
-        *terms,
-        "this sweep",
-        "iterations",
-        "wall-clock",
-        "mean step reward",
-        "walk pass",
-        "walked at",
-        "status",
-    ]
-    lines = ["| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
-    for r in rows:
-        status = r["status"] if r["returncode"] in (None, 0) else f"{r['status']} (rc {r['returncode']})"
-        if r["note"] and r["status"] not in ("done",):
-            status += f": {r['note']}"
-        cells = [
-            r["run"],
-            str(r["seed"]),
-            *(format_value(r[t]) for t in terms),
-            r["action"],
-            _cell(r["iterations"]),
-            format_wall(r["wall_s"]),
-            _cell(r["mean_step_reward"], "{:.4f}"),
-            _cell(r["walk_pass_fraction"], "{:.2f}"),
-            _cell(r["walked_at_iteration"]),
-            status.replace("|", "/"),
-        ]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
 
 
 # ------------------------------------------------------------------------------------------- CLI
@@ -516,7 +139,7 @@ def parse_sweep(argv: list[str]) -> Sweep:
         points = expand_grid(a.seeds, a.weight)
         check_extra(a.preset, extra, [t for t, _ in points[0].weights])
         for pt in points:  # every command as rl.train will parse it (e.g. --library exists)
-            _train_parse(train_args(a.preset, pt, os.path.join(a.out, pt.name), a.iterations, extra, False))
+            train_parse(train_args(a.preset, pt, os.path.join(a.out, pt.name), a.iterations, extra, False))
     except SweepError as exc:
         p.error(str(exc))
     workers = a.jobs if a.jobs is not None else (1 if devices == ["cpu"] else len(devices))
@@ -577,7 +200,7 @@ def _plan_and_run(sw: Sweep, out: str) -> int:
             what = "stopped" if rc in (130, 143) else "failed"
             why = res["error"] or last_log_line(job.run_dir)
             bar.write(
-                f"{job.name}: {what} (exit status {rc}){': ' + why if why else ''}; log {job.run_dir}/{LOG}",
+                f"{job.name}: {what} (exit status {rc}){': ' + why if why else ''}; log {RunDir(job.run_dir).log}",
                 file=sys.stderr,
             )
         bar.update(1)
@@ -623,7 +246,7 @@ def next_commands(out: str, points) -> list[str]:
     and figure (on the first swept term)."""
     rep = os.path.normpath(out) + "_report"
     cmds = [
-        f"python -m eval.benchmark --policy {os.path.join(out, '*', 'policy')} --controller qp "
+        f"python -m eval.benchmark --policy {RunDir(os.path.join(out, '*')).policy} --controller qp "
         f"--experiments push walk --jobs 2 --out {rep}"
     ]
     if points and points[0].weights:

@@ -19,11 +19,9 @@ from dataclasses import dataclass
 
 from rl.rundir import RunDir
 
-__all__ = ["LOG", "STOP_GRACE_S", "Job", "device_env", "run_job", "run_jobs"]
+__all__ = ["STOP_GRACE_S", "Job", "device_env", "run_job", "run_jobs"]
 
 _PYTHON_DIR = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # holds the rl package
-#: each training's output, appended in its run folder
-LOG = "sweep.log"
 #: seconds the running trainings get to checkpoint after a stop
 STOP_GRACE_S = 600.0
 
@@ -53,7 +51,8 @@ def device_env(device: str, base: dict | None = None) -> dict:
 
 def run_job(job: Job, devices: list[str]) -> dict:
     """Run one training (in a Dask worker), not where another process trains (rl.train holds
-    the run directory's lock itself); appends its output to ``sweep.log``.
+    the run directory's lock itself); appends its output to the run folder's ``sweep.log``
+    (:attr:`rl.rundir.RunDir.log`).
 
     Returns ``{"name", "returncode" (None: not started), "device", "elapsed_s", "error"}``.
     """
@@ -66,11 +65,12 @@ def run_job(job: Job, devices: list[str]) -> dict:
     device = devices[index % len(devices)]
     res = {"name": job.name, "returncode": None, "device": device, "elapsed_s": 0.0, "error": ""}
     os.makedirs(job.run_dir, exist_ok=True)
-    busy = RunDir(job.run_dir).busy_reason()
+    rd = RunDir(job.run_dir)
+    busy = rd.busy_reason()
     if busy:  # (one that starts after this check is refused by the training's own lock)
         res["error"] = busy
         return res
-    with open(os.path.join(job.run_dir, LOG), "a", encoding="utf-8") as log:
+    with open(rd.log, "a", encoding="utf-8") as log:
         log.write(f"=== {time.strftime('%Y-%m-%d %H:%M:%S')} rl.sweep on {device}: {shlex.join(job.command)}\n")
         log.flush()
         t0 = time.perf_counter()

@@ -241,7 +241,8 @@ def main(argv=None) -> int:
     p.add_argument("--json", default=None, help="write the result as JSON here")
     a = p.parse_args(argv)
     from gaitopt.atomic import OutputPathError, atomic_write_text, check_output_path
-    from rl.policy import PolicyError, load_policy, policy_dir_of
+    from rl.policy import PolicyError, load_policy
+    from rl.rundir import policy_dir_of
 
     a.policy = policy_dir_of(a.policy)
     try:  # the output path, policy.json and every file it lists (load_policy), before the test runs

@@ -5,6 +5,7 @@ import os
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -234,6 +235,29 @@ def test_corrupt_policy_ts_refused_by_eval_walktest_and_benchmark(zero_policy, t
     assert r.returncode == 2 and "Traceback" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert f"{d / 'policy.ts'}: sha256 differs" in r.stderr
     assert not (tmp_path / "rep" / "results.json").exists()
+
+
+def test_a_run_folder_means_its_exported_policy(zero_policy, tmp_path, capsys):
+    """``--policy RUN`` (an rl.train --out) is the run's policy/ (rl.rundir.RunDir.policy) for
+    eval.walktest and eval.benchmark: a corrupt file in it is refused, naming the file there."""
+    from eval.benchmark import main as benchmark_main
+    from eval.walktest import main as walktest_main
+    from rl.rundir import RunDir
+
+    rd = RunDir(tmp_path / "run")
+    os.makedirs(rd.path)
+    shutil.move(_flipped(zero_policy, tmp_path, "actor.pt"), rd.policy)
+    pol = Path(rd.policy)
+    want = f"{pol / 'actor.pt'}: sha256 differs from the one in {pol / 'policy.json'}"
+    assert walktest_main(["--policy", rd.path]) == 2
+    err = capsys.readouterr().err.strip()
+    assert want in err and len(err.splitlines()) == 1
+    out = tmp_path / "rep"
+    args = ["--policy", rd.path, "--quick", "--experiments", "walk", "--no-progress", "--out", str(out)]
+    assert benchmark_main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert want in err and len(err.splitlines()) == 1
+    assert not (out / "results.json").exists()
 
 
 def test_edited_policy_json_is_refused(zero_policy, robot, tmp_path):

@@ -1,6 +1,7 @@
-"""rl.sweep: grid and run names, run-state detection and commands, the Dask runner (failures,
-devices, locks), walking-test summary, a real two-run sweep end to end (skip and resume on
-re-runs), CLI errors."""
+"""rl.sweep: grid and run names (rl.sweep_grid), run-state detection and commands
+(rl.sweep_state), the Dask runner (rl.sweep_jobs: failures, devices, locks), walking-test
+summary (rl.sweep_summary), a real two-run sweep end to end (skip and resume on re-runs), CLI
+errors (rl.sweep)."""
 
 import csv
 import json
@@ -18,7 +19,11 @@ import torch
 from gaitopt.locks import output_lock
 from rl import sweep as S
 from rl.checkpoint import load_checkpoint
-from rl.sweep import Job, Point, RunState
+from rl.rundir import RunDir
+from rl.sweep_grid import Point, SweepError, expand_grid
+from rl.sweep_jobs import Job, run_jobs
+from rl.sweep_state import RunState, run_state, train_command
+from rl.sweep_summary import format_wall, markdown_table, read_run, read_walktest, summary_rows, write_summary
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 #: pass-through args of a tiny training (as the rl.train tests: 8 envs, 1 thread, no walking test)
@@ -49,6 +54,12 @@ def sweep_cli(out, *args, timeout=240):
     )
 
 
+def _log(run):
+    """The sweep's log of its trainings in a run folder."""
+    with open(RunDir(run).log, encoding="utf-8") as f:
+        return f.read()
+
+
 def read_summary(out):
     with open(os.path.join(out, "summary.csv"), encoding="utf-8", newline="") as f:
         return {r["run"]: r for r in csv.DictReader(f)}
@@ -66,7 +77,7 @@ def swept(tmp_path_factory):
 
 
 def test_grid_is_the_product_with_deterministic_names():
-    pts = S.expand_grid([1, 2], ["imitation_joints=2.5,1", "tracking_ang_vel=3"])
+    pts = expand_grid([1, 2], ["imitation_joints=2.5,1", "tracking_ang_vel=3"])
     assert [p.name for p in pts] == [
         "seed1_imitation_joints=2.5_tracking_ang_vel=3",
         "seed1_imitation_joints=1_tracking_ang_vel=3",
@@ -74,9 +85,9 @@ def test_grid_is_the_product_with_deterministic_names():
         "seed2_imitation_joints=1_tracking_ang_vel=3",
     ]
     assert pts[1] == Point(1, (("imitation_joints", 1.0), ("tracking_ang_vel", 3.0)))
-    assert [p.name for p in S.expand_grid([3, 3, 1], [])] == ["seed3", "seed1"]  # repeats count once
-    assert len(S.expand_grid([1], ["alive=1,1.0,1e-5"])) == 2
-    assert S.expand_grid([1], ["alive=1e-5"])[0].name == "seed1_alive=1e-05"
+    assert [p.name for p in expand_grid([3, 3, 1], [])] == ["seed3", "seed1"]  # repeats count once
+    assert len(expand_grid([1], ["alive=1,1.0,1e-5"])) == 2
+    assert expand_grid([1], ["alive=1e-5"])[0].name == "seed1_alive=1e-05"
     # the name spells the value exactly: distinct values, distinct run directories
     assert Point(1, (("alive", 0.1234567),)).name != Point(1, (("alive", 0.1234568),)).name
 
@@ -94,8 +105,8 @@ def test_grid_is_the_product_with_deterministic_names():
     ],
 )
 def test_bad_weight_specs(specs, msg):
-    with pytest.raises(S.SweepError, match=msg):
-        S.expand_grid([1], specs)
+    with pytest.raises(SweepError, match=msg):
+        expand_grid([1], specs)
 
 
 # --------------------------------------------------------------------------------------- CLI
@@ -206,14 +217,14 @@ def test_run_state_and_commands(swept, tmp_path):
     d = str(tmp_path / "seed1")
     shutil.copytree(swept[0] / "seed1", d)
     p1 = Point(1)
-    st = S.run_state(d, "gait3", p1, 2)
+    st = run_state(d, "gait3", p1, 2)
     assert (st.action, st.done, st.target) == ("skip", 2, 2) and st.wall_s > 0
-    assert S.train_command("gait3", p1, d, 2, TINY, st) is None
-    assert S.run_state(d, "gait3", p1, None).action == "skip"  # the target recorded in config.json
-    assert S.run_state(d, "gait3", p1, 1).action == "skip"  # past the target
+    assert train_command("gait3", p1, d, 2, TINY, st) is None
+    assert run_state(d, "gait3", p1, None).action == "skip"  # the target recorded in config.json
+    assert run_state(d, "gait3", p1, 1).action == "skip"  # past the target
 
-    st = S.run_state(d, "gait3", p1, 5)
-    cmd = S.train_command("gait3", p1, d, 5, ["--envs", "8"], st)
+    st = run_state(d, "gait3", p1, 5)
+    cmd = train_command("gait3", p1, d, 5, ["--envs", "8"], st)
     assert st.action == "resume" and cmd[:3] == [sys.executable, "-m", "rl.train"]
     assert cmd[3:] == ["--preset", "gait3", "--out", d, "--seed", "1", "--iterations", "5", "--resume", "--envs", "8"]
 
@@ -223,22 +234,22 @@ def test_run_state_and_commands(swept, tmp_path):
         ("gait2", p1, "preset gait3, not gait2"),
         ("gait3", pw, "tracking_ang_vel=1, not 2.5"),
     ):
-        st = S.run_state(d, preset, point, 2)
-        assert st.action == "refuse" and why in st.reason and S.train_command(preset, point, d, 2, [], st) is None
+        st = run_state(d, preset, point, 2)
+        assert st.action == "refuse" and why in st.reason and train_command(preset, point, d, 2, [], st) is None
 
     os.remove(os.path.join(d, "policy", "policy.json"))  # killed between the last save and the export
-    st = S.run_state(d, "gait3", p1, 2)
-    assert st.action == "export" and "--resume" in S.train_command("gait3", p1, d, 2, [], st)
+    st = run_state(d, "gait3", p1, 2)
+    assert st.action == "export" and "--resume" in train_command("gait3", p1, d, 2, [], st)
 
     with output_lock(d, "training run"):  # a training (a hand-started rl.train, another sweep's) in there
-        st = S.run_state(d, "gait3", p1, 2)
-        assert st.action == "busy" and S.train_command("gait3", p1, d, 2, [], st) is None
+        st = run_state(d, "gait3", p1, 2)
+        assert st.action == "busy" and train_command("gait3", p1, d, 2, [], st) is None
         assert f"another process is training in {d} (pid {os.getpid()} on " in st.reason
-    assert S.run_state(d, "gait3", p1, 2).action == "export"  # released
+    assert run_state(d, "gait3", p1, 2).action == "export"  # released
 
     os.remove(os.path.join(d, "config.json"))  # the run's config comes from its checkpoint
-    assert S.run_state(d, "gait3", p1, 2).action == "export"
-    assert S.run_state(d, "gait3", Point(2), 2).action == "refuse"
+    assert run_state(d, "gait3", p1, 2).action == "export"
+    assert run_state(d, "gait3", Point(2), 2).action == "refuse"
 
     ck = os.path.join(d, "checkpoints", "last.pt")
     with open(ck, "rb") as f:
@@ -246,19 +257,19 @@ def test_run_state_and_commands(swept, tmp_path):
     data[-200] ^= 0xFF  # one flipped byte in the training state
     with open(ck, "wb") as f:
         f.write(bytes(data))
-    st = S.run_state(d, "gait3", p1, 2)
+    st = run_state(d, "gait3", p1, 2)
     assert st.action == "refuse" and st.reason == f"{ck}: checkpoint payload does not match its sha256 (corrupted)"
     with open(ck, "wb") as f:
         f.write(b"not a checkpoint")
-    st = S.run_state(d, "gait3", p1, 2)
+    st = run_state(d, "gait3", p1, 2)
     assert st.action == "refuse" and st.reason == f"{ck}: not an rl.train checkpoint"
 
     os.remove(ck)  # config.json, tb/ of a sitting killed before its first checkpoint
-    st = S.run_state(d, "gait3", p1, 2)
-    cmd = S.train_command("gait3", p1, d, 2, [], st)
+    st = run_state(d, "gait3", p1, 2)
+    cmd = train_command("gait3", p1, d, 2, [], st)
     assert st.action == "fresh" and "--resume" not in cmd and cmd[-2:] == ["--iterations", "2"]
-    assert S.run_state(str(tmp_path / "nothing"), "gait3", p1, None).action == "fresh"
-    assert "--iterations" not in S.train_command("gait3", p1, d, None, [], RunState("fresh"))
+    assert run_state(str(tmp_path / "nothing"), "gait3", p1, None).action == "fresh"
+    assert "--iterations" not in train_command("gait3", p1, d, None, [], RunState("fresh"))
 
 
 # ------------------------------------------------------------------------------ the runner
@@ -284,17 +295,17 @@ def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
     os.makedirs(tmp_path / "seed4")
     seen = []
     with output_lock(tmp_path / "seed4", "training run"):
-        res = S.run_jobs(jobs, 2, ["cuda:0", "cuda:1"], on_done=lambda job, r: seen.append(job.name))
+        res = run_jobs(jobs, 2, ["cuda:0", "cuda:1"], on_done=lambda job, r: seen.append(job.name))
     assert sorted(seen) == sorted(res) == ["seed1", "seed2", "seed3", "seed4"]
     assert [res[n]["returncode"] for n in ("seed1", "seed2", "seed3", "seed4")] == [2, 0, 0, None]
     assert f"is training in {tmp_path / 'seed4'} (pid {os.getpid()} on " in res["seed4"]["error"]
-    assert not (tmp_path / "seed4" / S.LOG).exists()
+    assert not os.path.exists(RunDir(tmp_path / "seed4").log)
     assert {res["seed1"]["device"], res["seed2"]["device"]} == {"cuda:0", "cuda:1"}
     for n in ("seed1", "seed2", "seed3"):
-        log = (tmp_path / n / S.LOG).read_text()
+        log = _log(tmp_path / n)
         assert f"rl.sweep on {res[n]['device']}:" in log
         assert f"CVD={res[n]['device'][-1]}" in log
-    log1 = (tmp_path / "seed1" / S.LOG).read_text()
+    log1 = _log(tmp_path / "seed1")
     assert "boom" in log1 and log1.rstrip().splitlines()[-1].startswith("=== exit status 2")
     assert res["seed1"]["elapsed_s"] >= 2.0
 
@@ -302,7 +313,7 @@ def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
     pts = [Point(i) for i in (1, 2, 3, 4)]
     states = {p.name: RunState("fresh", target=2) for p in pts[:3]}
     states["seed4"] = RunState("busy", reason="x")
-    rows = S.summary_rows(
+    rows = summary_rows(
         pts, {p.name: str(tmp_path / p.name) for p in pts}, states, {k: v for k, v in res.items() if k != "seed4"}
     )
     assert [(r["status"], r["returncode"]) for r in rows] == [
@@ -312,7 +323,7 @@ def test_runner_keeps_going_after_a_failure_and_assigns_devices(tmp_path):
         ("busy", None),
     ]
     assert rows[0]["note"] == "python -m rl.train: error: boom"
-    table = S.markdown_table(rows, [])
+    table = markdown_table(rows, [])
     assert "| failed (rc 2): python -m rl.train: error: boom |" in table
 
 
@@ -329,17 +340,17 @@ def test_walktest_columns_and_atomic_summary(swept, tmp_path):
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    info = S.read_run(str(run))
+    info = read_run(str(run))
     assert info["iterations"] == 2 and info["walk_pass_fraction"] == 1.0 and info["walked_at_iteration"] == 2
-    assert S.read_walktest(str(run), 1) == (0.25, None)
+    assert read_walktest(str(run), 1) == (0.25, None)
     out = tmp_path / "summary.csv"
     out.write_text("old\n")
-    srows = S.summary_rows([Point(1)], {"seed1": str(run)}, {"seed1": RunState("skip", 2, 2)}, {})
-    S.write_summary(str(out), srows)
+    srows = summary_rows([Point(1)], {"seed1": str(run)}, {"seed1": RunState("skip", 2, 2)}, {})
+    write_summary(str(out), srows)
     got = read_summary(tmp_path)["seed1"]
     assert (got["status"], got["walk_pass_fraction"], got["walked_at_iteration"]) == ("done", "1", "2")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["seed1", "summary.csv"]  # no temp file left
-    table = S.markdown_table(srows, [])
+    table = markdown_table(srows, [])
     assert "| seed1 | 1 | skip | 2 |" in table and "| 1.00 | 2 | done |" in table
 
 
@@ -446,11 +457,11 @@ def test_trainings_die_with_a_killed_sweep(tmp_path):
             sweep.wait()
         if training is not None and is_locked(run):  # a failed test leaves no orphan training behind
             os.kill(training, signal.SIGKILL)
-    log = (run / S.LOG).read_text()
+    log = _log(run)
     assert "python -m rl.train: stopped by SIGTERM after " in log  # the guard's signal: it checkpointed
     assert "=== exit status" not in log  # its worker was gone: nobody waited for it
     done = load_checkpoint(run / "checkpoints" / "last.pt")[0]["iteration"] + 1
-    assert S.run_state(str(run), "gait3", Point(1), done + 1).action == "resume"
+    assert run_state(str(run), "gait3", Point(1), done + 1).action == "resume"
     assert holder(lock_file_of(out))["pid"] == sweep.pid and not is_locked(out)  # stale: the next sweep takes it
     said = []
     with output_lock(out, "sweep", on_stale=said.append):
@@ -459,7 +470,7 @@ def test_trainings_die_with_a_killed_sweep(tmp_path):
 
 
 def test_format_wall():
-    assert [S.format_wall(s) for s in (None, 42.4, 750.0, 11520.0)] == ["", "42 s", "12.5 min", "3.2 h"]
+    assert [format_wall(s) for s in (None, 42.4, 750.0, 11520.0)] == ["", "42 s", "12.5 min", "3.2 h"]
 
 
 def test_next_commands_benchmark_the_runs_and_a_weight_sweep_gets_its_tradeoff():
@@ -467,11 +478,11 @@ def test_next_commands_benchmark_the_runs_and_a_weight_sweep_gets_its_tradeoff()
 
     from eval.benchmark import parse_args
 
-    cmds = S.next_commands("runs/sw", S.expand_grid([1], ["imitation_joints=0,1"]))
+    cmds = S.next_commands("runs/sw", expand_grid([1], ["imitation_joints=0,1"]))
     assert len(cmds) == 2
     a = parse_args(shlex.split(cmds[0])[3:])  # the benchmark's own parser takes it
     assert a.policy == ["runs/sw/*/policy"] and a.controller == ["qp"] and a.out == "runs/sw_report"
     exps = [e for item in a.experiments for e in item.split(",")]  # "push,walk" or "push walk": both are taken
     assert "push" in exps and "walk" in exps
     assert shlex.split(cmds[1])[3:6] == ["runs/sw_report/results.json", "--term", "imitation_joints"]
-    assert S.next_commands("runs/sw", S.expand_grid([1, 2], [])) == cmds[:1]  # seeds only: no trade-off
+    assert S.next_commands("runs/sw", expand_grid([1, 2], [])) == cmds[:1]  # seeds only: no trade-off
