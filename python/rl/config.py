@@ -19,7 +19,7 @@ from typing import Any
 from rl import events as E
 from rl import terminations as T
 from rl.observation import ObservationScales
-from rl.presets import get_preset, with_term_overrides
+from rl.presets import get_preset
 from rl.rewards import TRACKING_TERMS, check_terms
 from rl.terms import EventTerm, RewardTerm, TerminationTerm, term_dict
 
@@ -347,44 +347,35 @@ def check_tracking_terms(terms) -> tuple[str, ...]:
 
 
 def with_overrides(cfg: TrainConfig, **kw: Any) -> TrainConfig:
-    """Copy of ``cfg`` with common fields replaced.
+    """Copy of ``cfg`` with the fields of the short names ``kw`` set (``rl.overrides.ALIASES``:
+    num_envs, iterations, pd_hz, learning_rate, ...; ``None`` values are ignored) and
+    ``weights``: a mapping reward term -> weight (a term the preset lacks is added).
+    TypeError for an unknown name; ValueError for an unknown term or a value :func:`check_config`
+    refuses."""
+    from rl.overrides import ALIASES, set_path
 
-    Accepted keys: num_envs, library, robot_dir, reference_state_init,
-    sim_threads (EnvConfig); iterations, seed, out, save_interval, backend, device (TrainConfig);
-    pd_hz (ControlConfig); randomization (bool: enabled); auto_balance (bool);
-    balance_tracking (tracking terms balanced against imitation, BalanceConfig.tracking);
-    learning_rate (PPOConfig); weights (mapping reward term -> weight, replacing
-    those of the preset; ValueError for a name that is not a reward term).
-    ``None`` values are ignored.
-    """
-    kw = {k: v for k, v in kw.items() if v is not None}
-    env_keys = {"num_envs", "library", "robot_dir", "reference_state_init", "sim_threads"}
-    top_keys = {"iterations", "seed", "out", "save_interval", "backend", "device"}
-    unknown = (
-        set(kw)
-        - env_keys
-        - top_keys
-        - {"pd_hz", "randomization", "auto_balance", "balance_tracking", "learning_rate", "weights"}
-    )
+    unknown = sorted(set(kw) - set(ALIASES) - {"weights"})
     if unknown:
-        raise TypeError(f"unknown override(s): {sorted(unknown)}")
-    env = replace(cfg.env, **{k: kw[k] for k in env_keys & set(kw)})
-    if "weights" in kw:
-        env = replace(env, rewards=replace(env.rewards, terms=with_term_overrides(env.rewards.terms, kw["weights"])))
-    if "learning_rate" in kw:
-        lr = float(kw["learning_rate"])
-        if not lr > 0.0:
-            raise ValueError(f"learning rate must be > 0, got {lr}")
-        cfg = replace(cfg, ppo=replace(cfg.ppo, learning_rate=lr))
-    if "pd_hz" in kw:
-        env = replace(env, control=replace(env.control, pd_hz=float(kw["pd_hz"])))
-    if "randomization" in kw:
-        env = replace(env, randomization=replace(env.randomization, enabled=bool(kw["randomization"])))
-    if "auto_balance" in kw:
-        env = replace(env, balance=replace(env.balance, enabled=bool(kw["auto_balance"])))
-    if "balance_tracking" in kw:
-        env = replace(env, balance=replace(env.balance, tracking=check_tracking_terms(kw["balance_tracking"])))
-    return replace(cfg, env=env, **{k: kw[k] for k in top_keys & set(kw)})
+        raise TypeError(f"unknown override(s): {unknown}")
+    for k, v in kw.items():
+        if v is None:
+            continue
+        if k == "weights":
+            check_terms(v)
+            for term, w in v.items():
+                cfg = set_path(cfg, f"reward.{term}.weight", float(w))
+        else:
+            cfg = set_path(cfg, k, v)
+    return check_config(cfg)
+
+
+def check_config(cfg: TrainConfig) -> TrainConfig:
+    """``cfg`` if its values can train (ValueError naming the first that cannot)."""
+    if not cfg.ppo.learning_rate > 0.0:
+        raise ValueError(f"learning rate must be > 0, got {cfg.ppo.learning_rate}")
+    check_tracking_terms(cfg.env.balance.tracking)
+    _ = cfg.env.control.decimation  # ValueError: pd_hz not a multiple of policy_hz
+    return cfg
 
 
 def to_dict(cfg: Any) -> dict:
