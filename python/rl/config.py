@@ -100,12 +100,13 @@ class RandomizationConfig:
 
 
 def default_terminations() -> tuple[TerminationTerm, ...]:
-    """Falls (base below 0.6 of its standing height, tilt over 1 rad, pelvis or torso subtree on
-    the floor: humanoid23's body names) and the time-out."""
+    """Falls (base below 0.6 of its standing height, tilt over 1 rad, the base or the torso with
+    the head and arms on the floor: the robot's own bodies, ``rl.terminations.illegal_contact``)
+    and the time-out."""
     return (
         TerminationTerm(T.base_too_low, fraction=0.6),
         TerminationTerm(T.base_tilted, max_tilt=1.0),
-        TerminationTerm(T.illegal_contact, bodies=("pelvis",), subtrees=("chest",)),
+        TerminationTerm(T.illegal_contact),
         TerminationTerm(T.time_out, time_out=True),
     )
 

@@ -160,7 +160,7 @@ class HumanoidEnv:
         except ValueError as exc:  # e.g. a robot whose bodies the config's terminations do not name
             raise EnvConfigError(
                 f"robot {rb.name}: {exc} (the bodies and subtrees of the illegal_contact termination, "
-                "TerminationConfig.terms, are those whose floor contact ends an episode; the defaults are humanoid23's)"
+                "TerminationConfig.terms, are those whose floor contact ends an episode)"
             ) from None
         ix = self.index
         self.backend = make_backend(backend, self.model, self.num_envs, cfg.sim_threads, device)

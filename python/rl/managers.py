@@ -129,16 +129,19 @@ class TerminationManager:
         return fallen & ~time_out, time_out, fallen | time_out
 
     @staticmethod
-    def contact_sets(cfg) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    def contact_sets(cfg) -> tuple[tuple[str, ...] | None, tuple[str, ...] | None]:
         """(bodies, subtrees) whose floor contact the terminations of ``cfg`` read: the contact
-        sensors the model must have (``rl.model.build_model``)."""
-        bodies, subtrees = [], []
+        sensors the model must have (``rl.model.build_model``; None: the robot's defaults)."""
+        bodies: list | None = []
+        subtrees: list | None = []
         for t in cfg.terms:
+            if "fall_contact" not in inspect.signature(t.func).parameters:
+                continue
             kw = t.kwargs
-            if "fall_contact" in inspect.signature(t.func).parameters:
-                bodies += [b for b in kw.get("bodies", ()) if b not in bodies]
-                subtrees += [s for s in kw.get("subtrees", ()) if s not in subtrees]
-        return tuple(bodies), tuple(subtrees)
+            bodies = None if bodies is None or kw.get("bodies") is None else bodies + list(kw["bodies"])
+            subtrees = None if subtrees is None or kw.get("subtrees") is None else subtrees + list(kw["subtrees"])
+        dedup = lambda v: None if v is None else tuple(dict.fromkeys(v))  # noqa: E731
+        return dedup(bodies), dedup(subtrees)
 
 
 class EventManager:

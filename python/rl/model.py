@@ -44,16 +44,29 @@ def _floor_geom(model: mujoco.MjModel) -> int:
     raise ValueError("the MJCF has no floor (a plane geom of the world body)")
 
 
+def default_fall_bodies(model: mujoco.MjModel) -> tuple[str, str]:
+    """(base, torso) of a humanoid model: the body of the free joint, and the body the left arm
+    hangs from (the parent of the first ``left_shoulder*`` joint's body; the base if none)."""
+    free = [j for j in range(model.njnt) if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE]
+    if len(free) != 1:
+        raise ValueError("the MJCF must have exactly one free joint (the base)")
+    base = model.jnt_bodyid[free[0]]
+    shoulder = [j for j in range(model.njnt) if model.joint(j).name.startswith("left_shoulder")]
+    torso = model.body_parentid[model.jnt_bodyid[min(shoulder)]] if shoulder else base
+    return model.body(base).name, model.body(torso).name
+
+
 def build_model(
-    robot, pd_hz: float, fall_bodies: tuple[str, ...], fall_subtrees: tuple[str, ...] = ()
+    robot, pd_hz: float, fall_bodies: tuple[str, ...] | None = None, fall_subtrees: tuple[str, ...] | None = None
 ) -> tuple[mujoco.MjModel, ModelIndex]:
     """Compile the robot MJCF with the RL sensors and timestep.
 
     Args:
         robot: a ``gaitopt.robot.RobotSpec``.
         pd_hz: physics (= PD) rate [Hz].
-        fall_bodies: bodies whose own geoms touching the floor end an episode.
-        fall_subtrees: bodies whose subtree's geoms touching the floor end an episode.
+        fall_bodies: bodies whose own geoms touching the floor end an episode (None: the base).
+        fall_subtrees: bodies whose subtree's geoms touching the floor end an episode (None: the
+            torso, :func:`default_fall_bodies`, with the head and arms).
 
     Returns:
         (model, index).
@@ -71,7 +84,10 @@ def build_model(
         if sid < 0:
             raise ValueError(f"the MJCF has no site {site!r}")
         sole_bodies.append(probe.body(probe.site_bodyid[sid]).name)
-    for b in tuple(fall_bodies) + tuple(fall_subtrees):
+    base, torso = default_fall_bodies(probe)
+    fall_bodies = (base,) if fall_bodies is None else tuple(fall_bodies)
+    fall_subtrees = (torso,) if fall_subtrees is None else tuple(fall_subtrees)
+    for b in fall_bodies + fall_subtrees:
         if mujoco.mj_name2id(probe, mujoco.mjtObj.mjOBJ_BODY, b) < 0:
             raise ValueError(f"fall-detection body {b!r} is not in the MJCF")
 

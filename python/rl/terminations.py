@@ -24,9 +24,12 @@ def base_tilted(projected_gravity, max_tilt: float = 1.0):
     return projected_gravity[:, 2] > -float(np.cos(max_tilt))
 
 
-def illegal_contact(fall_contact, bodies: tuple[str, ...] = ("pelvis",), subtrees: tuple[str, ...] = ("chest",)):
+def illegal_contact(fall_contact, bodies: tuple[str, ...] | None = None, subtrees: tuple[str, ...] | None = None):
     """Any of ``bodies``, or any body of the ``subtrees``, touches the floor; fall_contact (N, k)
-    the contact sensors the model has for them (``rl.model.build_model`` adds one per body)."""
+    the contact sensors the model has for them (``rl.model.build_model`` adds one per body).
+    None: the robot's base, and the torso the arms hang from with all it carries
+    (``rl.model.default_fall_bodies``: pelvis and chest on humanoid23, pelvis and torso_link on
+    the G1)."""
     return namespace(fall_contact).any(fall_contact > 0.5, axis=1)
 
 

@@ -306,3 +306,30 @@ def test_fast_recipe_leaves_hip_yaw_out_of_the_joint_imitation(make_env_cfg, rob
     q[1, names.index("left_knee_pitch")] += 0.3
     r = imitation_joints(q, ref, np.zeros(2), imitated)
     assert r[0] == pytest.approx(1.0) and r[1] < 0.7
+
+
+@pytest.mark.parametrize(
+    "robot_dir,expected", [("robots/humanoid23", ("pelvis", "chest")), ("robots/g1", ("pelvis", "torso_link"))]
+)
+def test_fall_bodies_are_the_robots_own(robot_dir, expected):
+    """The default illegal-contact termination watches the robot's base and the torso its arms hang
+    from, found in the kinematic tree: the same config trains humanoid23 and the G1."""
+    import mujoco
+
+    from gaitopt.robot import load_robot
+    from rl.config import default_config, with_overrides
+    from rl.model import default_fall_bodies
+
+    rb = load_robot(robot_dir)
+    assert default_fall_bodies(mujoco.MjModel.from_xml_path(str(rb.mjcf_path))) == expected
+    cfg = with_overrides(default_config("fast"), num_envs=4, robot_dir=robot_dir, sim_threads=1, library=None)
+    cfg = replace(
+        cfg.env,
+        rewards=replace(cfg.env.rewards, terms=tuple(t for t in cfg.env.rewards.terms if "imitation" not in t.name)),
+        reference_state_init=0.0,
+    )
+    env = HumanoidEnv(cfg, seed=0)
+    names = [env.model.sensor(i).name for i in range(env.model.nsensor)]
+    assert f"rl_{expected[0]}_floor_contact" in names and f"rl_{expected[1]}_subtree_floor_contact" in names
+    for _ in range(5):
+        assert np.all(np.isfinite(env.step(np.zeros((4, env.num_actions))).obs))
