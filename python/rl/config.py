@@ -325,7 +325,7 @@ def event_params(events: tuple[EventTerm, ...], func, **params) -> tuple[EventTe
 
 def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
     """Copy of ``cfg`` with preset ``name`` under ``cfg.recipe`` (``rl.presets.get_preset``; PresetError
-    if unknown): its reward terms, reference state initialisation and curriculum start."""
+    if unknown): its reward terms, reference state initialisation, curriculum start and iterations."""
     p = get_preset(name, cfg.recipe)
     env = replace(
         cfg.env,
@@ -333,7 +333,7 @@ def apply_preset(cfg: TrainConfig, name: str) -> TrainConfig:
         reference_state_init=p.reference_state_init,
         commands=replace(cfg.env.commands, curriculum_start=p.curriculum_start),
     )
-    return replace(cfg, env=env)
+    return replace(cfg, env=env, iterations=p.iterations or TrainConfig.iterations)
 
 
 def check_tracking_terms(terms) -> tuple[str, ...]:

@@ -53,6 +53,9 @@ class Preset:
     reference_state_init: float = 0.0
     #: the command curriculum's start (1: none; presets that reward velocity tracking)
     curriculum_start: float = 1.0
+    #: PPO iterations of a run from scratch (None: ``TrainConfig.iterations``, the paper's 1500);
+    #: the fast recipe's are enough for its shipped policy to have walked, with a margin
+    iterations: int | None = None
 
 
 def merge_terms(terms, overrides) -> tuple[RewardTerm, ...]:
@@ -80,7 +83,7 @@ FAST_RSI = 0.5
 FAST_CURRICULUM_START = 0.5
 
 
-def _recipe(name: str, description: str, paper: tuple, shaping: tuple, recipe: str) -> Preset:
+def _recipe(name: str, description: str, paper: tuple, shaping: tuple, recipe: str, iterations: int) -> Preset:
     if recipe == "paper":
         return Preset(name, description, paper)
     if recipe != "fast":
@@ -95,6 +98,7 @@ def _recipe(name: str, description: str, paper: tuple, shaping: tuple, recipe: s
         # the curriculum widens on velocity tracking, which a preset without its reward is not
         # paid for (a gait1 run stayed at level 0.5 for 668 iterations, docs/rl.md "Recipes")
         curriculum_start=FAST_CURRICULUM_START if w.get("tracking_lin_vel", 0.0) > 0 else 1.0,
+        iterations=iterations,
     )
 
 
@@ -135,7 +139,8 @@ def gait1(recipe: str = "fast") -> Preset:
         RewardTerm(R.lin_vel_z, -1.5),
         *_shaping_common(),
     )
-    return _recipe("gait1", "imitation only (joints + feet), no command tracking", paper, shaping, recipe)
+    # the shipped gait1 walked in both simulators at iteration 3375
+    return _recipe("gait1", "imitation only (joints + feet), no command tracking", paper, shaping, recipe, 3500)
 
 
 def _paper_regularisation(action_rate: float) -> tuple[RewardTerm, ...]:
@@ -170,9 +175,9 @@ def gait2(recipe: str = "fast") -> Preset:
         RewardTerm(R.feet_air_time, 0.0),
         *_shaping_common(),  # no joint_deviation: the posture is the library's (imitation)
     )
-    return _recipe(
-        "gait2", "balanced imitation (joints only) + command tracking + regularisation", paper, shaping, recipe
-    )
+    # the shipped gait2 walked in both simulators at iterations 2000 and 2925
+    description = "balanced imitation (joints only) + command tracking + regularisation"
+    return _recipe("gait2", description, paper, shaping, recipe, 3000)
 
 
 def gait3(recipe: str = "fast") -> Preset:
@@ -192,7 +197,8 @@ def gait3(recipe: str = "fast") -> Preset:
         *_shaping_common(),
         RewardTerm(R.joint_deviation, -0.3),
     )
-    return _recipe("gait3", "no imitation (no reference trajectories)", paper, shaping, recipe)
+    # the shipped gait3 passed the MuJoCo walking test at every test of iterations 1350-1525
+    return _recipe("gait3", "no imitation (no reference trajectories)", paper, shaping, recipe, 2000)
 
 
 #: preset name -> factory

@@ -97,3 +97,19 @@ def test_paper_recipe_is_the_paper_and_fast_adds_shaping():
     assert apply_preset(g1, "gait2").env.commands.curriculum_start == fast.env.commands.curriculum_start
     with pytest.raises(ValueError, match="recipe"):
         default_config("slow")
+
+
+def test_each_fast_preset_trains_long_enough_for_its_shipped_policy():
+    """One command from scratch reproduces a shipped policy: its iterations are the preset's."""
+    import json
+    import os
+
+    from rl.presets import preset_names
+
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "robots", "humanoid23", "policies")
+    for name in preset_names():
+        cfg = apply_preset(default_config("fast"), name)
+        with open(os.path.join(root, name, "policy.json")) as f:
+            shipped = json.load(f)["iterations"]
+        assert shipped <= cfg.iterations <= 1.5 * shipped, name
+        assert apply_preset(default_config("paper"), name).iterations == 1500  # the paper recipe keeps TrainConfig's
