@@ -8,7 +8,9 @@
 Writes under ``--out``: ``config.json`` (sealed), ``checkpoints/last.pt`` (atomic, every
 ``--save-interval`` iterations and at the end; self-checking, holding the run config, see
 ``rl.checkpoint``), TensorBoard logs in ``tb/``, and the exported
-policy in ``policy/`` (see ``rl.policy``).  ``--resume`` continues from
+policy in ``policy/`` (see ``rl.policy``); ``status.json`` is rewritten at each save
+(``rl.rundir.RunDir.write_status``).  The loop is rsl-rl's ``OnPolicyRunner`` with our hooks
+(``rl.runner.TrainingRunner``).  ``--resume`` continues from
 ``checkpoints/last.pt`` after a kill; SIGTERM makes it finish the iteration, save, export
 and exit 143 (the environments restart from fresh
 episodes; networks, optimiser, iteration, balancer and RNG streams are restored).
@@ -19,19 +21,13 @@ into the same folder is refused, naming the first.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import io
-import json
 import os
 import signal
 import sys
-import threading
-import time
 from dataclasses import replace
 
 from gaitopt.cliargs import Parser, add_jobs, add_out
-from gaitopt.provenance import git_commit, machine
-from rl.checkpoint import load_checkpoint, save_checkpoint
+from rl.checkpoint import load_checkpoint
 from rl.config import (
     TrainConfig,
     apply_preset,
@@ -50,7 +46,8 @@ class TrainError(RuntimeError):
 
 
 def rsl_rl_config(cfg: TrainConfig) -> dict:
-    """The rsl-rl 5 train_cfg dict for ``PPO.construct_algorithm``."""
+    """The rsl-rl 5 train_cfg dict: ``OnPolicyRunner``'s (rl.runner), whose algorithm, networks and
+    groups are what ``PPO.construct_algorithm`` reads."""
     from rl.symmetry import augment
 
     p = cfg.ppo
@@ -94,52 +91,10 @@ def rsl_rl_config(cfg: TrainConfig) -> dict:
         },
         "obs_groups": {"actor": ["policy"], "critic": ["policy"]},
         "num_steps_per_env": p.num_steps_per_env,
+        # no NaN check per step: on the warp backend each one would wait for the device
+        "check_for_nan": False,
         "multi_gpu": None,
     }
-
-
-def policy_metadata(env, cfg: TrainConfig, weights: dict, iteration: int, balancer_state: dict | None) -> dict:
-    """Everything a deployment needs to run the policy (written to policy.json)."""
-    rb, c = env.robot, cfg.env.control
-    lib = env.library
-    return {
-        "preset": cfg.env.rewards.preset,
-        "iterations": iteration,
-        "num_obs": env.num_obs,
-        "num_actions": env.num_actions,
-        "observation_layout": [[n, s] for n, s in env.observation_layout],
-        "observation_scales": cfg.env.observation.as_dict(),
-        "observation_conventions": "rl.observation.build_observation (quat wxyz; lin vel world->body; "
-        "ang vel body; joint pos relative to standing_q)",
-        "joint_names": list(rb.joint_names),
-        "standing_q": [float(x) for x in rb.standing_q],
-        "standing_base_height": float(rb.standing_base_height),
-        "pd_gains": {"kp": [float(x) for x in rb.kp], "kd": [float(x) for x in rb.kd]},
-        "torque_limit": [float(x) for x in rb.torque_limit],
-        "control": {
-            "policy_hz": c.policy_hz,
-            "pd_hz": c.pd_hz,
-            "decimation": c.decimation,
-            "action_scale": c.action_scale,
-            "action_clip": c.action_clip,
-            "target": "standing_q + action_scale * clip(action, -action_clip, action_clip)",
-        },
-        "commands": to_dict(cfg.env.commands),
-        "gait_frequency": "library" if lib is not None else cfg.env.commands.default_gait_frequency,
-        "reward_weights": dict(weights),
-        "preset_weights": dict(cfg.env.rewards.weights),
-        "balancer": balancer_state,
-        "library": None if lib is None else {"path": lib.path, "sha256": lib.sha256, "synthetic": lib.synthetic},
-        "robot": {"name": rb.name, "model_hash": rb.model_hash},
-        "network": {"hidden_dims": list(cfg.ppo.actor_hidden_dims), "activation": cfg.ppo.activation},
-    }
-
-
-def _rng_state(env):
-    """The env's per-step random stream: numpy's bit-generator state as JSON, or a torch generator's
-    state tensor (the warp backend)."""
-    state = env.rng.state()
-    return json.dumps(state) if isinstance(state, dict) else state
 
 
 def train(
@@ -171,7 +126,9 @@ def _train(
     max_wall_s: float | None = None,
     confirm_walk=None,
 ) -> dict:
-    """Run PPO; returns a summary dict (iterations, mean reward, out dir, policy dir, walking tests).
+    """Run PPO (:class:`rl.runner.TrainingRunner`); returns a summary dict (iterations, mean step
+    reward of the last iteration, out dir, policy dir, wall-clock, this sitting's walking tests,
+    ``walked_at``, whether and by which signal it was stopped).
 
     Every ``cfg.walk_test_interval`` iterations the walking test (rl.walktest) runs on the
     current deterministic policy; its results go to TensorBoard (``walktest/*``) and to
@@ -183,16 +140,11 @@ def _train(
     counts as walking only when it returns True (e.g. the same test in PyBullet).
     """
     import torch
-    from rsl_rl.algorithms import PPO
-    from torch.utils.tensorboard import SummaryWriter
-    from tqdm import tqdm
 
     from gaitopt.integrity import write_sealed_json
-    from rl.balance import RewardBalancer
     from rl.env import HumanoidEnv
-    from rl.policy import export_policy
+    from rl.runner import CheckpointMismatch, TrainingRunner
     from rl.vecenv import RslRlVecEnv
-    from rl.walktest import MujocoWalkTest, policy_actor
 
     out = cfg.out
     rd = RunDir(out)
@@ -207,229 +159,39 @@ def _train(
         note = rd.check_resume(header["config"], to_dict(cfg))
         if note:
             print(f"python -m rl.train: {note}", file=sys.stderr)
-    os.makedirs(os.path.join(out, "checkpoints"), exist_ok=True)
+    os.makedirs(rd.checkpoints, exist_ok=True)
     write_sealed_json(rd.config, to_dict(cfg))
 
     torch.manual_seed(cfg.seed)
     torch.set_num_threads(max(1, cfg.torch_threads))
     env = HumanoidEnv(cfg.env, seed=cfg.seed, backend=cfg.backend, device=cfg.device)
-    venv = RslRlVecEnv(env)  # on the env's device (warp: the simulation's), as PPO
-    with contextlib.redirect_stdout(io.StringIO()):  # construct_algorithm prints the networks
-        alg = PPO.construct_algorithm(venv.get_observations(), venv, rsl_rl_config(cfg), venv.device)
-    balancer = RewardBalancer(cfg.env.balance, dict(cfg.env.rewards.weights))
-    start = 0
-    wall_before = 0.0  # training wall-clock of earlier sittings [s]
+    runner = TrainingRunner(
+        RslRlVecEnv(env),  # on the env's device (warp: the simulation's), as PPO
+        rsl_rl_config(cfg),
+        cfg,
+        progress=progress,
+        stop_when_walks=stop_when_walks,
+        max_wall_s=max_wall_s,
+        confirm_walk=confirm_walk,
+    )
     if ck is not None:
         try:
-            alg.load(ck["alg"], None, strict=True)
-        except (RuntimeError, KeyError, ValueError) as exc:  # e.g. another robot's joints
+            runner.load_state(ck)
+        except CheckpointMismatch as exc:
             msg = f"--resume: the networks in {ckpt_path} do not fit this run ({exc})"
             raise TrainError(msg.splitlines()[0]) from None
-        if cfg.ppo.schedule == "fixed":  # the configured rate (--learning-rate), not the saved one
-            for group in alg.optimizer.param_groups:
-                group["lr"] = cfg.ppo.learning_rate
-            alg.learning_rate = cfg.ppo.learning_rate
-        start = int(ck["iteration"]) + 1
-        balancer.load_state_dict(ck["balancer"])
-        state = ck["env_rng"]
-        if isinstance(state, str) == (env.backend.name == "mujoco"):
-            env.rng.set_state(json.loads(state) if isinstance(state, str) else state.cpu())
-        # else the run moved to the other backend: its env stream starts afresh from the seed
-        torch.set_rng_state(ck["torch_rng"].cpu())
-        env.weights.update(balancer.weights())
-        # the curriculum never restarts below its configured start
-        env.command_level = max(float(ck.get("command_level", 0.0)), env.command_level)
-        wall_before = float(ck.get("wall_s", 0.0))
-        venv.reset()
-    t_start = time.perf_counter()
-
-    def wall() -> float:
-        return wall_before + time.perf_counter() - t_start
-
-    def save(it: int) -> None:
-        w = wall()
-        save_checkpoint(
-            ckpt_path,
-            {
-                "alg": alg.save(),
-                "iteration": it,
-                "balancer": balancer.state_dict(),
-                "weights": dict(env.weights),
-                "env_rng": _rng_state(env),
-                "torch_rng": torch.get_rng_state(),
-                "command_level": env.command_level,
-                "wall_s": w,
-            },
-            to_dict(cfg),
-            iteration=it,
-            wall_s=w,
-        )
-
-    walk_test = (
-        MujocoWalkTest(cfg.env, cfg.walk_test, robot=env.robot, library=env.library)
-        if cfg.walk_test_interval > 0
-        else None
-    )
-    if resume:  # rows of iterations past the checkpoint, left by a killed sitting, are redone
-        rd.trim_after(start)
-    walk_results: list[dict] = []
-    walked_at = None
-
-    writer = SummaryWriter(rd.tb, purge_step=start if resume else None)
-    # one line per sitting: throughput differs between hosts, so say which one ran these iterations
-    writer.add_text(
-        "run/sitting",
-        f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, commit "
-        f"{git_commit() or 'unknown'}, {machine()}, from iteration {start}",
-        start,
-    )
-    obs = venv.get_observations()
-    alg.train_mode()
-    total = cfg.iterations
-    bar = tqdm(
-        range(start, total),
-        initial=start,
-        total=total,
-        desc=f"train {cfg.env.rewards.preset}",
-        disable=not progress,
-        dynamic_ncols=True,
-        unit="it",
-    )
-    mean_reward = float("nan")
-    last_pass = 0.0
-    it = start - 1
-    # SIGTERM (a batch system's kill, `timeout`) or a first Ctrl-C (SIGINT): finish the
-    # iteration, checkpoint, export, stop. A second Ctrl-C interrupts at once.
-    stop = {"signal": None}
-
-    def _on_term(signum, frame):
-        stop["signal"] = signum
-        if signum == signal.SIGINT:
-            signal.signal(signal.SIGINT, signal.default_int_handler)
-
-    old_handlers = {}
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGTERM, signal.SIGINT):
-            old_handlers[sig] = signal.signal(sig, _on_term)
-    try:
-        for it in bar:
-            t0 = time.perf_counter()
-            ep_logs: list[dict] = []
-            rew_sum = 0.0
-            with torch.inference_mode():
-                for _ in range(cfg.ppo.num_steps_per_env):
-                    actions = alg.act(obs)
-                    obs, rewards, dones, extras = venv.step(actions)
-                    alg.process_env_step(obs, rewards, dones, extras)
-                    rew_sum += rewards.mean()  # a tensor: no device sync per step
-                    if extras["log"]:
-                        ep_logs.append(extras["log"])
-                        balancer.observe(extras["log"])
-                t_collect = time.perf_counter() - t0
-                alg.compute_returns(obs)
-            losses = alg.update()
-            t_learn = time.perf_counter() - t0 - t_collect
-            mean_reward = float(rew_sum) / cfg.ppo.num_steps_per_env
-            if balancer.update(it, env.command_level):
-                env.weights.update(balancer.weights())
-            # ---- logging
-            steps = cfg.env.num_envs * cfg.ppo.num_steps_per_env
-            writer.add_scalar("train/mean_step_reward", mean_reward, it)
-            writer.add_scalar("perf/collect_steps_per_s", steps / max(t_collect, 1e-9), it)
-            writer.add_scalar("perf/learn_time_s", t_learn, it)
-            writer.add_scalar("train/learning_rate", alg.learning_rate, it)
-            writer.add_scalar("train/action_std", float(alg.get_policy().output_std.detach().mean()), it)
-            for k, v in losses.items():
-                if v is not None:
-                    writer.add_scalar(f"loss/{k}", float(v), it)
-            ep_len = float("nan")
-            if ep_logs:
-                keys = {k for d in ep_logs for k in d if k != "episode/num_done"}
-                for k in sorted(keys):
-                    vals = [(d[k], d["episode/num_done"]) for d in ep_logs if k in d]
-                    mean = sum(v * n for v, n in vals) / max(sum(n for _, n in vals), 1)
-                    writer.add_scalar(k, mean, it)
-                    if k == "episode/length_s":
-                        ep_len = mean
-            for k, w in env.weights.items():
-                if w != 0.0:
-                    writer.add_scalar(f"weights/{k}", w, it)
-            writer.add_scalar("curriculum/command_level", env.command_level, it)
-            writer.add_scalar("perf/wall_s", wall(), it)
-            if walk_test is not None and (it + 1) % cfg.walk_test_interval == 0:
-                alg.eval_mode()
-                res = walk_test.run(policy_actor(alg.get_policy()))
-                alg.train_mode()
-                row = {
-                    "iteration": it + 1,
-                    "samples": (it + 1) * steps,
-                    "wall_s": round(wall(), 1),
-                    "pass_fraction": res.pass_fraction,
-                    "walks": res.walks,
-                    **{f"pass_{i}": int(r.passed) for i, r in enumerate(res.results)},
-                    **{f"lin_err_{i}": round(r.lin_error, 3) for i, r in enumerate(res.results)},
-                    **{f"yaw_err_{i}": round(r.yaw_error, 3) for i, r in enumerate(res.results)},
-                    **{f"falls_{i}": r.falls for i, r in enumerate(res.results)},
-                }
-                walk_results.append(row)
-                rd.append_walk_row(row)
-                writer.add_scalar("walktest/pass_fraction", res.pass_fraction, it)
-                writer.add_scalar("walktest/walks", float(res.walks), it)
-                bar.write(
-                    f"walking test at iteration {it + 1} ({wall() / 60:.1f} min): "
-                    f"pass {res.pass_fraction:.2f}{' - WALKS' if res.walks else ''}"
-                )
-                last_pass = res.pass_fraction
-                if res.walks and walked_at is None:
-                    confirmed = True
-                    if confirm_walk is not None:
-                        check_dir = rd.policy_check
-                        export_policy(
-                            alg.get_policy(),
-                            check_dir,
-                            policy_metadata(
-                                env, cfg, dict(env.weights), it + 1, balancer.state_dict() if balancer.active else None
-                            ),
-                        )
-                        confirmed = bool(confirm_walk(check_dir, row))
-                        bar.write(f"  confirmation at iteration {it + 1}: {'walks' if confirmed else 'does not walk'}")
-                    if confirmed:
-                        walked_at = row
-            bar.set_postfix(
-                rew=f"{mean_reward:.4f}",
-                ep_s=f"{ep_len:.2f}",
-                sps=f"{steps / max(t_collect + t_learn, 1e-9):.0f}",
-                lvl=f"{env.command_level:.2f}",
-                **({"walk": f"{last_pass:.2f}"} if walk_results else {}),
-            )
-            if (it + 1) % cfg.save_interval == 0:
-                save(it)
-            if (
-                stop["signal"] is not None
-                or (stop_when_walks and walked_at is not None)
-                or (max_wall_s is not None and wall() >= max_wall_s)
-            ):
-                break
-    finally:
-        bar.close()
-        for sig, handler in old_handlers.items():
-            signal.signal(sig, handler)
-    writer.close()
-    if it >= start:
-        save(it)
-    meta = policy_metadata(env, cfg, dict(env.weights), it + 1, balancer.state_dict() if balancer.active else None)
-    policy_dir = rd.policy
-    export_policy(alg.get_policy(), policy_dir, meta)
+    runner.learn(max(0, cfg.iterations - runner.iterations_done))
+    sig = runner.stop_signal
     return {
-        "iterations": it + 1,
-        "mean_step_reward": mean_reward,
+        "iterations": runner.iterations_done,
+        "mean_step_reward": runner.mean_reward,
         "out": out,
-        "policy": policy_dir,
-        "wall_s": wall(),
-        "walk_tests": walk_results,
-        "walked_at": walked_at,
-        "stopped": stop["signal"] is not None,
-        "signal": signal.Signals(stop["signal"]).name if stop["signal"] is not None else None,
+        "policy": rd.policy,
+        "wall_s": runner.wall(),
+        "walk_tests": runner.walk_tests,
+        "walked_at": runner.walked_at,
+        "stopped": sig is not None,
+        "signal": signal.Signals(sig).name if sig is not None else None,
     }
 
 

@@ -12,6 +12,7 @@ from gaitopt.integrity import read_sealed_json
 from rl.checkpoint import load_checkpoint
 from rl.config import with_overrides
 from rl.policy import load_policy
+from rl.rundir import RunDir
 from rl.train import TrainError, main, train
 
 REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -136,6 +137,54 @@ def test_a_pass_counts_only_when_confirmed(tmp_path, tiny_cfg, monkeypatch):
     assert (tmp_path / "c" / "policy_check" / "policy.json").is_file()
 
 
+def test_status_is_written_at_each_save_and_agrees_with_the_checkpoint(tmp_path, tiny_cfg, monkeypatch):
+    """status.json is rewritten at each save with the iterations and samples done (``finished`` at
+    the final one); after a resume it agrees with the checkpoint and keeps the earlier walking tests."""
+    from dataclasses import replace
+
+    import rl.walktest as W
+
+    calls = []
+
+    def fake_test(self, actor):  # the second and the fifth test of the run walk
+        calls.append(1)
+        walks = len(calls) in (2, 5)
+        return W.WalkTestResult([W.CommandResult((0.0, 0.0, 0.0), walks, 0, 1, (0.0,) * 3, 0.0, 0.0)])
+
+    monkeypatch.setattr(W.MujocoWalkTest, "run", fake_test)
+    rd = RunDir(tmp_path / "s")
+    seen = []
+    write_status = RunDir.write_status
+
+    def spy(self, **kw):  # each status, with the checkpoint written just before it
+        write_status(self, **kw)
+        seen.append((self.status(), load_checkpoint(self.checkpoint)[1]))
+
+    monkeypatch.setattr(RunDir, "write_status", spy)
+    cfg = replace(tiny_cfg("gait3", rd.path, None, iterations=3), save_interval=2, walk_test_interval=1)
+    per_it = cfg.env.num_envs * cfg.ppo.num_steps_per_env
+
+    def agrees(st, header):
+        done = header["iteration"] + 1
+        assert st["iterations"] == done and st["samples"] == done * per_it
+        assert st["wall_s"] == round(header["wall_s"], 1) and st["preset"] == "gait3"
+        assert [t["iteration"] for t in st["walk_tests"]] == list(range(1, done + 1))
+
+    train(cfg, progress=False)
+    assert [(st["iterations"], st["finished"]) for st, _ in seen] == [(2, False), (3, True)]
+    for st, header in seen:
+        agrees(st, header)
+    assert seen[-1][0]["walked_at"] == 2 and [t["walks"] for t in seen[-1][0]["walk_tests"]] == [False, True, False]
+
+    seen.clear()
+    train(replace(cfg, iterations=5), resume=True, progress=False)
+    st, header = seen[-1]
+    assert rd.status() == st and st["iterations"] == 5 and st["finished"]
+    agrees(st, header)
+    assert st["walked_at"] == 2  # the first pass, of the first sitting
+    assert [t["walks"] for t in st["walk_tests"]] == [False, True, False, False, True]
+
+
 @pytest.mark.parametrize(
     "args, msg",
     [
@@ -235,10 +284,13 @@ def test_signal_checkpoints_exports_and_resumes(tmp_path, sig, rc):
     assert f"stopped by {sig}" in err and len(err.strip().splitlines()) == 1
     done = load_checkpoint(ck)[0]["iteration"] + 1
     assert done >= 1 and load_policy(str(out / "policy")).metadata["iterations"] == done
+    status = RunDir(out).status()
+    assert status["iterations"] == done and not status["finished"]  # stopped: to be resumed
     again = [str(done + 1) if a == "100000" else a for a in cmd] + ["--resume"]
     r = subprocess.run(again, capture_output=True, text=True, env=env, cwd=REPO, timeout=120)
     assert r.returncode == 0, r.stderr
     assert load_checkpoint(ck)[0]["iteration"] == done
+    assert RunDir(out).status()["iterations"] == done + 1 and RunDir(out).status()["finished"]
 
 
 @pytest.mark.parametrize("mode", ["augment", "loss"])
