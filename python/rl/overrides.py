@@ -106,7 +106,7 @@ def _parse(text: str, typ: Any, current: Any, where: str) -> Any:
         pass
     else:
         raise OverrideError(f"{where}: cannot be set from text (type {typ})")
-    raise OverrideError(f"{where}: {text!r} is not a {getattr(typ, '__name__', typ)}")
+    raise OverrideError(f"{where}: {text!r} is not of type {getattr(typ, '__name__', typ)}")
 
 
 def _hints(obj) -> dict:

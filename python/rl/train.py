@@ -24,13 +24,13 @@ import argparse
 import os
 import signal
 import sys
-from dataclasses import replace
 
 from gaitopt.cliargs import Parser, add_jobs, add_out
 from rl.checkpoint import load_checkpoint
 from rl.config import (
     TrainConfig,
     apply_preset,
+    check_config,
     check_terms,
     check_tracking_terms,
     default_config,
@@ -195,9 +195,60 @@ def _train(
     }
 
 
+#: rl.train's own flags -> the short names of ``rl.overrides.ALIASES`` they set (argparse dest -> alias)
+FLAG_ALIASES = {
+    "envs": "num_envs",
+    "iterations": "iterations",
+    "seed": "seed",
+    "library": "library",
+    "robot": "robot_dir",
+    "pd_hz": "pd_hz",
+    "rsi": "reference_state_init",
+    "auto_balance": "auto_balance",
+    "balance_tracking": "balance_tracking",
+    "save_interval": "save_interval",
+    "jobs": "sim_threads",
+    "torch_threads": "torch_threads",
+    "symmetry": "symmetry",
+    "walk_test_every": "walk_test_interval",
+    "learning_rate": "learning_rate",
+    "backend": "backend",
+    "device": "device",
+}
+
+_EPILOG = """any setting of the config: --PATH VALUE (or --PATH=VALUE), e.g.
+  --reward.tracking_lin_vel.weight 3   --reward.tracking_lin_vel.sigma 0.5
+  --env.commands.vx=-0.5,0.5   --ppo.entropy_coef 0.005   --event.push_base.interval_s 4
+(--list-paths prints every path with its value; docs/rl.md "Rewards")"""
+
+
+def _dotted(p: argparse.ArgumentParser, rest: list[str]) -> list[tuple[str, str]]:
+    """``--a.b VALUE`` / ``--a.b=VALUE`` tokens -> [(path, value)] (p.error for anything else)."""
+    out, i = [], 0
+    while i < len(rest):
+        tok = rest[i]
+        if not tok.startswith("--") or "." not in tok.split("=", 1)[0]:
+            p.error(f"unrecognized arguments: {' '.join(rest[i:])}")
+        if "=" in tok:
+            path, value = tok[2:].split("=", 1)
+            i += 1
+        elif i + 1 < len(rest):
+            path, value = tok[2:], rest[i + 1]
+            i += 2
+        else:
+            p.error(f"{tok}: expected a value")
+        out.append((path, value))
+    return out
+
+
 def parse_args(argv=None) -> argparse.Namespace:
-    p = Parser(prog="python -m rl.train", description="PPO training of a humanoid walking policy.")
-    p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (presets.yaml)")
+    p = Parser(
+        prog="python -m rl.train",
+        description="PPO training of a humanoid walking policy.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    p.add_argument("--preset", required=True, choices=preset_names(), help="reward preset (rl.presets)")
     p.add_argument(
         "--recipe",
         default="fast",
@@ -211,7 +262,9 @@ def parse_args(argv=None) -> argparse.Namespace:
         help="run the walking test every K iterations (default 50 for fast, 0 = never for paper)",
     )
     p.add_argument("--envs", type=int, default=None, help="number of parallel envs (default: fast 1024, paper 512)")
-    p.add_argument("--iterations", type=int, default=None, help="PPO iterations (default 1500)")
+    p.add_argument(
+        "--iterations", type=int, default=None, help="PPO iterations (default: the preset's, fast recipe; paper 1500)"
+    )
     add_out(p, "run directory (default runs/<preset>)")
     p.add_argument("--resume", action="store_true", help="continue the run in --out from its checkpoint")
     p.add_argument("--seed", type=int, default=None, help="random seed (default 1; on --resume: the run's)")
@@ -276,7 +329,9 @@ def parse_args(argv=None) -> argparse.Namespace:
         "--device", default=None, help="warp backend device, also PPO's: cpu, cuda, cuda:K (default: a GPU if any)"
     )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    a = p.parse_args(argv)
+    p.add_argument("--list-paths", action="store_true", help="print every config path with its value, and exit")
+    a, rest = p.parse_known_args(argv)
+    a.overrides = _dotted(p, rest)
     if a.device is not None and (a.backend or "mujoco") == "mujoco" and a.device != "cpu":
         p.error(f"--device {a.device} needs --backend warp (the mujoco backend runs on the CPU)")
     for name in ("envs", "iterations", "save_interval", "torch_threads"):
@@ -295,9 +350,35 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--learning-rate must be > 0 and finite, got {a.learning_rate}")
     try:
         a.weight = parse_weights(a.weight)
+        config_from_args(a)  # every value checked before any work (OverrideError: a path or value)
     except ValueError as exc:
-        p.error(str(exc))
+        p.error(str(exc).splitlines()[0])
+    if a.list_paths:
+        print_paths(config_from_args(a))
+        p.exit(0)
     return a
+
+
+def print_paths(cfg: TrainConfig) -> None:
+    """Every settable path of ``cfg`` with its value (``--list-paths``)."""
+    from rl.overrides import paths
+
+    d = to_dict(cfg)
+    for path in paths(cfg):
+        parts = path.split(".")
+        if parts[0] in ("reward", "termination", "event"):
+            kind = {"reward": ("env", "rewards", "terms"), "termination": ("env", "termination", "terms")}
+            holder = kind.get(parts[0], ("env", "randomization", "events"))
+            terms = d
+            for k in holder:
+                terms = terms[k]
+            term = next(t for t in terms if t["name"] == parts[1])
+            value = term.get(parts[2], term["params"].get(parts[2]))
+        else:
+            value = d
+            for k in parts:
+                value = value[k]
+        print(f"{path} = {value}")
 
 
 def parse_tracking_terms(text: str) -> tuple[str, ...]:
@@ -328,34 +409,20 @@ def parse_weights(items: list[str] | None) -> dict[str, float] | None:
 
 
 def config_from_args(a: argparse.Namespace) -> TrainConfig:
+    """The run's config: the preset under the recipe, then the flags (:data:`FLAG_ALIASES`), then the
+    dotted overrides in command-line order (``rl.overrides``); ValueError naming a bad one."""
+    from rl.overrides import apply_overrides
+
     cfg = apply_preset(default_config(a.recipe), a.preset)
-    if a.walk_test_every is not None:
-        cfg = replace(cfg, walk_test_interval=a.walk_test_every)
-    if a.torch_threads is not None:
-        cfg = replace(cfg, torch_threads=a.torch_threads)
-    if a.symmetry is not None:
-        cfg = replace(cfg, ppo=replace(cfg.ppo, symmetry=a.symmetry))
+    kw = {alias: getattr(a, dest) for dest, alias in FLAG_ALIASES.items()}
     cfg = with_overrides(
         cfg,
-        num_envs=a.envs,
-        iterations=a.iterations,
+        **kw,
         out=a.out or os.path.join("runs", a.preset),
-        seed=a.seed,
-        library=a.library,
-        robot_dir=a.robot,
-        pd_hz=a.pd_hz,
-        reference_state_init=a.rsi,
-        auto_balance=a.auto_balance,
-        balance_tracking=a.balance_tracking,
         randomization=False if a.no_randomization else None,
-        save_interval=a.save_interval,
-        sim_threads=a.jobs,
         weights=a.weight,
-        learning_rate=a.learning_rate,
-        backend=a.backend,
-        device=a.device,
     )
-    return cfg
+    return check_config(apply_overrides(cfg, getattr(a, "overrides", [])))
 
 
 def main(argv=None) -> int:

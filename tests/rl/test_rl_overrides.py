@@ -46,13 +46,13 @@ def test_fields_are_parsed_to_their_types():
     "path,value,match",
     [
         ("env.num_env", "3", "no field 'num_env'"),
-        ("env.num_envs", "many", "'many' is not a int"),
+        ("env.num_envs", "many", "'many' is not of type int"),
         ("env.commands", "1", "a group of settings"),
-        ("env.commands.vx", "1", "is not a tuple"),
+        ("env.commands.vx", "1", "is not of type tuple"),
         ("reward.not_a_term.weight", "1", "no reward term 'not_a_term'"),
         ("reward.tracking_lin_vel.sigmaa", "1", "no parameter 'sigmaa'"),
         ("reward.tracking_lin_vel", "1", "expected reward.<term>"),
-        ("ppo.learning_rate", "nan", "is not a float"),
+        ("ppo.learning_rate", "nan", "is not of type float"),
     ],
 )
 def test_bad_paths_and_values_are_one_line_errors(path, value, match):

@@ -300,3 +300,34 @@ def test_symmetry_modes_train(tmp_path, tiny_cfg, mode):
     cfg = tiny_cfg("gait3", tmp_path / mode, None, iterations=1)
     s = train(replace(cfg, ppo=replace(cfg.ppo, symmetry=mode)), progress=False)
     assert s["iterations"] == 1 and np.isfinite(s["mean_step_reward"])
+
+
+def test_dotted_overrides_on_the_command_line():
+    """--PATH VALUE sets any config field or term by name, after the flags, in command-line order."""
+    from rl.train import config_from_args, parse_args
+
+    a = parse_args(
+        ["--preset", "gait3", "--envs", "64", "--reward.tracking_lin_vel.weight", "3", "--env.commands.vx=-0.5,0.5"]
+        + ["--reward.torques.weight=-1e-5", "--env.num_envs", "32", "--ppo.entropy_coef", "0.004"]
+    )
+    cfg = config_from_args(a)
+    assert cfg.env.rewards.term("tracking_lin_vel").weight == 3.0 and cfg.env.rewards.term("torques").weight == -1e-5
+    assert cfg.env.commands.vx == (-0.5, 0.5) and cfg.env.num_envs == 32 and cfg.ppo.entropy_coef == 0.004
+    assert cfg.iterations == 2000  # the preset's
+
+
+@pytest.mark.parametrize(
+    "args,msg",
+    [
+        (["--reward.tracking_lin_vel.wieght", "3"], "has no parameter 'wieght'"),
+        (["--env.num_envs", "lots"], "'lots' is not of type int"),
+        (["--ppo.learning_rate", "-1"], "learning rate must be > 0"),
+        (["--env.num_envs"], "expected a value"),
+        (["--bogus"], "unrecognized arguments: --bogus"),
+    ],
+)
+def test_bad_dotted_overrides_are_one_line_errors(args, msg):
+    r = subprocess.run(
+        [sys.executable, "-m", "rl.train", "--preset", "gait3", *args], capture_output=True, text=True, cwd=REPO
+    )
+    assert r.returncode == 2 and msg in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
