@@ -28,8 +28,10 @@ PYTHON = Path(__file__).resolve().parents[1] / "python"
 #: Compiled modules (not parsed) and their layer's package.
 COMPILED = ("gaitopt._core",)
 LAYERS = ("base", "robot", "gaits", "optimizer", "rl", "eval")
-#: Source files may have at most this many lines ("no source file over ~700 lines").
+#: Source files may have at most this many lines ("no source file over ~700 lines"); the RL
+#: layer, in the shape of rsl_rl / mjlab (small files by role), at most RL_MAX_LINES.
 MAX_LINES = 750
+RL_MAX_LINES = 500
 
 
 def _module_name(path: Path) -> str:
@@ -202,4 +204,5 @@ def test_gaitopt_has_no_function_local_project_imports():
 @pytest.mark.parametrize("name", sorted(MODULES))
 def test_source_file_size(name):
     n = len(MODULES[name].read_text(encoding="utf-8").splitlines())
-    assert n <= MAX_LINES, f"{MODULES[name]} has {n} lines (split it by concern)"
+    limit = RL_MAX_LINES if layer(name) == "rl" else MAX_LINES
+    assert n <= limit, f"{MODULES[name]} has {n} lines (split it by concern)"
