@@ -256,6 +256,7 @@ def main(argv=None) -> int:
     p.add_argument("--envs", type=int, default=None, help="parallel environments (default: the recipe's)")
     p.add_argument("--walk-test-every", type=int, default=25, help="iterations between walking tests")
     p.add_argument("--library", default=None, help="gait library (default: the robot's bundled one)")
+    p.add_argument("--robot", default=None, help="robot folder or name (default robots/humanoid23; e.g. g1)")
     p.add_argument("--torch-threads", type=int, default=None, help="torch threads (default: the recipe's)")
     p.add_argument("--keep-going", action="store_true", help="train on after the first pass (to --minutes)")
     p.add_argument("--report-only", action="store_true", help="only write the report of the run in --out")
@@ -285,7 +286,10 @@ def main(argv=None) -> int:
         help="name of the report files, benchmarks/results/time_to_walk_<name>_<date>.* (default: the preset)",
     )
     a = p.parse_args(argv)
-    out = a.out or os.path.join("runs", f"ttw_{a.preset}")
+    robot = os.path.basename(os.path.normpath(a.robot)) if a.robot else None
+    tag = a.preset if robot in (None, "humanoid23") else f"{robot}_{a.preset}"
+    a.name = a.name or tag
+    out = a.out or os.path.join("runs", f"ttw_{tag}")
     cfg = apply_preset(default_config(a.recipe), a.preset)
     try:
         cfg = with_overrides(
@@ -294,6 +298,7 @@ def main(argv=None) -> int:
             seed=a.seed,
             out=out,
             library=a.library,
+            robot_dir=a.robot,
             iterations=100000,
             save_interval=10,
             weights=parse_weights(a.weight),
