@@ -95,7 +95,7 @@ def tradeoff_rows(res: dict, term: str, vx: float = 0.5) -> list[dict]:
         row = {
             "controller": ctrl,
             "label": res["meta"]["labels"].get(ctrl, ctrl),
-            "weight": None if w is None else float(w[term]),
+            "weight": None if w is None else float(w.get(term, 0.0)),
         }
         for kind in KINDS:
             row[f"push_{kind}"] = measure_push(res, ctrl, kind)

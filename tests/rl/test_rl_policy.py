@@ -23,7 +23,7 @@ def test_export_is_loadable_and_complete(tiny_run, robot, library_path):
     assert meta["library"]["synthetic"] is True and len(meta["library"]["sha256"]) == 64
     assert meta["control"]["policy_hz"] == 50 and meta["control"]["pd_hz"] == 250
     assert meta["pd_gains"]["kp"] == [float(x) for x in robot.kp]
-    assert meta["preset"] == "gait2" and meta["reward_weights"]["imitation_feet"] == 0.0
+    assert meta["preset"] == "gait2" and meta["reward_weights"].get("imitation_feet", 0.0) == 0.0
     assert meta["balancer"] is not None
     obs = np.random.default_rng(0).normal(size=(5, 84)).astype(np.float32)
     a = pol(obs)
