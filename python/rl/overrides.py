@@ -21,7 +21,7 @@ from typing import Any
 
 from rl import rewards as R
 
-__all__ = ["ALIASES", "OverrideError", "apply_overrides", "set_path", "parse_assignment", "paths"]
+__all__ = ["ALIASES", "OverrideError", "apply_overrides", "set_path", "get_path", "parse_assignment", "paths"]
 
 #: short name -> dotted path
 ALIASES: dict[str, str] = {
@@ -186,6 +186,22 @@ def apply_overrides(cfg, assignments) -> Any:
     for path, value in assignments:
         cfg = set_path(cfg, path, value)
     return cfg
+
+
+def get_path(cfg, path: str) -> Any:
+    """The value at ``path`` (as :func:`set_path` names it) in ``to_dict``'s JSON view of ``cfg``."""
+    from rl.config import to_dict
+
+    parts = ALIASES.get(path, path).split(".")
+    d = to_dict(cfg)
+    if parts[0] in _TERM_KINDS:
+        for k in _TERM_KINDS[parts[0]]:
+            d = d[k]
+        term = next(t for t in d if t["name"] == parts[1])
+        return term.get(parts[2], term["params"].get(parts[2]))
+    for k in parts:
+        d = d[k]
+    return d
 
 
 def paths(cfg, prefix: str = "") -> list[str]:

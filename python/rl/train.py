@@ -361,24 +361,10 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def print_paths(cfg: TrainConfig) -> None:
     """Every settable path of ``cfg`` with its value (``--list-paths``)."""
-    from rl.overrides import paths
+    from rl.overrides import get_path, paths
 
-    d = to_dict(cfg)
     for path in paths(cfg):
-        parts = path.split(".")
-        if parts[0] in ("reward", "termination", "event"):
-            kind = {"reward": ("env", "rewards", "terms"), "termination": ("env", "termination", "terms")}
-            holder = kind.get(parts[0], ("env", "randomization", "events"))
-            terms = d
-            for k in holder:
-                terms = terms[k]
-            term = next(t for t in terms if t["name"] == parts[1])
-            value = term.get(parts[2], term["params"].get(parts[2]))
-        else:
-            value = d
-            for k in parts:
-                value = value[k]
-        print(f"{path} = {value}")
+        print(f"{path} = {get_path(cfg, path)}")
 
 
 def parse_tracking_terms(text: str) -> tuple[str, ...]:
