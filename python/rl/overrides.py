@@ -188,12 +188,10 @@ def apply_overrides(cfg, assignments) -> Any:
     return cfg
 
 
-def get_path(cfg, path: str) -> Any:
-    """The value at ``path`` (as :func:`set_path` names it) in ``to_dict``'s JSON view of ``cfg``."""
-    from rl.config import to_dict
-
+def get_path(d: dict, path: str) -> Any:
+    """The value at ``path`` (as :func:`set_path` names it) in ``d``, a config's JSON view
+    (``rl.config.to_dict``)."""
     parts = ALIASES.get(path, path).split(".")
-    d = to_dict(cfg)
     if parts[0] in _TERM_KINDS:
         for k in _TERM_KINDS[parts[0]]:
             d = d[k]

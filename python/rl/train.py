@@ -363,8 +363,9 @@ def print_paths(cfg: TrainConfig) -> None:
     """Every settable path of ``cfg`` with its value (``--list-paths``)."""
     from rl.overrides import get_path, paths
 
+    d = to_dict(cfg)
     for path in paths(cfg):
-        print(f"{path} = {get_path(cfg, path)}")
+        print(f"{path} = {get_path(d, path)}")
 
 
 def parse_tracking_terms(text: str) -> tuple[str, ...]:
